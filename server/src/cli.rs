@@ -1,0 +1,181 @@
+//! Argument parsing only: every subcommand and its flags. Validation and work live in
+//! [`crate::commands`].
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Evolve controllers for biohybrid actuators, simulate them, and benchmark the pieces.
+#[derive(Debug, Parser)]
+#[command(name = "bha-server", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate one morphology with one phase-offset field and print the tip displacement.
+    Simulate(SimulateArgs),
+    /// Evolve a controller (NEAT, HyperNEAT or GA), evaluating on local or remote workers.
+    Evolve(EvolveArgs),
+    /// Measure the speed of the simulator, NEAT, the CPPN decoders and the dispatcher.
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+/// Output format of a command's report.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Human-readable text.
+    #[default]
+    Text,
+    /// One JSON object on stdout.
+    Json,
+}
+
+/// Simulation profile (see `design/physics.md`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum ProfileArg {
+    /// The paper's reference engine, artefacts included.
+    #[default]
+    Paper,
+    /// Real bending: radians, no rest-state contacts, whole actuation periods.
+    Physical,
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Morphology: the paper's JSON, a .vxa file, or `builtin:NAME`.
+    #[arg(long)]
+    pub morphology: String,
+    /// Phase offsets: one number per lattice cell in z, y, x order (x fastest), separated by
+    /// whitespace or commas, or a JSON array.
+    #[arg(long, conflicts_with = "phase")]
+    pub offsets: Option<PathBuf>,
+    /// One phase offset for every voxel.
+    #[arg(long, allow_hyphen_values = true)]
+    pub phase: Option<f64>,
+    /// Simulation profile.
+    #[arg(long, value_enum, default_value_t)]
+    pub profile: ProfileArg,
+    /// Write the tip trace as CSV.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Write the simulated world (with its phase offsets) as a .vxa file for VoxCAD.
+    #[arg(long)]
+    pub export_vxa: Option<PathBuf>,
+    /// Report format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// Controller designer.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum AlgorithmArg {
+    /// NEAT: a CPPN maps (x, y, z, material) to the phase offset.
+    #[default]
+    Neat,
+    /// HyperNEAT: a CPPN paints the weights of a 4-13-1 substrate network.
+    Hyperneat,
+    /// The standard GA over the offsets themselves.
+    Ga,
+}
+
+#[derive(Debug, Args)]
+pub struct EvolveArgs {
+    /// Controller designer.
+    #[arg(long, value_enum, default_value_t)]
+    pub algorithm: AlgorithmArg,
+    /// Morphologies (paper JSON, .vxa or `builtin:NAME`); several make the fitness their mean.
+    #[arg(long, num_args = 1..)]
+    pub morphology: Vec<String>,
+    /// Simulation profile.
+    #[arg(long, value_enum, default_value_t)]
+    pub profile: ProfileArg,
+    /// Number of generations (default: the paper's 200).
+    #[arg(long)]
+    pub generations: Option<u32>,
+    /// Population size (default: the paper's 50).
+    #[arg(long)]
+    pub population: Option<u32>,
+    /// Seed of the run's random number generator.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Run directory (default: `runs/<algorithm>-seed<S>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Embedded local worker threads (default: one per core; 0 = remote workers only).
+    #[arg(long)]
+    pub local_workers: Option<usize>,
+    /// Accept remote workers on this address (e.g. 0.0.0.0:50051).
+    #[arg(long)]
+    pub listen: Option<String>,
+    /// Shared token remote workers must present.
+    #[arg(long, env = "BHA_TOKEN", hide_env_values = true)]
+    pub token: Option<String>,
+    /// Continue the stopped run in this directory.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// Report format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum BenchCommand {
+    /// Simulations per second of the paper profile, one thread.
+    Sim(BenchSimArgs),
+    /// NEAT on XOR: generations to solve and NEAT machinery time per generation.
+    NeatXor(BenchNeatXorArgs),
+    /// CPPN queries per second and controller decoding time.
+    Cppn(BenchCppnArgs),
+    /// Coordinator throughput with in-process workers over loopback gRPC.
+    Dispatch(BenchDispatchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct BenchSimArgs {
+    /// Morphologies to time (default: the built-in morphology).
+    #[arg(long)]
+    pub morphology: Vec<String>,
+    /// Simulations per morphology.
+    #[arg(long, default_value_t = 50)]
+    pub repeat: usize,
+    /// Report format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchNeatXorArgs {
+    /// neat-python INI config (default: neat-python's standard XOR settings, built in).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Runs with seeds 0..N-1.
+    #[arg(long, default_value_t = 20)]
+    pub seeds: u64,
+    /// Report format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchCppnArgs {
+    /// Report format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchDispatchArgs {
+    /// In-process workers.
+    #[arg(long, default_value_t = 4)]
+    pub workers: usize,
+    /// Tasks to dispatch.
+    #[arg(long, default_value_t = 20_000)]
+    pub tasks: usize,
+    /// Report format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}

@@ -1,0 +1,24 @@
+//! One module per subcommand: validate the parsed arguments into a typed config, then act.
+
+use std::process::ExitCode;
+
+use crate::cli::{BenchCommand, Cli, Command};
+
+mod bench_cppn;
+mod bench_dispatch;
+mod bench_neat_xor;
+mod bench_sim;
+mod evolve;
+mod simulate;
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Simulate(args) => simulate::run(args),
+        Command::Evolve(args) => evolve::run(args),
+        Command::Bench(BenchCommand::Sim(args)) => bench_sim::run(args),
+        Command::Bench(BenchCommand::NeatXor(args)) => bench_neat_xor::run(args),
+        Command::Bench(BenchCommand::Cppn(args)) => bench_cppn::run(args),
+        Command::Bench(BenchCommand::Dispatch(args)) => bench_dispatch::run(args),
+    }
+}

@@ -1,0 +1,1 @@
+//! `bha-worker` as a library: the pull loop that serves a `bha-server`.
