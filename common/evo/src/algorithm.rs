@@ -1,0 +1,80 @@
+//! The ask/tell contract every controller designer implements, so the server can drive NEAT,
+//! HyperNEAT and the GA interchangeably, one generation at a time.
+//!
+//! Randomness: an algorithm holds its seed and derives one RNG stream per generation
+//! ([`generation_rng`]); it never uses a global RNG. Its whole state serialises with serde, so a
+//! checkpoint is the serialised algorithm and a resumed run continues bit for bit.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// The outcome of evaluating one genome.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Evaluation {
+    /// A finite fitness; higher is better.
+    Fitness(f64),
+    /// The evaluation failed (diverged simulation, a task that failed on several workers, ...).
+    /// It ranks below every fitness and is reported, never replaced by a made-up value.
+    Failed {
+        /// Why it failed, for the report.
+        reason: String,
+    },
+}
+
+impl Evaluation {
+    /// The fitness, or `None` for a failed evaluation.
+    pub fn fitness(&self) -> Option<f64> {
+        match self {
+            Evaluation::Fitness(f) => Some(*f),
+            Evaluation::Failed { .. } => None,
+        }
+    }
+}
+
+/// Statistics of one evaluated generation (one row of `generations.csv`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GenerationReport {
+    /// Index of the evaluated generation, from 0.
+    pub generation: u32,
+    /// Best fitness of this generation (`None` if every evaluation failed).
+    pub best: Option<f64>,
+    /// Mean over the successful evaluations.
+    pub mean: Option<f64>,
+    /// Median over the successful evaluations.
+    pub median: Option<f64>,
+    /// Population standard deviation over the successful evaluations.
+    pub std: Option<f64>,
+    /// Number of species (1 for algorithms without speciation).
+    pub species: usize,
+    /// Evaluations made this generation.
+    pub evaluations: usize,
+    /// Failed evaluations this generation.
+    pub failed: usize,
+}
+
+/// A controller designer driven by ask/tell.
+pub trait Algorithm {
+    /// The genome type of this algorithm.
+    type Genome: Clone;
+
+    /// Ask: the genomes of the current generation, in a fixed order.
+    fn population(&self) -> &[Self::Genome];
+
+    /// Index of the current generation, from 0.
+    fn generation(&self) -> u32;
+
+    /// Tell: the evaluations of [`Algorithm::population`], in the same order. Records the
+    /// generation's statistics and breeds the next generation.
+    fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, crate::EvoError>;
+
+    /// The best genome seen so far and its fitness, if any evaluation succeeded.
+    fn best(&self) -> Option<(&Self::Genome, f64)>;
+}
+
+/// The RNG stream of one generation of a run: a pure function of (seed, generation).
+pub fn generation_rng(seed: u64, generation: u32) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(u64::from(generation) + 1);
+    rng
+}
