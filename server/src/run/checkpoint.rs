@@ -1,0 +1,148 @@
+//! The checkpoint written after every generation: the serialised algorithm (its population,
+//! species, innovation counters, best genome, seed) plus the run's history, which is all a
+//! resumed run needs to continue exactly as the uninterrupted one would have.
+
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use super::atomic::write_atomic;
+use super::history::GenerationRow;
+use super::RunError;
+
+/// Version of the checkpoint layout; a checkpoint of another version is refused.
+pub const CHECKPOINT_FORMAT: u32 = 1;
+
+/// The state of a run after its last completed generation. `S` is the algorithm's state.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Checkpoint<S> {
+    /// [`CHECKPOINT_FORMAT`] of the writer.
+    pub format: u32,
+    /// SHA-256 of the run's `config.toml` text: a resume refuses an edited config.
+    pub config_sha256: String,
+    /// Generations evaluated and told to the algorithm so far.
+    pub generations_done: u32,
+    /// One row per completed generation.
+    pub history: Vec<GenerationRow>,
+    /// Generation in which the best genome so far was evaluated.
+    pub best_generation: Option<u32>,
+    /// Evaluations so far.
+    pub evaluations: u64,
+    /// Failed evaluations so far.
+    pub failed: u64,
+    /// Wall time spent so far, summed over every session of the run, in s.
+    pub seconds: f64,
+    /// The algorithm's whole state, ready to breed the next generation.
+    pub algorithm: S,
+}
+
+impl<S: Serialize> Checkpoint<S> {
+    /// Writes the checkpoint atomically as JSON.
+    pub fn save(&self, path: &Path) -> Result<(), RunError> {
+        let text = serde_json::to_string(self).map_err(|e| RunError::Corrupt {
+            path: path.into(),
+            problem: format!("cannot serialise the checkpoint: {e}"),
+        })?;
+        write_atomic(path, text.as_bytes())
+    }
+}
+
+impl<S: DeserializeOwned> Checkpoint<S> {
+    /// Reads a checkpoint, refusing another format version or a malformed file.
+    pub fn load(path: &Path) -> Result<Self, RunError> {
+        let text = std::fs::read_to_string(path).map_err(|source| RunError::Io {
+            path: path.into(),
+            source,
+        })?;
+        let corrupt = |problem: String| RunError::Corrupt {
+            path: path.into(),
+            problem,
+        };
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| corrupt(format!("not JSON: {e}")))?;
+        match value.get("format").and_then(serde_json::Value::as_u64) {
+            Some(f) if f == u64::from(CHECKPOINT_FORMAT) => {}
+            Some(f) => {
+                return Err(corrupt(format!(
+                    "checkpoint format {f}, this bha-server reads format {CHECKPOINT_FORMAT}"
+                )))
+            }
+            None => return Err(corrupt("no checkpoint `format` field".into())),
+        }
+        let checkpoint: Self =
+            serde_json::from_str(&text).map_err(|e| corrupt(format!("malformed checkpoint: {e}")))?;
+        if checkpoint.history.len() != checkpoint.generations_done as usize {
+            return Err(corrupt(format!(
+                "{} history rows for {} completed generations",
+                checkpoint.history.len(),
+                checkpoint.generations_done
+            )));
+        }
+        Ok(checkpoint)
+    }
+}
+
+/// Lower-case hex SHA-256 of some bytes.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Checkpoint<Vec<f64>> {
+        Checkpoint {
+            format: CHECKPOINT_FORMAT,
+            config_sha256: sha256_hex(b"config"),
+            generations_done: 0,
+            history: vec![],
+            best_generation: None,
+            evaluations: 0,
+            failed: 0,
+            seconds: 0.5,
+            // Values whose shortest decimal form is long: they must come back bit for bit.
+            algorithm: vec![0.1 + 0.2, std::f64::consts::PI, 1e-310, -2.0 / 3.0],
+        }
+    }
+
+    #[test]
+    fn round_trips_bit_for_bit() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("checkpoint.json");
+        let c = sample();
+        c.save(&path).unwrap();
+        let back: Checkpoint<Vec<f64>> = Checkpoint::load(&path).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&back.algorithm), bits(&c.algorithm));
+        assert_eq!(back.config_sha256, c.config_sha256);
+    }
+
+    #[test]
+    fn refuses_torn_or_foreign_files_with_the_file_name() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("checkpoint.json");
+        std::fs::write(&path, "{\"format\": 1, \"config_sha").unwrap();
+        let err = Checkpoint::<Vec<f64>>::load(&path).unwrap_err().to_string();
+        assert!(err.contains("checkpoint.json") && err.contains("not JSON"), "{err}");
+        std::fs::write(&path, "{\"format\": 99}").unwrap();
+        let err = Checkpoint::<Vec<f64>>::load(&path).unwrap_err().to_string();
+        assert!(err.contains("format 99"), "{err}");
+        std::fs::write(&path, "{\"format\": 1}").unwrap();
+        let err = Checkpoint::<Vec<f64>>::load(&path).unwrap_err().to_string();
+        assert!(err.contains("malformed checkpoint"), "{err}");
+    }
+
+    #[test]
+    fn sha256_is_lower_hex() {
+        assert_eq!(
+            sha256_hex(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+    }
+}

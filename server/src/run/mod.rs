@@ -1,0 +1,83 @@
+//! The run directory of `bha-server evolve`: everything a run writes, and everything a stopped
+//! run needs to continue with `--resume`.
+//!
+//! ```text
+//! DIR/config.toml        the resolved run config (algorithm and its settings, profile and
+//!                        simulation settings, seed, sizes, morphology specs and hashes)
+//! DIR/morphologies.json  the morphologies as loaded, so a resume does not depend on the inputs
+//! DIR/checkpoint.json    after every generation: the serialised algorithm and the run's history
+//! DIR/generations.csv    one row per generation (see [`history`])
+//! DIR/best_genome.json   the fittest genome so far, with its fitness and generation
+//! DIR/best_offsets.txt   its phase offsets, one per lattice cell (z, y, x order, x fastest)
+//! DIR/best.vxa           the morphology with those offsets, for VoxCAD
+//! DIR/summary.json       written when the run completes
+//! ```
+//! With several morphologies the last two are written once per morphology,
+//! `best_offsets.<name>.txt` and `best.<name>.vxa`.
+//!
+//! Every file is written atomically ([`atomic::write_atomic`]), so a run killed at any moment
+//! leaves each file either in its previous or in its new state. The checkpoint is written first;
+//! the other per-generation files are derived from it and are rewritten from it on resume.
+
+pub mod atomic;
+pub mod checkpoint;
+
+pub mod dir;
+pub mod history;
+pub mod progress;
+pub mod summary;
+
+use std::path::PathBuf;
+
+/// What can go wrong with a run directory. Messages name the file or the field at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// `--resume` was given a directory that holds no run.
+    #[error("{}: not a run directory ({problem})", dir.display())]
+    NotARun {
+        /// The directory.
+        dir: PathBuf,
+        /// What is missing.
+        problem: String,
+    },
+    /// A new run was pointed at a directory that is already in use.
+    #[error("{}: {problem}", dir.display())]
+    DirInUse {
+        /// The directory.
+        dir: PathBuf,
+        /// Why it cannot be used.
+        problem: String,
+    },
+    /// A file of the run directory is malformed.
+    #[error("{}: {problem}", path.display())]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A flag given with `--resume` contradicts the stored run config.
+    #[error(
+        "--resume {}: {field} {given} does not match the run's {field} {stored} \
+         (config.toml); drop the flag to continue the run, or start a new run with --out",
+        dir.display()
+    )]
+    Mismatch {
+        /// The run directory.
+        dir: PathBuf,
+        /// The flag, e.g. `--seed`.
+        field: String,
+        /// The value stored in the run config.
+        stored: String,
+        /// The value given on the command line.
+        given: String,
+    },
+}

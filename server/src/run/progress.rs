@@ -1,0 +1,132 @@
+//! Progress of a run on stderr: a bar when stderr is a terminal, one plain line per generation
+//! otherwise (logs, CI, and the end-to-end tests, which read these lines).
+
+use std::io::IsTerminal;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::history::GenerationRow;
+
+/// What the progress line shows after a generation.
+#[derive(Clone, Debug)]
+pub struct GenerationProgress<'a> {
+    /// The generation's statistics.
+    pub row: &'a GenerationRow,
+    /// Number of generations the run will have in total.
+    pub total_generations: u32,
+    /// Evaluations per second of this generation (wall time).
+    pub evaluations_per_second: f64,
+    /// Workers serving the run: embedded local threads plus connected remote workers.
+    pub workers: usize,
+}
+
+/// Reports progress on stderr.
+pub struct Progress {
+    bar: Option<ProgressBar>,
+}
+
+impl Progress {
+    /// A reporter for a run of `total` generations of which `done` are already complete
+    /// (non-zero after `--resume`). Draws a bar only if stderr is a terminal.
+    pub fn new(total: u32, done: u32) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = ProgressBar::with_draw_target(
+                Some(u64::from(total)),
+                ProgressDrawTarget::stderr(),
+            );
+            let style = ProgressStyle::with_template(
+                "{spinner} gen {pos}/{len} [{bar:30}] {elapsed_precise} eta {eta} {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> ");
+            bar.set_style(style);
+            bar.set_position(u64::from(done));
+            bar
+        });
+        Self { bar }
+    }
+
+    /// Reports a finished generation.
+    pub fn generation(&self, p: &GenerationProgress<'_>) {
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(u64::from(p.row.generation) + 1);
+                bar.set_message(format!(
+                    "best {} mean {} | {:.1} evals/s | {} workers",
+                    fmt_fitness(p.row.best_so_far),
+                    fmt_fitness(p.row.mean),
+                    p.evaluations_per_second,
+                    p.workers
+                ));
+            }
+            None => eprintln!("{}", plain_line(p)),
+        }
+    }
+
+    /// Prints a message without disturbing the bar.
+    pub fn message(&self, text: &str) {
+        match &self.bar {
+            Some(bar) => bar.println(text),
+            None => eprintln!("{text}"),
+        }
+    }
+
+    /// Removes the bar (the final summary follows).
+    pub fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// The plain progress line of one generation, e.g.
+/// `generation 3/50 best 0.1234 best_so_far 0.1402 mean 0.0581 failed 0 evals/s 41.2 workers 2`.
+/// The generation number counts from 1 here (3/50 is the third of fifty).
+pub fn plain_line(p: &GenerationProgress<'_>) -> String {
+    format!(
+        "generation {}/{} best {} best_so_far {} mean {} failed {} evals/s {:.1} workers {}",
+        p.row.generation + 1,
+        p.total_generations,
+        fmt_fitness(p.row.best),
+        fmt_fitness(p.row.best_so_far),
+        fmt_fitness(p.row.mean),
+        p.row.failed,
+        p.evaluations_per_second,
+        p.workers
+    )
+}
+
+fn fmt_fitness(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.5}")).unwrap_or_else(|| "-".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plain_line_counts_generations_from_one_and_shows_missing_values() {
+        let row = GenerationRow {
+            generation: 2,
+            best: Some(0.123456),
+            mean: None,
+            median: None,
+            std: None,
+            best_so_far: Some(0.2),
+            species: 1,
+            evaluations: 20,
+            failed: 20,
+            seconds: 1.0,
+        };
+        let line = plain_line(&GenerationProgress {
+            row: &row,
+            total_generations: 5,
+            evaluations_per_second: 12.34,
+            workers: 3,
+        });
+        assert_eq!(
+            line,
+            "generation 3/5 best 0.12346 best_so_far 0.20000 mean - failed 20 evals/s 12.3 workers 3"
+        );
+    }
+}
