@@ -1,0 +1,28 @@
+# Multi-stage build of both bha binaries.
+#   docker build -f deploy/Dockerfile -t bha .
+# The image holds `bha-server` and `bha-worker`; the entrypoint is chosen per container
+# (see docker-compose.yml and k8s/). The paper's morphologies are not in the image: mount them
+# (e.g. -v "$PWD/../shared/morphologies:/data:ro") or use the built-in morphology.
+
+FROM rust:1-bookworm AS build
+WORKDIR /src
+# Everything the build needs; target/ and runs/ are excluded by .dockerignore.
+COPY Cargo.toml Cargo.lock ./
+COPY proto proto
+COPY common common
+COPY server server
+COPY worker worker
+COPY tests tests
+RUN cargo build --release --locked -p bha-server -p bha-worker \
+ && cp target/release/bha-server target/release/bha-worker /usr/local/bin/
+
+FROM debian:bookworm-slim
+RUN useradd --system --uid 10001 --create-home --home-dir /home/bha bha \
+ && mkdir -p /runs && chown bha /runs
+COPY --from=build /usr/local/bin/bha-server /usr/local/bin/bha-worker /usr/local/bin/
+COPY deploy/run-server.sh /usr/local/bin/bha-run-server
+USER bha
+WORKDIR /runs
+# Workers and the server speak gRPC on this port.
+EXPOSE 50051
+ENTRYPOINT ["bha-worker"]
