@@ -82,42 +82,57 @@ pub enum AlgorithmArg {
     Ga,
 }
 
+/// `evolve`: the run-defining flags are `Option`s so that `--resume` can tell a flag that was
+/// given (and must match the stored run) from one that was left out.
 #[derive(Debug, Args)]
+#[command(after_help = "Examples:\n  \
+    bha-server evolve --generations 20 --population 20\n  \
+    bha-server evolve --algorithm hyperneat --morphology catheter_1.json --morphology catheter_2.json\n  \
+    bha-server evolve --listen 0.0.0.0:50051 --token SECRET --local-workers 0   # remote workers\n  \
+    bha-server evolve --resume runs/neat-seed0")]
 pub struct EvolveArgs {
-    /// Controller designer.
-    #[arg(long, value_enum, default_value_t)]
-    pub algorithm: AlgorithmArg,
-    /// Morphologies (paper JSON, .vxa or `builtin:NAME`); several make the fitness their mean.
+    /// Controller designer [default: neat].
+    #[arg(long, value_enum)]
+    pub algorithm: Option<AlgorithmArg>,
+    /// Morphologies (paper JSON, .vxa or `builtin:NAME`); several make the fitness their mean
+    /// [default: the built-in morphology].
     #[arg(long, num_args = 1..)]
     pub morphology: Vec<String>,
-    /// Simulation profile.
-    #[arg(long, value_enum, default_value_t)]
-    pub profile: ProfileArg,
-    /// Number of generations (default: the paper's 200).
+    /// Simulation profile [default: paper].
+    #[arg(long, value_enum)]
+    pub profile: Option<ProfileArg>,
+    /// Number of generations [default: the paper's 200].
     #[arg(long)]
     pub generations: Option<u32>,
-    /// Population size (default: the paper's 50).
+    /// Population size, at least 2 [default: the paper's 50].
     #[arg(long)]
     pub population: Option<u32>,
-    /// Seed of the run's random number generator.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Run directory (default: `runs/<algorithm>-seed<S>`).
+    /// Seed of the run's random number generator [default: 0].
     #[arg(long)]
+    pub seed: Option<u64>,
+    /// Run directory, new or empty [default: `runs/<algorithm>-seed<S>`].
+    #[arg(long, conflicts_with = "resume")]
     pub out: Option<PathBuf>,
     /// Embedded local worker threads (default: one per core; 0 = remote workers only).
     #[arg(long)]
     pub local_workers: Option<usize>,
-    /// Accept remote workers on this address (e.g. 0.0.0.0:50051).
-    #[arg(long)]
+    /// Accept remote workers on this address (e.g. 0.0.0.0:50051; port 0 picks a free port).
+    /// The bound address is printed as `listening on ADDR` on stderr.
+    #[arg(long, requires = "token")]
     pub listen: Option<String>,
-    /// Shared token remote workers must present.
+    /// Shared token remote workers must present (required with --listen).
     #[arg(long, env = "BHA_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
-    /// Continue the stopped run in this directory.
+    /// Continue the stopped run in this directory from its last checkpoint. Flags that define
+    /// the run (algorithm, morphology, profile, sizes, seed) may be left out; given, they must
+    /// match the stored run.
     #[arg(long)]
     pub resume: Option<PathBuf>,
-    /// Report format.
+    /// How long a remote worker may hold a task before it is given to another worker, in ms
+    /// (tests shorten it to exercise hung workers).
+    #[arg(long, hide = true)]
+    pub lease_timeout_ms: Option<u64>,
+    /// Report format: `json` prints one summary object on stdout at the end.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
