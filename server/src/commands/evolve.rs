@@ -1,9 +1,336 @@
-//! `bha-server evolve`.
+//! `bha-server evolve`: parse (clap, in `cli.rs`) → validate into a typed [`Plan`] → act.
+//!
+//! Validation happens before anything is written or any socket is opened, so bad input leaves
+//! no trace. Acting starts the coordinator (embedded local workers and, with `--listen`, a gRPC
+//! endpoint for remote workers), then runs the [`Session`] to its last generation.
 
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Duration;
 
-use crate::cli::EvolveArgs;
+use anyhow::{bail, Context};
+use bha_sim::{Morphology, Profile, SimSettings};
 
-pub fn run(_args: EvolveArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("this command arrives with issue 5")
+use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
+use crate::coordinator::{Coordinator, CoordinatorConfig};
+use crate::input;
+use crate::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
+use crate::run::designer::{AlgorithmKind, Designer, DesignerSettings};
+use crate::run::dir::RunDir;
+use crate::run::progress::Progress;
+use crate::run::session::{morphology_sha256, Ending, Session};
+
+/// The morphology of a run when no `--morphology` is given.
+pub const DEFAULT_MORPHOLOGY: &str = "builtin:bender";
+
+/// Exit code of a run stopped by SIGINT/SIGTERM (128 + SIGINT), resumable.
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// Where evaluations run.
+#[derive(Clone, Debug)]
+pub struct Workers {
+    /// Embedded local worker threads.
+    pub local: usize,
+    /// Address to accept remote workers on.
+    pub listen: Option<SocketAddr>,
+    /// Token remote workers must present.
+    pub token: Option<String>,
+    /// How long a remote worker may hold a task before it is re-dispatched.
+    pub lease_timeout: Option<Duration>,
+}
+
+/// What to run: a new run or the continuation of a stopped one.
+pub enum Start {
+    /// A new run in an empty directory.
+    New {
+        /// The run directory (created, empty).
+        dir: RunDir,
+        /// The resolved config.
+        config: RunConfig,
+        /// The loaded morphologies.
+        morphologies: Vec<Morphology>,
+    },
+    /// `--resume`.
+    Resume(Session),
+}
+
+/// A validated `evolve` command line.
+pub struct Plan {
+    /// New run or resume.
+    pub start: Start,
+    /// Workers.
+    pub workers: Workers,
+    /// Report format.
+    pub format: Format,
+}
+
+pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
+    let plan = Plan::from_args(args)?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("start the async runtime")?;
+    runtime.block_on(execute(plan))
+}
+
+impl Plan {
+    /// Validates the arguments: every check that can fail happens here, before acting.
+    pub fn from_args(args: EvolveArgs) -> anyhow::Result<Self> {
+        let workers = validate_workers(&args)?;
+        if let Some(p) = args.population {
+            if p < 2 {
+                bail!("--population {p}: a population needs at least 2 genomes");
+            }
+        }
+        if args.generations == Some(0) {
+            bail!("--generations 0: a run needs at least 1 generation");
+        }
+        let algorithm = args.algorithm.map(algorithm_kind);
+        let profile = args.profile.map(profile);
+        let start = match &args.resume {
+            Some(dir) => {
+                let morphologies = if args.morphology.is_empty() {
+                    None
+                } else {
+                    Some(
+                        load_morphologies(&args.morphology)?
+                            .iter()
+                            .zip(&args.morphology)
+                            .map(|(m, spec)| (spec.clone(), morphology_sha256(m)))
+                            .collect(),
+                    )
+                };
+                let flags = RunFlags {
+                    algorithm,
+                    profile,
+                    generations: args.generations,
+                    population: args.population.map(|p| p as usize),
+                    seed: args.seed,
+                    morphologies,
+                };
+                Start::Resume(Session::open(RunDir::open(dir)?, &flags)?)
+            }
+            None => {
+                let algorithm = algorithm.unwrap_or(AlgorithmKind::Neat);
+                let seed = args.seed.unwrap_or(0);
+                let specs = if args.morphology.is_empty() {
+                    vec![DEFAULT_MORPHOLOGY.to_string()]
+                } else {
+                    args.morphology.clone()
+                };
+                let morphologies = load_morphologies(&specs)?;
+                let profile = profile.unwrap_or(Profile::Paper);
+                let mut designer = DesignerSettings::paper(algorithm);
+                if let Some(p) = args.population {
+                    designer.set_population(p as usize);
+                }
+                designer
+                    .validate(&morphologies)
+                    .context("the algorithm's settings")?;
+                let simulation = SimSettings::for_profile(profile);
+                let config = RunConfig {
+                    run: RunSection {
+                        format: CONFIG_FORMAT,
+                        bha_version: env!("CARGO_PKG_VERSION").into(),
+                        algorithm,
+                        seed,
+                        generations: args.generations.unwrap_or(200),
+                        population: designer.population(),
+                        profile,
+                    },
+                    morphologies: specs
+                        .iter()
+                        .zip(&morphologies)
+                        .map(|(spec, m)| MorphologyRef {
+                            spec: spec.clone(),
+                            name: m.name.clone(),
+                            sha256: morphology_sha256(m),
+                        })
+                        .collect(),
+                    simulation,
+                    designer,
+                };
+                let out = args
+                    .out
+                    .clone()
+                    .unwrap_or_else(|| PathBuf::from(format!("runs/{algorithm}-seed{seed}")));
+                Start::New {
+                    dir: RunDir::create(&out)?,
+                    config,
+                    morphologies,
+                }
+            }
+        };
+        Ok(Self {
+            start,
+            workers,
+            format: args.format,
+        })
+    }
+}
+
+fn validate_workers(args: &EvolveArgs) -> anyhow::Result<Workers> {
+    let listen = match &args.listen {
+        None => None,
+        Some(text) => Some(
+            text.to_socket_addrs()
+                .ok()
+                .and_then(|mut a| a.next())
+                .with_context(|| {
+                    format!("--listen {text}: not an address like 0.0.0.0:50051 or 127.0.0.1:0")
+                })?,
+        ),
+    };
+    let token = args.token.clone();
+    if listen.is_some() {
+        match &token {
+            None => bail!("--listen needs --token (or BHA_TOKEN): remote workers must authenticate"),
+            Some(t) if t.trim().is_empty() => bail!("--token: the token is empty"),
+            Some(_) => {}
+        }
+    }
+    let local = args.local_workers.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    if local == 0 && listen.is_none() {
+        bail!("--local-workers 0 leaves no worker: add --listen ADDR --token T for remote workers");
+    }
+    if args.lease_timeout_ms == Some(0) {
+        bail!("--lease-timeout-ms 0: a lease must last at least 1 ms");
+    }
+    Ok(Workers {
+        local,
+        listen,
+        token,
+        lease_timeout: args.lease_timeout_ms.map(Duration::from_millis),
+    })
+}
+
+fn load_morphologies(specs: &[String]) -> anyhow::Result<Vec<Morphology>> {
+    specs
+        .iter()
+        .map(|spec| input::load_morphology(spec).with_context(|| format!("--morphology {spec}")))
+        .collect()
+}
+
+fn algorithm_kind(a: AlgorithmArg) -> AlgorithmKind {
+    match a {
+        AlgorithmArg::Neat => AlgorithmKind::Neat,
+        AlgorithmArg::Hyperneat => AlgorithmKind::HyperNeat,
+        AlgorithmArg::Ga => AlgorithmKind::Ga,
+    }
+}
+
+fn profile(p: ProfileArg) -> Profile {
+    match p {
+        ProfileArg::Paper => Profile::Paper,
+        ProfileArg::Physical => Profile::Physical,
+    }
+}
+
+async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
+    let mut session = match plan.start {
+        Start::Resume(session) => session,
+        Start::New {
+            dir,
+            config,
+            morphologies,
+        } => {
+            let designer = Designer::new(&config.designer, config.run.seed, &morphologies)?;
+            Session::create(dir, config, morphologies, designer)?
+        }
+    };
+    let progress = Progress::new(
+        session.config.run.generations,
+        session.checkpoint.generations_done,
+    );
+    if session.is_complete() {
+        progress.message(&format!(
+            "{}: the run is already complete",
+            session.dir.root().display()
+        ));
+        report(&session.summary(), plan.format)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    if session.checkpoint.generations_done > 0 {
+        progress.message(&format!(
+            "resuming {} after generation {} of {}",
+            session.dir.root().display(),
+            session.checkpoint.generations_done,
+            session.config.run.generations
+        ));
+    }
+    let w = &plan.workers;
+    let mut config = CoordinatorConfig {
+        listen: w.listen,
+        token: w.token.clone(),
+        local_workers: w.local,
+        ..CoordinatorConfig::default()
+    };
+    if let Some(t) = w.lease_timeout {
+        config.lease_timeout = t;
+    }
+    let coordinator = Coordinator::start(config)
+        .await
+        .context("start the coordinator")?;
+    if let Some(addr) = coordinator.local_addr() {
+        progress.message(&format!("listening on {addr}"));
+    }
+    let ending = session
+        .run(&coordinator, w.local, &progress, shutdown_signal())
+        .await;
+    progress.finish();
+    coordinator.shutdown().await;
+    match ending? {
+        Ending::Complete(summary) => {
+            report(&summary, plan.format)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Ending::Interrupted(done) => {
+            eprintln!(
+                "interrupted after {done} complete generations; continue with \
+                 `bha-server evolve --resume {}`",
+                session.dir.root().display()
+            );
+            Ok(ExitCode::from(EXIT_INTERRUPTED))
+        }
+    }
+}
+
+fn report(summary: &crate::run::summary::Summary, format: Format) -> anyhow::Result<()> {
+    match format {
+        Format::Text => println!("{}", summary.text()),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string(summary).context("serialise the summary")?
+        ),
+    }
+    Ok(())
+}
+
+/// Resolves on SIGINT or SIGTERM.
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        if tokio::signal::ctrl_c().await.is_err() {
+            std::future::pending::<()>().await;
+        }
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        () = ctrl_c => {}
+        () = term => {}
+    }
 }

@@ -1,0 +1,175 @@
+//! The resolved run config, `config.toml`: every value a run depends on, written before the
+//! first generation, read back by `--resume`.
+
+use std::fmt::Display;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use bha_sim::{Profile, SimSettings};
+
+use super::designer::{AlgorithmKind, DesignerSettings};
+use super::RunError;
+
+/// Version of the config layout; another version is refused on resume.
+pub const CONFIG_FORMAT: u32 = 1;
+
+/// The whole resolved config of a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunConfig {
+    /// Sizes, seed, algorithm and profile.
+    pub run: RunSection,
+    /// The morphologies the fitness is averaged over, in order.
+    pub morphologies: Vec<MorphologyRef>,
+    /// Every simulation setting (the profile's preset as resolved).
+    pub simulation: SimSettings,
+    /// The algorithm's settings and how its genomes are decoded into phase offsets.
+    pub designer: DesignerSettings,
+}
+
+/// The `[run]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunSection {
+    /// [`CONFIG_FORMAT`] of the writer.
+    pub format: u32,
+    /// Version of the bha-server that started the run (informative).
+    pub bha_version: String,
+    /// The controller designer.
+    pub algorithm: AlgorithmKind,
+    /// Seed of the run's random number generator.
+    pub seed: u64,
+    /// Generations to evaluate.
+    pub generations: u32,
+    /// Genomes per generation.
+    pub population: usize,
+    /// Simulation profile (also inside `[simulation]`; repeated here for readers).
+    pub profile: Profile,
+}
+
+/// One `[[morphologies]]` entry.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct MorphologyRef {
+    /// The `--morphology` value as given.
+    pub spec: String,
+    /// The morphology's name.
+    pub name: String,
+    /// SHA-256 of the loaded morphology (its JSON form in `morphologies.json`).
+    pub sha256: String,
+}
+
+/// The run-defining flags of a command line, each `None` when it was not given. With
+/// `--resume` each given flag must match the stored config.
+#[derive(Clone, Debug, Default)]
+pub struct RunFlags {
+    /// `--algorithm`.
+    pub algorithm: Option<AlgorithmKind>,
+    /// `--profile`.
+    pub profile: Option<Profile>,
+    /// `--generations`.
+    pub generations: Option<u32>,
+    /// `--population`.
+    pub population: Option<usize>,
+    /// `--seed`.
+    pub seed: Option<u64>,
+    /// `--morphology` values with the SHA-256 of what they load, when given.
+    pub morphologies: Option<Vec<(String, String)>>,
+}
+
+impl RunConfig {
+    /// The TOML text of `config.toml`.
+    pub fn to_toml(&self) -> Result<String, RunError> {
+        toml::to_string(self).map_err(|e| RunError::Corrupt {
+            path: "config.toml".into(),
+            problem: format!("cannot serialise the run config: {e}"),
+        })
+    }
+
+    /// Parses `config.toml` (`path` names the file in errors).
+    pub fn from_toml(text: &str, path: &Path) -> Result<Self, RunError> {
+        let corrupt = |problem: String| RunError::Corrupt {
+            path: path.into(),
+            problem,
+        };
+        let config: Self = toml::from_str(text).map_err(|e| corrupt(e.to_string()))?;
+        if config.run.format != CONFIG_FORMAT {
+            return Err(corrupt(format!(
+                "[run] format {} is not the format {CONFIG_FORMAT} this bha-server reads",
+                config.run.format
+            )));
+        }
+        if config.morphologies.is_empty() {
+            return Err(corrupt("no [[morphologies]] entry".into()));
+        }
+        Ok(config)
+    }
+
+    /// Checks that every flag given with `--resume` agrees with this stored config.
+    pub fn check_flags(&self, dir: &Path, flags: &RunFlags) -> Result<(), RunError> {
+        fn check<T: PartialEq + Display>(
+            dir: &Path,
+            field: &str,
+            stored: &T,
+            given: Option<&T>,
+        ) -> Result<(), RunError> {
+            match given {
+                Some(g) if g != stored => Err(RunError::Mismatch {
+                    dir: dir.into(),
+                    field: field.into(),
+                    stored: stored.to_string(),
+                    given: g.to_string(),
+                }),
+                _ => Ok(()),
+            }
+        }
+        let r = &self.run;
+        check(dir, "--algorithm", &r.algorithm, flags.algorithm.as_ref())?;
+        check(
+            dir,
+            "--profile",
+            &profile_name(r.profile),
+            flags.profile.map(profile_name).as_ref(),
+        )?;
+        check(dir, "--generations", &r.generations, flags.generations.as_ref())?;
+        check(dir, "--population", &r.population, flags.population.as_ref())?;
+        check(dir, "--seed", &r.seed, flags.seed.as_ref())?;
+        if let Some(given) = &flags.morphologies {
+            let stored_specs = self.specs();
+            let given_specs = given
+                .iter()
+                .map(|(s, _)| s.as_str())
+                .collect::<Vec<_>>()
+                .join(" ");
+            let same = given.len() == self.morphologies.len()
+                && given
+                    .iter()
+                    .zip(&self.morphologies)
+                    .all(|((_, hash), m)| *hash == m.sha256);
+            if !same {
+                return Err(RunError::Mismatch {
+                    dir: dir.into(),
+                    field: "--morphology".into(),
+                    stored: stored_specs,
+                    given: format!("{given_specs} (different contents)"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The morphology specs, space separated (for messages).
+    pub fn specs(&self) -> String {
+        self.morphologies
+            .iter()
+            .map(|m| m.spec.as_str())
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+}
+
+/// `paper` or `physical`.
+pub fn profile_name(p: Profile) -> String {
+    match p {
+        Profile::Paper => "paper".into(),
+        Profile::Physical => "physical".into(),
+    }
+}

@@ -1,0 +1,260 @@
+//! One session of a run: from a fresh start or a checkpoint to the last generation (or an
+//! interruption). Asks the designer for genomes, has the coordinator evaluate them, tells the
+//! designer, and writes the checkpoint and the derived files after every generation.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Context;
+use bha_evo::Evaluation;
+use bha_sim::Morphology;
+use bha_worker::{EvalContext, SimulationContext};
+
+use super::checkpoint::{sha256_hex, Checkpoint, CHECKPOINT_FORMAT};
+use super::config::{profile_name, RunConfig, RunFlags};
+use super::designer::Designer;
+use super::dir::RunDir;
+use super::history::{render_csv, GenerationRow};
+use super::progress::{GenerationProgress, Progress};
+use super::summary::Summary;
+use super::{atomic::write_atomic, best, RunError};
+use crate::coordinator::Coordinator;
+
+/// A run ready to evaluate its next generation.
+pub struct Session {
+    /// The run directory.
+    pub dir: RunDir,
+    /// The resolved config (as in `config.toml`).
+    pub config: RunConfig,
+    /// The morphologies, in config order.
+    pub morphologies: Vec<Morphology>,
+    /// The state after the last completed generation.
+    pub checkpoint: Checkpoint<Designer>,
+}
+
+/// How a session ended.
+pub enum Ending {
+    /// Every generation is evaluated.
+    Complete(Summary),
+    /// Interrupted (SIGINT/SIGTERM) after this many completed generations.
+    Interrupted(u32),
+}
+
+impl Session {
+    /// Starts a new run in an empty `dir`: writes the config, the morphologies and the
+    /// checkpoint of generation 0 before anything is evaluated.
+    pub fn create(
+        dir: RunDir,
+        config: RunConfig,
+        morphologies: Vec<Morphology>,
+        designer: Designer,
+    ) -> anyhow::Result<Self> {
+        let config_text = config.to_toml()?;
+        let morph_text =
+            serde_json::to_string(&morphologies).context("serialise the morphologies")?;
+        write_atomic(&dir.morphologies(), morph_text.as_bytes())?;
+        let checkpoint = Checkpoint {
+            format: CHECKPOINT_FORMAT,
+            config_sha256: sha256_hex(config_text.as_bytes()),
+            generations_done: 0,
+            history: Vec::new(),
+            best_generation: None,
+            evaluations: 0,
+            failed: 0,
+            seconds: 0.0,
+            algorithm: designer,
+        };
+        checkpoint.save(&dir.checkpoint())?;
+        write_atomic(&dir.generations_csv(), render_csv(&[]).as_bytes())?;
+        // The config goes last: a directory with a config.toml is a complete, resumable run.
+        write_atomic(&dir.config(), config_text.as_bytes())?;
+        Ok(Self {
+            dir,
+            config,
+            morphologies,
+            checkpoint,
+        })
+    }
+
+    /// Opens a stopped run for `--resume`: reads its config, morphologies and checkpoint, and
+    /// refuses an edited config, changed morphologies, or `flags` that contradict the run.
+    pub fn open(dir: RunDir, flags: &RunFlags) -> anyhow::Result<Self> {
+        let config_path = dir.config();
+        let config_text = std::fs::read_to_string(&config_path).map_err(|source| RunError::Io {
+            path: config_path.clone(),
+            source,
+        })?;
+        let config = RunConfig::from_toml(&config_text, &config_path)?;
+        config.check_flags(dir.root(), flags)?;
+        let checkpoint: Checkpoint<Designer> = Checkpoint::load(&dir.checkpoint())?;
+        if checkpoint.config_sha256 != sha256_hex(config_text.as_bytes()) {
+            return Err(RunError::Corrupt {
+                path: config_path,
+                problem: "changed since the run started (its SHA-256 differs from the \
+                          checkpoint's); restore it or start a new run"
+                    .into(),
+            }
+            .into());
+        }
+        let morph_path = dir.morphologies();
+        let morph_text = std::fs::read_to_string(&morph_path).map_err(|source| RunError::Io {
+            path: morph_path.clone(),
+            source,
+        })?;
+        let morphologies: Vec<Morphology> =
+            serde_json::from_str(&morph_text).map_err(|e| RunError::Corrupt {
+                path: morph_path.clone(),
+                problem: e.to_string(),
+            })?;
+        let hashes_match = morphologies.len() == config.morphologies.len()
+            && morphologies
+                .iter()
+                .zip(&config.morphologies)
+                .all(|(m, r)| morphology_sha256(m) == r.sha256);
+        if !hashes_match {
+            return Err(RunError::Corrupt {
+                path: morph_path,
+                problem: "does not match the [[morphologies]] hashes of config.toml".into(),
+            }
+            .into());
+        }
+        if checkpoint.generations_done > config.run.generations {
+            return Err(RunError::Corrupt {
+                path: dir.checkpoint(),
+                problem: format!(
+                    "{} generations done, more than the run's {}",
+                    checkpoint.generations_done, config.run.generations
+                ),
+            }
+            .into());
+        }
+        let session = Self {
+            dir,
+            config,
+            morphologies,
+            checkpoint,
+        };
+        session.write_derived()?;
+        Ok(session)
+    }
+
+    /// Whether every generation has been evaluated.
+    pub fn is_complete(&self) -> bool {
+        self.checkpoint.generations_done >= self.config.run.generations
+    }
+
+    /// Rewrites the files derived from the checkpoint (a run killed between writing the
+    /// checkpoint and these files is consistent again).
+    pub fn write_derived(&self) -> anyhow::Result<()> {
+        write_atomic(
+            &self.dir.generations_csv(),
+            render_csv(&self.checkpoint.history).as_bytes(),
+        )?;
+        best::write_best(self)?;
+        Ok(())
+    }
+
+    /// Evaluates the remaining generations on `coordinator`, reporting to `progress`; stops
+    /// early (after the last checkpoint) when `interrupted` resolves.
+    pub async fn run(
+        &mut self,
+        coordinator: &Coordinator,
+        local_workers: usize,
+        progress: &Progress,
+        interrupted: impl std::future::Future<Output = ()>,
+    ) -> anyhow::Result<Ending> {
+        let context = Arc::new(EvalContext::Simulation(SimulationContext {
+            morphologies: self.morphologies.clone(),
+            settings: self.config.simulation.clone(),
+            controller: self.config.designer.controller_spec(),
+        }));
+        tokio::pin!(interrupted);
+        while !self.is_complete() {
+            let start = Instant::now();
+            let genomes = self.checkpoint.algorithm.genomes();
+            let count = genomes.len();
+            let outcomes = tokio::select! {
+                outcomes = coordinator.evaluate_generation(Arc::clone(&context), genomes) => {
+                    outcomes.context("evaluate a generation")?
+                }
+                () = &mut interrupted => {
+                    return Ok(Ending::Interrupted(self.checkpoint.generations_done));
+                }
+            };
+            anyhow::ensure!(
+                outcomes.len() == count,
+                "the coordinator returned {} results for {count} genomes",
+                outcomes.len()
+            );
+            let evaluations: Vec<Evaluation> =
+                outcomes.into_iter().map(|o| o.evaluation).collect();
+            let previous_best = self.checkpoint.algorithm.best_fitness();
+            let report = self.checkpoint.algorithm.tell(&evaluations)?;
+            let best_now = self.checkpoint.algorithm.best_fitness();
+            let improved = match (previous_best, best_now) {
+                (None, Some(_)) => true,
+                (Some(p), Some(b)) => b > p,
+                _ => false,
+            };
+            if improved {
+                self.checkpoint.best_generation = Some(report.generation);
+            }
+            let seconds = start.elapsed().as_secs_f64();
+            let row = GenerationRow::new(&report, best_now, seconds);
+            let c = &mut self.checkpoint;
+            c.generations_done += 1;
+            c.evaluations += report.evaluations as u64;
+            c.failed += report.failed as u64;
+            c.seconds += seconds;
+            c.history.push(row.clone());
+            c.save(&self.dir.checkpoint())?;
+            write_atomic(
+                &self.dir.generations_csv(),
+                render_csv(&self.checkpoint.history).as_bytes(),
+            )?;
+            if improved {
+                best::write_best(self)?;
+            }
+            progress.generation(&GenerationProgress {
+                row: &row,
+                total_generations: self.config.run.generations,
+                evaluations_per_second: count as f64 / seconds.max(1e-9),
+                workers: local_workers + coordinator.connected_workers(),
+            });
+        }
+        let summary = self.summary();
+        let text = serde_json::to_string_pretty(&summary).context("serialise the summary")?;
+        write_atomic(&self.dir.summary(), text.as_bytes())?;
+        Ok(Ending::Complete(summary))
+    }
+
+    /// The summary of the run so far.
+    pub fn summary(&self) -> Summary {
+        let c = &self.checkpoint;
+        Summary {
+            algorithm: self.config.run.algorithm.to_string(),
+            profile: profile_name(self.config.run.profile),
+            seed: self.config.run.seed,
+            best_fitness_voxels: c.algorithm.best_fitness(),
+            best_generation: c.best_generation,
+            generations: c.generations_done,
+            population: self.config.run.population,
+            evaluations: c.evaluations,
+            failed: c.failed,
+            seconds: c.seconds,
+            evaluations_per_second: if c.seconds > 0.0 {
+                c.evaluations as f64 / c.seconds
+            } else {
+                0.0
+            },
+            out: self.dir.root().to_path_buf(),
+        }
+    }
+}
+
+/// SHA-256 of a morphology's JSON form: what `config.toml` records to recognise it.
+pub fn morphology_sha256(morphology: &Morphology) -> String {
+    // Serialising plain data (numbers, strings, maps with string-like keys) cannot fail.
+    let json = serde_json::to_string(morphology).unwrap_or_default();
+    sha256_hex(json.as_bytes())
+}

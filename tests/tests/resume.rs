@@ -1,0 +1,121 @@
+//! Resume: a server killed with `kill -9` in mid-run continues from its last checkpoint with
+//! `--resume` and ends bit-identical to the uninterrupted run; a directory that holds no run,
+//! or flags that contradict the stored run, are refused with a clear message.
+
+use std::path::Path;
+
+use bha_tests::{binary, run_result, short_run_args, summary, Proc, Signal, TIMEOUT};
+
+fn server(name: &str, args: &[String]) -> Proc {
+    Proc::spawn(name, &binary("bha-server"), args)
+}
+
+fn embedded(out: &Path) -> Vec<String> {
+    let mut args = short_run_args(out);
+    args.extend(["--local-workers".into(), "1".into()]);
+    args
+}
+
+fn resume_args(dir: &Path, extra: &[&str]) -> Vec<String> {
+    let mut args = vec![
+        "evolve".to_string(),
+        "--resume".into(),
+        dir.display().to_string(),
+        "--local-workers".into(),
+        "1".into(),
+        "--format".into(),
+        "json".into(),
+    ];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args
+}
+
+#[test]
+fn a_killed_server_resumes_to_the_same_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let reference_dir = tmp.path().join("reference");
+    server("reference", &embedded(&reference_dir)).wait_success(TIMEOUT);
+    let reference = run_result(&reference_dir);
+
+    let dir = tmp.path().join("killed");
+    let mut first = server("first", &embedded(&dir));
+    first.wait_for_stderr("generation 2/5", TIMEOUT);
+    first.signal(Signal::Kill);
+    let status = first.wait(TIMEOUT);
+    assert!(!status.success(), "the server was killed: {status}");
+    // No torn or temporary file is left behind.
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.starts_with(".bha-tmp"), "temporary file left: {name}");
+    }
+
+    let mut second = server("resumed", &resume_args(&dir, &[]));
+    let line = second.wait_for_stderr("resuming", TIMEOUT);
+    let after: u32 = line
+        .split("after generation ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no generation count in {line:?}"));
+    assert!((2..5).contains(&after), "{line}");
+    let s = summary(&second.wait_success(TIMEOUT));
+    assert_eq!(s["generations"], 5, "{s}");
+    assert_eq!(s["evaluations"], 100, "{s}");
+    assert_eq!(run_result(&dir), reference);
+
+    // Resuming a finished run changes nothing and reports it again.
+    let mut third = server("finished", &resume_args(&dir, &[]));
+    let again = summary(&third.wait_success(TIMEOUT));
+    assert_eq!(again["best_fitness_voxels"], s["best_fitness_voxels"]);
+    assert_eq!(run_result(&dir), reference);
+}
+
+fn refused(args: &[String]) -> String {
+    let mut p = server("refused", args);
+    let status = p.wait(TIMEOUT);
+    assert!(!status.success(), "expected a refusal");
+    p.stderr_text()
+}
+
+#[test]
+fn resume_refuses_what_is_not_the_same_run() {
+    let tmp = tempfile::tempdir().unwrap();
+
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let err = refused(&resume_args(&empty, &[]));
+    assert!(err.contains("not a run directory"), "{err}");
+
+    let dir = tmp.path().join("tiny");
+    let mut args = short_run_args(&dir);
+    args.extend([
+        "--local-workers".into(),
+        "1".into(),
+        "--generations".into(),
+        "1".into(),
+        "--population".into(),
+        "4".into(),
+    ]);
+    server("tiny", &args).wait_success(TIMEOUT);
+
+    let err = refused(&resume_args(&dir, &["--seed", "8"]));
+    assert!(
+        err.contains("--seed 8 does not match the run's --seed 7"),
+        "{err}"
+    );
+    let err = refused(&resume_args(&dir, &["--algorithm", "ga"]));
+    assert!(err.contains("--algorithm"), "{err}");
+    let err = refused(&resume_args(&dir, &["--morphology", "builtin:bender"]));
+    assert!(err.contains("--morphology"), "{err}");
+
+    // A new run into the finished run's directory is refused, and points at --resume.
+    let err = refused(&args);
+    assert!(err.contains("--resume"), "{err}");
+
+    // An edited config is refused.
+    let config = dir.join("config.toml");
+    let text = std::fs::read_to_string(&config).unwrap();
+    std::fs::write(&config, text.replace("seed = 7", "seed = 9")).unwrap();
+    let err = refused(&resume_args(&dir, &[]));
+    assert!(err.contains("config.toml"), "{err}");
+}
