@@ -239,7 +239,7 @@ async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
             config,
             morphologies,
         } => {
-            let designer = Designer::new(&config.designer, config.run.seed, &morphologies)?;
+            let designer = Designer::new(&config.designer, config.run.seed)?;
             Session::create(dir, config, morphologies, designer)?
         }
     };

@@ -20,11 +20,14 @@
 //! the other per-generation files are derived from it and are rewritten from it on resume.
 
 pub mod atomic;
+pub mod best;
 pub mod checkpoint;
-
+pub mod config;
+pub mod designer;
 pub mod dir;
 pub mod history;
 pub mod progress;
+pub mod session;
 pub mod summary;
 
 use std::path::PathBuf;

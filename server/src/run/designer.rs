@@ -1,0 +1,234 @@
+//! The controller designer of a run: NEAT, HyperNEAT (the same NEAT over CPPN genomes, decoded
+//! through a substrate) or the standard GA, behind one type the session drives, checkpoints and
+//! turns into wire genomes.
+
+use std::fmt;
+
+use bha_evo::ga::{GaConfig, StandardGa};
+use bha_evo::hyperneat::HyperNeatSettings;
+use bha_evo::{Algorithm, ControllerSettings, EvoError, Evaluation, GenerationReport, Neat, NeatConfig};
+use bha_sim::Morphology;
+use bha_worker::{ControllerSpec, TaskGenome};
+use serde::{Deserialize, Serialize};
+
+/// Which designer a run uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AlgorithmKind {
+    /// NEAT: a CPPN maps each cell's (x, y, z, material) to its phase offset.
+    #[serde(rename = "neat")]
+    Neat,
+    /// HyperNEAT: a CPPN paints the weights of the substrate network, which maps the cells.
+    #[serde(rename = "hyperneat")]
+    HyperNeat,
+    /// The standard GA over the phase offsets themselves.
+    #[serde(rename = "ga")]
+    Ga,
+}
+
+impl fmt::Display for AlgorithmKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            AlgorithmKind::Neat => "neat",
+            AlgorithmKind::HyperNeat => "hyperneat",
+            AlgorithmKind::Ga => "ga",
+        })
+    }
+}
+
+/// The designer's settings, as written in `config.toml` (`[designer]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "algorithm")]
+pub enum DesignerSettings {
+    /// NEAT and the CPPN decoding of its genomes.
+    #[serde(rename = "neat")]
+    Neat {
+        /// The NEAT configuration (neat-python's, paper preset).
+        neat: NeatConfig,
+        /// How a CPPN becomes phase offsets.
+        controller: ControllerSettings,
+    },
+    /// HyperNEAT: NEAT over CPPN genomes and the substrate decoding.
+    #[serde(rename = "hyperneat")]
+    HyperNeat {
+        /// The NEAT configuration of the CPPNs.
+        neat: NeatConfig,
+        /// Substrate and weight mapping.
+        hyperneat: HyperNeatSettings,
+    },
+    /// The standard GA.
+    #[serde(rename = "ga")]
+    Ga {
+        /// GA settings.
+        ga: GaConfig,
+    },
+}
+
+impl DesignerSettings {
+    /// The paper's settings of a designer.
+    pub fn paper(kind: AlgorithmKind) -> Self {
+        match kind {
+            AlgorithmKind::Neat => DesignerSettings::Neat {
+                neat: NeatConfig::paper(),
+                controller: ControllerSettings::paper(),
+            },
+            AlgorithmKind::HyperNeat => DesignerSettings::HyperNeat {
+                neat: NeatConfig::paper_hyperneat(),
+                hyperneat: HyperNeatSettings::paper(),
+            },
+            AlgorithmKind::Ga => DesignerSettings::Ga {
+                ga: GaConfig::paper(),
+            },
+        }
+    }
+
+    /// Which designer these settings are for.
+    pub fn kind(&self) -> AlgorithmKind {
+        match self {
+            DesignerSettings::Neat { .. } => AlgorithmKind::Neat,
+            DesignerSettings::HyperNeat { .. } => AlgorithmKind::HyperNeat,
+            DesignerSettings::Ga { .. } => AlgorithmKind::Ga,
+        }
+    }
+
+    /// Genomes per generation.
+    pub fn population(&self) -> usize {
+        match self {
+            DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. } => {
+                neat.pop_size
+            }
+            DesignerSettings::Ga { ga } => ga.population_size,
+        }
+    }
+
+    /// Sets the genomes per generation (`--population`).
+    pub fn set_population(&mut self, n: usize) {
+        match self {
+            DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. } => {
+                neat.pop_size = n;
+            }
+            DesignerSettings::Ga { ga } => ga.population_size = n,
+        }
+    }
+
+    /// Fits the settings to the morphologies (the GA's genome is one offset per lattice cell)
+    /// and checks every value.
+    pub fn validate(&mut self, morphologies: &[Morphology]) -> Result<(), EvoError> {
+        match self {
+            DesignerSettings::Neat { neat, controller } => {
+                neat.validate()?;
+                controller.validate(&neat.genome)
+            }
+            DesignerSettings::HyperNeat { neat, hyperneat } => {
+                neat.validate()?;
+                hyperneat.validate()
+            }
+            DesignerSettings::Ga { ga } => {
+                let cells = morphologies.first().map_or(0, Morphology::cell_count);
+                if let Some(m) = morphologies.iter().find(|m| m.cell_count() != cells) {
+                    return Err(EvoError::Config {
+                        field: "--morphology".into(),
+                        problem: format!(
+                            "the GA evolves one offset per lattice cell, so every morphology \
+                             needs the same lattice; {} has {} cells, the first has {cells}",
+                            m.name,
+                            m.cell_count()
+                        ),
+                    });
+                }
+                ga.genome_length = cells;
+                ga.validate()
+            }
+        }
+    }
+
+    /// How workers decode this designer's genomes.
+    pub fn controller_spec(&self) -> ControllerSpec {
+        match self {
+            DesignerSettings::Neat { controller, .. } => ControllerSpec::Neat(controller.clone()),
+            DesignerSettings::HyperNeat { hyperneat, .. } => {
+                ControllerSpec::HyperNeat(hyperneat.clone())
+            }
+            DesignerSettings::Ga { .. } => ControllerSpec::Ga,
+        }
+    }
+}
+
+/// The state of a run's designer: serialised whole into every checkpoint.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum Designer {
+    /// NEAT.
+    #[serde(rename = "neat")]
+    Neat(Neat),
+    /// HyperNEAT (NEAT over CPPNs).
+    #[serde(rename = "hyperneat")]
+    HyperNeat(Neat),
+    /// The standard GA.
+    #[serde(rename = "ga")]
+    Ga(StandardGa),
+}
+
+impl Designer {
+    /// A new designer at generation 0.
+    pub fn new(settings: &DesignerSettings, seed: u64) -> Result<Self, EvoError> {
+        Ok(match settings {
+            DesignerSettings::Neat { neat, .. } => Designer::Neat(Neat::new(neat.clone(), seed)?),
+            DesignerSettings::HyperNeat { neat, .. } => {
+                Designer::HyperNeat(Neat::new(neat.clone(), seed)?)
+            }
+            DesignerSettings::Ga { ga } => Designer::Ga(StandardGa::new(ga.clone(), seed)?),
+        })
+    }
+
+    /// Which designer this is.
+    pub fn kind(&self) -> AlgorithmKind {
+        match self {
+            Designer::Neat(_) => AlgorithmKind::Neat,
+            Designer::HyperNeat(_) => AlgorithmKind::HyperNeat,
+            Designer::Ga(_) => AlgorithmKind::Ga,
+        }
+    }
+
+    /// Index of the generation to evaluate next.
+    pub fn generation(&self) -> u32 {
+        match self {
+            Designer::Neat(a) | Designer::HyperNeat(a) => a.generation(),
+            Designer::Ga(a) => a.generation(),
+        }
+    }
+
+    /// The current generation as wire genomes, in population order.
+    pub fn genomes(&self) -> Vec<TaskGenome> {
+        match self {
+            Designer::Neat(a) => a.population().iter().cloned().map(TaskGenome::Neat).collect(),
+            Designer::HyperNeat(a) => a
+                .population()
+                .iter()
+                .cloned()
+                .map(TaskGenome::HyperNeat)
+                .collect(),
+            Designer::Ga(a) => a.population().iter().cloned().map(TaskGenome::Ga).collect(),
+        }
+    }
+
+    /// Tells the evaluations of [`Designer::genomes`] and breeds the next generation.
+    pub fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
+        match self {
+            Designer::Neat(a) | Designer::HyperNeat(a) => a.tell(evaluations),
+            Designer::Ga(a) => a.tell(evaluations),
+        }
+    }
+
+    /// The best fitness seen so far, in voxel lengths.
+    pub fn best_fitness(&self) -> Option<f64> {
+        self.best().map(|(_, f)| f)
+    }
+
+    /// The best genome seen so far, as a wire genome, and its fitness.
+    pub fn best(&self) -> Option<(TaskGenome, f64)> {
+        match self {
+            Designer::Neat(a) => a.best().map(|(g, f)| (TaskGenome::Neat(g.clone()), f)),
+            Designer::HyperNeat(a) => a.best().map(|(g, f)| (TaskGenome::HyperNeat(g.clone()), f)),
+            Designer::Ga(a) => a.best().map(|(g, f)| (TaskGenome::Ga(g.clone()), f)),
+        }
+    }
+}
