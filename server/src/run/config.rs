@@ -97,6 +97,20 @@ impl RunConfig {
                 config.run.format
             )));
         }
+        if config.designer.kind() != config.run.algorithm {
+            return Err(corrupt(format!(
+                "[run] algorithm is {} but [designer] holds {} settings",
+                config.run.algorithm,
+                config.designer.kind()
+            )));
+        }
+        if config.designer.population() != config.run.population {
+            return Err(corrupt(format!(
+                "[run] population is {} but the [designer] settings say {}",
+                config.run.population,
+                config.designer.population()
+            )));
+        }
         if config.morphologies.is_empty() {
             return Err(corrupt("no [[morphologies]] entry".into()));
         }
@@ -171,5 +185,113 @@ pub fn profile_name(p: Profile) -> String {
     match p {
         Profile::Paper => "paper".into(),
         Profile::Physical => "physical".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config(kind: AlgorithmKind) -> RunConfig {
+        let designer = DesignerSettings::paper(kind);
+        RunConfig {
+            run: RunSection {
+                format: CONFIG_FORMAT,
+                bha_version: "0.1.0".into(),
+                algorithm: kind,
+                seed: 7,
+                generations: 5,
+                population: designer.population(),
+                profile: Profile::Paper,
+            },
+            morphologies: vec![MorphologyRef {
+                spec: "builtin:bender".into(),
+                name: "bender".into(),
+                sha256: "ab".repeat(32),
+            }],
+            simulation: SimSettings::for_profile(Profile::Paper),
+            designer,
+        }
+    }
+
+    #[test]
+    fn every_designer_round_trips_through_toml_exactly() {
+        for kind in [AlgorithmKind::Neat, AlgorithmKind::HyperNeat, AlgorithmKind::Ga] {
+            let c = config(kind);
+            let text = c.to_toml().unwrap();
+            let back = RunConfig::from_toml(&text, Path::new("config.toml")).unwrap();
+            assert_eq!(back, c, "{kind}:\n{text}");
+            assert!(text.contains("[run]"), "{text}");
+        }
+    }
+
+    #[test]
+    fn malformed_configs_are_refused_with_the_file_name() {
+        let path = Path::new("runs/x/config.toml");
+        let err = RunConfig::from_toml("[run]\nseed = \"x\"", path)
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("runs/x/config.toml:"), "{err}");
+        let mut c = config(AlgorithmKind::Neat);
+        c.run.algorithm = AlgorithmKind::Ga;
+        let err = RunConfig::from_toml(&c.to_toml().unwrap(), path)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("[designer] holds neat settings"), "{err}");
+    }
+
+    #[test]
+    fn flags_that_contradict_the_run_are_named() {
+        let c = config(AlgorithmKind::Neat);
+        let dir = Path::new("runs/x");
+        assert!(c.check_flags(dir, &RunFlags::default()).is_ok());
+        let same = RunFlags {
+            seed: Some(7),
+            algorithm: Some(AlgorithmKind::Neat),
+            generations: Some(5),
+            ..RunFlags::default()
+        };
+        assert!(c.check_flags(dir, &same).is_ok());
+        let err = c
+            .check_flags(
+                dir,
+                &RunFlags {
+                    population: Some(3),
+                    ..RunFlags::default()
+                },
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("--population 3 does not match the run's --population 50"),
+            "{err}"
+        );
+        let err = c
+            .check_flags(
+                dir,
+                &RunFlags {
+                    profile: Some(Profile::Physical),
+                    ..RunFlags::default()
+                },
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("--profile physical"), "{err}");
+        let err = c
+            .check_flags(
+                dir,
+                &RunFlags {
+                    morphologies: Some(vec![("other.json".into(), "cd".repeat(32))]),
+                    ..RunFlags::default()
+                },
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("--morphology other.json"), "{err}");
+        let ok = RunFlags {
+            morphologies: Some(vec![("./bender.vxa".into(), "ab".repeat(32))]),
+            ..RunFlags::default()
+        };
+        assert!(c.check_flags(dir, &ok).is_ok(), "same contents, other spelling");
     }
 }
