@@ -70,6 +70,26 @@ fn a_killed_server_resumes_to_the_same_result() {
     assert_eq!(run_result(&dir), reference);
 }
 
+#[test]
+fn a_terminated_server_stops_after_its_checkpoint_and_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let reference_dir = tmp.path().join("reference");
+    server("reference", &embedded(&reference_dir)).wait_success(TIMEOUT);
+
+    let dir = tmp.path().join("terminated");
+    let mut first = server("first", &embedded(&dir));
+    first.wait_for_stderr("generation 1/5", TIMEOUT);
+    first.signal(Signal::Term);
+    let status = first.wait(TIMEOUT);
+    // A graceful stop is not a success: the run is incomplete, and says how to continue it.
+    assert_eq!(status.code(), Some(130), "{}", first.stderr_text());
+    assert!(first.stderr_text().contains("--resume"), "{}", first.stderr_text());
+    assert!(!dir.join("summary.json").exists());
+
+    server("resumed", &resume_args(&dir, &[])).wait_success(TIMEOUT);
+    assert_eq!(run_result(&dir), run_result(&reference_dir));
+}
+
 fn refused(args: &[String]) -> String {
     let mut p = server("refused", args);
     let status = p.wait(TIMEOUT);
