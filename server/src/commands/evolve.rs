@@ -13,7 +13,7 @@ use anyhow::{bail, Context};
 use bha_sim::{Morphology, Profile, SimSettings};
 
 use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
-use crate::coordinator::{Coordinator, CoordinatorConfig};
+use bha_server::coordinator::{Coordinator, CoordinatorConfig};
 use crate::input;
 use crate::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
 use crate::run::designer::{AlgorithmKind, Designer, DesignerSettings};
@@ -268,10 +268,10 @@ async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
         listen: w.listen,
         token: w.token.clone(),
         local_workers: w.local,
-        ..CoordinatorConfig::default()
+        ..CoordinatorConfig::embedded()
     };
     if let Some(t) = w.lease_timeout {
-        config.lease_timeout = t;
+        config.scheduler.lease_timeout = t;
     }
     let coordinator = Coordinator::start(config)
         .await
@@ -280,7 +280,7 @@ async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
         progress.message(&format!("listening on {addr}"));
     }
     let ending = session
-        .run(&coordinator, w.local, &progress, shutdown_signal())
+        .run(&coordinator, &progress, shutdown_signal())
         .await;
     progress.finish();
     coordinator.shutdown().await;

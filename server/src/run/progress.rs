@@ -35,7 +35,7 @@ impl Progress {
                 ProgressDrawTarget::stderr(),
             );
             let style = ProgressStyle::with_template(
-                "{spinner} gen {pos}/{len} [{bar:30}] {elapsed_precise} eta {eta} {msg}",
+                "gen {pos}/{len} [{bar:30}] {elapsed_precise} eta {eta} | {prefix} | {msg}",
             )
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> ");
@@ -60,6 +60,14 @@ impl Progress {
                 ));
             }
             None => eprintln!("{}", plain_line(p)),
+        }
+    }
+
+    /// Reports progress inside a generation (the bar only: plain output stays one line per
+    /// generation).
+    pub fn tasks(&self, finished: usize, total: usize, workers: usize) {
+        if let Some(bar) = &self.bar {
+            bar.set_prefix(format!("{finished}/{total} genomes, {workers} workers"));
         }
     }
 

@@ -18,7 +18,7 @@ use super::history::{render_csv, GenerationRow};
 use super::progress::{GenerationProgress, Progress};
 use super::summary::Summary;
 use super::{atomic::write_atomic, best, RunError};
-use crate::coordinator::Coordinator;
+use bha_server::coordinator::Coordinator;
 
 /// A run ready to evaluate its next generation.
 pub struct Session {
@@ -159,7 +159,6 @@ impl Session {
     pub async fn run(
         &mut self,
         coordinator: &Coordinator,
-        local_workers: usize,
         progress: &Progress,
         interrupted: impl std::future::Future<Output = ()>,
     ) -> anyhow::Result<Ending> {
@@ -174,7 +173,11 @@ impl Session {
             let genomes = self.checkpoint.algorithm.genomes();
             let count = genomes.len();
             let outcomes = tokio::select! {
-                outcomes = coordinator.evaluate_generation(Arc::clone(&context), genomes) => {
+                outcomes = coordinator.evaluate_generation_with_progress(
+                    Arc::clone(&context),
+                    genomes,
+                    |p| progress.tasks(p.finished, p.total, p.workers),
+                ) => {
                     outcomes.context("evaluate a generation")?
                 }
                 () = &mut interrupted => {
@@ -219,7 +222,10 @@ impl Session {
                 row: &row,
                 total_generations: self.config.run.generations,
                 evaluations_per_second: count as f64 / seconds.max(1e-9),
-                workers: local_workers + coordinator.connected_workers(),
+                workers: {
+                    let w = coordinator.workers();
+                    w.local + w.remote
+                },
             });
         }
         let summary = self.summary();
