@@ -3,11 +3,21 @@
 //! * [`morphology`] — the world as plain data: lattice, material palette, boundary conditions.
 //! * [`settings`] — every numeric setting of a simulation in one typed struct, with the `paper`
 //!   and `physical` presets.
+//! * [`formats`] — readers and writers (the paper's JSON morphology).
+//! * [`engine`] — the Voxelyze model: [`World`] (prepared topology), [`simulate`], [`SimOutcome`].
+//! * [`error`] — typed errors with messages that name the field and the problem.
 //!
 //! The domain crates do no I/O: parsers take `&str`, writers return `String`.
 
+pub mod engine;
+pub mod error;
+pub mod formats;
 pub mod morphology;
 pub mod settings;
 
+pub use engine::{simulate, SimOutcome, TraceEntry, World};
+pub use error::{FormatError, SimError};
 pub use morphology::{BoundaryRegion, Material, Morphology};
-pub use settings::{Profile, SimSettings};
+pub use settings::{
+    AmplitudeRule, ContactModel, Horizon, PhaseUnit, Profile, SimSettings, TipRule,
+};

@@ -1,0 +1,91 @@
+//! Actuation: each voxel's size is set directly from a sinusoid at the end of its Euler step,
+//! using the time before the step (`CVXS_Voxel::getNewScale`, design/physics.md section 2).
+
+use crate::engine::math::REFERENCE_PI_F32;
+use crate::settings::{PhaseUnit, SimSettings};
+
+/// The waveform constants of one run.
+#[derive(Clone, Copy, Debug)]
+pub struct Actuation {
+    /// 2π as the reference writes it (`2·3.1415926f`) or exactly.
+    two_pi: f64,
+    amplitude: f64,
+    period: f64,
+    phase_unit: PhaseUnit,
+    start_s: f64,
+    min_fact: f64,
+    max_fact: f64,
+    reference_rounding: bool,
+}
+
+impl Actuation {
+    pub fn new(settings: &SimSettings) -> Self {
+        let r = settings.reference_rounding;
+        let round = |x: f64| if r { x as f32 as f64 } else { x };
+        Actuation {
+            two_pi: if r {
+                (2.0f32 * REFERENCE_PI_F32) as f64
+            } else {
+                std::f64::consts::TAU
+            },
+            amplitude: round(settings.actuation_amplitude()),
+            period: round(settings.temp_period_s),
+            phase_unit: settings.phase_unit,
+            start_s: settings.actuation_start_s,
+            min_fact: settings.min_temp_fact,
+            max_fact: settings.max_temp_fact,
+            reference_rounding: r,
+        }
+    }
+
+    /// The phase offset as the voxel stores it (`float` in the reference).
+    pub fn stored_phase(&self, phase: f64) -> f64 {
+        if self.reference_rounding {
+            phase as f32 as f64
+        } else {
+            phase
+        }
+    }
+
+    /// The "prenatal" growth δ = float(L)/L − 1 of the reference (0 without its rounding).
+    pub fn prenatal(&self, nominal: f64) -> f64 {
+        if self.reference_rounding {
+            (nominal as f32 as f64) / nominal - 1.0
+        } else {
+            0.0
+        }
+    }
+
+    /// The new size of a voxel at time `t` (before the step), given its last size.
+    #[inline]
+    pub fn new_scale(
+        &self,
+        t: f64,
+        cte: f64,
+        phase: f64,
+        nominal: f64,
+        prenatal: f64,
+        last: f64,
+    ) -> f64 {
+        let max_scale = self.max_fact * nominal;
+        let min_scale = self.min_fact * nominal;
+        let this_cte = if t >= self.start_s { cte } else { 0.0 };
+        let ctrl = if this_cte == 0.0 {
+            0.0
+        } else {
+            let arg = match self.phase_unit {
+                PhaseUnit::Periods => self.two_pi * (t / self.period + phase),
+                PhaseUnit::Radians => self.two_pi * (t / self.period) + phase,
+            };
+            this_cte * self.amplitude * arg.sin()
+        };
+        let mut scale = ctrl * nominal + (1.0 + prenatal) * nominal;
+        if scale < last && scale < min_scale {
+            scale = last;
+        }
+        if scale > last && scale > max_scale {
+            scale = last;
+        }
+        scale
+    }
+}

@@ -1,0 +1,257 @@
+//! Self-collision: the candidate pair list (rebuilt on the reference's displacement rule) and the
+//! contact forces of the two contact models (design/physics.md section 5 and section 11).
+//!
+//! The reference tests all pairs of surface voxels; here a uniform grid with cells one filter
+//! distance wide enumerates only neighbouring cells, and each voxel's candidates are sorted, so
+//! the pair list (and its order, which fixes the force summation order) is identical.
+
+use crate::engine::math::{length, length2, sub, V3};
+use crate::engine::topology::Topology;
+use crate::settings::ContactModel;
+
+/// One candidate contact (voxel `v1` < voxel `v2`).
+#[derive(Clone, Copy, Debug)]
+pub struct ContactPair {
+    pub v1: u32,
+    pub v2: u32,
+    /// Axial stiffness of the collision bond a1 = E·L, in N/m.
+    pub a1: f64,
+    /// Normal damping coefficient (physical model), in N·s/m.
+    pub damping: f64,
+}
+
+/// The contact list with its scratch buffers (reused across rebuilds: no allocation once warm).
+#[derive(Clone, Debug, Default)]
+pub struct Contacts {
+    pub pairs: Vec<ContactPair>,
+    /// Force on voxel 2 of each pair (voxel 1 gets the negation).
+    pub force2: Vec<V3>,
+    /// Per-voxel CSR list of `pair << 1 | (voxel is v2)`, in pair order.
+    pub voxel_start: Vec<u32>,
+    pub voxel_items: Vec<u32>,
+    cell_of: Vec<u32>,
+    cell_start: Vec<u32>,
+    cell_items: Vec<u32>,
+    candidates: Vec<u32>,
+    grid_dims: [u32; 3],
+}
+
+/// Parameters of the contact rule.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactRule {
+    pub model: ContactModel,
+    /// Collision horizon H, in voxel lengths.
+    pub horizon: f64,
+    /// Damping ratio of the physical model.
+    pub damping_z: f64,
+}
+
+impl Contacts {
+    /// Rebuild the candidate list from the current positions and sizes.
+    pub fn rebuild(&mut self, topo: &Topology, rule: ContactRule, pos: &[V3], scale: &[f64]) {
+        self.pairs.clear();
+        let surface = &topo.surface;
+        let filter = rule.horizon * 1.5 * topo.voxel_size;
+        let filter2 = filter * filter;
+        if !surface.is_empty() {
+            self.fill_grid(surface, pos, filter);
+        }
+        for i in 0..surface.len() {
+            let v1 = surface[i];
+            let p1 = pos[v1 as usize];
+            self.collect_candidates(i);
+            for k in 0..self.candidates.len() {
+                let v2 = surface[self.candidates[k] as usize];
+                let d2 = length2(sub(p1, pos[v2 as usize]));
+                if d2.partial_cmp(&filter2) != Some(std::cmp::Ordering::Less) {
+                    continue;
+                }
+                let keep = match rule.model {
+                    ContactModel::Reference => {
+                        if topo.is_nearby(v1, v2) {
+                            false
+                        } else {
+                            let s1 = scale[v1 as usize];
+                            let act = rule.horizon * (s1 + s1) * 0.5;
+                            d2 < act * act
+                        }
+                    }
+                    ContactModel::Physical => {
+                        let a = topo.coords[v1 as usize];
+                        let b = topo.coords[v2 as usize];
+                        (0..3).any(|ax| (a[ax] - b[ax]).abs() > 1)
+                    }
+                };
+                if keep {
+                    let mix = topo.mix(v1 as usize, v2 as usize);
+                    let a1 = mix.a1();
+                    let (m1, m2) = (topo.mass[v1 as usize], topo.mass[v2 as usize]);
+                    let reduced = m1 * m2 / (m1 + m2);
+                    self.pairs.push(ContactPair {
+                        v1,
+                        v2,
+                        a1,
+                        damping: rule.damping_z * 2.0 * (a1 * reduced).sqrt(),
+                    });
+                }
+            }
+        }
+        self.force2.clear();
+        self.force2.resize(self.pairs.len(), [0.0; 3]);
+        self.index_by_voxel(topo.len());
+    }
+
+    /// Sort the surface voxels into grid cells of width ≥ `filter`.
+    fn fill_grid(&mut self, surface: &[u32], pos: &[V3], filter: f64) {
+        let cell = filter * 1.0001;
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for &v in surface {
+            for a in 0..3 {
+                lo[a] = lo[a].min(pos[v as usize][a]);
+                hi[a] = hi[a].max(pos[v as usize][a]);
+            }
+        }
+        let dims: [u32; 3] = std::array::from_fn(|a| {
+            let span = ((hi[a] - lo[a]) / cell).floor();
+            if span.is_finite() && span >= 0.0 {
+                (span as u32).saturating_add(1).min(1 << 10)
+            } else {
+                1
+            }
+        });
+        let coord = |p: V3, a: usize| -> u32 {
+            let c = ((p[a] - lo[a]) / cell).floor();
+            if c.is_finite() && c > 0.0 {
+                (c as u32).min(dims[a] - 1)
+            } else {
+                0
+            }
+        };
+        let n_cells = (dims[0] * dims[1] * dims[2]) as usize;
+        self.cell_start.clear();
+        self.cell_start.resize(n_cells + 2, 0);
+        self.cell_of.clear();
+        for &v in surface {
+            let p = pos[v as usize];
+            let c = coord(p, 0) + dims[0] * (coord(p, 1) + dims[1] * coord(p, 2));
+            self.cell_of.push(c);
+            self.cell_start[c as usize + 2] += 1;
+        }
+        for c in 2..self.cell_start.len() {
+            self.cell_start[c] += self.cell_start[c - 1];
+        }
+        self.cell_items.clear();
+        self.cell_items.resize(surface.len(), 0);
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            let slot = &mut self.cell_start[c as usize + 1];
+            self.cell_items[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        // cell_start[c] .. cell_start[c + 1] now spans cell c.
+        self.cell_start.truncate(n_cells + 1);
+        self.grid_dims = dims;
+    }
+
+    /// Surface indices j > i in the 27 cells around surface voxel i, sorted.
+    fn collect_candidates(&mut self, i: usize) {
+        self.candidates.clear();
+        let dims = self.grid_dims;
+        let c = self.cell_of[i];
+        let cx = c % dims[0];
+        let cy = (c / dims[0]) % dims[1];
+        let cz = c / (dims[0] * dims[1]);
+        for z in cz.saturating_sub(1)..=(cz + 1).min(dims[2] - 1) {
+            for y in cy.saturating_sub(1)..=(cy + 1).min(dims[1] - 1) {
+                for x in cx.saturating_sub(1)..=(cx + 1).min(dims[0] - 1) {
+                    let cell = (x + dims[0] * (y + dims[1] * z)) as usize;
+                    let (s, e) = (self.cell_start[cell], self.cell_start[cell + 1]);
+                    for &j in &self.cell_items[s as usize..e as usize] {
+                        if j as usize > i {
+                            self.candidates.push(j);
+                        }
+                    }
+                }
+            }
+        }
+        self.candidates.sort_unstable();
+    }
+
+    fn index_by_voxel(&mut self, n: usize) {
+        self.voxel_start.clear();
+        self.voxel_start.resize(n + 2, 0);
+        for p in &self.pairs {
+            self.voxel_start[p.v1 as usize + 2] += 1;
+            self.voxel_start[p.v2 as usize + 2] += 1;
+        }
+        for v in 2..self.voxel_start.len() {
+            self.voxel_start[v] += self.voxel_start[v - 1];
+        }
+        self.voxel_items.clear();
+        self.voxel_items.resize(2 * self.pairs.len(), 0);
+        for (k, p) in self.pairs.iter().enumerate() {
+            for (v, is_v2) in [(p.v1, 0), (p.v2, 1)] {
+                let slot = &mut self.voxel_start[v as usize + 1];
+                self.voxel_items[*slot as usize] = (k as u32) << 1 | is_v2;
+                *slot += 1;
+            }
+        }
+        self.voxel_start.truncate(n + 1);
+    }
+
+    /// Contact forces of every pair from the current state.
+    pub fn compute_forces(&mut self, model: ContactModel, pos: &[V3], vel: &[V3], scale: &[f64]) {
+        for (k, p) in self.pairs.iter().enumerate() {
+            let (i, j) = (p.v1 as usize, p.v2 as usize);
+            let pos2 = sub(pos[j], pos[i]);
+            let r = length(pos2);
+            self.force2[k] = match model {
+                ContactModel::Reference => {
+                    let nom = (scale[i] + scale[j]) * 0.75;
+                    let rel = nom - r;
+                    if rel > 0.0 {
+                        let inv = 1.0 / r;
+                        [
+                            inv * pos2[0] * p.a1 * rel,
+                            inv * pos2[1] * p.a1 * rel,
+                            inv * pos2[2] * p.a1 * rel,
+                        ]
+                    } else {
+                        [0.0; 3]
+                    }
+                }
+                ContactModel::Physical => {
+                    let nom = (scale[i] + scale[j]) * 0.5;
+                    let rel = nom - r;
+                    if rel > 0.0 && r > 0.0 {
+                        let n = [pos2[0] / r, pos2[1] / r, pos2[2] / r];
+                        let dv = sub(vel[j], vel[i]);
+                        let vn = dv[0] * n[0] + dv[1] * n[1] + dv[2] * n[2];
+                        let magnitude = (p.a1 * rel - p.damping * vn).max(0.0);
+                        [n[0] * magnitude, n[1] * magnitude, n[2] * magnitude]
+                    } else {
+                        [0.0; 3]
+                    }
+                }
+            };
+        }
+    }
+
+    /// Sum of contact forces on voxel `v`, in pair order (`CalcTotalForce`).
+    #[inline]
+    pub fn add_voxel_force(&self, v: usize, total: &mut V3) {
+        let (s, e) = (self.voxel_start[v], self.voxel_start[v + 1]);
+        for &item in &self.voxel_items[s as usize..e as usize] {
+            let f = self.force2[(item >> 1) as usize];
+            if item & 1 == 1 {
+                total[0] += f[0];
+                total[1] += f[1];
+                total[2] += f[2];
+            } else {
+                total[0] += -f[0];
+                total[1] += -f[1];
+                total[2] += -f[2];
+            }
+        }
+    }
+}

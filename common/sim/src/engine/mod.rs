@@ -1,0 +1,168 @@
+//! The voxel engine: [`World`] holds a prepared morphology, [`World::run`] simulates one
+//! phase-offset field, [`simulate`] does both at once.
+//!
+//! One run is single-threaded and deterministic: the same inputs give bit-identical outcomes on
+//! any thread. State is stored as arrays per quantity (positions, momenta, orientations, …), bond
+//! constants are computed once in [`World::new`], and a step allocates nothing.
+
+mod actuation;
+mod bond;
+mod collision;
+mod math;
+mod outcome;
+mod step;
+mod topology;
+
+pub use outcome::{SimOutcome, TraceEntry};
+
+use crate::error::SimError;
+use crate::morphology::Morphology;
+use crate::settings::{Horizon, SimSettings};
+use topology::Topology;
+
+/// Simulate one morphology with one phase-offset field (one value per lattice cell, x fastest).
+///
+/// A run that diverges returns `Ok` with `diverged = true`; bad input returns `Err`.
+pub fn simulate(
+    morphology: &Morphology,
+    phase_offsets: &[f64],
+    settings: &SimSettings,
+) -> Result<SimOutcome, SimError> {
+    World::new(morphology, settings)?.run(phase_offsets)
+}
+
+/// A morphology prepared for simulation under fixed settings: voxels in simulation order, bonds
+/// with their constants, boundary conditions, surface voxels and nearby lists, the time step.
+///
+/// Immutable and `Sync`: one `World` can run many phase fields, also from several threads.
+#[derive(Clone, Debug)]
+pub struct World {
+    topology: Topology,
+    settings: SimSettings,
+    cell_count: usize,
+    dims: [usize; 3],
+    steps: u64,
+}
+
+impl World {
+    /// Validate the settings and the morphology and prepare the topology.
+    pub fn new(morphology: &Morphology, settings: &SimSettings) -> Result<World, SimError> {
+        settings.validate()?;
+        let topology = Topology::new(morphology, settings)?;
+        let steps = step_count(settings, topology.dt);
+        if steps > settings.max_steps {
+            return Err(SimError::TooManySteps {
+                needed: steps,
+                max: settings.max_steps,
+            });
+        }
+        Ok(World {
+            topology,
+            settings: settings.clone(),
+            cell_count: morphology.cell_count(),
+            dims: morphology.dims,
+            steps,
+        })
+    }
+
+    /// The settings this world runs with.
+    pub fn settings(&self) -> &SimSettings {
+        &self.settings
+    }
+
+    /// Number of voxels.
+    pub fn voxels(&self) -> usize {
+        self.topology.len()
+    }
+
+    /// Number of permanent bonds.
+    pub fn bonds(&self) -> usize {
+        self.topology.bonds.len()
+    }
+
+    /// The time step, in s.
+    pub fn dt_s(&self) -> f64 {
+        self.topology.dt
+    }
+
+    /// Number of steps a run takes (unless it diverges).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Number of lattice cells (the length a phase list must have).
+    pub fn cell_count(&self) -> usize {
+        self.cell_count
+    }
+
+    /// Simulate one phase-offset field (one value per lattice cell, x fastest; values at empty
+    /// cells are ignored but must be finite).
+    pub fn run(&self, phase_offsets: &[f64]) -> Result<SimOutcome, SimError> {
+        self.check_phases(phase_offsets)?;
+        Ok(step::run(
+            &self.topology,
+            &self.settings,
+            self.steps,
+            phase_offsets,
+        ))
+    }
+
+    /// Simulate several phase-offset fields on this world.
+    ///
+    /// This is the seam for lane-parallel execution: every field shares the topology, so a
+    /// vectorised engine can advance one field per SIMD lane through the same bond and voxel
+    /// loops. Today the fields run one after another; results are identical to [`World::run`].
+    pub fn run_batch(&self, fields: &[&[f64]]) -> Vec<Result<SimOutcome, SimError>> {
+        fields.iter().map(|field| self.run(field)).collect()
+    }
+
+    fn check_phases(&self, phases: &[f64]) -> Result<(), SimError> {
+        if phases.len() != self.cell_count {
+            return Err(SimError::PhaseLength {
+                expected: self.cell_count,
+                got: phases.len(),
+            });
+        }
+        if let Some((index, &value)) = phases.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            let [nx, ny, _] = self.dims;
+            return Err(SimError::NonFinitePhase {
+                index,
+                cell: [index % nx, (index / nx) % ny, index / (nx * ny)],
+                value,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Steps of a run: the reference steps while t ≤ stop time; a horizon in periods takes the whole
+/// number of steps nearest to count·T.
+fn step_count(settings: &SimSettings, dt: f64) -> u64 {
+    match settings.horizon {
+        Horizon::StopTime { seconds } => {
+            // Replay the reference's accumulation of t so the count matches it exactly.
+            let estimate = (seconds / dt).floor();
+            if !estimate.is_finite() || estimate > 1e12 {
+                return u64::MAX;
+            }
+            let mut t = 0.0f64;
+            let mut steps = 0u64;
+            while t <= seconds {
+                t += dt;
+                steps += 1;
+                if steps > settings.max_steps {
+                    break;
+                }
+            }
+            steps
+        }
+        Horizon::Periods { count } => {
+            let steps = (f64::from(count) * settings.temp_period_s / dt).round();
+            if steps.is_finite() && steps < 1e15 {
+                (steps as u64).max(1)
+            } else {
+                u64::MAX
+            }
+        }
+    }
+}

@@ -1,0 +1,316 @@
+//! The time loop (`CVX_Sim::TimeStep` / `Integrate`, `CVXS_Voxel::EulerStep`): collisions, bond
+//! forces, contact forces, then a symplectic Euler step of every voxel, then statistics and trace.
+
+use crate::engine::actuation::Actuation;
+use crate::engine::bond::{self, AngleThresholds, BondMemory, BondOutput};
+use crate::engine::collision::{ContactRule, Contacts};
+use crate::engine::math::{Quat, V3};
+use crate::engine::outcome::{SimOutcome, TraceEntry};
+use crate::engine::topology::{Topology, NO_BOND, SLOTS};
+use crate::settings::{SimSettings, TipRule};
+
+/// The reference initialises its rebuild accumulator to `FLT_MAX`, forcing a rebuild in step 1.
+const REBUILD_ACCUMULATOR_START: f64 = f32::MAX as f64;
+
+/// Per-run voxel state, one array per quantity.
+struct VoxelState {
+    pos: Vec<V3>,
+    lin_mom: Vec<V3>,
+    angle: Vec<Quat>,
+    ang_mom: Vec<V3>,
+    vel: Vec<V3>,
+    scale: Vec<f64>,
+}
+
+/// Run `steps` steps of one phase field (already validated).
+pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimOutcome {
+    let n = topo.len();
+    let act = Actuation::new(s);
+    let thresholds = AngleThresholds::new();
+    let phase: Vec<f64> = (0..n)
+        .map(|v| act.stored_phase(phases[topo.lattice_index[v]]))
+        .collect();
+    let prenatal: Vec<f64> = topo.nominal_size.iter().map(|&l| act.prenatal(l)).collect();
+    let mut st = VoxelState {
+        pos: topo.nominal_pos.clone(),
+        lin_mom: vec![[0.0; 3]; n],
+        angle: vec![Quat::IDENTITY; n],
+        ang_mom: vec![[0.0; 3]; n],
+        vel: vec![[0.0; 3]; n],
+        scale: topo.nominal_size.clone(),
+    };
+    let mut memory = vec![BondMemory::default(); topo.bonds.len()];
+    let mut forces = vec![BondOutput::default(); topo.bonds.len()];
+    let mut contacts = Contacts::default();
+    let rule = ContactRule {
+        model: s.contact_model,
+        horizon: s.collision_horizon,
+        damping_z: s.col_damping_z,
+    };
+    let dt = topo.dt;
+    let mut dt_prev = 0.0; // the reference's `dt` member is 0 until the first Integrate
+    let mut t = 0.0f64;
+    let mut accumulator = REBUILD_ACCUMULATOR_START;
+    let mut max_vel = 0.0f64;
+    let mut pairs_min_max = [usize::MAX, 0];
+    let mut rebuilds = 0usize;
+    let mut trace: Vec<TraceEntry> = Vec::new();
+    let mut face_first = f64::NAN;
+    let mut face_last = f64::NAN;
+    let tip_before = tip_position(topo, s.tip, &st.pos);
+    let face_before = face_mean_z(topo, &st.pos);
+    let mut diverged = false;
+    let mut done = 0u64;
+
+    for step in 1..=steps {
+        // 1. Collision list.
+        if s.self_collision {
+            accumulator += (max_vel * dt_prev / topo.voxel_size).abs();
+            if accumulator > (s.collision_horizon - 1.0) / 2.0 {
+                contacts.rebuild(topo, rule, &st.pos, &st.scale);
+                accumulator = 0.0;
+                rebuilds += 1;
+                pairs_min_max[0] = pairs_min_max[0].min(contacts.pairs.len());
+                pairs_min_max[1] = pairs_min_max[1].max(contacts.pairs.len());
+            }
+        }
+        // 3. Permanent bonds, then the divergence check.
+        let damping = (dt_prev != 0.0).then(|| (0.5 * s.bond_damping_z, 1.0 / dt_prev));
+        for (b, c) in topo.bonds.iter().enumerate() {
+            let (i, j) = (c.v1 as usize, c.v2 as usize);
+            let out = bond::update(
+                c,
+                &mut memory[b],
+                thresholds,
+                st.pos[i],
+                st.pos[j],
+                st.angle[i],
+                st.angle[j],
+                st.scale[i],
+                st.scale[j],
+                damping,
+            );
+            if out.strain > s.max_strain || !out.strain.is_finite() {
+                diverged = true;
+            }
+            forces[b] = out;
+        }
+        if diverged {
+            break;
+        }
+        // 4. Contacts.
+        if s.self_collision {
+            contacts.compute_forces(s.contact_model, &st.pos, &st.vel, &st.scale);
+        }
+        // 6. Voxels.
+        for v in 0..n {
+            euler_step(topo, s, &forces, &contacts, &mut st, v, dt);
+            st.scale[v] = act.new_scale(
+                t,
+                topo.cte[v],
+                phase[v],
+                topo.nominal_size[v],
+                prenatal[v],
+                st.scale[v],
+            );
+            let mi = topo.mass_inv[v];
+            let p = st.lin_mom[v];
+            st.vel[v] = [p[0] * mi, p[1] * mi, p[2] * mi];
+        }
+        // 7-8. Time, statistics, trace.
+        t += dt;
+        dt_prev = dt;
+        done = step;
+        let mut max_vel2 = 0.0f64;
+        for vel in &st.vel {
+            let v2 = vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2];
+            if v2 > max_vel2 {
+                max_vel2 = v2;
+            }
+        }
+        max_vel = max_vel2.sqrt();
+        if t > 0.0
+            && trace
+                .last()
+                .is_none_or(|last| last.t_s + s.trace_interval_s <= t)
+        {
+            trace.push(TraceEntry {
+                step,
+                t_s: t,
+                position_m: tip_position(topo, s.tip, &st.pos),
+            });
+            face_last = face_mean_z(topo, &st.pos);
+            if trace.len() == 1 {
+                face_first = face_last;
+            }
+        }
+    }
+
+    let (tip_start, tip_final, face_dz) = match s.tip {
+        TipRule::LastVoxel => match (trace.first(), trace.last()) {
+            (Some(a), Some(b)) => (a.position_m, b.position_m, face_last - face_first),
+            _ => (tip_before, tip_before, 0.0),
+        },
+        TipRule::FreeEndFaceMean => (
+            tip_before,
+            tip_position(topo, s.tip, &st.pos),
+            face_mean_z(topo, &st.pos) - face_before,
+        ),
+    };
+    let tip_dz = tip_final[2] - tip_start[2];
+    SimOutcome {
+        tip_dz_m: tip_dz,
+        tip_dz_voxels: tip_dz / topo.voxel_size,
+        tip_start,
+        tip_final,
+        free_end_face_mean_dz_m: face_dz,
+        trace,
+        steps: done,
+        dt_s: dt,
+        t_end_s: t,
+        voxels: n,
+        bonds: topo.bonds.len(),
+        fixed_voxels: topo.fixed_count,
+        surface_voxels: topo.surface.len(),
+        collision_pairs_min_max: if rebuilds == 0 { [0, 0] } else { pairs_min_max },
+        collision_rebuilds: rebuilds,
+        large_angle_bonds: memory.iter().filter(|m| !m.small_angle).count(),
+        diverged,
+        profile: s.profile,
+    }
+}
+
+/// One voxel's symplectic Euler step (`CVXS_Voxel::EulerStep`, without the size update).
+#[inline]
+fn euler_step(
+    topo: &Topology,
+    s: &SimSettings,
+    forces: &[BondOutput],
+    contacts: &Contacts,
+    st: &mut VoxelState,
+    v: usize,
+    dt: f64,
+) {
+    let fixed = topo.dof_fixed[v];
+    if fixed == 63 {
+        st.lin_mom[v] = [0.0; 3];
+        st.pos[v] = topo.nominal_pos[v];
+        st.ang_mom[v] = [0.0; 3];
+        st.angle[v] = Quat::IDENTITY;
+        return;
+    }
+    let slots = &topo.slots[v];
+    // Force: slow damping to ground, bonds in slot order, contacts, gravity, external, drag.
+    let vel = st.vel[v];
+    let zs = -s.slow_damping_z;
+    let c = topo.slow_lin[v];
+    let mut f = [zs * vel[0] * c, zs * vel[1] * c, zs * vel[2] * c];
+    for (slot, &b) in slots.iter().enumerate().take(SLOTS) {
+        if b == NO_BOND {
+            continue;
+        }
+        let bf = if slot % 2 == 1 {
+            forces[b as usize].force2
+        } else {
+            forces[b as usize].force1
+        };
+        f = [f[0] + bf[0], f[1] + bf[1], f[2] + bf[2]];
+    }
+    if s.self_collision {
+        contacts.add_voxel_force(v, &mut f);
+    }
+    if s.gravity {
+        f[2] += topo.mass[v] * s.grav_acc_m_s2;
+    }
+    let ext = topo.ext_force[v];
+    f = [f[0] + ext[0], f[1] + ext[1], f[2] + ext[2]];
+    if s.fluid_drag_n_s_m > 0.0 {
+        let d = s.fluid_drag_n_s_m;
+        f = [f[0] - d * vel[0], f[1] - d * vel[1], f[2] - d * vel[2]];
+    }
+    if s.floor {
+        let penetration = 0.5 * st.scale[v] - st.pos[v][2];
+        if penetration > 0.0 {
+            let stiffness = 2.0 * topo.e_mod[v] * topo.nominal_size[v];
+            f[2] += stiffness * penetration;
+            f[2] -= s.col_damping_z * c * vel[2];
+        }
+    }
+
+    // Translation.
+    let p = st.lin_mom[v];
+    let p = [p[0] + f[0] * dt, p[1] + f[1] * dt, p[2] + f[2] * dt];
+    let k = dt * topo.mass_inv[v];
+    let x = st.pos[v];
+    let mut x = [x[0] + p[0] * k, x[1] + p[1] * k, x[2] + p[2] * k];
+    let mut p = p;
+    for a in 0..3 {
+        if fixed & (1 << a) != 0 {
+            x[a] = topo.nominal_pos[v][a];
+            p[a] = 0.0;
+        }
+    }
+    st.pos[v] = x;
+    st.lin_mom[v] = p;
+
+    // Rotation: moments enter with a minus sign (`CalcTotalMoment`).
+    let mut m = [0.0f64; 3];
+    for (slot, &b) in slots.iter().enumerate().take(SLOTS) {
+        if b == NO_BOND {
+            continue;
+        }
+        let bm = if slot % 2 == 1 {
+            forces[b as usize].moment2
+        } else {
+            forces[b as usize].moment1
+        };
+        m = [m[0] - bm[0], m[1] - bm[1], m[2] - bm[2]];
+    }
+    let torque = topo.ext_torque[v];
+    m = [m[0] + torque[0], m[1] + torque[1], m[2] + torque[2]];
+    for (a, component) in m.iter_mut().enumerate() {
+        if fixed & (8 << a) != 0 {
+            *component = 0.0;
+        }
+    }
+    let h = st.ang_mom[v];
+    let fact = topo.ang_mom_fact[v];
+    let h = [
+        (h[0] + m[0] * dt) * fact,
+        (h[1] + m[1] * dt) * fact,
+        (h[2] + m[2] * dt) * fact,
+    ];
+    let ii = topo.inertia_inv[v];
+    let w = [h[0] * ii, h[1] * ii, h[2] * ii];
+    let q = st.angle[v];
+    let spin = Quat::new(0.0 * 0.5, w[0] * 0.5, w[1] * 0.5, w[2] * 0.5).mul(q);
+    let d = spin.scaled(dt);
+    let q = Quat::new(q.w + d.w, q.x + d.x, q.y + d.y, q.z + d.z).normalize_fast();
+    if fixed & 56 == 56 {
+        st.angle[v] = Quat::IDENTITY;
+        st.ang_mom[v] = [0.0; 3];
+    } else {
+        st.angle[v] = q;
+        st.ang_mom[v] = h;
+    }
+}
+
+fn tip_position(topo: &Topology, rule: TipRule, pos: &[V3]) -> V3 {
+    match rule {
+        TipRule::LastVoxel => pos[topo.len() - 1],
+        TipRule::FreeEndFaceMean => {
+            let mut sum = [0.0; 3];
+            for &v in &topo.free_end_face {
+                let p = pos[v as usize];
+                sum = [sum[0] + p[0], sum[1] + p[1], sum[2] + p[2]];
+            }
+            let k = topo.free_end_face.len() as f64;
+            [sum[0] / k, sum[1] / k, sum[2] / k]
+        }
+    }
+}
+
+fn face_mean_z(topo: &Topology, pos: &[V3]) -> f64 {
+    let sum: f64 = topo.free_end_face.iter().map(|&v| pos[v as usize][2]).sum();
+    sum / topo.free_end_face.len() as f64
+}

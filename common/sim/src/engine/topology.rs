@@ -1,0 +1,542 @@
+//! The prepared world: voxels in simulation order, permanent bonds with their constants computed
+//! once, boundary conditions, surface voxels and the nearby lists used by the collision rule.
+//!
+//! Everything here is immutable during a run, so one [`Topology`] serves any number of
+//! phase-offset fields (and threads).
+
+use crate::engine::math::V3;
+use crate::error::SimError;
+use crate::morphology::Morphology;
+use crate::settings::SimSettings;
+
+/// Marks an empty bond slot.
+pub const NO_BOND: u32 = u32::MAX;
+
+/// Bond slot order of a voxel: +x, −x, +y, −y, +z, −z (`BD_PX` … `BD_NZ`). An odd slot means the
+/// voxel is voxel 2 of that bond.
+pub const SLOTS: usize = 6;
+
+/// The lattice axis of a permanent bond.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    /// Relabel a vector so that the bond axis becomes +x (`ToXDirBond`).
+    #[inline]
+    pub fn to_x(self, v: V3) -> V3 {
+        match self {
+            Axis::X => v,
+            Axis::Y => [v[1], -v[0], v[2]],
+            Axis::Z => [v[2], v[1], -v[0]],
+        }
+    }
+
+    /// Undo [`Axis::to_x`] (`ToOrigDirBond`).
+    #[inline]
+    pub fn back_from_x(self, v: V3) -> V3 {
+        match self {
+            Axis::X => v,
+            Axis::Y => [-v[1], v[0], v[2]],
+            Axis::Z => [-v[2], v[1], v[0]],
+        }
+    }
+}
+
+/// Constants of one permanent bond (`CVX_Bond::LinkVoxels` / `UpdateConstants`).
+#[derive(Clone, Debug)]
+pub struct BondConst {
+    /// Voxel on the negative side.
+    pub v1: u32,
+    /// Voxel on the positive side.
+    pub v2: u32,
+    pub axis: Axis,
+    /// Same material and same modulus: F₂ = −F₁ without separate damping terms.
+    pub homogeneous: bool,
+    /// Moduli of the two voxels as `float` (the material model's argument), in Pa.
+    pub e1_f32: f64,
+    pub e2_f32: f64,
+    /// Nominal bond length L_b, in m.
+    pub length: f64,
+    /// Sum of the two voxels' cross-section areas (`CSArea1 + CSArea2`), in m².
+    pub cs_area_sum: f64,
+    /// Axial stiffness a1 = E·A/L, in N/m.
+    pub a1: f64,
+    pub a2: f64,
+    pub b1y: f64,
+    pub b1z: f64,
+    pub b2y: f64,
+    pub b2z: f64,
+    pub b3y: f64,
+    pub b3z: f64,
+    /// Damping factors 2√(k·M) for the stiffness/mass pairs of `AddDampForces`.
+    pub d_a1_m1: f64,
+    pub d_a1_m2: f64,
+    pub d_a2_i1: f64,
+    pub d_a2_i2: f64,
+    pub d_b1y_m1: f64,
+    pub d_b1y_m2: f64,
+    pub d_b1z_m1: f64,
+    pub d_b1z_m2: f64,
+    pub d_b2y_fm1: f64,
+    pub d_b2y_fm2: f64,
+    pub d_b2z_fm1: f64,
+    pub d_b2z_fm2: f64,
+    pub d_b3y_i1: f64,
+    pub d_b3y_i2: f64,
+    pub d_b3z_i1: f64,
+    pub d_b3z_i2: f64,
+}
+
+/// Material-mixing constants shared by permanent and collision bonds.
+#[derive(Clone, Copy, Debug)]
+pub struct Mix {
+    /// Harmonic-mean modulus, in Pa.
+    pub e: f64,
+    /// Mixed Poisson ratio.
+    pub nu: f64,
+    /// Nominal length (mean of the two sizes), in m.
+    pub length: f64,
+}
+
+impl Mix {
+    pub fn new(e1: f64, e2: f64, nu1: f64, nu2: f64, size1: f64, size2: f64) -> Mix {
+        let e = (e1 * e2 / (e1 + e2)) * 2.0;
+        let nu = if nu1 == 0.0 && nu2 == 0.0 {
+            0.0
+        } else {
+            (nu1 * nu2 / (nu1 + nu2)) * 2.0
+        };
+        Mix {
+            e,
+            nu,
+            length: (size1 + size2) * 0.5,
+        }
+    }
+
+    /// Axial stiffness a1 = E·A/L, in N/m.
+    pub fn a1(&self) -> f64 {
+        let l = self.length;
+        self.e * (l * l) / l
+    }
+}
+
+/// The prepared, immutable world.
+#[derive(Clone, Debug)]
+pub struct Topology {
+    pub voxel_size: f64,
+    /// Lattice index of each voxel (simulation order = increasing lattice index).
+    pub lattice_index: Vec<usize>,
+    pub coords: Vec<[i32; 3]>,
+    pub nominal_pos: Vec<V3>,
+    pub nominal_size: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub mass_inv: Vec<f64>,
+    pub inertia_inv: Vec<f64>,
+    pub e_mod: Vec<f64>,
+    pub poisson: Vec<f64>,
+    pub cte: Vec<f64>,
+    /// Slow-damping factor 2√(m·E·L), in N·s/m.
+    pub slow_lin: Vec<f64>,
+    /// Angular momentum decay factor per step, 1 − 10·ζ_s·2√(I·E·L³)/I·dt.
+    pub ang_mom_fact: Vec<f64>,
+    /// Fixed degrees of freedom (bits 0-2 translation, 3-5 rotation).
+    pub dof_fixed: Vec<u8>,
+    pub ext_force: Vec<V3>,
+    pub ext_torque: Vec<V3>,
+    /// Bond index per slot (+x, −x, +y, −y, +z, −z), [`NO_BOND`] if none.
+    pub slots: Vec<[u32; SLOTS]>,
+    pub bonds: Vec<BondConst>,
+    /// Voxels with at least one empty bond slot, in index order.
+    pub surface: Vec<u32>,
+    /// Voxels within ⌊1.5·H⌋ bond hops of each voxel (itself included), sorted; CSR layout.
+    pub nearby_start: Vec<u32>,
+    pub nearby: Vec<u32>,
+    /// Voxels of the free-end face (x = max), in index order.
+    pub free_end_face: Vec<u32>,
+    pub fixed_count: usize,
+    /// Time step, in s.
+    pub dt: f64,
+}
+
+impl Topology {
+    /// Build the world of a morphology under the given settings (which must be valid).
+    pub fn new(m: &Morphology, settings: &SimSettings) -> Result<Topology, SimError> {
+        check_structure(m)?;
+        let l = m.voxel_size_m;
+        let [nx, ny, nz] = m.dims;
+        let mut sim_index = vec![u32::MAX; m.cells.len()];
+        let mut t = Topology {
+            voxel_size: l,
+            lattice_index: Vec::new(),
+            coords: Vec::new(),
+            nominal_pos: Vec::new(),
+            nominal_size: Vec::new(),
+            mass: Vec::new(),
+            mass_inv: Vec::new(),
+            inertia_inv: Vec::new(),
+            e_mod: Vec::new(),
+            poisson: Vec::new(),
+            cte: Vec::new(),
+            slow_lin: Vec::new(),
+            ang_mom_fact: Vec::new(),
+            dof_fixed: Vec::new(),
+            ext_force: Vec::new(),
+            ext_torque: Vec::new(),
+            slots: Vec::new(),
+            bonds: Vec::new(),
+            surface: Vec::new(),
+            nearby_start: Vec::new(),
+            nearby: Vec::new(),
+            free_end_face: Vec::new(),
+            fixed_count: 0,
+            dt: 0.0,
+        };
+        let mut inertia = Vec::new();
+        let mut first_moment = Vec::new();
+        for (index, &material) in m.cells.iter().enumerate() {
+            if material == 0 {
+                continue;
+            }
+            let mat = &m.palette[&material];
+            let c = m.coords(index);
+            sim_index[index] = t.lattice_index.len() as u32;
+            t.lattice_index.push(index);
+            t.coords.push([c[0] as i32, c[1] as i32, c[2] as i32]);
+            t.nominal_pos.push([
+                l * (c[0] as f64 + 0.5),
+                l * (c[1] as f64 + 0.5),
+                l * (c[2] as f64 + 0.5),
+            ]);
+            t.nominal_size.push(l);
+            let volume = l * l * l;
+            let mass = volume * mat.density_kg_m3;
+            let i = mass * (l * l) / 6.0;
+            t.mass.push(mass);
+            t.mass_inv.push(1.0 / mass);
+            t.inertia_inv.push(1.0 / i);
+            inertia.push(i);
+            first_moment.push(mass * l / 2.0);
+            let e = mat.youngs_modulus_pa;
+            t.e_mod.push(e);
+            t.poisson.push(mat.poisson_ratio);
+            t.cte.push(mat.cte_per_k);
+            t.slow_lin.push(2.0 * (mass * e * l).sqrt());
+            t.ang_mom_fact.push(2.0 * (i * e * l * l * l).sqrt());
+            t.dof_fixed.push(0);
+            t.ext_force.push([0.0; 3]);
+            t.ext_torque.push([0.0; 3]);
+            t.slots.push([NO_BOND; SLOTS]);
+        }
+        let n = t.lattice_index.len();
+        if n == 0 {
+            return Err(SimError::NoVoxels {
+                name: m.name.clone(),
+            });
+        }
+
+        // Boundary conditions: each region fixes DOFs and shares its force among its voxels.
+        for region in &m.boundary {
+            let touched: Vec<usize> = (0..n)
+                .filter(|&v| {
+                    let c = t.coords[v];
+                    region.touches(m.dims, l, [c[0] as usize, c[1] as usize, c[2] as usize])
+                })
+                .collect();
+            let share = touched.len() as f64;
+            for &v in &touched {
+                t.dof_fixed[v] |= region.dof_fixed & 63;
+                for a in 0..3 {
+                    t.ext_force[v][a] += region.force_n[a] / share;
+                    t.ext_torque[v][a] += region.torque_nm[a] / share;
+                }
+            }
+        }
+        t.fixed_count = t.dof_fixed.iter().filter(|&&d| d == 63).count();
+        if t.fixed_count == 0 {
+            return Err(SimError::NoFixedVoxel {
+                name: m.name.clone(),
+            });
+        }
+
+        // Permanent bonds: +x, +y, +z neighbour of each voxel, none between two fixed voxels.
+        for v in 0..n {
+            let [x, y, z] = t.coords[v];
+            let neighbours = [
+                (Axis::X, x + 1 < nx as i32, [x + 1, y, z]),
+                (Axis::Y, y + 1 < ny as i32, [x, y + 1, z]),
+                (Axis::Z, z + 1 < nz as i32, [x, y, z + 1]),
+            ];
+            for (axis, inside, c) in neighbours {
+                if !inside {
+                    continue;
+                }
+                let other = sim_index[m.index(c[0] as usize, c[1] as usize, c[2] as usize)];
+                if other == u32::MAX {
+                    continue;
+                }
+                let w = other as usize;
+                if t.dof_fixed[v] == 63 && t.dof_fixed[w] == 63 {
+                    continue;
+                }
+                let b = t.bonds.len() as u32;
+                let bond = make_bond(&t, &inertia, &first_moment, v, w, axis, m);
+                t.bonds.push(bond);
+                let (s1, s2) = match axis {
+                    Axis::X => (0, 1),
+                    Axis::Y => (2, 3),
+                    Axis::Z => (4, 5),
+                };
+                t.slots[v][s1] = b;
+                t.slots[w][s2] = b;
+            }
+        }
+
+        // Surface voxels and nearby lists (breadth-first over permanent bonds).
+        let hops = (settings.collision_horizon * 1.5) as usize;
+        let mut seen = vec![u32::MAX; n];
+        let mut list: Vec<u32> = Vec::new();
+        t.nearby_start.push(0);
+        for v in 0..n {
+            if t.slots[v].contains(&NO_BOND) {
+                t.surface.push(v as u32);
+            }
+            list.clear();
+            list.push(v as u32);
+            seen[v] = v as u32;
+            let (mut start, mut stop) = (0, 1);
+            for _ in 0..hops {
+                for j in start..stop {
+                    let u = list[j] as usize;
+                    for (slot, &b) in t.slots[u].iter().enumerate() {
+                        if b == NO_BOND {
+                            continue;
+                        }
+                        let bond = &t.bonds[b as usize];
+                        let other = if slot % 2 == 1 { bond.v1 } else { bond.v2 };
+                        if seen[other as usize] != v as u32 {
+                            seen[other as usize] = v as u32;
+                            list.push(other);
+                        }
+                    }
+                }
+                start = stop;
+                stop = list.len();
+            }
+            list.sort_unstable();
+            t.nearby.extend_from_slice(&list);
+            t.nearby_start.push(t.nearby.len() as u32);
+        }
+
+        let max_x = t.coords.iter().map(|c| c[0]).max().unwrap_or(0);
+        t.free_end_face = (0..n as u32)
+            .filter(|&v| t.coords[v as usize][0] == max_x)
+            .collect();
+
+        // Time step (`CalcMaxDt`): the fastest axial frequency over bonds and both end voxels.
+        let mut max_freq2: f64 = 0.0;
+        if t.bonds.is_empty() {
+            for v in 0..n {
+                max_freq2 = max_freq2.max(t.e_mod[v] / t.mass[v]);
+            }
+        } else {
+            for b in &t.bonds {
+                let a1 = b.a1;
+                for v in [b.v1, b.v2] {
+                    let f2 = a1 / t.mass[v as usize];
+                    if f2 > max_freq2 {
+                        max_freq2 = f2;
+                    }
+                }
+            }
+        }
+        let pi = if settings.reference_rounding {
+            crate::engine::math::REFERENCE_PI
+        } else {
+            std::f64::consts::PI
+        };
+        let max_dt = 1.0 / (max_freq2.sqrt() * 2.0 * pi);
+        t.dt = settings.dt_frac * max_dt;
+
+        // Angular-momentum decay factor (needs dt).
+        for v in 0..n {
+            let c = t.ang_mom_fact[v];
+            t.ang_mom_fact[v] = 1.0 - 10.0 * settings.slow_damping_z * t.inertia_inv[v] * c * t.dt;
+        }
+        Ok(t)
+    }
+
+    /// Number of voxels.
+    pub fn len(&self) -> usize {
+        self.lattice_index.len()
+    }
+
+    /// True if `other` is within the nearby hop count of `v`.
+    #[inline]
+    pub fn is_nearby(&self, v: u32, other: u32) -> bool {
+        let s = self.nearby_start[v as usize] as usize;
+        let e = self.nearby_start[v as usize + 1] as usize;
+        self.nearby[s..e].binary_search(&other).is_ok()
+    }
+
+    /// Material mixing of two voxels (used for collision bonds).
+    pub fn mix(&self, v: usize, w: usize) -> Mix {
+        Mix::new(
+            self.e_mod[v],
+            self.e_mod[w],
+            self.poisson[v],
+            self.poisson[w],
+            self.nominal_size[v],
+            self.nominal_size[w],
+        )
+    }
+}
+
+fn make_bond(
+    t: &Topology,
+    inertia: &[f64],
+    first_moment: &[f64],
+    v: usize,
+    w: usize,
+    axis: Axis,
+    m: &Morphology,
+) -> BondConst {
+    let mix = t.mix(v, w);
+    let e = mix.e;
+    let nu = mix.nu;
+    let l = mix.length;
+    let (ly, lz, lx) = (l, l, l);
+    let g = e / (2.0 * (1.0 + nu));
+    let a = ly * lz;
+    let iy = lz * ly * ly * ly / 12.0;
+    let iz = ly * lz * lz * lz / 12.0;
+    let j = ly * lz * (ly * ly + lz * lz) / 12.0;
+    let a1 = e * a / lx;
+    let a2 = g * j / lx;
+    let b1y = 12.0 * e * iy / (lx * lx * lx);
+    let b1z = 12.0 * e * iz / (lx * lx * lx);
+    let b2y = 6.0 * e * iy / (lx * lx);
+    let b2z = 6.0 * e * iz / (lx * lx);
+    let b3y = 2.0 * e * iy / lx;
+    let b3z = 2.0 * e * iz / lx;
+    let (m1, m2) = (t.mass[v], t.mass[w]);
+    let (fm1, fm2) = (first_moment[v], first_moment[w]);
+    let (i1, i2) = (inertia[v], inertia[w]);
+    let d = |k: f64, mm: f64| 2.0 * (k * mm).sqrt();
+    let mat_v = m.cells[t.lattice_index[v]];
+    let mat_w = m.cells[t.lattice_index[w]];
+    BondConst {
+        v1: v as u32,
+        v2: w as u32,
+        axis,
+        homogeneous: mat_v == mat_w && t.e_mod[v] == t.e_mod[w],
+        e1_f32: t.e_mod[v] as f32 as f64,
+        e2_f32: t.e_mod[w] as f32 as f64,
+        length: l,
+        cs_area_sum: t.nominal_size[v] * t.nominal_size[v] + t.nominal_size[w] * t.nominal_size[w],
+        a1,
+        a2,
+        b1y,
+        b1z,
+        b2y,
+        b2z,
+        b3y,
+        b3z,
+        d_a1_m1: d(a1, m1),
+        d_a1_m2: d(a1, m2),
+        d_a2_i1: d(a2, i1),
+        d_a2_i2: d(a2, i2),
+        d_b1y_m1: d(b1y, m1),
+        d_b1y_m2: d(b1y, m2),
+        d_b1z_m1: d(b1z, m1),
+        d_b1z_m2: d(b1z, m2),
+        d_b2y_fm1: d(b2y, fm1),
+        d_b2y_fm2: d(b2y, fm2),
+        d_b2z_fm1: d(b2z, fm1),
+        d_b2z_fm2: d(b2z, fm2),
+        d_b3y_i1: d(b3y, i1),
+        d_b3y_i2: d(b3y, i2),
+        d_b3z_i1: d(b3z, i1),
+        d_b3z_i2: d(b3z, i2),
+    }
+}
+
+/// Structural checks before building: dims, cells, palette and material values.
+fn check_structure(m: &Morphology) -> Result<(), SimError> {
+    let bad = |problem: String| SimError::InvalidMorphology {
+        name: m.name.clone(),
+        problem,
+    };
+    if m.dims.iter().any(|&d| d == 0 || d > i32::MAX as usize / 4) {
+        return Err(bad(format!("lattice dims {:?} must all be ≥ 1", m.dims)));
+    }
+    let cells = m.dims[0]
+        .checked_mul(m.dims[1])
+        .and_then(|c| c.checked_mul(m.dims[2]))
+        .ok_or_else(|| bad(format!("lattice dims {:?} are too large", m.dims)))?;
+    if m.cells.len() != cells {
+        return Err(bad(format!(
+            "{} cells for a {}×{}×{} lattice (expected {cells})",
+            m.cells.len(),
+            m.dims[0],
+            m.dims[1],
+            m.dims[2]
+        )));
+    }
+    if !(m.voxel_size_m.is_finite() && m.voxel_size_m > 0.0) {
+        return Err(bad(format!(
+            "voxel size must be a finite length > 0 m, got {}",
+            m.voxel_size_m
+        )));
+    }
+    for (index, &id) in m.cells.iter().enumerate() {
+        if id != 0 && !m.palette.contains_key(&id) {
+            let [x, y, z] = m.coords(index);
+            return Err(bad(format!(
+                "cell (x = {x}, y = {y}, z = {z}) uses material {id}, which is not in the palette"
+            )));
+        }
+    }
+    for (id, mat) in &m.palette {
+        let name = &mat.name;
+        if !(mat.youngs_modulus_pa.is_finite() && mat.youngs_modulus_pa > 0.0) {
+            return Err(bad(format!(
+                "material {id} ({name}): Young's modulus must be finite and > 0 Pa, got {}",
+                mat.youngs_modulus_pa
+            )));
+        }
+        if !(mat.density_kg_m3.is_finite() && mat.density_kg_m3 > 0.0) {
+            return Err(bad(format!(
+                "material {id} ({name}): density must be finite and > 0 kg/m³, got {}",
+                mat.density_kg_m3
+            )));
+        }
+        if !(mat.poisson_ratio >= 0.0 && mat.poisson_ratio < 0.5) {
+            return Err(bad(format!(
+                "material {id} ({name}): Poisson ratio must be in [0, 0.5), got {}",
+                mat.poisson_ratio
+            )));
+        }
+        if !mat.cte_per_k.is_finite() {
+            return Err(bad(format!(
+                "material {id} ({name}): CTE must be finite, got {}",
+                mat.cte_per_k
+            )));
+        }
+    }
+    for (k, region) in m.boundary.iter().enumerate() {
+        let values = region
+            .corner
+            .iter()
+            .chain(&region.size)
+            .chain(&region.force_n)
+            .chain(&region.torque_nm);
+        if values.into_iter().any(|v| !v.is_finite()) {
+            return Err(bad(format!("boundary region {k} has a non-finite value")));
+        }
+    }
+    Ok(())
+}
