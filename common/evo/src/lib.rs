@@ -1,11 +1,27 @@
 //! `bha-evo`: controller designers (NEAT, HyperNEAT, a standard GA) driven one generation at a
 //! time through an ask/tell interface ([`Algorithm`]), and the decoders that turn a genome into
 //! the phase offsets of a lattice ([`Lattice`]).
+//!
+//! NEAT follows neat-python 0.93 with the paper's settings (design/evolution.md), except where
+//! the paper's code is wrong: controllers are correct feed-forward CPPNs by default.
 
+pub mod activation;
 pub mod algorithm;
+pub mod complexity;
+pub mod config;
+pub mod controller;
 pub mod error;
+pub mod genome;
+pub mod graph;
 pub mod lattice;
+pub mod network;
 
+pub use activation::{Activation, Aggregation};
 pub use algorithm::{generation_rng, Algorithm, Evaluation, GenerationReport};
+pub use complexity::Complexity;
+pub use config::{GenomeConfig, NeatConfig};
+pub use controller::{phase_offsets, ControllerSettings, NeatController, NetworkKind};
 pub use error::EvoError;
+pub use genome::{ConnectionGene, Genome, NodeGene, NodeKeyCounter};
 pub use lattice::Lattice;
+pub use network::{FeedForwardMode, FeedForwardNetwork, RecurrentNetwork};

@@ -1,0 +1,108 @@
+//! Networks compiled from a genome into flat arrays for fast evaluation: [`FeedForwardNetwork`]
+//! (layered) and [`RecurrentNetwork`] (synchronous ticks). Every node computes
+//! `activation(bias + response · aggregation(value_src · weight, …))`, summing in connection
+//! order as neat-python does.
+
+mod feed_forward;
+mod recurrent;
+
+pub use feed_forward::{FeedForwardMode, FeedForwardNetwork};
+pub use recurrent::RecurrentNetwork;
+
+use std::collections::HashMap;
+
+use crate::activation::{Activation, Aggregation};
+use crate::error::EvoError;
+use crate::genome::{Genome, NodeKey};
+
+/// One scheduled node: where its value goes and which links feed it.
+#[derive(Clone, Debug, PartialEq)]
+struct NodeEval {
+    slot: usize,
+    bias: f64,
+    response: f64,
+    activation: Activation,
+    aggregation: Aggregation,
+    links: std::ops::Range<usize>,
+}
+
+/// A link into a node: the source's value slot and the weight.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Link {
+    src: usize,
+    weight: f64,
+}
+
+/// Value slots of a genome: input pin `-k` at `k − 1`, node genes after, in genome order.
+struct Slots {
+    num_inputs: usize,
+    nodes: HashMap<NodeKey, usize>,
+}
+
+impl Slots {
+    /// Maps keys to slots and checks the genome's structure: outputs present, no connection to
+    /// a missing node or an unknown input pin.
+    fn new(genome: &Genome, num_inputs: usize, num_outputs: usize) -> Result<Slots, EvoError> {
+        let invalid = |problem: String| EvoError::InvalidGenome {
+            genome: genome.key,
+            problem,
+        };
+        let mut nodes = HashMap::with_capacity(genome.nodes.len());
+        for (i, n) in genome.nodes.iter().enumerate() {
+            if n.key < 0 {
+                return Err(invalid(format!("node gene with input-pin key {}", n.key)));
+            }
+            if nodes.insert(n.key, num_inputs + i).is_some() {
+                return Err(invalid(format!("node key {} appears twice", n.key)));
+            }
+        }
+        for o in 0..num_outputs as NodeKey {
+            if !nodes.contains_key(&o) {
+                return Err(invalid(format!("output node {o} is missing")));
+            }
+        }
+        let slots = Slots { num_inputs, nodes };
+        for c in genome.connections.iter() {
+            let (a, b) = c.key;
+            if slots.slot(a).is_none() {
+                return Err(invalid(format!(
+                    "connection ({a}, {b}) from a missing node"
+                )));
+            }
+            if b < 0 || !slots.nodes.contains_key(&b) {
+                return Err(invalid(format!("connection ({a}, {b}) to a missing node")));
+            }
+        }
+        Ok(slots)
+    }
+
+    fn slot(&self, key: NodeKey) -> Option<usize> {
+        if key < 0 {
+            let k = key.unsigned_abs() as usize;
+            (k <= self.num_inputs).then(|| k - 1)
+        } else {
+            self.nodes.get(&key).copied()
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.num_inputs + self.nodes.len()
+    }
+}
+
+/// Evaluates one node from `values` (the fast path sums without an iterator adaptor chain).
+#[inline]
+fn eval_node(e: &NodeEval, links: &[Link], values: &[f64], scratch: &mut Vec<f64>) -> f64 {
+    let links = &links[e.links.clone()];
+    let s = match e.aggregation {
+        Aggregation::Sum => {
+            let mut s = 0.0;
+            for l in links {
+                s += values[l.src] * l.weight;
+            }
+            s
+        }
+        agg => agg.apply(links.iter().map(|l| values[l.src] * l.weight), scratch),
+    };
+    e.activation.apply(e.bias + e.response * s)
+}
