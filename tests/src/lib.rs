@@ -307,19 +307,27 @@ impl Drop for Proc {
     }
 }
 
-/// The arguments of the short, deterministic NEAT run the end-to-end tests share:
+/// The designer of the end-to-end runs.
+pub const ALGORITHM: &str = "neat";
+
+/// The arguments of the short, deterministic run the end-to-end tests share:
 /// 5 generations of 20 genomes on the paper's smallest morphology, seed 7.
 pub fn short_run_args(out: &Path) -> Vec<String> {
+    run_args(out, 5, 20)
+}
+
+/// The arguments of a run like [`short_run_args`] with other sizes.
+pub fn run_args(out: &Path, generations: u32, population: u32) -> Vec<String> {
     vec![
         "evolve".into(),
         "--algorithm".into(),
-        "neat".into(),
+        ALGORITHM.into(),
         "--morphology".into(),
         shared("morphologies/catheter_1.json").display().to_string(),
         "--generations".into(),
-        "5".into(),
+        generations.to_string(),
         "--population".into(),
-        "20".into(),
+        population.to_string(),
         "--seed".into(),
         "7".into(),
         "--format".into(),

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use bha_tests::{binary, run_result, short_run_args, summary, Proc, Signal, TIMEOUT};
+use bha_tests::{binary, run_args, run_result, short_run_args, summary, Proc, Signal, TIMEOUT};
 
 fn server(name: &str, args: &[String]) -> Proc {
     Proc::spawn(name, &binary("bha-server"), args)
@@ -46,7 +46,7 @@ fn a_killed_server_resumes_to_the_same_result() {
     // No torn or temporary file is left behind.
     for entry in std::fs::read_dir(&dir).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().into_owned();
-        assert!(!name.starts_with(".bha-tmp"), "temporary file left: {name}");
+        assert!(!name.starts_with(".bha-"), "temporary file left: {name}");
     }
 
     let mut second = server("resumed", &resume_args(&dir, &[]));
@@ -107,15 +107,8 @@ fn resume_refuses_what_is_not_the_same_run() {
     assert!(err.contains("not a run directory"), "{err}");
 
     let dir = tmp.path().join("tiny");
-    let mut args = short_run_args(&dir);
-    args.extend([
-        "--local-workers".into(),
-        "1".into(),
-        "--generations".into(),
-        "1".into(),
-        "--population".into(),
-        "4".into(),
-    ]);
+    let mut args = run_args(&dir, 1, 4);
+    args.extend(["--local-workers".into(), "1".into()]);
     server("tiny", &args).wait_success(TIMEOUT);
 
     let err = refused(&resume_args(&dir, &["--seed", "8"]));

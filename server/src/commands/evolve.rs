@@ -121,7 +121,7 @@ impl Plan {
                 };
                 let morphologies = load_morphologies(&specs)?;
                 let profile = profile.unwrap_or(Profile::Paper);
-                let mut designer = DesignerSettings::paper(algorithm);
+                let mut designer = DesignerSettings::paper(algorithm)?;
                 if let Some(p) = args.population {
                     designer.set_population(p as usize);
                 }
@@ -212,7 +212,11 @@ fn validate_workers(args: &EvolveArgs) -> anyhow::Result<Workers> {
 fn load_morphologies(specs: &[String]) -> anyhow::Result<Vec<Morphology>> {
     specs
         .iter()
-        .map(|spec| input::load_morphology(spec).with_context(|| format!("--morphology {spec}")))
+        .map(|spec| {
+            input::load_morphology(spec)
+                .map(|loaded| loaded.morphology)
+                .with_context(|| format!("--morphology {spec}"))
+        })
         .collect()
 }
 

@@ -7,9 +7,9 @@ use serde::Serialize;
 
 use bha_sim::formats::offsets::write_offsets;
 use bha_sim::formats::vxa::{export_vxa, VxaSettings};
-use bha_worker::{decode, lattice_of, TaskGenome};
+use bha_worker::TaskGenome;
 
-use super::atomic::write_atomic;
+use crate::output::write_atomic;
 use super::designer::AlgorithmKind;
 use super::session::Session;
 
@@ -40,11 +40,13 @@ pub fn write_best(session: &Session) -> anyhow::Result<()> {
     let text = serde_json::to_string_pretty(&record).context("serialise the best genome")?;
     write_atomic(&session.dir.best_genome(), text.as_bytes())?;
 
-    let spec = session.config.designer.controller_spec();
     let vxa_settings = VxaSettings::from_sim(&session.config.simulation);
     let names = file_names(&session.morphologies.iter().map(|m| m.name.as_str()).collect::<Vec<_>>());
     for (morphology, name) in session.morphologies.iter().zip(names) {
-        let offsets = decode(&spec, &genome, &lattice_of(morphology))
+        let offsets = session
+            .config
+            .designer
+            .phase_offsets(&genome, morphology)
             .map_err(|e| anyhow::anyhow!("decode the best genome on {}: {e}", morphology.name))?;
         write_atomic(
             &session.dir.best_offsets(name.as_deref()),

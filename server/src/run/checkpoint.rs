@@ -8,7 +8,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::atomic::write_atomic;
+use crate::output::write_atomic;
 use super::history::GenerationRow;
 use super::RunError;
 
@@ -40,11 +40,9 @@ pub struct Checkpoint<S> {
 
 impl<S: Serialize> Checkpoint<S> {
     /// Writes the checkpoint atomically as JSON.
-    pub fn save(&self, path: &Path) -> Result<(), RunError> {
-        let text = serde_json::to_string(self).map_err(|e| RunError::Corrupt {
-            path: path.into(),
-            problem: format!("cannot serialise the checkpoint: {e}"),
-        })?;
+    pub fn save(&self, path: &Path) -> anyhow::Result<()> {
+        let text = serde_json::to_string(self)
+            .map_err(|e| anyhow::anyhow!("{}: cannot serialise the checkpoint: {e}", path.display()))?;
         write_atomic(path, text.as_bytes())
     }
 }

@@ -5,9 +5,12 @@
 use std::fmt;
 
 use bha_evo::ga::{GaConfig, StandardGa};
-use bha_evo::hyperneat::HyperNeatSettings;
-use bha_evo::{Algorithm, ControllerSettings, EvoError, Evaluation, GenerationReport, Neat, NeatConfig};
+use bha_evo::{
+    phase_offsets, Algorithm, ControllerSettings, EvoError, Evaluation, GenerationReport, Neat,
+    NeatConfig,
+};
 use bha_sim::Morphology;
+use bha_worker::eval::lattice_of;
 use bha_worker::{ControllerSpec, TaskGenome};
 use serde::{Deserialize, Serialize};
 
@@ -47,14 +50,6 @@ pub enum DesignerSettings {
         /// How a CPPN becomes phase offsets.
         controller: ControllerSettings,
     },
-    /// HyperNEAT: NEAT over CPPN genomes and the substrate decoding.
-    #[serde(rename = "hyperneat")]
-    HyperNeat {
-        /// The NEAT configuration of the CPPNs.
-        neat: NeatConfig,
-        /// Substrate and weight mapping.
-        hyperneat: HyperNeatSettings,
-    },
     /// The standard GA.
     #[serde(rename = "ga")]
     Ga {
@@ -65,19 +60,19 @@ pub enum DesignerSettings {
 
 impl DesignerSettings {
     /// The paper's settings of a designer.
-    pub fn paper(kind: AlgorithmKind) -> Self {
+    pub fn paper(kind: AlgorithmKind) -> Result<Self, EvoError> {
         match kind {
-            AlgorithmKind::Neat => DesignerSettings::Neat {
+            AlgorithmKind::Neat => Ok(DesignerSettings::Neat {
                 neat: NeatConfig::paper(),
                 controller: ControllerSettings::paper(),
-            },
-            AlgorithmKind::HyperNeat => DesignerSettings::HyperNeat {
-                neat: NeatConfig::paper_hyperneat(),
-                hyperneat: HyperNeatSettings::paper(),
-            },
-            AlgorithmKind::Ga => DesignerSettings::Ga {
+            }),
+            AlgorithmKind::Ga => Ok(DesignerSettings::Ga {
                 ga: GaConfig::paper(),
-            },
+            }),
+            AlgorithmKind::HyperNeat => Err(EvoError::Config {
+                field: "--algorithm".into(),
+                problem: format!("{kind} is not available in this build; use --algorithm neat or ga"),
+            }),
         }
     }
 
@@ -85,7 +80,6 @@ impl DesignerSettings {
     pub fn kind(&self) -> AlgorithmKind {
         match self {
             DesignerSettings::Neat { .. } => AlgorithmKind::Neat,
-            DesignerSettings::HyperNeat { .. } => AlgorithmKind::HyperNeat,
             DesignerSettings::Ga { .. } => AlgorithmKind::Ga,
         }
     }
@@ -93,9 +87,7 @@ impl DesignerSettings {
     /// Genomes per generation.
     pub fn population(&self) -> usize {
         match self {
-            DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. } => {
-                neat.pop_size
-            }
+            DesignerSettings::Neat { neat, .. } => neat.pop_size,
             DesignerSettings::Ga { ga } => ga.population_size,
         }
     }
@@ -103,9 +95,7 @@ impl DesignerSettings {
     /// Sets the genomes per generation (`--population`).
     pub fn set_population(&mut self, n: usize) {
         match self {
-            DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. } => {
-                neat.pop_size = n;
-            }
+            DesignerSettings::Neat { neat, .. } => neat.pop_size = n,
             DesignerSettings::Ga { ga } => ga.population_size = n,
         }
     }
@@ -117,10 +107,6 @@ impl DesignerSettings {
             DesignerSettings::Neat { neat, controller } => {
                 neat.validate()?;
                 controller.validate(&neat.genome)
-            }
-            DesignerSettings::HyperNeat { neat, hyperneat } => {
-                neat.validate()?;
-                hyperneat.validate()
             }
             DesignerSettings::Ga { ga } => {
                 let cells = morphologies.first().map_or(0, Morphology::cell_count);
@@ -145,10 +131,38 @@ impl DesignerSettings {
     pub fn controller_spec(&self) -> ControllerSpec {
         match self {
             DesignerSettings::Neat { controller, .. } => ControllerSpec::Neat(controller.clone()),
-            DesignerSettings::HyperNeat { hyperneat, .. } => {
-                ControllerSpec::HyperNeat(hyperneat.clone())
-            }
             DesignerSettings::Ga { .. } => ControllerSpec::Ga,
+        }
+    }
+
+    /// The phase offsets a genome of this designer gives on `morphology`: the same decoding the
+    /// workers apply (for the best-controller files).
+    pub fn phase_offsets(
+        &self,
+        genome: &TaskGenome,
+        morphology: &Morphology,
+    ) -> Result<Vec<f64>, String> {
+        let cells = morphology.cell_count();
+        match (self, genome) {
+            (DesignerSettings::Neat { controller, .. }, TaskGenome::Neat(g)) => {
+                phase_offsets(g, controller, &lattice_of(morphology)).map_err(|e| e.to_string())
+            }
+            (DesignerSettings::Ga { .. }, TaskGenome::Ga(offsets)) => {
+                if offsets.len() == cells {
+                    Ok(offsets.clone())
+                } else {
+                    Err(format!(
+                        "a GA genome of {} offsets does not fit the {cells} cells of {}",
+                        offsets.len(),
+                        morphology.name
+                    ))
+                }
+            }
+            (settings, genome) => Err(format!(
+                "a {} genome cannot be decoded with {} settings",
+                genome.kind(),
+                settings.kind()
+            )),
         }
     }
 }
@@ -159,9 +173,6 @@ pub enum Designer {
     /// NEAT.
     #[serde(rename = "neat")]
     Neat(Neat),
-    /// HyperNEAT (NEAT over CPPNs).
-    #[serde(rename = "hyperneat")]
-    HyperNeat(Neat),
     /// The standard GA.
     #[serde(rename = "ga")]
     Ga(StandardGa),
@@ -172,9 +183,6 @@ impl Designer {
     pub fn new(settings: &DesignerSettings, seed: u64) -> Result<Self, EvoError> {
         Ok(match settings {
             DesignerSettings::Neat { neat, .. } => Designer::Neat(Neat::new(neat.clone(), seed)?),
-            DesignerSettings::HyperNeat { neat, .. } => {
-                Designer::HyperNeat(Neat::new(neat.clone(), seed)?)
-            }
             DesignerSettings::Ga { ga } => Designer::Ga(StandardGa::new(ga.clone(), seed)?),
         })
     }
@@ -183,7 +191,6 @@ impl Designer {
     pub fn kind(&self) -> AlgorithmKind {
         match self {
             Designer::Neat(_) => AlgorithmKind::Neat,
-            Designer::HyperNeat(_) => AlgorithmKind::HyperNeat,
             Designer::Ga(_) => AlgorithmKind::Ga,
         }
     }
@@ -191,7 +198,7 @@ impl Designer {
     /// Index of the generation to evaluate next.
     pub fn generation(&self) -> u32 {
         match self {
-            Designer::Neat(a) | Designer::HyperNeat(a) => a.generation(),
+            Designer::Neat(a) => a.generation(),
             Designer::Ga(a) => a.generation(),
         }
     }
@@ -199,12 +206,11 @@ impl Designer {
     /// The current generation as wire genomes, in population order.
     pub fn genomes(&self) -> Vec<TaskGenome> {
         match self {
-            Designer::Neat(a) => a.population().iter().cloned().map(TaskGenome::Neat).collect(),
-            Designer::HyperNeat(a) => a
+            Designer::Neat(a) => a
                 .population()
                 .iter()
                 .cloned()
-                .map(TaskGenome::HyperNeat)
+                .map(TaskGenome::Neat)
                 .collect(),
             Designer::Ga(a) => a.population().iter().cloned().map(TaskGenome::Ga).collect(),
         }
@@ -213,7 +219,7 @@ impl Designer {
     /// Tells the evaluations of [`Designer::genomes`] and breeds the next generation.
     pub fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
         match self {
-            Designer::Neat(a) | Designer::HyperNeat(a) => a.tell(evaluations),
+            Designer::Neat(a) => a.tell(evaluations),
             Designer::Ga(a) => a.tell(evaluations),
         }
     }
@@ -227,7 +233,6 @@ impl Designer {
     pub fn best(&self) -> Option<(TaskGenome, f64)> {
         match self {
             Designer::Neat(a) => a.best().map(|(g, f)| (TaskGenome::Neat(g.clone()), f)),
-            Designer::HyperNeat(a) => a.best().map(|(g, f)| (TaskGenome::HyperNeat(g.clone()), f)),
             Designer::Ga(a) => a.best().map(|(g, f)| (TaskGenome::Ga(g.clone()), f)),
         }
     }

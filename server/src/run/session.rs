@@ -17,7 +17,8 @@ use super::dir::RunDir;
 use super::history::{render_csv, GenerationRow};
 use super::progress::{GenerationProgress, Progress};
 use super::summary::Summary;
-use super::{atomic::write_atomic, best, RunError};
+use super::{best, RunError};
+use crate::output::write_atomic;
 use bha_server::coordinator::Coordinator;
 
 /// A run ready to evaluate its next generation.
@@ -118,6 +119,21 @@ impl Session {
             }
             .into());
         }
+        if checkpoint.algorithm.kind() != config.run.algorithm
+            || checkpoint.algorithm.generation() != checkpoint.generations_done
+        {
+            return Err(RunError::Corrupt {
+                path: dir.checkpoint(),
+                problem: format!(
+                    "holds a {} designer at generation {} after {} completed generations of a {} run",
+                    checkpoint.algorithm.kind(),
+                    checkpoint.algorithm.generation(),
+                    checkpoint.generations_done,
+                    config.run.algorithm
+                ),
+            }
+            .into());
+        }
         if checkpoint.generations_done > config.run.generations {
             return Err(RunError::Corrupt {
                 path: dir.checkpoint(),
@@ -191,6 +207,17 @@ impl Session {
             );
             let evaluations: Vec<Evaluation> =
                 outcomes.into_iter().map(|o| o.evaluation).collect();
+            let mut failures = evaluations.iter().filter_map(|e| match e {
+                Evaluation::Failed { reason } => Some(reason),
+                Evaluation::Fitness(_) => None,
+            });
+            if let Some(first) = failures.next() {
+                progress.message(&format!(
+                    "generation {}: {} failed evaluation(s), the first: {first}",
+                    self.checkpoint.generations_done + 1,
+                    1 + failures.count()
+                ));
+            }
             let previous_best = self.checkpoint.algorithm.best_fitness();
             let report = self.checkpoint.algorithm.tell(&evaluations)?;
             let best_now = self.checkpoint.algorithm.best_fitness();
