@@ -1,6 +1,123 @@
 //! `bha-worker`: dials a bha-server, pulls tasks, simulates, returns results.
 
-fn main() -> std::process::ExitCode {
-    eprintln!("bha-worker: the distributed evaluation lands with issue 5");
-    std::process::ExitCode::FAILURE
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use bha_worker::{run_worker, WorkerConfig};
+use clap::Parser;
+
+/// Serve a bha-server: pull evaluation tasks, simulate them, send the results back.
+#[derive(Debug, Parser)]
+#[command(name = "bha-worker", version, about, long_about = None)]
+struct Args {
+    /// The server's URL, e.g. http://127.0.0.1:50051 (https://... with --tls-ca).
+    #[arg(long, env = "BHA_SERVER")]
+    server: String,
+    /// The shared token the server expects.
+    #[arg(long, env = "BHA_TOKEN", hide_env_values = true)]
+    token: Option<String>,
+    /// Simulations run at once (default: one per core).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Tasks held at once, running or queued here (default: twice the threads).
+    #[arg(long)]
+    capacity: Option<usize>,
+    /// PEM file of the certificate authority that signed the server's certificate (TLS).
+    #[arg(long)]
+    tls_ca: Option<PathBuf>,
+    /// Name the server's certificate must carry (default: the host of --server).
+    #[arg(long)]
+    tls_domain: Option<String>,
+    /// Name shown in the server's logs (default: bha-worker-<pid>).
+    #[arg(long)]
+    name: Option<String>,
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    match run(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: Args) -> anyhow::Result<()> {
+    let config = config(args)?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    let summary = runtime.block_on(run_worker(config, shutdown_signal()))?;
+    tracing::info!(
+        results = summary.results_sent,
+        sessions = summary.sessions,
+        released = summary.released,
+        "stopped"
+    );
+    Ok(())
+}
+
+fn config(args: Args) -> anyhow::Result<WorkerConfig> {
+    let mut config = WorkerConfig::new(args.server);
+    if let Some(threads) = args.threads {
+        anyhow::ensure!(threads >= 1, "--threads: must be at least 1, got {threads}");
+        config.threads = threads;
+        config.capacity = 2 * threads;
+    }
+    if let Some(capacity) = args.capacity {
+        anyhow::ensure!(
+            capacity >= config.threads,
+            "--capacity: must be at least the thread count {}, got {capacity}",
+            config.threads
+        );
+        config.capacity = capacity;
+    }
+    config.token = args.token.filter(|t| !t.is_empty());
+    if let Some(path) = args.tls_ca {
+        let pem = std::fs::read(&path)
+            .with_context(|| format!("--tls-ca {}: cannot read the file", path.display()))?;
+        config.tls_ca_pem = Some(pem);
+    }
+    config.tls_domain = args.tls_domain;
+    config.name = args
+        .name
+        .unwrap_or_else(|| format!("bha-worker-{}", std::process::id()));
+    Ok(config)
+}
+
+/// Completes on SIGINT or SIGTERM.
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    {
+        let term = async {
+            match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+                Ok(mut s) => {
+                    s.recv().await;
+                }
+                Err(_) => std::future::pending::<()>().await,
+            }
+        };
+        tokio::select! {
+            _ = ctrl_c => {},
+            _ = term => {},
+        }
+    }
+    #[cfg(not(unix))]
+    ctrl_c.await;
+    tracing::info!("stopping: handing back unfinished leases");
 }

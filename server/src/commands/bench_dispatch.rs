@@ -1,9 +1,160 @@
-//! `bha-server bench dispatch`.
+//! `bha-server bench dispatch`: coordinator throughput. A coordinator listens on loopback with
+//! no embedded workers; `--workers` in-process remote workers (the real `bha-worker` pull loop,
+//! one evaluation thread each) dial it over gRPC; a probe context makes each evaluation trivial,
+//! so what is timed is the dispatch machinery: scheduling, leases, encoding, the stream, the
+//! worker's pool and the results path.
 
+use std::net::SocketAddr;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
-use crate::cli::BenchDispatchArgs;
+use anyhow::Context;
+use bha_evo::Evaluation;
+use bha_server::coordinator::{Coordinator, CoordinatorConfig};
+use bha_worker::{EvalContext, TaskGenome, WorkerConfig};
+use serde::Serialize;
 
-pub fn run(_args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("this command arrives with issue 5")
+use crate::cli::{BenchDispatchArgs, Format};
+
+/// Genomes per generation in the latency measurement (the paper's population).
+const GENERATION_SIZE: usize = 50;
+/// Generations timed in the latency measurement.
+const GENERATIONS: usize = 40;
+/// Tasks each worker holds at once.
+const WORKER_CAPACITY: usize = 64;
+
+#[derive(Debug, Serialize)]
+struct Report {
+    workers: usize,
+    tasks: usize,
+    seconds: f64,
+    tasks_per_second: f64,
+    /// Wall time per task: 1 / throughput, in µs.
+    overhead_us_per_task: f64,
+    /// CPU time of the whole process (server and workers) per task, in µs, where measurable.
+    cpu_us_per_task: Option<f64>,
+    /// Mean wall time of one 50-genome generation, in ms.
+    ms_per_generation_of_50: f64,
+}
+
+pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(args.workers >= 1, "--workers: must be at least 1");
+    anyhow::ensure!(args.tasks >= 1, "--tasks: must be at least 1");
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    let report = runtime.block_on(measure(args.workers, args.tasks))?;
+    match args.format {
+        Format::Json => println!("{}", serde_json::to_string(&report)?),
+        Format::Text => {
+            println!(
+                "dispatch: {} tasks over {} workers in {:.3} s",
+                report.tasks, report.workers, report.seconds
+            );
+            println!("  tasks per second:      {:.0}", report.tasks_per_second);
+            println!(
+                "  overhead per task:     {:.2} µs (wall)",
+                report.overhead_us_per_task
+            );
+            if let Some(cpu) = report.cpu_us_per_task {
+                println!("  CPU per task:          {cpu:.2} µs (server + workers)");
+            }
+            println!(
+                "  50-genome generation:  {:.3} ms",
+                report.ms_per_generation_of_50
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+async fn measure(workers: usize, tasks: usize) -> anyhow::Result<Report> {
+    let config = CoordinatorConfig {
+        listen: Some(SocketAddr::from(([127, 0, 0, 1], 0))),
+        local_workers: 0,
+        ..CoordinatorConfig::embedded()
+    };
+    let coordinator = Coordinator::start(config).await?;
+    let addr = coordinator
+        .local_addr()
+        .context("the coordinator has no address")?;
+    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    let mut handles = Vec::new();
+    for i in 0..workers {
+        let mut wc = WorkerConfig::new(format!("http://{addr}"));
+        wc.threads = 1;
+        wc.capacity = WORKER_CAPACITY;
+        wc.name = format!("bench-{i}");
+        let mut rx = stop_rx.clone();
+        handles.push(tokio::spawn(bha_worker::run_worker(wc, async move {
+            let _ = rx.wait_for(|s| *s).await;
+        })));
+    }
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while coordinator.connected_workers() < workers {
+        anyhow::ensure!(
+            Instant::now() < deadline,
+            "the workers did not connect within 20 s"
+        );
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    let context = Arc::new(EvalContext::Probe);
+    let genomes =
+        |n: usize| -> Vec<TaskGenome> { (0..n).map(|i| TaskGenome::Ga(vec![i as f64])).collect() };
+    // Warm up: connections, context fetch, allocations.
+    coordinator
+        .evaluate_generation(Arc::clone(&context), genomes(workers * WORKER_CAPACITY))
+        .await?;
+
+    let cpu0 = process_cpu_seconds();
+    let t0 = Instant::now();
+    let outcomes = coordinator
+        .evaluate_generation(Arc::clone(&context), genomes(tasks))
+        .await?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let cpu = process_cpu_seconds().zip(cpu0).map(|(b, a)| b - a);
+    for (i, o) in outcomes.iter().enumerate() {
+        anyhow::ensure!(
+            o.evaluation == Evaluation::Fitness(i as f64),
+            "task {i} came back wrong: {:?}",
+            o.evaluation
+        );
+    }
+
+    let t1 = Instant::now();
+    for _ in 0..GENERATIONS {
+        coordinator
+            .evaluate_generation(Arc::clone(&context), genomes(GENERATION_SIZE))
+            .await?;
+    }
+    let ms_per_generation_of_50 = t1.elapsed().as_secs_f64() * 1e3 / GENERATIONS as f64;
+
+    stop_tx.send_replace(true);
+    for h in handles {
+        let _ = h.await;
+    }
+    coordinator.shutdown().await;
+    Ok(Report {
+        workers,
+        tasks,
+        seconds,
+        tasks_per_second: tasks as f64 / seconds,
+        overhead_us_per_task: seconds * 1e6 / tasks as f64,
+        cpu_us_per_task: cpu.map(|c| c * 1e6 / tasks as f64),
+        ms_per_generation_of_50,
+    })
+}
+
+/// User plus system CPU time of this process, from `/proc/self/stat` (Linux; `None` elsewhere).
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which is in parentheses and may contain spaces).
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    // utime and stime are fields 14 and 15 of the whole line, 12 and 13 after the name.
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    // The kernel's USER_HZ is 100 on every Linux configuration in practice.
+    Some(ticks / 100.0)
 }

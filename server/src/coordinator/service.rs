@@ -1,0 +1,323 @@
+//! The gRPC face of the coordinator: decodes and validates what workers send, calls the
+//! scheduler, encodes what goes back. One stream per worker connection: the server leases tasks
+//! up to the worker's announced capacity, sends them in batches, and takes results, heartbeats
+//! and released leases in. A connection that ends, cleanly or not, returns its leases to the
+//! queue; it is the lease, not the connection, that guarantees every task a result.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use bha_proto::v1 as pb;
+use bha_worker::wire;
+use prost::Message;
+use tokio::sync::mpsc;
+use tokio_stream::wrappers::ReceiverStream;
+use tonic::{Request, Response, Status, Streaming};
+
+use super::hub::Payload;
+use super::hub::{Hub, RemoteWorker};
+use super::scheduler::{Completion, Lease, WorkerId};
+
+/// Limits of the service.
+#[derive(Clone, Debug)]
+pub(crate) struct ServiceLimits {
+    /// Most tasks a worker may hold at once, whatever it announces.
+    pub max_capacity: usize,
+    /// Most tasks in one batch message.
+    pub max_batch_tasks: usize,
+    /// Encoded bytes of one batch message at most (below the message size limit).
+    pub max_batch_bytes: usize,
+    /// How long a new stream may take to say hello.
+    pub hello_timeout: Duration,
+    /// How often workers send heartbeats.
+    pub heartbeat_interval: Duration,
+    /// The lease timeout announced to workers.
+    pub lease_timeout: Duration,
+}
+
+pub(crate) struct CoordinatorService {
+    pub hub: Arc<Hub>,
+    pub limits: ServiceLimits,
+}
+
+type Outbound = mpsc::Sender<Result<pb::ServerMessage, Status>>;
+
+#[tonic::async_trait]
+impl pb::coordinator_server::Coordinator for CoordinatorService {
+    type WorkStream = ReceiverStream<Result<pb::ServerMessage, Status>>;
+
+    async fn work(
+        &self,
+        request: Request<Streaming<pb::WorkerMessage>>,
+    ) -> Result<Response<Self::WorkStream>, Status> {
+        let peer = request.remote_addr();
+        let mut inbound = request.into_inner();
+        if self.hub.is_stopping() {
+            return Err(Status::unavailable("the server is shutting down"));
+        }
+        let first = tokio::time::timeout(self.limits.hello_timeout, inbound.message())
+            .await
+            .map_err(|_| Status::deadline_exceeded("no hello in time"))??;
+        let hello = match first {
+            Some(pb::WorkerMessage {
+                kind: Some(pb::worker_message::Kind::Hello(h)),
+            }) => h,
+            _ => {
+                tracing::warn!(?peer, "refused a stream that did not start with a hello");
+                return Err(Status::invalid_argument(
+                    "the first message of a stream must be a hello",
+                ));
+            }
+        };
+        if hello.protocol != pb::PROTOCOL {
+            tracing::warn!(
+                ?peer,
+                protocol = hello.protocol,
+                "refused a worker of another protocol"
+            );
+            return Err(Status::failed_precondition(format!(
+                "this server speaks protocol {}, the worker {}",
+                pb::PROTOCOL,
+                hello.protocol
+            )));
+        }
+        let capacity = hello.capacity as usize;
+        if capacity == 0 || capacity > self.limits.max_capacity {
+            tracing::warn!(?peer, capacity, "refused a worker with an invalid capacity");
+            return Err(Status::invalid_argument(format!(
+                "hello.capacity: {capacity} is not in 1..={}",
+                self.limits.max_capacity
+            )));
+        }
+        let name: String = hello.worker_name.chars().take(128).collect();
+        let worker = self.hub.with(|st| {
+            let id = st.sched.add_worker();
+            st.remote.insert(
+                id,
+                RemoteWorker {
+                    id,
+                    name: name.clone(),
+                    peer,
+                    capacity,
+                },
+            );
+            id
+        });
+        tracing::info!(worker, %name, ?peer, capacity, "worker joined");
+        let (tx, rx) = mpsc::channel(16);
+        let welcome = pb::ServerMessage {
+            kind: Some(pb::server_message::Kind::Welcome(pb::Welcome {
+                worker_id: worker,
+                heartbeat_interval_ms: millis(self.limits.heartbeat_interval),
+                lease_timeout_ms: millis(self.limits.lease_timeout),
+                server_version: env!("CARGO_PKG_VERSION").to_string(),
+            })),
+        };
+        // A fresh channel of 16 has room.
+        let _ = tx.try_send(Ok(welcome));
+        let conn = Connection {
+            hub: Arc::clone(&self.hub),
+            limits: self.limits.clone(),
+            worker,
+            capacity,
+            name,
+            peer,
+        };
+        tokio::spawn(conn.serve(inbound, tx));
+        Ok(Response::new(ReceiverStream::new(rx)))
+    }
+
+    async fn get_context(
+        &self,
+        request: Request<pb::ContextRequest>,
+    ) -> Result<Response<pb::EvalContext>, Status> {
+        let id = request.into_inner().context_id;
+        let found = self.hub.lock().context(&id);
+        match found {
+            Some(ctx) => Ok(Response::new((*ctx).clone())),
+            None => Err(Status::not_found(format!("no context {id}"))),
+        }
+    }
+}
+
+fn millis(d: Duration) -> u32 {
+    u32::try_from(d.as_millis()).unwrap_or(u32::MAX)
+}
+
+/// One worker's stream.
+struct Connection {
+    hub: Arc<Hub>,
+    limits: ServiceLimits,
+    worker: WorkerId,
+    capacity: usize,
+    name: String,
+    peer: Option<SocketAddr>,
+}
+
+impl Connection {
+    async fn serve(self, mut inbound: Streaming<pb::WorkerMessage>, tx: Outbound) {
+        let why = loop {
+            if self.hub.is_stopping() {
+                let bye = pb::ServerMessage {
+                    kind: Some(pb::server_message::Kind::Goodbye(pb::Goodbye {
+                        reason: "the server is shutting down".into(),
+                    })),
+                };
+                let _ = tx.send(Ok(bye)).await;
+                break "server shutdown".to_string();
+            }
+            let notified = self.hub.work_ready.notified();
+            tokio::pin!(notified);
+            notified.as_mut().enable();
+            let leases = self.hub.with(|st| {
+                let free = self
+                    .capacity
+                    .saturating_sub(st.sched.outstanding(self.worker))
+                    .min(self.limits.max_batch_tasks);
+                if free == 0 {
+                    Vec::new()
+                } else {
+                    st.sched.lease(self.worker, free, Instant::now())
+                }
+            });
+            if !leases.is_empty() {
+                if let Err(why) = self.send_tasks(&tx, leases).await {
+                    break why;
+                }
+                continue;
+            }
+            tokio::select! {
+                _ = &mut notified => {}
+                _ = self.hub.stopped() => {}
+                msg = inbound.message() => match msg {
+                    Ok(Some(msg)) => self.handle(msg),
+                    Ok(None) => break "the worker closed the stream".to_string(),
+                    Err(status) => break format!("stream error: {status}"),
+                },
+            }
+        };
+        let lost = self.hub.with(|st| {
+            st.remote.remove(&self.worker);
+            st.sched.remove_worker(self.worker)
+        });
+        if lost.is_empty() {
+            tracing::info!(worker = self.worker, name = %self.name, "worker left: {why}");
+        } else {
+            tracing::warn!(
+                worker = self.worker,
+                name = %self.name,
+                peer = ?self.peer,
+                "worker left with {} unfinished leases (re-dispatched): {why}",
+                lost.len()
+            );
+        }
+    }
+
+    /// Sends leased tasks, split so that no message exceeds the byte budget.
+    async fn send_tasks(
+        &self,
+        tx: &Outbound,
+        leases: Vec<Lease<Arc<Payload>>>,
+    ) -> Result<(), String> {
+        let now_instant = Instant::now();
+        let now_unix = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .unwrap_or_default();
+        let mut batch = Vec::new();
+        let mut bytes = 0usize;
+        for lease in leases {
+            let until = lease.deadline.saturating_duration_since(now_instant);
+            let task = pb::Task {
+                task_id: lease.task,
+                context_id: lease.payload.context_id.to_string(),
+                genome: Some(wire::genome_to_wire(&lease.payload.genome)),
+                lease_deadline_unix_ms: u64::try_from((now_unix + until).as_millis())
+                    .unwrap_or(u64::MAX),
+                attempt: lease.attempt,
+            };
+            let len = task.encoded_len();
+            if !batch.is_empty() && bytes + len > self.limits.max_batch_bytes {
+                send(tx, std::mem::take(&mut batch)).await?;
+                bytes = 0;
+            }
+            bytes += len;
+            batch.push(task);
+        }
+        if !batch.is_empty() {
+            send(tx, batch).await?;
+        }
+        Ok(())
+    }
+
+    fn handle(&self, msg: pb::WorkerMessage) {
+        let now = Instant::now();
+        match msg.kind {
+            Some(pb::worker_message::Kind::Results(batch)) => self.handle_results(batch, now),
+            Some(pb::worker_message::Kind::Heartbeat(_)) => {
+                self.hub.with(|st| st.sched.heartbeat(self.worker, now));
+            }
+            Some(pb::worker_message::Kind::Release(r)) => {
+                let n = self
+                    .hub
+                    .with(|st| st.sched.release(self.worker, &r.task_ids));
+                tracing::info!(worker = self.worker, "worker handed back {n} leases");
+            }
+            Some(pb::worker_message::Kind::Hello(_)) | None => {
+                tracing::warn!(
+                    worker = self.worker,
+                    "ignored an unexpected message from a worker"
+                );
+            }
+        }
+    }
+
+    fn handle_results(&self, batch: pb::ResultBatch, now: Instant) {
+        let worker = self.worker;
+        let mut problems: Vec<String> = Vec::new();
+        self.hub.with(|st| {
+            // Any message is a sign of life.
+            st.sched.heartbeat(worker, now);
+            for result in batch.results {
+                let task = result.task_id;
+                let Some(expected) = st.sched.payload(task).map(|p| p.morphologies) else {
+                    // Finished already (a late duplicate) or never existed.
+                    continue;
+                };
+                let outcome = match result.outcome {
+                    Some(pb::task_result::Outcome::Evaluated(e)) => {
+                        wire::outcome_from_wire(e, result.timings, expected)
+                            .map_err(|e| format!("invalid result: {e}"))
+                    }
+                    Some(pb::task_result::Outcome::Error(why)) => Err(format!(
+                        "could not evaluate: {}",
+                        why.chars().take(500).collect::<String>()
+                    )),
+                    None => Err("a result without an outcome".to_string()),
+                };
+                match outcome {
+                    Ok(outcome) => match st.sched.complete(worker, task, outcome) {
+                        Completion::Accepted | Completion::Duplicate => {}
+                        c => problems.push(format!("task {task}: result dropped ({c:?})")),
+                    },
+                    Err(why) => {
+                        problems.push(format!("task {task}: {why}"));
+                        st.sched.report_error(worker, task, &why);
+                    }
+                }
+            }
+        });
+        for p in problems {
+            tracing::warn!(worker, name = %self.name, "{p}");
+        }
+    }
+}
+
+async fn send(tx: &Outbound, tasks: Vec<pb::Task>) -> Result<(), String> {
+    let msg = pb::ServerMessage {
+        kind: Some(pb::server_message::Kind::Tasks(pb::TaskBatch { tasks })),
+    };
+    tx.send(Ok(msg))
+        .await
+        .map_err(|_| "the response stream closed".to_string())
+}

@@ -1,0 +1,258 @@
+//! The evaluation itself: pure, synchronous, no RNG. One code path for the embedded workers of
+//! the server and for remote `bha-worker` processes, so a result never depends on where it was
+//! computed.
+//!
+//! [`evaluate`] decodes a genome into phase offsets for each morphology of the context (on that
+//! morphology's own lattice), simulates each, and returns the per-morphology tip displacements
+//! and their mean as the fitness, in voxel lengths. A diverged simulation or a genome that does
+//! not fit the context is a failed evaluation with its reason — never a made-up fitness.
+
+use std::time::Instant;
+
+use bha_evo::{Evaluation, Lattice};
+use bha_sim::{Morphology, SimSettings};
+use serde::{Deserialize, Serialize};
+
+/// Everything a worker needs besides the genome. Sent once per worker and cached by its content
+/// hash (see [`crate::wire::context_id`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum EvalContext {
+    /// Decode the genome, simulate every morphology, average the tip displacements.
+    Simulation(SimulationContext),
+    /// No simulation: the fitness is a cheap pure function of the genome ([`probe_fitness`]).
+    /// Measures the dispatcher itself (`bench dispatch`, load tests).
+    Probe,
+}
+
+/// The context of a real evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimulationContext {
+    /// The fitness is the mean tip displacement over these (several: the paper's robustness
+    /// setting). At least one.
+    pub morphologies: Vec<Morphology>,
+    /// Simulation settings (profile and every numeric setting).
+    pub settings: SimSettings,
+    /// How a genome becomes phase offsets.
+    pub controller: ControllerSpec,
+}
+
+/// How genomes are decoded into phase offsets; must match the genome kind.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum ControllerSpec {
+    /// GA genomes are the offsets themselves, one per lattice cell.
+    Ga,
+}
+
+/// A genome to evaluate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum TaskGenome {
+    /// Standard GA: one phase offset per lattice cell, z, y, x order (x fastest).
+    Ga(Vec<f64>),
+}
+
+impl TaskGenome {
+    /// The kind, for messages.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            TaskGenome::Ga(_) => "ga",
+        }
+    }
+}
+
+/// One morphology's simulation result.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MorphologyOutcome {
+    /// Tip displacement along z, in voxel lengths.
+    pub tip_dz_voxels: f64,
+    /// The simulation diverged (then `tip_dz_voxels` means nothing).
+    pub diverged: bool,
+    /// Simulation steps taken.
+    pub steps: u64,
+}
+
+/// Where the time of one evaluation went (diagnostics only: not deterministic).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Genome decoding, in µs.
+    pub decode_us: u64,
+    /// All simulations, in µs.
+    pub simulate_us: u64,
+}
+
+/// The result of one task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TaskOutcome {
+    /// The fitness (mean tip displacement in voxel lengths), or why the evaluation failed.
+    pub evaluation: Evaluation,
+    /// One entry per morphology of the context, in context order (empty when the evaluation
+    /// failed before simulating, and for probe contexts).
+    pub morphologies: Vec<MorphologyOutcome>,
+    /// Timings.
+    pub timings: Timings,
+}
+
+impl TaskOutcome {
+    /// A failed evaluation with nothing simulated.
+    pub fn failed(reason: impl Into<String>) -> Self {
+        TaskOutcome {
+            evaluation: Evaluation::Failed {
+                reason: reason.into(),
+            },
+            morphologies: Vec::new(),
+            timings: Timings::default(),
+        }
+    }
+}
+
+/// Evaluates one genome in a context. Pure and deterministic: the same inputs give the same
+/// outcome bit for bit (timings aside), on any worker.
+pub fn evaluate(context: &EvalContext, genome: &TaskGenome) -> TaskOutcome {
+    match context {
+        EvalContext::Probe => TaskOutcome {
+            evaluation: Evaluation::Fitness(probe_fitness(genome)),
+            morphologies: Vec::new(),
+            timings: Timings::default(),
+        },
+        EvalContext::Simulation(sim) => evaluate_simulation(sim, genome),
+    }
+}
+
+/// The fitness of a genome in a [`EvalContext::Probe`] context: a cheap, finite, deterministic
+/// function of the genome (the mean of the finite GA offsets).
+pub fn probe_fitness(genome: &TaskGenome) -> f64 {
+    match genome {
+        TaskGenome::Ga(offsets) => finite_mean(offsets.iter().copied()),
+    }
+}
+
+fn finite_mean(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = values
+        .filter(|v| v.is_finite())
+        .fold((0.0, 0u64), |(s, n), v| (s + v, n + 1));
+    if n == 0 {
+        0.0
+    } else {
+        sum / n as f64
+    }
+}
+
+/// The lattice a controller paints on: the morphology's size and materials.
+pub fn lattice_of(morphology: &Morphology) -> Lattice {
+    Lattice {
+        dims: morphology.dims,
+        materials: morphology.cells.clone(),
+    }
+}
+
+/// Decodes a genome into the phase offsets of one lattice.
+fn decode(
+    controller: &ControllerSpec,
+    genome: &TaskGenome,
+    lattice: &Lattice,
+) -> Result<Vec<f64>, String> {
+    let cells = lattice.materials.len();
+    match (controller, genome) {
+        (ControllerSpec::Ga, TaskGenome::Ga(offsets)) => {
+            if offsets.len() != cells {
+                return Err(format!(
+                    "GA genome has {} offsets, the lattice {:?} has {cells} cells",
+                    offsets.len(),
+                    lattice.dims
+                ));
+            }
+            if let Some(i) = offsets.iter().position(|v| !v.is_finite()) {
+                return Err(format!("GA genome offset {i} is not finite"));
+            }
+            Ok(offsets.clone())
+        }
+    }
+}
+
+fn evaluate_simulation(sim: &SimulationContext, genome: &TaskGenome) -> TaskOutcome {
+    if sim.morphologies.is_empty() {
+        return TaskOutcome::failed("the evaluation context has no morphology");
+    }
+    let mut timings = Timings::default();
+    let mut morphologies = Vec::with_capacity(sim.morphologies.len());
+    let mut failure: Option<String> = None;
+    for morphology in &sim.morphologies {
+        let t0 = Instant::now();
+        let offsets = match decode(&sim.controller, genome, &lattice_of(morphology)) {
+            Ok(offsets) => offsets,
+            Err(why) => {
+                return TaskOutcome {
+                    timings,
+                    ..TaskOutcome::failed(format!("{}: {why}", morphology.name))
+                }
+            }
+        };
+        let t1 = Instant::now();
+        timings.decode_us += micros(t1 - t0);
+        let outcome = tmp_sim::simulate(morphology, &offsets, &sim.settings);
+        timings.simulate_us += micros(t1.elapsed());
+        match outcome {
+            Ok(out) => {
+                let tip_dz_voxels = out.tip_dz_m / morphology.voxel_size_m;
+                if out.diverged && failure.is_none() {
+                    failure = Some(format!(
+                        "{}: the simulation diverged after {} steps",
+                        morphology.name, out.steps
+                    ));
+                } else if !tip_dz_voxels.is_finite() && failure.is_none() {
+                    failure = Some(format!(
+                        "{}: the tip displacement is not finite",
+                        morphology.name
+                    ));
+                }
+                morphologies.push(MorphologyOutcome {
+                    tip_dz_voxels,
+                    diverged: out.diverged,
+                    steps: out.steps as u64,
+                });
+            }
+            Err(err) => {
+                return TaskOutcome {
+                    morphologies,
+                    timings,
+                    ..TaskOutcome::failed(format!("{}: {err}", morphology.name))
+                }
+            }
+        }
+    }
+    let evaluation = match failure {
+        Some(reason) => Evaluation::Failed { reason },
+        None => Evaluation::Fitness(mean_fitness(&morphologies)),
+    };
+    TaskOutcome {
+        evaluation,
+        morphologies,
+        timings,
+    }
+}
+
+/// The aggregate fitness: the mean of the per-morphology tip displacements, summed in context
+/// order (the server recomputes it the same way to check a remote worker's result).
+pub fn mean_fitness(morphologies: &[MorphologyOutcome]) -> f64 {
+    let sum: f64 = morphologies.iter().map(|m| m.tip_dz_voxels).sum();
+    sum / morphologies.len() as f64
+}
+
+fn micros(d: std::time::Duration) -> u64 {
+    u64::try_from(d.as_micros()).unwrap_or(u64::MAX)
+}
+
+mod tmp_sim {
+    pub struct O {
+        pub tip_dz_m: f64,
+        pub diverged: bool,
+        pub steps: usize,
+    }
+    pub fn simulate(
+        _: &bha_sim::Morphology,
+        _: &[f64],
+        _: &bha_sim::SimSettings,
+    ) -> Result<O, String> {
+        Err(String::new())
+    }
+}

@@ -1,0 +1,467 @@
+//! Conversions between the domain types ([`crate::eval`]) and the `bha.v1` messages, with the
+//! validation of everything that arrives: every incoming message is checked (lengths, ids,
+//! non-finite numbers, sizes) and turned into a [`WireError`] that names the field, never a
+//! panic.
+
+use std::collections::BTreeMap;
+
+use bha_evo::Evaluation;
+use bha_proto::v1 as pb;
+use bha_sim::{BoundaryRegion, Material, Morphology};
+use prost::Message;
+use sha2::{Digest, Sha256};
+
+use crate::eval::{
+    ControllerSpec, EvalContext, MorphologyOutcome, SimulationContext, TaskGenome, TaskOutcome,
+    Timings,
+};
+
+/// Size limits applied to incoming genomes and contexts.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct WireLimits {
+    /// Genes (nodes plus connections) of one CPPN genome.
+    pub max_genome_genes: usize,
+    /// Offsets of one GA genome.
+    pub max_offsets: usize,
+    /// Morphologies of one context.
+    pub max_morphologies: usize,
+    /// Lattice cells of one morphology.
+    pub max_cells: usize,
+}
+
+impl Default for WireLimits {
+    /// Far above anything the paper needs (a 20 × 8 × 8 lattice has 1280 cells, the paper's
+    /// genomes a few dozen genes), far below what would exhaust a worker.
+    fn default() -> Self {
+        WireLimits {
+            max_genome_genes: 100_000,
+            max_offsets: 1 << 20,
+            max_morphologies: 64,
+            max_cells: 1 << 20,
+        }
+    }
+}
+
+/// A message that does not make sense.
+#[derive(Debug, thiserror::Error)]
+pub enum WireError {
+    /// A field is missing, out of range, too large or not finite.
+    #[error("{field}: {problem}")]
+    Invalid {
+        /// The field at fault, e.g. `genome.ga.offsets[3]`.
+        field: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// A context whose content does not hash to its id.
+    #[error("context {claimed}: its content hashes to {actual}")]
+    ContextHash {
+        /// The id it came with.
+        claimed: String,
+        /// The hash of its content.
+        actual: String,
+    },
+}
+
+fn invalid(field: impl Into<String>, problem: impl Into<String>) -> WireError {
+    WireError::Invalid {
+        field: field.into(),
+        problem: problem.into(),
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<f64, WireError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(invalid(field, format!("{v} is not a finite number")))
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Genomes
+
+/// The wire form of a genome.
+pub fn genome_to_wire(genome: &TaskGenome) -> pb::Genome {
+    let kind = match genome {
+        TaskGenome::Ga(offsets) => pb::genome::Kind::Ga(pb::GaGenome {
+            offsets: offsets.clone(),
+        }),
+    };
+    pb::Genome { kind: Some(kind) }
+}
+
+/// Checks a genome against the size limits before it is sent.
+pub fn check_genome(genome: &TaskGenome, limits: &WireLimits) -> Result<(), WireError> {
+    match genome {
+        TaskGenome::Ga(offsets) if offsets.len() > limits.max_offsets => Err(invalid(
+            "genome.ga.offsets",
+            format!(
+                "{} offsets, more than the limit of {}",
+                offsets.len(),
+                limits.max_offsets
+            ),
+        )),
+        TaskGenome::Ga(_) => Ok(()),
+    }
+}
+
+/// A genome from the wire, validated against `limits`.
+pub fn genome_from_wire(genome: pb::Genome, limits: &WireLimits) -> Result<TaskGenome, WireError> {
+    match genome.kind {
+        None => Err(invalid("genome", "no genome kind set")),
+        Some(pb::genome::Kind::Ga(ga)) => {
+            if ga.offsets.len() > limits.max_offsets {
+                return Err(invalid(
+                    "genome.ga.offsets",
+                    format!(
+                        "{} offsets, more than the limit of {}",
+                        ga.offsets.len(),
+                        limits.max_offsets
+                    ),
+                ));
+            }
+            for (i, &v) in ga.offsets.iter().enumerate() {
+                finite(&format!("genome.ga.offsets[{i}]"), v)?;
+            }
+            Ok(TaskGenome::Ga(ga.offsets))
+        }
+        Some(pb::genome::Kind::Neat(_)) | Some(pb::genome::Kind::Hyperneat(_)) => Err(invalid(
+            "genome",
+            "CPPN genomes are not supported by this build",
+        )),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Outcomes
+
+/// The wire form of an outcome.
+pub fn outcome_to_wire(task_id: u64, outcome: &TaskOutcome) -> pb::TaskResult {
+    let (fitness_voxels, failure) = match &outcome.evaluation {
+        Evaluation::Fitness(f) => (Some(*f), String::new()),
+        Evaluation::Failed { reason } => (None, reason.clone()),
+    };
+    pb::TaskResult {
+        task_id,
+        outcome: Some(pb::task_result::Outcome::Evaluated(pb::Evaluated {
+            morphologies: outcome
+                .morphologies
+                .iter()
+                .map(|m| pb::MorphologyResult {
+                    tip_dz_voxels: m.tip_dz_voxels,
+                    diverged: m.diverged,
+                    steps: m.steps,
+                })
+                .collect(),
+            fitness_voxels,
+            failure,
+        })),
+        timings: Some(pb::Timings {
+            decode_us: outcome.timings.decode_us,
+            simulate_us: outcome.timings.simulate_us,
+        }),
+    }
+}
+
+/// An evaluated outcome from the wire, checked against what the context implies: one entry per
+/// morphology (`expected_morphologies`), finite values, and — for simulation contexts — a
+/// fitness that is exactly the mean of the entries, as [`crate::eval::mean_fitness`] computes it.
+pub fn outcome_from_wire(
+    evaluated: pb::Evaluated,
+    timings: Option<pb::Timings>,
+    expected_morphologies: usize,
+) -> Result<TaskOutcome, WireError> {
+    let n = evaluated.morphologies.len();
+    let morphologies: Vec<MorphologyOutcome> = evaluated
+        .morphologies
+        .into_iter()
+        .map(|m| MorphologyOutcome {
+            tip_dz_voxels: m.tip_dz_voxels,
+            diverged: m.diverged,
+            steps: m.steps,
+        })
+        .collect();
+    let evaluation = match (evaluated.fitness_voxels, evaluated.failure.is_empty()) {
+        (Some(_), false) => {
+            return Err(invalid(
+                "result.evaluated",
+                "both a fitness and a failure reason",
+            ))
+        }
+        (None, true) => {
+            return Err(invalid(
+                "result.evaluated",
+                "neither a fitness nor a failure reason",
+            ))
+        }
+        (None, false) => Evaluation::Failed {
+            reason: evaluated.failure,
+        },
+        (Some(f), true) => {
+            finite("result.evaluated.fitness_voxels", f)?;
+            if n != expected_morphologies {
+                return Err(invalid(
+                    "result.evaluated.morphologies",
+                    format!("{n} entries, the context has {expected_morphologies} morphologies"),
+                ));
+            }
+            for (i, m) in morphologies.iter().enumerate() {
+                finite(
+                    &format!("result.evaluated.morphologies[{i}].tip_dz_voxels"),
+                    m.tip_dz_voxels,
+                )?;
+                if m.diverged {
+                    return Err(invalid(
+                        format!("result.evaluated.morphologies[{i}].diverged"),
+                        "a diverged simulation cannot have a fitness",
+                    ));
+                }
+            }
+            if n > 0 {
+                let mean = crate::eval::mean_fitness(&morphologies);
+                if mean.to_bits() != f.to_bits() {
+                    return Err(invalid(
+                        "result.evaluated.fitness_voxels",
+                        format!("{f} is not the mean of the morphologies' values ({mean})"),
+                    ));
+                }
+            }
+            Evaluation::Fitness(f)
+        }
+    };
+    if n > expected_morphologies {
+        return Err(invalid(
+            "result.evaluated.morphologies",
+            format!("{n} entries, the context has {expected_morphologies} morphologies"),
+        ));
+    }
+    let timings = timings.unwrap_or_default();
+    Ok(TaskOutcome {
+        evaluation,
+        morphologies,
+        timings: Timings {
+            decode_us: timings.decode_us,
+            simulate_us: timings.simulate_us,
+        },
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Contexts
+
+/// The wire form of a context, with its content hash as id.
+pub fn context_to_wire(context: &EvalContext) -> pb::EvalContext {
+    let body = context_body(context);
+    pb::EvalContext {
+        context_id: hash_body(&body),
+        body: Some(body),
+    }
+}
+
+/// The content hash of a context: lower-case hex SHA-256 of the prost encoding of its body.
+pub fn context_id(context: &EvalContext) -> String {
+    hash_body(&context_body(context))
+}
+
+fn hash_body(body: &pb::EvalContextBody) -> String {
+    let digest = Sha256::digest(body.encode_to_vec());
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn context_body(context: &EvalContext) -> pb::EvalContextBody {
+    let kind = match context {
+        EvalContext::Probe => pb::eval_context_body::Kind::Probe(pb::ProbeContext {}),
+        EvalContext::Simulation(sim) => {
+            pb::eval_context_body::Kind::Simulation(pb::SimulationContext {
+                morphologies: sim.morphologies.iter().map(morphology_to_wire).collect(),
+                sim_settings_json: serde_json::to_string(&sim.settings)
+                    .expect("settings serialise to JSON"),
+                controller_json: serde_json::to_string(&sim.controller)
+                    .expect("controller settings serialise to JSON"),
+            })
+        }
+    };
+    pb::EvalContextBody { kind: Some(kind) }
+}
+
+/// A context from the wire: its hash must match its id, and its content must be valid.
+pub fn context_from_wire(
+    context: pb::EvalContext,
+    limits: &WireLimits,
+) -> Result<EvalContext, WireError> {
+    let body = context
+        .body
+        .ok_or_else(|| invalid("context.body", "missing"))?;
+    let actual = hash_body(&body);
+    if actual != context.context_id {
+        return Err(WireError::ContextHash {
+            claimed: context.context_id,
+            actual,
+        });
+    }
+    match body.kind {
+        None => Err(invalid("context.body", "no context kind set")),
+        Some(pb::eval_context_body::Kind::Probe(_)) => Ok(EvalContext::Probe),
+        Some(pb::eval_context_body::Kind::Simulation(sim)) => {
+            if sim.morphologies.is_empty() {
+                return Err(invalid("context.morphologies", "empty"));
+            }
+            if sim.morphologies.len() > limits.max_morphologies {
+                return Err(invalid(
+                    "context.morphologies",
+                    format!(
+                        "{} morphologies, more than the limit of {}",
+                        sim.morphologies.len(),
+                        limits.max_morphologies
+                    ),
+                ));
+            }
+            let morphologies = sim
+                .morphologies
+                .into_iter()
+                .enumerate()
+                .map(|(i, m)| morphology_from_wire(i, m, limits))
+                .collect::<Result<Vec<_>, _>>()?;
+            let settings = serde_json::from_str(&sim.sim_settings_json)
+                .map_err(|e| invalid("context.sim_settings_json", e.to_string()))?;
+            let controller: ControllerSpec = serde_json::from_str(&sim.controller_json)
+                .map_err(|e| invalid("context.controller_json", e.to_string()))?;
+            Ok(EvalContext::Simulation(SimulationContext {
+                morphologies,
+                settings,
+                controller,
+            }))
+        }
+    }
+}
+
+fn morphology_to_wire(m: &Morphology) -> pb::Morphology {
+    let [nx, ny, nz] = m.dims;
+    pb::Morphology {
+        name: m.name.clone(),
+        nx: u32::try_from(nx).unwrap_or(u32::MAX),
+        ny: u32::try_from(ny).unwrap_or(u32::MAX),
+        nz: u32::try_from(nz).unwrap_or(u32::MAX),
+        voxel_size_m: m.voxel_size_m,
+        cells: m.cells.clone(),
+        palette: m
+            .palette
+            .iter()
+            .map(|(&id, mat)| pb::Material {
+                id: u32::from(id),
+                name: mat.name.clone(),
+                youngs_modulus_pa: mat.youngs_modulus_pa,
+                density_kg_m3: mat.density_kg_m3,
+                poisson_ratio: mat.poisson_ratio,
+                cte_per_k: mat.cte_per_k,
+            })
+            .collect(),
+        boundary: m
+            .boundary
+            .iter()
+            .map(|b| pb::BoundaryRegion {
+                corner: b.corner.to_vec(),
+                size: b.size.to_vec(),
+                dof_fixed: u32::from(b.dof_fixed),
+                force_n: b.force_n.to_vec(),
+                torque_nm: b.torque_nm.to_vec(),
+            })
+            .collect(),
+    }
+}
+
+fn vec3(field: &str, v: &[f64]) -> Result<[f64; 3], WireError> {
+    let arr: [f64; 3] = v
+        .try_into()
+        .map_err(|_| invalid(field, format!("{} values, expected 3", v.len())))?;
+    for (i, &x) in arr.iter().enumerate() {
+        finite(&format!("{field}[{i}]"), x)?;
+    }
+    Ok(arr)
+}
+
+fn morphology_from_wire(
+    index: usize,
+    m: pb::Morphology,
+    limits: &WireLimits,
+) -> Result<Morphology, WireError> {
+    let f = |name: &str| format!("context.morphologies[{index}].{name}");
+    let dims = [m.nx as usize, m.ny as usize, m.nz as usize];
+    let cells = dims
+        .iter()
+        .try_fold(1usize, |acc, &d| acc.checked_mul(d))
+        .filter(|&c| c <= limits.max_cells)
+        .ok_or_else(|| {
+            invalid(
+                f("nx/ny/nz"),
+                format!("{dims:?} exceeds the limit of {} cells", limits.max_cells),
+            )
+        })?;
+    if m.cells.len() != cells {
+        return Err(invalid(
+            f("cells"),
+            format!("{} cells, the lattice {dims:?} has {cells}", m.cells.len()),
+        ));
+    }
+    let voxel_size_m = finite(&f("voxel_size_m"), m.voxel_size_m)?;
+    if voxel_size_m <= 0.0 {
+        return Err(invalid(f("voxel_size_m"), "must be positive"));
+    }
+    let mut palette = BTreeMap::new();
+    for (i, mat) in m.palette.into_iter().enumerate() {
+        let g = |name: &str| f(&format!("palette[{i}].{name}"));
+        let id = u8::try_from(mat.id)
+            .ok()
+            .filter(|&id| id >= 1)
+            .ok_or_else(|| invalid(g("id"), format!("{} is not in 1..=255", mat.id)))?;
+        let material = Material {
+            name: mat.name,
+            youngs_modulus_pa: finite(&g("youngs_modulus_pa"), mat.youngs_modulus_pa)?,
+            density_kg_m3: finite(&g("density_kg_m3"), mat.density_kg_m3)?,
+            poisson_ratio: finite(&g("poisson_ratio"), mat.poisson_ratio)?,
+            cte_per_k: finite(&g("cte_per_k"), mat.cte_per_k)?,
+        };
+        if palette.insert(id, material).is_some() {
+            return Err(invalid(g("id"), format!("material {id} appears twice")));
+        }
+    }
+    if let Some(c) = m
+        .cells
+        .iter()
+        .find(|&&c| c != 0 && !palette.contains_key(&c))
+    {
+        return Err(invalid(
+            f("cells"),
+            format!("material {c} is not in the palette"),
+        ));
+    }
+    let boundary = m
+        .boundary
+        .into_iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let g = |name: &str| f(&format!("boundary[{i}].{name}"));
+            Ok(BoundaryRegion {
+                corner: vec3(&g("corner"), &b.corner)?,
+                size: vec3(&g("size"), &b.size)?,
+                dof_fixed: u8::try_from(b.dof_fixed)
+                    .ok()
+                    .filter(|&d| d <= 63)
+                    .ok_or_else(|| {
+                        invalid(g("dof_fixed"), format!("{} is not in 0..=63", b.dof_fixed))
+                    })?,
+                force_n: vec3(&g("force_n"), &b.force_n)?,
+                torque_nm: vec3(&g("torque_nm"), &b.torque_nm)?,
+            })
+        })
+        .collect::<Result<Vec<_>, WireError>>()?;
+    Ok(Morphology {
+        name: m.name,
+        dims,
+        voxel_size_m,
+        cells: m.cells,
+        palette,
+        boundary,
+    })
+}
