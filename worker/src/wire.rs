@@ -465,3 +465,206 @@ fn morphology_from_wire(
         boundary,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bha_sim::SimSettings;
+    use proptest::prelude::*;
+
+    fn morphology() -> Morphology {
+        let mut palette = BTreeMap::new();
+        palette.insert(
+            1,
+            Material {
+                name: "Passive".into(),
+                youngs_modulus_pa: 1.0e6,
+                density_kg_m3: 1.0e3,
+                poisson_ratio: 0.35,
+                cte_per_k: 0.0,
+            },
+        );
+        palette.insert(
+            3,
+            Material {
+                name: "Active".into(),
+                youngs_modulus_pa: 1.0e6,
+                density_kg_m3: 1.0e3,
+                poisson_ratio: 0.35,
+                cte_per_k: 0.01,
+            },
+        );
+        Morphology {
+            name: "tiny".into(),
+            dims: [3, 2, 2],
+            voxel_size_m: 0.001,
+            cells: vec![1, 3, 0, 1, 1, 3, 3, 0, 1, 1, 1, 3],
+            palette,
+            boundary: vec![BoundaryRegion {
+                corner: [0.0, 0.0, 0.0],
+                size: [0.01, 1.0, 1.0],
+                dof_fixed: 63,
+                force_n: [0.0; 3],
+                torque_nm: [0.0; 3],
+            }],
+        }
+    }
+
+    fn simulation_context() -> EvalContext {
+        EvalContext::Simulation(SimulationContext {
+            morphologies: vec![morphology()],
+            settings: SimSettings::paper(),
+            controller: ControllerSpec::Ga,
+        })
+    }
+
+    #[test]
+    fn contexts_round_trip_and_are_identified_by_content() {
+        let ctx = simulation_context();
+        let wire = context_to_wire(&ctx);
+        assert_eq!(wire.context_id.len(), 64);
+        assert_eq!(wire.context_id, context_id(&ctx));
+        let back = context_from_wire(wire.clone(), &WireLimits::default()).unwrap();
+        assert_eq!(back, ctx);
+        assert_ne!(context_id(&EvalContext::Probe), wire.context_id);
+        // The same content always has the same id; other content another.
+        let mut other = morphology();
+        other.cells[0] = 3;
+        let ctx2 = EvalContext::Simulation(SimulationContext {
+            morphologies: vec![other],
+            settings: SimSettings::paper(),
+            controller: ControllerSpec::Ga,
+        });
+        assert_ne!(context_id(&ctx2), wire.context_id);
+        assert_eq!(context_id(&simulation_context()), wire.context_id);
+    }
+
+    #[test]
+    fn a_context_that_does_not_match_its_id_is_rejected() {
+        let mut wire = context_to_wire(&simulation_context());
+        if let Some(pb::eval_context_body::Kind::Simulation(sim)) =
+            wire.body.as_mut().and_then(|b| b.kind.as_mut())
+        {
+            sim.morphologies[0].cells[0] = 3;
+        }
+        let err = context_from_wire(wire, &WireLimits::default()).unwrap_err();
+        assert!(matches!(err, WireError::ContextHash { .. }), "{err}");
+    }
+
+    /// Re-labels a (tampered) wire context with the hash of its content, so that validation of
+    /// the content itself is reached.
+    fn rehash(mut wire: pb::EvalContext) -> pb::EvalContext {
+        wire.context_id = hash_body(wire.body.as_ref().unwrap());
+        wire
+    }
+
+    fn tampered(f: impl FnOnce(&mut pb::SimulationContext)) -> String {
+        let mut wire = context_to_wire(&simulation_context());
+        if let Some(pb::eval_context_body::Kind::Simulation(sim)) =
+            wire.body.as_mut().and_then(|b| b.kind.as_mut())
+        {
+            f(sim);
+        }
+        context_from_wire(rehash(wire), &WireLimits::default())
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn invalid_context_content_is_named() {
+        assert!(tampered(|s| { s.morphologies[0].cells.pop(); })
+            .contains("context.morphologies[0].cells"));
+        assert!(tampered(|s| s.morphologies[0].cells[0] = 7).contains("not in the palette"));
+        assert!(tampered(|s| s.morphologies[0].voxel_size_m = f64::NAN).contains("voxel_size_m"));
+        assert!(tampered(|s| s.morphologies[0].nx = u32::MAX).contains("nx/ny/nz"));
+        assert!(tampered(|s| s.morphologies[0].boundary[0].corner.pop().map_or((), |_| ()))
+            .contains("boundary[0].corner"));
+        assert!(tampered(|s| s.morphologies[0].palette[0].id = 0).contains("palette[0].id"));
+        assert!(tampered(|s| s.sim_settings_json = "{".into()).contains("sim_settings_json"));
+        assert!(tampered(|s| s.controller_json = "{\"kind\":\"?\"}".into())
+            .contains("controller_json"));
+        assert!(tampered(|s| s.morphologies.clear()).contains("context.morphologies"));
+    }
+
+    #[test]
+    fn genomes_are_validated() {
+        let limits = WireLimits {
+            max_offsets: 4,
+            ..WireLimits::default()
+        };
+        let ga = |v: Vec<f64>| pb::Genome {
+            kind: Some(pb::genome::Kind::Ga(pb::GaGenome { offsets: v })),
+        };
+        assert_eq!(
+            genome_from_wire(ga(vec![1.0, 2.0]), &limits).unwrap(),
+            TaskGenome::Ga(vec![1.0, 2.0])
+        );
+        let err = genome_from_wire(ga(vec![1.0, f64::NAN]), &limits).unwrap_err();
+        assert!(err.to_string().contains("genome.ga.offsets[1]"), "{err}");
+        let err = genome_from_wire(ga(vec![0.0; 5]), &limits).unwrap_err();
+        assert!(err.to_string().contains("limit of 4"), "{err}");
+        let err = genome_from_wire(pb::Genome { kind: None }, &limits).unwrap_err();
+        assert!(err.to_string().contains("no genome kind"), "{err}");
+        assert!(check_genome(&TaskGenome::Ga(vec![0.0; 5]), &limits).is_err());
+    }
+
+    fn evaluated(values: &[f64], fitness: Option<f64>, failure: &str) -> pb::Evaluated {
+        pb::Evaluated {
+            morphologies: values
+                .iter()
+                .map(|&v| pb::MorphologyResult {
+                    tip_dz_voxels: v,
+                    diverged: false,
+                    steps: 10,
+                })
+                .collect(),
+            fitness_voxels: fitness,
+            failure: failure.into(),
+        }
+    }
+
+    #[test]
+    fn results_are_checked_against_the_context() {
+        let ok = outcome_from_wire(evaluated(&[0.1, 0.3], Some((0.1 + 0.3) / 2.0), ""), None, 2);
+        assert_eq!(ok.unwrap().evaluation, Evaluation::Fitness((0.1 + 0.3) / 2.0));
+        let bad = |e: pb::Evaluated, n: usize| outcome_from_wire(e, None, n).unwrap_err().to_string();
+        assert!(bad(evaluated(&[0.1], Some(0.1), ""), 2).contains("2 morphologies"));
+        assert!(bad(evaluated(&[0.1, 0.3], Some(0.25), ""), 2).contains("not the mean"));
+        assert!(bad(evaluated(&[0.1, f64::NAN], Some(f64::NAN), ""), 2).contains("finite"));
+        assert!(bad(evaluated(&[], None, ""), 0).contains("neither"));
+        assert!(bad(evaluated(&[], Some(1.0), "x"), 0).contains("both"));
+        let failed = outcome_from_wire(evaluated(&[0.1], None, "diverged"), None, 2).unwrap();
+        assert_eq!(
+            failed.evaluation,
+            Evaluation::Failed {
+                reason: "diverged".into()
+            }
+        );
+        assert!(bad(evaluated(&[0.0; 3], None, "x"), 2).contains("3 entries"));
+    }
+
+    proptest! {
+        /// Wire round trips are lossless, bit for bit.
+        #[test]
+        fn ga_genomes_round_trip(offsets in prop::collection::vec(-10.0f64..10.0, 0..64)) {
+            let g = TaskGenome::Ga(offsets);
+            let back = genome_from_wire(genome_to_wire(&g), &WireLimits::default()).unwrap();
+            prop_assert_eq!(back, g);
+        }
+
+        #[test]
+        fn outcomes_round_trip(values in prop::collection::vec(-1.0f64..1.0, 1..9), decode_us in 0u64..1000) {
+            let morphologies: Vec<MorphologyOutcome> = values.iter().map(|&v| MorphologyOutcome { tip_dz_voxels: v, diverged: false, steps: 3 }).collect();
+            let outcome = TaskOutcome {
+                evaluation: Evaluation::Fitness(crate::eval::mean_fitness(&morphologies)),
+                morphologies,
+                timings: Timings { decode_us, simulate_us: 7 },
+            };
+            let wire = outcome_to_wire(9, &outcome);
+            prop_assert_eq!(wire.task_id, 9);
+            let Some(pb::task_result::Outcome::Evaluated(e)) = wire.outcome else { panic!("evaluated") };
+            let back = outcome_from_wire(e, wire.timings, values.len()).unwrap();
+            prop_assert_eq!(back, outcome);
+        }
+    }
+}

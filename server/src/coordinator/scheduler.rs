@@ -238,6 +238,11 @@ impl<P: Clone, R> Scheduler<P, R> {
         self.tasks.get(&task).map(|t| &t.payload)
     }
 
+    /// Whether `task` is an id this scheduler handed out (finished, cancelled or live).
+    pub fn was_submitted(&self, task: TaskId) -> bool {
+        task >= 1 && task < self.next_task
+    }
+
     /// Leases held by `worker`.
     pub fn outstanding(&self, worker: WorkerId) -> usize {
         self.workers.get(&worker).map_or(0, |w| w.leases.len())

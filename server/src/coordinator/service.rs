@@ -9,7 +9,9 @@ use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use bha_proto::v1 as pb;
-use bha_worker::wire;
+use bha_evo::Evaluation;
+use bha_worker::eval::probe_fitness;
+use bha_worker::{wire, EvalContext, TaskOutcome};
 use prost::Message;
 use tokio::sync::mpsc;
 use tokio_stream::wrappers::ReceiverStream;
@@ -280,21 +282,14 @@ impl Connection {
             st.sched.heartbeat(worker, now);
             for result in batch.results {
                 let task = result.task_id;
-                let Some(expected) = st.sched.payload(task).map(|p| p.morphologies) else {
+                let Some(payload) = st.sched.payload(task).cloned() else {
                     // Finished already (a late duplicate) or never existed.
+                    if !st.sched.was_submitted(task) {
+                        problems.push(format!("task {task}: no such task; result dropped"));
+                    }
                     continue;
                 };
-                let outcome = match result.outcome {
-                    Some(pb::task_result::Outcome::Evaluated(e)) => {
-                        wire::outcome_from_wire(e, result.timings, expected)
-                            .map_err(|e| format!("invalid result: {e}"))
-                    }
-                    Some(pb::task_result::Outcome::Error(why)) => Err(format!(
-                        "could not evaluate: {}",
-                        why.chars().take(500).collect::<String>()
-                    )),
-                    None => Err("a result without an outcome".to_string()),
-                };
+                let outcome = check_result(&payload, result);
                 match outcome {
                     Ok(outcome) => match st.sched.complete(worker, task, outcome) {
                         Completion::Accepted | Completion::Duplicate => {}
@@ -311,6 +306,31 @@ impl Connection {
             tracing::warn!(worker, name = %self.name, "{p}");
         }
     }
+}
+
+/// Decodes and validates one result against its task.
+fn check_result(payload: &Payload, result: pb::TaskResult) -> Result<TaskOutcome, String> {
+    let outcome = match result.outcome {
+        Some(pb::task_result::Outcome::Evaluated(e)) => {
+            wire::outcome_from_wire(e, result.timings, payload.morphologies)
+                .map_err(|e| format!("invalid result: {e}"))?
+        }
+        Some(pb::task_result::Outcome::Error(why)) => {
+            return Err(format!(
+                "could not evaluate: {}",
+                why.chars().take(500).collect::<String>()
+            ))
+        }
+        None => return Err("invalid result: no outcome".to_string()),
+    };
+    // A probe's fitness is known in advance: check it exactly.
+    if let (EvalContext::Probe, Evaluation::Fitness(f)) = (&*payload.context, &outcome.evaluation) {
+        let expected = probe_fitness(&payload.genome);
+        if f.to_bits() != expected.to_bits() {
+            return Err(format!("invalid result: probe fitness {f}, expected {expected}"));
+        }
+    }
+    Ok(outcome)
 }
 
 async fn send(tx: &Outbound, tasks: Vec<pb::Task>) -> Result<(), String> {
