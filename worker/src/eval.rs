@@ -9,7 +9,7 @@
 
 use std::time::Instant;
 
-use bha_evo::{Evaluation, Lattice};
+use bha_evo::{ControllerSettings, Evaluation, Genome, Lattice, NeatController};
 use bha_sim::{Morphology, SimSettings};
 use serde::{Deserialize, Serialize};
 
@@ -42,11 +42,15 @@ pub struct SimulationContext {
 pub enum ControllerSpec {
     /// GA genomes are the offsets themselves, one per lattice cell.
     Ga,
+    /// NEAT genomes are CPPNs queried once per cell with (x, y, z, material).
+    Neat(ControllerSettings),
 }
 
 /// A genome to evaluate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum TaskGenome {
+    /// NEAT: the CPPN genome that paints the offsets.
+    Neat(Genome),
     /// Standard GA: one phase offset per lattice cell, z, y, x order (x fastest).
     Ga(Vec<f64>),
 }
@@ -55,6 +59,7 @@ impl TaskGenome {
     /// The kind, for messages.
     pub fn kind(&self) -> &'static str {
         match self {
+            TaskGenome::Neat(_) => "neat",
             TaskGenome::Ga(_) => "ga",
         }
     }
@@ -119,9 +124,11 @@ pub fn evaluate(context: &EvalContext, genome: &TaskGenome) -> TaskOutcome {
 }
 
 /// The fitness of a genome in a [`EvalContext::Probe`] context: a cheap, finite, deterministic
-/// function of the genome (the mean of the finite GA offsets).
+/// function of the genome (the mean of the finite GA offsets, or of the CPPN's finite
+/// connection weights).
 pub fn probe_fitness(genome: &TaskGenome) -> f64 {
     match genome {
+        TaskGenome::Neat(g) => finite_mean(g.connections.iter().map(|c| c.weight)),
         TaskGenome::Ga(offsets) => finite_mean(offsets.iter().copied()),
     }
 }
@@ -145,26 +152,50 @@ pub fn lattice_of(morphology: &Morphology) -> Lattice {
     }
 }
 
-/// Decodes a genome into the phase offsets of one lattice.
-fn decode(
-    controller: &ControllerSpec,
-    genome: &TaskGenome,
-    lattice: &Lattice,
-) -> Result<Vec<f64>, String> {
-    let cells = lattice.materials.len();
-    match (controller, genome) {
-        (ControllerSpec::Ga, TaskGenome::Ga(offsets)) => {
-            if offsets.len() != cells {
-                return Err(format!(
-                    "GA genome has {} offsets, the lattice {:?} has {cells} cells",
-                    offsets.len(),
-                    lattice.dims
-                ));
+/// A genome made ready to paint lattices (a CPPN is compiled once for all morphologies).
+enum Decoder<'a> {
+    Ga(&'a [f64]),
+    Neat(NeatController),
+}
+
+impl<'a> Decoder<'a> {
+    fn new(controller: &ControllerSpec, genome: &'a TaskGenome) -> Result<Self, String> {
+        match (controller, genome) {
+            (ControllerSpec::Ga, TaskGenome::Ga(offsets)) => {
+                if let Some(i) = offsets.iter().position(|v| !v.is_finite()) {
+                    return Err(format!("GA genome offset {i} is not finite"));
+                }
+                Ok(Decoder::Ga(offsets))
             }
-            if let Some(i) = offsets.iter().position(|v| !v.is_finite()) {
-                return Err(format!("GA genome offset {i} is not finite"));
+            (ControllerSpec::Neat(settings), TaskGenome::Neat(g)) => NeatController::compile(g, settings)
+                .map(Decoder::Neat)
+                .map_err(|e| format!("NEAT genome {}: {e}", g.key)),
+            (c, g) => Err(format!(
+                "a {} genome cannot be decoded by a {} controller",
+                g.kind(),
+                match c {
+                    ControllerSpec::Ga => "ga",
+                    ControllerSpec::Neat(_) => "neat",
+                }
+            )),
+        }
+    }
+
+    /// The phase offsets of one lattice.
+    fn offsets(&mut self, lattice: &Lattice) -> Result<Vec<f64>, String> {
+        match self {
+            Decoder::Ga(offsets) => {
+                let cells = lattice.materials.len();
+                if offsets.len() != cells {
+                    return Err(format!(
+                        "GA genome has {} offsets, the lattice {:?} has {cells} cells",
+                        offsets.len(),
+                        lattice.dims
+                    ));
+                }
+                Ok(offsets.to_vec())
             }
-            Ok(offsets.clone())
+            Decoder::Neat(controller) => Ok(controller.phase_offsets(lattice)),
         }
     }
 }
@@ -176,9 +207,15 @@ fn evaluate_simulation(sim: &SimulationContext, genome: &TaskGenome) -> TaskOutc
     let mut timings = Timings::default();
     let mut morphologies = Vec::with_capacity(sim.morphologies.len());
     let mut failure: Option<String> = None;
+    let t0 = Instant::now();
+    let mut decoder = match Decoder::new(&sim.controller, genome) {
+        Ok(d) => d,
+        Err(why) => return TaskOutcome::failed(why),
+    };
+    timings.decode_us += micros(t0.elapsed());
     for morphology in &sim.morphologies {
         let t0 = Instant::now();
-        let offsets = match decode(&sim.controller, genome, &lattice_of(morphology)) {
+        let offsets = match decoder.offsets(&lattice_of(morphology)) {
             Ok(offsets) => offsets,
             Err(why) => {
                 return TaskOutcome {

@@ -3,9 +3,9 @@
 //! non-finite numbers, sizes) and turned into a [`WireError`] that names the field, never a
 //! panic.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
 
-use bha_evo::Evaluation;
+use bha_evo::{Activation, Aggregation, ConnectionGene, Evaluation, Genome, NodeGene};
 use bha_proto::v1 as pb;
 use bha_sim::{BoundaryRegion, Material, Morphology};
 use prost::Message;
@@ -34,7 +34,7 @@ impl Default for WireLimits {
     /// genomes a few dozen genes), far below what would exhaust a worker.
     fn default() -> Self {
         WireLimits {
-            max_genome_genes: 100_000,
+            max_genome_genes: 10_000,
             max_offsets: 1 << 20,
             max_morphologies: 64,
             max_cells: 1 << 20,
@@ -84,6 +84,7 @@ fn finite(field: &str, v: f64) -> Result<f64, WireError> {
 /// The wire form of a genome.
 pub fn genome_to_wire(genome: &TaskGenome) -> pb::Genome {
     let kind = match genome {
+        TaskGenome::Neat(g) => pb::genome::Kind::Neat(cppn_to_wire(g)),
         TaskGenome::Ga(offsets) => pb::genome::Kind::Ga(pb::GaGenome {
             offsets: offsets.clone(),
         }),
@@ -94,6 +95,7 @@ pub fn genome_to_wire(genome: &TaskGenome) -> pb::Genome {
 /// Checks a genome against the size limits before it is sent.
 pub fn check_genome(genome: &TaskGenome, limits: &WireLimits) -> Result<(), WireError> {
     match genome {
+        TaskGenome::Neat(g) => check_gene_count("genome.neat", g.nodes.len() + g.connections.len(), limits),
         TaskGenome::Ga(offsets) if offsets.len() > limits.max_offsets => Err(invalid(
             "genome.ga.offsets",
             format!(
@@ -126,11 +128,94 @@ pub fn genome_from_wire(genome: pb::Genome, limits: &WireLimits) -> Result<TaskG
             }
             Ok(TaskGenome::Ga(ga.offsets))
         }
-        Some(pb::genome::Kind::Neat(_)) | Some(pb::genome::Kind::Hyperneat(_)) => Err(invalid(
-            "genome",
-            "CPPN genomes are not supported by this build",
+        Some(pb::genome::Kind::Neat(g)) => cppn_from_wire("genome.neat", g, limits).map(TaskGenome::Neat),
+        Some(pb::genome::Kind::Hyperneat(_)) => Err(invalid(
+            "genome.hyperneat",
+            "HyperNEAT genomes are not supported by this build",
         )),
     }
+}
+
+fn check_gene_count(field: &str, genes: usize, limits: &WireLimits) -> Result<(), WireError> {
+    if genes > limits.max_genome_genes {
+        return Err(invalid(
+            field,
+            format!(
+                "{genes} genes, more than the limit of {}",
+                limits.max_genome_genes
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn cppn_to_wire(g: &Genome) -> pb::CppnGenome {
+    pb::CppnGenome {
+        key: g.key,
+        nodes: g
+            .nodes
+            .iter()
+            .map(|n| pb::NodeGene {
+                key: n.key,
+                bias: n.bias,
+                response: n.response,
+                activation: n.activation.name().to_string(),
+                aggregation: n.aggregation.name().to_string(),
+            })
+            .collect(),
+        connections: g
+            .connections
+            .iter()
+            .map(|c| pb::ConnectionGene {
+                in_key: c.key.0,
+                out_key: c.key.1,
+                weight: c.weight,
+                enabled: c.enabled,
+            })
+            .collect(),
+    }
+}
+
+/// A CPPN genome from the wire: finite attributes, known functions, no repeated key, within
+/// the gene limit. Gene order is kept (it fixes the order of summation in the network).
+fn cppn_from_wire(field: &str, g: pb::CppnGenome, limits: &WireLimits) -> Result<Genome, WireError> {
+    check_gene_count(field, g.nodes.len() + g.connections.len(), limits)?;
+    let mut genome = Genome::empty(g.key);
+    let mut node_keys = HashSet::with_capacity(g.nodes.len());
+    for (i, n) in g.nodes.into_iter().enumerate() {
+        let f = |name: &str| format!("{field}.nodes[{i}].{name}");
+        if n.key < 0 {
+            return Err(invalid(f("key"), format!("{} is an input pin, not a node gene", n.key)));
+        }
+        if !node_keys.insert(n.key) {
+            return Err(invalid(f("key"), format!("node {} appears twice", n.key)));
+        }
+        let activation = Activation::from_name(&n.activation)
+            .ok_or_else(|| invalid(f("activation"), format!("unknown function {:?}", n.activation)))?;
+        let aggregation = Aggregation::from_name(&n.aggregation)
+            .ok_or_else(|| invalid(f("aggregation"), format!("unknown function {:?}", n.aggregation)))?;
+        genome.nodes.insert(NodeGene {
+            key: n.key,
+            bias: finite(&f("bias"), n.bias)?,
+            response: finite(&f("response"), n.response)?,
+            activation,
+            aggregation,
+        });
+    }
+    let mut connection_keys = HashSet::with_capacity(g.connections.len());
+    for (i, c) in g.connections.into_iter().enumerate() {
+        let f = |name: &str| format!("{field}.connections[{i}].{name}");
+        let key = (c.in_key, c.out_key);
+        if !connection_keys.insert(key) {
+            return Err(invalid(f("in_key/out_key"), format!("connection {key:?} appears twice")));
+        }
+        genome.connections.insert(ConnectionGene {
+            key,
+            weight: finite(&f("weight"), c.weight)?,
+            enabled: c.enabled,
+        });
+    }
+    Ok(genome)
 }
 
 // ---------------------------------------------------------------------------------------------
