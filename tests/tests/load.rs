@@ -76,6 +76,9 @@ async fn thirty_two_workers_and_twenty_thousand_tasks_each_exactly_once() {
         assert_eq!(summary.sessions, 1, "no worker had to reconnect");
     }
     assert_eq!(sent, TASKS as u64, "every task evaluated exactly once");
-    assert!(busy > 1, "the work was spread over several workers ({busy})");
+    assert!(
+        busy > 1,
+        "the work was spread over several workers ({busy})"
+    );
     coordinator.shutdown().await;
 }

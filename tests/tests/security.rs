@@ -76,12 +76,18 @@ async fn coordinator(local_workers: usize, max_message_bytes: usize) -> Coordina
 }
 
 fn genomes(n: usize) -> Vec<TaskGenome> {
-    (0..n).map(|i| TaskGenome::Ga(vec![i as f64, 1.0])).collect()
+    (0..n)
+        .map(|i| TaskGenome::Ga(vec![i as f64, 1.0]))
+        .collect()
 }
 
 fn assert_all_correct(outcomes: &[TaskOutcome]) {
     for (i, o) in outcomes.iter().enumerate() {
-        assert_eq!(o.evaluation, Evaluation::Fitness((i as f64 + 1.0) / 2.0), "genome {i}");
+        assert_eq!(
+            o.evaluation,
+            Evaluation::Fitness((i as f64 + 1.0) / 2.0),
+            "genome {i}"
+        );
     }
 }
 
@@ -144,9 +150,16 @@ impl Rogue {
         let mut client = CoordinatorClient::with_interceptor(channel(addr).await, interceptor);
         let (out, rx) = mpsc::channel(16);
         out.send(hello(capacity)).await.unwrap();
-        let mut inbound = client.work(ReceiverStream::new(rx)).await.unwrap().into_inner();
+        let mut inbound = client
+            .work(ReceiverStream::new(rx))
+            .await
+            .unwrap()
+            .into_inner();
         let first = inbound.message().await.unwrap().unwrap();
-        assert!(matches!(first.kind, Some(pb::server_message::Kind::Welcome(_))));
+        assert!(matches!(
+            first.kind,
+            Some(pb::server_message::Kind::Welcome(_))
+        ));
         Rogue { out, inbound }
     }
 
@@ -164,7 +177,9 @@ impl Rogue {
 
     async fn send_results(&self, results: Vec<pb::TaskResult>) {
         let msg = pb::WorkerMessage {
-            kind: Some(pb::worker_message::Kind::Results(pb::ResultBatch { results })),
+            kind: Some(pb::worker_message::Kind::Results(pb::ResultBatch {
+                results,
+            })),
         };
         self.out.send(msg).await.unwrap();
     }
@@ -196,7 +211,10 @@ async fn worker_processes_with_a_wrong_or_missing_token_are_refused_and_logged()
     let c = coordinator(1, 16 << 20).await;
     let addr = c.local_addr().unwrap();
     let bin = worker_binary();
-    for (token, reason) in [(Some("wrong-token"), "wrong token"), (None, "no token presented")] {
+    for (token, reason) in [
+        (Some("wrong-token"), "wrong token"),
+        (None, "no token presented"),
+    ] {
         let mut cmd = Command::new(&bin);
         cmd.args(["--server", &format!("http://{addr}"), "--threads", "1"])
             .env_remove("BHA_TOKEN")
@@ -219,9 +237,15 @@ async fn worker_processes_with_a_wrong_or_missing_token_are_refused_and_logged()
         };
         let mut stderr = String::new();
         std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
-        assert!(!status.success(), "token {token:?}: the worker must exit non-zero");
+        assert!(
+            !status.success(),
+            "token {token:?}: the worker must exit non-zero"
+        );
         assert!(stderr.contains("refused"), "token {token:?}: {stderr}");
-        assert!(logged(&format!("refused a worker: {reason}")), "the refusal is logged");
+        assert!(
+            logged(&format!("refused a worker: {reason}")),
+            "the refusal is logged"
+        );
     }
     assert_eq!(c.connected_workers(), 0);
     let outcomes = c
@@ -261,9 +285,15 @@ async fn an_oversize_message_ends_only_its_own_stream() {
     .expect("the server ends the oversize stream");
     assert!(!matches!(end, Ok(Some(_))));
     let stop = good_worker(addr);
-    let (c, outcomes) = tokio::time::timeout(HANG, generation).await.unwrap().unwrap();
+    let (c, outcomes) = tokio::time::timeout(HANG, generation)
+        .await
+        .unwrap()
+        .unwrap();
     assert_all_correct(&outcomes.unwrap());
-    assert!(logged("unfinished leases (re-dispatched)"), "the lost leases are logged");
+    assert!(
+        logged("unfinished leases (re-dispatched)"),
+        "the lost leases are logged"
+    );
     stop.send_replace(true);
     c.shutdown().await;
 }
@@ -302,7 +332,11 @@ async fn malformed_results_are_rejected_and_the_run_is_unharmed() {
         .await;
     // A second hello and an empty message are ignored.
     rogue.out.send(hello(3)).await.unwrap();
-    rogue.out.send(pb::WorkerMessage { kind: None }).await.unwrap();
+    rogue
+        .out
+        .send(pb::WorkerMessage { kind: None })
+        .await
+        .unwrap();
     // Hand back the two tasks it never answered.
     rogue
         .out
@@ -314,7 +348,10 @@ async fn malformed_results_are_rejected_and_the_run_is_unharmed() {
         .await
         .unwrap();
     let stop = good_worker(addr);
-    let (c, outcomes) = tokio::time::timeout(HANG, generation).await.unwrap().unwrap();
+    let (c, outcomes) = tokio::time::timeout(HANG, generation)
+        .await
+        .unwrap()
+        .unwrap();
     let outcomes = outcomes.unwrap();
     assert_all_correct(&outcomes);
     for needle in [
@@ -344,7 +381,11 @@ struct ServerMessageDecoder;
 impl tonic::codec::Encoder for RawEncoder {
     type Item = Vec<u8>;
     type Error = tonic::Status;
-    fn encode(&mut self, item: Vec<u8>, dst: &mut tonic::codec::EncodeBuf<'_>) -> Result<(), tonic::Status> {
+    fn encode(
+        &mut self,
+        item: Vec<u8>,
+        dst: &mut tonic::codec::EncodeBuf<'_>,
+    ) -> Result<(), tonic::Status> {
         prost::bytes::BufMut::put_slice(dst, &item);
         Ok(())
     }
@@ -353,7 +394,10 @@ impl tonic::codec::Encoder for RawEncoder {
 impl tonic::codec::Decoder for ServerMessageDecoder {
     type Item = pb::ServerMessage;
     type Error = tonic::Status;
-    fn decode(&mut self, src: &mut tonic::codec::DecodeBuf<'_>) -> Result<Option<pb::ServerMessage>, tonic::Status> {
+    fn decode(
+        &mut self,
+        src: &mut tonic::codec::DecodeBuf<'_>,
+    ) -> Result<Option<pb::ServerMessage>, tonic::Status> {
         pb::ServerMessage::decode(src)
             .map(Some)
             .map_err(|e| tonic::Status::internal(e.to_string()))
@@ -412,7 +456,10 @@ async fn undecodable_and_out_of_protocol_streams_are_refused() {
             tonic::Code::InvalidArgument,
         ),
         (hello(0).encode_to_vec(), tonic::Code::InvalidArgument),
-        (hello(1_000_000).encode_to_vec(), tonic::Code::InvalidArgument),
+        (
+            hello(1_000_000).encode_to_vec(),
+            tonic::Code::InvalidArgument,
+        ),
         (
             pb::WorkerMessage {
                 kind: Some(pb::worker_message::Kind::Hello(pb::Hello {
@@ -426,7 +473,9 @@ async fn undecodable_and_out_of_protocol_streams_are_refused() {
         ),
     ];
     for (bytes, code) in cases {
-        let status = tokio::time::timeout(HANG, open_with(addr, bytes)).await.unwrap();
+        let status = tokio::time::timeout(HANG, open_with(addr, bytes))
+            .await
+            .unwrap();
         assert_eq!(status.code(), code, "{status:?}");
     }
     assert_eq!(c.connected_workers(), 0);

@@ -167,9 +167,11 @@ impl<'a> Decoder<'a> {
                 }
                 Ok(Decoder::Ga(offsets))
             }
-            (ControllerSpec::Neat(settings), TaskGenome::Neat(g)) => NeatController::compile(g, settings)
-                .map(Decoder::Neat)
-                .map_err(|e| format!("NEAT genome {}: {e}", g.key)),
+            (ControllerSpec::Neat(settings), TaskGenome::Neat(g)) => {
+                NeatController::compile(g, settings)
+                    .map(Decoder::Neat)
+                    .map_err(|e| format!("NEAT genome {}: {e}", g.key))
+            }
             (c, g) => Err(format!(
                 "a {} genome cannot be decoded by a {} controller",
                 g.kind(),
@@ -226,7 +228,7 @@ fn evaluate_simulation(sim: &SimulationContext, genome: &TaskGenome) -> TaskOutc
         };
         let t1 = Instant::now();
         timings.decode_us += micros(t1 - t0);
-        let outcome = tmp_sim::simulate(morphology, &offsets, &sim.settings);
+        let outcome = bha_sim::simulate(morphology, &offsets, &sim.settings);
         timings.simulate_us += micros(t1.elapsed());
         match outcome {
             Ok(out) => {
@@ -245,7 +247,7 @@ fn evaluate_simulation(sim: &SimulationContext, genome: &TaskGenome) -> TaskOutc
                 morphologies.push(MorphologyOutcome {
                     tip_dz_voxels,
                     diverged: out.diverged,
-                    steps: out.steps as u64,
+                    steps: out.steps,
                 });
             }
             Err(err) => {
@@ -277,19 +279,4 @@ pub fn mean_fitness(morphologies: &[MorphologyOutcome]) -> f64 {
 
 fn micros(d: std::time::Duration) -> u64 {
     u64::try_from(d.as_micros()).unwrap_or(u64::MAX)
-}
-
-mod tmp_sim {
-    pub struct O {
-        pub tip_dz_m: f64,
-        pub diverged: bool,
-        pub steps: usize,
-    }
-    pub fn simulate(
-        _: &bha_sim::Morphology,
-        _: &[f64],
-        _: &bha_sim::SimSettings,
-    ) -> Result<O, String> {
-        Err(String::new())
-    }
 }

@@ -95,7 +95,9 @@ pub fn genome_to_wire(genome: &TaskGenome) -> pb::Genome {
 /// Checks a genome against the size limits before it is sent.
 pub fn check_genome(genome: &TaskGenome, limits: &WireLimits) -> Result<(), WireError> {
     match genome {
-        TaskGenome::Neat(g) => check_gene_count("genome.neat", g.nodes.len() + g.connections.len(), limits),
+        TaskGenome::Neat(g) => {
+            check_gene_count("genome.neat", g.nodes.len() + g.connections.len(), limits)
+        }
         TaskGenome::Ga(offsets) if offsets.len() > limits.max_offsets => Err(invalid(
             "genome.ga.offsets",
             format!(
@@ -128,7 +130,9 @@ pub fn genome_from_wire(genome: pb::Genome, limits: &WireLimits) -> Result<TaskG
             }
             Ok(TaskGenome::Ga(ga.offsets))
         }
-        Some(pb::genome::Kind::Neat(g)) => cppn_from_wire("genome.neat", g, limits).map(TaskGenome::Neat),
+        Some(pb::genome::Kind::Neat(g)) => {
+            cppn_from_wire("genome.neat", g, limits).map(TaskGenome::Neat)
+        }
         Some(pb::genome::Kind::Hyperneat(_)) => Err(invalid(
             "genome.hyperneat",
             "HyperNEAT genomes are not supported by this build",
@@ -178,22 +182,37 @@ fn cppn_to_wire(g: &Genome) -> pb::CppnGenome {
 
 /// A CPPN genome from the wire: finite attributes, known functions, no repeated key, within
 /// the gene limit. Gene order is kept (it fixes the order of summation in the network).
-fn cppn_from_wire(field: &str, g: pb::CppnGenome, limits: &WireLimits) -> Result<Genome, WireError> {
+fn cppn_from_wire(
+    field: &str,
+    g: pb::CppnGenome,
+    limits: &WireLimits,
+) -> Result<Genome, WireError> {
     check_gene_count(field, g.nodes.len() + g.connections.len(), limits)?;
     let mut genome = Genome::empty(g.key);
     let mut node_keys = HashSet::with_capacity(g.nodes.len());
     for (i, n) in g.nodes.into_iter().enumerate() {
         let f = |name: &str| format!("{field}.nodes[{i}].{name}");
         if n.key < 0 {
-            return Err(invalid(f("key"), format!("{} is an input pin, not a node gene", n.key)));
+            return Err(invalid(
+                f("key"),
+                format!("{} is an input pin, not a node gene", n.key),
+            ));
         }
         if !node_keys.insert(n.key) {
             return Err(invalid(f("key"), format!("node {} appears twice", n.key)));
         }
-        let activation = Activation::from_name(&n.activation)
-            .ok_or_else(|| invalid(f("activation"), format!("unknown function {:?}", n.activation)))?;
-        let aggregation = Aggregation::from_name(&n.aggregation)
-            .ok_or_else(|| invalid(f("aggregation"), format!("unknown function {:?}", n.aggregation)))?;
+        let activation = Activation::from_name(&n.activation).ok_or_else(|| {
+            invalid(
+                f("activation"),
+                format!("unknown function {:?}", n.activation),
+            )
+        })?;
+        let aggregation = Aggregation::from_name(&n.aggregation).ok_or_else(|| {
+            invalid(
+                f("aggregation"),
+                format!("unknown function {:?}", n.aggregation),
+            )
+        })?;
         genome.nodes.insert(NodeGene {
             key: n.key,
             bias: finite(&f("bias"), n.bias)?,
@@ -207,7 +226,10 @@ fn cppn_from_wire(field: &str, g: pb::CppnGenome, limits: &WireLimits) -> Result
         let f = |name: &str| format!("{field}.connections[{i}].{name}");
         let key = (c.in_key, c.out_key);
         if !connection_keys.insert(key) {
-            return Err(invalid(f("in_key/out_key"), format!("connection {key:?} appears twice")));
+            return Err(invalid(
+                f("in_key/out_key"),
+                format!("connection {key:?} appears twice"),
+            ));
         }
         genome.connections.insert(ConnectionGene {
             key,
@@ -440,6 +462,8 @@ fn morphology_to_wire(m: &Morphology) -> pb::Morphology {
                 density_kg_m3: mat.density_kg_m3,
                 poisson_ratio: mat.poisson_ratio,
                 cte_per_k: mat.cte_per_k,
+                static_friction: mat.static_friction,
+                dynamic_friction: mat.dynamic_friction,
             })
             .collect(),
         boundary: m
@@ -506,6 +530,8 @@ fn morphology_from_wire(
             density_kg_m3: finite(&g("density_kg_m3"), mat.density_kg_m3)?,
             poisson_ratio: finite(&g("poisson_ratio"), mat.poisson_ratio)?,
             cte_per_k: finite(&g("cte_per_k"), mat.cte_per_k)?,
+            static_friction: finite(&g("static_friction"), mat.static_friction)?,
+            dynamic_friction: finite(&g("dynamic_friction"), mat.dynamic_friction)?,
         };
         if palette.insert(id, material).is_some() {
             return Err(invalid(g("id"), format!("material {id} appears twice")));
@@ -558,27 +584,7 @@ mod tests {
     use proptest::prelude::*;
 
     fn morphology() -> Morphology {
-        let mut palette = BTreeMap::new();
-        palette.insert(
-            1,
-            Material {
-                name: "Passive".into(),
-                youngs_modulus_pa: 1.0e6,
-                density_kg_m3: 1.0e3,
-                poisson_ratio: 0.35,
-                cte_per_k: 0.0,
-            },
-        );
-        palette.insert(
-            3,
-            Material {
-                name: "Active".into(),
-                youngs_modulus_pa: 1.0e6,
-                density_kg_m3: 1.0e3,
-                poisson_ratio: 0.35,
-                cte_per_k: 0.01,
-            },
-        );
+        let palette = Morphology::paper_palette();
         Morphology {
             name: "tiny".into(),
             dims: [3, 2, 2],
@@ -657,17 +663,23 @@ mod tests {
 
     #[test]
     fn invalid_context_content_is_named() {
-        assert!(tampered(|s| { s.morphologies[0].cells.pop(); })
-            .contains("context.morphologies[0].cells"));
+        assert!(tampered(|s| {
+            s.morphologies[0].cells.pop();
+        })
+        .contains("context.morphologies[0].cells"));
         assert!(tampered(|s| s.morphologies[0].cells[0] = 7).contains("not in the palette"));
         assert!(tampered(|s| s.morphologies[0].voxel_size_m = f64::NAN).contains("voxel_size_m"));
         assert!(tampered(|s| s.morphologies[0].nx = u32::MAX).contains("nx/ny/nz"));
-        assert!(tampered(|s| s.morphologies[0].boundary[0].corner.pop().map_or((), |_| ()))
-            .contains("boundary[0].corner"));
+        assert!(tampered(|s| s.morphologies[0].boundary[0]
+            .corner
+            .pop()
+            .map_or((), |_| ()))
+        .contains("boundary[0].corner"));
         assert!(tampered(|s| s.morphologies[0].palette[0].id = 0).contains("palette[0].id"));
         assert!(tampered(|s| s.sim_settings_json = "{".into()).contains("sim_settings_json"));
-        assert!(tampered(|s| s.controller_json = "{\"kind\":\"?\"}".into())
-            .contains("controller_json"));
+        assert!(
+            tampered(|s| s.controller_json = "{\"kind\":\"?\"}".into()).contains("controller_json")
+        );
         assert!(tampered(|s| s.morphologies.clear()).contains("context.morphologies"));
     }
 
@@ -711,8 +723,12 @@ mod tests {
     #[test]
     fn results_are_checked_against_the_context() {
         let ok = outcome_from_wire(evaluated(&[0.1, 0.3], Some((0.1 + 0.3) / 2.0), ""), None, 2);
-        assert_eq!(ok.unwrap().evaluation, Evaluation::Fitness((0.1 + 0.3) / 2.0));
-        let bad = |e: pb::Evaluated, n: usize| outcome_from_wire(e, None, n).unwrap_err().to_string();
+        assert_eq!(
+            ok.unwrap().evaluation,
+            Evaluation::Fitness((0.1 + 0.3) / 2.0)
+        );
+        let bad =
+            |e: pb::Evaluated, n: usize| outcome_from_wire(e, None, n).unwrap_err().to_string();
         assert!(bad(evaluated(&[0.1], Some(0.1), ""), 2).contains("2 morphologies"));
         assert!(bad(evaluated(&[0.1, 0.3], Some(0.25), ""), 2).contains("not the mean"));
         assert!(bad(evaluated(&[0.1, f64::NAN], Some(f64::NAN), ""), 2).contains("finite"));

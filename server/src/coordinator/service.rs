@@ -8,8 +8,8 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use bha_proto::v1 as pb;
 use bha_evo::Evaluation;
+use bha_proto::v1 as pb;
 use bha_worker::eval::probe_fitness;
 use bha_worker::{wire, EvalContext, TaskOutcome};
 use prost::Message;
@@ -327,7 +327,9 @@ fn check_result(payload: &Payload, result: pb::TaskResult) -> Result<TaskOutcome
     if let (EvalContext::Probe, Evaluation::Fitness(f)) = (&*payload.context, &outcome.evaluation) {
         let expected = probe_fitness(&payload.genome);
         if f.to_bits() != expected.to_bits() {
-            return Err(format!("invalid result: probe fitness {f}, expected {expected}"));
+            return Err(format!(
+                "invalid result: probe fitness {f}, expected {expected}"
+            ));
         }
     }
     Ok(outcome)

@@ -1,0 +1,158 @@
+//! The evaluation on the paper's morphologies: it is the simulator's tip displacement in voxel
+//! lengths, the mean over several morphologies, identical bit for bit after the context and the
+//! genome travel over the wire, and a clear failure when genome and context do not fit.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use bha_evo::{
+    Activation, Aggregation, ConnectionGene, ControllerSettings, Evaluation, Genome, NodeGene,
+};
+use bha_sim::formats::paper_json;
+use bha_sim::{simulate, Morphology, SimSettings};
+use bha_worker::wire::{self, WireLimits};
+use bha_worker::{evaluate, ControllerSpec, EvalContext, SimulationContext, TaskGenome};
+
+fn catheter(n: u32) -> Morphology {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("../../shared/morphologies/catheter_{n}.json"));
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    paper_json::parse(&text).unwrap()
+}
+
+fn context(morphologies: Vec<Morphology>, controller: ControllerSpec) -> EvalContext {
+    EvalContext::Simulation(SimulationContext {
+        morphologies,
+        settings: SimSettings::paper(),
+        controller,
+    })
+}
+
+/// A small CPPN: phase = sin(0.3·x − 0.2·z + 0.1) through one hidden gauss node on y.
+fn cppn() -> Genome {
+    let mut g = Genome::empty(7);
+    let node = |key, activation| NodeGene {
+        key,
+        bias: 0.1,
+        response: 1.0,
+        activation,
+        aggregation: Aggregation::Sum,
+    };
+    g.nodes.insert(node(0, Activation::Sin));
+    g.nodes.insert(node(1, Activation::Gauss));
+    for (key, weight) in [
+        ((-1, 0), 0.3),
+        ((-3, 0), -0.2),
+        ((-2, 1), 0.5),
+        ((1, 0), 0.7),
+    ] {
+        g.connections.insert(ConnectionGene {
+            key,
+            weight,
+            enabled: true,
+        });
+    }
+    g
+}
+
+fn fitness(e: &Evaluation) -> f64 {
+    match e {
+        Evaluation::Fitness(f) => *f,
+        Evaluation::Failed { reason } => panic!("unexpected failure: {reason}"),
+    }
+}
+
+#[test]
+fn a_ga_genome_scores_the_simulated_tip_displacement_in_voxel_lengths() {
+    let m = catheter(1);
+    let offsets: Vec<f64> = (0..m.cell_count()).map(|i| (i % 13) as f64 * 0.1).collect();
+    let direct = simulate(&m, &offsets, &SimSettings::paper()).unwrap();
+    let outcome = evaluate(
+        &context(vec![m.clone()], ControllerSpec::Ga),
+        &TaskGenome::Ga(offsets),
+    );
+    let expected = direct.tip_dz_m / m.voxel_size_m;
+    assert_eq!(fitness(&outcome.evaluation).to_bits(), expected.to_bits());
+    assert_eq!(outcome.morphologies.len(), 1);
+    assert_eq!(outcome.morphologies[0].steps, direct.steps);
+}
+
+#[test]
+fn several_morphologies_give_the_mean_and_survive_the_wire_bit_for_bit() {
+    let ctx = context(
+        vec![catheter(1), catheter(2), catheter(3)],
+        ControllerSpec::Neat(ControllerSettings::paper()),
+    );
+    let genome = TaskGenome::Neat(cppn());
+    let here = evaluate(&ctx, &genome);
+    let f = fitness(&here.evaluation);
+    let mean = here
+        .morphologies
+        .iter()
+        .map(|m| m.tip_dz_voxels)
+        .sum::<f64>()
+        / 3.0;
+    assert_eq!(f.to_bits(), mean.to_bits());
+    assert!(f != 0.0, "the controller moves the tip");
+
+    // What a remote worker sees: the context and genome decoded from their wire forms.
+    let limits = WireLimits::default();
+    let remote_ctx = wire::context_from_wire(wire::context_to_wire(&ctx), &limits).unwrap();
+    assert_eq!(remote_ctx, ctx);
+    let remote_genome = wire::genome_from_wire(wire::genome_to_wire(&genome), &limits).unwrap();
+    assert_eq!(remote_genome, genome);
+    let there = evaluate(&Arc::new(remote_ctx), &remote_genome);
+    assert_eq!(fitness(&there.evaluation).to_bits(), f.to_bits());
+    // And the server accepts the remote result as the same value.
+    let wire_result = wire::outcome_to_wire(1, &there);
+    let Some(bha_proto::v1::task_result::Outcome::Evaluated(e)) = wire_result.outcome else {
+        panic!("an evaluated result");
+    };
+    let back = wire::outcome_from_wire(e, wire_result.timings, 3).unwrap();
+    assert_eq!(back.evaluation, here.evaluation);
+    assert_eq!(back.morphologies, here.morphologies);
+}
+
+#[test]
+fn genomes_that_do_not_fit_the_context_fail_with_a_reason() {
+    let m = catheter(2);
+    let reason = |ctx: &EvalContext, g: &TaskGenome| match evaluate(ctx, g).evaluation {
+        Evaluation::Failed { reason } => reason,
+        Evaluation::Fitness(f) => panic!("expected a failure, got fitness {f}"),
+    };
+    let ga = context(vec![m.clone()], ControllerSpec::Ga);
+    let r = reason(&ga, &TaskGenome::Ga(vec![0.0; 5]));
+    assert!(r.contains("5 offsets") && r.contains(&m.name), "{r}");
+    let r = reason(&ga, &TaskGenome::Ga(vec![f64::NAN; m.cell_count()]));
+    assert!(r.contains("not finite"), "{r}");
+    let r = reason(&ga, &TaskGenome::Neat(cppn()));
+    assert!(
+        r.contains("neat genome cannot be decoded by a ga controller"),
+        "{r}"
+    );
+    let neat = context(vec![m], ControllerSpec::Neat(ControllerSettings::paper()));
+    let mut cyclic = cppn();
+    cyclic.connections.insert(ConnectionGene {
+        key: (0, 1),
+        weight: 1.0,
+        enabled: true,
+    });
+    let r = reason(&neat, &TaskGenome::Neat(cyclic));
+    assert!(r.contains("NEAT genome 7"), "{r}");
+}
+
+#[test]
+fn the_probe_context_simulates_nothing() {
+    let out = evaluate(
+        &EvalContext::Probe,
+        &TaskGenome::Ga(vec![1.0, 2.0, f64::NAN]),
+    );
+    assert_eq!(out.evaluation, Evaluation::Fitness(1.5));
+    assert!(out.morphologies.is_empty());
+    let out = evaluate(&EvalContext::Probe, &TaskGenome::Neat(cppn()));
+    assert_eq!(
+        out.evaluation,
+        Evaluation::Fitness((0.3 - 0.2 + 0.5 + 0.7) / 4.0)
+    );
+}
