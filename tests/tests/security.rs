@@ -429,16 +429,11 @@ async fn open_with(addr: SocketAddr, first: Vec<u8>) -> tonic::Status {
     let path = tonic::codegen::http::uri::PathAndQuery::from_static("/bha.v1.Coordinator/Work");
     match grpc.streaming(request, path, RawCodec).await {
         Err(status) => status,
-        Ok(response) => {
-            let mut inbound = response.into_inner();
-            loop {
-                match inbound.message().await {
-                    Ok(Some(msg)) => panic!("the server accepted a bad stream: {msg:?}"),
-                    Ok(None) => panic!("the stream ended without an error"),
-                    Err(status) => break status,
-                }
-            }
-        }
+        Ok(response) => match response.into_inner().message().await {
+            Ok(Some(msg)) => panic!("the server accepted a bad stream: {msg:?}"),
+            Ok(None) => panic!("the stream ended without an error"),
+            Err(status) => status,
+        },
     }
 }
 

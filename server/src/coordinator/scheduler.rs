@@ -391,7 +391,7 @@ impl<P: Clone, R> Scheduler<P, R> {
             })
             .collect();
         // Newest first, so that pushing each to the queue's front keeps the oldest in front.
-        expired.sort_unstable_by(|a, b| b.0.cmp(&a.0));
+        expired.sort_unstable_by_key(|&(id, _)| std::cmp::Reverse(id));
         expired
             .into_iter()
             .map(|(id, worker)| {
