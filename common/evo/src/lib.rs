@@ -14,7 +14,12 @@ pub mod error;
 pub mod genome;
 pub mod graph;
 pub mod lattice;
+pub mod neat;
 pub mod network;
+pub mod reproduction;
+pub mod species;
+pub mod stagnation;
+pub mod xor;
 
 pub use activation::{Activation, Aggregation};
 pub use algorithm::{generation_rng, Algorithm, Evaluation, GenerationReport};
@@ -24,4 +29,5 @@ pub use controller::{phase_offsets, ControllerSettings, NeatController, NetworkK
 pub use error::EvoError;
 pub use genome::{ConnectionGene, Genome, NodeGene, NodeKeyCounter};
 pub use lattice::Lattice;
+pub use neat::Neat;
 pub use network::{FeedForwardMode, FeedForwardNetwork, RecurrentNetwork};

@@ -1,9 +1,144 @@
-//! `bha-server bench neat xor`.
+//! `bha-server bench neat-xor`: NEAT on XOR with neat-python's standard settings (or a given
+//! config), seeds 0..N−1: failures, quartiles of generations to solve, evaluations, and the NEAT
+//! machinery time per generation (everything but fitness evaluation: tell = stagnation,
+//! reproduction, mutation, speciation).
 
+use std::path::Path;
 use std::process::ExitCode;
+use std::time::{Duration, Instant};
 
-use crate::cli::BenchNeatXorArgs;
+use anyhow::Context;
+use bha_evo::neat::Neat;
+use bha_evo::xor::{xor_fitness, XOR_MAX_GENERATIONS};
+use bha_evo::{Algorithm, Evaluation, NeatConfig};
+use serde::Serialize;
 
-pub fn run(_args: BenchNeatXorArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("this command arrives with issue 3")
+use crate::cli::{BenchNeatXorArgs, Format};
+
+/// The report of the benchmark.
+#[derive(Debug, Serialize)]
+struct XorReport {
+    seeds: u64,
+    pop_size: usize,
+    max_generations: u32,
+    /// Runs that did not reach the threshold within `max_generations`.
+    failures: usize,
+    /// Generation index (from 0) in which the threshold was reached, over solved runs.
+    median_generations: Option<f64>,
+    q1_generations: Option<f64>,
+    q3_generations: Option<f64>,
+    /// Genomes evaluated per run, mean over all runs.
+    mean_evaluations: f64,
+    /// NEAT machinery (tell) per generation, in milliseconds.
+    ms_per_generation: f64,
+    /// Generations bred in total (the denominator of `ms_per_generation`).
+    generations_bred: u64,
+}
+
+/// Loads a NEAT config: TOML for `.toml` files, a neat-python INI file otherwise.
+pub fn load_neat_config(path: &Path) -> anyhow::Result<NeatConfig> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let config = if path.extension().is_some_and(|e| e == "toml") {
+        NeatConfig::from_toml(&text)
+    } else {
+        NeatConfig::from_neat_python_ini(&text)
+    };
+    config.with_context(|| format!("{}", path.display()))
+}
+
+/// The `q`-quantile of sorted values with linear interpolation (NumPy's default).
+fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    if sorted.is_empty() {
+        return None;
+    }
+    let pos = q * (sorted.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    Some(sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64))
+}
+
+pub fn run(args: BenchNeatXorArgs) -> anyhow::Result<ExitCode> {
+    let config = match &args.config {
+        Some(path) => load_neat_config(path)?,
+        None => NeatConfig::xor_standard(),
+    };
+    anyhow::ensure!(
+        config.genome.num_inputs == 2 && config.genome.num_outputs == 1,
+        "XOR needs [DefaultGenome] num_inputs = 2 and num_outputs = 1"
+    );
+    anyhow::ensure!(args.seeds >= 1, "--seeds must be at least 1");
+    let mut solved: Vec<f64> = Vec::new();
+    let mut failures = 0;
+    let mut evaluations = 0usize;
+    let mut machinery = Duration::ZERO;
+    let mut bred = 0u64;
+    for seed in 0..args.seeds {
+        let mut neat = Neat::new(config.clone(), seed)?;
+        let mut solved_in = None;
+        for generation in 0..XOR_MAX_GENERATIONS {
+            let evals: Vec<Evaluation> = neat.population().iter().map(xor_fitness).collect();
+            evaluations += evals.len();
+            if neat.reaches_threshold(&evals) {
+                solved_in = Some(generation);
+                break;
+            }
+            let start = Instant::now();
+            neat.tell(&evals)?;
+            machinery += start.elapsed();
+            bred += 1;
+        }
+        match solved_in {
+            Some(g) => solved.push(f64::from(g)),
+            None => failures += 1,
+        }
+    }
+    solved.sort_by(f64::total_cmp);
+    let report = XorReport {
+        seeds: args.seeds,
+        pop_size: config.pop_size,
+        max_generations: XOR_MAX_GENERATIONS,
+        failures,
+        median_generations: quantile(&solved, 0.5),
+        q1_generations: quantile(&solved, 0.25),
+        q3_generations: quantile(&solved, 0.75),
+        mean_evaluations: evaluations as f64 / args.seeds as f64,
+        ms_per_generation: machinery.as_secs_f64() * 1e3 / bred.max(1) as f64,
+        generations_bred: bred,
+    };
+    match args.format {
+        Format::Json => println!("{}", serde_json::to_string(&report)?),
+        Format::Text => {
+            let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
+            println!(
+                "NEAT XOR: {} seeds, population {}, at most {} generations",
+                report.seeds, report.pop_size, report.max_generations
+            );
+            println!("failures            {}", report.failures);
+            println!(
+                "generations to solve median {} (quartiles {}–{})",
+                show(report.median_generations),
+                show(report.q1_generations),
+                show(report.q3_generations)
+            );
+            println!("evaluations per run {:.0}", report.mean_evaluations);
+            println!(
+                "NEAT machinery      {:.4} ms per generation (neat-python 0.93: 6.9 ms)",
+                report.ms_per_generation
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::quantile;
+
+    #[test]
+    fn quantiles_interpolate_linearly() {
+        let v = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(quantile(&v, 0.5), Some(2.5));
+        assert_eq!(quantile(&v, 0.25), Some(1.75));
+        assert_eq!(quantile(&[], 0.5), None);
+    }
 }

@@ -1,0 +1,336 @@
+//! The NEAT algorithm driven by ask/tell: [`Neat`] holds the population, species, counters and
+//! best genome; [`Algorithm::tell`] records a generation's evaluations and breeds the next one
+//! (stagnation, adjusted fitness, exact spawn allocation, elitism, crossover + mutation,
+//! speciation), as neat-python 0.93's `Population.run` loop does (design/evolution.md §7).
+//!
+//! Randomness: the initial population uses stream 0 of the run's seed, the reproduction after
+//! generation `g` uses [`generation_rng`]`(seed, g)`; nothing else draws. So the whole state
+//! serialises (a checkpoint), and a resumed run continues bit for bit.
+
+use std::collections::HashMap;
+
+use rand::Rng;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::algorithm::{generation_rng, Algorithm, Evaluation, GenerationReport};
+use crate::config::{FitnessCriterion, NeatConfig};
+use crate::error::EvoError;
+use crate::genome::{Genome, GenomeKey, NodeKeyCounter};
+use crate::reproduction::compute_spawn;
+use crate::species::{Species, SpeciesSet};
+use crate::stagnation::{self, rank_cmp};
+
+/// The fitness rank of an evaluation: `None` for a failed one or a non-finite fitness.
+pub fn fitness_rank(e: &Evaluation) -> Option<f64> {
+    e.fitness().filter(|f| f.is_finite())
+}
+
+/// NEAT as an ask/tell [`Algorithm`] over [`Genome`]s.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Neat {
+    config: NeatConfig,
+    seed: u64,
+    generation: u32,
+    population: Vec<Genome>,
+    species: SpeciesSet,
+    node_keys: NodeKeyCounter,
+    next_genome_key: GenomeKey,
+    best: Option<(Genome, f64)>,
+}
+
+impl Neat {
+    /// A run with `config` and `seed`: the initial population, speciated in generation 0.
+    pub fn new(config: NeatConfig, seed: u64) -> Result<Neat, EvoError> {
+        config.validate()?;
+        let mut neat = Neat {
+            config,
+            seed,
+            generation: 0,
+            population: Vec::new(),
+            species: SpeciesSet::new(),
+            node_keys: NodeKeyCounter::new(),
+            next_genome_key: 1,
+            best: None,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(0);
+        neat.population = neat.new_population(&mut rng);
+        neat.species
+            .speciate(&neat.config, &neat.population, neat.generation);
+        Ok(neat)
+    }
+
+    fn new_population<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Vec<Genome> {
+        (0..self.config.pop_size)
+            .map(|_| {
+                let key = self.next_genome_key;
+                self.next_genome_key += 1;
+                Genome::new_initial(key, &self.config.genome, &mut self.node_keys, rng)
+            })
+            .collect()
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &NeatConfig {
+        &self.config
+    }
+
+    /// The run's seed.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The current species (of the current population), ascending by key.
+    pub fn species(&self) -> &[Species] {
+        &self.species.species
+    }
+
+    /// Whether these evaluations of the current population meet the configured
+    /// `fitness_criterion`/`fitness_threshold` (neat-python stops before reproduction then).
+    /// A failed evaluation never meets it; always false with `no_fitness_termination`.
+    pub fn reaches_threshold(&self, evaluations: &[Evaluation]) -> bool {
+        if self.config.no_fitness_termination || evaluations.is_empty() {
+            return false;
+        }
+        let ranks: Vec<Option<f64>> = evaluations.iter().map(fitness_rank).collect();
+        let t = self.config.fitness_threshold;
+        match self.config.fitness_criterion {
+            FitnessCriterion::Max => ranks.iter().flatten().any(|&f| f >= t),
+            FitnessCriterion::Min => ranks.iter().all(|f| f.is_some_and(|f| f >= t)),
+            FitnessCriterion::Mean => {
+                let all: Option<Vec<f64>> = ranks.into_iter().collect();
+                all.is_some_and(|v| v.iter().sum::<f64>() / v.len() as f64 >= t)
+            }
+        }
+    }
+
+    /// Serialises the whole state (JSON): resuming with [`Neat::from_checkpoint`] continues
+    /// exactly as the uninterrupted run.
+    pub fn to_checkpoint(&self) -> String {
+        serde_json::to_string(self).expect("the NEAT state always serialises")
+    }
+
+    /// Restores a state written by [`Neat::to_checkpoint`]; the config inside is re-validated.
+    pub fn from_checkpoint(text: &str) -> Result<Neat, EvoError> {
+        let neat: Neat =
+            serde_json::from_str(text).map_err(|e| EvoError::Checkpoint(e.to_string()))?;
+        neat.config.validate()?;
+        if neat.population.len() != neat.config.pop_size {
+            return Err(EvoError::Checkpoint(format!(
+                "population has {} genomes, pop_size is {}",
+                neat.population.len(),
+                neat.config.pop_size
+            )));
+        }
+        for g in &neat.population {
+            g.check(&neat.config.genome)
+                .map_err(|p| EvoError::Checkpoint(format!("invalid genome: {p}")))?;
+        }
+        Ok(neat)
+    }
+
+    /// Breeds the next population from the evaluated one (neat-python's `reproduce`) and
+    /// speciates it, returning the number of species before reproduction.
+    fn reproduce(&mut self, ranks: &[Option<f64>]) -> Result<(), EvoError> {
+        let generation = self.generation;
+        let config = &self.config;
+        let repro = &config.reproduction;
+        let mut rng = generation_rng(self.seed, generation);
+        let index: HashMap<GenomeKey, usize> = self
+            .population
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (g.key, i))
+            .collect();
+        let fitness: HashMap<GenomeKey, Option<f64>> = self
+            .population
+            .iter()
+            .zip(ranks)
+            .map(|(g, &f)| (g.key, f))
+            .collect();
+
+        let mut species = self.species.clone();
+        let verdicts = stagnation::update(
+            &config.stagnation,
+            &mut species.species,
+            &fitness,
+            generation,
+        );
+        let remaining: Vec<usize> = verdicts
+            .iter()
+            .filter(|(_, stagnant)| !stagnant)
+            .map(|&(i, _)| i)
+            .collect();
+
+        let mut node_keys = self.node_keys.clone();
+        let mut next_key = self.next_genome_key;
+        let mut new_population: Vec<Genome> = Vec::with_capacity(config.pop_size);
+        if remaining.is_empty() {
+            if !config.reset_on_extinction {
+                return Err(EvoError::Extinction { generation });
+            }
+            species.species.clear();
+            for _ in 0..config.pop_size {
+                new_population.push(Genome::new_initial(
+                    next_key,
+                    &config.genome,
+                    &mut node_keys,
+                    &mut rng,
+                ));
+                next_key += 1;
+            }
+        } else {
+            // Adjusted fitness over the successful members of the remaining species.
+            let member_fitness = |s: &Species| -> Vec<f64> {
+                s.members
+                    .iter()
+                    .filter_map(|k| fitness.get(k).copied().flatten())
+                    .collect()
+            };
+            let all: Vec<f64> = remaining
+                .iter()
+                .flat_map(|&i| member_fitness(&species.species[i]))
+                .collect();
+            let min_f = all.iter().copied().fold(f64::INFINITY, f64::min);
+            let max_f = all.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let range = (max_f - min_f).max(1.0);
+            let mut adjusted = Vec::with_capacity(remaining.len());
+            for &i in &remaining {
+                let f = member_fitness(&species.species[i]);
+                let af = if f.is_empty() {
+                    0.0
+                } else {
+                    (f.iter().sum::<f64>() / f.len() as f64 - min_f) / range
+                };
+                species.species[i].adjusted_fitness = Some(af);
+                adjusted.push(af);
+            }
+            let previous: Vec<usize> = remaining
+                .iter()
+                .map(|&i| species.species[i].members.len())
+                .collect();
+            let min_size = repro.min_species_size.max(repro.elitism);
+            let spawn = compute_spawn(&adjusted, &previous, config.pop_size, min_size);
+
+            for (&i, &spawn) in remaining.iter().zip(&spawn) {
+                let s = &species.species[i];
+                let mut members: Vec<(GenomeKey, Option<f64>)> =
+                    s.members.iter().map(|&k| (k, fitness[&k])).collect();
+                // Best first; ties to the larger key (neat-python 2.0's deterministic order).
+                members.sort_by(|a, b| rank_cmp(b.1, a.1).then(b.0.cmp(&a.0)));
+                let elites = repro.elitism.min(spawn).min(members.len());
+                for &(k, _) in &members[..elites] {
+                    new_population.push(self.population[index[&k]].clone());
+                }
+                let children = spawn - elites;
+                if children == 0 {
+                    continue;
+                }
+                let cutoff = ((repro.survival_threshold * members.len() as f64).ceil() as usize)
+                    .max(2)
+                    .min(members.len());
+                let pool = &members[..cutoff];
+                for _ in 0..children {
+                    let (k1, f1) = pool[rng.gen_range(0..pool.len())];
+                    let (k2, f2) = pool[rng.gen_range(0..pool.len())];
+                    let p1 = &self.population[index[&k1]];
+                    let p2 = &self.population[index[&k2]];
+                    let mut child = Genome::crossover(next_key, p1, f1, p2, f2, &mut rng);
+                    next_key += 1;
+                    child.mutate(&config.genome, &mut node_keys, &mut rng);
+                    new_population.push(child);
+                }
+            }
+            // Stagnant species end here.
+            let keep: Vec<u64> = remaining.iter().map(|&i| species.species[i].key).collect();
+            species.species.retain(|s| keep.contains(&s.key));
+        }
+        species.speciate(config, &new_population, generation);
+        self.species = species;
+        self.population = new_population;
+        self.node_keys = node_keys;
+        self.next_genome_key = next_key;
+        self.generation += 1;
+        Ok(())
+    }
+}
+
+/// Statistics of the successful fitnesses of one generation.
+fn report(generation: u32, ranks: &[Option<f64>], species: usize) -> GenerationReport {
+    let mut ok: Vec<f64> = ranks.iter().flatten().copied().collect();
+    let n = ok.len();
+    let (best, mean, median, std) = if n == 0 {
+        (None, None, None, None)
+    } else {
+        ok.sort_by(f64::total_cmp);
+        let mean = ok.iter().sum::<f64>() / n as f64;
+        let var = ok.iter().map(|f| (f - mean) * (f - mean)).sum::<f64>() / n as f64;
+        let median = if n % 2 == 1 {
+            ok[n / 2]
+        } else {
+            (ok[n / 2 - 1] + ok[n / 2]) / 2.0
+        };
+        (Some(ok[n - 1]), Some(mean), Some(median), Some(var.sqrt()))
+    };
+    GenerationReport {
+        generation,
+        best,
+        mean,
+        median,
+        std,
+        species,
+        evaluations: ranks.len(),
+        failed: ranks.len() - n,
+    }
+}
+
+impl Algorithm for Neat {
+    type Genome = Genome;
+
+    fn population(&self) -> &[Genome] {
+        &self.population
+    }
+
+    fn generation(&self) -> u32 {
+        self.generation
+    }
+
+    /// Records the evaluations (a failed one or a non-finite fitness ranks below every
+    /// fitness), updates the best genome (strict improvement, first of equals) and breeds the
+    /// next generation. On error (wrong count, extinction) the state is unchanged.
+    fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
+        if evaluations.len() != self.population.len() {
+            return Err(EvoError::EvaluationCount {
+                expected: self.population.len(),
+                got: evaluations.len(),
+            });
+        }
+        let ranks: Vec<Option<f64>> = evaluations.iter().map(fitness_rank).collect();
+        let report = report(self.generation, &ranks, self.species.species.len());
+        let mut generation_best: Option<(usize, f64)> = None;
+        for (i, f) in ranks.iter().enumerate() {
+            if let Some(f) = *f {
+                if generation_best.is_none_or(|(_, b)| f > b) {
+                    generation_best = Some((i, f));
+                }
+            }
+        }
+        let previous_best = self.best.clone();
+        if let Some((i, f)) = generation_best {
+            if self.best.as_ref().is_none_or(|(_, b)| f > *b) {
+                self.best = Some((self.population[i].clone(), f));
+            }
+        }
+        if let Err(e) = self.reproduce(&ranks) {
+            self.best = previous_best;
+            return Err(e);
+        }
+        Ok(report)
+    }
+
+    fn best(&self) -> Option<(&Genome, f64)> {
+        self.best.as_ref().map(|(g, f)| (g, *f))
+    }
+}

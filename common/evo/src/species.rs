@@ -1,0 +1,129 @@
+//! Species and speciation (neat-python's `DefaultSpeciesSet.speciate`, design/evolution.md §4),
+//! iterating in ascending key order as neat-python 2.0 does so the result is deterministic.
+//! Every existing species keeps its closest genome as the new representative with no threshold
+//! test; species end only through stagnation.
+
+use std::collections::BTreeSet;
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::NeatConfig;
+use crate::genome::{Genome, GenomeKey};
+
+/// Key of a species, from 1.
+pub type SpeciesKey = u64;
+
+/// A species: its representative, members and fitness history.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Species {
+    /// Unique key.
+    pub key: SpeciesKey,
+    /// Generation in which it was founded.
+    pub created: u32,
+    /// Last generation in which its species fitness improved.
+    pub last_improved: u32,
+    /// The genome new members are compared with.
+    pub representative: Genome,
+    /// Member genome keys, representative first.
+    pub members: Vec<GenomeKey>,
+    /// Species fitness of the last evaluated generation (`None`: no successful member).
+    pub fitness: Option<f64>,
+    /// Adjusted fitness of the last reproduction.
+    pub adjusted_fitness: Option<f64>,
+    /// Species fitness per evaluated generation.
+    pub fitness_history: Vec<Option<f64>>,
+}
+
+/// All species of a run and the species-key counter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpeciesSet {
+    /// Species in ascending key order.
+    pub species: Vec<Species>,
+    next_key: SpeciesKey,
+}
+
+impl Default for SpeciesSet {
+    fn default() -> Self {
+        SpeciesSet::new()
+    }
+}
+
+impl SpeciesSet {
+    /// No species yet.
+    pub fn new() -> SpeciesSet {
+        SpeciesSet {
+            species: Vec::new(),
+            next_key: 1,
+        }
+    }
+
+    /// Partitions `population` into species in `generation`.
+    pub fn speciate(&mut self, config: &NeatConfig, population: &[Genome], generation: u32) {
+        let g = &config.genome;
+        let threshold = config.species_set.compatibility_threshold;
+        // Unspeciated genomes as (key, index), ascending by key.
+        let mut unspeciated: BTreeSet<(GenomeKey, usize)> = population
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (g.key, i))
+            .collect();
+        // (species key, representative index, member indices), existing species first.
+        let mut groups: Vec<(SpeciesKey, usize, Vec<usize>)> = Vec::new();
+        for s in &self.species {
+            let mut best: Option<(f64, (GenomeKey, usize))> = None;
+            for &(k, i) in &unspeciated {
+                let d = s.representative.distance(&population[i], g);
+                if best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, (k, i)));
+                }
+            }
+            // More species than genomes can only happen in degenerate configs: the species
+            // without a genome ends here.
+            if let Some((_, entry)) = best {
+                unspeciated.remove(&entry);
+                groups.push((s.key, entry.1, vec![entry.1]));
+            }
+        }
+        while let Some((_, i)) = unspeciated.pop_first() {
+            let mut best: Option<(f64, usize)> = None;
+            for (gi, (_, rep, _)) in groups.iter().enumerate() {
+                let d = population[*rep].distance(&population[i], g);
+                if d < threshold && best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, gi));
+                }
+            }
+            match best {
+                Some((_, gi)) => groups[gi].2.push(i),
+                None => {
+                    let key = self.next_key;
+                    self.next_key += 1;
+                    groups.push((key, i, vec![i]));
+                }
+            }
+        }
+        let mut old = std::mem::take(&mut self.species);
+        for (key, rep, members) in groups {
+            let members: Vec<GenomeKey> = members.iter().map(|&i| population[i].key).collect();
+            let representative = population[rep].clone();
+            match old.iter().position(|s| s.key == key) {
+                Some(pos) => {
+                    let mut s = old.swap_remove(pos);
+                    s.representative = representative;
+                    s.members = members;
+                    self.species.push(s);
+                }
+                None => self.species.push(Species {
+                    key,
+                    created: generation,
+                    last_improved: generation,
+                    representative,
+                    members,
+                    fitness: None,
+                    adjusted_fitness: None,
+                    fitness_history: Vec::new(),
+                }),
+            }
+        }
+        self.species.sort_by_key(|s| s.key);
+    }
+}

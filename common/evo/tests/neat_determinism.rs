@@ -1,0 +1,150 @@
+//! Same seed → bit-identical runs; a checkpoint resumed mid-run continues exactly as the
+//! uninterrupted run (compared bit for bit over 24 generations); failed evaluations rank last.
+
+use bha_evo::controller::{phase_offsets, ControllerSettings};
+use bha_evo::neat::Neat;
+use bha_evo::{Algorithm, Evaluation, Genome, Lattice, NeatConfig};
+
+/// A deterministic stand-in fitness of a controller: a smooth function of its offsets on a small
+/// lattice, failed when the genome decodes to all zeros (exercises the failed path).
+fn fitness(genome: &Genome) -> Evaluation {
+    let lattice = Lattice {
+        dims: [4, 2, 2],
+        materials: (0..16).map(|i| [0u8, 1, 3][i % 3]).collect(),
+    };
+    let offsets = phase_offsets(genome, &ControllerSettings::paper(), &lattice).unwrap();
+    if offsets.iter().all(|&o| o == 0.0) {
+        return Evaluation::Failed {
+            reason: "all zero".into(),
+        };
+    }
+    let f = offsets
+        .iter()
+        .enumerate()
+        .map(|(i, o)| (o - (i as f64 * 0.4).sin()).powi(2))
+        .sum::<f64>();
+    Evaluation::Fitness(-f)
+}
+
+/// Every bit of a generation: genome structure and attributes, plus fitnesses.
+fn fingerprint(neat: &Neat, evals: &[Evaluation]) -> Vec<u64> {
+    let mut out = Vec::new();
+    for g in neat.population() {
+        out.push(g.key);
+        for n in g.nodes.iter() {
+            out.extend([
+                n.key as u64,
+                n.bias.to_bits(),
+                n.response.to_bits(),
+                n.activation as u64,
+            ]);
+        }
+        for c in g.connections.iter() {
+            out.extend([
+                c.key.0 as u64,
+                c.key.1 as u64,
+                c.weight.to_bits(),
+                c.enabled as u64,
+            ]);
+        }
+    }
+    for e in evals {
+        out.push(e.fitness().map_or(u64::MAX, f64::to_bits));
+    }
+    out
+}
+
+fn run(neat: &mut Neat, generations: u32) -> Vec<Vec<u64>> {
+    let mut prints = Vec::new();
+    for _ in 0..generations {
+        let evals: Vec<Evaluation> = neat.population().iter().map(fitness).collect();
+        prints.push(fingerprint(neat, &evals));
+        neat.tell(&evals).unwrap();
+    }
+    prints
+}
+
+#[test]
+fn same_seed_same_run_bit_for_bit() {
+    let mut a = Neat::new(NeatConfig::paper(), 7).unwrap();
+    let mut b = Neat::new(NeatConfig::paper(), 7).unwrap();
+    assert!(
+        run(&mut a, 15) == run(&mut b, 15),
+        "same seed, different runs"
+    );
+    let mut c = Neat::new(NeatConfig::paper(), 8).unwrap();
+    assert_ne!(
+        run(&mut c, 2),
+        run(&mut Neat::new(NeatConfig::paper(), 7).unwrap(), 2)
+    );
+}
+
+#[test]
+fn checkpoint_resume_continues_exactly() {
+    let mut straight = Neat::new(NeatConfig::paper(), 11).unwrap();
+    let expected = run(&mut straight, 24);
+
+    let mut first = Neat::new(NeatConfig::paper(), 11).unwrap();
+    let mut got = run(&mut first, 9);
+    let checkpoint = first.to_checkpoint();
+    drop(first);
+    let mut resumed = Neat::from_checkpoint(&checkpoint).unwrap();
+    assert_eq!(resumed.generation(), 9);
+    got.extend(run(&mut resumed, 15));
+    assert_eq!(got.len(), expected.len());
+    for (g, (a, b)) in got.iter().zip(&expected).enumerate() {
+        assert!(a == b, "generation {g} differs after resume");
+    }
+    assert_eq!(resumed, straight);
+}
+
+#[test]
+fn bad_checkpoints_are_errors() {
+    let e = Neat::from_checkpoint("{\"config\": 3}")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("checkpoint"), "{e}");
+    let neat = Neat::new(NeatConfig::paper(), 1).unwrap();
+    let text = neat
+        .to_checkpoint()
+        .replace("\"pop_size\":50", "\"pop_size\":51");
+    let e = Neat::from_checkpoint(&text).unwrap_err().to_string();
+    assert!(e.contains("pop_size"), "{e}");
+}
+
+#[test]
+fn failed_and_non_finite_evaluations_rank_last() {
+    let mut neat = Neat::new(NeatConfig::paper(), 3).unwrap();
+    let n = neat.population().len();
+    let mut evals = vec![
+        Evaluation::Failed {
+            reason: "diverged".into()
+        };
+        n
+    ];
+    evals[4] = Evaluation::Fitness(-1e9);
+    evals[5] = Evaluation::Fitness(f64::NAN);
+    evals[6] = Evaluation::Fitness(f64::INFINITY);
+    let best_key = neat.population()[4].key;
+    let report = neat.tell(&evals).unwrap();
+    assert_eq!(report.failed, n - 1);
+    assert_eq!(report.best, Some(-1e9));
+    let (best, f) = neat.best().unwrap();
+    assert_eq!((best.key, f), (best_key, -1e9));
+    // The only successful genome is an elite of its species, kept with its key.
+    assert!(neat.population().iter().any(|g| g.key == best_key));
+    let e = neat.tell(&evals[..3]).unwrap_err().to_string();
+    assert!(e.contains("expected 50"), "{e}");
+}
+
+#[test]
+fn every_evaluation_failing_still_breeds_a_full_population() {
+    let mut neat = Neat::new(NeatConfig::paper(), 5).unwrap();
+    for _ in 0..5 {
+        let evals = vec![Evaluation::Failed { reason: "x".into() }; neat.population().len()];
+        let r = neat.tell(&evals).unwrap();
+        assert_eq!(r.best, None);
+        assert_eq!(neat.population().len(), 50);
+    }
+    assert!(neat.best().is_none());
+}
