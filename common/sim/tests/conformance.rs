@@ -98,6 +98,12 @@ fn paper_profile_matches_the_reference_engine() {
                 );
             }
         }
+        let face = case["free_end_face_mean_dz_m"].as_f64().unwrap();
+        assert!(
+            (out.free_end_face_mean_dz_m - face).abs() < tolerance,
+            "{label} free-end face mean dz {} vs {face}",
+            out.free_end_face_mean_dz_m
+        );
         assert!(
             (out.tip_dz_m - expected).abs() < tolerance,
             "{label}: tip dz {} expected {expected}\n{}",

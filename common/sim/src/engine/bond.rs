@@ -163,7 +163,7 @@ pub fn update(
             f1[0] += bond_z * (c.d_a1_m1 * v[0]);
             f1[1] += bond_z * (c.d_b1y_m1 * v[1] - c.d_b2z_fm1 * (w1[2] + w2[2]));
             f1[2] += bond_z * (c.d_b1z_m1 * v[2] + c.d_b2y_fm1 * (w1[1] + w2[1]));
-            if !c.homogeneous {
+            if !c.symmetric {
                 f2[0] += bond_z * (-c.d_a1_m2 * v[0]);
                 f2[1] += bond_z * (-c.d_b1y_m2 * v[1] + c.d_b2z_fm2 * (w1[2] + w2[2]));
                 f2[2] += bond_z * (-c.d_b1z_m2 * v[2] - c.d_b2y_fm2 * (w1[1] + w2[1]));
@@ -182,7 +182,7 @@ pub fn update(
     }
 
     let f1 = c.axis.back_from_x(total_rot.rotate_inv(f1));
-    let f2 = if c.homogeneous {
+    let f2 = if c.symmetric {
         [-f1[0], -f1[1], -f1[2]]
     } else {
         c.axis.back_from_x(total_rot.rotate_inv(f2))
@@ -200,7 +200,7 @@ pub fn update(
 /// strain is split so that both voxels carry the same stress (up to 3 refinements), then averaged.
 #[inline]
 fn stress(c: &BondConst, strain: f64) -> f64 {
-    if c.homogeneous {
+    if c.symmetric {
         return c.e1_f32 * strain;
     }
     let (mut s1, mut s2) = (strain, strain);

@@ -59,13 +59,13 @@ impl Contacts {
         for i in 0..surface.len() {
             let v1 = surface[i];
             let p1 = pos[v1 as usize];
-            self.collect_candidates(i);
+            self.collect_candidates(i, surface, pos, p1, filter2);
+            // Only the candidates that pass the distance filter are sorted, so the pairs come
+            // out in the reference's (i, j) order.
+            self.candidates.sort_unstable();
             for k in 0..self.candidates.len() {
                 let v2 = surface[self.candidates[k] as usize];
                 let d2 = length2(sub(p1, pos[v2 as usize]));
-                if d2.partial_cmp(&filter2) != Some(std::cmp::Ordering::Less) {
-                    continue;
-                }
                 let keep = match rule.model {
                     ContactModel::Reference => {
                         if topo.is_nearby(v1, v2) {
@@ -153,8 +153,9 @@ impl Contacts {
         self.grid_dims = dims;
     }
 
-    /// Surface indices j > i in the 27 cells around surface voxel i, sorted.
-    fn collect_candidates(&mut self, i: usize) {
+    /// Surface indices j > i in the 27 cells around surface voxel i whose squared distance to
+    /// `p1` is below `filter2` (the reference's first test), unsorted.
+    fn collect_candidates(&mut self, i: usize, surface: &[u32], pos: &[V3], p1: V3, filter2: f64) {
         self.candidates.clear();
         let dims = self.grid_dims;
         let c = self.cell_of[i];
@@ -168,13 +169,15 @@ impl Contacts {
                     let (s, e) = (self.cell_start[cell], self.cell_start[cell + 1]);
                     for &j in &self.cell_items[s as usize..e as usize] {
                         if j as usize > i {
-                            self.candidates.push(j);
+                            let d2 = length2(sub(p1, pos[surface[j as usize] as usize]));
+                            if d2 < filter2 {
+                                self.candidates.push(j);
+                            }
                         }
                     }
                 }
             }
         }
-        self.candidates.sort_unstable();
     }
 
     fn index_by_voxel(&mut self, n: usize) {

@@ -28,7 +28,8 @@ pub struct SimOutcome {
     /// Tip position at the end of the measurement, in m (paper: the last trace entry;
     /// physical: after the last step).
     pub tip_final: [f64; 3],
-    /// Mean z displacement of the free-end face (x = max) over the same interval, in m.
+    /// Mean z displacement of the free-end face (x = max) from before the first step to after
+    /// the last step, in m (a bending measure free of the corner voxel's local swelling).
     pub free_end_face_mean_dz_m: f64,
     /// Tip positions every `trace_interval_s`.
     pub trace: Vec<TraceEntry>,

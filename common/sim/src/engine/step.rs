@@ -55,8 +55,6 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
     let mut pairs_min_max = [usize::MAX, 0];
     let mut rebuilds = 0usize;
     let mut trace: Vec<TraceEntry> = Vec::new();
-    let mut face_first = f64::NAN;
-    let mut face_last = f64::NAN;
     let tip_before = tip_position(topo, s.tip, &st.pos);
     let face_before = face_mean_z(topo, &st.pos);
     let mut diverged = false;
@@ -139,24 +137,17 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
                 t_s: t,
                 position_m: tip_position(topo, s.tip, &st.pos),
             });
-            face_last = face_mean_z(topo, &st.pos);
-            if trace.len() == 1 {
-                face_first = face_last;
-            }
         }
     }
 
-    let (tip_start, tip_final, face_dz) = match s.tip {
+    let (tip_start, tip_final) = match s.tip {
         TipRule::LastVoxel => match (trace.first(), trace.last()) {
-            (Some(a), Some(b)) => (a.position_m, b.position_m, face_last - face_first),
-            _ => (tip_before, tip_before, 0.0),
+            (Some(a), Some(b)) => (a.position_m, b.position_m),
+            _ => (tip_before, tip_before),
         },
-        TipRule::FreeEndFaceMean => (
-            tip_before,
-            tip_position(topo, s.tip, &st.pos),
-            face_mean_z(topo, &st.pos) - face_before,
-        ),
+        TipRule::FreeEndFaceMean => (tip_before, tip_position(topo, s.tip, &st.pos)),
     };
+    let face_dz = face_mean_z(topo, &st.pos) - face_before;
     let tip_dz = tip_final[2] - tip_start[2];
     SimOutcome {
         tip_dz_m: tip_dz,

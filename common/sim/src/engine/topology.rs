@@ -54,8 +54,10 @@ pub struct BondConst {
     /// Voxel on the positive side.
     pub v2: u32,
     pub axis: Axis,
-    /// Same material and same modulus: F₂ = −F₁ without separate damping terms.
-    pub homogeneous: bool,
+    /// F₂ = −F₁ exactly: a homogeneous bond (same material and modulus), or one whose two
+    /// voxels have equal moduli and masses, where the reference's separate F₂ terms round to
+    /// the same bits as −F₁ (so computing them is skipped).
+    pub symmetric: bool,
     /// Moduli of the two voxels as `float` (the material model's argument), in Pa.
     pub e1_f32: f64,
     pub e2_f32: f64,
@@ -428,11 +430,18 @@ fn make_bond(
     let d = |k: f64, mm: f64| 2.0 * (k * mm).sqrt();
     let mat_v = m.cells[t.lattice_index[v]];
     let mat_w = m.cells[t.lattice_index[w]];
+    let homogeneous = mat_v == mat_w && t.e_mod[v] == t.e_mod[w];
+    let same_stress = (t.e_mod[v] as f32) == (t.e_mod[w] as f32);
+    let same_damping = d(a1, m1) == d(a1, m2)
+        && d(b1y, m1) == d(b1y, m2)
+        && d(b1z, m1) == d(b1z, m2)
+        && d(b2y, fm1) == d(b2y, fm2)
+        && d(b2z, fm1) == d(b2z, fm2);
     BondConst {
         v1: v as u32,
         v2: w as u32,
         axis,
-        homogeneous: mat_v == mat_w && t.e_mod[v] == t.e_mod[w],
+        symmetric: homogeneous || (same_stress && same_damping),
         e1_f32: t.e_mod[v] as f32 as f64,
         e2_f32: t.e_mod[w] as f32 as f64,
         length: l,

@@ -1,0 +1,50 @@
+//! CPU time per paper-profile simulation of each catheter (thread CPU time, not wall time, so
+//! that a loaded machine does not inflate the figure). Usage:
+//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS]`.
+
+use std::path::Path;
+
+use bha_sim::formats::paper_json;
+use bha_sim::{SimSettings, World};
+
+/// This thread's CPU time in ns (Linux `/proc/thread-self/schedstat`), if available.
+fn thread_cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+fn main() {
+    let repeats: u32 = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(50);
+    let settings = SimSettings::paper();
+    for name in ["catheter_1", "catheter_2", "catheter_3"] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../../shared/morphologies")
+            .join(format!("{name}.json"));
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            eprintln!("cannot read {}", path.display());
+            continue;
+        };
+        let morphology = paper_json::parse(&text).expect("a paper morphology");
+        let phases: Vec<f64> = (0..morphology.cell_count())
+            .map(|i| ((i * 7919) % 1000) as f64 / 1000.0 * 4.0 - 2.0)
+            .collect();
+        let world = World::new(&morphology, &settings).expect("valid world");
+        world.run(&phases).expect("runs");
+        let wall = std::time::Instant::now();
+        let cpu = thread_cpu_ns();
+        for _ in 0..repeats {
+            std::hint::black_box(world.run(std::hint::black_box(&phases)).expect("runs"));
+        }
+        let wall_ms = wall.elapsed().as_secs_f64() * 1e3 / f64::from(repeats);
+        match (cpu, thread_cpu_ns()) {
+            (Some(a), Some(b)) => println!(
+                "{name}: {:.3} ms CPU per simulation ({wall_ms:.3} ms wall)",
+                (b - a) as f64 / 1e6 / f64::from(repeats)
+            ),
+            _ => println!("{name}: {wall_ms:.3} ms wall per simulation"),
+        }
+    }
+}
