@@ -4,6 +4,8 @@
 
 pub mod algorithm;
 pub mod error;
+pub mod ga;
+pub mod hyperneat;
 pub mod lattice;
 
 pub use algorithm::{generation_rng, Algorithm, Evaluation, GenerationReport};

@@ -1,0 +1,17 @@
+//! The standard GA baseline of the paper: the genome is the field of phase offsets itself (one
+//! real per lattice cell), evolved by binary tournament, two-point crossover, single-gene
+//! mutation and elitism 1. It implements [`crate::Algorithm`], so the server drives it like NEAT.
+
+mod config;
+mod crossover;
+mod mutation;
+mod report;
+mod selection;
+mod standard;
+
+pub use config::GaConfig;
+pub use crossover::two_point;
+pub use mutation::replace_one_gene;
+pub use report::summarize;
+pub use selection::{binary_tournament, ranked_fitness, ranks_above};
+pub use standard::{Elite, PhaseGenome, StandardGa};

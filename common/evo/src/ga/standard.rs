@@ -1,0 +1,220 @@
+//! The standard GA as an ask/tell [`Algorithm`].
+
+use rand::distributions::{Distribution, Uniform};
+use rand::seq::SliceRandom;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::{generation_rng, Algorithm, Evaluation, EvoError, GenerationReport};
+
+use super::crossover::two_point;
+use super::mutation::replace_one_gene;
+use super::report::summarize;
+use super::selection::{binary_tournament, ranked_fitness};
+use super::GaConfig;
+
+/// A genome of the standard GA: the phase offsets themselves, one per lattice cell in lattice
+/// order, in radians.
+pub type PhaseGenome = Vec<f64>;
+
+/// The best individual seen so far and its fitness.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Elite {
+    /// Its genes.
+    pub genome: PhaseGenome,
+    /// Its (finite) fitness.
+    pub fitness: f64,
+}
+
+/// The standard GA. Its whole state serialises (a checkpoint); deserialising validates it, so a
+/// damaged checkpoint is rejected with a message instead of producing a broken run.
+///
+/// Generation `g` is bred with the RNG stream [`generation_rng`]`(seed, g)`: stream 0 draws the
+/// initial population, stream `g + 1` breeds generation `g + 1` from generation `g`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "GaState")]
+pub struct StandardGa {
+    config: GaConfig,
+    seed: u64,
+    generation: u32,
+    population: Vec<PhaseGenome>,
+    best: Option<Elite>,
+}
+
+/// The unvalidated serialised form of [`StandardGa`].
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GaState {
+    config: GaConfig,
+    seed: u64,
+    generation: u32,
+    population: Vec<PhaseGenome>,
+    best: Option<Elite>,
+}
+
+impl TryFrom<GaState> for StandardGa {
+    type Error = EvoError;
+
+    fn try_from(s: GaState) -> Result<Self, EvoError> {
+        s.config.validate()?;
+        let bound = s.config.offset_bound;
+        let bad = |field: String, problem: String| Err(EvoError::Config { field, problem });
+        if s.population.len() != s.config.population_size {
+            return bad(
+                "ga state population".into(),
+                format!(
+                    "holds {} genomes, config.population_size is {}",
+                    s.population.len(),
+                    s.config.population_size
+                ),
+            );
+        }
+        let genomes = s
+            .population
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (format!("population[{i}]"), g));
+        let elite = s
+            .best
+            .iter()
+            .map(|e| ("best.genome".to_string(), &e.genome));
+        for (name, genome) in genomes.chain(elite) {
+            if genome.len() != s.config.genome_length {
+                return bad(
+                    format!("ga state {name}"),
+                    format!(
+                        "has {} genes, config.genome_length is {}",
+                        genome.len(),
+                        s.config.genome_length
+                    ),
+                );
+            }
+            if let Some(g) = genome.iter().find(|g| !(g.abs() <= bound)) {
+                return bad(
+                    format!("ga state {name}"),
+                    format!("gene {g} is outside [-{bound}, {bound}]"),
+                );
+            }
+        }
+        if let Some(e) = &s.best {
+            if !e.fitness.is_finite() {
+                return bad(
+                    "ga state best.fitness".into(),
+                    format!("{} is not finite", e.fitness),
+                );
+            }
+        }
+        Ok(StandardGa {
+            config: s.config,
+            seed: s.seed,
+            generation: s.generation,
+            population: s.population,
+            best: s.best,
+        })
+    }
+}
+
+impl StandardGa {
+    /// A new run: validates `config` and draws generation 0 uniformly in
+    /// [−offset_bound, offset_bound].
+    pub fn new(config: GaConfig, seed: u64) -> Result<Self, EvoError> {
+        config.validate()?;
+        let mut rng = generation_rng(seed, 0);
+        let values = gene_values(&config);
+        let population = (0..config.population_size)
+            .map(|_| {
+                (0..config.genome_length)
+                    .map(|_| values.sample(&mut rng))
+                    .collect()
+            })
+            .collect();
+        Ok(StandardGa {
+            config,
+            seed,
+            generation: 0,
+            population,
+            best: None,
+        })
+    }
+
+    /// The settings of this run.
+    pub fn config(&self) -> &GaConfig {
+        &self.config
+    }
+
+    /// The seed of this run.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Breeds the next population from the current one and its evaluations: tournament, pairing
+    /// in a random order, crossover, mutation, then the elite into slot 0.
+    fn breed<R: Rng + ?Sized>(&self, evaluations: &[Evaluation], rng: &mut R) -> Vec<PhaseGenome> {
+        let mut pool = binary_tournament(evaluations, rng);
+        pool.shuffle(rng);
+        let mut next: Vec<PhaseGenome> = pool.iter().map(|&i| self.population[i].clone()).collect();
+        for pair in next.chunks_exact_mut(2) {
+            if rng.gen_bool(self.config.crossover_probability) {
+                let (first, second) = pair.split_at_mut(1);
+                two_point(&mut first[0], &mut second[0], rng);
+            }
+        }
+        let values = gene_values(&self.config);
+        for child in &mut next {
+            if rng.gen_bool(self.config.mutation_probability) {
+                replace_one_gene(child, &values, rng);
+            }
+        }
+        if self.config.keep_best {
+            if let Some(elite) = &self.best {
+                next[0].clone_from(&elite.genome);
+            }
+        }
+        next
+    }
+}
+
+/// The distribution of a fresh gene: uniform on [−offset_bound, offset_bound].
+fn gene_values(config: &GaConfig) -> Uniform<f64> {
+    Uniform::new_inclusive(-config.offset_bound, config.offset_bound)
+}
+
+impl Algorithm for StandardGa {
+    type Genome = PhaseGenome;
+
+    fn population(&self) -> &[PhaseGenome] {
+        &self.population
+    }
+
+    fn generation(&self) -> u32 {
+        self.generation
+    }
+
+    fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
+        if evaluations.len() != self.population.len() {
+            return Err(EvoError::EvaluationCount {
+                expected: self.population.len(),
+                got: evaluations.len(),
+            });
+        }
+        let report = summarize(self.generation, evaluations, 1);
+        for (genome, evaluation) in self.population.iter().zip(evaluations) {
+            if let Some(fitness) = ranked_fitness(evaluation) {
+                if self.best.as_ref().is_none_or(|b| fitness > b.fitness) {
+                    self.best = Some(Elite {
+                        genome: genome.clone(),
+                        fitness,
+                    });
+                }
+            }
+        }
+        let mut rng = generation_rng(self.seed, self.generation + 1);
+        self.population = self.breed(evaluations, &mut rng);
+        self.generation += 1;
+        Ok(report)
+    }
+
+    fn best(&self) -> Option<(&PhaseGenome, f64)> {
+        self.best.as_ref().map(|e| (&e.genome, e.fitness))
+    }
+}

@@ -1,0 +1,161 @@
+//! The substrate network a CPPN paints, compiled to flat arrays for fast per-cell queries.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Cppn, Substrate, WeightMapping, CONTROLLER_INPUTS};
+
+/// The size of a decoded substrate network, as the paper's Table 3 counts it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SubstrateComplexity {
+    /// Hidden neurons with a path of expressed links to the output (the others cannot affect
+    /// the controller).
+    pub hidden_neurons: usize,
+    /// Expressed links (CPPN output above the threshold), anywhere in the substrate.
+    pub links: usize,
+}
+
+/// One evaluated neuron of the compiled network.
+#[derive(Clone, Debug)]
+struct CompiledNeuron {
+    /// Its slot in the value buffer.
+    slot: u32,
+    /// Its bias.
+    bias: f64,
+    /// One past its last link in the link arrays (links are stored neuron after neuron).
+    links_end: u32,
+}
+
+/// A substrate with its link weights and biases painted by a CPPN, compiled to flat arrays.
+/// Only neurons with a path to the output are kept, in feed-forward order. The value buffer
+/// holds the input neurons first, then every other neuron in layer order.
+#[derive(Clone, Debug)]
+pub struct SubstrateNetwork {
+    input_channels: Vec<usize>,
+    neurons: Vec<CompiledNeuron>,
+    link_sources: Vec<u32>,
+    link_weights: Vec<f64>,
+    slots: usize,
+    output: usize,
+    complexity: SubstrateComplexity,
+}
+
+impl SubstrateNetwork {
+    /// Queries `cppn` once per candidate link, `(x_src, y_src, x_dst, y_dst)`, and once per
+    /// non-input neuron for its bias, `(x_dst, y_dst, 0, 0)`, maps the outputs with `mapping`,
+    /// and compiles the result.
+    pub fn build(substrate: &Substrate, mapping: &WeightMapping, cppn: &mut impl Cppn) -> Self {
+        let layers = substrate.layers();
+        let mut first_slot = Vec::with_capacity(layers.len());
+        let mut slots = 0;
+        for layer in layers {
+            first_slot.push(slots);
+            slots += layer.neurons.len();
+        }
+        // Every non-input neuron with its bias and its expressed links, in slot order.
+        let mut biases = vec![0.0; slots];
+        let mut links_end = vec![0usize; slots];
+        let mut link_sources: Vec<u32> = Vec::new();
+        let mut link_weights: Vec<f64> = Vec::new();
+        for (l, layer) in layers.iter().enumerate().skip(1) {
+            for (j, dst) in layer.neurons.iter().enumerate() {
+                let slot = first_slot[l] + j;
+                biases[slot] = mapping.bias(cppn.query([dst.x, dst.y, 0.0, 0.0]));
+                for &s in &layer.sources {
+                    for (k, src) in layers[s].neurons.iter().enumerate() {
+                        if let Some(w) = mapping.weight(cppn.query([src.x, src.y, dst.x, dst.y])) {
+                            link_sources.push(slot_u32(first_slot[s] + k));
+                            link_weights.push(w);
+                        }
+                    }
+                }
+                links_end[slot] = link_sources.len();
+            }
+        }
+        let links_start = |slot: usize| if slot == 0 { 0 } else { links_end[slot - 1] };
+        let inputs = layers[0].neurons.len();
+
+        // Backward closure from the output: sources always sit in earlier slots, so one
+        // descending pass marks every neuron with a path to the output.
+        let output = slots - 1;
+        let mut needed = vec![false; slots];
+        needed[output] = true;
+        for slot in (inputs..slots).rev() {
+            if needed[slot] {
+                for &src in &link_sources[links_start(slot)..links_end[slot]] {
+                    needed[src as usize] = true;
+                }
+            }
+        }
+
+        let mut network = SubstrateNetwork {
+            input_channels: substrate.input_channels().to_vec(),
+            neurons: Vec::new(),
+            link_sources: Vec::new(),
+            link_weights: Vec::new(),
+            slots,
+            output,
+            complexity: SubstrateComplexity {
+                hidden_neurons: needed[inputs..output].iter().filter(|&&n| n).count(),
+                links: link_sources.len(),
+            },
+        };
+        for slot in (inputs..slots).filter(|&s| needed[s]) {
+            let range = links_start(slot)..links_end[slot];
+            network
+                .link_sources
+                .extend_from_slice(&link_sources[range.clone()]);
+            network.link_weights.extend_from_slice(&link_weights[range]);
+            network.neurons.push(CompiledNeuron {
+                slot: slot_u32(slot),
+                bias: biases[slot],
+                links_end: slot_u32(network.link_sources.len()),
+            });
+        }
+        network
+    }
+
+    /// The network's size (the paper's Table 3 measures).
+    pub fn complexity(&self) -> SubstrateComplexity {
+        self.complexity
+    }
+
+    /// A value buffer of the right size for [`SubstrateNetwork::activate`].
+    pub fn scratch(&self) -> Vec<f64> {
+        vec![0.0; self.slots]
+    }
+
+    /// The output neuron's value for one cell's controller inputs `(x, y, z, material)`. Every
+    /// neuron computes `relu(Σ wᵢ·vᵢ + bias)`. `values` is a buffer from
+    /// [`SubstrateNetwork::scratch`], reused between calls to avoid allocation.
+    pub fn activate(&self, inputs: [f64; CONTROLLER_INPUTS], values: &mut [f64]) -> f64 {
+        for (value, &channel) in values.iter_mut().zip(&self.input_channels) {
+            *value = inputs[channel];
+        }
+        let mut start = 0;
+        for neuron in &self.neurons {
+            let end = neuron.links_end as usize;
+            let sum: f64 = self.link_sources[start..end]
+                .iter()
+                .zip(&self.link_weights[start..end])
+                .map(|(&src, &w)| values[src as usize] * w)
+                .sum();
+            values[neuron.slot as usize] = relu(sum + neuron.bias);
+            start = end;
+        }
+        values[self.output]
+    }
+}
+
+/// The substrate's activation: `z` if `z > 0`, else 0 (so NaN becomes 0).
+fn relu(z: f64) -> f64 {
+    if z > 0.0 {
+        z
+    } else {
+        0.0
+    }
+}
+
+/// Slot and link indices fit in `u32`: [`Substrate::new`] bounds the candidate links.
+fn slot_u32(i: usize) -> u32 {
+    u32::try_from(i).expect("Substrate::new bounds the substrate's size")
+}
