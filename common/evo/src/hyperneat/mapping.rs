@@ -94,7 +94,10 @@ mod tests {
         assert_eq!(m.weight(-0.2), None);
         let close = |w: f64, expected: f64| {
             let got = m.weight(w).unwrap();
-            assert!((got - expected).abs() < 1e-12, "{w} → {got}, expected {expected}");
+            assert!(
+                (got - expected).abs() < 1e-12,
+                "{w} → {got}, expected {expected}"
+            );
         };
         close(0.6, 1.5);
         close(-0.6, -1.5);
