@@ -89,7 +89,7 @@ impl TryFrom<GaState> for StandardGa {
                     ),
                 );
             }
-            if let Some(g) = genome.iter().find(|g| !(g.abs() <= bound)) {
+            if let Some(g) = genome.iter().find(|g| g.is_nan() || g.abs() > bound) {
                 return bad(
                     format!("ga state {name}"),
                     format!("gene {g} is outside [-{bound}, {bound}]"),
