@@ -272,3 +272,16 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_readme_settings_example_parses() {
+    let readme = include_str!("../../../README.md");
+    let start = readme
+        .find("offset_bound = 6.283185307179586")
+        .expect("README has the HyperNEAT settings example");
+    let end = start + readme[start..].find("```").unwrap();
+    let settings: HyperNeatSettings = toml::from_str(&readme[start..end]).unwrap();
+    settings.validate().unwrap();
+    assert_eq!(settings.substrate.input_channels(), &[0, 3]);
+    assert_eq!(settings.substrate.candidate_link_count(), 2);
+}
