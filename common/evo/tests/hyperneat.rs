@@ -267,6 +267,11 @@ proptest! {
             }
             let offsets = net.phase_offsets(&lattice(), TAU);
             prop_assert!(offsets.iter().all(|o| o.is_finite() && (0.0..=TAU).contains(o)));
+            // The blocked evaluation agrees with the per-cell one, bit for bit.
+            for (cell, offset) in lattice().inputs().zip(&offsets) {
+                let single = net.activate(cell, &mut values).min(TAU);
+                prop_assert_eq!(single.to_bits(), offset.to_bits());
+            }
             let again = SubstrateNetwork::build(&substrate, &mapping, &mut cppn).phase_offsets(&lattice(), TAU);
             prop_assert_eq!(offsets.iter().map(|o| o.to_bits()).collect::<Vec<_>>(), again.iter().map(|o| o.to_bits()).collect::<Vec<_>>());
         }

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{EvoError, Lattice};
 
-use super::{Cppn, Substrate, SubstrateNetwork, WeightMapping};
+use super::{Cppn, Substrate, SubstrateNetwork, WeightMapping, CONTROLLER_INPUTS};
 
 /// Everything that turns a CPPN into phase offsets (part of a run's decoding context).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -59,11 +59,10 @@ impl SubstrateNetwork {
     /// The controller: one phase offset per lattice cell, in lattice order, from the cell's
     /// raw `(x, y, z, material)` inputs, clamped to [−bound, bound] (never NaN).
     pub fn phase_offsets(&self, lattice: &Lattice, bound: f64) -> Vec<f64> {
-        let mut values = self.scratch();
-        lattice
-            .inputs()
-            .map(|inputs| clamp_offset(self.activate(inputs, &mut values), bound))
-            .collect()
+        let cells: Vec<[f64; CONTROLLER_INPUTS]> = lattice.inputs().collect();
+        let mut offsets = Vec::with_capacity(cells.len());
+        self.activate_all(&cells, |v| offsets.push(clamp_offset(v, bound)));
+        offsets
     }
 }
 

@@ -124,27 +124,74 @@ impl SubstrateNetwork {
         vec![0.0; self.slots]
     }
 
+    /// The links of each compiled neuron, in order.
+    fn neuron_links(&self) -> impl Iterator<Item = (&CompiledNeuron, &[u32], &[f64])> + '_ {
+        let mut start = 0;
+        self.neurons.iter().map(move |neuron| {
+            let range = start..neuron.links_end as usize;
+            start = range.end;
+            (
+                neuron,
+                &self.link_sources[range.clone()],
+                &self.link_weights[range],
+            )
+        })
+    }
+
     /// The output neuron's value for one cell's controller inputs `(x, y, z, material)`. Every
-    /// neuron computes `relu(Σ wᵢ·vᵢ + bias)`. `values` is a buffer from
-    /// [`SubstrateNetwork::scratch`], reused between calls to avoid allocation.
+    /// neuron computes `relu((Σ vᵢ·wᵢ) + bias)`, summing its links in order from 0. `values` is
+    /// a buffer from [`SubstrateNetwork::scratch`], reused between calls to avoid allocation.
     pub fn activate(&self, inputs: [f64; CONTROLLER_INPUTS], values: &mut [f64]) -> f64 {
         for (value, &channel) in values.iter_mut().zip(&self.input_channels) {
             *value = inputs[channel];
         }
-        let mut start = 0;
-        for neuron in &self.neurons {
-            let end = neuron.links_end as usize;
-            let sum: f64 = self.link_sources[start..end]
-                .iter()
-                .zip(&self.link_weights[start..end])
-                .map(|(&src, &w)| values[src as usize] * w)
-                .sum();
+        for (neuron, sources, weights) in self.neuron_links() {
+            let mut sum = 0.0;
+            for (&src, &w) in sources.iter().zip(weights) {
+                sum += values[src as usize] * w;
+            }
             values[neuron.slot as usize] = relu(sum + neuron.bias);
-            start = end;
         }
         values[self.output]
     }
+
+    /// The output for many cells at once, bit-identical to [`SubstrateNetwork::activate`] per
+    /// cell. Cells are processed in blocks of [`BLOCK`], one contiguous row of values per neuron,
+    /// so every link is one vectorisable multiply-add over the block. `emit` receives the output
+    /// of each cell in order.
+    pub fn activate_all(&self, cells: &[[f64; CONTROLLER_INPUTS]], mut emit: impl FnMut(f64)) {
+        let mut rows = vec![0.0; self.slots * BLOCK];
+        for block in cells.chunks(BLOCK) {
+            for (i, &channel) in self.input_channels.iter().enumerate() {
+                let row = &mut rows[i * BLOCK..(i + 1) * BLOCK];
+                for (value, cell) in row.iter_mut().zip(block) {
+                    *value = cell[channel];
+                }
+            }
+            for (neuron, sources, weights) in self.neuron_links() {
+                // Sources sit in earlier slots, so they are all in `before`.
+                let (before, rest) = rows.split_at_mut(neuron.slot as usize * BLOCK);
+                let sum = &mut rest[..BLOCK];
+                sum.fill(0.0);
+                for (&src, &w) in sources.iter().zip(weights) {
+                    let src = &before[src as usize * BLOCK..(src as usize + 1) * BLOCK];
+                    for (s, &v) in sum.iter_mut().zip(src) {
+                        *s += v * w;
+                    }
+                }
+                for s in sum.iter_mut() {
+                    *s = relu(*s + neuron.bias);
+                }
+            }
+            let output = &rows[self.output * BLOCK..self.output * BLOCK + block.len()];
+            output.iter().copied().for_each(&mut emit);
+        }
+    }
 }
+
+/// Cells evaluated together by [`SubstrateNetwork::activate_all`]: a block's rows for the
+/// paper's substrate (18 neurons × 128 cells × 8 bytes = 18 KiB) fit in the L1 cache.
+pub const BLOCK: usize = 128;
 
 /// The substrate's activation: `z` if `z > 0`, else 0 (so NaN becomes 0).
 fn relu(z: f64) -> f64 {
