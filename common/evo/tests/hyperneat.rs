@@ -8,7 +8,11 @@ use bha_evo::hyperneat::{
     phase_offsets_with, HyperNeatSettings, Point, Substrate, SubstrateComplexity, SubstrateLayer,
     SubstrateNetwork, WeightMapping,
 };
-use bha_evo::Lattice;
+use bha_evo::{
+    generation_rng, Activation, Aggregation, ConnectionGene, Genome, NeatConfig, NodeGene,
+    NodeKeyCounter,
+};
+use bha_evo::{hyperneat, Lattice};
 use proptest::prelude::*;
 
 /// A 20 × 8 × 8 lattice with a few materials in it.
@@ -194,7 +198,8 @@ fn a_custom_substrate_from_toml() {
 #[test]
 fn settings_validate_and_round_trip() {
     let settings = HyperNeatSettings::paper();
-    settings.validate().unwrap();
+    let genomes = NeatConfig::paper().genome;
+    settings.validate(&genomes).unwrap();
     let text = toml::to_string(&settings).unwrap();
     assert_eq!(
         toml::from_str::<HyperNeatSettings>(&text).unwrap(),
@@ -204,11 +209,13 @@ fn settings_validate_and_round_trip() {
         offset_bound: -1.0,
         ..HyperNeatSettings::paper()
     };
-    assert!(bad
-        .validate()
-        .unwrap_err()
-        .to_string()
-        .contains("hyperneat.offset_bound"));
+    let message = bad.validate(&genomes).unwrap_err().to_string();
+    assert!(message.contains("hyperneat.offset_bound"), "{message}");
+    // The paper's own file keeps feed_forward = False: a feed-forward CPPN needs it true.
+    let mut cyclic = genomes.clone();
+    cyclic.feed_forward = false;
+    let message = settings.validate(&cyclic).unwrap_err().to_string();
+    assert!(message.contains("feed_forward"), "{message}");
 }
 
 /// A dense, unpruned evaluation of the substrate straight from its description: the reference
@@ -286,7 +293,75 @@ fn the_readme_settings_example_parses() {
         .expect("README has the HyperNEAT settings example");
     let end = start + readme[start..].find("```").unwrap();
     let settings: HyperNeatSettings = toml::from_str(&readme[start..end]).unwrap();
-    settings.validate().unwrap();
+    settings.validate(&NeatConfig::paper().genome).unwrap();
     assert_eq!(settings.substrate.input_channels(), &[0, 3]);
     assert_eq!(settings.substrate.candidate_link_count(), 2);
+}
+
+/// A CPPN genome by hand: output = identity(Σ wᵢ·qᵢ + bias) over the four query coordinates.
+fn linear_cppn(weights: [f64; 4], bias: f64) -> Genome {
+    let mut g = Genome::empty(1);
+    g.nodes.insert(NodeGene {
+        key: 0,
+        bias,
+        response: 1.0,
+        activation: Activation::Identity,
+        aggregation: Aggregation::Sum,
+    });
+    for (i, w) in weights.into_iter().enumerate() {
+        g.connections.insert(ConnectionGene {
+            key: (-(i as i64) - 1, 0),
+            weight: w,
+            enabled: true,
+        });
+    }
+    g
+}
+
+#[test]
+fn a_cppn_genome_decodes_like_the_same_function() {
+    // w = 0.5·y_dst − 0.25·x_src + 0.1·x_dst; bias queries (x, y, 0, 0) give −0.25·x + 0.1.
+    let genome = linear_cppn([-0.25, 0.0, 0.1, 0.5], 0.1);
+    let settings = HyperNeatSettings::paper();
+    let lattice = lattice();
+    let from_genome = hyperneat::phase_offsets(&genome, &settings, &lattice).unwrap();
+    let mut same = |q: [f64; 4]| -0.25 * q[0] + 0.1 * q[2] + 0.5 * q[3] + 0.1;
+    let from_fn = phase_offsets_with(&mut same, &settings, &lattice);
+    let bits = |v: &[f64]| v.iter().map(|o| o.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&from_genome), bits(&from_fn));
+    assert!(
+        from_genome.iter().any(|&o| o > 0.0),
+        "a non-trivial controller"
+    );
+    let c = hyperneat::complexity(&genome, &settings).unwrap();
+    assert_eq!(c, settings.network(&mut same).complexity());
+    assert!(c.links > 0 && c.links <= 124 && c.hidden_neurons <= 13);
+}
+
+#[test]
+fn a_malformed_cppn_genome_is_an_error_not_a_panic() {
+    let mut genome = linear_cppn([1.0; 4], 0.0);
+    genome.connections.insert(ConnectionGene {
+        key: (-1, 7),
+        weight: 1.0,
+        enabled: true,
+    });
+    let err = hyperneat::phase_offsets(&genome, &HyperNeatSettings::paper(), &lattice());
+    assert!(err.is_err());
+}
+
+#[test]
+fn initial_paper_cppns_decode_to_finite_offsets() {
+    let config = NeatConfig::paper();
+    let settings = HyperNeatSettings::paper();
+    let mut rng = generation_rng(11, 0);
+    let mut counter = NodeKeyCounter::new();
+    for key in 1..=20 {
+        let genome = Genome::new_initial(key, &config.genome, &mut counter, &mut rng);
+        let offsets = hyperneat::phase_offsets(&genome, &settings, &lattice()).unwrap();
+        assert_eq!(offsets.len(), 1280);
+        assert!(offsets
+            .iter()
+            .all(|o| o.is_finite() && (0.0..=TAU).contains(o)));
+    }
 }

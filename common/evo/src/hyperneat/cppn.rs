@@ -13,3 +13,10 @@ impl<F: FnMut([f64; 4]) -> f64> Cppn for F {
         self(input)
     }
 }
+
+impl Cppn for crate::controller::NeatController {
+    /// The raw network output: a weight or bias to map, not a phase offset to clamp.
+    fn query(&mut self, input: [f64; 4]) -> f64 {
+        self.query_raw(input)
+    }
+}

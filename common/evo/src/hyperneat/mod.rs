@@ -14,7 +14,7 @@ mod network;
 mod substrate;
 
 pub use cppn::Cppn;
-pub use decoder::{phase_offsets_with, HyperNeatSettings};
+pub use decoder::{complexity, phase_offsets, phase_offsets_with, HyperNeatSettings};
 pub use mapping::WeightMapping;
 pub use network::{SubstrateComplexity, SubstrateNetwork};
 pub use substrate::{
