@@ -11,8 +11,10 @@ pub mod complexity;
 pub mod config;
 pub mod controller;
 pub mod error;
+pub mod ga;
 pub mod genome;
 pub mod graph;
+pub mod hyperneat;
 pub mod lattice;
 pub mod network;
 
