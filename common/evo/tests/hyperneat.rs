@@ -365,3 +365,31 @@ fn initial_paper_cppns_decode_to_finite_offsets() {
             .all(|o| o.is_finite() && (0.0..=TAU).contains(o)));
     }
 }
+
+fn reference(name: &str) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/reference")
+        .join(name);
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn the_paper_code_decoding_reproduces_its_dead_generation_zero() {
+    // The paper's HyperNEAT config keeps feed_forward = False: every initial CPPN has the output
+    // self-loop, neat-python's feed-forward network never computes it, every query returns 0, so
+    // no link is expressed, every bias is 0 and the controller is 0 everywhere (design §9.1).
+    let config =
+        NeatConfig::from_neat_python_ini(&reference("paper_controller_HyperNEAT.cfg")).unwrap();
+    let settings = HyperNeatSettings::paper_code();
+    settings.validate(&config.genome).unwrap();
+    assert!(HyperNeatSettings::paper().validate(&config.genome).is_err());
+    let mut rng = generation_rng(5, 0);
+    let mut counter = NodeKeyCounter::new();
+    for key in 1..=5 {
+        let genome = Genome::new_initial(key, &config.genome, &mut counter, &mut rng);
+        let offsets = hyperneat::phase_offsets(&genome, &settings, &lattice()).unwrap();
+        assert!(offsets.iter().all(|&o| o == 0.0));
+        let c = hyperneat::complexity(&genome, &settings).unwrap();
+        assert_eq!(c.links, 0);
+    }
+}

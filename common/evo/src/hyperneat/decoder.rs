@@ -39,6 +39,18 @@ impl HyperNeatSettings {
         }
     }
 
+    /// The decoding of the paper's code (design §12), to measure its defects: the 3-input
+    /// substrate, the step weight mapping with x-twice bias queries, and neat-python's
+    /// feed-forward evaluation of cyclic CPPNs (dead outputs). Never the default.
+    pub fn paper_code() -> Self {
+        HyperNeatSettings {
+            cppn: NetworkKind::PaperFeedForward,
+            substrate: Substrate::paper_code(),
+            mapping: WeightMapping::paper_code(),
+            offset_bound: TAU,
+        }
+    }
+
     /// Checks every field (the substrate is valid by construction), and that the CPPN genomes
     /// `genome` describes can be evaluated as `cppn` says; the error names the field.
     pub fn validate(&self, genome: &GenomeConfig) -> Result<(), EvoError> {

@@ -4,7 +4,25 @@ use serde::{Deserialize, Serialize};
 
 use crate::EvoError;
 
-/// The continuous weight mapping of design §14 (as in pureples): a CPPN output `w` with
+use super::Point;
+
+/// Which mapping formulas apply.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MappingStyle {
+    /// The project's mapping (design §14): continuous weights, clamped biases, bias query
+    /// `(x_dst, y_dst, 0, 0)`.
+    #[default]
+    Continuous,
+    /// The paper's code (design §12), to measure its defects, never the default: weight
+    /// `max_weight·w` for `link_threshold < |w| ≤ 1` and ±max_weight beyond (a jump from 0 to
+    /// ±0.6 at the threshold); bias `max_bias·b` for `|b| ≤ max_bias` and ±max_bias beyond (so
+    /// biases reach ±9); bias query `(x_dst, x_dst, 0, 0)` (x passed twice).
+    PaperCode,
+}
+
+/// How CPPN outputs become substrate link weights and biases. With the default
+/// [`MappingStyle::Continuous`] (design §14, as in pureples): a CPPN output `w` with
 /// `|w| ≤ link_threshold` expresses no link; otherwise the link weight is
 /// `sign(w)·(|w| − link_threshold)/(1 − link_threshold)·max_weight`, clamped to ±max_weight.
 /// A bias is the CPPN output clamped to ±max_bias. Non-finite outputs never become NaN weights:
@@ -18,6 +36,8 @@ pub struct WeightMapping {
     pub max_weight: f64,
     /// The largest bias magnitude. Paper: 3.
     pub max_bias: f64,
+    /// The formulas. Default: [`MappingStyle::Continuous`].
+    pub style: MappingStyle,
 }
 
 impl WeightMapping {
@@ -27,6 +47,15 @@ impl WeightMapping {
             link_threshold: 0.2,
             max_weight: 3.0,
             max_bias: 3.0,
+            style: MappingStyle::Continuous,
+        }
+    }
+
+    /// The paper's code's mapping and bias query ([`MappingStyle::PaperCode`]).
+    pub fn paper_code() -> Self {
+        WeightMapping {
+            style: MappingStyle::PaperCode,
+            ..WeightMapping::paper()
         }
     }
 
@@ -52,12 +81,25 @@ impl WeightMapping {
         Ok(())
     }
 
+    /// The CPPN query for the bias of the neuron at `dst`.
+    pub fn bias_query(&self, dst: Point) -> [f64; 4] {
+        match self.style {
+            MappingStyle::Continuous => [dst.x, dst.y, 0.0, 0.0],
+            MappingStyle::PaperCode => [dst.x, dst.x, 0.0, 0.0],
+        }
+    }
+
     /// The link weight a CPPN output expresses, or `None` for no link.
     pub fn weight(&self, w: f64) -> Option<f64> {
         if w.is_nan() || w.abs() <= self.link_threshold {
             return None;
         }
-        let magnitude = (w.abs() - self.link_threshold) / (1.0 - self.link_threshold);
+        let magnitude = match self.style {
+            MappingStyle::Continuous => {
+                (w.abs() - self.link_threshold) / (1.0 - self.link_threshold)
+            }
+            MappingStyle::PaperCode => w.abs(),
+        };
         Some(
             (magnitude * self.max_weight)
                 .min(self.max_weight)
@@ -68,9 +110,12 @@ impl WeightMapping {
     /// The bias a CPPN output expresses.
     pub fn bias(&self, b: f64) -> f64 {
         if b.is_nan() {
-            0.0
-        } else {
-            b.clamp(-self.max_bias, self.max_bias)
+            return 0.0;
+        }
+        match self.style {
+            MappingStyle::Continuous => b.clamp(-self.max_bias, self.max_bias),
+            MappingStyle::PaperCode if b.abs() > self.max_bias => self.max_bias.copysign(b),
+            MappingStyle::PaperCode => b * self.max_bias,
         }
     }
 }
@@ -111,6 +156,29 @@ mod tests {
             just_above > 0.0 && just_above < 1e-10,
             "continuous at the threshold"
         );
+    }
+
+    #[test]
+    fn the_paper_codes_step_mapping() {
+        let m = WeightMapping::paper_code();
+        assert_eq!(m.weight(0.2), None);
+        let jump = m.weight(0.2 + 1e-12).unwrap();
+        assert!(
+            (jump - 0.6).abs() < 1e-9,
+            "jumps to 0.6 at the threshold, got {jump}"
+        );
+        assert_eq!(m.weight(0.5), Some(1.5));
+        assert_eq!(m.weight(-1.0), Some(-3.0));
+        assert_eq!(m.weight(1.5), Some(3.0));
+        assert_eq!(m.weight(f64::NEG_INFINITY), Some(-3.0));
+        assert_eq!(m.bias(2.0), 6.0, "biases reach ±9");
+        assert_eq!(m.bias(-3.0), -9.0);
+        assert_eq!(m.bias(3.5), 3.0);
+        assert_eq!(m.bias(-4.0), -3.0);
+        assert_eq!(m.bias(f64::NAN), 0.0);
+        let p = Point::new(2.0, 1.0);
+        assert_eq!(m.bias_query(p), [2.0, 2.0, 0.0, 0.0]);
+        assert_eq!(WeightMapping::paper().bias_query(p), [2.0, 1.0, 0.0, 0.0]);
     }
 
     #[test]

@@ -15,7 +15,7 @@ mod substrate;
 
 pub use cppn::Cppn;
 pub use decoder::{complexity, phase_offsets, phase_offsets_with, HyperNeatSettings};
-pub use mapping::WeightMapping;
+pub use mapping::{MappingStyle, WeightMapping};
 pub use network::{SubstrateComplexity, SubstrateNetwork};
 pub use substrate::{
     Point, Substrate, SubstrateLayer, SubstrateSpec, CONTROLLER_INPUTS, MAX_CANDIDATE_LINKS,

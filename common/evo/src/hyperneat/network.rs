@@ -41,8 +41,8 @@ pub struct SubstrateNetwork {
 
 impl SubstrateNetwork {
     /// Queries `cppn` once per candidate link, `(x_src, y_src, x_dst, y_dst)`, and once per
-    /// non-input neuron for its bias, `(x_dst, y_dst, 0, 0)`, maps the outputs with `mapping`,
-    /// and compiles the result.
+    /// non-input neuron for its bias ([`WeightMapping::bias_query`], by default
+    /// `(x_dst, y_dst, 0, 0)`), maps the outputs with `mapping`, and compiles the result.
     pub fn build(substrate: &Substrate, mapping: &WeightMapping, cppn: &mut impl Cppn) -> Self {
         let layers = substrate.layers();
         let mut first_slot = Vec::with_capacity(layers.len());
@@ -59,7 +59,7 @@ impl SubstrateNetwork {
         for (l, layer) in layers.iter().enumerate().skip(1) {
             for (j, dst) in layer.neurons.iter().enumerate() {
                 let slot = first_slot[l] + j;
-                biases[slot] = mapping.bias(cppn.query([dst.x, dst.y, 0.0, 0.0]));
+                biases[slot] = mapping.bias(cppn.query(mapping.bias_query(*dst)));
                 for &s in &layer.sources {
                     for (k, src) in layers[s].neurons.iter().enumerate() {
                         if let Some(w) = mapping.weight(cppn.query([src.x, src.y, dst.x, dst.y])) {
