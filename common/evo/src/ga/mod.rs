@@ -4,6 +4,7 @@
 
 mod config;
 mod crossover;
+mod decode;
 mod mutation;
 mod report;
 mod selection;
@@ -11,6 +12,7 @@ mod standard;
 
 pub use config::GaConfig;
 pub use crossover::two_point;
+pub use decode::phase_offsets;
 pub use mutation::replace_one_gene;
 pub use report::summarize;
 pub use selection::{binary_tournament, ranked_fitness, ranks_above};
