@@ -32,7 +32,11 @@ fn main() {
             .map(|i| ((i * 7919) % 1000) as f64 / 1000.0 * 4.0 - 2.0)
             .collect();
         let world = World::new(&morphology, &settings).expect("valid world");
-        world.run(&phases).expect("runs");
+        let first = world.run(&phases).expect("runs");
+        println!(
+            "{name}: {} voxels, {} bonds, {} large-angle bonds at the end, {} collision rebuilds",
+            first.voxels, first.bonds, first.large_angle_bonds, first.collision_rebuilds
+        );
         let wall = std::time::Instant::now();
         let cpu = thread_cpu_ns();
         for _ in 0..repeats {

@@ -104,8 +104,8 @@ pub enum Horizon {
         /// Stop time, in s.
         seconds: f64,
     },
-    /// Step until the simulated time reaches `count` actuation periods (the last step is the
-    /// first whose end time is within half a step of, or past, `count · temp_period_s`).
+    /// Run the whole number of steps nearest to `count · temp_period_s / dt`, i.e. `count`
+    /// actuation periods.
     Periods {
         /// Number of actuation periods (≥ 1).
         count: u32,

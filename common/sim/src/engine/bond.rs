@@ -128,19 +128,19 @@ pub fn update(
 
     let mut f1 = [
         stress * c.cs_area_sum / 2.0,
-        c.b1z * pos2[1] - c.b2z * (angle1[2] + angle2[2]),
-        c.b1y * pos2[2] + c.b2y * (angle1[1] + angle2[1]),
+        c.b1 * pos2[1] - c.b2 * (angle1[2] + angle2[2]),
+        c.b1 * pos2[2] + c.b2 * (angle1[1] + angle2[1]),
     ];
     let mut f2 = [-f1[0], -f1[1], -f1[2]];
     let mut m1 = [
         c.a2 * (angle1[0] - angle2[0]),
-        c.b2z * pos2[2] + c.b3y * (2.0 * angle1[1] + angle2[1]),
-        -c.b2y * pos2[1] + c.b3z * (2.0 * angle1[2] + angle2[2]),
+        c.b2 * pos2[2] + c.b3 * (2.0 * angle1[1] + angle2[1]),
+        -c.b2 * pos2[1] + c.b3 * (2.0 * angle1[2] + angle2[2]),
     ];
     let mut m2 = [
         c.a2 * (angle2[0] - angle1[0]),
-        c.b2z * pos2[2] + c.b3y * (angle1[1] + 2.0 * angle2[1]),
-        -c.b2y * pos2[1] + c.b3z * (angle1[2] + 2.0 * angle2[2]),
+        c.b2 * pos2[2] + c.b3 * (angle1[1] + 2.0 * angle2[1]),
+        -c.b2 * pos2[1] + c.b3 * (angle1[2] + 2.0 * angle2[2]),
     ];
 
     if !changed {
@@ -160,21 +160,21 @@ pub fn update(
                 (angle2[1] - mem.last_angle2[1]) * dt_inv,
                 (angle2[2] - mem.last_angle2[2]) * dt_inv,
             ];
-            f1[0] += bond_z * (c.d_a1_m1 * v[0]);
-            f1[1] += bond_z * (c.d_b1y_m1 * v[1] - c.d_b2z_fm1 * (w1[2] + w2[2]));
-            f1[2] += bond_z * (c.d_b1z_m1 * v[2] + c.d_b2y_fm1 * (w1[1] + w2[1]));
+            f1[0] += bond_z * (c.d_a1_m[0] * v[0]);
+            f1[1] += bond_z * (c.d_b1_m[0] * v[1] - c.d_b2_fm[0] * (w1[2] + w2[2]));
+            f1[2] += bond_z * (c.d_b1_m[0] * v[2] + c.d_b2_fm[0] * (w1[1] + w2[1]));
             if !c.symmetric {
-                f2[0] += bond_z * (-c.d_a1_m2 * v[0]);
-                f2[1] += bond_z * (-c.d_b1y_m2 * v[1] + c.d_b2z_fm2 * (w1[2] + w2[2]));
-                f2[2] += bond_z * (-c.d_b1z_m2 * v[2] - c.d_b2y_fm2 * (w1[1] + w2[1]));
+                f2[0] += bond_z * (-c.d_a1_m[1] * v[0]);
+                f2[1] += bond_z * (-c.d_b1_m[1] * v[1] + c.d_b2_fm[1] * (w1[2] + w2[2]));
+                f2[2] += bond_z * (-c.d_b1_m[1] * v[2] - c.d_b2_fm[1] * (w1[1] + w2[1]));
             }
             let hz = 0.5 * bond_z;
-            m1[0] += hz * (-c.d_a2_i1 * (w2[0] - w1[0]));
-            m1[1] += hz * (c.d_b2z_fm1 * v[2] + c.d_b3y_i1 * (2.0 * w1[1] + w2[1]));
-            m1[2] += hz * (-c.d_b2y_fm1 * v[1] + c.d_b3z_i1 * (2.0 * w1[2] + w2[2]));
-            m2[0] += hz * (c.d_a2_i2 * (w2[0] - w1[0]));
-            m2[1] += hz * (c.d_b2z_fm2 * v[2] + c.d_b3y_i2 * (w1[1] + 2.0 * w2[1]));
-            m2[2] += hz * (-c.d_b2y_fm2 * v[1] + c.d_b3z_i2 * (w1[2] + 2.0 * w2[2]));
+            m1[0] += hz * (-c.d_a2_i[0] * (w2[0] - w1[0]));
+            m1[1] += hz * (c.d_b2_fm[0] * v[2] + c.d_b3_i[0] * (2.0 * w1[1] + w2[1]));
+            m1[2] += hz * (-c.d_b2_fm[0] * v[1] + c.d_b3_i[0] * (2.0 * w1[2] + w2[2]));
+            m2[0] += hz * (c.d_a2_i[1] * (w2[0] - w1[0]));
+            m2[1] += hz * (c.d_b2_fm[1] * v[2] + c.d_b3_i[1] * (w1[1] + 2.0 * w2[1]));
+            m2[2] += hz * (-c.d_b2_fm[1] * v[1] + c.d_b3_i[1] * (w1[2] + 2.0 * w2[2]));
         }
         mem.last_pos2 = pos2;
         mem.last_angle1 = angle1;

@@ -67,30 +67,20 @@ pub struct BondConst {
     pub cs_area_sum: f64,
     /// Axial stiffness a1 = E·A/L, in N/m.
     pub a1: f64,
+    /// Torsion a2 = G·J/L, in N·m/rad.
     pub a2: f64,
-    pub b1y: f64,
-    pub b1z: f64,
-    pub b2y: f64,
-    pub b2z: f64,
-    pub b3y: f64,
-    pub b3z: f64,
-    /// Damping factors 2√(k·M) for the stiffness/mass pairs of `AddDampForces`.
-    pub d_a1_m1: f64,
-    pub d_a1_m2: f64,
-    pub d_a2_i1: f64,
-    pub d_a2_i2: f64,
-    pub d_b1y_m1: f64,
-    pub d_b1y_m2: f64,
-    pub d_b1z_m1: f64,
-    pub d_b1z_m2: f64,
-    pub d_b2y_fm1: f64,
-    pub d_b2y_fm2: f64,
-    pub d_b2z_fm1: f64,
-    pub d_b2z_fm2: f64,
-    pub d_b3y_i1: f64,
-    pub d_b3y_i2: f64,
-    pub d_b3z_i1: f64,
-    pub d_b3z_i2: f64,
+    /// Lateral stiffness b1 = 12·E·I/L³, in N/m (the same about y and z for cubic voxels).
+    pub b1: f64,
+    /// Bending coupling b2 = 6·E·I/L², in N.
+    pub b2: f64,
+    /// Bending stiffness b3 = 2·E·I/L, in N·m/rad.
+    pub b3: f64,
+    /// Damping factors 2√(k·M) for the stiffness/mass pairs of `AddDampForces` (voxel 1, 2).
+    pub d_a1_m: [f64; 2],
+    pub d_a2_i: [f64; 2],
+    pub d_b1_m: [f64; 2],
+    pub d_b2_fm: [f64; 2],
+    pub d_b3_i: [f64; 2],
 }
 
 /// Material-mixing constants shared by permanent and collision bonds.
@@ -424,6 +414,9 @@ fn make_bond(
     let b2z = 6.0 * e * iz / (lx * lx);
     let b3y = 2.0 * e * iy / lx;
     let b3z = 2.0 * e * iz / lx;
+    // Cubic voxels: the y and z constants are computed the same way from equal sizes, so they
+    // are bit-identical and one copy serves both axes.
+    debug_assert!(b1y == b1z && b2y == b2z && b3y == b3z);
     let (m1, m2) = (t.mass[v], t.mass[w]);
     let (fm1, fm2) = (first_moment[v], first_moment[w]);
     let (i1, i2) = (inertia[v], inertia[w]);
@@ -432,11 +425,8 @@ fn make_bond(
     let mat_w = m.cells[t.lattice_index[w]];
     let homogeneous = mat_v == mat_w && t.e_mod[v] == t.e_mod[w];
     let same_stress = (t.e_mod[v] as f32) == (t.e_mod[w] as f32);
-    let same_damping = d(a1, m1) == d(a1, m2)
-        && d(b1y, m1) == d(b1y, m2)
-        && d(b1z, m1) == d(b1z, m2)
-        && d(b2y, fm1) == d(b2y, fm2)
-        && d(b2z, fm1) == d(b2z, fm2);
+    let same_damping =
+        d(a1, m1) == d(a1, m2) && d(b1y, m1) == d(b1y, m2) && d(b2y, fm1) == d(b2y, fm2);
     BondConst {
         v1: v as u32,
         v2: w as u32,
@@ -448,28 +438,14 @@ fn make_bond(
         cs_area_sum: t.nominal_size[v] * t.nominal_size[v] + t.nominal_size[w] * t.nominal_size[w],
         a1,
         a2,
-        b1y,
-        b1z,
-        b2y,
-        b2z,
-        b3y,
-        b3z,
-        d_a1_m1: d(a1, m1),
-        d_a1_m2: d(a1, m2),
-        d_a2_i1: d(a2, i1),
-        d_a2_i2: d(a2, i2),
-        d_b1y_m1: d(b1y, m1),
-        d_b1y_m2: d(b1y, m2),
-        d_b1z_m1: d(b1z, m1),
-        d_b1z_m2: d(b1z, m2),
-        d_b2y_fm1: d(b2y, fm1),
-        d_b2y_fm2: d(b2y, fm2),
-        d_b2z_fm1: d(b2z, fm1),
-        d_b2z_fm2: d(b2z, fm2),
-        d_b3y_i1: d(b3y, i1),
-        d_b3y_i2: d(b3y, i2),
-        d_b3z_i1: d(b3z, i1),
-        d_b3z_i2: d(b3z, i2),
+        b1: b1y,
+        b2: b2y,
+        b3: b3y,
+        d_a1_m: [d(a1, m1), d(a1, m2)],
+        d_a2_i: [d(a2, i1), d(a2, i2)],
+        d_b1_m: [d(b1y, m1), d(b1y, m2)],
+        d_b2_fm: [d(b2y, fm1), d(b2y, fm2)],
+        d_b3_i: [d(b3y, i1), d(b3y, i2)],
     }
 }
 

@@ -171,6 +171,18 @@ mod tests {
             .contains("not valid JSON"));
     }
 
+    proptest::proptest! {
+        /// Any lattice of the paper's three characters survives write → parse unchanged.
+        #[test]
+        fn any_paper_lattice_round_trips(cells in proptest::collection::vec(
+            proptest::sample::select(vec![0u8, 1, 3]), 1280)) {
+            let mut m = parse(&layers(8, 160, '1')).unwrap();
+            m.cells = cells;
+            let back = parse(&write(&m)).unwrap();
+            proptest::prop_assert_eq!(back, m);
+        }
+    }
+
     #[test]
     fn write_round_trips() {
         let mut m = parse(&layers(8, 160, '3')).unwrap();
