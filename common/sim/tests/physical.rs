@@ -59,6 +59,7 @@ fn cantilever_under_tip_load_matches_euler_bernoulli() {
     let expected = force * span.powi(3) / (3.0 * e * i);
     let deflection = -out.tip_dz_m;
     let error = (deflection - expected).abs() / expected;
+    println!("tip deflection {deflection:e} m, Euler-Bernoulli {expected:e} m");
     assert!(
         error < 0.05,
         "tip deflection {deflection:e} m vs Euler-Bernoulli {expected:e} m ({:.1} %)",
