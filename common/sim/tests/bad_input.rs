@@ -121,3 +121,18 @@ fn bad_paper_json_never_panics() {
         assert!(paper_json::parse(text).is_err(), "{text:?}");
     }
 }
+
+#[test]
+fn divergence_is_reported_in_the_outcome_not_as_an_error() {
+    let m = common::catheter(2);
+    let mut s = SimSettings::paper();
+    s.max_strain = 1e-6; // any real strain now counts as divergence
+    let out = simulate(&m, &vec![0.0; m.cell_count()], &s).unwrap();
+    assert!(out.diverged);
+    assert!(
+        out.steps < 22,
+        "the run stops at the divergent step ({} steps)",
+        out.steps
+    );
+    assert!(out.tip_dz_m.is_finite());
+}
