@@ -1,0 +1,242 @@
+//! The project's own morphologies, available without any file as `builtin:NAME`.
+//!
+//! They use the paper's 20 × 8 × 8 lattice, voxel size, materials and fixed end (the x = 0 face),
+//! so results compare with the paper's catheters, but their layout is the project's design:
+//!
+//! * `bender` — a passive shell around a core whose lower half (z = 1..=3) is contractile and upper
+//!   half (z = 4..=6) passive. Expanding the lower half lengthens the bottom of the beam, so with
+//!   a uniform phase it bends up.
+//! * `swell` — the same shell with a fully contractile core: symmetric about the mid-planes, so
+//!   uniform actuation swells it without bending (a control for `bender`).
+
+use std::collections::BTreeMap;
+
+use thiserror::Error;
+
+use crate::morphology::{BoundaryRegion, Material, Morphology};
+
+/// Lattice of the paper's BHAs, in cells (x, y, z).
+pub const PAPER_DIMS: [usize; 3] = [20, 8, 8];
+/// Voxel edge length of the paper's BHAs (`Lattice_Dim`), in m.
+pub const PAPER_VOXEL_SIZE_M: f64 = 0.05;
+/// Palette id of the paper's passive material ('1' in the JSON files).
+pub const PASSIVE_ID: u8 = 1;
+/// Palette id of the paper's contractile material ('3' in the JSON files).
+pub const ACTIVE_ID: u8 = 3;
+/// Prefix of a built-in morphology spec on the command line.
+pub const SPEC_PREFIX: &str = "builtin:";
+
+/// One built-in morphology: its name, what it is, and how to build it.
+#[derive(Clone, Copy, Debug)]
+pub struct Builtin {
+    /// Name after `builtin:`.
+    pub name: &'static str,
+    /// One-line description (shown in help and errors).
+    pub description: &'static str,
+    build: fn() -> Morphology,
+}
+
+impl Builtin {
+    /// Builds the morphology (already valid).
+    pub fn build(&self) -> Morphology {
+        (self.build)()
+    }
+}
+
+/// Every built-in morphology; the first is the default of the commands.
+pub const BUILTINS: [Builtin; 2] = [
+    Builtin {
+        name: "bender",
+        description: "20x8x8 passive shell, contractile lower core, passive upper core: bends up",
+        build: bender,
+    },
+    Builtin {
+        name: "swell",
+        description:
+            "20x8x8 passive shell, fully contractile core: symmetric, swells without bending",
+        build: swell,
+    },
+];
+
+/// A `builtin:NAME` that names no built-in morphology.
+#[derive(Clone, Debug, PartialEq, Eq, Error)]
+#[error(
+    "unknown built-in morphology {name:?}; the built-in morphologies are: {}",
+    builtin_list()
+)]
+pub struct UnknownBuiltin {
+    /// The name that was asked for.
+    pub name: String,
+}
+
+/// `name: description` of every built-in, separated by "; ".
+pub fn builtin_list() -> String {
+    BUILTINS
+        .iter()
+        .map(|b| format!("{} ({})", b.name, b.description))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// The built-in morphology called `name` (without the `builtin:` prefix).
+pub fn builtin(name: &str) -> Result<Morphology, UnknownBuiltin> {
+    BUILTINS
+        .iter()
+        .find(|b| b.name == name)
+        .map(Builtin::build)
+        .ok_or_else(|| UnknownBuiltin {
+            name: name.to_owned(),
+        })
+}
+
+/// The paper's passive material (base_controller.vxa, material 1 "Passive_Soft").
+pub fn paper_passive() -> Material {
+    Material {
+        name: "Passive_Soft".to_owned(),
+        youngs_modulus_pa: 5.0e6,
+        density_kg_m3: 1.0e6,
+        poisson_ratio: 0.35,
+        cte_per_k: 0.0,
+    }
+}
+
+/// The paper's contractile material (base_controller.vxa, material 3 "Active_+").
+pub fn paper_active() -> Material {
+    Material {
+        name: "Active_+".to_owned(),
+        cte_per_k: 0.01,
+        ..paper_passive()
+    }
+}
+
+/// The palette of the paper's JSON morphologies: ids 1 (passive) and 3 (contractile).
+pub fn paper_palette() -> BTreeMap<u8, Material> {
+    BTreeMap::from([(PASSIVE_ID, paper_passive()), (ACTIVE_ID, paper_active())])
+}
+
+/// The paper's boundary conditions: the x = 0 face fully fixed (base_controller.vxa, first
+/// FRegion). The file's second region (x ≥ 0.99, nothing fixed, no load) has no effect and is left
+/// out.
+pub fn paper_boundary() -> Vec<BoundaryRegion> {
+    vec![BoundaryRegion {
+        corner: [0.0, 0.0, 0.0],
+        size: [0.01, 1.0, 1.0],
+        dof_fixed: crate::boundary::DOF_ALL,
+        force_n: [0.0; 3],
+        torque_nm: [0.0; 3],
+    }]
+}
+
+/// A paper-sized morphology whose cell (x, y, z) holds `material(x, y, z)`.
+fn paper_lattice(name: &str, material: impl Fn(usize, usize, usize) -> u8) -> Morphology {
+    let [nx, ny, nz] = PAPER_DIMS;
+    let cells = (0..nz)
+        .flat_map(|z| (0..ny).flat_map(move |y| (0..nx).map(move |x| (x, y, z))))
+        .map(|(x, y, z)| material(x, y, z))
+        .collect();
+    Morphology {
+        name: format!("{SPEC_PREFIX}{name}"),
+        dims: PAPER_DIMS,
+        voxel_size_m: PAPER_VOXEL_SIZE_M,
+        cells,
+        palette: paper_palette(),
+        boundary: paper_boundary(),
+    }
+}
+
+/// Whether (x, y, z) is on the outer shell of the paper lattice.
+fn on_shell(x: usize, y: usize, z: usize) -> bool {
+    let [nx, ny, nz] = PAPER_DIMS;
+    x == 0 || y == 0 || z == 0 || x == nx - 1 || y == ny - 1 || z == nz - 1
+}
+
+fn bender() -> Morphology {
+    let lower_core_top = PAPER_DIMS[2] / 2 - 1;
+    paper_lattice("bender", |x, y, z| {
+        if !on_shell(x, y, z) && z <= lower_core_top {
+            ACTIVE_ID
+        } else {
+            PASSIVE_ID
+        }
+    })
+}
+
+fn swell() -> Morphology {
+    paper_lattice("swell", |x, y, z| {
+        if on_shell(x, y, z) {
+            PASSIVE_ID
+        } else {
+            ACTIVE_ID
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_is_valid_and_named_with_its_spec() {
+        for b in BUILTINS {
+            let m = b.build();
+            m.validate().unwrap();
+            assert_eq!(m.name, format!("builtin:{}", b.name));
+        }
+    }
+
+    #[test]
+    fn bender_has_a_passive_shell_and_a_contractile_lower_core() {
+        let m = builtin("bender").unwrap();
+        let [nx, ny, nz] = m.dims;
+        let mut active = 0;
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let id = m.cells[m.index(x, y, z)];
+                    if on_shell(x, y, z) || z >= 4 {
+                        assert_eq!(id, PASSIVE_ID, "({x}, {y}, {z})");
+                    } else {
+                        assert_eq!(id, ACTIVE_ID, "({x}, {y}, {z})");
+                        active += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(active, 18 * 6 * 3);
+        assert!(m.cells.iter().all(|&id| id != 0));
+    }
+
+    #[test]
+    fn swell_is_mirror_symmetric_in_y_and_z() {
+        let m = builtin("swell").unwrap();
+        let [nx, ny, nz] = m.dims;
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let id = m.cells[m.index(x, y, z)];
+                    assert_eq!(id, m.cells[m.index(x, ny - 1 - y, z)]);
+                    assert_eq!(id, m.cells[m.index(x, y, nz - 1 - z)]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn only_the_x0_face_is_fixed() {
+        let m = builtin("bender").unwrap();
+        for index in 0..m.cell_count() {
+            assert_eq!(
+                m.is_fully_fixed(index),
+                m.coords(index)[0] == 0,
+                "cell {index}"
+            );
+        }
+    }
+
+    #[test]
+    fn unknown_name_lists_the_builtins() {
+        let err = builtin("bendr").unwrap_err().to_string();
+        assert!(err.contains("\"bendr\""), "{err}");
+        assert!(err.contains("bender") && err.contains("swell"), "{err}");
+    }
+}

@@ -1,0 +1,5 @@
+//! Text formats of morphologies and phase offsets. Parsers take `&str`, writers return `String`;
+//! every morphology parser validates what it builds.
+
+pub mod offsets;
+pub mod vxa;

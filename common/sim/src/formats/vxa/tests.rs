@@ -1,0 +1,492 @@
+//! Tests of the .vxa importer and exporter.
+
+use std::path::Path;
+
+use proptest::prelude::*;
+
+use super::*;
+use crate::builtin::{self, ACTIVE_ID, PASSIVE_ID};
+
+fn base_controller() -> String {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/base_controller.vxa");
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The built-in bender with a phase field that varies per cell.
+fn bender_world() -> (Morphology, Vec<f64>) {
+    let m = builtin::builtin("bender").unwrap();
+    let phases = (0..m.cell_count())
+        .map(|i| (i as f64 * 0.37).sin() * 6.0)
+        .collect();
+    (m, phases)
+}
+
+fn bender_vxa() -> String {
+    let (m, phases) = bender_world();
+    export_vxa(&m, Some(&phases), &VxaSettings::paper()).unwrap()
+}
+
+fn import_err(text: &str) -> VxaError {
+    import_vxa(text, "t").unwrap_err()
+}
+
+#[test]
+fn base_controller_is_a_template_with_the_paper_settings() {
+    let template = import_template(&base_controller()).unwrap();
+    assert_eq!(template.settings, VxaSettings::paper());
+    assert_eq!(template.voxel_size_m, 0.05);
+    assert_eq!(template.palette.len(), 9);
+    assert_eq!(template.palette[&PASSIVE_ID], builtin::paper_passive());
+    assert_eq!(template.palette[&ACTIVE_ID], builtin::paper_active());
+    assert_eq!(template.palette[&5].youngs_modulus_pa, 5e7);
+    assert_eq!(template.boundary.len(), 2);
+    assert_eq!(template.boundary[0], builtin::paper_boundary()[0]);
+    assert_eq!(template.boundary[1].dof_fixed, 0);
+}
+
+#[test]
+fn base_controller_as_a_world_says_it_has_no_structure() {
+    let err = import_err(&base_controller());
+    assert!(matches!(err, VxaError::NoStructure { .. }), "{err}");
+    assert!(err.to_string().contains("template"), "{err}");
+}
+
+#[test]
+fn template_builds_a_valid_morphology() {
+    let template = import_template(&base_controller()).unwrap();
+    let bender = builtin::builtin("bender").unwrap();
+    let m = template
+        .morphology("b", bender.dims, bender.cells.clone())
+        .unwrap();
+    assert_eq!(m.cells, bender.cells);
+    assert!(template.morphology("empty", [2, 2, 2], vec![0; 8]).is_err());
+}
+
+#[test]
+fn export_then_import_gives_the_same_world() {
+    let (m, phases) = bender_world();
+    let text = export_vxa(&m, Some(&phases), &VxaSettings::paper()).unwrap();
+    let world = import_vxa(&text, &m.name).unwrap();
+    assert_eq!(world.morphology, m);
+    assert_eq!(world.settings, VxaSettings::paper());
+    let back = world.phase_offsets.unwrap();
+    assert!(back
+        .iter()
+        .zip(&phases)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+}
+
+#[test]
+fn a_world_without_phase_offsets_imports_with_none() {
+    let (m, _) = bender_world();
+    let text = export_vxa(&m, None, &VxaSettings::paper()).unwrap();
+    assert_eq!(import_vxa(&text, "b").unwrap().phase_offsets, None);
+}
+
+#[test]
+fn export_rejects_bad_phase_fields_and_ids_beyond_nine() {
+    let (mut m, phases) = bender_world();
+    let err = export_vxa(&m, Some(&phases[1..]), &VxaSettings::paper()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            VxaError::Morphology(MorphologyError::PhaseCount { .. })
+        ),
+        "{err}"
+    );
+    let mut nan = phases.clone();
+    nan[7] = f64::NAN;
+    let err = export_vxa(&m, Some(&nan), &VxaSettings::paper()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            VxaError::Morphology(MorphologyError::PhaseValue { position: 7, .. })
+        ),
+        "{err}"
+    );
+    m.palette.insert(12, builtin::paper_passive());
+    m.cells[5] = 12;
+    assert_eq!(
+        export_vxa(&m, None, &VxaSettings::paper()).unwrap_err(),
+        VxaError::UnwritableMaterialId(12)
+    );
+}
+
+/// Replaces the first occurrence of `from` (which must exist) in the exported bender.
+fn bender_with(from: &str, to: &str) -> String {
+    let text = bender_vxa();
+    assert!(text.contains(from), "{from:?} not in the exported text");
+    text.replacen(from, to, 1)
+}
+
+#[test]
+fn wrong_layer_count() {
+    let text = bender_vxa();
+    let start = text.find("      <Data>\n").unwrap() + "      <Data>\n".len();
+    let end = start + text[start..].find('\n').unwrap() + 1;
+    let one_layer_less = format!("{}{}", &text[..start], &text[end..]);
+    let err = import_err(&one_layer_less);
+    assert_eq!(
+        err,
+        VxaError::LayerCount {
+            section: "Data",
+            expected: 8,
+            found: 7
+        }
+    );
+    assert!(err.to_string().contains("expected 8 <Layer>"), "{err}");
+    let extra = bender_with("</Data>", "  <Layer><![CDATA[1]]></Layer>\n      </Data>");
+    assert_eq!(
+        import_err(&extra),
+        VxaError::LayerCount {
+            section: "Data",
+            expected: 8,
+            found: 9
+        }
+    );
+}
+
+#[test]
+fn wrong_layer_length() {
+    let err = import_err(&bender_with("<Layer><![CDATA[1111", "<Layer><![CDATA[111"));
+    assert_eq!(
+        err,
+        VxaError::LayerLength {
+            section: "Data",
+            z: 0,
+            expected: 160,
+            found: 159,
+            unit: "characters"
+        }
+    );
+    let err = import_err(&bender_with(
+        "<PhaseOffset>\n        <Layer><![CDATA[",
+        "<PhaseOffset>\n        <Layer><![CDATA[1.5, ",
+    ));
+    assert!(
+        matches!(
+            err,
+            VxaError::LayerLength {
+                section: "PhaseOffset",
+                z: 0,
+                found: 161,
+                ..
+            }
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn unknown_material_character() {
+    let err = import_err(&bender_with("<Layer><![CDATA[1111", "<Layer><![CDATA[1x11"));
+    assert!(
+        matches!(
+            err,
+            VxaError::UnknownMaterialChar {
+                z: 0,
+                index: 1,
+                x: 1,
+                y: 0,
+                found: 'x',
+                ..
+            }
+        ),
+        "{err}"
+    );
+    // A digit whose material the palette lacks.
+    let err = import_err(&bender_with("<Layer><![CDATA[1111", "<Layer><![CDATA[1711"));
+    assert!(
+        err.to_string().contains("'7'") && err.to_string().contains("palette ids: 1, 3"),
+        "{err}"
+    );
+}
+
+#[test]
+fn no_voxel_and_no_fixed_voxel() {
+    let (m, _) = bender_world();
+    let empty = Morphology {
+        cells: vec![0; m.cell_count()],
+        ..m.clone()
+    };
+    assert_eq!(empty.validate(), Err(MorphologyError::NoVoxel));
+    // The exporter refuses an invalid morphology, so empty the Data layers of a valid export.
+    let text = export_vxa(&m, None, &VxaSettings::paper()).unwrap();
+    let zeros = "0".repeat(160);
+    let all_empty: String = text
+        .lines()
+        .map(|line| match line.strip_prefix("        <Layer><![CDATA[") {
+            Some(rest) if rest.len() == 160 + "]]></Layer>".len() => {
+                format!("        <Layer><![CDATA[{zeros}]]></Layer>")
+            }
+            _ => line.to_owned(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let err = import_err(&all_empty);
+    assert!(
+        matches!(err, VxaError::Morphology(MorphologyError::NoVoxel)),
+        "{err}"
+    );
+    let err = import_err(&bender_with(
+        "<DofFixed>63</DofFixed>",
+        "<DofFixed>7</DofFixed>",
+    ));
+    assert!(
+        matches!(err, VxaError::Morphology(MorphologyError::NoFixedVoxel)),
+        "{err}"
+    );
+}
+
+#[test]
+fn phase_values_must_be_finite_numbers() {
+    let err = import_err(&bender_with(
+        "<PhaseOffset>\n        <Layer><![CDATA[",
+        "<PhaseOffset>\n        <Layer><![CDATA[NaN",
+    ));
+    assert!(
+        matches!(err, VxaError::PhaseValue { z: 0, index: 0, .. }),
+        "{err}"
+    );
+    let err = import_err(&bender_with(
+        "<PhaseOffset>\n        <Layer><![CDATA[",
+        "<PhaseOffset>\n        <Layer><![CDATA[abc",
+    ));
+    assert!(err.to_string().contains("\"abc"), "{err}");
+}
+
+#[test]
+fn settings_must_be_finite() {
+    let err = import_err(&bender_with(
+        "<Elastic_Mod>5000000.0</Elastic_Mod>",
+        "<Elastic_Mod>inf</Elastic_Mod>",
+    ));
+    assert!(matches!(err, VxaError::NotFinite { .. }), "{err}");
+    assert!(
+        err.to_string()
+            .contains("Material[ID=1]/Mechanical/Elastic_Mod"),
+        "{err}"
+    );
+    let err = import_err(&bender_with(
+        "<DtFrac>0.9</DtFrac>",
+        "<DtFrac>fast</DtFrac>",
+    ));
+    assert!(
+        matches!(err, VxaError::NotANumber { ref path, .. } if path == "VXA/Simulator/Integration/DtFrac"),
+        "{err}"
+    );
+    let err = import_err(&bender_with(
+        "<Lattice_Dim>0.05</Lattice_Dim>",
+        "<Lattice_Dim>-0.05</Lattice_Dim>",
+    ));
+    assert!(matches!(err, VxaError::OutOfRange { .. }), "{err}");
+}
+
+#[test]
+fn unknown_settings_are_named_with_their_line() {
+    let err = import_err(&bender_with(
+        "<MinTempFact>",
+        "<WarpDrive>1</WarpDrive>\n    <MinTempFact>",
+    ));
+    match err {
+        VxaError::Unknown { ref path, line } => {
+            assert_eq!(path, "VXA/Simulator/WarpDrive");
+            assert!(line > 1);
+        }
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn unmodelled_features_must_be_off() {
+    let cases = [
+        ("<MatModel>0</MatModel>", "<MatModel>1</MatModel>", "MatModel"),
+        ("<FluidDampEnabled>0</FluidDampEnabled>", "<FluidDampEnabled>1</FluidDampEnabled>", "FluidDampEnabled"),
+        ("<FloorEnabled>0</FloorEnabled>", "<FloorEnabled>1</FloorEnabled>", "FloorEnabled"),
+        ("<Integrator>0</Integrator>", "<Integrator>1</Integrator>", "Integrator"),
+        ("<ColSystem>3</ColSystem>", "<ColSystem>1</ColSystem>", "ColSystem"),
+        ("<DisplaceX>0</DisplaceX>", "<DisplaceX>0.1</DisplaceX>", "DisplaceX"),
+        ("<TempEnabled>1</TempEnabled>", "<TempEnabled>0</TempEnabled>", "TempEnabled"),
+        ("<Vox_Name>BOX</Vox_Name>", "<Vox_Name>SPHERE</Vox_Name>", "Vox_Name"),
+        ("<X_Dim_Adj>1</X_Dim_Adj>", "<X_Dim_Adj>0.8</X_Dim_Adj>", "X_Dim_Adj"),
+        (
+            "<EnforceLatticeEnabled>0</EnforceLatticeEnabled>",
+            "<EnforceLatticeEnabled>0</EnforceLatticeEnabled><VolumeEffectsEnabled>1</VolumeEffectsEnabled>",
+            "VolumeEffectsEnabled",
+        ),
+        ("Compression=\"ASCII_READABLE\"", "Compression=\"ZLIB\"", "Compression"),
+    ];
+    for (from, to, name) in cases {
+        let err = import_err(&bender_with(from, to));
+        assert!(matches!(err, VxaError::Unsupported { .. }), "{name}: {err}");
+        assert!(err.to_string().contains(name), "{name}: {err}");
+    }
+}
+
+#[test]
+fn contradictory_settings() {
+    let err = import_err(&bender_with("<NumBCs>1</NumBCs>", "<NumBCs>2</NumBCs>"));
+    assert!(
+        matches!(err, VxaError::Contradictory(ref m) if m.contains("NumBCs")),
+        "{err}"
+    );
+    let err = import_err(&bender_with(
+        "<InitCmTime>0.0</InitCmTime>",
+        "<InitCmTime>0.5</InitCmTime>",
+    ));
+    assert!(
+        matches!(err, VxaError::Contradictory(ref m) if m.contains("InitCmTime")),
+        "{err}"
+    );
+    let text = bender_vxa();
+    let material = &text[text.find("      <Material ID=\"3\">").unwrap()..];
+    let material = &material[..material.find("</Material>").unwrap() + "</Material>".len()];
+    let twice = text.replacen(material, &format!("{material}\n{material}"), 1);
+    assert!(matches!(import_err(&twice), VxaError::Contradictory(ref m) if m.contains("ID 3")));
+}
+
+#[test]
+fn missing_settings_and_bad_xml() {
+    let err = import_err(&bender_with("<SlowDampingZ>0.01</SlowDampingZ>", ""));
+    assert_eq!(
+        err,
+        VxaError::Missing {
+            path: "VXA/Simulator/Damping/SlowDampingZ".into()
+        }
+    );
+    assert!(matches!(
+        import_err("<VXA><Simulator>"),
+        VxaError::Xml { .. }
+    ));
+    assert!(matches!(import_err("<NotVxa/>"), VxaError::NotVxa(_)));
+    assert!(matches!(import_err(""), VxaError::Xml { .. }));
+}
+
+fn material() -> impl Strategy<Value = Material> {
+    (
+        "[A-Za-z_+<&> -]{0,12}",
+        1e3..1e9f64,
+        1e2..1e7f64,
+        0.0..0.49f64,
+        -0.05..0.05f64,
+    )
+        .prop_map(|(name, e, rho, nu, cte)| Material {
+            name: name.trim().to_owned(),
+            youngs_modulus_pa: e,
+            density_kg_m3: rho,
+            poisson_ratio: nu,
+            cte_per_k: cte,
+        })
+}
+
+fn settings() -> impl Strategy<Value = VxaSettings> {
+    (
+        (
+            0.01..=1.0f64,
+            0.0..2.0f64,
+            0.0..2.0f64,
+            0.0..1.0f64,
+            any::<bool>(),
+            0.5..4.0f64,
+        ),
+        (
+            0.01..1.0f64,
+            0.0..1.0f64,
+            0.01..=1.0f64,
+            any::<bool>(),
+            0.1..20.0f64,
+        ),
+        (
+            -100.0..100.0f64,
+            -100.0..100.0f64,
+            0.01..2.0f64,
+            0.001..0.1f64,
+        ),
+    )
+        .prop_map(
+            |(
+                (dt, bond, col, slow, self_col, horizon),
+                (stop, init_frac, min_tf, grav, g),
+                (amp, base, period, traces),
+            )| {
+                VxaSettings {
+                    dt_frac: dt,
+                    bond_damping_z: bond,
+                    col_damping_z: col,
+                    slow_damping_z: slow,
+                    self_collisions: self_col,
+                    collision_horizon: horizon,
+                    stop_time_s: stop,
+                    init_cm_time_s: init_frac * stop,
+                    min_temp_fact: min_tf,
+                    gravity: grav,
+                    grav_acc_m_s2: -g,
+                    temp_amp: amp,
+                    temp_base: base,
+                    temp_period_s: period,
+                    time_between_traces_s: traces,
+                }
+            },
+        )
+}
+
+/// A random valid world: small lattice, materials from a random palette, the x = 0 face fixed,
+/// an optional phase field.
+fn world() -> impl Strategy<Value = (Morphology, Option<Vec<f64>>, VxaSettings)> {
+    (
+        1usize..6,
+        1usize..5,
+        1usize..5,
+        proptest::collection::btree_map(1u8..=9, material(), 1..4),
+        1e-3..1.0f64,
+        settings(),
+    )
+        .prop_flat_map(|(nx, ny, nz, palette, size, settings)| {
+            let ids: Vec<u8> = palette.keys().copied().collect();
+            let n = nx * ny * nz;
+            let cell = prop_oneof![Just(0u8), proptest::sample::select(ids)];
+            let phases = proptest::option::of(proptest::collection::vec(
+                any::<f64>().prop_filter("finite", |v| v.is_finite()),
+                n,
+            ));
+            (
+                proptest::collection::vec(cell, n),
+                phases,
+                Just((nx, ny, nz, palette, size, settings)),
+            )
+        })
+        .prop_map(
+            |(mut cells, phases, (nx, ny, nz, palette, size, settings))| {
+                let first_id = *palette.keys().next().unwrap();
+                cells[0] = first_id;
+                let mut boundary = builtin::paper_boundary();
+                boundary[0].size[0] = 0.5 / nx as f64;
+                boundary[0].force_n = [0.5, -1.25, 3.0];
+                let m = Morphology {
+                    name: "p".into(),
+                    dims: [nx, ny, nz],
+                    voxel_size_m: size,
+                    cells,
+                    palette,
+                    boundary,
+                };
+                (m, phases, settings)
+            },
+        )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn export_import_round_trip_is_lossless((m, phases, settings) in world()) {
+        m.validate().unwrap();
+        let text = export_vxa(&m, phases.as_deref(), &settings).unwrap();
+        let world = import_vxa(&text, &m.name).unwrap();
+        prop_assert_eq!(&world.morphology, &m);
+        prop_assert_eq!(&world.settings, &settings);
+        let bits = |v: &Option<Vec<f64>>| v.as_ref().map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+        prop_assert_eq!(bits(&world.phase_offsets), bits(&phases));
+    }
+}
