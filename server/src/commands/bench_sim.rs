@@ -1,9 +1,166 @@
-//! `bha-server bench sim`.
+//! `bha-server bench sim`: simulations per second of the paper profile on one thread.
+//!
+//! For each morphology the command times `repeat` complete simulations ([`bha_sim::simulate`]:
+//! preparing the world and running it) after one untimed warm-up, and separately the run alone
+//! on a prepared [`World`] (what an evolution does when it evaluates many controllers on one
+//! morphology). The phase field is the file's own (a .vxa with PhaseOffset) or φ = 0 everywhere.
+//!
+//! Default morphologies: `builtin:bender`, plus the paper's `catheter_1..3.json` when
+//! `../shared/morphologies/` exists relative to the current directory (the layout of a checkout
+//! with the paper's data beside it).
 
+use std::path::Path;
 use std::process::ExitCode;
+use std::time::{Duration, Instant};
 
-use crate::cli::BenchSimArgs;
+use anyhow::{bail, Context};
+use bha_sim::{simulate, SimSettings, World};
+use serde_json::json;
 
-pub fn run(_args: BenchSimArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("this command arrives with issue 2")
+use crate::cli::{BenchSimArgs, Format};
+use crate::input::load_morphology;
+
+/// Where the default set looks for the paper's morphologies.
+const PAPER_MORPHOLOGY_DIR: &str = "../shared/morphologies";
+/// Progress is printed at most this often.
+const PROGRESS_EVERY: Duration = Duration::from_secs(2);
+
+/// The morphologies timed when none is given.
+fn default_specs() -> Vec<String> {
+    let mut specs = vec!["builtin:bender".to_owned()];
+    for n in 1..=3 {
+        let path = Path::new(PAPER_MORPHOLOGY_DIR).join(format!("catheter_{n}.json"));
+        if path.is_file() {
+            specs.push(path.display().to_string());
+        }
+    }
+    specs
+}
+
+/// Timings of one morphology.
+struct Timing {
+    name: String,
+    spec: String,
+    voxels: usize,
+    bonds: usize,
+    steps: u64,
+    /// Mean wall time of one complete simulation (prepare + run), in ms.
+    ms_per_sim: f64,
+    /// Mean wall time of one run on a prepared world, in ms.
+    run_ms_per_sim: f64,
+    /// Wall time of preparing the world once, in ms.
+    prepare_ms: f64,
+}
+
+fn time_morphology(spec: &str, repeat: usize) -> anyhow::Result<Timing> {
+    let loaded = load_morphology(spec)?;
+    let morphology = &loaded.morphology;
+    let settings = SimSettings::paper();
+    let phases = loaded
+        .phase_offsets
+        .clone()
+        .unwrap_or_else(|| vec![0.0; morphology.cell_count()]);
+    let prepare_start = Instant::now();
+    let world = World::new(morphology, &settings).with_context(|| spec.to_owned())?;
+    let prepare_ms = prepare_start.elapsed().as_secs_f64() * 1e3;
+    world.run(&phases).with_context(|| spec.to_owned())?; // warm-up, untimed
+
+    let mut last_progress = Instant::now();
+    let mut progress = |phase: &str, i: usize| {
+        if last_progress.elapsed() >= PROGRESS_EVERY {
+            eprintln!("bench sim: {spec}: {phase} {i}/{repeat}");
+            last_progress = Instant::now();
+        }
+    };
+    let start = Instant::now();
+    for i in 0..repeat {
+        std::hint::black_box(simulate(morphology, &phases, &settings)?);
+        progress("complete simulations", i + 1);
+    }
+    let ms_per_sim = start.elapsed().as_secs_f64() * 1e3 / repeat as f64;
+    let start = Instant::now();
+    for i in 0..repeat {
+        std::hint::black_box(world.run(&phases)?);
+        progress("runs on a prepared world", i + 1);
+    }
+    let run_ms_per_sim = start.elapsed().as_secs_f64() * 1e3 / repeat as f64;
+    Ok(Timing {
+        name: morphology.name.clone(),
+        spec: spec.to_owned(),
+        voxels: world.voxels(),
+        bonds: world.bonds(),
+        steps: world.steps(),
+        ms_per_sim,
+        run_ms_per_sim,
+        prepare_ms,
+    })
+}
+
+pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
+    if args.repeat == 0 {
+        bail!("--repeat 0: at least one simulation per morphology is needed");
+    }
+    let specs = if args.morphology.is_empty() {
+        default_specs()
+    } else {
+        args.morphology.clone()
+    };
+    let mut timings = Vec::with_capacity(specs.len());
+    for spec in &specs {
+        eprintln!(
+            "bench sim: {spec}: {} simulations (paper profile, one thread)",
+            args.repeat
+        );
+        timings.push(time_morphology(spec, args.repeat)?);
+    }
+    match args.format {
+        Format::Json => {
+            let rows: Vec<_> = timings
+                .iter()
+                .map(|t| {
+                    json!({
+                        "morphology": t.name,
+                        "spec": t.spec,
+                        "voxels": t.voxels,
+                        "bonds": t.bonds,
+                        "steps": t.steps,
+                        "ms_per_sim": t.ms_per_sim,
+                        "sims_per_s": 1e3 / t.ms_per_sim,
+                        "run_ms_per_sim": t.run_ms_per_sim,
+                        "prepare_ms": t.prepare_ms,
+                    })
+                })
+                .collect();
+            let report = json!({
+                "profile": "paper",
+                "threads": 1,
+                "repeat": args.repeat,
+                "morphologies": rows,
+            });
+            println!("{report}");
+        }
+        Format::Text => {
+            println!(
+                "paper profile, one thread, {} simulations per morphology",
+                args.repeat
+            );
+            println!(
+                "{:<28} {:>6} {:>6} {:>5} {:>10} {:>9} {:>12}",
+                "morphology", "voxels", "bonds", "steps", "ms/sim", "sims/s", "run ms/sim"
+            );
+            for t in &timings {
+                println!(
+                    "{:<28} {:>6} {:>6} {:>5} {:>10.3} {:>9.1} {:>12.3}",
+                    t.name,
+                    t.voxels,
+                    t.bonds,
+                    t.steps,
+                    t.ms_per_sim,
+                    1e3 / t.ms_per_sim,
+                    t.run_ms_per_sim
+                );
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }

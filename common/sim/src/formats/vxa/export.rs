@@ -91,7 +91,7 @@ fn write_document(
       <StopConditionType>2</StopConditionType>
       <StopConditionValue>{stop}</StopConditionValue>
       <InitCmTime>{init_cm}</InitCmTime>
-      <ActuationStartTime>0</ActuationStartTime>
+      <ActuationStartTime>{actuation_start}</ActuationStartTime>
     </StopCondition>
     <EquilibriumMode>
       <EquilibriumModeEnabled>0</EquilibriumModeEnabled>
@@ -106,6 +106,7 @@ fn write_document(
         horizon = num(s.collision_horizon),
         stop = num(s.stop_time_s),
         init_cm = num(s.init_cm_time_s),
+        actuation_start = num(s.actuation_start_s),
         min_temp_fact = num(s.min_temp_fact),
     )?;
     writeln!(

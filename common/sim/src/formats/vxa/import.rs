@@ -211,6 +211,14 @@ fn read_settings(sim: &Section, env: &Section) -> Result<VxaSettings, VxaError> 
         init_cm_time_s: sim
             .optional_number("StopCondition/InitCmTime")?
             .unwrap_or(0.0),
+        actuation_start_s: match sim.optional_number("StopCondition/ActuationStartTime")? {
+            Some(_) => sim.number_in(
+                "StopCondition/ActuationStartTime",
+                non_negative,
+                "must not be negative (s)",
+            )?,
+            None => 0.0,
+        },
         min_temp_fact: sim.number_in(
             "MinTempFact",
             |v| v > 0.0 && v <= 1.0,

@@ -52,6 +52,8 @@ pub struct VxaSettings {
     pub stop_time_s: f64,
     /// `InitCmTime`: the time before which no trace entry is recorded, in s.
     pub init_cm_time_s: f64,
+    /// `ActuationStartTime`: actuation starts at this time, in s.
+    pub actuation_start_s: f64,
     /// `MinTempFact`: the smallest voxel scale factor actuation may reach.
     pub min_temp_fact: f64,
     /// `GravEnabled`: whether gravity acts.
@@ -80,6 +82,7 @@ impl VxaSettings {
             collision_horizon: 2.0,
             stop_time_s: 0.07,
             init_cm_time_s: 0.0,
+            actuation_start_s: 0.0,
             min_temp_fact: 0.1,
             gravity: false,
             grav_acc_m_s2: 0.0,

@@ -70,10 +70,7 @@ pub(super) const SIMULATOR: &[(&str, Kind)] = &[
     ),
     ("StopCondition/StopConditionValue", Number),
     ("StopCondition/InitCmTime", OptionalNumber),
-    (
-        "StopCondition/ActuationStartTime",
-        off("delayed actuation is not modelled; it must be 0"),
-    ),
+    ("StopCondition/ActuationStartTime", OptionalNumber),
     ("EquilibriumMode/EquilibriumModeEnabled", off(NOT_MODELLED)),
     ("GA", IgnoredTree),
     ("MinTempFact", Number),

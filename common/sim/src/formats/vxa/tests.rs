@@ -396,6 +396,7 @@ fn settings() -> impl Strategy<Value = VxaSettings> {
             0.01..=1.0f64,
             any::<bool>(),
             0.1..20.0f64,
+            0.0..1.0f64,
         ),
         (
             -100.0..100.0f64,
@@ -407,7 +408,7 @@ fn settings() -> impl Strategy<Value = VxaSettings> {
         .prop_map(
             |(
                 (dt, bond, col, slow, self_col, horizon),
-                (stop, init_frac, min_tf, grav, g),
+                (stop, init_frac, min_tf, grav, g, start),
                 (amp, base, period, traces),
             )| {
                 VxaSettings {
@@ -419,6 +420,7 @@ fn settings() -> impl Strategy<Value = VxaSettings> {
                     collision_horizon: horizon,
                     stop_time_s: stop,
                     init_cm_time_s: init_frac * stop,
+                    actuation_start_s: start,
                     min_temp_fact: min_tf,
                     gravity: grav,
                     grav_acc_m_s2: -g,

@@ -1,0 +1,107 @@
+//! Loading what the user points at: a morphology spec (`builtin:NAME`, a paper JSON file or a
+//! .vxa file) and phase-offset files. This is the one place where a path becomes a validated
+//! domain value; every error names the file (or the spec) and what is wrong with it.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use bha_sim::builtin::{self, SPEC_PREFIX};
+use bha_sim::formats::offsets::parse_offsets;
+use bha_sim::formats::paper_json;
+use bha_sim::formats::vxa::{import_vxa, VxaSettings};
+use bha_sim::Morphology;
+
+/// Where a morphology comes from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum MorphologySource {
+    /// One of the project's built-in morphologies (`builtin:NAME`).
+    Builtin(String),
+    /// A file in the paper's JSON format.
+    PaperJson(PathBuf),
+    /// A VoxCAD/Voxelyze .vxa file.
+    Vxa(PathBuf),
+}
+
+impl MorphologySource {
+    /// Resolves a command-line spec: `builtin:NAME`, or a path whose extension (`.json`, `.vxa`)
+    /// or, failing that, whose first character (`{` or `<`) tells the format.
+    pub fn parse(spec: &str) -> anyhow::Result<Self> {
+        if let Some(name) = spec.strip_prefix(SPEC_PREFIX) {
+            return Ok(Self::Builtin(name.to_owned()));
+        }
+        let path = PathBuf::from(spec);
+        let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        match extension.as_deref() {
+            Some("json") => return Ok(Self::PaperJson(path)),
+            Some("vxa") => return Ok(Self::Vxa(path)),
+            _ => {}
+        }
+        let text = read_text(&path)?;
+        match text.trim_start().chars().next() {
+            Some('{') => Ok(Self::PaperJson(path)),
+            Some('<') => Ok(Self::Vxa(path)),
+            _ => bail!(
+                "{}: cannot tell the morphology format: expected a paper JSON file (.json), a .vxa \
+                 file, or builtin:NAME (built-in: {})",
+                path.display(),
+                builtin::builtin_list()
+            ),
+        }
+    }
+}
+
+/// A morphology loaded from a spec, with what its file carried besides the structure.
+#[derive(Clone, Debug)]
+pub struct LoadedMorphology {
+    /// The morphology, validated.
+    pub morphology: Morphology,
+    /// The file's own phase offsets (a .vxa `PhaseOffset` section), one per lattice cell.
+    pub phase_offsets: Option<Vec<f64>>,
+    /// The simulator settings of a .vxa file.
+    pub vxa_settings: Option<VxaSettings>,
+    /// The spec as given, for messages and reports.
+    pub spec: String,
+}
+
+/// Loads and validates the morphology named by `spec` (see [`MorphologySource::parse`]).
+pub fn load_morphology(spec: &str) -> anyhow::Result<LoadedMorphology> {
+    let loaded = |morphology, phase_offsets, vxa_settings| LoadedMorphology {
+        morphology,
+        phase_offsets,
+        vxa_settings,
+        spec: spec.to_owned(),
+    };
+    match MorphologySource::parse(spec)? {
+        MorphologySource::Builtin(name) => {
+            let morphology = builtin::builtin(&name).with_context(|| format!("--morphology {spec}"))?;
+            Ok(loaded(morphology, None, None))
+        }
+        MorphologySource::PaperJson(path) => {
+            let text = read_text(&path)?;
+            let morphology = paper_json::parse(&text).with_context(|| format!("{}", path.display()))?;
+            morphology.validate().with_context(|| format!("{}", path.display()))?;
+            Ok(loaded(morphology, None, None))
+        }
+        MorphologySource::Vxa(path) => {
+            let text = read_text(&path)?;
+            let name = path.file_stem().map_or_else(|| spec.to_owned(), |s| s.to_string_lossy().into_owned());
+            let world = import_vxa(&text, &name).with_context(|| format!("{}", path.display()))?;
+            Ok(loaded(world.morphology, world.phase_offsets, Some(world.settings)))
+        }
+    }
+}
+
+/// Loads a phase-offset file for `morphology`: one number per lattice cell (z, y, x order, x
+/// fastest), whitespace/comma separated or a JSON array.
+pub fn load_offsets(path: &Path, morphology: &Morphology) -> anyhow::Result<Vec<f64>> {
+    let text = read_text(path)?;
+    let offsets = parse_offsets(&text, morphology.dims)
+        .with_context(|| format!("{}: phase offsets for morphology {:?}", path.display(), morphology.name))?;
+    morphology.validate_phase_offsets(&offsets).with_context(|| format!("{}", path.display()))?;
+    Ok(offsets)
+}
+
+/// Reads a UTF-8 text file, naming it in the error.
+pub fn read_text(path: &Path) -> anyhow::Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))
+}
