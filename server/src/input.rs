@@ -30,7 +30,10 @@ impl MorphologySource {
             return Ok(Self::Builtin(name.to_owned()));
         }
         let path = PathBuf::from(spec);
-        let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
         match extension.as_deref() {
             Some("json") => return Ok(Self::PaperJson(path)),
             Some("vxa") => return Ok(Self::Vxa(path)),
@@ -59,8 +62,6 @@ pub struct LoadedMorphology {
     pub phase_offsets: Option<Vec<f64>>,
     /// The simulator settings of a .vxa file.
     pub vxa_settings: Option<VxaSettings>,
-    /// The spec as given, for messages and reports.
-    pub spec: String,
 }
 
 /// Loads and validates the morphology named by `spec` (see [`MorphologySource::parse`]).
@@ -69,24 +70,30 @@ pub fn load_morphology(spec: &str) -> anyhow::Result<LoadedMorphology> {
         morphology,
         phase_offsets,
         vxa_settings,
-        spec: spec.to_owned(),
     };
     match MorphologySource::parse(spec)? {
         MorphologySource::Builtin(name) => {
-            let morphology = builtin::builtin(&name).with_context(|| format!("--morphology {spec}"))?;
+            let morphology =
+                builtin::builtin(&name).with_context(|| format!("--morphology {spec}"))?;
             Ok(loaded(morphology, None, None))
         }
         MorphologySource::PaperJson(path) => {
             let text = read_text(&path)?;
-            let morphology = paper_json::parse(&text).with_context(|| format!("{}", path.display()))?;
-            morphology.validate().with_context(|| format!("{}", path.display()))?;
+            let morphology =
+                paper_json::parse(&text).with_context(|| format!("{}", path.display()))?;
             Ok(loaded(morphology, None, None))
         }
         MorphologySource::Vxa(path) => {
             let text = read_text(&path)?;
-            let name = path.file_stem().map_or_else(|| spec.to_owned(), |s| s.to_string_lossy().into_owned());
+            let name = path
+                .file_stem()
+                .map_or_else(|| spec.to_owned(), |s| s.to_string_lossy().into_owned());
             let world = import_vxa(&text, &name).with_context(|| format!("{}", path.display()))?;
-            Ok(loaded(world.morphology, world.phase_offsets, Some(world.settings)))
+            Ok(loaded(
+                world.morphology,
+                world.phase_offsets,
+                Some(world.settings),
+            ))
         }
     }
 }
@@ -95,9 +102,16 @@ pub fn load_morphology(spec: &str) -> anyhow::Result<LoadedMorphology> {
 /// fastest), whitespace/comma separated or a JSON array.
 pub fn load_offsets(path: &Path, morphology: &Morphology) -> anyhow::Result<Vec<f64>> {
     let text = read_text(path)?;
-    let offsets = parse_offsets(&text, morphology.dims)
-        .with_context(|| format!("{}: phase offsets for morphology {:?}", path.display(), morphology.name))?;
-    morphology.validate_phase_offsets(&offsets).with_context(|| format!("{}", path.display()))?;
+    let offsets = parse_offsets(&text, morphology.dims).with_context(|| {
+        format!(
+            "{}: phase offsets for morphology {:?}",
+            path.display(),
+            morphology.name
+        )
+    })?;
+    morphology
+        .validate_phase_offsets(&offsets)
+        .with_context(|| format!("{}", path.display()))?;
     Ok(offsets)
 }
 

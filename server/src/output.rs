@@ -15,8 +15,21 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
     let mut temp = tempfile::Builder::new()
         .prefix(".bha-partial-")
         .tempfile_in(dir)
-        .with_context(|| format!("{}: cannot create a temporary file in {}", path.display(), dir.display()))?;
-    temp.write_all(contents).and_then(|()| temp.as_file().sync_all()).with_context(|| format!("{}: cannot write", path.display()))?;
-    temp.persist(path).map_err(|e| e.error).with_context(|| format!("{}: cannot rename the finished file into place", path.display()))?;
+        .with_context(|| {
+            format!(
+                "{}: cannot create a temporary file in {}",
+                path.display(),
+                dir.display()
+            )
+        })?;
+    temp.write_all(contents)
+        .and_then(|()| temp.as_file().sync_all())
+        .with_context(|| format!("{}: cannot write", path.display()))?;
+    temp.persist(path).map_err(|e| e.error).with_context(|| {
+        format!(
+            "{}: cannot rename the finished file into place",
+            path.display()
+        )
+    })?;
     Ok(())
 }

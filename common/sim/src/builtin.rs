@@ -9,16 +9,11 @@
 //! * `swell` — the same shell with a fully contractile core: symmetric about the mid-planes, so
 //!   uniform actuation swells it without bending (a control for `bender`).
 
-use std::collections::BTreeMap;
-
 use thiserror::Error;
 
-use crate::morphology::{BoundaryRegion, Material, Morphology};
+use crate::formats::paper_json::{PAPER_DIMS, PAPER_VOXEL_SIZE_M};
+use crate::morphology::{BoundaryRegion, Morphology};
 
-/// Lattice of the paper's BHAs, in cells (x, y, z).
-pub const PAPER_DIMS: [usize; 3] = [20, 8, 8];
-/// Voxel edge length of the paper's BHAs (`Lattice_Dim`), in m.
-pub const PAPER_VOXEL_SIZE_M: f64 = 0.05;
 /// Palette id of the paper's passive material ('1' in the JSON files).
 pub const PASSIVE_ID: u8 = 1;
 /// Palette id of the paper's contractile material ('3' in the JSON files).
@@ -89,44 +84,6 @@ pub fn builtin(name: &str) -> Result<Morphology, UnknownBuiltin> {
         })
 }
 
-/// The paper's passive material (base_controller.vxa, material 1 "Passive_Soft").
-pub fn paper_passive() -> Material {
-    Material {
-        name: "Passive_Soft".to_owned(),
-        youngs_modulus_pa: 5.0e6,
-        density_kg_m3: 1.0e6,
-        poisson_ratio: 0.35,
-        cte_per_k: 0.0,
-    }
-}
-
-/// The paper's contractile material (base_controller.vxa, material 3 "Active_+").
-pub fn paper_active() -> Material {
-    Material {
-        name: "Active_+".to_owned(),
-        cte_per_k: 0.01,
-        ..paper_passive()
-    }
-}
-
-/// The palette of the paper's JSON morphologies: ids 1 (passive) and 3 (contractile).
-pub fn paper_palette() -> BTreeMap<u8, Material> {
-    BTreeMap::from([(PASSIVE_ID, paper_passive()), (ACTIVE_ID, paper_active())])
-}
-
-/// The paper's boundary conditions: the x = 0 face fully fixed (base_controller.vxa, first
-/// FRegion). The file's second region (x ≥ 0.99, nothing fixed, no load) has no effect and is left
-/// out.
-pub fn paper_boundary() -> Vec<BoundaryRegion> {
-    vec![BoundaryRegion {
-        corner: [0.0, 0.0, 0.0],
-        size: [0.01, 1.0, 1.0],
-        dof_fixed: crate::boundary::DOF_ALL,
-        force_n: [0.0; 3],
-        torque_nm: [0.0; 3],
-    }]
-}
-
 /// A paper-sized morphology whose cell (x, y, z) holds `material(x, y, z)`.
 fn paper_lattice(name: &str, material: impl Fn(usize, usize, usize) -> u8) -> Morphology {
     let [nx, ny, nz] = PAPER_DIMS;
@@ -139,8 +96,8 @@ fn paper_lattice(name: &str, material: impl Fn(usize, usize, usize) -> u8) -> Mo
         dims: PAPER_DIMS,
         voxel_size_m: PAPER_VOXEL_SIZE_M,
         cells,
-        palette: paper_palette(),
-        boundary: paper_boundary(),
+        palette: Morphology::paper_palette(),
+        boundary: vec![BoundaryRegion::fixed_x0_face()],
     }
 }
 

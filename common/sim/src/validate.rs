@@ -97,7 +97,7 @@ struct FieldRule {
     problem: &'static str,
 }
 
-const MATERIAL_RULES: [FieldRule; 4] = [
+const MATERIAL_RULES: [FieldRule; 6] = [
     FieldRule {
         field: "Elastic_Mod (Pa)",
         accepts: |v| v.is_finite() && v > 0.0,
@@ -118,7 +118,20 @@ const MATERIAL_RULES: [FieldRule; 4] = [
         accepts: f64::is_finite,
         problem: "must be finite",
     },
+    FieldRule {
+        field: "uStatic",
+        accepts: |v| v.is_finite() && v >= 0.0,
+        problem: "must be finite and not negative",
+    },
+    FieldRule {
+        field: "uDynamic",
+        accepts: |v| v.is_finite() && v >= 0.0,
+        problem: "must be finite and not negative",
+    },
 ];
+
+/// Bit mask of [`crate::BoundaryRegion::dof_fixed`] that fixes all six degrees of freedom.
+const DOF_ALL: u8 = 0b11_1111;
 
 impl Morphology {
     /// Checks that the morphology can be simulated: a non-empty lattice with one cell value per
@@ -197,6 +210,18 @@ impl Morphology {
         Ok(())
     }
 
+    /// Whether the voxel at lattice index `index` has all six degrees of freedom fixed by the
+    /// union of the regions that touch it (the engine's rule).
+    pub(crate) fn is_fully_fixed(&self, index: usize) -> bool {
+        let cell = self.coords(index);
+        let mask = self
+            .boundary
+            .iter()
+            .filter(|region| region.touches(self.dims, self.voxel_size_m, cell))
+            .fold(0, |mask, region| mask | region.dof_fixed);
+        mask & DOF_ALL == DOF_ALL
+    }
+
     fn validate_palette(&self) -> Result<(), MorphologyError> {
         if self.palette.contains_key(&0) {
             return Err(MorphologyError::ReservedMaterialId);
@@ -207,6 +232,8 @@ impl Morphology {
                 material.density_kg_m3,
                 material.poisson_ratio,
                 material.cte_per_k,
+                material.static_friction,
+                material.dynamic_friction,
             ];
             for (rule, value) in MATERIAL_RULES.iter().zip(values) {
                 if !(rule.accepts)(value) {
@@ -240,7 +267,7 @@ impl Morphology {
                     });
                 }
             }
-            if bc.dof_fixed > crate::boundary::DOF_ALL {
+            if bc.dof_fixed > DOF_ALL {
                 return Err(MorphologyError::DofMask {
                     region,
                     mask: bc.dof_fixed,
@@ -257,7 +284,7 @@ mod tests {
 
     use super::*;
     use crate::builtin;
-    use crate::morphology::Material;
+    use crate::morphology::{BoundaryRegion, Material};
 
     fn bender() -> Morphology {
         builtin::builtin("bender").unwrap()
@@ -333,7 +360,7 @@ mod tests {
         );
 
         let mut m = bender();
-        m.palette.insert(0, builtin::paper_passive());
+        m.palette.insert(0, Material::paper_passive());
         assert_eq!(m.validate(), Err(MorphologyError::ReservedMaterialId));
 
         type Corruption = (fn(&mut Material), &'static str);
@@ -431,8 +458,8 @@ mod tests {
                 dims: [nx, ny, nz],
                 voxel_size_m: 0.05,
                 cells: seed[..n].iter().map(|&k| ids[usize::from(k)]).collect(),
-                palette: builtin::paper_palette(),
-                boundary: builtin::paper_boundary(),
+                palette: Morphology::paper_palette(),
+                boundary: vec![BoundaryRegion::fixed_x0_face()],
             };
             m.boundary[0].size[0] = 0.5 / nx as f64;
             m.cells[0] = builtin::PASSIVE_ID;

@@ -184,7 +184,11 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         }
         Format::Text => {
             let [x, y, z] = outcome.tip_final;
-            println!("morphology   {} ({})", job.morphology.name, job.spec);
+            if job.morphology.name == job.spec {
+                println!("morphology   {}", job.spec);
+            } else {
+                println!("morphology   {} ({})", job.morphology.name, job.spec);
+            }
             println!("phases       {}", job.phase_source);
             println!("profile      {}", outcome.profile);
             println!(

@@ -1,5 +1,6 @@
-//! Text formats of morphologies and phase offsets. Parsers take `&str`, writers return `String`;
-//! every morphology parser validates what it builds.
+//! Readers and writers of morphology and phase-offset formats. Parsers take `&str`; writers
+//! return `String`; every morphology parser's result is validated.
 
 pub mod offsets;
+pub mod paper_json;
 pub mod vxa;

@@ -12,7 +12,9 @@ impl VxaSettings {
     /// preset's.
     pub fn apply_to(&self, preset: &SimSettings) -> SimSettings {
         let horizon = match preset.horizon {
-            Horizon::StopTime { .. } => Horizon::StopTime { seconds: self.stop_time_s },
+            Horizon::StopTime { .. } => Horizon::StopTime {
+                seconds: self.stop_time_s,
+            },
             periods @ Horizon::Periods { .. } => periods,
         };
         SimSettings {
@@ -28,7 +30,11 @@ impl VxaSettings {
             temp_period_s: self.temp_period_s,
             actuation_start_s: self.actuation_start_s,
             gravity: self.gravity,
-            grav_acc_m_s2: if self.gravity { self.grav_acc_m_s2 } else { preset.grav_acc_m_s2 },
+            grav_acc_m_s2: if self.gravity {
+                self.grav_acc_m_s2
+            } else {
+                preset.grav_acc_m_s2
+            },
             min_temp_fact: self.min_temp_fact,
             trace_interval_s: self.time_between_traces_s,
             ..preset.clone()
@@ -54,7 +60,11 @@ impl VxaSettings {
             actuation_start_s: settings.actuation_start_s,
             min_temp_fact: settings.min_temp_fact,
             gravity: settings.gravity,
-            grav_acc_m_s2: if settings.gravity { settings.grav_acc_m_s2 } else { 0.0 },
+            grav_acc_m_s2: if settings.gravity {
+                settings.grav_acc_m_s2
+            } else {
+                0.0
+            },
             temp_amp: settings.temp_amp,
             temp_base: settings.temp_base,
             temp_period_s: settings.temp_period_s,
@@ -93,7 +103,10 @@ mod tests {
     fn gravity_acceleration_applies_only_when_enabled() {
         let mut file = VxaSettings::paper();
         file.grav_acc_m_s2 = -3.0;
-        assert_eq!(file.apply_to(&SimSettings::paper()).grav_acc_m_s2, SimSettings::paper().grav_acc_m_s2);
+        assert_eq!(
+            file.apply_to(&SimSettings::paper()).grav_acc_m_s2,
+            SimSettings::paper().grav_acc_m_s2
+        );
         file.gravity = true;
         let s = file.apply_to(&SimSettings::paper());
         assert!(s.gravity);

@@ -221,8 +221,8 @@ fn write_document(
           <Density>{rho}</Density>
           <Poissons_Ratio>{nu}</Poissons_Ratio>
           <CTE>{cte}</CTE>
-          <uStatic>1</uStatic>
-          <uDynamic>0.5</uDynamic>
+          <uStatic>{mu_s}</uStatic>
+          <uDynamic>{mu_d}</uDynamic>
         </Mechanical>
       </Material>",
             name = escape(material.name.as_str()),
@@ -230,6 +230,8 @@ fn write_document(
             rho = num(material.density_kg_m3),
             nu = num(material.poisson_ratio),
             cte = num(material.cte_per_k),
+            mu_s = num(material.static_friction),
+            mu_d = num(material.dynamic_friction),
         )?;
     }
     let [nx, ny, nz] = m.dims;

@@ -332,6 +332,16 @@ fn read_palette(palette: &Element) -> Result<BTreeMap<u8, Material>, VxaError> {
                 "must lie in [0, 0.5)",
             )?,
             cte_per_k: s.number("Mechanical/CTE")?,
+            static_friction: s.number_in(
+                "Mechanical/uStatic",
+                |v| v >= 0.0,
+                "must not be negative",
+            )?,
+            dynamic_friction: s.number_in(
+                "Mechanical/uDynamic",
+                |v| v >= 0.0,
+                "must not be negative",
+            )?,
         };
         if materials.insert(id, material).is_some() {
             return Err(VxaError::Contradictory(format!(

@@ -16,6 +16,7 @@
 //! be off, settings must not contradict each other, and values must be finite and in range; the
 //! errors name the element path and line.
 
+mod convert;
 mod export;
 mod import;
 mod schema;

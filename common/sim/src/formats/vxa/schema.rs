@@ -261,8 +261,8 @@ pub(super) const MATERIAL: &[(&str, Kind)] = &[
     ("Mechanical/Density", Number),
     ("Mechanical/Poissons_Ratio", Number),
     ("Mechanical/CTE", Number),
-    ("Mechanical/uStatic", Ignored),
-    ("Mechanical/uDynamic", Ignored),
+    ("Mechanical/uStatic", Number),
+    ("Mechanical/uDynamic", Number),
 ];
 
 /// `VXA/Environment/Boundary_Conditions/FRegion`.

@@ -37,11 +37,11 @@ fn base_controller_is_a_template_with_the_paper_settings() {
     assert_eq!(template.settings, VxaSettings::paper());
     assert_eq!(template.voxel_size_m, 0.05);
     assert_eq!(template.palette.len(), 9);
-    assert_eq!(template.palette[&PASSIVE_ID], builtin::paper_passive());
-    assert_eq!(template.palette[&ACTIVE_ID], builtin::paper_active());
+    assert_eq!(template.palette[&PASSIVE_ID], Material::paper_passive());
+    assert_eq!(template.palette[&ACTIVE_ID], Material::paper_active());
     assert_eq!(template.palette[&5].youngs_modulus_pa, 5e7);
     assert_eq!(template.boundary.len(), 2);
-    assert_eq!(template.boundary[0], builtin::paper_boundary()[0]);
+    assert_eq!(template.boundary[0], BoundaryRegion::fixed_x0_face());
     assert_eq!(template.boundary[1].dof_fixed, 0);
 }
 
@@ -105,7 +105,7 @@ fn export_rejects_bad_phase_fields_and_ids_beyond_nine() {
         ),
         "{err}"
     );
-    m.palette.insert(12, builtin::paper_passive());
+    m.palette.insert(12, Material::paper_passive());
     m.cells[5] = 12;
     assert_eq!(
         export_vxa(&m, None, &VxaSettings::paper()).unwrap_err(),
@@ -370,13 +370,17 @@ fn material() -> impl Strategy<Value = Material> {
         1e2..1e7f64,
         0.0..0.49f64,
         -0.05..0.05f64,
+        0.0..2.0f64,
+        0.0..2.0f64,
     )
-        .prop_map(|(name, e, rho, nu, cte)| Material {
+        .prop_map(|(name, e, rho, nu, cte, mu_s, mu_d)| Material {
             name: name.trim().to_owned(),
             youngs_modulus_pa: e,
             density_kg_m3: rho,
             poisson_ratio: nu,
             cte_per_k: cte,
+            static_friction: mu_s,
+            dynamic_friction: mu_d,
         })
 }
 
@@ -462,7 +466,7 @@ fn world() -> impl Strategy<Value = (Morphology, Option<Vec<f64>>, VxaSettings)>
             |(mut cells, phases, (nx, ny, nz, palette, size, settings))| {
                 let first_id = *palette.keys().next().unwrap();
                 cells[0] = first_id;
-                let mut boundary = builtin::paper_boundary();
+                let mut boundary = vec![BoundaryRegion::fixed_x0_face()];
                 boundary[0].size[0] = 0.5 / nx as f64;
                 boundary[0].force_n = [0.5, -1.25, 3.0];
                 let m = Morphology {
