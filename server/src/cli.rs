@@ -46,7 +46,9 @@ pub enum ProfileArg {
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Morphology: the paper's JSON, a .vxa file, or `builtin:NAME`.
+    /// Morphology: the paper's JSON, a .vxa file, or `builtin:NAME` (`builtin:bender`: passive
+    /// shell, contractile lower core, bends up; `builtin:swell`: fully contractile core, swells
+    /// without bending).
     #[arg(long)]
     pub morphology: String,
     /// Phase offsets: one number per lattice cell in z, y, x order (x fastest), separated by
@@ -136,7 +138,8 @@ pub enum BenchCommand {
 
 #[derive(Debug, Args)]
 pub struct BenchSimArgs {
-    /// Morphologies to time (default: the built-in morphology).
+    /// Morphologies to time (default: `builtin:bender`, plus the paper's catheter_1..3.json when
+    /// `../shared/morphologies/` exists relative to the current directory).
     #[arg(long)]
     pub morphology: Vec<String>,
     /// Simulations per morphology.
