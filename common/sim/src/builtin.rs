@@ -4,8 +4,11 @@
 //! so results compare with the paper's catheters, but their layout is the project's design:
 //!
 //! * `bender` — a passive shell around a core whose lower half (z = 1..=3) is contractile and upper
-//!   half (z = 4..=6) passive. Expanding the lower half lengthens the bottom of the beam, so with
-//!   a uniform phase it bends up.
+//!   half (z = 4..=6) passive. Expanding the lower half lengthens the bottom of the beam, so slow
+//!   (quasi-static) uniform actuation bends it up. At the paper's 0.25 s period the beam is driven
+//!   far above its first bending mode (about 7 s), so its tip moves against the actuation: with
+//!   the `physical` profile and φ = 0 it ends 2.2 mm up, with φ = π/2 (ending at full expansion)
+//!   5 mm down.
 //! * `swell` — the same shell with a fully contractile core: symmetric about the mid-planes, so
 //!   uniform actuation swells it without bending (a control for `bender`).
 
