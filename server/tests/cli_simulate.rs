@@ -494,3 +494,35 @@ fn bench_sim_reports_ms_per_sim_per_morphology() {
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("--repeat 0"));
 }
+
+#[test]
+fn a_vxa_world_brings_its_settings() {
+    let s = Scratch::new();
+    let short = bender_vxa(true).replacen(
+        "<StopConditionValue>0.07</StopConditionValue>",
+        "<StopConditionValue>0.035</StopConditionValue>",
+        1,
+    );
+    let path = s.file("short.vxa", &short);
+    let paper = stdout_json(&bha(&[
+        "simulate",
+        "--morphology",
+        &path,
+        "--format",
+        "json",
+    ]));
+    assert_eq!(paper["steps"], 11, "{paper}");
+    assert_eq!(paper["phase_source"], "the .vxa's PhaseOffset");
+    // The physical profile keeps its horizon in actuation periods.
+    let physical = stdout_json(&bha(&[
+        "simulate",
+        "--morphology",
+        &path,
+        "--profile",
+        "physical",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(physical["profile"], "physical");
+    assert!(physical["steps"].as_u64().unwrap() > 100, "{physical}");
+}
