@@ -3,7 +3,8 @@
 //! For each morphology the command times `repeat` complete simulations ([`bha_sim::simulate`]:
 //! preparing the world and running it) after one untimed warm-up, and separately the run alone
 //! on a prepared [`World`] (what an evolution does when it evaluates many controllers on one
-//! morphology). The phase field is the file's own (a .vxa with PhaseOffset) or φ = 0 everywhere.
+//! morphology), and the thread CPU time of the complete simulations (which a loaded machine does
+//! not inflate). The phase field is the file's own (a .vxa with PhaseOffset) or φ = 0 everywhere.
 //!
 //! Default morphologies: `builtin:bender`, plus the paper's `catheter_1..3.json` when
 //! `../shared/morphologies/` exists relative to the current directory (the layout of a checkout
@@ -24,6 +25,13 @@ use crate::input::load_morphology;
 const PAPER_MORPHOLOGY_DIR: &str = "../shared/morphologies";
 /// Progress is printed at most this often.
 const PROGRESS_EVERY: Duration = Duration::from_secs(2);
+
+/// This thread's CPU time in ns (Linux `/proc/thread-self/schedstat`), if available: unlike wall
+/// time it is not inflated when other processes share the cores.
+fn thread_cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
 
 /// The morphologies timed when none is given.
 fn default_specs() -> Vec<String> {
@@ -46,6 +54,8 @@ struct Timing {
     steps: u64,
     /// Mean wall time of one complete simulation (prepare + run), in ms.
     ms_per_sim: f64,
+    /// Mean thread CPU time of one complete simulation, in ms (if the OS reports it).
+    cpu_ms_per_sim: Option<f64>,
     /// Mean wall time of one run on a prepared world, in ms.
     run_ms_per_sim: f64,
     /// Wall time of preparing the world once, in ms.
@@ -72,12 +82,16 @@ fn time_morphology(spec: &str, repeat: usize) -> anyhow::Result<Timing> {
             last_progress = Instant::now();
         }
     };
+    let cpu_start = thread_cpu_ns();
     let start = Instant::now();
     for i in 0..repeat {
         std::hint::black_box(simulate(morphology, &phases, &settings)?);
         progress("complete simulations", i + 1);
     }
     let ms_per_sim = start.elapsed().as_secs_f64() * 1e3 / repeat as f64;
+    let cpu_ms_per_sim = cpu_start
+        .zip(thread_cpu_ns())
+        .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-6 / repeat as f64);
     let start = Instant::now();
     for i in 0..repeat {
         std::hint::black_box(world.run(&phases)?);
@@ -91,6 +105,7 @@ fn time_morphology(spec: &str, repeat: usize) -> anyhow::Result<Timing> {
         bonds: world.bonds(),
         steps: world.steps(),
         ms_per_sim,
+        cpu_ms_per_sim,
         run_ms_per_sim,
         prepare_ms,
     })
@@ -125,6 +140,7 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                         "bonds": t.bonds,
                         "steps": t.steps,
                         "ms_per_sim": t.ms_per_sim,
+                        "cpu_ms_per_sim": t.cpu_ms_per_sim,
                         "sims_per_s": 1e3 / t.ms_per_sim,
                         "run_ms_per_sim": t.run_ms_per_sim,
                         "prepare_ms": t.prepare_ms,
@@ -145,19 +161,28 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                 args.repeat
             );
             println!(
-                "{:<28} {:>6} {:>6} {:>5} {:>10} {:>9} {:>12}",
-                "morphology", "voxels", "bonds", "steps", "ms/sim", "sims/s", "run ms/sim"
+                "{:<28} {:>6} {:>6} {:>5} {:>10} {:>9} {:>12} {:>10}",
+                "morphology",
+                "voxels",
+                "bonds",
+                "steps",
+                "ms/sim",
+                "sims/s",
+                "run ms/sim",
+                "CPU ms/sim"
             );
             for t in &timings {
                 println!(
-                    "{:<28} {:>6} {:>6} {:>5} {:>10.3} {:>9.1} {:>12.3}",
+                    "{:<28} {:>6} {:>6} {:>5} {:>10.3} {:>9.1} {:>12.3} {:>10}",
                     t.name,
                     t.voxels,
                     t.bonds,
                     t.steps,
                     t.ms_per_sim,
                     1e3 / t.ms_per_sim,
-                    t.run_ms_per_sim
+                    t.run_ms_per_sim,
+                    t.cpu_ms_per_sim
+                        .map_or("n/a".to_owned(), |ms| format!("{ms:.3}"))
                 );
             }
         }
