@@ -74,6 +74,9 @@ pub enum FormatError {
         /// The offending character.
         character: char,
     },
+    /// The morphology was read but fails validation (no voxel, no fixed voxel, …).
+    #[error(transparent)]
+    Morphology(#[from] crate::validate::MorphologyError),
 }
 
 /// Input that the simulator refuses (checked before any step runs).
