@@ -76,7 +76,8 @@ fn sub_threshold_outputs_express_no_link_and_biases_are_used_directly() {
         net.complexity(),
         SubstrateComplexity {
             hidden_neurons: 0,
-            links: 0
+            links: 0,
+            active_links: 0,
         }
     );
     // Only the output's bias remains: relu(0.2) everywhere.
@@ -122,7 +123,8 @@ fn hand_built_cppn_through_a_hidden_neuron() {
         net.complexity(),
         SubstrateComplexity {
             hidden_neurons: 1,
-            links: 3
+            links: 3,
+            active_links: 2,
         }
     );
     let mut values = net.scratch();
@@ -266,6 +268,9 @@ proptest! {
         let mapping = WeightMapping::paper();
         for substrate in [Substrate::paper(), Substrate::paper_code()] {
             let net = SubstrateNetwork::build(&substrate, &mapping, &mut cppn);
+            let c = net.complexity();
+            prop_assert!(c.active_links <= c.links && c.links <= substrate.candidate_link_count());
+            prop_assert!(c.hidden_neurons <= substrate.hidden_neuron_count());
             let mut values = net.scratch();
             for &(x, y, z, m) in &inputs {
                 let got = net.activate([x, y, z, m], &mut values);

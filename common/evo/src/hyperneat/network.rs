@@ -12,6 +12,9 @@ pub struct SubstrateComplexity {
     pub hidden_neurons: usize,
     /// Expressed links (CPPN output above the threshold), anywhere in the substrate.
     pub links: usize,
+    /// Expressed links on a path to the output (into a neuron that has one): the links the
+    /// controller actually computes.
+    pub active_links: usize,
 }
 
 /// One evaluated neuron of the compiled network.
@@ -97,6 +100,7 @@ impl SubstrateNetwork {
             complexity: SubstrateComplexity {
                 hidden_neurons: needed[inputs..output].iter().filter(|&&n| n).count(),
                 links: link_sources.len(),
+                active_links: 0,
             },
         };
         for slot in (inputs..slots).filter(|&s| needed[s]) {
@@ -111,6 +115,7 @@ impl SubstrateNetwork {
                 links_end: slot_u32(network.link_sources.len()),
             });
         }
+        network.complexity.active_links = network.link_sources.len();
         network
     }
 
