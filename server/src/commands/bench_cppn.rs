@@ -1,5 +1,5 @@
 //! `bha-server bench cppn`: CPPN query throughput (4 inputs, 1 output, 2 hidden nodes) and the
-//! time to decode one 1280-cell NEAT controller. Each figure is one row, so adding a measurement
+//! time to decode one 1280-cell NEAT or HyperNEAT controller. Each figure is one row, so adding a measurement
 //! is one `rows.push(...)`.
 
 use std::hint::black_box;
@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 use bha_evo::activation::{Activation, Aggregation};
 use bha_evo::controller::{ControllerSettings, NeatController};
 use bha_evo::genome::{ConnectionGene, Genome, NodeGene};
+use bha_evo::hyperneat::{self, HyperNeatSettings};
 use bha_evo::network::{FeedForwardMode, FeedForwardNetwork};
 use bha_evo::Lattice;
 
@@ -126,6 +127,24 @@ fn us_per_controller() -> anyhow::Result<f64> {
     Ok(elapsed.as_secs_f64() * 1e6 / calls as f64)
 }
 
+fn us_per_hyperneat_controller() -> anyhow::Result<f64> {
+    let genome = benchmark_cppn();
+    let lattice = benchmark_lattice();
+    let settings = HyperNeatSettings::paper();
+    let mut result = Ok(());
+    let (calls, elapsed) =
+        time(
+            || match hyperneat::phase_offsets(black_box(&genome), &settings, &lattice) {
+                Ok(offsets) => {
+                    black_box(offsets);
+                }
+                Err(e) => result = Err(e),
+            },
+        );
+    result?;
+    Ok(elapsed.as_secs_f64() * 1e6 / calls as f64)
+}
+
 pub fn run(args: BenchCppnArgs) -> anyhow::Result<ExitCode> {
     let rows = vec![
         Row {
@@ -137,6 +156,11 @@ pub fn run(args: BenchCppnArgs) -> anyhow::Result<ExitCode> {
             key: "us_per_controller",
             value: us_per_controller()?,
             what: "µs to compile a NEAT genome and decode a 1280-cell controller",
+        },
+        Row {
+            key: "us_per_hyperneat_controller",
+            value: us_per_hyperneat_controller()?,
+            what: "µs to paint the paper's substrate from a CPPN and query 1280 cells",
         },
     ];
     match args.format {

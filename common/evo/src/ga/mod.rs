@@ -15,5 +15,5 @@ pub use crossover::two_point;
 pub use decode::phase_offsets;
 pub use mutation::replace_one_gene;
 pub use report::summarize;
-pub use selection::{binary_tournament, ranked_fitness, ranks_above};
+pub use selection::{binary_tournament, ranks_above};
 pub use standard::{Elite, PhaseGenome, StandardGa};

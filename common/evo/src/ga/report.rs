@@ -2,12 +2,12 @@
 
 use crate::{Evaluation, GenerationReport};
 
-use super::selection::ranked_fitness;
+use crate::neat::fitness_rank;
 
 /// Summarises one generation's evaluations. Statistics cover the successful evaluations only;
 /// failed ones (and non-finite fitnesses) are counted in `failed`.
 pub fn summarize(generation: u32, evaluations: &[Evaluation], species: usize) -> GenerationReport {
-    let mut fitnesses: Vec<f64> = evaluations.iter().filter_map(ranked_fitness).collect();
+    let mut fitnesses: Vec<f64> = evaluations.iter().filter_map(fitness_rank).collect();
     fitnesses.sort_by(f64::total_cmp);
     let n = fitnesses.len();
     let mean = (n > 0).then(|| fitnesses.iter().sum::<f64>() / n as f64);

@@ -3,18 +3,13 @@
 use rand::seq::SliceRandom;
 use rand::Rng;
 
+use crate::neat::fitness_rank;
 use crate::Evaluation;
 
-/// The fitness an evaluation ranks by: `None` for a failed evaluation, and also for a
-/// non-finite fitness, which is never allowed to win anything.
-pub fn ranked_fitness(evaluation: &Evaluation) -> Option<f64> {
-    evaluation.fitness().filter(|f| f.is_finite())
-}
-
-/// Whether `a` ranks strictly above `b`; a failed evaluation ranks below every fitness and two
-/// failed evaluations tie.
+/// Whether `a` ranks strictly above `b`; a failed evaluation (or a non-finite fitness, see
+/// [`fitness_rank`]) ranks below every fitness and two failed evaluations tie.
 pub fn ranks_above(a: &Evaluation, b: &Evaluation) -> bool {
-    match (ranked_fitness(a), ranked_fitness(b)) {
+    match (fitness_rank(a), fitness_rank(b)) {
         (Some(fa), Some(fb)) => fa > fb,
         (Some(_), None) => true,
         (None, _) => false,

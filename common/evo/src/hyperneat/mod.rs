@@ -7,12 +7,14 @@
 //! ([`WeightMapping`]) and compiles the network to flat arrays, so a controller for 1280 cells
 //! is decoded in microseconds.
 
+mod algorithm;
 mod cppn;
 mod decoder;
 mod mapping;
 mod network;
 mod substrate;
 
+pub use algorithm::{paper_config, HyperNeat};
 pub use cppn::Cppn;
 pub use decoder::{complexity, phase_offsets, phase_offsets_with, HyperNeatSettings};
 pub use mapping::{MappingStyle, WeightMapping};
