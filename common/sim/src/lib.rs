@@ -1,19 +1,23 @@
 //! `bha-sim`: the voxel soft-body simulator of biohybrid actuators.
 //!
 //! * [`morphology`] — the world as plain data: lattice, material palette, boundary conditions.
+//! * [`validate`] — the checks every morphology passes before it is simulated.
+//! * [`builtin`] — the project's own morphologies (`builtin:NAME`).
 //! * [`settings`] — every numeric setting of a simulation in one typed struct, with the `paper`
 //!   and `physical` presets.
-//! * [`formats`] — readers and writers (the paper's JSON morphology).
+//! * [`formats`] — readers and writers: the paper's JSON, .vxa import/export, phase-offset files.
 //! * [`engine`] — the Voxelyze model: [`World`] (prepared topology), [`simulate`], [`SimOutcome`].
 //! * [`error`] — typed errors with messages that name the field and the problem.
 //!
 //! The domain crates do no I/O: parsers take `&str`, writers return `String`.
 
+pub mod builtin;
 pub mod engine;
 pub mod error;
 pub mod formats;
 pub mod morphology;
 pub mod settings;
+pub mod validate;
 
 pub use engine::{simulate, SimOutcome, TraceEntry, World};
 pub use error::{FormatError, SimError};
@@ -21,3 +25,4 @@ pub use morphology::{BoundaryRegion, Material, Morphology};
 pub use settings::{
     AmplitudeRule, ContactModel, Horizon, PhaseUnit, Profile, SimSettings, TipRule,
 };
+pub use validate::MorphologyError;

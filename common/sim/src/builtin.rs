@@ -1,0 +1,202 @@
+//! The project's own morphologies, available without any file as `builtin:NAME`.
+//!
+//! They use the paper's 20 × 8 × 8 lattice, voxel size, materials and fixed end (the x = 0 face),
+//! so results compare with the paper's catheters, but their layout is the project's design:
+//!
+//! * `bender` — a passive shell around a core whose lower half (z = 1..=3) is contractile and upper
+//!   half (z = 4..=6) passive. Expanding the lower half lengthens the bottom of the beam, so slow
+//!   (quasi-static) uniform actuation bends it up. At the paper's 0.25 s period the beam is driven
+//!   far above its first bending mode (about 7 s), so its tip moves against the actuation: with
+//!   the `physical` profile and φ = 0 it ends 2.2 mm up, with φ = π/2 (ending at full expansion)
+//!   5 mm down.
+//! * `swell` — the same shell with a fully contractile core: symmetric about the mid-planes, so
+//!   uniform actuation swells it without bending (a control for `bender`).
+
+use thiserror::Error;
+
+use crate::formats::paper_json::{PAPER_DIMS, PAPER_VOXEL_SIZE_M};
+use crate::morphology::{BoundaryRegion, Morphology};
+
+/// Palette id of the paper's passive material ('1' in the JSON files).
+pub const PASSIVE_ID: u8 = 1;
+/// Palette id of the paper's contractile material ('3' in the JSON files).
+pub const ACTIVE_ID: u8 = 3;
+/// Prefix of a built-in morphology spec on the command line.
+pub const SPEC_PREFIX: &str = "builtin:";
+
+/// One built-in morphology: its name, what it is, and how to build it.
+#[derive(Clone, Copy, Debug)]
+pub struct Builtin {
+    /// Name after `builtin:`.
+    pub name: &'static str,
+    /// One-line description (shown in help and errors).
+    pub description: &'static str,
+    build: fn() -> Morphology,
+}
+
+impl Builtin {
+    /// Builds the morphology (already valid).
+    pub fn build(&self) -> Morphology {
+        (self.build)()
+    }
+}
+
+/// Every built-in morphology; the first is the default of the commands.
+pub const BUILTINS: [Builtin; 2] = [
+    Builtin {
+        name: "bender",
+        description: "20x8x8 passive shell, contractile lower core, passive upper core: bends up",
+        build: bender,
+    },
+    Builtin {
+        name: "swell",
+        description:
+            "20x8x8 passive shell, fully contractile core: symmetric, swells without bending",
+        build: swell,
+    },
+];
+
+/// A `builtin:NAME` that names no built-in morphology.
+#[derive(Clone, Debug, PartialEq, Eq, Error)]
+#[error(
+    "unknown built-in morphology {name:?}; the built-in morphologies are: {}",
+    builtin_list()
+)]
+pub struct UnknownBuiltin {
+    /// The name that was asked for.
+    pub name: String,
+}
+
+/// `name: description` of every built-in, separated by "; ".
+pub fn builtin_list() -> String {
+    BUILTINS
+        .iter()
+        .map(|b| format!("{} ({})", b.name, b.description))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// The built-in morphology called `name` (without the `builtin:` prefix).
+pub fn builtin(name: &str) -> Result<Morphology, UnknownBuiltin> {
+    BUILTINS
+        .iter()
+        .find(|b| b.name == name)
+        .map(Builtin::build)
+        .ok_or_else(|| UnknownBuiltin {
+            name: name.to_owned(),
+        })
+}
+
+/// A paper-sized morphology whose cell (x, y, z) holds `material(x, y, z)`.
+fn paper_lattice(name: &str, material: impl Fn(usize, usize, usize) -> u8) -> Morphology {
+    let [nx, ny, nz] = PAPER_DIMS;
+    let cells = (0..nz)
+        .flat_map(|z| (0..ny).flat_map(move |y| (0..nx).map(move |x| (x, y, z))))
+        .map(|(x, y, z)| material(x, y, z))
+        .collect();
+    Morphology {
+        name: format!("{SPEC_PREFIX}{name}"),
+        dims: PAPER_DIMS,
+        voxel_size_m: PAPER_VOXEL_SIZE_M,
+        cells,
+        palette: Morphology::paper_palette(),
+        boundary: vec![BoundaryRegion::fixed_x0_face()],
+    }
+}
+
+/// Whether (x, y, z) is on the outer shell of the paper lattice.
+fn on_shell(x: usize, y: usize, z: usize) -> bool {
+    let [nx, ny, nz] = PAPER_DIMS;
+    x == 0 || y == 0 || z == 0 || x == nx - 1 || y == ny - 1 || z == nz - 1
+}
+
+fn bender() -> Morphology {
+    let lower_core_top = PAPER_DIMS[2] / 2 - 1;
+    paper_lattice("bender", |x, y, z| {
+        if !on_shell(x, y, z) && z <= lower_core_top {
+            ACTIVE_ID
+        } else {
+            PASSIVE_ID
+        }
+    })
+}
+
+fn swell() -> Morphology {
+    paper_lattice("swell", |x, y, z| {
+        if on_shell(x, y, z) {
+            PASSIVE_ID
+        } else {
+            ACTIVE_ID
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_is_valid_and_named_with_its_spec() {
+        for b in BUILTINS {
+            let m = b.build();
+            m.validate().unwrap();
+            assert_eq!(m.name, format!("builtin:{}", b.name));
+        }
+    }
+
+    #[test]
+    fn bender_has_a_passive_shell_and_a_contractile_lower_core() {
+        let m = builtin("bender").unwrap();
+        let [nx, ny, nz] = m.dims;
+        let mut active = 0;
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let id = m.cells[m.index(x, y, z)];
+                    if on_shell(x, y, z) || z >= 4 {
+                        assert_eq!(id, PASSIVE_ID, "({x}, {y}, {z})");
+                    } else {
+                        assert_eq!(id, ACTIVE_ID, "({x}, {y}, {z})");
+                        active += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(active, 18 * 6 * 3);
+        assert!(m.cells.iter().all(|&id| id != 0));
+    }
+
+    #[test]
+    fn swell_is_mirror_symmetric_in_y_and_z() {
+        let m = builtin("swell").unwrap();
+        let [nx, ny, nz] = m.dims;
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let id = m.cells[m.index(x, y, z)];
+                    assert_eq!(id, m.cells[m.index(x, ny - 1 - y, z)]);
+                    assert_eq!(id, m.cells[m.index(x, y, nz - 1 - z)]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn only_the_x0_face_is_fixed() {
+        let m = builtin("bender").unwrap();
+        for index in 0..m.cell_count() {
+            assert_eq!(
+                m.is_fully_fixed(index),
+                m.coords(index)[0] == 0,
+                "cell {index}"
+            );
+        }
+    }
+
+    #[test]
+    fn unknown_name_lists_the_builtins() {
+        let err = builtin("bendr").unwrap_err().to_string();
+        assert!(err.contains("\"bendr\""), "{err}");
+        assert!(err.contains("bender") && err.contains("swell"), "{err}");
+    }
+}
