@@ -1,7 +1,26 @@
 //! The permanent (beam) bond: forces and moments from the two voxels' poses and sizes
 //! (`CVXS_BondInternal::CalcLinForce`, design/physics.md sections 3-4).
+//!
+//! Frames. The reference relabels the axes so that the bond lies along +x (`ToXDirBond`: a
+//! rotation P), rotates d = p₂ − p₁ into voxel 1's frame with the relabelled q₁, and finally
+//! rotates the local forces back with the frame rotation R and un-relabels them. Because P is a
+//! proper rotation, relabelling q₁ is the same as conjugating its matrix by P, so
+//!
+//! * d̃ = P · S₁ᵀ · d, where S₁ is voxel 1's rotation matrix ([`Quat::sandwich_matrix`],
+//!   built once per voxel and step instead of once per bond and use);
+//! * a local vector f goes back to world axes as S₁ · Pᵀ · f (small angle), or
+//!   S₁ · Pᵀ · S_Qᵀ · f with the large-angle alignment Q (large angle).
+//!
+//! The relative rotation q₁*·q₂ is relabelled the same way. These are the reference's
+//! quantities up to rounding; the per-bond work drops from ~400 to ~200 flops.
+//!
+//! Per-run constants ([`BondCoeffs`]) fold the material constants with the damping ratio and
+//! 1/dt, and the stress–strain split of `UpdateBondStrain`, which is linear in the strain, into
+//! one effective axial stiffness.
 
-use crate::engine::math::{sub, Quat, HYSTERESIS_FACTOR, SMALL_ANGLE_RAD, V3};
+use crate::engine::math::{
+    length, mat_t_vec, mat_vec, sub, Quat, HYSTERESIS_FACTOR, M3, SMALL_ANGLE_RAD, V3,
+};
 use crate::engine::topology::{Axis, BondConst};
 
 /// Small-angle test on the bend ratio (|d̃_y| + |d̃_z|)/d̃_x (`SA_BOND_BEND_RAD`, PREC_MED).
@@ -21,6 +40,55 @@ impl AngleThresholds {
         AngleThresholds {
             small_w: (SMALL_ANGLE_RAD * 0.5).cos(),
             smallish_w: (HYSTERESIS_FACTOR * SMALL_ANGLE_RAD * 0.5).cos(),
+        }
+    }
+}
+
+/// Per-run coefficients of a bond kind: [`BondConst`] combined with the settings and dt.
+#[derive(Clone, Copy, Debug)]
+pub struct BondCoeffs {
+    /// See [`BondConst::symmetric`].
+    pub symmetric: bool,
+    /// 1/L_b, in 1/m (strain = Δ_x/L_b).
+    inv_length: f64,
+    /// F₁ₓ per unit Δ_x, σ·(A₁ + A₂)/2/Δ_x, in N/m. σ/ε is the same for every strain (the
+    /// reference's split of the strain between unequal moduli only rescales it), so it is
+    /// computed once from ε = 1.
+    axial: f64,
+    a2: f64,
+    b1: f64,
+    b2: f64,
+    b3: f64,
+    /// Damping per unit change of Δ or θ over one step, for voxel 1 and 2:
+    /// ½ζ_b·2√(k·M)/dt for forces and ¼ζ_b·2√(k·M)/dt for moments (`AddDampForces`).
+    da1: [f64; 2],
+    db1: [f64; 2],
+    db2_force: [f64; 2],
+    db2_moment: [f64; 2],
+    da2: [f64; 2],
+    db3: [f64; 2],
+}
+
+impl BondCoeffs {
+    /// Coefficients for bond damping ratio `bond_damping_z` and time step `dt` (s).
+    pub fn new(c: &BondConst, bond_damping_z: f64, dt: f64) -> Self {
+        let force = 0.5 * bond_damping_z / dt;
+        let moment = 0.5 * force;
+        let scaled = |d: [f64; 2], f: f64| [d[0] * f, d[1] * f];
+        BondCoeffs {
+            symmetric: c.symmetric,
+            inv_length: 1.0 / c.length,
+            axial: stress(c, 1.0) * c.cs_area_sum / 2.0 / c.length,
+            a2: c.a2,
+            b1: c.b1,
+            b2: c.b2,
+            b3: c.b3,
+            da1: scaled(c.d_a1_m, force),
+            db1: scaled(c.d_b1_m, force),
+            db2_force: scaled(c.d_b2_fm, force),
+            db2_moment: scaled(c.d_b2_fm, moment),
+            da2: scaled(c.d_a2_i, moment),
+            db3: scaled(c.d_b3_i, moment),
         }
     }
 }
@@ -54,40 +122,46 @@ pub struct BondOutput {
     pub force2: V3,
     pub moment1: V3,
     pub moment2: V3,
-    /// Engineering strain Δ_x / L_b (the divergence test reads it).
-    pub strain: f64,
+}
+
+/// The pose of one end voxel of a bond.
+#[derive(Clone, Copy, Debug)]
+pub struct End<'a> {
+    /// Position, in m.
+    pub pos: V3,
+    /// Orientation.
+    pub angle: Quat,
+    /// Rotation matrix of `angle` ([`Quat::sandwich_matrix`]).
+    pub rot: &'a M3,
+    /// Current size, in m.
+    pub scale: f64,
 }
 
 #[inline]
-fn quat_to_x(axis: Axis, q: Quat) -> Quat {
+fn relabel(axis: Axis, q: Quat) -> Quat {
     let [x, y, z] = axis.to_x([q.x, q.y, q.z]);
     Quat { w: q.w, x, y, z }
 }
 
-/// Compute one bond. `damping` is `Some((½·ζ_b, 1/dt))` when damping applies this step (the
-/// reference skips it while dt is still 0, i.e. in step 1).
-#[allow(clippy::too_many_arguments)]
+/// Compute one bond into `out` and return its strain Δ_x/L_b (the divergence test reads it).
+/// `damping` is false in step 1, where the reference's dt is still 0 and it skips damping.
 // `!(w > threshold)` must also be true for NaN, as in the reference.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
 #[inline]
 pub fn update(
-    c: &BondConst,
+    axis: Axis,
+    k: &BondCoeffs,
     mem: &mut BondMemory,
     thresholds: AngleThresholds,
-    p1: V3,
-    p2: V3,
-    q1: Quat,
-    q2: Quat,
-    s1: f64,
-    s2: f64,
-    damping: Option<(f64, f64)>,
-) -> BondOutput {
-    let rel = c.axis.to_x(sub(p2, p1));
-    let q1 = quat_to_x(c.axis, q1);
-    let q2 = quat_to_x(c.axis, q2);
-    let aligned = q1.rotate_inv(rel);
-    let new_ang2 = q1.conjugate().mul(q2);
-    let nom_distance = (s1 + s2) * 0.5;
+    e1: End<'_>,
+    e2: End<'_>,
+    damping: bool,
+    out: &mut BondOutput,
+) -> f64 {
+    let d = sub(e2.pos, e1.pos);
+    let aligned = axis.to_x(mat_t_vec(e1.rot, d));
+    let new_ang2 = relabel(axis, e1.angle.conjugate().mul(e2.angle));
+    let nom_distance = (e1.scale + e2.scale) * 0.5;
 
     let small_turn = (aligned[2].abs() + aligned[1].abs()) / aligned[0];
     let extend_perc = aligned[0] / nom_distance;
@@ -108,97 +182,92 @@ pub fn update(
         changed = true;
     }
 
-    let (pos2, angle1, angle2, total_rot);
-    if mem.small_angle {
-        angle1 = [0.0; 3];
-        angle2 = new_ang2.to_rotation_vector();
-        pos2 = [aligned[0] - nom_distance, aligned[1], aligned[2]];
-        total_rot = q1.conjugate();
+    // Δ, θ₁, θ₂ in the bond frame, and the large-angle alignment (None: small angle, R = q₁*).
+    let (pos2, angle1, angle2, align) = if mem.small_angle {
+        (
+            [aligned[0] - nom_distance, aligned[1], aligned[2]],
+            [0.0; 3],
+            new_ang2.to_rotation_vector(),
+            None,
+        )
     } else {
         let to_x = Quat::from_angle_to_pos_x(aligned);
-        total_rot = to_x.mul(q1.conjugate());
-        let length = crate::engine::math::length(rel);
-        pos2 = [length - nom_distance, 0.0, 0.0];
-        angle1 = to_x.to_rotation_vector();
-        angle2 = total_rot.mul(q2).to_rotation_vector();
-    }
+        (
+            [length(d) - nom_distance, 0.0, 0.0],
+            to_x.to_rotation_vector(),
+            to_x.mul(new_ang2).to_rotation_vector(),
+            Some(to_x.sandwich_matrix()),
+        )
+    };
 
-    let strain = pos2[0] / c.length;
-    let stress = stress(c, strain);
-
+    let strain = pos2[0] * k.inv_length;
     let mut f1 = [
-        stress * c.cs_area_sum / 2.0,
-        c.b1 * pos2[1] - c.b2 * (angle1[2] + angle2[2]),
-        c.b1 * pos2[2] + c.b2 * (angle1[1] + angle2[1]),
+        k.axial * pos2[0],
+        k.b1 * pos2[1] - k.b2 * (angle1[2] + angle2[2]),
+        k.b1 * pos2[2] + k.b2 * (angle1[1] + angle2[1]),
     ];
     let mut f2 = [-f1[0], -f1[1], -f1[2]];
     let mut m1 = [
-        c.a2 * (angle1[0] - angle2[0]),
-        c.b2 * pos2[2] + c.b3 * (2.0 * angle1[1] + angle2[1]),
-        -c.b2 * pos2[1] + c.b3 * (2.0 * angle1[2] + angle2[2]),
+        k.a2 * (angle1[0] - angle2[0]),
+        k.b2 * pos2[2] + k.b3 * (2.0 * angle1[1] + angle2[1]),
+        -k.b2 * pos2[1] + k.b3 * (2.0 * angle1[2] + angle2[2]),
     ];
     let mut m2 = [
-        c.a2 * (angle2[0] - angle1[0]),
-        c.b2 * pos2[2] + c.b3 * (angle1[1] + 2.0 * angle2[1]),
-        -c.b2 * pos2[1] + c.b3 * (angle1[2] + 2.0 * angle2[2]),
+        k.a2 * (angle2[0] - angle1[0]),
+        k.b2 * pos2[2] + k.b3 * (angle1[1] + 2.0 * angle2[1]),
+        -k.b2 * pos2[1] + k.b3 * (angle1[2] + 2.0 * angle2[2]),
     ];
 
     if !changed {
-        if let Some((bond_z, dt_inv)) = damping {
-            let v = [
-                (pos2[0] - mem.last_pos2[0]) * dt_inv,
-                (pos2[1] - mem.last_pos2[1]) * dt_inv,
-                (pos2[2] - mem.last_pos2[2]) * dt_inv,
-            ];
-            let w1 = [
-                (angle1[0] - mem.last_angle1[0]) * dt_inv,
-                (angle1[1] - mem.last_angle1[1]) * dt_inv,
-                (angle1[2] - mem.last_angle1[2]) * dt_inv,
-            ];
-            let w2 = [
-                (angle2[0] - mem.last_angle2[0]) * dt_inv,
-                (angle2[1] - mem.last_angle2[1]) * dt_inv,
-                (angle2[2] - mem.last_angle2[2]) * dt_inv,
-            ];
-            f1[0] += bond_z * (c.d_a1_m[0] * v[0]);
-            f1[1] += bond_z * (c.d_b1_m[0] * v[1] - c.d_b2_fm[0] * (w1[2] + w2[2]));
-            f1[2] += bond_z * (c.d_b1_m[0] * v[2] + c.d_b2_fm[0] * (w1[1] + w2[1]));
-            if !c.symmetric {
-                f2[0] += bond_z * (-c.d_a1_m[1] * v[0]);
-                f2[1] += bond_z * (-c.d_b1_m[1] * v[1] + c.d_b2_fm[1] * (w1[2] + w2[2]));
-                f2[2] += bond_z * (-c.d_b1_m[1] * v[2] - c.d_b2_fm[1] * (w1[1] + w2[1]));
+        if damping {
+            // Changes over the last step (the reference divides them by dt; BondCoeffs does).
+            let v = sub(pos2, mem.last_pos2);
+            let w1 = sub(angle1, mem.last_angle1);
+            let w2 = sub(angle2, mem.last_angle2);
+            let (wy, wz) = (w1[1] + w2[1], w1[2] + w2[2]);
+            f1[0] += k.da1[0] * v[0];
+            f1[1] += k.db1[0] * v[1] - k.db2_force[0] * wz;
+            f1[2] += k.db1[0] * v[2] + k.db2_force[0] * wy;
+            if !k.symmetric {
+                f2[0] -= k.da1[1] * v[0];
+                f2[1] += -k.db1[1] * v[1] + k.db2_force[1] * wz;
+                f2[2] += -k.db1[1] * v[2] - k.db2_force[1] * wy;
             }
-            let hz = 0.5 * bond_z;
-            m1[0] += hz * (-c.d_a2_i[0] * (w2[0] - w1[0]));
-            m1[1] += hz * (c.d_b2_fm[0] * v[2] + c.d_b3_i[0] * (2.0 * w1[1] + w2[1]));
-            m1[2] += hz * (-c.d_b2_fm[0] * v[1] + c.d_b3_i[0] * (2.0 * w1[2] + w2[2]));
-            m2[0] += hz * (c.d_a2_i[1] * (w2[0] - w1[0]));
-            m2[1] += hz * (c.d_b2_fm[1] * v[2] + c.d_b3_i[1] * (w1[1] + 2.0 * w2[1]));
-            m2[2] += hz * (-c.d_b2_fm[1] * v[1] + c.d_b3_i[1] * (w1[2] + 2.0 * w2[2]));
+            let twist = w2[0] - w1[0];
+            m1[0] -= k.da2[0] * twist;
+            m1[1] += k.db2_moment[0] * v[2] + k.db3[0] * (2.0 * w1[1] + w2[1]);
+            m1[2] += -k.db2_moment[0] * v[1] + k.db3[0] * (2.0 * w1[2] + w2[2]);
+            m2[0] += k.da2[1] * twist;
+            m2[1] += k.db2_moment[1] * v[2] + k.db3[1] * (w1[1] + 2.0 * w2[1]);
+            m2[2] += -k.db2_moment[1] * v[1] + k.db3[1] * (w1[2] + 2.0 * w2[2]);
         }
         mem.last_pos2 = pos2;
         mem.last_angle1 = angle1;
         mem.last_angle2 = angle2;
     }
 
-    let f1 = c.axis.back_from_x(total_rot.rotate_inv(f1));
-    let f2 = if c.symmetric {
+    // Back to world axes: S₁ · Pᵀ · (S_Qᵀ ·) f.
+    let to_world = |f: V3| -> V3 {
+        let f = match &align {
+            Some(s) => mat_t_vec(s, f),
+            None => f,
+        };
+        mat_vec(e1.rot, axis.back_from_x(f))
+    };
+    let f1 = to_world(f1);
+    out.force2 = if k.symmetric {
         [-f1[0], -f1[1], -f1[2]]
     } else {
-        c.axis.back_from_x(total_rot.rotate_inv(f2))
+        to_world(f2)
     };
-    BondOutput {
-        force1: f1,
-        force2: f2,
-        moment1: c.axis.back_from_x(total_rot.rotate_inv(m1)),
-        moment2: c.axis.back_from_x(total_rot.rotate_inv(m2)),
-        strain,
-    }
+    out.force1 = f1;
+    out.moment1 = to_world(m1);
+    out.moment2 = to_world(m2);
+    strain
 }
 
 /// Bond stress σ for a strain (`UpdateBondStrain`, linear material): for unequal moduli the
 /// strain is split so that both voxels carry the same stress (up to 3 refinements), then averaged.
-#[inline]
 fn stress(c: &BondConst, strain: f64) -> f64 {
     if c.symmetric {
         return c.e1_f32 * strain;

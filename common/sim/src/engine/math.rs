@@ -1,13 +1,19 @@
-//! Vector and quaternion arithmetic with the reference engine's operation order.
+//! Vector, matrix and quaternion arithmetic of the engine.
 //!
-//! The paper profile must match the reference to 1e-6 m after chaotic-free but branchy dynamics
-//! (small/large-angle bonds, collision rebuilds), so every formula here evaluates its terms in the
-//! order of `Utils/Vec3D.h` of the reference: the same operations give the same rounding.
+//! Every function computes the same quantity as its namesake in the reference engine
+//! (`Utils/Vec3D.h`, `Utils/Quat3D.h`), including the reference's approximations (the √ shortcut
+//! of `ToRotationVector`, the first-order quaternion of `FromAngleToPosX`), but through an
+//! algebraically equal, cheaper form where one exists: a rotation matrix instead of two
+//! quaternion products per rotated vector, half-angle identities instead of acos/sin/cos. The
+//! results differ from the reference's only by rounding (~1e-16 relative), far inside the 1e-6 m
+//! conformance tolerance; the conformance test checks this on every case.
 
 /// A 3-vector (x, y, z).
 pub type V3 = [f64; 3];
 
-/// The reference's π macro (`PI` in Vec3D.h), used only in the 180° test.
+/// The reference's π macro (`PI` in Vec3D.h), used only in the 180° test (see
+/// `ANTIPARALLEL_COS`).
+#[cfg(test)]
 #[allow(clippy::approx_constant)] // the reference's truncated value, on purpose
 const PI_MACRO: f64 = 3.14159265358979;
 /// The π the reference writes in its time-step rule and waveform (`3.1415926`).
@@ -19,7 +25,12 @@ pub const REFERENCE_PI_F32: f32 = 3.1415926;
 /// Angles below this get small-angle approximations (`SMALL_ANGLE_RAD`, PREC_MED), in rad.
 pub const SMALL_ANGLE_RAD: f64 = 1.732e-2;
 /// Anything below this angle counts as zero (`DISCARD_ANGLE_RAD`), in rad.
+#[cfg(test)]
 const DISCARD_ANGLE_RAD: f64 = 1e-7;
+/// `FromAngleToPosX` treats a vector within `DISCARD_ANGLE_RAD` of −x as exactly antiparallel:
+/// acos(n_x) > π − δ, i.e. n_x < cos(π − δ) = −cos(δ) (with the reference's truncated π,
+/// whose error 3e-15 is far below δ; the test is never met by a sane simulation).
+const ANTIPARALLEL_COS: f64 = -0.999_999_999_999_995;
 /// Quaternion w above which acos(w) is replaced by √(2 − 2w) (`W_THRESH_ACOS2SQRT`).
 const W_THRESH_ACOS2SQRT: f64 = 0.9988;
 /// How far a value must pass a threshold to switch back (`VEC3D_HYSTERESIS_FACTOR`).
@@ -44,6 +55,32 @@ pub fn length2(v: V3) -> f64 {
 #[inline]
 pub fn length(v: V3) -> f64 {
     length2(v).sqrt()
+}
+
+/// A 3×3 matrix, by rows.
+pub type M3 = [[f64; 3]; 3];
+
+/// The identity matrix.
+pub const M3_IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// `m · v`.
+#[inline]
+pub fn mat_vec(m: &M3, v: V3) -> V3 {
+    [
+        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+    ]
+}
+
+/// `mᵀ · v`.
+#[inline]
+pub fn mat_t_vec(m: &M3, v: V3) -> V3 {
+    [
+        m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+        m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+        m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2],
+    ]
 }
 
 /// A unit quaternion (w, x, y, z) for orientations.
@@ -102,8 +139,27 @@ impl Quat {
         }
     }
 
-    /// Rotate `f` by the inverse of this quaternion (`RotateVec3DInv`).
+    /// The matrix S of the sandwich product v ↦ q·v·q*, in its homogeneous form: a rotation
+    /// for a unit q, and for any q exactly the map the reference's two quaternion products
+    /// compute (a rotation scaled by |q|²). `RotateVec3D(v)` is S·v and `RotateVec3DInv(v)`,
+    /// q*·v·q, is Sᵀ·v. Building S once costs about as much as one quaternion rotation; every
+    /// further vector then costs 9 products instead of 24.
     #[inline]
+    pub fn sandwich_matrix(self) -> M3 {
+        let Quat { w, x, y, z } = self;
+        let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
+        let (wx, wy, wz) = (w * x, w * y, w * z);
+        let (xy, xz, yz) = (x * y, x * z, y * z);
+        [
+            [ww + xx - yy - zz, 2.0 * (xy - wz), 2.0 * (xz + wy)],
+            [2.0 * (xy + wz), ww - xx + yy - zz, 2.0 * (yz - wx)],
+            [2.0 * (xz - wy), 2.0 * (yz + wx), ww - xx - yy + zz],
+        ]
+    }
+
+    /// Rotate `f` by the inverse of this quaternion (`RotateVec3DInv`), by two quaternion
+    /// products as the reference does (kept as the test oracle for [`Quat::sandwich_matrix`]).
+    #[cfg(test)]
     pub fn rotate_inv(self, f: V3) -> V3 {
         let Quat { w, x, y, z } = self;
         let tw = x * f[0] + y * f[1] + z * f[2];
@@ -117,30 +173,34 @@ impl Quat {
         ]
     }
 
-    /// The rotation vector (axis · angle) of this quaternion (`ToRotationVector`), with the
-    /// reference's √(2 − 2w) shortcut for small angles.
+    /// The rotation vector (axis · angle) of this quaternion (`ToRotationVector`).
+    ///
+    /// The reference scales the vector part by 2·acos(w)/√(1 − w²), and for w > 0.9988 by its
+    /// approximation 2·√((2 − 2w)/(1 − w²)). Since 1 − w² = (1 − w)(1 + w), the latter is
+    /// 2·√(2/(1 + w)): the same value without the cancellation in 1 − w², and no acos.
     #[inline]
     pub fn to_rotation_vector(self) -> V3 {
         let square_length = 1.0 - self.w * self.w;
         if square_length <= 0.0 {
             return [0.0; 3];
         }
-        let w = if self.w > 1.0 { 1.0 } else { self.w };
-        if square_length < slthresh_acos2sqrt() {
-            let f = ((2.0 - 2.0 * w) / square_length).sqrt();
-            [self.x * 2.0 * f, self.y * 2.0 * f, self.z * 2.0 * f]
+        // square_length > 0 implies |w| < 1, so the reference's clamp of w to 1 never applies.
+        let f = if square_length < slthresh_acos2sqrt() {
+            2.0 * (2.0 / (1.0 + self.w)).sqrt()
         } else {
-            let a = w.acos();
-            let inv = 1.0 / square_length.sqrt();
-            [
-                self.x * 2.0 * a * inv,
-                self.y * 2.0 * a * inv,
-                self.z * 2.0 * a * inv,
-            ]
-        }
+            2.0 * self.w.acos() / square_length.sqrt()
+        };
+        [self.x * f, self.y * f, self.z * f]
     }
 
     /// The quaternion that rotates `v` onto +x (`FromAngleToPosX`), identity for a zero vector.
+    ///
+    /// Like the reference, a vector within `SMALL_ANGLE_RAD` of +x (in y/x and z/x) gets the
+    /// first-order, not quite unit, quaternion (1 − (y² + z²)/2, 0, z/2x, −y/2x). Otherwise the
+    /// reference normalises v, takes θ = acos(n_x) and builds (cos θ/2, 0, sin θ/2 · axis); the
+    /// same unit quaternion is (L + v_x, 0, v_z, −v_y)/√(2L(L + v_x)) with L = |v|, which needs
+    /// one square root instead of acos, sin and cos. L + v_x is formed as (v_y² + v_z²)/(L − v_x)
+    /// when v_x < 0, so a nearly antiparallel vector keeps its accuracy.
     #[inline]
     pub fn from_angle_to_pos_x(v: V3) -> Quat {
         if v == [0.0; 3] {
@@ -162,12 +222,49 @@ impl Quat {
                 z,
             };
         }
-        let mut n = v;
-        let l = length(n);
-        if l > 0.0 {
-            let li = 1.0 / l;
-            n = [n[0] * li, n[1] * li, n[2] * li];
+        let l = length(v);
+        if v[0] < ANTIPARALLEL_COS * l {
+            return Quat::new(0.0, 0.0, 1.0, 0.0);
         }
+        let lateral2 = v[1] * v[1] + v[2] * v[2];
+        let h = if v[0] >= 0.0 {
+            l + v[0]
+        } else {
+            lateral2 / (l - v[0])
+        };
+        let inv = 1.0 / (2.0 * l * h).sqrt();
+        Quat {
+            w: h * inv,
+            x: 0.0,
+            y: v[2] * inv,
+            z: -v[1] * inv,
+        }
+    }
+
+    /// The reference's `FromAngleToPosX` (acos, sin, cos), the test oracle for the fast form.
+    #[cfg(test)]
+    fn from_angle_to_pos_x_reference(v: V3) -> Quat {
+        if v == [0.0; 3] {
+            return Quat::IDENTITY;
+        }
+        let y_over_x = v[1] / v[0];
+        let z_over_x = v[2] / v[0];
+        if y_over_x < SMALL_ANGLE_RAD
+            && y_over_x > -SMALL_ANGLE_RAD
+            && z_over_x < SMALL_ANGLE_RAD
+            && z_over_x > -SMALL_ANGLE_RAD
+        {
+            let y = 0.5 * z_over_x;
+            let z = -0.5 * y_over_x;
+            return Quat {
+                w: 1.0 + 0.5 * (-y * y - z * z),
+                x: 0.0,
+                y,
+                z,
+            };
+        }
+        let l = length(v);
+        let n = [v[0] / l, v[1] / l, v[2] / l];
         let theta = n[0].acos();
         if theta > PI_MACRO - DISCARD_ANGLE_RAD {
             return Quat::new(0.0, 0.0, 1.0, 0.0);
@@ -226,6 +323,90 @@ impl Quat {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The reference's `ToRotationVector`, the oracle of the fast form.
+    fn rotation_vector_reference(q: Quat) -> V3 {
+        let square_length = 1.0 - q.w * q.w;
+        if square_length <= 0.0 {
+            return [0.0; 3];
+        }
+        let w = if q.w > 1.0 { 1.0 } else { q.w };
+        if square_length < slthresh_acos2sqrt() {
+            let f = ((2.0 - 2.0 * w) / square_length).sqrt();
+            [q.x * 2.0 * f, q.y * 2.0 * f, q.z * 2.0 * f]
+        } else {
+            let a = w.acos();
+            let inv = 1.0 / square_length.sqrt();
+            [q.x * 2.0 * a * inv, q.y * 2.0 * a * inv, q.z * 2.0 * a * inv]
+        }
+    }
+
+    fn close(a: V3, b: V3, tol: f64) -> bool {
+        let scale = length(a).max(length(b)).max(1e-300);
+        (0..3).all(|k| (a[k] - b[k]).abs() <= tol * scale)
+    }
+
+    fn sample_quats() -> Vec<Quat> {
+        let mut out = vec![Quat::IDENTITY];
+        for v in [
+            [0.3, -0.2, 0.1],
+            [1e-4, 2e-4, -3e-5],
+            [0.0, 0.0, 1.2],
+            [0.01, 0.005, -0.007],
+            [2.5, 0.4, -1.0],
+            [3e-9, 0.0, 1e-9],
+        ] {
+            out.push(Quat::from_rotation_vector(v));
+        }
+        // A slightly non-unit quaternion, as the first-order `FromAngleToPosX` produces.
+        out.push(Quat::new(1.0 - 2e-5, 0.0, 0.004, -0.003));
+        out
+    }
+
+    #[test]
+    fn sandwich_matrix_matches_quaternion_products() {
+        for q in sample_quats() {
+            let m = q.sandwich_matrix();
+            for v in [[1.0, 0.0, 0.0], [0.05, -0.001, 0.002], [-3.0, 7.0, 0.5]] {
+                assert!(close(mat_t_vec(&m, v), q.rotate_inv(v), 1e-15), "{q:?} {v:?}");
+                assert!(
+                    close(mat_vec(&m, v), q.conjugate().rotate_inv(v), 1e-15),
+                    "{q:?} {v:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn rotation_vector_matches_the_reference_formula() {
+        for q in sample_quats() {
+            let (fast, slow) = (q.to_rotation_vector(), rotation_vector_reference(q));
+            // The reference's 1 − w² loses digits for tiny angles; the fast form does not.
+            assert!(close(fast, slow, 1e-8), "{q:?}: {fast:?} vs {slow:?}");
+        }
+    }
+
+    #[test]
+    fn to_pos_x_matches_the_reference_formula() {
+        for v in [
+            [1.0, 0.3, -0.4],
+            [0.05, 0.0001, 0.0002],
+            [0.05, 0.003, -0.0001],
+            [0.2, -0.5, 0.1],
+            [-0.3, 0.2, 0.1],
+            [-1.0, 1e-6, 0.0],
+            [0.0, 1.0, 0.0],
+            [-1.0, 0.0, 0.0],
+        ] {
+            let (fast, slow) = (
+                Quat::from_angle_to_pos_x(v),
+                Quat::from_angle_to_pos_x_reference(v),
+            );
+            let d = [fast.w - slow.w, fast.y - slow.y, fast.z - slow.z];
+            assert!(fast.x == 0.0 && length(d) < 1e-9, "{v:?}: {fast:?} vs {slow:?}");
+        }
+        assert!(ANTIPARALLEL_COS == (PI_MACRO - DISCARD_ANGLE_RAD).cos());
+    }
 
     #[test]
     fn rotation_vector_round_trip() {

@@ -2,9 +2,9 @@
 //! forces, contact forces, then a symplectic Euler step of every voxel, then statistics and trace.
 
 use crate::engine::actuation::Actuation;
-use crate::engine::bond::{self, AngleThresholds, BondMemory, BondOutput};
+use crate::engine::bond::{self, AngleThresholds, BondCoeffs, BondMemory, BondOutput, End};
 use crate::engine::collision::{ContactRule, Contacts};
-use crate::engine::math::{Quat, V3};
+use crate::engine::math::{Quat, M3, M3_IDENTITY, V3};
 use crate::engine::outcome::{SimOutcome, TraceEntry};
 use crate::engine::topology::{Topology, NO_BOND, SLOTS};
 use crate::settings::{SimSettings, TipRule};
@@ -17,6 +17,8 @@ struct VoxelState {
     pos: Vec<V3>,
     lin_mom: Vec<V3>,
     angle: Vec<Quat>,
+    /// Rotation matrix of `angle`, built once per step for the bonds that read it.
+    rot: Vec<M3>,
     ang_mom: Vec<V3>,
     vel: Vec<V3>,
     scale: Vec<f64>,
@@ -35,10 +37,16 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
         pos: topo.nominal_pos.clone(),
         lin_mom: vec![[0.0; 3]; n],
         angle: vec![Quat::IDENTITY; n],
+        rot: vec![M3_IDENTITY; n],
         ang_mom: vec![[0.0; 3]; n],
         vel: vec![[0.0; 3]; n],
         scale: topo.nominal_size.clone(),
     };
+    let coeffs: Vec<BondCoeffs> = topo
+        .bond_kinds
+        .iter()
+        .map(|c| BondCoeffs::new(c, s.bond_damping_z, topo.dt))
+        .collect();
     let mut memory = vec![BondMemory::default(); topo.bonds.len()];
     let mut forces = vec![BondOutput::default(); topo.bonds.len()];
     let mut contacts = Contacts::default();
@@ -73,25 +81,28 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
             }
         }
         // 3. Permanent bonds, then the divergence check.
-        let damping = (dt_prev != 0.0).then(|| (0.5 * s.bond_damping_z, 1.0 / dt_prev));
-        for (b, c) in topo.bonds.iter().enumerate() {
-            let (i, j) = (c.v1 as usize, c.v2 as usize);
-            let out = bond::update(
-                c,
-                &mut memory[b],
+        // dt_prev is 0 only in step 1, and then dt_prev = dt: the coefficients use dt.
+        let damping = dt_prev != 0.0;
+        let end = |v: usize| End {
+            pos: st.pos[v],
+            angle: st.angle[v],
+            rot: &st.rot[v],
+            scale: st.scale[v],
+        };
+        for ((b, mem), out) in topo.bonds.iter().zip(&mut memory).zip(&mut forces) {
+            let strain = bond::update(
+                b.axis,
+                &coeffs[b.kind as usize],
+                mem,
                 thresholds,
-                st.pos[i],
-                st.pos[j],
-                st.angle[i],
-                st.angle[j],
-                st.scale[i],
-                st.scale[j],
+                end(b.v1 as usize),
+                end(b.v2 as usize),
                 damping,
+                out,
             );
-            if out.strain > s.max_strain || !out.strain.is_finite() {
+            if strain > s.max_strain || !strain.is_finite() {
                 diverged = true;
             }
-            forces[b] = out;
         }
         if diverged {
             break;
@@ -188,6 +199,7 @@ fn euler_step(
         st.pos[v] = topo.nominal_pos[v];
         st.ang_mom[v] = [0.0; 3];
         st.angle[v] = Quat::IDENTITY;
+        st.rot[v] = M3_IDENTITY;
         return;
     }
     let slots = &topo.slots[v];
@@ -279,9 +291,11 @@ fn euler_step(
     let q = Quat::new(q.w + d.w, q.x + d.x, q.y + d.y, q.z + d.z).normalize_fast();
     if fixed & 56 == 56 {
         st.angle[v] = Quat::IDENTITY;
+        st.rot[v] = M3_IDENTITY;
         st.ang_mom[v] = [0.0; 3];
     } else {
         st.angle[v] = q;
+        st.rot[v] = q.sandwich_matrix();
         st.ang_mom[v] = h;
     }
 }

@@ -46,14 +46,27 @@ impl Axis {
     }
 }
 
-/// Constants of one permanent bond (`CVX_Bond::LinkVoxels` / `UpdateConstants`).
-#[derive(Clone, Debug)]
-pub struct BondConst {
+/// One permanent bond: its two voxels, its lattice axis and the index of its constants in
+/// [`Topology::bond_kinds`].
+///
+/// Bond constants depend only on the two voxels' materials (every voxel has the same nominal
+/// size), so a morphology has a handful of distinct constant sets however many bonds it has.
+/// Sharing them keeps the per-bond record at 16 bytes, and the bond loop's constants in L1.
+#[derive(Clone, Copy, Debug)]
+pub struct Bond {
     /// Voxel on the negative side.
     pub v1: u32,
     /// Voxel on the positive side.
     pub v2: u32,
     pub axis: Axis,
+    /// Index into [`Topology::bond_kinds`].
+    pub kind: u32,
+}
+
+/// Constants of a permanent bond (`CVX_Bond::LinkVoxels` / `UpdateConstants`), shared by every
+/// bond between the same ordered pair of materials.
+#[derive(Clone, Debug)]
+pub struct BondConst {
     /// F₂ = −F₁ exactly: a homogeneous bond (same material and modulus), or one whose two
     /// voxels have equal moduli and masses, where the reference's separate F₂ terms round to
     /// the same bits as −F₁ (so computing them is skipped).
@@ -141,7 +154,9 @@ pub struct Topology {
     pub ext_torque: Vec<V3>,
     /// Bond index per slot (+x, −x, +y, −y, +z, −z), [`NO_BOND`] if none.
     pub slots: Vec<[u32; SLOTS]>,
-    pub bonds: Vec<BondConst>,
+    pub bonds: Vec<Bond>,
+    /// The distinct bond constant sets, indexed by [`Bond::kind`].
+    pub bond_kinds: Vec<BondConst>,
     /// Voxels with at least one empty bond slot, in index order.
     pub surface: Vec<u32>,
     /// Voxels within ⌊1.5·H⌋ bond hops of each voxel (itself included), sorted; CSR layout.
@@ -180,6 +195,7 @@ impl Topology {
             ext_torque: Vec::new(),
             slots: Vec::new(),
             bonds: Vec::new(),
+            bond_kinds: Vec::new(),
             surface: Vec::new(),
             nearby_start: Vec::new(),
             nearby: Vec::new(),
@@ -255,6 +271,8 @@ impl Topology {
         }
 
         // Permanent bonds: +x, +y, +z neighbour of each voxel, none between two fixed voxels.
+        // Kinds are numbered in order of first appearance, keyed by the ordered material pair.
+        let mut kinds: std::collections::BTreeMap<(u8, u8), u32> = Default::default();
         for v in 0..n {
             let [x, y, z] = t.coords[v];
             let neighbours = [
@@ -275,8 +293,23 @@ impl Topology {
                     continue;
                 }
                 let b = t.bonds.len() as u32;
-                let bond = make_bond(&t, &inertia, &first_moment, v, w, axis, m);
-                t.bonds.push(bond);
+                let materials = (m.cells[t.lattice_index[v]], m.cells[t.lattice_index[w]]);
+                let kind = match kinds.get(&materials) {
+                    Some(&kind) => kind,
+                    None => {
+                        let kind = t.bond_kinds.len() as u32;
+                        let constants = bond_constants(&t, &inertia, &first_moment, v, w, m);
+                        t.bond_kinds.push(constants);
+                        kinds.insert(materials, kind);
+                        kind
+                    }
+                };
+                t.bonds.push(Bond {
+                    v1: v as u32,
+                    v2: w as u32,
+                    axis,
+                    kind,
+                });
                 let (s1, s2) = match axis {
                     Axis::X => (0, 1),
                     Axis::Y => (2, 3),
@@ -336,7 +369,7 @@ impl Topology {
             }
         } else {
             for b in &t.bonds {
-                let a1 = b.a1;
+                let a1 = t.bond_kinds[b.kind as usize].a1;
                 for v in [b.v1, b.v2] {
                     let f2 = a1 / t.mass[v as usize];
                     if f2 > max_freq2 {
@@ -387,13 +420,13 @@ impl Topology {
     }
 }
 
-fn make_bond(
+/// The constants of a bond from voxel `v` to voxel `w` (they depend only on the two materials).
+fn bond_constants(
     t: &Topology,
     inertia: &[f64],
     first_moment: &[f64],
     v: usize,
     w: usize,
-    axis: Axis,
     m: &Morphology,
 ) -> BondConst {
     let mix = t.mix(v, w);
@@ -428,9 +461,6 @@ fn make_bond(
     let same_damping =
         d(a1, m1) == d(a1, m2) && d(b1y, m1) == d(b1y, m2) && d(b2y, fm1) == d(b2y, fm2);
     BondConst {
-        v1: v as u32,
-        v2: w as u32,
-        axis,
         symmetric: homogeneous || (same_stress && same_damping),
         e1_f32: t.e_mod[v] as f32 as f64,
         e2_f32: t.e_mod[w] as f32 as f64,
