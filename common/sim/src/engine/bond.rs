@@ -19,7 +19,7 @@
 //! one effective axial stiffness.
 
 use crate::engine::math::{
-    length, mat_t_vec, mat_vec, sub, Quat, HYSTERESIS_FACTOR, M3, SMALL_ANGLE_RAD, V3,
+    length, mat_t_vec, mat_vec, sub, Quat, HYSTERESIS_FACTOR, M3, M3_IDENTITY, SMALL_ANGLE_RAD, V3,
 };
 use crate::engine::topology::{Axis, BondConst};
 
@@ -115,24 +115,43 @@ impl Default for BondMemory {
     }
 }
 
-/// What one bond update produces, in world axes.
+/// What one bond update produces, in world axes: the force and moment on voxel 1 (index 0)
+/// and voxel 2 (index 1).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BondOutput {
-    pub force1: V3,
-    pub force2: V3,
-    pub moment1: V3,
-    pub moment2: V3,
+    pub force: [V3; 2],
+    pub moment: [V3; 2],
 }
 
-/// The pose of one end voxel of a bond.
+/// A voxel's orientation as the bonds read it: the quaternion and its rotation matrix, built
+/// once per voxel and step rather than once per bond end.
+#[derive(Clone, Copy, Debug)]
+pub struct Orientation {
+    pub q: Quat,
+    /// [`Quat::sandwich_matrix`] of `q`.
+    pub rot: M3,
+}
+
+impl Orientation {
+    pub const IDENTITY: Orientation = Orientation {
+        q: Quat::IDENTITY,
+        rot: M3_IDENTITY,
+    };
+
+    pub fn new(q: Quat) -> Self {
+        Orientation {
+            q,
+            rot: q.sandwich_matrix(),
+        }
+    }
+}
+
+/// One end voxel of a bond.
 #[derive(Clone, Copy, Debug)]
 pub struct End<'a> {
     /// Position, in m.
     pub pos: V3,
-    /// Orientation.
-    pub angle: Quat,
-    /// Rotation matrix of `angle` ([`Quat::sandwich_matrix`]).
-    pub rot: &'a M3,
+    pub orient: &'a Orientation,
     /// Current size, in m.
     pub scale: f64,
 }
@@ -143,13 +162,14 @@ fn relabel(axis: Axis, q: Quat) -> Quat {
     Quat { w: q.w, x, y, z }
 }
 
-/// Compute one bond into `out` and return its strain Δ_x/L_b (the divergence test reads it).
-/// `damping` is false in step 1, where the reference's dt is still 0 and it skips damping.
+/// Compute one bond along axis `Axis::ALL[A]` into `out` and return its strain Δ_x/L_b (the
+/// divergence test reads it). The axis is a constant so that the relabelling compiles to
+/// register moves. `damping` is false in step 1, where the reference's dt is still 0 and it
+/// skips damping.
 // `!(w > threshold)` must also be true for NaN, as in the reference.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
-#[inline]
-pub fn update(
-    axis: Axis,
+#[inline(always)]
+pub fn update<const A: usize>(
     k: &BondCoeffs,
     mem: &mut BondMemory,
     thresholds: AngleThresholds,
@@ -158,9 +178,13 @@ pub fn update(
     damping: bool,
     out: &mut BondOutput,
 ) -> f64 {
+    let axis = Axis::ALL[A];
     let d = sub(e2.pos, e1.pos);
-    let aligned = axis.to_x(mat_t_vec(e1.rot, d));
-    let new_ang2 = relabel(axis, e1.angle.conjugate().mul(e2.angle));
+    // B = S₁·Pᵀ takes bond-frame vectors to world axes; row i of B is P applied to row i of S₁.
+    let s1 = &e1.orient.rot;
+    let back: M3 = [axis.to_x(s1[0]), axis.to_x(s1[1]), axis.to_x(s1[2])];
+    let aligned = mat_t_vec(&back, d);
+    let new_ang2 = relabel(axis, e1.orient.q.conjugate().mul(e2.orient.q));
     let nom_distance = (e1.scale + e2.scale) * 0.5;
 
     let small_turn = (aligned[2].abs() + aligned[1].abs()) / aligned[0];
@@ -182,21 +206,27 @@ pub fn update(
         changed = true;
     }
 
-    // Δ, θ₁, θ₂ in the bond frame, and the large-angle alignment (None: small angle, R = q₁*).
-    let (pos2, angle1, angle2, align) = if mem.small_angle {
+    // Δ, θ₁, θ₂ in the bond frame, and the matrix from the bond frame to world axes.
+    let (pos2, angle1, angle2, to_world) = if mem.small_angle {
         (
             [aligned[0] - nom_distance, aligned[1], aligned[2]],
             [0.0; 3],
             new_ang2.to_rotation_vector(),
-            None,
+            back,
         )
     } else {
+        // R = Q·q₁*: world = B·S_Qᵀ·local, so row i of the matrix is S_Q·(row i of B).
         let to_x = Quat::from_angle_to_pos_x(aligned);
+        let s_q = to_x.sandwich_matrix();
         (
             [length(d) - nom_distance, 0.0, 0.0],
             to_x.to_rotation_vector(),
             to_x.mul(new_ang2).to_rotation_vector(),
-            Some(to_x.sandwich_matrix()),
+            [
+                mat_vec(&s_q, back[0]),
+                mat_vec(&s_q, back[1]),
+                mat_vec(&s_q, back[2]),
+            ],
         )
     };
 
@@ -246,23 +276,16 @@ pub fn update(
         mem.last_angle2 = angle2;
     }
 
-    // Back to world axes: S₁ · Pᵀ · (S_Qᵀ ·) f.
-    let to_world = |f: V3| -> V3 {
-        let f = match &align {
-            Some(s) => mat_t_vec(s, f),
-            None => f,
-        };
-        mat_vec(e1.rot, axis.back_from_x(f))
-    };
-    let f1 = to_world(f1);
-    out.force2 = if k.symmetric {
-        [-f1[0], -f1[1], -f1[2]]
-    } else {
-        to_world(f2)
-    };
-    out.force1 = f1;
-    out.moment1 = to_world(m1);
-    out.moment2 = to_world(m2);
+    let f1 = mat_vec(&to_world, f1);
+    out.force = [
+        f1,
+        if k.symmetric {
+            [-f1[0], -f1[1], -f1[2]]
+        } else {
+            mat_vec(&to_world, f2)
+        },
+    ];
+    out.moment = [mat_vec(&to_world, m1), mat_vec(&to_world, m2)];
     strain
 }
 

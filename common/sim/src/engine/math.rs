@@ -337,7 +337,11 @@ mod tests {
         } else {
             let a = w.acos();
             let inv = 1.0 / square_length.sqrt();
-            [q.x * 2.0 * a * inv, q.y * 2.0 * a * inv, q.z * 2.0 * a * inv]
+            [
+                q.x * 2.0 * a * inv,
+                q.y * 2.0 * a * inv,
+                q.z * 2.0 * a * inv,
+            ]
         }
     }
 
@@ -368,7 +372,10 @@ mod tests {
         for q in sample_quats() {
             let m = q.sandwich_matrix();
             for v in [[1.0, 0.0, 0.0], [0.05, -0.001, 0.002], [-3.0, 7.0, 0.5]] {
-                assert!(close(mat_t_vec(&m, v), q.rotate_inv(v), 1e-15), "{q:?} {v:?}");
+                assert!(
+                    close(mat_t_vec(&m, v), q.rotate_inv(v), 1e-15),
+                    "{q:?} {v:?}"
+                );
                 assert!(
                     close(mat_vec(&m, v), q.conjugate().rotate_inv(v), 1e-15),
                     "{q:?} {v:?}"
@@ -403,7 +410,10 @@ mod tests {
                 Quat::from_angle_to_pos_x_reference(v),
             );
             let d = [fast.w - slow.w, fast.y - slow.y, fast.z - slow.z];
-            assert!(fast.x == 0.0 && length(d) < 1e-9, "{v:?}: {fast:?} vs {slow:?}");
+            assert!(
+                fast.x == 0.0 && length(d) < 1e-9,
+                "{v:?}: {fast:?} vs {slow:?}"
+            );
         }
         assert!(ANTIPARALLEL_COS == (PI_MACRO - DISCARD_ANGLE_RAD).cos());
     }

@@ -2,26 +2,70 @@
 //! forces, contact forces, then a symplectic Euler step of every voxel, then statistics and trace.
 
 use crate::engine::actuation::Actuation;
-use crate::engine::bond::{self, AngleThresholds, BondCoeffs, BondMemory, BondOutput, End};
+use crate::engine::bond::{
+    self, AngleThresholds, BondCoeffs, BondMemory, BondOutput, End, Orientation,
+};
 use crate::engine::collision::{ContactRule, Contacts};
-use crate::engine::math::{Quat, M3, M3_IDENTITY, V3};
+use crate::engine::math::{Quat, V3};
 use crate::engine::outcome::{SimOutcome, TraceEntry};
-use crate::engine::topology::{Topology, NO_BOND, SLOTS};
+use crate::engine::topology::{Bond, Topology};
 use crate::settings::{SimSettings, TipRule};
 
 /// The reference initialises its rebuild accumulator to `FLT_MAX`, forcing a rebuild in step 1.
 const REBUILD_ACCUMULATOR_START: f64 = f32::MAX as f64;
 
-/// Per-run voxel state, one array per quantity.
+/// Per-run voxel state, one array per quantity (the orientation keeps the quaternion and its
+/// matrix together because every bond end reads both).
 struct VoxelState {
     pos: Vec<V3>,
     lin_mom: Vec<V3>,
-    angle: Vec<Quat>,
-    /// Rotation matrix of `angle`, built once per step for the bonds that read it.
-    rot: Vec<M3>,
+    orient: Vec<Orientation>,
     ang_mom: Vec<V3>,
     vel: Vec<V3>,
     scale: Vec<f64>,
+}
+
+/// What the bond pass reads: the voxel state and the per-run constants.
+struct BondPass<'a> {
+    coeffs: &'a [BondCoeffs],
+    thresholds: AngleThresholds,
+    pos: &'a [V3],
+    orient: &'a [Orientation],
+    scale: &'a [f64],
+    damping: bool,
+    max_strain: f64,
+}
+
+impl BondPass<'_> {
+    /// Update the bonds along axis `Axis::ALL[A]`; true if one of them diverged.
+    fn run<const A: usize>(
+        &self,
+        bonds: &[Bond],
+        memory: &mut [BondMemory],
+        out: &mut [BondOutput],
+    ) -> bool {
+        let mut diverged = false;
+        for ((b, mem), out) in bonds.iter().zip(memory).zip(out) {
+            let end = |v: u32| End {
+                pos: self.pos[v as usize],
+                orient: &self.orient[v as usize],
+                scale: self.scale[v as usize],
+            };
+            let strain = bond::update::<A>(
+                &self.coeffs[b.kind as usize],
+                mem,
+                self.thresholds,
+                end(b.v1),
+                end(b.v2),
+                self.damping,
+                out,
+            );
+            if strain > self.max_strain || !strain.is_finite() {
+                diverged = true;
+            }
+        }
+        diverged
+    }
 }
 
 /// Run `steps` steps of one phase field (already validated).
@@ -36,8 +80,7 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
     let mut st = VoxelState {
         pos: topo.nominal_pos.clone(),
         lin_mom: vec![[0.0; 3]; n],
-        angle: vec![Quat::IDENTITY; n],
-        rot: vec![M3_IDENTITY; n],
+        orient: vec![Orientation::IDENTITY; n],
         ang_mom: vec![[0.0; 3]; n],
         vel: vec![[0.0; 3]; n],
         scale: topo.nominal_size.clone(),
@@ -48,7 +91,8 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
         .map(|c| BondCoeffs::new(c, s.bond_damping_z, topo.dt))
         .collect();
     let mut memory = vec![BondMemory::default(); topo.bonds.len()];
-    let mut forces = vec![BondOutput::default(); topo.bonds.len()];
+    // One more output than bonds: the zero that empty slots gather (`Topology::gather_slots`).
+    let mut forces = vec![BondOutput::default(); topo.bonds.len() + 1];
     let mut contacts = Contacts::default();
     let rule = ContactRule {
         model: s.contact_model,
@@ -81,29 +125,24 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
             }
         }
         // 3. Permanent bonds, then the divergence check.
-        // dt_prev is 0 only in step 1, and then dt_prev = dt: the coefficients use dt.
-        let damping = dt_prev != 0.0;
-        let end = |v: usize| End {
-            pos: st.pos[v],
-            angle: st.angle[v],
-            rot: &st.rot[v],
-            scale: st.scale[v],
+        let pass = BondPass {
+            coeffs: &coeffs,
+            thresholds,
+            pos: &st.pos,
+            orient: &st.orient,
+            scale: &st.scale,
+            // dt_prev is 0 only in step 1, and then dt_prev = dt: the coefficients use dt.
+            damping: dt_prev != 0.0,
+            max_strain: s.max_strain,
         };
-        for ((b, mem), out) in topo.bonds.iter().zip(&mut memory).zip(&mut forces) {
-            let strain = bond::update(
-                b.axis,
-                &coeffs[b.kind as usize],
-                mem,
-                thresholds,
-                end(b.v1 as usize),
-                end(b.v2 as usize),
-                damping,
-                out,
-            );
-            if strain > s.max_strain || !strain.is_finite() {
-                diverged = true;
-            }
-        }
+        let [x0, y0, z0, end] = topo.bond_axis_start;
+        let (mem_x, rest) = memory.split_at_mut(y0 - x0);
+        let (mem_y, mem_z) = rest.split_at_mut(z0 - y0);
+        let (out_x, rest) = forces[..end].split_at_mut(y0 - x0);
+        let (out_y, out_z) = rest.split_at_mut(z0 - y0);
+        diverged |= pass.run::<0>(&topo.bonds[x0..y0], mem_x, out_x);
+        diverged |= pass.run::<1>(&topo.bonds[y0..z0], mem_y, out_y);
+        diverged |= pass.run::<2>(&topo.bonds[z0..end], mem_z, out_z);
         if diverged {
             break;
         }
@@ -198,26 +237,22 @@ fn euler_step(
         st.lin_mom[v] = [0.0; 3];
         st.pos[v] = topo.nominal_pos[v];
         st.ang_mom[v] = [0.0; 3];
-        st.angle[v] = Quat::IDENTITY;
-        st.rot[v] = M3_IDENTITY;
+        st.orient[v] = Orientation::IDENTITY;
         return;
     }
-    let slots = &topo.slots[v];
     // Force: slow damping to ground, bonds in slot order, contacts, gravity, external, drag.
+    // Moments enter with a minus sign (`CalcTotalMoment`). An odd slot (−x, −y, −z) means the
+    // voxel is voxel 2 of that bond; an empty slot reads the always-zero output.
     let vel = st.vel[v];
     let zs = -s.slow_damping_z;
     let c = topo.slow_lin[v];
     let mut f = [zs * vel[0] * c, zs * vel[1] * c, zs * vel[2] * c];
-    for (slot, &b) in slots.iter().enumerate().take(SLOTS) {
-        if b == NO_BOND {
-            continue;
-        }
-        let bf = if slot % 2 == 1 {
-            forces[b as usize].force2
-        } else {
-            forces[b as usize].force1
-        };
+    let mut m = [0.0f64; 3];
+    for (slot, &b) in topo.gather_slots[v].iter().enumerate() {
+        let out = &forces[b as usize];
+        let (bf, bm) = (out.force[slot & 1], out.moment[slot & 1]);
         f = [f[0] + bf[0], f[1] + bf[1], f[2] + bf[2]];
+        m = [m[0] - bm[0], m[1] - bm[1], m[2] - bm[2]];
     }
     if s.self_collision {
         contacts.add_voxel_force(v, &mut f);
@@ -256,19 +291,7 @@ fn euler_step(
     st.pos[v] = x;
     st.lin_mom[v] = p;
 
-    // Rotation: moments enter with a minus sign (`CalcTotalMoment`).
-    let mut m = [0.0f64; 3];
-    for (slot, &b) in slots.iter().enumerate().take(SLOTS) {
-        if b == NO_BOND {
-            continue;
-        }
-        let bm = if slot % 2 == 1 {
-            forces[b as usize].moment2
-        } else {
-            forces[b as usize].moment1
-        };
-        m = [m[0] - bm[0], m[1] - bm[1], m[2] - bm[2]];
-    }
+    // Rotation.
     let torque = topo.ext_torque[v];
     m = [m[0] + torque[0], m[1] + torque[1], m[2] + torque[2]];
     for (a, component) in m.iter_mut().enumerate() {
@@ -285,17 +308,15 @@ fn euler_step(
     ];
     let ii = topo.inertia_inv[v];
     let w = [h[0] * ii, h[1] * ii, h[2] * ii];
-    let q = st.angle[v];
+    let q = st.orient[v].q;
     let spin = Quat::new(0.0 * 0.5, w[0] * 0.5, w[1] * 0.5, w[2] * 0.5).mul(q);
     let d = spin.scaled(dt);
     let q = Quat::new(q.w + d.w, q.x + d.x, q.y + d.y, q.z + d.z).normalize_fast();
     if fixed & 56 == 56 {
-        st.angle[v] = Quat::IDENTITY;
-        st.rot[v] = M3_IDENTITY;
+        st.orient[v] = Orientation::IDENTITY;
         st.ang_mom[v] = [0.0; 3];
     } else {
-        st.angle[v] = q;
-        st.rot[v] = q.sandwich_matrix();
+        st.orient[v] = Orientation::new(q);
         st.ang_mom[v] = h;
     }
 }

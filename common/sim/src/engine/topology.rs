@@ -25,6 +25,8 @@ pub enum Axis {
 }
 
 impl Axis {
+    /// The three axes in slot (and bond storage) order.
+    pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
     /// Relabel a vector so that the bond axis becomes +x (`ToXDirBond`).
     #[inline]
     pub fn to_x(self, v: V3) -> V3 {
@@ -34,31 +36,21 @@ impl Axis {
             Axis::Z => [v[2], v[1], -v[0]],
         }
     }
-
-    /// Undo [`Axis::to_x`] (`ToOrigDirBond`).
-    #[inline]
-    pub fn back_from_x(self, v: V3) -> V3 {
-        match self {
-            Axis::X => v,
-            Axis::Y => [-v[1], v[0], v[2]],
-            Axis::Z => [-v[2], v[1], v[0]],
-        }
-    }
 }
 
-/// One permanent bond: its two voxels, its lattice axis and the index of its constants in
+/// One permanent bond: its two voxels and the index of its constants in
 /// [`Topology::bond_kinds`].
 ///
 /// Bond constants depend only on the two voxels' materials (every voxel has the same nominal
 /// size), so a morphology has a handful of distinct constant sets however many bonds it has.
-/// Sharing them keeps the per-bond record at 16 bytes, and the bond loop's constants in L1.
+/// Sharing them keeps the per-bond record at 12 bytes, and the bond loop's constants in L1.
 #[derive(Clone, Copy, Debug)]
 pub struct Bond {
     /// Voxel on the negative side.
     pub v1: u32,
-    /// Voxel on the positive side.
+    /// Voxel on the positive side (its axis is given by the storage order, see
+    /// [`Topology::bond_axis_start`]).
     pub v2: u32,
-    pub axis: Axis,
     /// Index into [`Topology::bond_kinds`].
     pub kind: u32,
 }
@@ -154,7 +146,12 @@ pub struct Topology {
     pub ext_torque: Vec<V3>,
     /// Bond index per slot (+x, −x, +y, −y, +z, −z), [`NO_BOND`] if none.
     pub slots: Vec<[u32; SLOTS]>,
+    /// [`Topology::slots`] with every empty slot pointing at index `bonds.len()`, where the
+    /// bond loop keeps an output that is always zero: the force sum then needs no branch.
+    pub gather_slots: Vec<[u32; SLOTS]>,
+    /// Bonds, axis by axis: those along axis `a` are `bonds[bond_axis_start[a]..bond_axis_start[a + 1]]`.
     pub bonds: Vec<Bond>,
+    pub bond_axis_start: [usize; 4],
     /// The distinct bond constant sets, indexed by [`Bond::kind`].
     pub bond_kinds: Vec<BondConst>,
     /// Voxels with at least one empty bond slot, in index order.
@@ -194,7 +191,9 @@ impl Topology {
             ext_force: Vec::new(),
             ext_torque: Vec::new(),
             slots: Vec::new(),
+            gather_slots: Vec::new(),
             bonds: Vec::new(),
+            bond_axis_start: [0; 4],
             bond_kinds: Vec::new(),
             surface: Vec::new(),
             nearby_start: Vec::new(),
@@ -271,16 +270,20 @@ impl Topology {
         }
 
         // Permanent bonds: +x, +y, +z neighbour of each voxel, none between two fixed voxels.
+        // They are stored axis by axis (all x bonds, then y, then z) so that the bond loop can
+        // run once per axis with the axis relabelling fixed at compile time; bond order has no
+        // other effect (each bond writes only its own output).
         // Kinds are numbered in order of first appearance, keyed by the ordered material pair.
         let mut kinds: std::collections::BTreeMap<(u8, u8), u32> = Default::default();
-        for v in 0..n {
-            let [x, y, z] = t.coords[v];
-            let neighbours = [
-                (Axis::X, x + 1 < nx as i32, [x + 1, y, z]),
-                (Axis::Y, y + 1 < ny as i32, [x, y + 1, z]),
-                (Axis::Z, z + 1 < nz as i32, [x, y, z + 1]),
-            ];
-            for (axis, inside, c) in neighbours {
+        for (a, axis) in Axis::ALL.into_iter().enumerate() {
+            t.bond_axis_start[a] = t.bonds.len();
+            for v in 0..n {
+                let [x, y, z] = t.coords[v];
+                let (inside, c) = match axis {
+                    Axis::X => (x + 1 < nx as i32, [x + 1, y, z]),
+                    Axis::Y => (y + 1 < ny as i32, [x, y + 1, z]),
+                    Axis::Z => (z + 1 < nz as i32, [x, y, z + 1]),
+                };
                 if !inside {
                     continue;
                 }
@@ -307,7 +310,6 @@ impl Topology {
                 t.bonds.push(Bond {
                     v1: v as u32,
                     v2: w as u32,
-                    axis,
                     kind,
                 });
                 let (s1, s2) = match axis {
@@ -319,6 +321,13 @@ impl Topology {
                 t.slots[w][s2] = b;
             }
         }
+        t.bond_axis_start[3] = t.bonds.len();
+        let zero_output = t.bonds.len() as u32;
+        t.gather_slots = t
+            .slots
+            .iter()
+            .map(|slots| slots.map(|b| if b == NO_BOND { zero_output } else { b }))
+            .collect();
 
         // Surface voxels and nearby lists (breadth-first over permanent bonds).
         let hops = (settings.collision_horizon * 1.5) as usize;
