@@ -25,6 +25,8 @@ pub enum Axis {
 }
 
 impl Axis {
+    /// The three axes in slot (and bond storage) order.
+    pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
     /// Relabel a vector so that the bond axis becomes +x (`ToXDirBond`).
     #[inline]
     pub fn to_x(self, v: V3) -> V3 {
@@ -34,28 +36,33 @@ impl Axis {
             Axis::Z => [v[2], v[1], -v[0]],
         }
     }
-
-    /// Undo [`Axis::to_x`] (`ToOrigDirBond`).
-    #[inline]
-    pub fn back_from_x(self, v: V3) -> V3 {
-        match self {
-            Axis::X => v,
-            Axis::Y => [-v[1], v[0], v[2]],
-            Axis::Z => [-v[2], v[1], v[0]],
-        }
-    }
 }
 
-/// Constants of one permanent bond (`CVX_Bond::LinkVoxels` / `UpdateConstants`).
-#[derive(Clone, Debug)]
-pub struct BondConst {
+/// One permanent bond: its two voxels and the index of its constants in
+/// [`Topology::bond_kinds`].
+///
+/// Bond constants depend only on the two voxels' materials (every voxel has the same nominal
+/// size), so a morphology has a handful of distinct constant sets however many bonds it has.
+/// Sharing them keeps the per-bond record at 12 bytes, and the bond loop's constants in L1.
+#[derive(Clone, Copy, Debug)]
+pub struct Bond {
     /// Voxel on the negative side.
     pub v1: u32,
-    /// Voxel on the positive side.
+    /// Voxel on the positive side (its axis is given by the storage order, see
+    /// [`Topology::bond_axis_start`]).
     pub v2: u32,
-    pub axis: Axis,
-    /// Same material and same modulus: F₂ = −F₁ without separate damping terms.
-    pub homogeneous: bool,
+    /// Index into [`Topology::bond_kinds`].
+    pub kind: u32,
+}
+
+/// Constants of a permanent bond (`CVX_Bond::LinkVoxels` / `UpdateConstants`), shared by every
+/// bond between the same ordered pair of materials.
+#[derive(Clone, Debug)]
+pub struct BondConst {
+    /// F₂ = −F₁ exactly: a homogeneous bond (same material and modulus), or one whose two
+    /// voxels have equal moduli and masses, where the reference's separate F₂ terms round to
+    /// the same bits as −F₁ (so computing them is skipped).
+    pub symmetric: bool,
     /// Moduli of the two voxels as `float` (the material model's argument), in Pa.
     pub e1_f32: f64,
     pub e2_f32: f64,
@@ -65,30 +72,20 @@ pub struct BondConst {
     pub cs_area_sum: f64,
     /// Axial stiffness a1 = E·A/L, in N/m.
     pub a1: f64,
+    /// Torsion a2 = G·J/L, in N·m/rad.
     pub a2: f64,
-    pub b1y: f64,
-    pub b1z: f64,
-    pub b2y: f64,
-    pub b2z: f64,
-    pub b3y: f64,
-    pub b3z: f64,
-    /// Damping factors 2√(k·M) for the stiffness/mass pairs of `AddDampForces`.
-    pub d_a1_m1: f64,
-    pub d_a1_m2: f64,
-    pub d_a2_i1: f64,
-    pub d_a2_i2: f64,
-    pub d_b1y_m1: f64,
-    pub d_b1y_m2: f64,
-    pub d_b1z_m1: f64,
-    pub d_b1z_m2: f64,
-    pub d_b2y_fm1: f64,
-    pub d_b2y_fm2: f64,
-    pub d_b2z_fm1: f64,
-    pub d_b2z_fm2: f64,
-    pub d_b3y_i1: f64,
-    pub d_b3y_i2: f64,
-    pub d_b3z_i1: f64,
-    pub d_b3z_i2: f64,
+    /// Lateral stiffness b1 = 12·E·I/L³, in N/m (the same about y and z for cubic voxels).
+    pub b1: f64,
+    /// Bending coupling b2 = 6·E·I/L², in N.
+    pub b2: f64,
+    /// Bending stiffness b3 = 2·E·I/L, in N·m/rad.
+    pub b3: f64,
+    /// Damping factors 2√(k·M) for the stiffness/mass pairs of `AddDampForces` (voxel 1, 2).
+    pub d_a1_m: [f64; 2],
+    pub d_a2_i: [f64; 2],
+    pub d_b1_m: [f64; 2],
+    pub d_b2_fm: [f64; 2],
+    pub d_b3_i: [f64; 2],
 }
 
 /// Material-mixing constants shared by permanent and collision bonds.
@@ -149,7 +146,14 @@ pub struct Topology {
     pub ext_torque: Vec<V3>,
     /// Bond index per slot (+x, −x, +y, −y, +z, −z), [`NO_BOND`] if none.
     pub slots: Vec<[u32; SLOTS]>,
-    pub bonds: Vec<BondConst>,
+    /// [`Topology::slots`] with every empty slot pointing at index `bonds.len()`, where the
+    /// bond loop keeps an output that is always zero: the force sum then needs no branch.
+    pub gather_slots: Vec<[u32; SLOTS]>,
+    /// Bonds, axis by axis: those along axis `a` are `bonds[bond_axis_start[a]..bond_axis_start[a + 1]]`.
+    pub bonds: Vec<Bond>,
+    pub bond_axis_start: [usize; 4],
+    /// The distinct bond constant sets, indexed by [`Bond::kind`].
+    pub bond_kinds: Vec<BondConst>,
     /// Voxels with at least one empty bond slot, in index order.
     pub surface: Vec<u32>,
     /// Voxels within ⌊1.5·H⌋ bond hops of each voxel (itself included), sorted; CSR layout.
@@ -187,7 +191,10 @@ impl Topology {
             ext_force: Vec::new(),
             ext_torque: Vec::new(),
             slots: Vec::new(),
+            gather_slots: Vec::new(),
             bonds: Vec::new(),
+            bond_axis_start: [0; 4],
+            bond_kinds: Vec::new(),
             surface: Vec::new(),
             nearby_start: Vec::new(),
             nearby: Vec::new(),
@@ -263,14 +270,20 @@ impl Topology {
         }
 
         // Permanent bonds: +x, +y, +z neighbour of each voxel, none between two fixed voxels.
-        for v in 0..n {
-            let [x, y, z] = t.coords[v];
-            let neighbours = [
-                (Axis::X, x + 1 < nx as i32, [x + 1, y, z]),
-                (Axis::Y, y + 1 < ny as i32, [x, y + 1, z]),
-                (Axis::Z, z + 1 < nz as i32, [x, y, z + 1]),
-            ];
-            for (axis, inside, c) in neighbours {
+        // They are stored axis by axis (all x bonds, then y, then z) so that the bond loop can
+        // run once per axis with the axis relabelling fixed at compile time; bond order has no
+        // other effect (each bond writes only its own output).
+        // Kinds are numbered in order of first appearance, keyed by the ordered material pair.
+        let mut kinds: std::collections::BTreeMap<(u8, u8), u32> = Default::default();
+        for (a, axis) in Axis::ALL.into_iter().enumerate() {
+            t.bond_axis_start[a] = t.bonds.len();
+            for v in 0..n {
+                let [x, y, z] = t.coords[v];
+                let (inside, c) = match axis {
+                    Axis::X => (x + 1 < nx as i32, [x + 1, y, z]),
+                    Axis::Y => (y + 1 < ny as i32, [x, y + 1, z]),
+                    Axis::Z => (z + 1 < nz as i32, [x, y, z + 1]),
+                };
                 if !inside {
                     continue;
                 }
@@ -283,8 +296,22 @@ impl Topology {
                     continue;
                 }
                 let b = t.bonds.len() as u32;
-                let bond = make_bond(&t, &inertia, &first_moment, v, w, axis, m);
-                t.bonds.push(bond);
+                let materials = (m.cells[t.lattice_index[v]], m.cells[t.lattice_index[w]]);
+                let kind = match kinds.get(&materials) {
+                    Some(&kind) => kind,
+                    None => {
+                        let kind = t.bond_kinds.len() as u32;
+                        let constants = bond_constants(&t, &inertia, &first_moment, v, w, m);
+                        t.bond_kinds.push(constants);
+                        kinds.insert(materials, kind);
+                        kind
+                    }
+                };
+                t.bonds.push(Bond {
+                    v1: v as u32,
+                    v2: w as u32,
+                    kind,
+                });
                 let (s1, s2) = match axis {
                     Axis::X => (0, 1),
                     Axis::Y => (2, 3),
@@ -294,6 +321,13 @@ impl Topology {
                 t.slots[w][s2] = b;
             }
         }
+        t.bond_axis_start[3] = t.bonds.len();
+        let zero_output = t.bonds.len() as u32;
+        t.gather_slots = t
+            .slots
+            .iter()
+            .map(|slots| slots.map(|b| if b == NO_BOND { zero_output } else { b }))
+            .collect();
 
         // Surface voxels and nearby lists (breadth-first over permanent bonds).
         let hops = (settings.collision_horizon * 1.5) as usize;
@@ -344,7 +378,7 @@ impl Topology {
             }
         } else {
             for b in &t.bonds {
-                let a1 = b.a1;
+                let a1 = t.bond_kinds[b.kind as usize].a1;
                 for v in [b.v1, b.v2] {
                     let f2 = a1 / t.mass[v as usize];
                     if f2 > max_freq2 {
@@ -395,13 +429,13 @@ impl Topology {
     }
 }
 
-fn make_bond(
+/// The constants of a bond from voxel `v` to voxel `w` (they depend only on the two materials).
+fn bond_constants(
     t: &Topology,
     inertia: &[f64],
     first_moment: &[f64],
     v: usize,
     w: usize,
-    axis: Axis,
     m: &Morphology,
 ) -> BondConst {
     let mix = t.mix(v, w);
@@ -422,45 +456,35 @@ fn make_bond(
     let b2z = 6.0 * e * iz / (lx * lx);
     let b3y = 2.0 * e * iy / lx;
     let b3z = 2.0 * e * iz / lx;
+    // Cubic voxels: the y and z constants are computed the same way from equal sizes, so they
+    // are bit-identical and one copy serves both axes.
+    debug_assert!(b1y == b1z && b2y == b2z && b3y == b3z);
     let (m1, m2) = (t.mass[v], t.mass[w]);
     let (fm1, fm2) = (first_moment[v], first_moment[w]);
     let (i1, i2) = (inertia[v], inertia[w]);
     let d = |k: f64, mm: f64| 2.0 * (k * mm).sqrt();
     let mat_v = m.cells[t.lattice_index[v]];
     let mat_w = m.cells[t.lattice_index[w]];
+    let homogeneous = mat_v == mat_w && t.e_mod[v] == t.e_mod[w];
+    let same_stress = (t.e_mod[v] as f32) == (t.e_mod[w] as f32);
+    let same_damping =
+        d(a1, m1) == d(a1, m2) && d(b1y, m1) == d(b1y, m2) && d(b2y, fm1) == d(b2y, fm2);
     BondConst {
-        v1: v as u32,
-        v2: w as u32,
-        axis,
-        homogeneous: mat_v == mat_w && t.e_mod[v] == t.e_mod[w],
+        symmetric: homogeneous || (same_stress && same_damping),
         e1_f32: t.e_mod[v] as f32 as f64,
         e2_f32: t.e_mod[w] as f32 as f64,
         length: l,
         cs_area_sum: t.nominal_size[v] * t.nominal_size[v] + t.nominal_size[w] * t.nominal_size[w],
         a1,
         a2,
-        b1y,
-        b1z,
-        b2y,
-        b2z,
-        b3y,
-        b3z,
-        d_a1_m1: d(a1, m1),
-        d_a1_m2: d(a1, m2),
-        d_a2_i1: d(a2, i1),
-        d_a2_i2: d(a2, i2),
-        d_b1y_m1: d(b1y, m1),
-        d_b1y_m2: d(b1y, m2),
-        d_b1z_m1: d(b1z, m1),
-        d_b1z_m2: d(b1z, m2),
-        d_b2y_fm1: d(b2y, fm1),
-        d_b2y_fm2: d(b2y, fm2),
-        d_b2z_fm1: d(b2z, fm1),
-        d_b2z_fm2: d(b2z, fm2),
-        d_b3y_i1: d(b3y, i1),
-        d_b3y_i2: d(b3y, i2),
-        d_b3z_i1: d(b3z, i1),
-        d_b3z_i2: d(b3z, i2),
+        b1: b1y,
+        b2: b2y,
+        b3: b3y,
+        d_a1_m: [d(a1, m1), d(a1, m2)],
+        d_a2_i: [d(a2, i1), d(a2, i2)],
+        d_b1_m: [d(b1y, m1), d(b1y, m2)],
+        d_b2_fm: [d(b2y, fm1), d(b2y, fm2)],
+        d_b3_i: [d(b3y, i1), d(b3y, i2)],
     }
 }
 
