@@ -476,7 +476,11 @@ mod tests {
 
     #[test]
     fn waits_for_a_printed_line() {
-        let mut p = Proc::spawn("echo", Path::new("sh"), ["-c", "echo one >&2; echo two >&2"]);
+        let mut p = Proc::spawn(
+            "echo",
+            Path::new("sh"),
+            ["-c", "echo one >&2; echo two >&2"],
+        );
         assert_eq!(p.wait_for_stderr("tw", TIMEOUT), "two");
         assert!(p.wait(TIMEOUT).success());
         assert_eq!(p.stderr_text(), "one\ntwo");

@@ -47,7 +47,13 @@ fn run_with_fault(out: &Path, fault: Signal) -> RunResult {
 
 fn assert_rows_complete(result: &RunResult) {
     // Every generation has exactly 20 evaluations: nothing lost, nothing counted twice.
-    let header: Vec<&str> = result.generations.lines().next().unwrap().split(',').collect();
+    let header: Vec<&str> = result
+        .generations
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .collect();
     let col = header.iter().position(|c| *c == "evaluations").unwrap();
     for row in result.generations.lines().skip(1) {
         assert_eq!(row.split(',').nth(col), Some("20"), "{row}");

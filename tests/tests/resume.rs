@@ -83,7 +83,11 @@ fn a_terminated_server_stops_after_its_checkpoint_and_resumes() {
     let status = first.wait(TIMEOUT);
     // A graceful stop is not a success: the run is incomplete, and says how to continue it.
     assert_eq!(status.code(), Some(130), "{}", first.stderr_text());
-    assert!(first.stderr_text().contains("--resume"), "{}", first.stderr_text());
+    assert!(
+        first.stderr_text().contains("--resume"),
+        "{}",
+        first.stderr_text()
+    );
     assert!(!dir.join("summary.json").exists());
 
     server("resumed", &resume_args(&dir, &[])).wait_success(TIMEOUT);

@@ -13,13 +13,13 @@ use anyhow::{bail, Context};
 use bha_sim::{Morphology, Profile, SimSettings};
 
 use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
-use bha_server::coordinator::{Coordinator, CoordinatorConfig};
 use crate::input;
 use crate::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
 use crate::run::designer::{AlgorithmKind, Designer, DesignerSettings};
 use crate::run::dir::RunDir;
 use crate::run::progress::Progress;
 use crate::run::session::{morphology_sha256, Ending, Session};
+use bha_server::coordinator::{Coordinator, CoordinatorConfig};
 
 /// The morphology of a run when no `--morphology` is given.
 pub const DEFAULT_MORPHOLOGY: &str = "builtin:bender";
@@ -41,6 +41,7 @@ pub struct Workers {
 }
 
 /// What to run: a new run or the continuation of a stopped one.
+#[allow(clippy::large_enum_variant)] // one value per run, never in a hot loop
 pub enum Start {
     /// A new run in an empty directory.
     New {
@@ -185,7 +186,9 @@ fn validate_workers(args: &EvolveArgs) -> anyhow::Result<Workers> {
     let token = args.token.clone();
     if listen.is_some() {
         match &token {
-            None => bail!("--listen needs --token (or BHA_TOKEN): remote workers must authenticate"),
+            None => {
+                bail!("--listen needs --token (or BHA_TOKEN): remote workers must authenticate")
+            }
             Some(t) if t.trim().is_empty() => bail!("--token: the token is empty"),
             Some(_) => {}
         }

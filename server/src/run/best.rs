@@ -9,9 +9,9 @@ use bha_sim::formats::offsets::write_offsets;
 use bha_sim::formats::vxa::{export_vxa, VxaSettings};
 use bha_worker::TaskGenome;
 
-use crate::output::write_atomic;
 use super::designer::AlgorithmKind;
 use super::session::Session;
+use crate::output::write_atomic;
 
 /// The content of `best_genome.json`.
 #[derive(Serialize)]
@@ -41,7 +41,13 @@ pub fn write_best(session: &Session) -> anyhow::Result<()> {
     write_atomic(&session.dir.best_genome(), text.as_bytes())?;
 
     let vxa_settings = VxaSettings::from_sim(&session.config.simulation);
-    let names = file_names(&session.morphologies.iter().map(|m| m.name.as_str()).collect::<Vec<_>>());
+    let names = file_names(
+        &session
+            .morphologies
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect::<Vec<_>>(),
+    );
     for (morphology, name) in session.morphologies.iter().zip(names) {
         let offsets = session
             .config
@@ -52,8 +58,9 @@ pub fn write_best(session: &Session) -> anyhow::Result<()> {
             &session.dir.best_offsets(name.as_deref()),
             write_offsets(&offsets, morphology.dims).as_bytes(),
         )?;
-        let vxa = export_vxa(morphology, Some(&offsets), &vxa_settings)
-            .with_context(|| format!("export the best controller on {} as .vxa", morphology.name))?;
+        let vxa = export_vxa(morphology, Some(&offsets), &vxa_settings).with_context(|| {
+            format!("export the best controller on {} as .vxa", morphology.name)
+        })?;
         write_atomic(&session.dir.best_vxa(name.as_deref()), vxa.as_bytes())?;
     }
     Ok(())
@@ -70,7 +77,11 @@ fn file_names(names: &[&str]) -> Vec<Option<String>> {
         .enumerate()
         .map(|(i, n)| {
             let shared = names.iter().filter(|m| *m == n).count() > 1;
-            Some(if shared { format!("{i}-{n}") } else { n.to_string() })
+            Some(if shared {
+                format!("{i}-{n}")
+            } else {
+                n.to_string()
+            })
         })
         .collect()
 }

@@ -8,9 +8,9 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use crate::output::write_atomic;
 use super::history::GenerationRow;
 use super::RunError;
+use crate::output::write_atomic;
 
 /// Version of the checkpoint layout; a checkpoint of another version is refused.
 pub const CHECKPOINT_FORMAT: u32 = 1;
@@ -41,8 +41,9 @@ pub struct Checkpoint<S> {
 impl<S: Serialize> Checkpoint<S> {
     /// Writes the checkpoint atomically as JSON.
     pub fn save(&self, path: &Path) -> anyhow::Result<()> {
-        let text = serde_json::to_string(self)
-            .map_err(|e| anyhow::anyhow!("{}: cannot serialise the checkpoint: {e}", path.display()))?;
+        let text = serde_json::to_string(self).map_err(|e| {
+            anyhow::anyhow!("{}: cannot serialise the checkpoint: {e}", path.display())
+        })?;
         write_atomic(path, text.as_bytes())
     }
 }
@@ -69,8 +70,8 @@ impl<S: DeserializeOwned> Checkpoint<S> {
             }
             None => return Err(corrupt("no checkpoint `format` field".into())),
         }
-        let checkpoint: Self =
-            serde_json::from_str(&text).map_err(|e| corrupt(format!("malformed checkpoint: {e}")))?;
+        let checkpoint: Self = serde_json::from_str(&text)
+            .map_err(|e| corrupt(format!("malformed checkpoint: {e}")))?;
         if checkpoint.history.len() != checkpoint.generations_done as usize {
             return Err(corrupt(format!(
                 "{} history rows for {} completed generations",
@@ -127,7 +128,10 @@ mod tests {
         let path = tmp.path().join("checkpoint.json");
         std::fs::write(&path, "{\"format\": 1, \"config_sha").unwrap();
         let err = Checkpoint::<Vec<f64>>::load(&path).unwrap_err().to_string();
-        assert!(err.contains("checkpoint.json") && err.contains("not JSON"), "{err}");
+        assert!(
+            err.contains("checkpoint.json") && err.contains("not JSON"),
+            "{err}"
+        );
         std::fs::write(&path, "{\"format\": 99}").unwrap();
         let err = Checkpoint::<Vec<f64>>::load(&path).unwrap_err().to_string();
         assert!(err.contains("format 99"), "{err}");

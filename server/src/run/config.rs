@@ -143,8 +143,18 @@ impl RunConfig {
             &profile_name(r.profile),
             flags.profile.map(profile_name).as_ref(),
         )?;
-        check(dir, "--generations", &r.generations, flags.generations.as_ref())?;
-        check(dir, "--population", &r.population, flags.population.as_ref())?;
+        check(
+            dir,
+            "--generations",
+            &r.generations,
+            flags.generations.as_ref(),
+        )?;
+        check(
+            dir,
+            "--population",
+            &r.population,
+            flags.population.as_ref(),
+        )?;
         check(dir, "--seed", &r.seed, flags.seed.as_ref())?;
         if let Some(given) = &flags.morphologies {
             let stored_specs = self.specs();
@@ -216,7 +226,11 @@ mod tests {
 
     #[test]
     fn every_designer_round_trips_through_toml_exactly() {
-        let kinds = [AlgorithmKind::Neat, AlgorithmKind::HyperNeat, AlgorithmKind::Ga];
+        let kinds = [
+            AlgorithmKind::Neat,
+            AlgorithmKind::HyperNeat,
+            AlgorithmKind::Ga,
+        ];
         for kind in kinds
             .into_iter()
             .filter(|k| DesignerSettings::paper(*k).is_ok())
@@ -296,6 +310,9 @@ mod tests {
             morphologies: Some(vec![("./bender.vxa".into(), "ab".repeat(32))]),
             ..RunFlags::default()
         };
-        assert!(c.check_flags(dir, &ok).is_ok(), "same contents, other spelling");
+        assert!(
+            c.check_flags(dir, &ok).is_ok(),
+            "same contents, other spelling"
+        );
     }
 }

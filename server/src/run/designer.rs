@@ -6,7 +6,7 @@ use std::fmt;
 
 use bha_evo::ga::{GaConfig, StandardGa};
 use bha_evo::{
-    phase_offsets, Algorithm, ControllerSettings, EvoError, Evaluation, GenerationReport, Neat,
+    phase_offsets, Algorithm, ControllerSettings, Evaluation, EvoError, GenerationReport, Neat,
     NeatConfig,
 };
 use bha_sim::Morphology;
@@ -41,6 +41,7 @@ impl fmt::Display for AlgorithmKind {
 /// The designer's settings, as written in `config.toml` (`[designer]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "algorithm")]
+#[allow(clippy::large_enum_variant)] // one value per run, never in a hot loop
 pub enum DesignerSettings {
     /// NEAT and the CPPN decoding of its genomes.
     #[serde(rename = "neat")]
@@ -71,7 +72,9 @@ impl DesignerSettings {
             }),
             AlgorithmKind::HyperNeat => Err(EvoError::Config {
                 field: "--algorithm".into(),
-                problem: format!("{kind} is not available in this build; use --algorithm neat or ga"),
+                problem: format!(
+                    "{kind} is not available in this build; use --algorithm neat or ga"
+                ),
             }),
         }
     }
@@ -169,6 +172,7 @@ impl DesignerSettings {
 
 /// The state of a run's designer: serialised whole into every checkpoint.
 #[derive(Clone, Debug, Serialize, Deserialize)]
+#[allow(clippy::large_enum_variant)] // one value per run, never in a hot loop
 pub enum Designer {
     /// NEAT.
     #[serde(rename = "neat")]

@@ -168,7 +168,9 @@ mod tests {
         let err = RunDir::open(tmp.path()).unwrap_err().to_string();
         assert!(err.contains("not a run directory"), "{err}");
         assert!(err.contains("config.toml is missing"), "{err}");
-        let err = RunDir::open(&tmp.path().join("nope")).unwrap_err().to_string();
+        let err = RunDir::open(&tmp.path().join("nope"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("no such directory"), "{err}");
     }
 

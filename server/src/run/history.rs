@@ -104,7 +104,10 @@ mod tests {
         let csv = render_csv(&[row(0, Some(0.5)), row(1, None)]);
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines[0], CSV_HEADER);
-        assert_eq!(lines[1], "0,0.5,0.25,0.16666666666666666,0.25,0.5,3,20,1,1.235");
+        assert_eq!(
+            lines[1],
+            "0,0.5,0.25,0.16666666666666666,0.25,0.5,3,20,1,1.235"
+        );
         assert_eq!(lines[2], "1,,,,0.25,,3,20,1,1.235");
         assert_eq!(lines.len(), 3);
     }

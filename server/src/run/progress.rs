@@ -30,10 +30,8 @@ impl Progress {
     /// (non-zero after `--resume`). Draws a bar only if stderr is a terminal.
     pub fn new(total: u32, done: u32) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
-            let bar = ProgressBar::with_draw_target(
-                Some(u64::from(total)),
-                ProgressDrawTarget::stderr(),
-            );
+            let bar =
+                ProgressBar::with_draw_target(Some(u64::from(total)), ProgressDrawTarget::stderr());
             let style = ProgressStyle::with_template(
                 "gen {pos}/{len} [{bar:30}] {elapsed_precise} eta {eta} | {prefix} | {msg}",
             )

@@ -205,8 +205,7 @@ impl Session {
                 "the coordinator returned {} results for {count} genomes",
                 outcomes.len()
             );
-            let evaluations: Vec<Evaluation> =
-                outcomes.into_iter().map(|o| o.evaluation).collect();
+            let evaluations: Vec<Evaluation> = outcomes.into_iter().map(|o| o.evaluation).collect();
             let mut failures = evaluations.iter().filter_map(|e| match e {
                 Evaluation::Failed { reason } => Some(reason),
                 Evaluation::Fitness(_) => None,

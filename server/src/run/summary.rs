@@ -96,6 +96,8 @@ mod tests {
         ] {
             assert!(v.get(key).is_some(), "missing {key}");
         }
-        assert!(s.text().contains("best fitness: 0.125000 voxel lengths (generation 3)"));
+        assert!(s
+            .text()
+            .contains("best fitness: 0.125000 voxel lengths (generation 3)"));
     }
 }
