@@ -92,6 +92,46 @@ impl Slots {
 
 /// Evaluates one node from `values` (the fast path sums without an iterator adaptor chain).
 #[inline]
+/// The evaluation plan of `order`'s nodes: one [`NodeEval`] per node, in order, each reading the
+/// connections into it that `keep` accepts (in genome order, so sums follow neat-python's order),
+/// plus the slots of the outputs. Shared by the feed-forward and the recurrent network.
+fn plan(
+    genome: &Genome,
+    slots: &Slots,
+    order: &[NodeKey],
+    num_outputs: usize,
+    keep: impl Fn(&crate::genome::ConnectionGene) -> bool,
+) -> (Vec<NodeEval>, Vec<Link>, Vec<usize>) {
+    let mut evals = Vec::with_capacity(order.len());
+    let mut links = Vec::new();
+    for &key in order {
+        let node = genome.nodes.get(key).expect("slots checked every node");
+        let start = links.len();
+        for c in genome
+            .connections
+            .iter()
+            .filter(|c| c.key.1 == key && keep(c))
+        {
+            links.push(Link {
+                src: slots.slot(c.key.0).expect("slots checked every source"),
+                weight: c.weight,
+            });
+        }
+        evals.push(NodeEval {
+            slot: slots.slot(key).expect("node has a slot"),
+            bias: node.bias,
+            response: node.response,
+            activation: node.activation,
+            aggregation: node.aggregation,
+            links: start..links.len(),
+        });
+    }
+    let output_slots = (0..num_outputs as NodeKey)
+        .map(|o| slots.slot(o).expect("outputs checked"))
+        .collect();
+    (evals, links, output_slots)
+}
+
 fn eval_node(e: &NodeEval, links: &[Link], values: &[f64], scratch: &mut Vec<f64>) -> f64 {
     let links = &links[e.links.clone()];
     let s = match e.aggregation {

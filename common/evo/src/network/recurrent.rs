@@ -4,7 +4,7 @@
 
 use std::collections::HashSet;
 
-use super::{eval_node, Link, NodeEval, Slots};
+use super::{eval_node, plan, Link, NodeEval, Slots};
 use crate::error::EvoError;
 use crate::genome::{ConnectionKey, Genome, NodeKey};
 use crate::graph::required_for_output;
@@ -46,34 +46,7 @@ impl RecurrentNetwork {
                 order.push(c.key.1);
             }
         }
-        let mut evals = Vec::with_capacity(order.len());
-        let mut links = Vec::new();
-        for key in order {
-            let node = genome.nodes.get(key).expect("slots checked every node");
-            let start = links.len();
-            for c in genome
-                .connections
-                .iter()
-                .filter(kept)
-                .filter(|c| c.key.1 == key)
-            {
-                links.push(Link {
-                    src: slots.slot(c.key.0).expect("slots checked every source"),
-                    weight: c.weight,
-                });
-            }
-            evals.push(NodeEval {
-                slot: slots.slot(key).expect("node has a slot"),
-                bias: node.bias,
-                response: node.response,
-                activation: node.activation,
-                aggregation: node.aggregation,
-                links: start..links.len(),
-            });
-        }
-        let output_slots = (0..num_outputs as NodeKey)
-            .map(|o| slots.slot(o).expect("outputs checked"))
-            .collect();
+        let (evals, links, output_slots) = plan(genome, &slots, &order, num_outputs, |c| kept(&c));
         Ok(RecurrentNetwork {
             num_inputs,
             evals,
