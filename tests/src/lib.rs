@@ -318,10 +318,20 @@ pub fn short_run_args(out: &Path) -> Vec<String> {
 
 /// The arguments of a run like [`short_run_args`] with other sizes.
 pub fn run_args(out: &Path, generations: u32, population: u32) -> Vec<String> {
+    algorithm_run_args(out, ALGORITHM, generations, population)
+}
+
+/// The arguments of a run like [`run_args`] with another designer (`neat`, `hyperneat`, `ga`).
+pub fn algorithm_run_args(
+    out: &Path,
+    algorithm: &str,
+    generations: u32,
+    population: u32,
+) -> Vec<String> {
     vec![
         "evolve".into(),
         "--algorithm".into(),
-        ALGORITHM.into(),
+        algorithm.into(),
         "--morphology".into(),
         shared("morphologies/catheter_1.json").display().to_string(),
         "--generations".into(),

@@ -1,12 +1,13 @@
 //! Determinism over the wire: the same short NEAT run gives a bit-identical `generations.csv`
 //! (wall-time column aside) and best genome whether it is evaluated by embedded local workers
-//! only, by one remote `bha-worker`, or by three.
+//! only, by one remote `bha-worker`, or by three; and so do HyperNEAT and GA runs, whose
+//! genomes travel in their own wire forms.
 
 use std::path::Path;
 
 use bha_tests::{
-    binary, run_result, short_run_args, start_server, start_worker, summary, Proc, RunResult,
-    TIMEOUT,
+    algorithm_run_args, binary, run_result, short_run_args, start_server, start_worker, summary,
+    Proc, RunResult, TIMEOUT,
 };
 
 /// Lease timeout of the remote-worker runs: long next to one simulation, so no lease expires
@@ -27,14 +28,24 @@ fn embedded_run(out: &Path) -> RunResult {
 }
 
 fn remote_run(out: &Path, workers: usize) -> RunResult {
-    let mut args = short_run_args(out);
+    remote_run_with(short_run_args(out), out, workers, 100)
+}
+
+/// A run of `args` (writing to `out`) on `workers` remote workers only, which must make
+/// `evaluations` evaluations.
+fn remote_run_with(
+    mut args: Vec<String>,
+    out: &Path,
+    workers: usize,
+    evaluations: u64,
+) -> RunResult {
     args.extend(["--local-workers".into(), "0".into()]);
     let (mut server, addr) = start_server(&args, LEASE_MS);
     let _workers: Vec<Proc> = (0..workers)
         .map(|i| start_worker(&format!("worker{i}"), addr, 1))
         .collect();
     let s = summary(&server.wait_success(TIMEOUT));
-    assert_eq!(s["evaluations"], 100, "{s}");
+    assert_eq!(s["evaluations"], evaluations, "{s}");
     run_result(out)
 }
 
@@ -67,4 +78,33 @@ fn a_run_is_bit_identical_with_embedded_one_and_three_remote_workers() {
     assert_same(&reference, &one, "1 remote worker");
     let three = remote_run(&tmp.path().join("three-remote"), 3);
     assert_same(&reference, &three, "3 remote workers");
+}
+
+#[test]
+fn hyperneat_and_ga_runs_are_bit_identical_with_embedded_and_remote_workers() {
+    let tmp = tempfile::tempdir().unwrap();
+    for algorithm in ["hyperneat", "ga"] {
+        let out = tmp.path().join(format!("{algorithm}-embedded"));
+        let mut args = algorithm_run_args(&out, algorithm, 3, 10);
+        args.extend(["--local-workers".into(), "2".into()]);
+        let mut server = Proc::spawn(algorithm, &binary("bha-server"), &args);
+        let s = summary(&server.wait_success(TIMEOUT));
+        assert_eq!(s["algorithm"], algorithm, "{s}");
+        assert_eq!(s["evaluations"], 30, "{s}");
+        assert_eq!(s["failed"], 0, "{s}");
+        assert!(s["best_fitness_voxels"].is_f64(), "{s}");
+        let reference = run_result(&out);
+        assert!(
+            reference.best_genome.contains(algorithm),
+            "{}",
+            reference.best_genome
+        );
+        let out = tmp.path().join(format!("{algorithm}-remote"));
+        let remote = remote_run_with(algorithm_run_args(&out, algorithm, 3, 10), &out, 2, 30);
+        assert_same(
+            &reference,
+            &remote,
+            &format!("{algorithm} on 2 remote workers"),
+        );
+    }
 }

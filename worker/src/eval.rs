@@ -9,6 +9,7 @@
 
 use std::time::Instant;
 
+use bha_evo::hyperneat::{HyperNeatSettings, SubstrateNetwork};
 use bha_evo::{ControllerSettings, Evaluation, Genome, Lattice, NeatController};
 use bha_sim::{Morphology, SimSettings};
 use serde::{Deserialize, Serialize};
@@ -44,6 +45,21 @@ pub enum ControllerSpec {
     Ga,
     /// NEAT genomes are CPPNs queried once per cell with (x, y, z, material).
     Neat(ControllerSettings),
+    /// HyperNEAT genomes are CPPNs that paint the weights of a substrate network, which is then
+    /// queried once per cell.
+    #[serde(rename = "hyperneat")]
+    HyperNeat(Box<HyperNeatSettings>),
+}
+
+impl ControllerSpec {
+    /// The genome kind this controller decodes, for messages.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ControllerSpec::Ga => "ga",
+            ControllerSpec::Neat(_) => "neat",
+            ControllerSpec::HyperNeat(_) => "hyperneat",
+        }
+    }
 }
 
 /// A genome to evaluate.
@@ -51,6 +67,8 @@ pub enum ControllerSpec {
 pub enum TaskGenome {
     /// NEAT: the CPPN genome that paints the offsets.
     Neat(Genome),
+    /// HyperNEAT: the CPPN genome that paints the substrate's weights.
+    HyperNeat(Genome),
     /// Standard GA: one phase offset per lattice cell, z, y, x order (x fastest).
     Ga(Vec<f64>),
 }
@@ -60,6 +78,7 @@ impl TaskGenome {
     pub fn kind(&self) -> &'static str {
         match self {
             TaskGenome::Neat(_) => "neat",
+            TaskGenome::HyperNeat(_) => "hyperneat",
             TaskGenome::Ga(_) => "ga",
         }
     }
@@ -128,7 +147,9 @@ pub fn evaluate(context: &EvalContext, genome: &TaskGenome) -> TaskOutcome {
 /// connection weights).
 pub fn probe_fitness(genome: &TaskGenome) -> f64 {
     match genome {
-        TaskGenome::Neat(g) => finite_mean(g.connections.iter().map(|c| c.weight)),
+        TaskGenome::Neat(g) | TaskGenome::HyperNeat(g) => {
+            finite_mean(g.connections.iter().map(|c| c.weight))
+        }
         TaskGenome::Ga(offsets) => finite_mean(offsets.iter().copied()),
     }
 }
@@ -156,6 +177,10 @@ pub fn lattice_of(morphology: &Morphology) -> Lattice {
 enum Decoder<'a> {
     Ga(&'a [f64]),
     Neat(NeatController),
+    HyperNeat {
+        network: SubstrateNetwork,
+        offset_bound: f64,
+    },
 }
 
 impl<'a> Decoder<'a> {
@@ -172,13 +197,17 @@ impl<'a> Decoder<'a> {
                     .map(Decoder::Neat)
                     .map_err(|e| format!("NEAT genome {}: {e}", g.key))
             }
+            (ControllerSpec::HyperNeat(settings), TaskGenome::HyperNeat(g)) => settings
+                .decode(g)
+                .map(|network| Decoder::HyperNeat {
+                    network,
+                    offset_bound: settings.offset_bound,
+                })
+                .map_err(|e| format!("HyperNEAT genome {}: {e}", g.key)),
             (c, g) => Err(format!(
                 "a {} genome cannot be decoded by a {} controller",
                 g.kind(),
-                match c {
-                    ControllerSpec::Ga => "ga",
-                    ControllerSpec::Neat(_) => "neat",
-                }
+                c.kind()
             )),
         }
     }
@@ -198,6 +227,10 @@ impl<'a> Decoder<'a> {
                 Ok(offsets.to_vec())
             }
             Decoder::Neat(controller) => Ok(controller.phase_offsets(lattice)),
+            Decoder::HyperNeat {
+                network,
+                offset_bound,
+            } => Ok(network.phase_offsets(lattice, *offset_bound)),
         }
     }
 }

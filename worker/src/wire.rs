@@ -85,6 +85,9 @@ fn finite(field: &str, v: f64) -> Result<f64, WireError> {
 pub fn genome_to_wire(genome: &TaskGenome) -> pb::Genome {
     let kind = match genome {
         TaskGenome::Neat(g) => pb::genome::Kind::Neat(cppn_to_wire(g)),
+        TaskGenome::HyperNeat(g) => pb::genome::Kind::Hyperneat(pb::HyperNeatGenome {
+            cppn: Some(cppn_to_wire(g)),
+        }),
         TaskGenome::Ga(offsets) => pb::genome::Kind::Ga(pb::GaGenome {
             offsets: offsets.clone(),
         }),
@@ -98,6 +101,11 @@ pub fn check_genome(genome: &TaskGenome, limits: &WireLimits) -> Result<(), Wire
         TaskGenome::Neat(g) => {
             check_gene_count("genome.neat", g.nodes.len() + g.connections.len(), limits)
         }
+        TaskGenome::HyperNeat(g) => check_gene_count(
+            "genome.hyperneat.cppn",
+            g.nodes.len() + g.connections.len(),
+            limits,
+        ),
         TaskGenome::Ga(offsets) if offsets.len() > limits.max_offsets => Err(invalid(
             "genome.ga.offsets",
             format!(
@@ -133,10 +141,12 @@ pub fn genome_from_wire(genome: pb::Genome, limits: &WireLimits) -> Result<TaskG
         Some(pb::genome::Kind::Neat(g)) => {
             cppn_from_wire("genome.neat", g, limits).map(TaskGenome::Neat)
         }
-        Some(pb::genome::Kind::Hyperneat(_)) => Err(invalid(
-            "genome.hyperneat",
-            "HyperNEAT genomes are not supported by this build",
-        )),
+        Some(pb::genome::Kind::Hyperneat(h)) => match h.cppn {
+            Some(g) => {
+                cppn_from_wire("genome.hyperneat.cppn", g, limits).map(TaskGenome::HyperNeat)
+            }
+            None => Err(invalid("genome.hyperneat.cppn", "no CPPN genome set")),
+        },
     }
 }
 
@@ -703,6 +713,28 @@ mod tests {
         let err = genome_from_wire(pb::Genome { kind: None }, &limits).unwrap_err();
         assert!(err.to_string().contains("no genome kind"), "{err}");
         assert!(check_genome(&TaskGenome::Ga(vec![0.0; 5]), &limits).is_err());
+        let hyperneat = |cppn| pb::Genome {
+            kind: Some(pb::genome::Kind::Hyperneat(pb::HyperNeatGenome { cppn })),
+        };
+        let err = genome_from_wire(hyperneat(None), &limits).unwrap_err();
+        assert!(err.to_string().contains("genome.hyperneat.cppn"), "{err}");
+        let bad_node = pb::CppnGenome {
+            key: 1,
+            nodes: vec![pb::NodeGene {
+                key: 0,
+                bias: f64::INFINITY,
+                response: 1.0,
+                activation: "sin".into(),
+                aggregation: "sum".into(),
+            }],
+            connections: Vec::new(),
+        };
+        let err = genome_from_wire(hyperneat(Some(bad_node)), &limits).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("genome.hyperneat.cppn.nodes[0].bias"),
+            "{err}"
+        );
     }
 
     fn evaluated(values: &[f64], fitness: Option<f64>, failure: &str) -> pb::Evaluated {

@@ -5,11 +5,13 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use bha_evo::hyperneat::{self, HyperNeatSettings};
 use bha_evo::{
     Activation, Aggregation, ConnectionGene, ControllerSettings, Evaluation, Genome, NodeGene,
 };
 use bha_sim::formats::paper_json;
 use bha_sim::{simulate, Morphology, SimSettings};
+use bha_worker::eval::lattice_of;
 use bha_worker::wire::{self, WireLimits};
 use bha_worker::{evaluate, ControllerSpec, EvalContext, SimulationContext, TaskGenome};
 
@@ -155,4 +157,45 @@ fn the_probe_context_simulates_nothing() {
         out.evaluation,
         Evaluation::Fitness((0.3 - 0.2 + 0.5 + 0.7) / 4.0)
     );
+}
+
+#[test]
+fn a_hyperneat_genome_paints_the_substrate_and_survives_the_wire_bit_for_bit() {
+    let m = catheter(2);
+    let settings = HyperNeatSettings::paper();
+    let offsets = hyperneat::phase_offsets(&cppn(), &settings, &lattice_of(&m)).unwrap();
+    let direct = simulate(&m, &offsets, &SimSettings::paper()).unwrap();
+    let ctx = context(
+        vec![m.clone()],
+        ControllerSpec::HyperNeat(Box::new(settings)),
+    );
+    let genome = TaskGenome::HyperNeat(cppn());
+    let here = evaluate(&ctx, &genome);
+    let f = fitness(&here.evaluation);
+    assert_eq!(f.to_bits(), (direct.tip_dz_m / m.voxel_size_m).to_bits());
+
+    let limits = WireLimits::default();
+    let remote_ctx = wire::context_from_wire(wire::context_to_wire(&ctx), &limits).unwrap();
+    assert_eq!(remote_ctx, ctx);
+    let remote_genome = wire::genome_from_wire(wire::genome_to_wire(&genome), &limits).unwrap();
+    assert_eq!(remote_genome, genome);
+    let there = evaluate(&remote_ctx, &remote_genome);
+    assert_eq!(fitness(&there.evaluation).to_bits(), f.to_bits());
+
+    // A HyperNEAT genome is not a NEAT controller's, nor the other way round.
+    let neat = context(vec![m], ControllerSpec::Neat(ControllerSettings::paper()));
+    match evaluate(&neat, &genome).evaluation {
+        Evaluation::Failed { reason } => assert!(
+            reason.contains("hyperneat genome cannot be decoded by a neat controller"),
+            "{reason}"
+        ),
+        Evaluation::Fitness(f) => panic!("expected a failure, got {f}"),
+    }
+    match evaluate(&ctx, &TaskGenome::Neat(cppn())).evaluation {
+        Evaluation::Failed { reason } => assert!(
+            reason.contains("neat genome cannot be decoded by a hyperneat controller"),
+            "{reason}"
+        ),
+        Evaluation::Fitness(f) => panic!("expected a failure, got {f}"),
+    }
 }

@@ -41,7 +41,6 @@ pub struct Workers {
 }
 
 /// What to run: a new run or the continuation of a stopped one.
-#[allow(clippy::large_enum_variant)] // one value per run, never in a hot loop
 pub enum Start {
     /// A new run in an empty directory.
     New {
@@ -122,7 +121,7 @@ impl Plan {
                 };
                 let morphologies = load_morphologies(&specs)?;
                 let profile = profile.unwrap_or(Profile::Paper);
-                let mut designer = DesignerSettings::paper(algorithm)?;
+                let mut designer = DesignerSettings::paper(algorithm);
                 if let Some(p) = args.population {
                     designer.set_population(p as usize);
                 }

@@ -203,7 +203,7 @@ mod tests {
     use super::*;
 
     fn config(kind: AlgorithmKind) -> RunConfig {
-        let designer = DesignerSettings::paper(kind).unwrap();
+        let designer = DesignerSettings::paper(kind);
         RunConfig {
             run: RunSection {
                 format: CONFIG_FORMAT,
@@ -231,10 +231,7 @@ mod tests {
             AlgorithmKind::HyperNeat,
             AlgorithmKind::Ga,
         ];
-        for kind in kinds
-            .into_iter()
-            .filter(|k| DesignerSettings::paper(*k).is_ok())
-        {
+        for kind in kinds {
             let c = config(kind);
             let text = c.to_toml().unwrap();
             let back = RunConfig::from_toml(&text, Path::new("config.toml")).unwrap();

@@ -5,6 +5,7 @@
 use std::fmt;
 
 use bha_evo::ga::{GaConfig, StandardGa};
+use bha_evo::hyperneat::{self, HyperNeatSettings};
 use bha_evo::{
     phase_offsets, Algorithm, ControllerSettings, Evaluation, EvoError, GenerationReport, Neat,
     NeatConfig,
@@ -41,15 +42,22 @@ impl fmt::Display for AlgorithmKind {
 /// The designer's settings, as written in `config.toml` (`[designer]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "algorithm")]
-#[allow(clippy::large_enum_variant)] // one value per run, never in a hot loop
 pub enum DesignerSettings {
     /// NEAT and the CPPN decoding of its genomes.
     #[serde(rename = "neat")]
     Neat {
         /// The NEAT configuration (neat-python's, paper preset).
-        neat: NeatConfig,
+        neat: Box<NeatConfig>,
         /// How a CPPN becomes phase offsets.
         controller: ControllerSettings,
+    },
+    /// HyperNEAT: NEAT over CPPNs that paint a substrate network.
+    #[serde(rename = "hyperneat")]
+    HyperNeat {
+        /// The NEAT configuration of the CPPNs (paper preset: the same as NEAT's).
+        neat: Box<NeatConfig>,
+        /// The substrate, the weight mapping and the CPPN evaluation.
+        hyperneat: Box<HyperNeatSettings>,
     },
     /// The standard GA.
     #[serde(rename = "ga")]
@@ -61,21 +69,19 @@ pub enum DesignerSettings {
 
 impl DesignerSettings {
     /// The paper's settings of a designer.
-    pub fn paper(kind: AlgorithmKind) -> Result<Self, EvoError> {
+    pub fn paper(kind: AlgorithmKind) -> Self {
         match kind {
-            AlgorithmKind::Neat => Ok(DesignerSettings::Neat {
-                neat: NeatConfig::paper(),
+            AlgorithmKind::Neat => DesignerSettings::Neat {
+                neat: Box::new(NeatConfig::paper()),
                 controller: ControllerSettings::paper(),
-            }),
-            AlgorithmKind::Ga => Ok(DesignerSettings::Ga {
+            },
+            AlgorithmKind::HyperNeat => DesignerSettings::HyperNeat {
+                neat: Box::new(hyperneat::paper_config()),
+                hyperneat: Box::new(HyperNeatSettings::paper()),
+            },
+            AlgorithmKind::Ga => DesignerSettings::Ga {
                 ga: GaConfig::paper(),
-            }),
-            AlgorithmKind::HyperNeat => Err(EvoError::Config {
-                field: "--algorithm".into(),
-                problem: format!(
-                    "{kind} is not available in this build; use --algorithm neat or ga"
-                ),
-            }),
+            },
         }
     }
 
@@ -83,6 +89,7 @@ impl DesignerSettings {
     pub fn kind(&self) -> AlgorithmKind {
         match self {
             DesignerSettings::Neat { .. } => AlgorithmKind::Neat,
+            DesignerSettings::HyperNeat { .. } => AlgorithmKind::HyperNeat,
             DesignerSettings::Ga { .. } => AlgorithmKind::Ga,
         }
     }
@@ -90,7 +97,9 @@ impl DesignerSettings {
     /// Genomes per generation.
     pub fn population(&self) -> usize {
         match self {
-            DesignerSettings::Neat { neat, .. } => neat.pop_size,
+            DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. } => {
+                neat.pop_size
+            }
             DesignerSettings::Ga { ga } => ga.population_size,
         }
     }
@@ -98,7 +107,9 @@ impl DesignerSettings {
     /// Sets the genomes per generation (`--population`).
     pub fn set_population(&mut self, n: usize) {
         match self {
-            DesignerSettings::Neat { neat, .. } => neat.pop_size = n,
+            DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. } => {
+                neat.pop_size = n
+            }
             DesignerSettings::Ga { ga } => ga.population_size = n,
         }
     }
@@ -110,6 +121,10 @@ impl DesignerSettings {
             DesignerSettings::Neat { neat, controller } => {
                 neat.validate()?;
                 controller.validate(&neat.genome)
+            }
+            DesignerSettings::HyperNeat { neat, hyperneat } => {
+                neat.validate()?;
+                hyperneat.validate(&neat.genome)
             }
             DesignerSettings::Ga { ga } => {
                 let cells = morphologies.first().map_or(0, Morphology::cell_count);
@@ -134,6 +149,9 @@ impl DesignerSettings {
     pub fn controller_spec(&self) -> ControllerSpec {
         match self {
             DesignerSettings::Neat { controller, .. } => ControllerSpec::Neat(controller.clone()),
+            DesignerSettings::HyperNeat { hyperneat, .. } => {
+                ControllerSpec::HyperNeat(hyperneat.clone())
+            }
             DesignerSettings::Ga { .. } => ControllerSpec::Ga,
         }
     }
@@ -149,6 +167,10 @@ impl DesignerSettings {
         match (self, genome) {
             (DesignerSettings::Neat { controller, .. }, TaskGenome::Neat(g)) => {
                 phase_offsets(g, controller, &lattice_of(morphology)).map_err(|e| e.to_string())
+            }
+            (DesignerSettings::HyperNeat { hyperneat, .. }, TaskGenome::HyperNeat(g)) => {
+                hyperneat::phase_offsets(g, hyperneat, &lattice_of(morphology))
+                    .map_err(|e| e.to_string())
             }
             (DesignerSettings::Ga { .. }, TaskGenome::Ga(offsets)) => {
                 if offsets.len() == cells {
@@ -172,22 +194,31 @@ impl DesignerSettings {
 
 /// The state of a run's designer: serialised whole into every checkpoint.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[allow(clippy::large_enum_variant)] // one value per run, never in a hot loop
 pub enum Designer {
     /// NEAT.
     #[serde(rename = "neat")]
-    Neat(Neat),
+    Neat(Box<Neat>),
+    /// HyperNEAT: the same NEAT, over CPPNs that paint the substrate.
+    #[serde(rename = "hyperneat")]
+    HyperNeat(Box<Neat>),
     /// The standard GA.
     #[serde(rename = "ga")]
-    Ga(StandardGa),
+    Ga(Box<StandardGa>),
 }
 
 impl Designer {
     /// A new designer at generation 0.
     pub fn new(settings: &DesignerSettings, seed: u64) -> Result<Self, EvoError> {
         Ok(match settings {
-            DesignerSettings::Neat { neat, .. } => Designer::Neat(Neat::new(neat.clone(), seed)?),
-            DesignerSettings::Ga { ga } => Designer::Ga(StandardGa::new(ga.clone(), seed)?),
+            DesignerSettings::Neat { neat, .. } => {
+                Designer::Neat(Box::new(Neat::new(NeatConfig::clone(neat), seed)?))
+            }
+            DesignerSettings::HyperNeat { neat, .. } => {
+                Designer::HyperNeat(Box::new(Neat::new(NeatConfig::clone(neat), seed)?))
+            }
+            DesignerSettings::Ga { ga } => {
+                Designer::Ga(Box::new(StandardGa::new(ga.clone(), seed)?))
+            }
         })
     }
 
@@ -195,6 +226,7 @@ impl Designer {
     pub fn kind(&self) -> AlgorithmKind {
         match self {
             Designer::Neat(_) => AlgorithmKind::Neat,
+            Designer::HyperNeat(_) => AlgorithmKind::HyperNeat,
             Designer::Ga(_) => AlgorithmKind::Ga,
         }
     }
@@ -202,7 +234,7 @@ impl Designer {
     /// Index of the generation to evaluate next.
     pub fn generation(&self) -> u32 {
         match self {
-            Designer::Neat(a) => a.generation(),
+            Designer::Neat(a) | Designer::HyperNeat(a) => a.generation(),
             Designer::Ga(a) => a.generation(),
         }
     }
@@ -216,6 +248,12 @@ impl Designer {
                 .cloned()
                 .map(TaskGenome::Neat)
                 .collect(),
+            Designer::HyperNeat(a) => a
+                .population()
+                .iter()
+                .cloned()
+                .map(TaskGenome::HyperNeat)
+                .collect(),
             Designer::Ga(a) => a.population().iter().cloned().map(TaskGenome::Ga).collect(),
         }
     }
@@ -223,7 +261,7 @@ impl Designer {
     /// Tells the evaluations of [`Designer::genomes`] and breeds the next generation.
     pub fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
         match self {
-            Designer::Neat(a) => a.tell(evaluations),
+            Designer::Neat(a) | Designer::HyperNeat(a) => a.tell(evaluations),
             Designer::Ga(a) => a.tell(evaluations),
         }
     }
@@ -237,6 +275,7 @@ impl Designer {
     pub fn best(&self) -> Option<(TaskGenome, f64)> {
         match self {
             Designer::Neat(a) => a.best().map(|(g, f)| (TaskGenome::Neat(g.clone()), f)),
+            Designer::HyperNeat(a) => a.best().map(|(g, f)| (TaskGenome::HyperNeat(g.clone()), f)),
             Designer::Ga(a) => a.best().map(|(g, f)| (TaskGenome::Ga(g.clone()), f)),
         }
     }
