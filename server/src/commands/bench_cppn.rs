@@ -1,6 +1,6 @@
 //! `bha-server bench cppn`: CPPN query throughput (4 inputs, 1 output, 2 hidden nodes) and the
-//! time to decode one 1280-cell NEAT controller. Each figure is one row, so adding a measurement
-//! is one `rows.push(...)`.
+//! time to decode one 1280-cell NEAT controller, in thread CPU time (wall time where the OS does
+//! not report it). Each figure is one row, so adding a measurement is one more `Row` in `run`.
 
 use std::hint::black_box;
 use std::process::ExitCode;
@@ -14,8 +14,45 @@ use bha_evo::Lattice;
 
 use crate::cli::{BenchCppnArgs, Format};
 
-/// How long each measurement runs.
-const MEASURE: Duration = Duration::from_millis(700);
+/// How much CPU time each measurement runs for.
+const MEASURE: Duration = Duration::from_millis(600);
+
+/// This thread's CPU time (Linux `/proc/thread-self/schedstat`), so that a loaded machine does
+/// not inflate the figures; `None` where unavailable (the benches then use wall time).
+pub fn thread_cpu_time() -> Option<Duration> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(Duration::from_nanos(ns))
+}
+
+/// A stopwatch of thread CPU time, or of wall time where CPU time is unavailable.
+pub struct Stopwatch {
+    wall: Instant,
+    cpu: Option<Duration>,
+}
+
+impl Stopwatch {
+    /// Starts now.
+    pub fn start() -> Stopwatch {
+        Stopwatch {
+            wall: Instant::now(),
+            cpu: thread_cpu_time(),
+        }
+    }
+
+    /// CPU time since the start (wall time if CPU time is unavailable).
+    pub fn elapsed(&self) -> Duration {
+        match (self.cpu, thread_cpu_time()) {
+            (Some(start), Some(now)) => now.saturating_sub(start),
+            _ => self.wall.elapsed(),
+        }
+    }
+
+    /// Whether the figures are CPU time.
+    pub fn is_cpu_time(&self) -> bool {
+        self.cpu.is_some()
+    }
+}
 
 /// One measured figure.
 struct Row {
@@ -83,9 +120,9 @@ pub fn benchmark_lattice() -> Lattice {
     Lattice { dims, materials }
 }
 
-/// Runs `f` repeatedly for about [`MEASURE`] and returns (calls, elapsed).
+/// Runs `f` repeatedly for about [`MEASURE`] of CPU time and returns (calls, elapsed).
 fn time(mut f: impl FnMut()) -> (u64, Duration) {
-    let start = Instant::now();
+    let start = Stopwatch::start();
     let mut calls = 0;
     while start.elapsed() < MEASURE {
         for _ in 0..64 {
@@ -131,12 +168,12 @@ pub fn run(args: BenchCppnArgs) -> anyhow::Result<ExitCode> {
         Row {
             key: "queries_per_second",
             value: queries_per_second()?,
-            what: "CPPN queries per second (4 in, 1 out, 2 hidden nodes, 14 links)",
+            what: "CPPN queries per CPU second (4 in, 1 out, 2 hidden nodes, 14 links)",
         },
         Row {
             key: "us_per_controller",
             value: us_per_controller()?,
-            what: "µs to compile a NEAT genome and decode a 1280-cell controller",
+            what: "CPU µs to compile a NEAT genome and decode a 1280-cell controller",
         },
     ];
     match args.format {

@@ -2,10 +2,13 @@
 //! config), seeds 0..N−1: failures, quartiles of generations to solve, evaluations, and the NEAT
 //! machinery time per generation (everything but fitness evaluation: tell = stagnation,
 //! reproduction, mutation, speciation).
+//!
+//! The machinery is timed by replay: each run is deterministic, so its evaluations are recorded
+//! in a first pass and fed again to a fresh `Neat` with the same seed in a second pass that does
+//! nothing but `tell`, timed in thread CPU time.
 
 use std::path::Path;
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use bha_evo::neat::Neat;
@@ -13,6 +16,7 @@ use bha_evo::xor::{xor_fitness, XOR_MAX_GENERATIONS};
 use bha_evo::{Algorithm, Evaluation, NeatConfig};
 use serde::Serialize;
 
+use super::bench_cppn::Stopwatch;
 use crate::cli::{BenchNeatXorArgs, Format};
 
 /// The report of the benchmark.
@@ -33,6 +37,8 @@ struct XorReport {
     ms_per_generation: f64,
     /// Generations bred in total (the denominator of `ms_per_generation`).
     generations_bred: u64,
+    /// Whether `ms_per_generation` is thread CPU time (else wall time).
+    cpu_time: bool,
 }
 
 /// Loads a NEAT config: TOML for `.toml` files, a neat-python INI file otherwise.
@@ -70,11 +76,13 @@ pub fn run(args: BenchNeatXorArgs) -> anyhow::Result<ExitCode> {
     let mut solved: Vec<f64> = Vec::new();
     let mut failures = 0;
     let mut evaluations = 0usize;
-    let mut machinery = Duration::ZERO;
+    let mut machinery_ms = 0.0;
     let mut bred = 0u64;
+    let mut cpu_time = true;
     for seed in 0..args.seeds {
         let mut neat = Neat::new(config.clone(), seed)?;
         let mut solved_in = None;
+        let mut told: Vec<Vec<Evaluation>> = Vec::new();
         for generation in 0..XOR_MAX_GENERATIONS {
             let evals: Vec<Evaluation> = neat.population().iter().map(xor_fitness).collect();
             evaluations += evals.len();
@@ -82,15 +90,26 @@ pub fn run(args: BenchNeatXorArgs) -> anyhow::Result<ExitCode> {
                 solved_in = Some(generation);
                 break;
             }
-            let start = Instant::now();
             neat.tell(&evals)?;
-            machinery += start.elapsed();
-            bred += 1;
+            told.push(evals);
         }
         match solved_in {
             Some(g) => solved.push(f64::from(g)),
             None => failures += 1,
         }
+        // Replay: the same run, machinery only.
+        let mut replay = Neat::new(config.clone(), seed)?;
+        let clock = Stopwatch::start();
+        for evals in &told {
+            replay.tell(evals)?;
+        }
+        machinery_ms += clock.elapsed().as_secs_f64() * 1e3;
+        cpu_time &= clock.is_cpu_time();
+        bred += told.len() as u64;
+        anyhow::ensure!(
+            replay == neat,
+            "seed {seed}: the replayed run differs (nondeterminism)"
+        );
     }
     solved.sort_by(f64::total_cmp);
     let report = XorReport {
@@ -102,7 +121,8 @@ pub fn run(args: BenchNeatXorArgs) -> anyhow::Result<ExitCode> {
         q1_generations: quantile(&solved, 0.25),
         q3_generations: quantile(&solved, 0.75),
         mean_evaluations: evaluations as f64 / args.seeds as f64,
-        ms_per_generation: machinery.as_secs_f64() * 1e3 / bred.max(1) as f64,
+        ms_per_generation: machinery_ms / bred.max(1) as f64,
+        cpu_time,
         generations_bred: bred,
     };
     match args.format {
@@ -122,8 +142,9 @@ pub fn run(args: BenchNeatXorArgs) -> anyhow::Result<ExitCode> {
             );
             println!("evaluations per run {:.0}", report.mean_evaluations);
             println!(
-                "NEAT machinery      {:.4} ms per generation (neat-python 0.93: 6.9 ms)",
-                report.ms_per_generation
+                "NEAT machinery      {:.4} ms per generation, {} time (neat-python 0.93: 6.9 ms)",
+                report.ms_per_generation,
+                if report.cpu_time { "CPU" } else { "wall" }
             );
         }
     }
