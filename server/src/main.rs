@@ -6,6 +6,8 @@ use clap::Parser;
 
 mod cli;
 mod commands;
+mod input;
+mod output;
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();

@@ -14,7 +14,7 @@ pub const PAPER_DIMS: [usize; 3] = [20, 8, 8];
 /// Voxel size of the paper's morphologies (`Lattice_Dim`), in m.
 pub const PAPER_VOXEL_SIZE_M: f64 = 0.05;
 
-/// Parse the paper's JSON morphology.
+/// Parse the paper's JSON morphology and validate it (`Morphology::validate`).
 pub fn parse(text: &str) -> Result<Morphology, FormatError> {
     let value: Value = serde_json::from_str(text)?;
     let object = match &value {
@@ -86,14 +86,16 @@ pub fn parse(text: &str) -> Result<Morphology, FormatError> {
             cells.push(material);
         }
     }
-    Ok(Morphology {
+    let morphology = Morphology {
         name: name.clone(),
         dims: PAPER_DIMS,
         voxel_size_m: PAPER_VOXEL_SIZE_M,
         cells,
         palette: Morphology::paper_palette(),
         boundary: vec![BoundaryRegion::fixed_x0_face()],
-    })
+    };
+    morphology.validate()?;
+    Ok(morphology)
 }
 
 /// Write a morphology in the paper's JSON format (one key, one string per z layer).
