@@ -8,6 +8,7 @@ mod cli;
 mod commands;
 mod input;
 mod output;
+mod run;
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
