@@ -125,6 +125,13 @@ pub struct EvolveArgs {
     /// Shared token remote workers must present (required with --listen).
     #[arg(long, env = "BHA_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
+    /// PEM certificate chain to serve TLS with (with --tls-key; workers then use https:// and
+    /// --tls-ca).
+    #[arg(long, requires_all = ["tls_key", "listen"])]
+    pub tls_cert: Option<PathBuf>,
+    /// PEM private key of --tls-cert.
+    #[arg(long, requires = "tls_cert")]
+    pub tls_key: Option<PathBuf>,
     /// Continue the stopped run in this directory from its last checkpoint. Flags that define
     /// the run (algorithm, morphology, profile, sizes, seed) may be left out; given, they must
     /// match the stored run.

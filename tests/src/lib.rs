@@ -375,18 +375,29 @@ pub fn parse_listening(line: &str) -> Option<SocketAddr> {
 /// Starts a `bha-worker` that dials `addr` with the shared token and runs `threads`
 /// simulations at once.
 pub fn start_worker(name: &str, addr: SocketAddr, threads: usize) -> Proc {
-    Proc::spawn(
-        name,
-        &binary("bha-worker"),
-        [
-            "--server".to_string(),
-            format!("http://{addr}"),
-            "--token".into(),
-            TOKEN.into(),
-            "--threads".into(),
-            threads.to_string(),
-        ],
-    )
+    start_worker_with(name, &format!("http://{addr}"), threads, &[])
+}
+
+/// Starts a `bha-worker` that dials `url` with the shared token, runs `threads` simulations at
+/// once and gets the `extra` arguments too (e.g. `--tls-ca FILE`).
+pub fn start_worker_with(name: &str, url: &str, threads: usize, extra: &[String]) -> Proc {
+    let mut args = vec![
+        "--server".to_string(),
+        url.to_string(),
+        "--token".into(),
+        TOKEN.into(),
+        "--threads".into(),
+        threads.to_string(),
+    ];
+    args.extend_from_slice(extra);
+    Proc::spawn(name, &binary("bha-worker"), args)
+}
+
+/// A file of the test-only TLS fixtures (`tests/fixtures/tls/`).
+pub fn tls_fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/tls")
+        .join(name)
 }
 
 /// What must be identical between two runs of the same config and seed: `generations.csv`

@@ -19,7 +19,7 @@ use crate::run::designer::{AlgorithmKind, Designer, DesignerSettings};
 use crate::run::dir::RunDir;
 use crate::run::progress::Progress;
 use crate::run::session::{morphology_sha256, Ending, Session};
-use bha_server::coordinator::{Coordinator, CoordinatorConfig};
+use bha_server::coordinator::{Coordinator, CoordinatorConfig, TlsIdentity};
 
 /// The morphology of a run when no `--morphology` is given.
 pub const DEFAULT_MORPHOLOGY: &str = "builtin:bender";
@@ -38,6 +38,8 @@ pub struct Workers {
     pub token: Option<String>,
     /// How long a remote worker may hold a task before it is re-dispatched.
     pub lease_timeout: Option<Duration>,
+    /// Serve TLS with this certificate and key.
+    pub tls: Option<TlsIdentity>,
 }
 
 /// What to run: a new run or the continuation of a stopped one.
@@ -203,11 +205,16 @@ fn validate_workers(args: &EvolveArgs) -> anyhow::Result<Workers> {
     if args.lease_timeout_ms == Some(0) {
         bail!("--lease-timeout-ms 0: a lease must last at least 1 ms");
     }
+    let tls = match (&args.tls_cert, &args.tls_key) {
+        (Some(cert), Some(key)) => Some(TlsIdentity::from_files(cert, key)?),
+        _ => None,
+    };
     Ok(Workers {
         local,
         listen,
         token,
         lease_timeout: args.lease_timeout_ms.map(Duration::from_millis),
+        tls,
     })
 }
 
@@ -273,6 +280,7 @@ async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
     let mut config = CoordinatorConfig {
         listen: w.listen,
         token: w.token.clone(),
+        tls: w.tls.clone(),
         local_workers: w.local,
         ..CoordinatorConfig::embedded()
     };
@@ -283,7 +291,8 @@ async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
         .await
         .context("start the coordinator")?;
     if let Some(addr) = coordinator.local_addr() {
-        progress.message(&format!("listening on {addr}"));
+        let tls = if w.tls.is_some() { " (TLS)" } else { "" };
+        progress.message(&format!("listening on {addr}{tls}"));
     }
     let ending = session
         .run(&coordinator, &progress, shutdown_signal())

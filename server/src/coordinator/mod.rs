@@ -70,17 +70,46 @@ impl std::fmt::Debug for TlsIdentity {
 }
 
 impl TlsIdentity {
-    /// Reads the certificate and key files.
+    /// Reads the certificate and key files and checks that they make a usable identity, so a
+    /// bad file is refused before a run starts.
     pub fn from_files(cert: &Path, key: &Path) -> Result<Self, CoordinatorError> {
         let read = |p: &Path, what: &'static str| {
             std::fs::read(p)
                 .map_err(|e| CoordinatorError::Tls(format!("{what} {}: {e}", p.display())))
         };
-        Ok(TlsIdentity {
+        let identity = TlsIdentity {
             cert_pem: read(cert, "--tls-cert")?,
             key_pem: read(key, "--tls-key")?,
-        })
+        };
+        identity.server_config().map_err(|e| {
+            CoordinatorError::Tls(format!(
+                "--tls-cert {} / --tls-key {}: {e}",
+                cert.display(),
+                key.display()
+            ))
+        })?;
+        Ok(identity)
     }
+
+    /// A server builder configured with this identity (parses the PEM).
+    fn server_config(&self) -> Result<Server, String> {
+        let identity = Identity::from_pem(&self.cert_pem, &self.key_pem);
+        Server::builder()
+            .tls_config(ServerTlsConfig::new().identity(identity))
+            .map_err(|e| tls_error_chain(&e))
+    }
+}
+
+/// An error and its sources, `: `-separated (tonic's TLS errors hide the cause in the chain).
+fn tls_error_chain(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        text.push_str(": ");
+        text.push_str(&s.to_string());
+        source = s.source();
+    }
+    text
 }
 
 /// Settings of a coordinator.
@@ -260,16 +289,14 @@ impl Coordinator {
             let svc = InterceptedService::new(svc, auth::TokenCheck::new(config.token.as_deref()));
             let (health, health_svc) = tonic_health::server::health_reporter();
             health.set_serving::<Service>().await;
-            let mut builder = Server::builder()
+            let builder = match &config.tls {
+                Some(tls) => tls.server_config().map_err(CoordinatorError::Tls)?,
+                None => Server::builder(),
+            };
+            let mut builder = builder
                 .tcp_nodelay(true)
                 .http2_keepalive_interval(Some(Duration::from_secs(10)))
                 .http2_keepalive_timeout(Some(Duration::from_secs(20)));
-            if let Some(tls) = &config.tls {
-                let identity = Identity::from_pem(&tls.cert_pem, &tls.key_pem);
-                builder = builder
-                    .tls_config(ServerTlsConfig::new().identity(identity))
-                    .map_err(|e| CoordinatorError::Tls(e.to_string()))?;
-            }
             let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
             let stop = Arc::clone(&hub);
             let server = builder
