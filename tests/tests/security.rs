@@ -91,6 +91,18 @@ fn assert_all_correct(outcomes: &[TaskOutcome]) {
     }
 }
 
+/// After refused connections: nobody is connected, the embedded workers still evaluate a
+/// generation correctly; then stops the coordinator.
+async fn assert_unharmed_then_stop(c: Coordinator) {
+    assert_eq!(c.connected_workers(), 0);
+    let outcomes = c
+        .evaluate_generation(Arc::new(EvalContext::Probe), genomes(10))
+        .await
+        .unwrap();
+    assert_all_correct(&outcomes);
+    c.shutdown().await;
+}
+
 /// A well-behaved in-process worker until the returned sender is dropped or set.
 fn good_worker(addr: SocketAddr) -> tokio::sync::watch::Sender<bool> {
     let (stop, mut rx) = tokio::sync::watch::channel(false);
@@ -247,13 +259,7 @@ async fn worker_processes_with_a_wrong_or_missing_token_are_refused_and_logged()
             "the refusal is logged"
         );
     }
-    assert_eq!(c.connected_workers(), 0);
-    let outcomes = c
-        .evaluate_generation(Arc::new(EvalContext::Probe), genomes(10))
-        .await
-        .unwrap();
-    assert_all_correct(&outcomes);
-    c.shutdown().await;
+    assert_unharmed_then_stop(c).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -473,13 +479,7 @@ async fn undecodable_and_out_of_protocol_streams_are_refused() {
             .unwrap();
         assert_eq!(status.code(), code, "{status:?}");
     }
-    assert_eq!(c.connected_workers(), 0);
-    let outcomes = c
-        .evaluate_generation(Arc::new(EvalContext::Probe), genomes(10))
-        .await
-        .unwrap();
-    assert_all_correct(&outcomes);
-    c.shutdown().await;
+    assert_unharmed_then_stop(c).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

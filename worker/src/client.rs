@@ -236,6 +236,8 @@ pub async fn run_worker(
             .max_decoding_message_size(config.max_message_bytes)
             .max_encoding_message_size(config.max_message_bytes);
         summary.sessions += 1;
+        let results_before = summary.results_sent;
+        let session_start = tokio::time::Instant::now();
         let epoch = pool.epoch.fetch_add(1, Ordering::AcqRel) + 1;
         let end = session(
             &config,
@@ -251,12 +253,20 @@ pub async fn run_worker(
         match end {
             SessionEnd::Shutdown => return Ok(summary),
             SessionEnd::Reconnect(why) => {
-                tracing::warn!("session ended: {why}; reconnecting");
-                backoff = config.initial_backoff;
+                // A session that did work (or lasted) was healthy: reconnect at once. One that
+                // failed straight away (e.g. plaintext against a TLS server) backs off, so a
+                // misconfigured worker does not hammer the server.
+                if summary.results_sent > results_before
+                    || session_start.elapsed() >= config.max_backoff
+                {
+                    backoff = config.initial_backoff;
+                }
+                tracing::warn!("session ended: {why}; reconnecting in {backoff:?}");
                 tokio::select! {
                     _ = &mut shutdown => return Ok(summary),
                     _ = tokio::time::sleep(backoff) => {},
                 }
+                backoff = (backoff * 2).min(config.max_backoff);
             }
         }
     }

@@ -6,9 +6,11 @@
 //!   they receive, so both give the same results bit for bit.
 //! * [`wire`] — conversions to and from the `bha.v1` messages, with validation.
 //! * [`client`] — [`run_worker`]: dial, pull, evaluate, return results, hand back leases on stop.
+//! * [`signal`] — [`signal::shutdown_signal`], the graceful stop of both binaries.
 
 pub mod client;
 pub mod eval;
+pub mod signal;
 pub mod wire;
 
 pub use client::{run_worker, WorkerConfig, WorkerError, WorkerSummary};

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
+use bha_worker::signal::shutdown_signal;
 use bha_worker::{run_worker, WorkerConfig};
 use clap::Parser;
 
@@ -59,7 +60,10 @@ fn run(args: Args) -> anyhow::Result<()> {
         .enable_all()
         .build()
         .context("starting the async runtime")?;
-    let summary = runtime.block_on(run_worker(config, shutdown_signal()))?;
+    let summary = runtime.block_on(run_worker(config, async {
+        shutdown_signal().await;
+        tracing::info!("stopping: handing back unfinished leases");
+    }))?;
     tracing::info!(
         results = summary.results_sent,
         sessions = summary.sessions,
@@ -95,29 +99,4 @@ fn config(args: Args) -> anyhow::Result<WorkerConfig> {
         .name
         .unwrap_or_else(|| format!("bha-worker-{}", std::process::id()));
     Ok(config)
-}
-
-/// Completes on SIGINT or SIGTERM.
-async fn shutdown_signal() {
-    let ctrl_c = async {
-        let _ = tokio::signal::ctrl_c().await;
-    };
-    #[cfg(unix)]
-    {
-        let term = async {
-            match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-                Ok(mut s) => {
-                    s.recv().await;
-                }
-                Err(_) => std::future::pending::<()>().await,
-            }
-        };
-        tokio::select! {
-            _ = ctrl_c => {},
-            _ = term => {},
-        }
-    }
-    #[cfg(not(unix))]
-    ctrl_c.await;
-    tracing::info!("stopping: handing back unfinished leases");
 }

@@ -20,6 +20,7 @@ use crate::run::dir::RunDir;
 use crate::run::progress::Progress;
 use crate::run::session::{morphology_sha256, Ending, Session};
 use bha_server::coordinator::{Coordinator, CoordinatorConfig, TlsIdentity};
+use bha_worker::signal::shutdown_signal;
 
 /// The morphology of a run when no `--morphology` is given.
 pub const DEFAULT_MORPHOLOGY: &str = "builtin:bender";
@@ -324,28 +325,4 @@ fn report(summary: &crate::run::summary::Summary, format: Format) -> anyhow::Res
         ),
     }
     Ok(())
-}
-
-/// Resolves on SIGINT or SIGTERM.
-async fn shutdown_signal() {
-    let ctrl_c = async {
-        if tokio::signal::ctrl_c().await.is_err() {
-            std::future::pending::<()>().await;
-        }
-    };
-    #[cfg(unix)]
-    let term = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
-        }
-    };
-    #[cfg(not(unix))]
-    let term = std::future::pending::<()>();
-    tokio::select! {
-        () = ctrl_c => {}
-        () = term => {}
-    }
 }
