@@ -9,10 +9,11 @@
 
 use std::time::Instant;
 
-use bha_evo::hyperneat::{HyperNeatSettings, SubstrateNetwork};
+use bha_evo::hyperneat::{HyperNeatSettings, Substrate, SubstrateNetwork};
 use bha_evo::{ControllerSettings, Evaluation, Genome, Lattice, NeatController};
 use bha_sim::{Morphology, SimSettings};
 use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
 
 /// Everything a worker needs besides the genome. Sent once per worker and cached by its content
 /// hash (see [`crate::wire::context_id`]).
@@ -67,8 +68,15 @@ impl ControllerSpec {
 pub enum TaskGenome {
     /// NEAT: the CPPN genome that paints the offsets.
     Neat(Genome),
-    /// HyperNEAT: the CPPN genome that paints the substrate's weights.
-    HyperNeat(Genome),
+    /// HyperNEAT: the CPPN genome that paints the substrate's weights, and the id
+    /// ([`substrate_id`]) of the substrate it was evolved for; a context with another substrate
+    /// refuses it.
+    HyperNeat {
+        /// The CPPN genome.
+        cppn: Genome,
+        /// [`substrate_id`] of the substrate.
+        substrate: String,
+    },
     /// Standard GA: one phase offset per lattice cell, z, y, x order (x fastest).
     Ga(Vec<f64>),
 }
@@ -78,7 +86,7 @@ impl TaskGenome {
     pub fn kind(&self) -> &'static str {
         match self {
             TaskGenome::Neat(_) => "neat",
-            TaskGenome::HyperNeat(_) => "hyperneat",
+            TaskGenome::HyperNeat { .. } => "hyperneat",
             TaskGenome::Ga(_) => "ga",
         }
     }
@@ -147,7 +155,7 @@ pub fn evaluate(context: &EvalContext, genome: &TaskGenome) -> TaskOutcome {
 /// connection weights).
 pub fn probe_fitness(genome: &TaskGenome) -> f64 {
     match genome {
-        TaskGenome::Neat(g) | TaskGenome::HyperNeat(g) => {
+        TaskGenome::Neat(g) | TaskGenome::HyperNeat { cppn: g, .. } => {
             finite_mean(g.connections.iter().map(|c| c.weight))
         }
         TaskGenome::Ga(offsets) => finite_mean(offsets.iter().copied()),
@@ -163,6 +171,17 @@ fn finite_mean(values: impl Iterator<Item = f64>) -> f64 {
     } else {
         sum / n as f64
     }
+}
+
+/// The id of a HyperNEAT substrate: the lower-case hex SHA-256 of its JSON form. A HyperNEAT
+/// genome names the substrate it paints by this id.
+pub fn substrate_id(substrate: &Substrate) -> String {
+    // A substrate is plain data (numbers and lists): serialising it cannot fail.
+    let json = serde_json::to_string(substrate).unwrap_or_default();
+    Sha256::digest(json.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// The lattice a controller paints on: the morphology's size and materials.
@@ -197,13 +216,23 @@ impl<'a> Decoder<'a> {
                     .map(Decoder::Neat)
                     .map_err(|e| format!("NEAT genome {}: {e}", g.key))
             }
-            (ControllerSpec::HyperNeat(settings), TaskGenome::HyperNeat(g)) => settings
-                .decode(g)
-                .map(|network| Decoder::HyperNeat {
-                    network,
-                    offset_bound: settings.offset_bound,
-                })
-                .map_err(|e| format!("HyperNEAT genome {}: {e}", g.key)),
+            (ControllerSpec::HyperNeat(settings), TaskGenome::HyperNeat { cppn, substrate }) => {
+                let expected = substrate_id(&settings.substrate);
+                if *substrate != expected {
+                    return Err(format!(
+                        "HyperNEAT genome {} was evolved for substrate {substrate}, the context's \
+                         substrate is {expected}",
+                        cppn.key
+                    ));
+                }
+                settings
+                    .decode(cppn)
+                    .map(|network| Decoder::HyperNeat {
+                        network,
+                        offset_bound: settings.offset_bound,
+                    })
+                    .map_err(|e| format!("HyperNEAT genome {}: {e}", cppn.key))
+            }
             (c, g) => Err(format!(
                 "a {} genome cannot be decoded by a {} controller",
                 g.kind(),

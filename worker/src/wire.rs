@@ -85,9 +85,12 @@ fn finite(field: &str, v: f64) -> Result<f64, WireError> {
 pub fn genome_to_wire(genome: &TaskGenome) -> pb::Genome {
     let kind = match genome {
         TaskGenome::Neat(g) => pb::genome::Kind::Neat(cppn_to_wire(g)),
-        TaskGenome::HyperNeat(g) => pb::genome::Kind::Hyperneat(pb::HyperNeatGenome {
-            cppn: Some(cppn_to_wire(g)),
-        }),
+        TaskGenome::HyperNeat { cppn, substrate } => {
+            pb::genome::Kind::Hyperneat(pb::HyperNeatGenome {
+                cppn: Some(cppn_to_wire(cppn)),
+                substrate_id: substrate.clone(),
+            })
+        }
         TaskGenome::Ga(offsets) => pb::genome::Kind::Ga(pb::GaGenome {
             offsets: offsets.clone(),
         }),
@@ -101,7 +104,7 @@ pub fn check_genome(genome: &TaskGenome, limits: &WireLimits) -> Result<(), Wire
         TaskGenome::Neat(g) => {
             check_gene_count("genome.neat", g.nodes.len() + g.connections.len(), limits)
         }
-        TaskGenome::HyperNeat(g) => check_gene_count(
+        TaskGenome::HyperNeat { cppn: g, .. } => check_gene_count(
             "genome.hyperneat.cppn",
             g.nodes.len() + g.connections.len(),
             limits,
@@ -141,13 +144,27 @@ pub fn genome_from_wire(genome: pb::Genome, limits: &WireLimits) -> Result<TaskG
         Some(pb::genome::Kind::Neat(g)) => {
             cppn_from_wire("genome.neat", g, limits).map(TaskGenome::Neat)
         }
-        Some(pb::genome::Kind::Hyperneat(h)) => match h.cppn {
-            Some(g) => {
-                cppn_from_wire("genome.hyperneat.cppn", g, limits).map(TaskGenome::HyperNeat)
+        Some(pb::genome::Kind::Hyperneat(h)) => {
+            let Some(g) = h.cppn else {
+                return Err(invalid("genome.hyperneat.cppn", "no CPPN genome set"));
+            };
+            if !is_sha256_hex(&h.substrate_id) {
+                return Err(invalid(
+                    "genome.hyperneat.substrate_id",
+                    format!("{:?} is not a lower-case hex SHA-256", h.substrate_id),
+                ));
             }
-            None => Err(invalid("genome.hyperneat.cppn", "no CPPN genome set")),
-        },
+            Ok(TaskGenome::HyperNeat {
+                cppn: cppn_from_wire("genome.hyperneat.cppn", g, limits)?,
+                substrate: h.substrate_id,
+            })
+        }
     }
+}
+
+/// Whether `s` looks like a SHA-256 in lower-case hex (64 digits).
+fn is_sha256_hex(s: &str) -> bool {
+    s.len() == 64 && s.bytes().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f'))
 }
 
 fn check_gene_count(field: &str, genes: usize, limits: &WireLimits) -> Result<(), WireError> {
@@ -714,7 +731,10 @@ mod tests {
         assert!(err.to_string().contains("no genome kind"), "{err}");
         assert!(check_genome(&TaskGenome::Ga(vec![0.0; 5]), &limits).is_err());
         let hyperneat = |cppn| pb::Genome {
-            kind: Some(pb::genome::Kind::Hyperneat(pb::HyperNeatGenome { cppn })),
+            kind: Some(pb::genome::Kind::Hyperneat(pb::HyperNeatGenome {
+                cppn,
+                substrate_id: "ab".repeat(32),
+            })),
         };
         let err = genome_from_wire(hyperneat(None), &limits).unwrap_err();
         assert!(err.to_string().contains("genome.hyperneat.cppn"), "{err}");
@@ -729,10 +749,19 @@ mod tests {
             }],
             connections: Vec::new(),
         };
-        let err = genome_from_wire(hyperneat(Some(bad_node)), &limits).unwrap_err();
+        let err = genome_from_wire(hyperneat(Some(bad_node.clone())), &limits).unwrap_err();
         assert!(
             err.to_string()
                 .contains("genome.hyperneat.cppn.nodes[0].bias"),
+            "{err}"
+        );
+        let mut no_id = hyperneat(Some(bad_node));
+        if let Some(pb::genome::Kind::Hyperneat(h)) = no_id.kind.as_mut() {
+            h.substrate_id = "paper".into();
+        }
+        let err = genome_from_wire(no_id, &limits).unwrap_err();
+        assert!(
+            err.to_string().contains("genome.hyperneat.substrate_id"),
             "{err}"
         );
     }

@@ -11,7 +11,7 @@ use bha_evo::{
 };
 use bha_sim::formats::paper_json;
 use bha_sim::{simulate, Morphology, SimSettings};
-use bha_worker::eval::lattice_of;
+use bha_worker::eval::{lattice_of, substrate_id};
 use bha_worker::wire::{self, WireLimits};
 use bha_worker::{evaluate, ControllerSpec, EvalContext, SimulationContext, TaskGenome};
 
@@ -169,7 +169,10 @@ fn a_hyperneat_genome_paints_the_substrate_and_survives_the_wire_bit_for_bit() {
         vec![m.clone()],
         ControllerSpec::HyperNeat(Box::new(settings)),
     );
-    let genome = TaskGenome::HyperNeat(cppn());
+    let genome = TaskGenome::HyperNeat {
+        cppn: cppn(),
+        substrate: substrate_id(&HyperNeatSettings::paper().substrate),
+    };
     let here = evaluate(&ctx, &genome);
     let f = fitness(&here.evaluation);
     assert_eq!(f.to_bits(), (direct.tip_dz_m / m.voxel_size_m).to_bits());
@@ -181,6 +184,20 @@ fn a_hyperneat_genome_paints_the_substrate_and_survives_the_wire_bit_for_bit() {
     assert_eq!(remote_genome, genome);
     let there = evaluate(&remote_ctx, &remote_genome);
     assert_eq!(fitness(&there.evaluation).to_bits(), f.to_bits());
+
+    // A genome evolved for another substrate is refused, naming both.
+    let other = TaskGenome::HyperNeat {
+        cppn: cppn(),
+        substrate: substrate_id(&HyperNeatSettings::paper_code().substrate),
+    };
+    match evaluate(&ctx, &other).evaluation {
+        Evaluation::Failed { reason } => assert!(
+            reason.contains("was evolved for substrate")
+                && reason.contains(&substrate_id(&HyperNeatSettings::paper().substrate)),
+            "{reason}"
+        ),
+        Evaluation::Fitness(f) => panic!("expected a failure, got {f}"),
+    }
 
     // A HyperNEAT genome is not a NEAT controller's, nor the other way round.
     let neat = context(vec![m], ControllerSpec::Neat(ControllerSettings::paper()));

@@ -11,7 +11,7 @@ use bha_evo::{
     NeatConfig,
 };
 use bha_sim::Morphology;
-use bha_worker::eval::lattice_of;
+use bha_worker::eval::{lattice_of, substrate_id};
 use bha_worker::{ControllerSpec, TaskGenome};
 use serde::{Deserialize, Serialize};
 
@@ -168,8 +168,8 @@ impl DesignerSettings {
             (DesignerSettings::Neat { controller, .. }, TaskGenome::Neat(g)) => {
                 phase_offsets(g, controller, &lattice_of(morphology)).map_err(|e| e.to_string())
             }
-            (DesignerSettings::HyperNeat { hyperneat, .. }, TaskGenome::HyperNeat(g)) => {
-                hyperneat::phase_offsets(g, hyperneat, &lattice_of(morphology))
+            (DesignerSettings::HyperNeat { hyperneat, .. }, TaskGenome::HyperNeat { cppn, .. }) => {
+                hyperneat::phase_offsets(cppn, hyperneat, &lattice_of(morphology))
                     .map_err(|e| e.to_string())
             }
             (DesignerSettings::Ga { .. }, TaskGenome::Ga(offsets)) => {
@@ -200,7 +200,12 @@ pub enum Designer {
     Neat(Box<Neat>),
     /// HyperNEAT: the same NEAT, over CPPNs that paint the substrate.
     #[serde(rename = "hyperneat")]
-    HyperNeat(Box<Neat>),
+    HyperNeat {
+        /// NEAT over the CPPNs.
+        neat: Box<Neat>,
+        /// [`substrate_id`] of the substrate the CPPNs paint, named by every genome sent.
+        substrate: String,
+    },
     /// The standard GA.
     #[serde(rename = "ga")]
     Ga(Box<StandardGa>),
@@ -213,9 +218,10 @@ impl Designer {
             DesignerSettings::Neat { neat, .. } => {
                 Designer::Neat(Box::new(Neat::new(NeatConfig::clone(neat), seed)?))
             }
-            DesignerSettings::HyperNeat { neat, .. } => {
-                Designer::HyperNeat(Box::new(Neat::new(NeatConfig::clone(neat), seed)?))
-            }
+            DesignerSettings::HyperNeat { neat, hyperneat } => Designer::HyperNeat {
+                neat: Box::new(Neat::new(NeatConfig::clone(neat), seed)?),
+                substrate: substrate_id(&hyperneat.substrate),
+            },
             DesignerSettings::Ga { ga } => {
                 Designer::Ga(Box::new(StandardGa::new(ga.clone(), seed)?))
             }
@@ -226,7 +232,7 @@ impl Designer {
     pub fn kind(&self) -> AlgorithmKind {
         match self {
             Designer::Neat(_) => AlgorithmKind::Neat,
-            Designer::HyperNeat(_) => AlgorithmKind::HyperNeat,
+            Designer::HyperNeat { .. } => AlgorithmKind::HyperNeat,
             Designer::Ga(_) => AlgorithmKind::Ga,
         }
     }
@@ -234,7 +240,7 @@ impl Designer {
     /// Index of the generation to evaluate next.
     pub fn generation(&self) -> u32 {
         match self {
-            Designer::Neat(a) | Designer::HyperNeat(a) => a.generation(),
+            Designer::Neat(a) | Designer::HyperNeat { neat: a, .. } => a.generation(),
             Designer::Ga(a) => a.generation(),
         }
     }
@@ -248,11 +254,13 @@ impl Designer {
                 .cloned()
                 .map(TaskGenome::Neat)
                 .collect(),
-            Designer::HyperNeat(a) => a
+            Designer::HyperNeat { neat, substrate } => neat
                 .population()
                 .iter()
-                .cloned()
-                .map(TaskGenome::HyperNeat)
+                .map(|g| TaskGenome::HyperNeat {
+                    cppn: g.clone(),
+                    substrate: substrate.clone(),
+                })
                 .collect(),
             Designer::Ga(a) => a.population().iter().cloned().map(TaskGenome::Ga).collect(),
         }
@@ -261,7 +269,7 @@ impl Designer {
     /// Tells the evaluations of [`Designer::genomes`] and breeds the next generation.
     pub fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
         match self {
-            Designer::Neat(a) | Designer::HyperNeat(a) => a.tell(evaluations),
+            Designer::Neat(a) | Designer::HyperNeat { neat: a, .. } => a.tell(evaluations),
             Designer::Ga(a) => a.tell(evaluations),
         }
     }
@@ -275,7 +283,15 @@ impl Designer {
     pub fn best(&self) -> Option<(TaskGenome, f64)> {
         match self {
             Designer::Neat(a) => a.best().map(|(g, f)| (TaskGenome::Neat(g.clone()), f)),
-            Designer::HyperNeat(a) => a.best().map(|(g, f)| (TaskGenome::HyperNeat(g.clone()), f)),
+            Designer::HyperNeat { neat, substrate } => neat.best().map(|(g, f)| {
+                (
+                    TaskGenome::HyperNeat {
+                        cppn: g.clone(),
+                        substrate: substrate.clone(),
+                    },
+                    f,
+                )
+            }),
             Designer::Ga(a) => a.best().map(|(g, f)| (TaskGenome::Ga(g.clone()), f)),
         }
     }
