@@ -11,9 +11,10 @@ use bha_sim::{BoundaryRegion, Material, Morphology};
 use prost::Message;
 use sha2::{Digest, Sha256};
 
+mod settings;
+
 use crate::eval::{
-    ControllerSpec, EvalContext, MorphologyOutcome, SimulationContext, TaskGenome, TaskOutcome,
-    Timings,
+    EvalContext, MorphologyOutcome, SimulationContext, TaskGenome, TaskOutcome, Timings,
 };
 
 /// Size limits applied to incoming genomes and contexts.
@@ -409,10 +410,8 @@ fn context_body(context: &EvalContext) -> pb::EvalContextBody {
         EvalContext::Simulation(sim) => {
             pb::eval_context_body::Kind::Simulation(pb::SimulationContext {
                 morphologies: sim.morphologies.iter().map(morphology_to_wire).collect(),
-                sim_settings_json: serde_json::to_string(&sim.settings)
-                    .expect("settings serialise to JSON"),
-                controller_json: serde_json::to_string(&sim.controller)
-                    .expect("controller settings serialise to JSON"),
+                settings: Some(settings::sim_settings_to_wire(&sim.settings)),
+                controller: Some(settings::controller_to_wire(&sim.controller)),
             })
         }
     };
@@ -457,10 +456,8 @@ pub fn context_from_wire(
                 .enumerate()
                 .map(|(i, m)| morphology_from_wire(i, m, limits))
                 .collect::<Result<Vec<_>, _>>()?;
-            let settings = serde_json::from_str(&sim.sim_settings_json)
-                .map_err(|e| invalid("context.sim_settings_json", e.to_string()))?;
-            let controller: ControllerSpec = serde_json::from_str(&sim.controller_json)
-                .map_err(|e| invalid("context.controller_json", e.to_string()))?;
+            let settings = settings::sim_settings_from_wire(sim.settings)?;
+            let controller = settings::controller_from_wire(sim.controller)?;
             Ok(EvalContext::Simulation(SimulationContext {
                 morphologies,
                 settings,
@@ -607,6 +604,7 @@ fn morphology_from_wire(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::eval::ControllerSpec;
     use bha_sim::SimSettings;
     use proptest::prelude::*;
 
@@ -703,10 +701,40 @@ mod tests {
             .map_or((), |_| ()))
         .contains("boundary[0].corner"));
         assert!(tampered(|s| s.morphologies[0].palette[0].id = 0).contains("palette[0].id"));
-        assert!(tampered(|s| s.sim_settings_json = "{".into()).contains("sim_settings_json"));
+        assert!(tampered(|s| s.settings = None).contains("context.settings"));
         assert!(
-            tampered(|s| s.controller_json = "{\"kind\":\"?\"}".into()).contains("controller_json")
+            tampered(|s| s.settings.as_mut().unwrap().dt_frac = f64::NAN)
+                .contains("context.settings.dt_frac")
         );
+        assert!(tampered(|s| s.settings.as_mut().unwrap().tip = 9).contains("context.settings.tip"));
+        assert!(tampered(|s| s.settings.as_mut().unwrap().horizon = None)
+            .contains("context.settings.horizon"));
+        assert!(tampered(|s| s.controller = None).contains("context.controller"));
+        assert!(tampered(|s| {
+            s.controller = Some(pb::ControllerSpec {
+                kind: Some(pb::controller_spec::Kind::Neat(pb::NeatController {
+                    network: Some(pb::CppnNetwork { kind: 2, ticks: 0 }),
+                    max_abs_offset: 1.0,
+                })),
+            })
+        })
+        .contains("context.controller.neat.network.ticks"));
+        assert!(tampered(|s| {
+            s.controller = Some(pb::ControllerSpec {
+                kind: Some(pb::controller_spec::Kind::Hyperneat(
+                    pb::HyperNeatController {
+                        cppn: Some(pb::CppnNetwork { kind: 1, ticks: 0 }),
+                        substrate: Some(pb::Substrate {
+                            input_channels: vec![7],
+                            layers: Vec::new(),
+                        }),
+                        mapping: None,
+                        offset_bound: 1.0,
+                    },
+                )),
+            })
+        })
+        .contains("context.controller.hyperneat.substrate"));
         assert!(tampered(|s| s.morphologies.clear()).contains("context.morphologies"));
     }
 
