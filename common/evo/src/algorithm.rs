@@ -53,6 +53,52 @@ pub struct GenerationReport {
     pub failed: usize,
 }
 
+/// The fitness rank of an evaluation: `None` for a failed one or a non-finite fitness, which
+/// rank below every fitness.
+pub fn fitness_rank(e: &Evaluation) -> Option<f64> {
+    e.fitness().filter(|f| f.is_finite())
+}
+
+impl GenerationReport {
+    /// The statistics of one generation from its fitness ranks (see [`fitness_rank`]): they
+    /// cover the successful evaluations only; the others are counted in `failed`.
+    pub fn from_ranks(generation: u32, ranks: &[Option<f64>], species: usize) -> GenerationReport {
+        let mut fitnesses: Vec<f64> = ranks.iter().flatten().copied().collect();
+        fitnesses.sort_by(f64::total_cmp);
+        let n = fitnesses.len();
+        let mean = (n > 0).then(|| fitnesses.iter().sum::<f64>() / n as f64);
+        let median = (n > 0).then(|| {
+            if n % 2 == 1 {
+                fitnesses[n / 2]
+            } else {
+                (fitnesses[n / 2 - 1] + fitnesses[n / 2]) / 2.0
+            }
+        });
+        let std = mean
+            .map(|m| (fitnesses.iter().map(|f| (f - m) * (f - m)).sum::<f64>() / n as f64).sqrt());
+        GenerationReport {
+            generation,
+            best: fitnesses.last().copied(),
+            mean,
+            median,
+            std,
+            species,
+            evaluations: ranks.len(),
+            failed: ranks.len() - n,
+        }
+    }
+
+    /// The statistics of one generation's evaluations (see [`GenerationReport::from_ranks`]).
+    pub fn summarize(
+        generation: u32,
+        evaluations: &[Evaluation],
+        species: usize,
+    ) -> GenerationReport {
+        let ranks: Vec<Option<f64>> = evaluations.iter().map(fitness_rank).collect();
+        GenerationReport::from_ranks(generation, &ranks, species)
+    }
+}
+
 /// A controller designer driven by ask/tell.
 pub trait Algorithm {
     /// The genome type of this algorithm.
@@ -77,4 +123,35 @@ pub fn generation_rng(seed: u64, generation: u32) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(u64::from(generation) + 1);
     rng
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statistics_skip_failed_evaluations() {
+        let evaluations = vec![
+            Evaluation::Fitness(3.0),
+            Evaluation::Failed {
+                reason: "diverged".into(),
+            },
+            Evaluation::Fitness(1.0),
+            Evaluation::Fitness(f64::NAN),
+        ];
+        let r = GenerationReport::summarize(4, &evaluations, 1);
+        assert_eq!(r.generation, 4);
+        assert_eq!(r.best, Some(3.0));
+        assert_eq!(r.mean, Some(2.0));
+        assert_eq!(r.median, Some(2.0));
+        assert_eq!(r.std, Some(1.0));
+        assert_eq!((r.evaluations, r.failed, r.species), (4, 2, 1));
+    }
+
+    #[test]
+    fn all_failed_gives_no_statistics() {
+        let r = GenerationReport::summarize(0, &[Evaluation::Failed { reason: "x".into() }], 1);
+        assert_eq!((r.best, r.mean, r.median, r.std), (None, None, None, None));
+        assert_eq!(r.failed, 1);
+    }
 }

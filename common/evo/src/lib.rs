@@ -24,7 +24,7 @@ pub mod stagnation;
 pub mod xor;
 
 pub use activation::{Activation, Aggregation};
-pub use algorithm::{generation_rng, Algorithm, Evaluation, GenerationReport};
+pub use algorithm::{fitness_rank, generation_rng, Algorithm, Evaluation, GenerationReport};
 pub use complexity::Complexity;
 pub use config::{GenomeConfig, NeatConfig};
 pub use controller::{phase_offsets, ControllerSettings, NeatController, NetworkKind};

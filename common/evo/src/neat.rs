@@ -14,18 +14,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::algorithm::{generation_rng, Algorithm, Evaluation, GenerationReport};
+use crate::algorithm::{fitness_rank, generation_rng, Algorithm, Evaluation, GenerationReport};
 use crate::config::{FitnessCriterion, NeatConfig};
 use crate::error::EvoError;
 use crate::genome::{Genome, GenomeKey, NodeKeyCounter};
 use crate::reproduction::compute_spawn;
 use crate::species::{Species, SpeciesSet};
 use crate::stagnation::{self, rank_cmp};
-
-/// The fitness rank of an evaluation: `None` for a failed one or a non-finite fitness.
-pub fn fitness_rank(e: &Evaluation) -> Option<f64> {
-    e.fitness().filter(|f| f.is_finite())
-}
 
 /// NEAT as an ask/tell [`Algorithm`] over [`Genome`]s.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -257,35 +252,6 @@ impl Neat {
     }
 }
 
-/// Statistics of the successful fitnesses of one generation.
-fn report(generation: u32, ranks: &[Option<f64>], species: usize) -> GenerationReport {
-    let mut ok: Vec<f64> = ranks.iter().flatten().copied().collect();
-    let n = ok.len();
-    let (best, mean, median, std) = if n == 0 {
-        (None, None, None, None)
-    } else {
-        ok.sort_by(f64::total_cmp);
-        let mean = ok.iter().sum::<f64>() / n as f64;
-        let var = ok.iter().map(|f| (f - mean) * (f - mean)).sum::<f64>() / n as f64;
-        let median = if n % 2 == 1 {
-            ok[n / 2]
-        } else {
-            (ok[n / 2 - 1] + ok[n / 2]) / 2.0
-        };
-        (Some(ok[n - 1]), Some(mean), Some(median), Some(var.sqrt()))
-    };
-    GenerationReport {
-        generation,
-        best,
-        mean,
-        median,
-        std,
-        species,
-        evaluations: ranks.len(),
-        failed: ranks.len() - n,
-    }
-}
-
 impl Algorithm for Neat {
     type Genome = Genome;
 
@@ -308,7 +274,8 @@ impl Algorithm for Neat {
             });
         }
         let ranks: Vec<Option<f64>> = evaluations.iter().map(fitness_rank).collect();
-        let report = report(self.generation, &ranks, self.species.species.len());
+        let report =
+            GenerationReport::from_ranks(self.generation, &ranks, self.species.species.len());
         let mut generation_best: Option<(usize, f64)> = None;
         for (i, f) in ranks.iter().enumerate() {
             if let Some(f) = *f {

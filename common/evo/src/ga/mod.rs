@@ -6,7 +6,6 @@ mod config;
 mod crossover;
 mod decode;
 mod mutation;
-mod report;
 mod selection;
 mod standard;
 
@@ -14,6 +13,5 @@ pub use config::GaConfig;
 pub use crossover::two_point;
 pub use decode::phase_offsets;
 pub use mutation::replace_one_gene;
-pub use report::summarize;
 pub use selection::{binary_tournament, ranks_above};
 pub use standard::{Elite, PhaseGenome, StandardGa};

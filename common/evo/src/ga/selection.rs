@@ -3,7 +3,7 @@
 use rand::seq::SliceRandom;
 use rand::Rng;
 
-use crate::neat::fitness_rank;
+use crate::algorithm::fitness_rank;
 use crate::Evaluation;
 
 /// Whether `a` ranks strictly above `b`; a failed evaluation (or a non-finite fitness, see

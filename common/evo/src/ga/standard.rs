@@ -5,14 +5,13 @@ use rand::seq::SliceRandom;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::algorithm::fitness_rank;
 use crate::{generation_rng, Algorithm, Evaluation, EvoError, GenerationReport};
 
 use super::crossover::two_point;
 use super::mutation::replace_one_gene;
-use super::report::summarize;
 use super::selection::binary_tournament;
 use super::GaConfig;
-use crate::neat::fitness_rank;
 
 /// A genome of the standard GA: the phase offsets themselves, one per lattice cell in lattice
 /// order, in radians.
@@ -198,7 +197,7 @@ impl Algorithm for StandardGa {
                 got: evaluations.len(),
             });
         }
-        let report = summarize(self.generation, evaluations, 1);
+        let report = GenerationReport::summarize(self.generation, evaluations, 1);
         for (genome, evaluation) in self.population.iter().zip(evaluations) {
             if let Some(fitness) = fitness_rank(evaluation) {
                 if self.best.as_ref().is_none_or(|b| fitness > b.fitness) {
