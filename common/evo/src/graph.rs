@@ -5,21 +5,25 @@ use std::collections::HashSet;
 
 use crate::genome::{ConnectionKey, NodeKey};
 
-/// Whether adding `test` to `connections` would close a cycle (a self-loop counts).
-pub fn creates_cycle(connections: &[ConnectionKey], test: ConnectionKey) -> bool {
+/// Whether adding `test` to `connections` would close a cycle (a self-loop counts). The
+/// visited set is a small list: genomes hold tens of nodes, so a scan beats hashing.
+pub fn creates_cycle<I>(connections: I, test: ConnectionKey) -> bool
+where
+    I: IntoIterator<Item = ConnectionKey> + Clone,
+{
     let (i, o) = test;
     if i == o {
         return true;
     }
-    let mut visited: HashSet<NodeKey> = HashSet::from([o]);
+    let mut visited: Vec<NodeKey> = vec![o];
     loop {
         let mut added = 0;
-        for &(a, b) in connections {
+        for (a, b) in connections.clone() {
             if visited.contains(&a) && !visited.contains(&b) {
                 if b == i {
                     return true;
                 }
-                visited.insert(b);
+                visited.push(b);
                 added += 1;
             }
         }
@@ -100,10 +104,10 @@ mod tests {
     #[test]
     fn cycles() {
         let c = [(-1, 1), (1, 2), (2, 0)];
-        assert!(creates_cycle(&c, (0, 1)));
-        assert!(creates_cycle(&c, (2, 2)));
-        assert!(!creates_cycle(&c, (-1, 0)));
-        assert!(!creates_cycle(&c, (1, 0)));
+        assert!(creates_cycle(c, (0, 1)));
+        assert!(creates_cycle(c, (2, 2)));
+        assert!(!creates_cycle(c, (-1, 0)));
+        assert!(!creates_cycle(c, (1, 0)));
     }
 
     #[test]

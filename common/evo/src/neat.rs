@@ -7,8 +7,6 @@
 //! generation `g` uses [`generation_rng`]`(seed, g)`; nothing else draws. So the whole state
 //! serialises (a checkpoint), and a resumed run continues bit for bit.
 
-use std::collections::HashMap;
-
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -21,6 +19,36 @@ use crate::genome::{Genome, GenomeKey, NodeKeyCounter};
 use crate::reproduction::compute_spawn;
 use crate::species::{Species, SpeciesSet};
 use crate::stagnation::{self, rank_cmp};
+
+/// Positions of a population's genomes by key: a sorted list searched by bisection (cheaper than
+/// hashing for a few hundred keys).
+struct KeyIndex(Vec<(GenomeKey, usize)>);
+
+impl KeyIndex {
+    fn new(population: &[Genome]) -> KeyIndex {
+        let mut keys: Vec<(GenomeKey, usize)> = population
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (g.key, i))
+            .collect();
+        keys.sort_unstable();
+        KeyIndex(keys)
+    }
+
+    /// The position of the genome with `key`, if it is in the population.
+    fn get(&self, key: GenomeKey) -> Option<usize> {
+        self.0
+            .binary_search_by_key(&key, |&(k, _)| k)
+            .ok()
+            .map(|i| self.0[i].1)
+    }
+
+    /// The position of a member of the population (species members always are).
+    fn position(&self, key: GenomeKey) -> usize {
+        self.get(key)
+            .expect("species members are in the population")
+    }
+}
 
 /// NEAT as an ask/tell [`Algorithm`] over [`Genome`]s.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -133,24 +161,14 @@ impl Neat {
         let config = &self.config;
         let repro = &config.reproduction;
         let mut rng = generation_rng(self.seed, generation);
-        let index: HashMap<GenomeKey, usize> = self
-            .population
-            .iter()
-            .enumerate()
-            .map(|(i, g)| (g.key, i))
-            .collect();
-        let fitness: HashMap<GenomeKey, Option<f64>> = self
-            .population
-            .iter()
-            .zip(ranks)
-            .map(|(g, &f)| (g.key, f))
-            .collect();
+        let index = KeyIndex::new(&self.population);
+        let fitness = |k: GenomeKey| index.get(k).and_then(|i| ranks[i]);
 
         let mut species = self.species.clone();
         let verdicts = stagnation::update(
             &config.stagnation,
             &mut species.species,
-            &fitness,
+            fitness,
             generation,
         );
         let remaining: Vec<usize> = verdicts
@@ -179,10 +197,7 @@ impl Neat {
         } else {
             // Adjusted fitness over the successful members of the remaining species.
             let member_fitness = |s: &Species| -> Vec<f64> {
-                s.members
-                    .iter()
-                    .filter_map(|k| fitness.get(k).copied().flatten())
-                    .collect()
+                s.members.iter().filter_map(|&k| fitness(k)).collect()
             };
             let all: Vec<f64> = remaining
                 .iter()
@@ -212,12 +227,12 @@ impl Neat {
             for (&i, &spawn) in remaining.iter().zip(&spawn) {
                 let s = &species.species[i];
                 let mut members: Vec<(GenomeKey, Option<f64>)> =
-                    s.members.iter().map(|&k| (k, fitness[&k])).collect();
+                    s.members.iter().map(|&k| (k, fitness(k))).collect();
                 // Best first; ties to the larger key (neat-python 2.0's deterministic order).
                 members.sort_by(|a, b| rank_cmp(b.1, a.1).then(b.0.cmp(&a.0)));
                 let elites = repro.elitism.min(spawn).min(members.len());
                 for &(k, _) in &members[..elites] {
-                    new_population.push(self.population[index[&k]].clone());
+                    new_population.push(self.population[index.position(k)].clone());
                 }
                 let children = spawn - elites;
                 if children == 0 {
@@ -230,8 +245,8 @@ impl Neat {
                 for _ in 0..children {
                     let (k1, f1) = pool[rng.gen_range(0..pool.len())];
                     let (k2, f2) = pool[rng.gen_range(0..pool.len())];
-                    let p1 = &self.population[index[&k1]];
-                    let p2 = &self.population[index[&k2]];
+                    let p1 = &self.population[index.position(k1)];
+                    let p2 = &self.population[index.position(k2)];
                     let mut child = Genome::crossover(next_key, p1, f1, p2, f2, &mut rng);
                     next_key += 1;
                     child.mutate(&config.genome, &mut node_keys, &mut rng);

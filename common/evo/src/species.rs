@@ -3,8 +3,6 @@
 //! Every existing species keeps its closest genome as the new representative with no threshold
 //! test; species end only through stagnation.
 
-use std::collections::BTreeSet;
-
 use serde::{Deserialize, Serialize};
 
 use crate::config::NeatConfig;
@@ -61,30 +59,35 @@ impl SpeciesSet {
     pub fn speciate(&mut self, config: &NeatConfig, population: &[Genome], generation: u32) {
         let g = &config.genome;
         let threshold = config.species_set.compatibility_threshold;
-        // Unspeciated genomes as (key, index), ascending by key.
-        let mut unspeciated: BTreeSet<(GenomeKey, usize)> = population
+        // Genome indices ascending by key; a taken genome is marked and skipped.
+        let mut by_key: Vec<(GenomeKey, usize)> = population
             .iter()
             .enumerate()
             .map(|(i, g)| (g.key, i))
             .collect();
+        by_key.sort_unstable();
+        let mut taken = vec![false; population.len()];
         // (species key, representative index, member indices), existing species first.
         let mut groups: Vec<(SpeciesKey, usize, Vec<usize>)> = Vec::new();
         for s in &self.species {
-            let mut best: Option<(f64, (GenomeKey, usize))> = None;
-            for &(k, i) in &unspeciated {
+            let mut best: Option<(f64, usize)> = None;
+            for &(_, i) in by_key.iter().filter(|&&(_, i)| !taken[i]) {
                 let d = s.representative.distance(&population[i], g);
                 if best.is_none_or(|(bd, _)| d < bd) {
-                    best = Some((d, (k, i)));
+                    best = Some((d, i));
                 }
             }
             // More species than genomes can only happen in degenerate configs: the species
             // without a genome ends here.
-            if let Some((_, entry)) = best {
-                unspeciated.remove(&entry);
-                groups.push((s.key, entry.1, vec![entry.1]));
+            if let Some((_, i)) = best {
+                taken[i] = true;
+                groups.push((s.key, i, vec![i]));
             }
         }
-        while let Some((_, i)) = unspeciated.pop_first() {
+        for &(_, i) in &by_key {
+            if taken[i] {
+                continue;
+            }
             let mut best: Option<(f64, usize)> = None;
             for (gi, (_, rep, _)) in groups.iter().enumerate() {
                 let d = population[*rep].distance(&population[i], g);

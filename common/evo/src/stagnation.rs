@@ -2,8 +2,6 @@
 //! fitness has not improved for `max_stagnation` generations is dropped, except the best
 //! `species_elitism` species.
 
-use std::collections::HashMap;
-
 use crate::config::{SpeciesFitnessFunction, StagnationConfig};
 use crate::genome::GenomeKey;
 use crate::species::Species;
@@ -46,7 +44,7 @@ pub(crate) fn rank_cmp(a: Option<f64>, b: Option<f64>) -> std::cmp::Ordering {
 pub fn update(
     config: &StagnationConfig,
     species: &mut [Species],
-    fitness: &HashMap<GenomeKey, Option<f64>>,
+    fitness: impl Fn(GenomeKey) -> Option<f64>,
     generation: u32,
 ) -> Vec<(usize, bool)> {
     for s in species.iter_mut() {
@@ -56,11 +54,7 @@ pub fn update(
             .flatten()
             .copied()
             .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.max(f))));
-        let members: Vec<f64> = s
-            .members
-            .iter()
-            .filter_map(|k| fitness.get(k).copied().flatten())
-            .collect();
+        let members: Vec<f64> = s.members.iter().filter_map(|&k| fitness(k)).collect();
         s.fitness = species_fitness(config.species_fitness_func, &members);
         s.fitness_history.push(s.fitness);
         s.adjusted_fitness = None;

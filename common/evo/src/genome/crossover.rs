@@ -2,7 +2,7 @@
 
 use rand::Rng;
 
-use super::{Genome, GenomeKey};
+use super::{GeneMap, Genome, GenomeKey};
 
 impl Genome {
     /// The child of two parents with fitness ranks `fitness1`, `fitness2` (`None` = failed,
@@ -27,20 +27,33 @@ impl Genome {
         } else {
             (genome2, genome1)
         };
-        let mut child = Genome::empty(key);
+        // The child takes p1's keys, which are unique: genes are appended without a search.
+        let mut child = Genome {
+            key,
+            nodes: GeneMap::with_capacity(p1.nodes.len() + 1),
+            connections: GeneMap::with_capacity(p1.connections.len() + 3),
+        };
+        let mut hint = 0;
         for c1 in p1.connections.iter() {
-            let gene = match p2.connections.get(c1.key) {
-                Some(c2) => c1.crossover(c2, rng),
+            let gene = match p2.connections.get_from(c1.key, hint) {
+                Some((i, c2)) => {
+                    hint = i + 1;
+                    c1.crossover(c2, rng)
+                }
                 None => c1.clone(),
             };
-            child.connections.insert(gene);
+            child.connections.push_new(gene);
         }
+        let mut hint = 0;
         for n1 in p1.nodes.iter() {
-            let gene = match p2.nodes.get(n1.key) {
-                Some(n2) => n1.crossover(n2, rng),
+            let gene = match p2.nodes.get_from(n1.key, hint) {
+                Some((i, n2)) => {
+                    hint = i + 1;
+                    n1.crossover(n2, rng)
+                }
                 None => n1.clone(),
             };
-            child.nodes.insert(gene);
+            child.nodes.push_new(gene);
         }
         child
     }

@@ -14,8 +14,10 @@ impl Genome {
         let mut node_distance = 0.0;
         if !self.nodes.is_empty() || !other.nodes.is_empty() {
             let mut homologous = 0usize;
+            let mut hint = 0;
             for n1 in self.nodes.iter() {
-                if let Some(n2) = other.nodes.get(n1.key) {
+                if let Some((i, n2)) = other.nodes.get_from(n1.key, hint) {
+                    hint = i + 1;
                     let mut d = (n1.bias - n2.bias).abs() + (n1.response - n2.response).abs();
                     if n1.activation != n2.activation {
                         d += 1.0;
@@ -35,8 +37,10 @@ impl Genome {
         let mut connection_distance = 0.0;
         if !self.connections.is_empty() || !other.connections.is_empty() {
             let mut homologous = 0usize;
+            let mut hint = 0;
             for c1 in self.connections.iter() {
-                if let Some(c2) = other.connections.get(c1.key) {
+                if let Some((i, c2)) = other.connections.get_from(c1.key, hint) {
+                    hint = i + 1;
                     let mut d = (c1.weight - c2.weight).abs();
                     if c1.enabled != c2.enabled {
                         d += 1.0;

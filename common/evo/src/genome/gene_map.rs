@@ -31,6 +31,13 @@ impl<G: Gene> GeneMap<G> {
         GeneMap { genes: Vec::new() }
     }
 
+    /// An empty map with room for `n` genes.
+    pub fn with_capacity(n: usize) -> Self {
+        GeneMap {
+            genes: Vec::with_capacity(n),
+        }
+    }
+
     /// Number of genes.
     pub fn len(&self) -> usize {
         self.genes.len()
@@ -68,6 +75,31 @@ impl<G: Gene> GeneMap<G> {
             Some(i) => self.genes[i] = gene,
             None => self.genes.push(gene),
         }
+    }
+
+    /// Appends `gene`, whose key the caller knows is not in the map yet (a child built from one
+    /// parent's unique keys): no search, unlike [`GeneMap::insert`]. Checked in debug builds.
+    pub fn push_new(&mut self, gene: G) {
+        debug_assert!(
+            !self.contains_key(gene.key()),
+            "key {:?} is taken",
+            gene.key()
+        );
+        self.genes.push(gene);
+    }
+
+    /// The gene with `key`, searched from position `hint` on and then from the start: as fast
+    /// as an index when genes of two related genomes sit at the same positions (a child keeps
+    /// its fitter parent's order), and as [`GeneMap::get`] otherwise. Returns its position too.
+    #[inline]
+    pub fn get_from(&self, key: G::Key, hint: usize) -> Option<(usize, &G)> {
+        let hint = hint.min(self.genes.len());
+        let (front, back) = self.genes.split_at(hint);
+        back.iter()
+            .position(|g| g.key() == key)
+            .map(|i| i + hint)
+            .or_else(|| front.iter().position(|g| g.key() == key))
+            .map(|i| (i, &self.genes[i]))
     }
 
     /// Removes and returns the gene with `key`, keeping the order of the others.

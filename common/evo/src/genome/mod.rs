@@ -199,7 +199,7 @@ impl Genome {
         }
         if config.feed_forward {
             for (i, &k) in keys.iter().enumerate() {
-                if creates_cycle(&keys[..i], k) {
+                if creates_cycle(keys[..i].iter().copied(), k) {
                     return Err(format!(
                         "genome {key}: connection {k:?} closes a cycle in a feed-forward genome"
                     ));

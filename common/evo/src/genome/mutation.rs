@@ -123,7 +123,7 @@ impl Genome {
         if config.is_output(in_node) && config.is_output(out_node) {
             return;
         }
-        if config.feed_forward && creates_cycle(&self.connection_keys(), key) {
+        if config.feed_forward && creates_cycle(self.connections.iter().map(|c| c.key), key) {
             return;
         }
         self.connections
