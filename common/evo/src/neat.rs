@@ -164,7 +164,14 @@ impl Neat {
         let index = KeyIndex::new(&self.population);
         let fitness = |k: GenomeKey| index.get(k).and_then(|i| ranks[i]);
 
-        let mut species = self.species.clone();
+        // Stagnation updates the species in place; `undo` restores them if reproduction fails.
+        let undo: Vec<(Option<f64>, u32, Option<f64>)> = self
+            .species
+            .species
+            .iter()
+            .map(|s| (s.fitness, s.last_improved, s.adjusted_fitness))
+            .collect();
+        let mut species = std::mem::take(&mut self.species);
         let verdicts = stagnation::update(
             &config.stagnation,
             &mut species.species,
@@ -182,6 +189,14 @@ impl Neat {
         let mut new_population: Vec<Genome> = Vec::with_capacity(config.pop_size);
         if remaining.is_empty() {
             if !config.reset_on_extinction {
+                for (s, (fitness, last_improved, adjusted)) in species.species.iter_mut().zip(undo)
+                {
+                    s.fitness = fitness;
+                    s.last_improved = last_improved;
+                    s.adjusted_fitness = adjusted;
+                    s.fitness_history.pop();
+                }
+                self.species = species;
                 return Err(EvoError::Extinction { generation });
             }
             species.species.clear();
@@ -299,15 +314,13 @@ impl Algorithm for Neat {
                 }
             }
         }
-        let previous_best = self.best.clone();
-        if let Some((i, f)) = generation_best {
-            if self.best.as_ref().is_none_or(|(_, b)| f > *b) {
-                self.best = Some((self.population[i].clone(), f));
-            }
-        }
-        if let Err(e) = self.reproduce(&ranks) {
-            self.best = previous_best;
-            return Err(e);
+        // Copied before reproduction replaces the population, kept only if it succeeds.
+        let new_best = generation_best
+            .filter(|&(_, f)| self.best.as_ref().is_none_or(|(_, b)| f > *b))
+            .map(|(i, f)| (self.population[i].clone(), f));
+        self.reproduce(&ranks)?;
+        if new_best.is_some() {
+            self.best = new_best;
         }
         Ok(report)
     }

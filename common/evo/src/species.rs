@@ -32,6 +32,17 @@ pub struct Species {
     pub fitness_history: Vec<Option<f64>>,
 }
 
+/// A species being formed by [`SpeciesSet::speciate`].
+struct Group {
+    key: SpeciesKey,
+    /// Population index of the representative.
+    rep: usize,
+    /// Population indices of the members, representative first.
+    members: Vec<usize>,
+    /// The row of already computed distances from the representative, if it has one.
+    known_row: Option<usize>,
+}
+
 /// All species of a run and the species-key counter.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SpeciesSet {
@@ -67,12 +78,16 @@ impl SpeciesSet {
             .collect();
         by_key.sort_unstable();
         let mut taken = vec![false; population.len()];
-        // (species key, representative index, member indices), existing species first.
-        let mut groups: Vec<(SpeciesKey, usize, Vec<usize>)> = Vec::new();
-        for s in &self.species {
+        let n = population.len();
+        // Distances from each old representative to every genome still unspeciated then.
+        let mut known = vec![f64::NAN; self.species.len() * n];
+        let mut groups: Vec<Group> = Vec::new();
+        for (si, s) in self.species.iter().enumerate() {
+            let row = &mut known[si * n..(si + 1) * n];
             let mut best: Option<(f64, usize)> = None;
             for &(_, i) in by_key.iter().filter(|&&(_, i)| !taken[i]) {
                 let d = s.representative.distance(&population[i], g);
+                row[i] = d;
                 if best.is_none_or(|(bd, _)| d < bd) {
                     best = Some((d, i));
                 }
@@ -81,7 +96,15 @@ impl SpeciesSet {
             // without a genome ends here.
             if let Some((_, i)) = best {
                 taken[i] = true;
-                groups.push((s.key, i, vec![i]));
+                // An unchanged representative (an elite that stayed it) has the distances
+                // just computed: the same genes in the same order give the same bits.
+                let same = s.representative == population[i];
+                groups.push(Group {
+                    key: s.key,
+                    rep: i,
+                    members: vec![i],
+                    known_row: same.then_some(si),
+                });
             }
         }
         for &(_, i) in &by_key {
@@ -89,23 +112,34 @@ impl SpeciesSet {
                 continue;
             }
             let mut best: Option<(f64, usize)> = None;
-            for (gi, (_, rep, _)) in groups.iter().enumerate() {
-                let d = population[*rep].distance(&population[i], g);
+            for (gi, group) in groups.iter().enumerate() {
+                let d = match group.known_row {
+                    Some(row) => known[row * n + i],
+                    None => population[group.rep].distance(&population[i], g),
+                };
                 if d < threshold && best.is_none_or(|(bd, _)| d < bd) {
                     best = Some((d, gi));
                 }
             }
             match best {
-                Some((_, gi)) => groups[gi].2.push(i),
+                Some((_, gi)) => groups[gi].members.push(i),
                 None => {
                     let key = self.next_key;
                     self.next_key += 1;
-                    groups.push((key, i, vec![i]));
+                    groups.push(Group {
+                        key,
+                        rep: i,
+                        members: vec![i],
+                        known_row: None,
+                    });
                 }
             }
         }
         let mut old = std::mem::take(&mut self.species);
-        for (key, rep, members) in groups {
+        for Group {
+            key, rep, members, ..
+        } in groups
+        {
             let members: Vec<GenomeKey> = members.iter().map(|&i| population[i].key).collect();
             let representative = population[rep].clone();
             match old.iter().position(|s| s.key == key) {

@@ -28,6 +28,9 @@ impl Gene for ConnectionGene {
     fn key(&self) -> ConnectionKey {
         self.key
     }
+    fn key_bit(&self) -> u64 {
+        super::gene_map::key_bit(self.key.0, self.key.1)
+    }
 }
 
 impl ConnectionGene {

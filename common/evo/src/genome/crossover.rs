@@ -2,7 +2,7 @@
 
 use rand::Rng;
 
-use super::{GeneMap, Genome, GenomeKey};
+use super::{GeneFinder, GeneMap, Genome, GenomeKey};
 
 impl Genome {
     /// The child of two parents with fitness ranks `fitness1`, `fitness2` (`None` = failed,
@@ -33,24 +33,18 @@ impl Genome {
             nodes: GeneMap::with_capacity(p1.nodes.len() + 1),
             connections: GeneMap::with_capacity(p1.connections.len() + 3),
         };
-        let mut hint = 0;
+        let mut finder = GeneFinder::new(&p2.connections);
         for c1 in p1.connections.iter() {
-            let gene = match p2.connections.get_from(c1.key, hint) {
-                Some((i, c2)) => {
-                    hint = i + 1;
-                    c1.crossover(c2, rng)
-                }
+            let gene = match finder.find(c1) {
+                Some(c2) => c1.crossover(c2, rng),
                 None => c1.clone(),
             };
             child.connections.push_new(gene);
         }
-        let mut hint = 0;
+        let mut finder = GeneFinder::new(&p2.nodes);
         for n1 in p1.nodes.iter() {
-            let gene = match p2.nodes.get_from(n1.key, hint) {
-                Some((i, n2)) => {
-                    hint = i + 1;
-                    n1.crossover(n2, rng)
-                }
+            let gene = match finder.find(n1) {
+                Some(n2) => n1.crossover(n2, rng),
                 None => n1.clone(),
             };
             child.nodes.push_new(gene);

@@ -2,7 +2,7 @@
 //! homologous differences times the weight coefficient plus disjoint/excess genes times the
 //! disjoint coefficient, normalised by the larger gene count.
 
-use super::Genome;
+use super::{GeneFinder, Genome};
 use crate::config::GenomeConfig;
 
 impl Genome {
@@ -14,10 +14,9 @@ impl Genome {
         let mut node_distance = 0.0;
         if !self.nodes.is_empty() || !other.nodes.is_empty() {
             let mut homologous = 0usize;
-            let mut hint = 0;
+            let mut finder = GeneFinder::new(&other.nodes);
             for n1 in self.nodes.iter() {
-                if let Some((i, n2)) = other.nodes.get_from(n1.key, hint) {
-                    hint = i + 1;
+                if let Some(n2) = finder.find(n1) {
                     let mut d = (n1.bias - n2.bias).abs() + (n1.response - n2.response).abs();
                     if n1.activation != n2.activation {
                         d += 1.0;
@@ -37,10 +36,9 @@ impl Genome {
         let mut connection_distance = 0.0;
         if !self.connections.is_empty() || !other.connections.is_empty() {
             let mut homologous = 0usize;
-            let mut hint = 0;
+            let mut finder = GeneFinder::new(&other.connections);
             for c1 in self.connections.iter() {
-                if let Some((i, c2)) = other.connections.get_from(c1.key, hint) {
-                    hint = i + 1;
+                if let Some(c2) = finder.find(c1) {
                     let mut d = (c1.weight - c2.weight).abs();
                     if c1.enabled != c2.enabled {
                         d += 1.0;

@@ -10,6 +10,19 @@ pub trait Gene {
     type Key: Copy + Eq + std::fmt::Debug;
     /// The gene's key.
     fn key(&self) -> Self::Key;
+    /// One bit (of 64) chosen by the key, for [`GeneFinder`]'s absence filter.
+    fn key_bit(&self) -> u64;
+}
+
+/// The bit of a key `(a, b)` (a node key is `(key, 0)`): the top 6 bits of a multiplicative
+/// hash, so that nearby keys spread over the 64 bits.
+#[inline]
+pub(crate) fn key_bit(a: i64, b: i64) -> u64 {
+    let h = (a as u64)
+        .wrapping_mul(0x9e37_79b9_7f4a_7c15)
+        .wrapping_add(b as u64)
+        .wrapping_mul(0xff51_afd7_ed55_8ccd);
+    1 << (h >> 58)
 }
 
 /// Genes in insertion order, unique by key. Serialises as a plain list of genes.
@@ -88,20 +101,6 @@ impl<G: Gene> GeneMap<G> {
         self.genes.push(gene);
     }
 
-    /// The gene with `key`, searched from position `hint` on and then from the start: as fast
-    /// as an index when genes of two related genomes sit at the same positions (a child keeps
-    /// its fitter parent's order), and as [`GeneMap::get`] otherwise. Returns its position too.
-    #[inline]
-    pub fn get_from(&self, key: G::Key, hint: usize) -> Option<(usize, &G)> {
-        let hint = hint.min(self.genes.len());
-        let (front, back) = self.genes.split_at(hint);
-        back.iter()
-            .position(|g| g.key() == key)
-            .map(|i| i + hint)
-            .or_else(|| front.iter().position(|g| g.key() == key))
-            .map(|i| (i, &self.genes[i]))
-    }
-
     /// Removes and returns the gene with `key`, keeping the order of the others.
     pub fn remove(&mut self, key: G::Key) -> Option<G> {
         self.position(key).map(|i| self.genes.remove(i))
@@ -140,6 +139,44 @@ impl<G: Gene> GeneMap<G> {
     /// The genes as a slice, in insertion order.
     pub fn as_slice(&self) -> &[G] {
         &self.genes
+    }
+}
+
+/// Repeated lookups of the genes of one genome in another's map (distance, crossover), faster
+/// than [`GeneMap::get`] with the same answers: a 64-bit signature of the keys rules most absent
+/// keys out at once, and the search starts after the previous hit, so genes that two related
+/// genomes hold in the same order (a child keeps its fitter parent's order) are found at once.
+pub struct GeneFinder<'a, G> {
+    genes: &'a [G],
+    signature: u64,
+    next: usize,
+}
+
+impl<'a, G: Gene> GeneFinder<'a, G> {
+    /// A finder over `map`.
+    pub fn new(map: &'a GeneMap<G>) -> Self {
+        GeneFinder {
+            genes: &map.genes,
+            signature: map.genes.iter().fold(0, |s, g| s | g.key_bit()),
+            next: 0,
+        }
+    }
+
+    /// The gene with the key of `gene`, if the map has one.
+    #[inline]
+    pub fn find(&mut self, gene: &G) -> Option<&'a G> {
+        if self.signature & gene.key_bit() == 0 {
+            return None;
+        }
+        let key = gene.key();
+        let start = self.next.min(self.genes.len());
+        let (front, back) = self.genes.split_at(start);
+        let i = match back.iter().position(|g| g.key() == key) {
+            Some(i) => start + i,
+            None => front.iter().position(|g| g.key() == key)?,
+        };
+        self.next = i + 1;
+        Some(&self.genes[i])
     }
 }
 

@@ -11,7 +11,7 @@ mod mutation;
 mod node;
 
 pub use connection::{ConnectionGene, ConnectionKey};
-pub use gene_map::{Gene, GeneMap};
+pub use gene_map::{Gene, GeneFinder, GeneMap};
 pub use node::{NodeGene, NodeKey};
 
 use rand::seq::SliceRandom;

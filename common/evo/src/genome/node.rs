@@ -32,6 +32,9 @@ impl Gene for NodeGene {
     fn key(&self) -> NodeKey {
         self.key
     }
+    fn key_bit(&self) -> u64 {
+        super::gene_map::key_bit(self.key, 0)
+    }
 }
 
 impl NodeGene {
