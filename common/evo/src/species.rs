@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::NeatConfig;
-use crate::genome::{Genome, GenomeKey};
+use crate::genome::{Genome, GenomeKey, KeySignature};
 
 /// Key of a species, from 1.
 pub type SpeciesKey = u64;
@@ -79,6 +79,7 @@ impl SpeciesSet {
         by_key.sort_unstable();
         let mut taken = vec![false; population.len()];
         let n = population.len();
+        let signatures: Vec<KeySignature> = population.iter().map(Genome::key_signature).collect();
         // Distances from each old representative to every genome still unspeciated then.
         let mut known = vec![f64::NAN; self.species.len() * n];
         let mut groups: Vec<Group> = Vec::new();
@@ -86,7 +87,9 @@ impl SpeciesSet {
             let row = &mut known[si * n..(si + 1) * n];
             let mut best: Option<(f64, usize)> = None;
             for &(_, i) in by_key.iter().filter(|&&(_, i)| !taken[i]) {
-                let d = s.representative.distance(&population[i], g);
+                let d = s
+                    .representative
+                    .distance_with(&population[i], signatures[i], g);
                 row[i] = d;
                 if best.is_none_or(|(bd, _)| d < bd) {
                     best = Some((d, i));
@@ -115,7 +118,7 @@ impl SpeciesSet {
             for (gi, group) in groups.iter().enumerate() {
                 let d = match group.known_row {
                     Some(row) => known[row * n + i],
-                    None => population[group.rep].distance(&population[i], g),
+                    None => population[group.rep].distance_with(&population[i], signatures[i], g),
                 };
                 if d < threshold && best.is_none_or(|(bd, _)| d < bd) {
                     best = Some((d, gi));

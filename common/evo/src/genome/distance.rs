@@ -5,16 +5,42 @@
 use super::{GeneFinder, Genome};
 use crate::config::GenomeConfig;
 
+/// The key signatures ([`super::GeneMap::signature`]) of a genome's nodes and connections, for
+/// computing many distances to it without recomputing them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KeySignature {
+    nodes: u64,
+    connections: u64,
+}
+
 impl Genome {
+    /// The key signature of this genome, for [`Genome::distance_with`].
+    pub fn key_signature(&self) -> KeySignature {
+        KeySignature {
+            nodes: self.nodes.signature(),
+            connections: self.connections.signature(),
+        }
+    }
+
     /// The compatibility distance between `self` and `other`.
     pub fn distance(&self, other: &Genome, config: &GenomeConfig) -> f64 {
+        self.distance_with(other, other.key_signature(), config)
+    }
+
+    /// [`Genome::distance`] to `other`, whose key signature is `signature`.
+    pub fn distance_with(
+        &self,
+        other: &Genome,
+        signature: KeySignature,
+        config: &GenomeConfig,
+    ) -> f64 {
         let cw = config.compatibility_weight_coefficient;
         let cd = config.compatibility_disjoint_coefficient;
 
         let mut node_distance = 0.0;
         if !self.nodes.is_empty() || !other.nodes.is_empty() {
             let mut homologous = 0usize;
-            let mut finder = GeneFinder::new(&other.nodes);
+            let mut finder = GeneFinder::with_signature(&other.nodes, signature.nodes);
             for n1 in self.nodes.iter() {
                 if let Some(n2) = finder.find(n1) {
                     let mut d = (n1.bias - n2.bias).abs() + (n1.response - n2.response).abs();
@@ -36,7 +62,7 @@ impl Genome {
         let mut connection_distance = 0.0;
         if !self.connections.is_empty() || !other.connections.is_empty() {
             let mut homologous = 0usize;
-            let mut finder = GeneFinder::new(&other.connections);
+            let mut finder = GeneFinder::with_signature(&other.connections, signature.connections);
             for c1 in self.connections.iter() {
                 if let Some(c2) = finder.find(c1) {
                     let mut d = (c1.weight - c2.weight).abs();

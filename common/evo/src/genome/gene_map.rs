@@ -90,6 +90,12 @@ impl<G: Gene> GeneMap<G> {
         }
     }
 
+    /// The OR of the genes' [`Gene::key_bit`]s: two maps whose signatures share no bit share no
+    /// key.
+    pub fn signature(&self) -> u64 {
+        self.genes.iter().fold(0, |s, g| s | g.key_bit())
+    }
+
     /// Appends `gene`, whose key the caller knows is not in the map yet (a child built from one
     /// parent's unique keys): no search, unlike [`GeneMap::insert`]. Checked in debug builds.
     pub fn push_new(&mut self, gene: G) {
@@ -155,9 +161,14 @@ pub struct GeneFinder<'a, G> {
 impl<'a, G: Gene> GeneFinder<'a, G> {
     /// A finder over `map`.
     pub fn new(map: &'a GeneMap<G>) -> Self {
+        GeneFinder::with_signature(map, map.signature())
+    }
+
+    /// A finder over `map` whose [`GeneMap::signature`] is known.
+    pub fn with_signature(map: &'a GeneMap<G>, signature: u64) -> Self {
         GeneFinder {
             genes: &map.genes,
-            signature: map.genes.iter().fold(0, |s, g| s | g.key_bit()),
+            signature,
             next: 0,
         }
     }

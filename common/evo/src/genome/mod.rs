@@ -11,6 +11,7 @@ mod mutation;
 mod node;
 
 pub use connection::{ConnectionGene, ConnectionKey};
+pub use distance::KeySignature;
 pub use gene_map::{Gene, GeneFinder, GeneMap};
 pub use node::{NodeGene, NodeKey};
 
