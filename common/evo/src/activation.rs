@@ -125,7 +125,7 @@ impl Activation {
     ];
 
     /// Evaluates the function at `z`.
-    #[inline]
+    #[inline(always)]
     pub fn apply(self, z: f64) -> f64 {
         match self {
             Activation::Sigmoid => 1.0 / (1.0 + (-py_clamp(-60.0, 60.0, 5.0 * z)).exp()),
@@ -198,6 +198,27 @@ impl Activation {
             Activation::SqrtAbs => z.abs().sqrt(),
             Activation::NegSqrtAbs => -z.abs().sqrt(),
         }
+    }
+
+    /// `out[i] = self.apply(bias + response · sums[i])` for every `i` (the lengths must match):
+    /// the dispatch on the function is made once, so each arm is a plain loop over the queries.
+    pub fn apply_affine(self, bias: f64, response: f64, sums: &[f64], out: &mut [f64]) {
+        assert_eq!(sums.len(), out.len(), "one output per sum");
+        macro_rules! each {
+            ($($f:ident)*) => {
+                match self {
+                    $(Activation::$f => {
+                        for (o, &s) in out.iter_mut().zip(sums) {
+                            *o = Activation::$f.apply(bias + response * s);
+                        }
+                    })*
+                }
+            };
+        }
+        each!(
+            Sigmoid Tanh Sin Gauss Relu Elu Lelu Selu Softplus Identity Clamped Inv Log Exp Abs
+            Hat Square Cube NegSin NegAbs NegSquare SqrtAbs NegSqrtAbs
+        );
     }
 
     /// neat-python's name of the function.

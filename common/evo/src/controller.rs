@@ -13,7 +13,7 @@ use crate::config::GenomeConfig;
 use crate::error::EvoError;
 use crate::genome::Genome;
 use crate::lattice::Lattice;
-use crate::network::{FeedForwardMode, FeedForwardNetwork, RecurrentNetwork};
+use crate::network::{BatchBuffer, FeedForwardMode, FeedForwardNetwork, RecurrentNetwork};
 
 /// Inputs of a controller CPPN: x, y, z, material.
 pub const CPPN_INPUTS: usize = 4;
@@ -112,6 +112,8 @@ enum Cppn {
 pub struct NeatController {
     cppn: Cppn,
     max_abs_offset: f64,
+    /// Reused by every lattice this controller paints.
+    batch: BatchBuffer,
 }
 
 impl NeatController {
@@ -139,6 +141,7 @@ impl NeatController {
         Ok(NeatController {
             cppn,
             max_abs_offset: settings.max_abs_offset,
+            batch: BatchBuffer::new(),
         })
     }
 
@@ -164,9 +167,20 @@ impl NeatController {
     }
 
     /// The phase offset of every cell of `lattice`, in lattice order (x fastest), empty cells
-    /// included (the paper queries all of them).
+    /// included (the paper queries all of them). A feed-forward CPPN evaluates all cells as one
+    /// batch, with the same values as [`NeatController::query`] cell by cell.
     pub fn phase_offsets(&mut self, lattice: &Lattice) -> Vec<f64> {
-        lattice.inputs().map(|i| self.query(i)).collect()
+        let max = self.max_abs_offset;
+        match &mut self.cppn {
+            Cppn::FeedForward(net) => {
+                net.activate_batch(lattice.inputs(), &mut self.batch);
+                net.batch_output(&self.batch, 0)
+                    .iter()
+                    .map(|&v| clamp_offset(v, max))
+                    .collect()
+            }
+            Cppn::Recurrent { .. } => lattice.inputs().map(|i| self.query(i)).collect(),
+        }
     }
 }
 

@@ -15,7 +15,7 @@ pub struct Lattice {
 impl Lattice {
     /// The controller inputs of every cell, in lattice order: raw cell coordinates and the
     /// material id as the paper feeds them, `(x, y, z, material)`.
-    pub fn inputs(&self) -> impl Iterator<Item = [f64; 4]> + '_ {
+    pub fn inputs(&self) -> impl ExactSizeIterator<Item = [f64; 4]> + '_ {
         let [nx, ny, _] = self.dims;
         self.materials.iter().enumerate().map(move |(i, &m)| {
             let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));

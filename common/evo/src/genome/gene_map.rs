@@ -198,3 +198,46 @@ impl<'a, G: Gene> IntoIterator for &'a GeneMap<G> {
         self.genes.iter()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::genome::ConnectionGene;
+
+    fn map(keys: &[(i64, i64)]) -> GeneMap<ConnectionGene> {
+        let mut m = GeneMap::new();
+        for (i, &key) in keys.iter().enumerate() {
+            m.push_new(ConnectionGene {
+                key,
+                weight: i as f64,
+                enabled: true,
+            });
+        }
+        m
+    }
+
+    #[test]
+    fn the_finder_answers_as_get_in_any_order() {
+        let other = map(&[(-1, 0), (-2, 0), (1, 0), (-1, 1), (2, 1), (7, 3)]);
+        // Probes out of order, repeated, and absent.
+        let probes = [
+            (2, 1),
+            (-1, 0),
+            (5, 5),
+            (7, 3),
+            (-2, 0),
+            (-2, 0),
+            (0, -1),
+            (1, 0),
+        ];
+        let probes: Vec<ConnectionGene> = probes.iter().map(|&k| map(&[k]).at(0).clone()).collect();
+        let mut finder = GeneFinder::new(&other);
+        for p in &probes {
+            assert_eq!(finder.find(p), other.get(p.key), "{:?}", p.key);
+        }
+        let empty = map(&[]);
+        assert_eq!(GeneFinder::new(&empty).find(&probes[0]), None);
+        assert_eq!(empty.signature(), 0);
+        assert_ne!(other.signature() & probes[0].key_bit(), 0);
+    }
+}

@@ -2,7 +2,7 @@
 
 use std::collections::HashSet;
 
-use super::{eval_node, plan, Link, NodeEval, Slots};
+use super::{eval_node, plan, BatchBuffer, Link, NodeEval, Slots};
 use crate::error::EvoError;
 use crate::genome::{ConnectionKey, Genome, NodeKey};
 use crate::graph::{feed_forward_layers, required_for_output};
@@ -113,6 +113,25 @@ impl FeedForwardNetwork {
             *o = self.values[slot];
         }
         &self.outputs
+    }
+
+    /// Evaluates the network on every query of `queries` (each one value per input pin, pin −1
+    /// first) into `batch`; read the results with [`FeedForwardNetwork::batch_output`]. Gives
+    /// the same values as [`FeedForwardNetwork::activate`] query by query, bit for bit. Panics if
+    /// a query has the wrong number of inputs (a caller bug).
+    pub fn activate_batch<Q: AsRef<[f64]>>(
+        &mut self,
+        queries: impl ExactSizeIterator<Item = Q>,
+        batch: &mut BatchBuffer,
+    ) {
+        batch.load(self.values.len(), self.num_inputs, queries);
+        batch.run(&self.evals, &self.links, &mut self.scratch);
+    }
+
+    /// Output `output` of every query of the last [`FeedForwardNetwork::activate_batch`] into
+    /// `batch`. Panics if `output` is not an output index.
+    pub fn batch_output<'b>(&self, batch: &'b BatchBuffer, output: usize) -> &'b [f64] {
+        batch.row(self.output_slots[output])
     }
 }
 

@@ -3,9 +3,11 @@
 //! `activation(bias + response · aggregation(value_src · weight, …))`, summing in connection
 //! order as neat-python does.
 
+mod batch;
 mod feed_forward;
 mod recurrent;
 
+pub use batch::BatchBuffer;
 pub use feed_forward::{FeedForwardMode, FeedForwardNetwork};
 pub use recurrent::RecurrentNetwork;
 
@@ -90,8 +92,6 @@ impl Slots {
     }
 }
 
-/// Evaluates one node from `values` (the fast path sums without an iterator adaptor chain).
-#[inline]
 /// The evaluation plan of `order`'s nodes: one [`NodeEval`] per node, in order, each reading the
 /// connections into it that `keep` accepts (in genome order, so sums follow neat-python's order),
 /// plus the slots of the outputs. Shared by the feed-forward and the recurrent network.
@@ -132,6 +132,8 @@ fn plan(
     (evals, links, output_slots)
 }
 
+/// Evaluates one node from `values` (the fast path sums without an iterator adaptor chain).
+#[inline(always)]
 fn eval_node(e: &NodeEval, links: &[Link], values: &[f64], scratch: &mut Vec<f64>) -> f64 {
     let links = &links[e.links.clone()];
     let s = match e.aggregation {
