@@ -1,4 +1,5 @@
-//! `bha-server bench cppn`: CPPN query throughput (4 inputs, 1 output, 2 hidden nodes) and the
+//! `bha-server bench cppn`: CPPN query throughput (4 inputs, 1 output, 2 hidden nodes; in 1280-cell
+//! batches as a controller evaluates them, and one query at a time) and the
 //! time to decode one 1280-cell NEAT or HyperNEAT controller, in thread CPU time (wall time where the OS does
 //! not report it). Each figure is one row, so adding a measurement is one more `Row` in `run`.
 
@@ -10,7 +11,7 @@ use bha_evo::activation::{Activation, Aggregation};
 use bha_evo::controller::{ControllerSettings, NeatController};
 use bha_evo::genome::{ConnectionGene, Genome, NodeGene};
 use bha_evo::hyperneat::{self, HyperNeatSettings};
-use bha_evo::network::{FeedForwardMode, FeedForwardNetwork};
+use bha_evo::network::{BatchBuffer, FeedForwardMode, FeedForwardNetwork};
 use bha_evo::Lattice;
 
 use crate::cli::{BenchCppnArgs, Format};
@@ -134,7 +135,24 @@ fn time(mut f: impl FnMut()) -> (u64, Duration) {
     (calls, start.elapsed())
 }
 
+/// Queries per CPU second of the benchmark CPPN on the benchmark lattice's inputs, evaluated as
+/// a controller does: all 1280 cells as one batch through one reused buffer.
 fn queries_per_second() -> anyhow::Result<f64> {
+    let mut net = FeedForwardNetwork::compile(&benchmark_cppn(), 4, 1, FeedForwardMode::Correct)?;
+    let inputs: Vec<[f64; 4]> = benchmark_lattice().inputs().collect();
+    let mut batch = BatchBuffer::new();
+    let mut sink = 0.0;
+    let (calls, elapsed) = time(|| {
+        net.activate_batch(black_box(&inputs).iter(), &mut batch);
+        sink += net.batch_output(&batch, 0)[17];
+    });
+    black_box(sink);
+    Ok((calls * inputs.len() as u64) as f64 / elapsed.as_secs_f64())
+}
+
+/// The same queries one at a time ([`FeedForwardNetwork::activate`]), as HyperNEAT's substrate
+/// painting makes them.
+fn single_queries_per_second() -> anyhow::Result<f64> {
     let mut net = FeedForwardNetwork::compile(&benchmark_cppn(), 4, 1, FeedForwardMode::Correct)?;
     let inputs: Vec<[f64; 4]> = benchmark_lattice().inputs().collect();
     let mut sink = 0.0;
@@ -187,7 +205,13 @@ pub fn run(args: BenchCppnArgs) -> anyhow::Result<ExitCode> {
         Row {
             key: "queries_per_second",
             value: queries_per_second()?,
-            what: "CPPN queries per CPU second (4 in, 1 out, 2 hidden nodes, 14 links)",
+            what:
+                "CPPN queries per CPU second, 1280-cell batches (4 in, 1 out, 2 hidden, 14 links)",
+        },
+        Row {
+            key: "single_queries_per_second",
+            value: single_queries_per_second()?,
+            what: "the same CPPN queried one input at a time",
         },
         Row {
             key: "us_per_controller",
