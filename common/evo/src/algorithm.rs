@@ -59,6 +59,21 @@ pub fn fitness_rank(e: &Evaluation) -> Option<f64> {
     e.fitness().filter(|f| f.is_finite())
 }
 
+/// The fitness ranks of the evaluations told for a population of `population` genomes, or
+/// [`crate::EvoError::EvaluationCount`] unless there is exactly one per genome.
+pub fn told_ranks(
+    population: usize,
+    evaluations: &[Evaluation],
+) -> Result<Vec<Option<f64>>, crate::EvoError> {
+    if evaluations.len() != population {
+        return Err(crate::EvoError::EvaluationCount {
+            expected: population,
+            got: evaluations.len(),
+        });
+    }
+    Ok(evaluations.iter().map(fitness_rank).collect())
+}
+
 impl GenerationReport {
     /// The statistics of one generation from its fitness ranks (see [`fitness_rank`]): they
     /// cover the successful evaluations only; the others are counted in `failed`.
@@ -86,6 +101,12 @@ impl GenerationReport {
             evaluations: ranks.len(),
             failed: ranks.len() - n,
         }
+    }
+
+    /// The bits of the floating-point statistics (best, mean, median, std), for comparing runs
+    /// bit for bit.
+    pub fn float_bits(&self) -> [Option<u64>; 4] {
+        [self.best, self.mean, self.median, self.std].map(|v| v.map(f64::to_bits))
     }
 
     /// The statistics of one generation's evaluations (see [`GenerationReport::from_ranks`]).

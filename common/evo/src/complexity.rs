@@ -23,12 +23,7 @@ impl Complexity {
     /// The measures of `genome` with `num_outputs` outputs (keys 0 … num_outputs−1).
     pub fn of(genome: &Genome, num_outputs: usize) -> Complexity {
         let is_output = |k: NodeKey| k >= 0 && (k as usize) < num_outputs;
-        let enabled: Vec<ConnectionKey> = genome
-            .connections
-            .iter()
-            .filter(|c| c.enabled)
-            .map(|c| c.key)
-            .collect();
+        let enabled: Vec<ConnectionKey> = genome.enabled_connection_keys();
         let required = required_for_output(|k| k < 0, 0..num_outputs as NodeKey, &enabled);
         Complexity {
             hidden_nodes: genome.nodes.keys().filter(|&k| !is_output(k)).count(),

@@ -12,7 +12,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::algorithm::{fitness_rank, generation_rng, Algorithm, Evaluation, GenerationReport};
+use crate::algorithm::{
+    fitness_rank, generation_rng, told_ranks, Algorithm, Evaluation, GenerationReport,
+};
 use crate::config::{FitnessCriterion, NeatConfig};
 use crate::error::EvoError;
 use crate::genome::{Genome, GenomeKey, NodeKeyCounter};
@@ -297,13 +299,7 @@ impl Algorithm for Neat {
     /// fitness), updates the best genome (strict improvement, first of equals) and breeds the
     /// next generation. On error (wrong count, extinction) the state is unchanged.
     fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
-        if evaluations.len() != self.population.len() {
-            return Err(EvoError::EvaluationCount {
-                expected: self.population.len(),
-                got: evaluations.len(),
-            });
-        }
-        let ranks: Vec<Option<f64>> = evaluations.iter().map(fitness_rank).collect();
+        let ranks = told_ranks(self.population.len(), evaluations)?;
         let report =
             GenerationReport::from_ranks(self.generation, &ranks, self.species.species.len());
         let mut generation_best: Option<(usize, f64)> = None;

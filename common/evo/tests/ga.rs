@@ -40,13 +40,6 @@ fn bits(ga: &StandardGa) -> Vec<Vec<u64>> {
         .collect()
 }
 
-fn report_bits(r: &GenerationReport) -> Vec<Option<u64>> {
-    [r.best, r.mean, r.median, r.std]
-        .iter()
-        .map(|v| v.map(f64::to_bits))
-        .collect()
-}
-
 #[test]
 fn the_same_seed_gives_a_bit_identical_run() {
     let mut a = StandardGa::new(small(), 42).unwrap();
@@ -55,7 +48,7 @@ fn the_same_seed_gives_a_bit_identical_run() {
     for _ in 0..25 {
         assert_eq!(bits(&a), bits(&b));
         let (ra, rb) = (step(&mut a), step(&mut b));
-        assert_eq!(report_bits(&ra), report_bits(&rb));
+        assert_eq!(ra.float_bits(), rb.float_bits());
         assert_eq!(ra, rb);
         failures += ra.failed;
     }
@@ -83,7 +76,7 @@ fn checkpoint_and_resume_is_identical_to_the_uninterrupted_run() {
     assert_eq!(resumed.generation(), 10);
     for expected in &reports[10..] {
         let got = step(&mut resumed);
-        assert_eq!(report_bits(&got), report_bits(expected));
+        assert_eq!(got.float_bits(), expected.float_bits());
         assert_eq!(&got, expected);
     }
     assert_eq!(bits(&resumed), bits(&uninterrupted));

@@ -59,13 +59,6 @@ fn step(run: &mut HyperNeat, settings: &HyperNeatSettings, lattice: &Lattice) ->
     run.tell(&evaluations).unwrap()
 }
 
-fn report_bits(r: &GenerationReport) -> Vec<Option<u64>> {
-    [r.best, r.mean, r.median, r.std]
-        .iter()
-        .map(|v| v.map(f64::to_bits))
-        .collect()
-}
-
 #[test]
 fn the_paper_hyperneat_config_is_the_neat_config() {
     let mut file =
@@ -92,7 +85,7 @@ fn the_same_seed_gives_a_bit_identical_hyperneat_run() {
             step(&mut a, &settings, &lattice),
             step(&mut b, &settings, &lattice),
         );
-        assert_eq!(report_bits(&ra), report_bits(&rb));
+        assert_eq!(ra.float_bits(), rb.float_bits());
         assert_eq!(ra, rb);
     }
     assert_eq!(a, b);
@@ -123,7 +116,7 @@ fn hyperneat_checkpoint_and_resume_is_identical_to_the_uninterrupted_run() {
     let mut resumed = HyperNeat::from_checkpoint(&checkpoint).unwrap();
     for expected in &reports[4..] {
         let got = step(&mut resumed, &settings, &lattice);
-        assert_eq!(report_bits(&got), report_bits(expected));
+        assert_eq!(got.float_bits(), expected.float_bits());
     }
     assert_eq!(resumed, uninterrupted);
 }

@@ -5,7 +5,7 @@ use rand::seq::SliceRandom;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::algorithm::fitness_rank;
+use crate::algorithm::told_ranks;
 use crate::{generation_rng, Algorithm, Evaluation, EvoError, GenerationReport};
 
 use super::crossover::two_point;
@@ -191,15 +191,10 @@ impl Algorithm for StandardGa {
     }
 
     fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
-        if evaluations.len() != self.population.len() {
-            return Err(EvoError::EvaluationCount {
-                expected: self.population.len(),
-                got: evaluations.len(),
-            });
-        }
-        let report = GenerationReport::summarize(self.generation, evaluations, 1);
-        for (genome, evaluation) in self.population.iter().zip(evaluations) {
-            if let Some(fitness) = fitness_rank(evaluation) {
+        let ranks = told_ranks(self.population.len(), evaluations)?;
+        let report = GenerationReport::from_ranks(self.generation, &ranks, 1);
+        for (genome, &rank) in self.population.iter().zip(&ranks) {
+            if let Some(fitness) = rank {
                 if self.best.as_ref().is_none_or(|b| fitness > b.fitness) {
                     self.best = Some(Elite {
                         genome: genome.clone(),

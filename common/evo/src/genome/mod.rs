@@ -156,6 +156,15 @@ impl Genome {
         self.nodes.keys().filter(|&k| !config.is_output(k))
     }
 
+    /// The keys of the enabled connections, in order.
+    pub fn enabled_connection_keys(&self) -> Vec<ConnectionKey> {
+        self.connections
+            .iter()
+            .filter(|c| c.enabled)
+            .map(|c| c.key)
+            .collect()
+    }
+
     /// All connection keys (enabled or not), in order.
     pub fn connection_keys(&self) -> Vec<ConnectionKey> {
         self.connections.keys().collect()

@@ -42,12 +42,7 @@ impl FeedForwardNetwork {
         mode: FeedForwardMode,
     ) -> Result<FeedForwardNetwork, EvoError> {
         let slots = Slots::new(genome, num_inputs, num_outputs)?;
-        let enabled: Vec<ConnectionKey> = genome
-            .connections
-            .iter()
-            .filter(|c| c.enabled)
-            .map(|c| c.key)
-            .collect();
+        let enabled: Vec<ConnectionKey> = genome.enabled_connection_keys();
         let is_input = |k: NodeKey| k < 0;
         let outputs = 0..num_outputs as NodeKey;
         let required = required_for_output(is_input, outputs.clone(), &enabled);
