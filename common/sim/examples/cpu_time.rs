@@ -1,6 +1,7 @@
 //! CPU time per paper-profile simulation of each catheter (thread CPU time, not wall time, so
 //! that a loaded machine does not inflate the figure). Usage:
-//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS]`.
+//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [catheter_N ...]` (all three
+//! catheters when none is named).
 
 use std::path::Path;
 
@@ -18,8 +19,12 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(50);
+    let mut names: Vec<String> = std::env::args().skip(2).collect();
+    if names.is_empty() {
+        names = (1..=3).map(|n| format!("catheter_{n}")).collect();
+    }
     let settings = SimSettings::paper();
-    for name in ["catheter_1", "catheter_2", "catheter_3"] {
+    for name in &names {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../../shared/morphologies")
             .join(format!("{name}.json"));

@@ -18,8 +18,10 @@
 //! 1/dt, and the stress–strain split of `UpdateBondStrain`, which is linear in the strain, into
 //! one effective axial stiffness.
 
+use crate::engine::lanes::{F64x2, Lane};
 use crate::engine::math::{
-    length, mat_t_vec, mat_vec, sub, Quat, HYSTERESIS_FACTOR, M3, M3_IDENTITY, SMALL_ANGLE_RAD, V3,
+    length, mat_t_vec, mat_vec, select3, sub, Quat, HYSTERESIS_FACTOR, M3, M3_IDENTITY,
+    SMALL_ANGLE_RAD, V3,
 };
 use crate::engine::topology::{Axis, BondConst};
 
@@ -44,29 +46,30 @@ impl AngleThresholds {
     }
 }
 
-/// Per-run coefficients of a bond kind: [`BondConst`] combined with the settings and dt.
+/// Per-run coefficients of a bond kind: [`BondConst`] combined with the settings and dt (per
+/// lane when two bonds are computed together).
 #[derive(Clone, Copy, Debug)]
-pub struct BondCoeffs {
+pub struct BondCoeffs<L: Lane = f64> {
     /// See [`BondConst::symmetric`].
-    pub symmetric: bool,
+    pub symmetric: L::Mask,
     /// 1/L_b, in 1/m (strain = Δ_x/L_b).
-    inv_length: f64,
+    inv_length: L,
     /// F₁ₓ per unit Δ_x, σ·(A₁ + A₂)/2/Δ_x, in N/m. σ/ε is the same for every strain (the
     /// reference's split of the strain between unequal moduli only rescales it), so it is
     /// computed once from ε = 1.
-    axial: f64,
-    a2: f64,
-    b1: f64,
-    b2: f64,
-    b3: f64,
+    axial: L,
+    a2: L,
+    b1: L,
+    b2: L,
+    b3: L,
     /// Damping per unit change of Δ or θ over one step, for voxel 1 and 2:
     /// ½ζ_b·2√(k·M)/dt for forces and ¼ζ_b·2√(k·M)/dt for moments (`AddDampForces`).
-    da1: [f64; 2],
-    db1: [f64; 2],
-    db2_force: [f64; 2],
-    db2_moment: [f64; 2],
-    da2: [f64; 2],
-    db3: [f64; 2],
+    da1: [L; 2],
+    db1: [L; 2],
+    db2_force: [L; 2],
+    db2_moment: [L; 2],
+    da2: [L; 2],
+    db3: [L; 2],
 }
 
 impl BondCoeffs {
@@ -93,24 +96,49 @@ impl BondCoeffs {
     }
 }
 
-/// Per-bond state that survives from step to step.
-#[derive(Clone, Copy, Debug)]
-pub struct BondMemory {
-    /// Small-angle mode (the reference starts every bond in it).
-    pub small_angle: bool,
-    /// Previous Δ, θ₁, θ₂ for the finite-difference damping.
-    pub last_pos2: V3,
-    pub last_angle1: V3,
-    pub last_angle2: V3,
+impl BondCoeffs<F64x2> {
+    /// The coefficients of bond `a` in lane 0 and of bond `b` in lane 1.
+    pub fn lanes(a: &BondCoeffs, b: &BondCoeffs) -> Self {
+        let one = |x: f64, y: f64| F64x2::new([x, y]);
+        let two = |x: [f64; 2], y: [f64; 2]| [one(x[0], y[0]), one(x[1], y[1])];
+        BondCoeffs {
+            symmetric: F64x2::mask([a.symmetric, b.symmetric]),
+            inv_length: one(a.inv_length, b.inv_length),
+            axial: one(a.axial, b.axial),
+            a2: one(a.a2, b.a2),
+            b1: one(a.b1, b.b1),
+            b2: one(a.b2, b.b2),
+            b3: one(a.b3, b.b3),
+            da1: two(a.da1, b.da1),
+            db1: two(a.db1, b.db1),
+            db2_force: two(a.db2_force, b.db2_force),
+            db2_moment: two(a.db2_moment, b.db2_moment),
+            da2: two(a.da2, b.da2),
+            db3: two(a.db3, b.db3),
+        }
+    }
 }
 
-impl Default for BondMemory {
-    fn default() -> Self {
+/// Per-bond state that survives from step to step (per lane).
+#[derive(Clone, Copy, Debug)]
+pub struct BondMemory<L: Lane = f64> {
+    /// Small-angle mode (the reference starts every bond in it).
+    pub small_angle: L::Mask,
+    /// Previous Δ, θ₁, θ₂ for the finite-difference damping.
+    pub last_pos2: V3<L>,
+    pub last_angle1: V3<L>,
+    pub last_angle2: V3<L>,
+}
+
+impl BondMemory<F64x2> {
+    /// The state of two bonds at the start of a run.
+    pub fn start() -> Self {
+        let zero = [F64x2::splat(0.0); 3];
         BondMemory {
-            small_angle: true,
-            last_pos2: [0.0; 3],
-            last_angle1: [0.0; 3],
-            last_angle2: [0.0; 3],
+            small_angle: F64x2::mask([true, true]),
+            last_pos2: zero,
+            last_angle1: zero,
+            last_angle2: zero,
         }
     }
 }
@@ -118,9 +146,21 @@ impl Default for BondMemory {
 /// What one bond update produces, in world axes: the force and moment on voxel 1 (index 0)
 /// and voxel 2 (index 1).
 #[derive(Clone, Copy, Debug, Default)]
-pub struct BondOutput {
-    pub force: [V3; 2],
-    pub moment: [V3; 2],
+pub struct BondOutput<L = f64> {
+    pub force: [V3<L>; 2],
+    pub moment: [V3<L>; 2],
+}
+
+impl BondOutput<F64x2> {
+    /// The output of the bond in lane `lane`.
+    #[inline(always)]
+    pub fn lane(&self, lane: usize) -> BondOutput {
+        let v = |v: V3<F64x2>| [v[0].lanes()[lane], v[1].lanes()[lane], v[2].lanes()[lane]];
+        BondOutput {
+            force: [v(self.force[0]), v(self.force[1])],
+            moment: [v(self.moment[0]), v(self.moment[1])],
+        }
+    }
 }
 
 /// A voxel's orientation as the bonds read it: the quaternion and its rotation matrix, built
@@ -146,147 +186,257 @@ impl Orientation {
     }
 }
 
-/// One end voxel of a bond.
+/// One end voxel of a bond (per lane).
 #[derive(Clone, Copy, Debug)]
-pub struct End<'a> {
+pub struct End<L = f64> {
     /// Position, in m.
-    pub pos: V3,
-    pub orient: &'a Orientation,
+    pub pos: V3<L>,
+    /// Orientation quaternion and its matrix.
+    pub q: Quat<L>,
+    pub rot: M3<L>,
     /// Current size, in m.
-    pub scale: f64,
+    pub scale: L,
 }
 
-#[inline]
-fn relabel(axis: Axis, q: Quat) -> Quat {
+impl End<F64x2> {
+    /// Voxel `v[0]` in lane 0 and voxel `v[1]` in lane 1.
+    #[inline(always)]
+    pub fn gather(pos: &[V3], orient: &[Orientation], scale: &[f64], v: [u32; 2]) -> Self {
+        let (a, b) = (v[0] as usize, v[1] as usize);
+        let pair = |x: f64, y: f64| F64x2::new([x, y]);
+        let vec = |x: V3, y: V3| [pair(x[0], y[0]), pair(x[1], y[1]), pair(x[2], y[2])];
+        let (oa, ob) = (&orient[a], &orient[b]);
+        End {
+            pos: vec(pos[a], pos[b]),
+            q: Quat::new(
+                pair(oa.q.w, ob.q.w),
+                pair(oa.q.x, ob.q.x),
+                pair(oa.q.y, ob.q.y),
+                pair(oa.q.z, ob.q.z),
+            ),
+            rot: [
+                vec(oa.rot[0], ob.rot[0]),
+                vec(oa.rot[1], ob.rot[1]),
+                vec(oa.rot[2], ob.rot[2]),
+            ],
+            scale: pair(scale[a], scale[b]),
+        }
+    }
+}
+
+#[inline(always)]
+fn relabel<L: Lane>(axis: Axis, q: Quat<L>) -> Quat<L> {
     let [x, y, z] = axis.to_x([q.x, q.y, q.z]);
     Quat { w: q.w, x, y, z }
 }
 
-/// Compute one bond along axis `Axis::ALL[A]` into `out` and return its strain Δ_x/L_b (the
-/// divergence test reads it). The axis is a constant so that the relabelling compiles to
-/// register moves. `damping` is false in step 1, where the reference's dt is still 0 and it
-/// skips damping.
-// `!(w > threshold)` must also be true for NaN, as in the reference.
-#[allow(clippy::neg_cmp_op_on_partial_ord)]
 #[inline(always)]
-pub fn update<const A: usize>(
-    k: &BondCoeffs,
-    mem: &mut BondMemory,
+fn neg3<L: Lane>(v: V3<L>) -> V3<L> {
+    [v[0].neg(), v[1].neg(), v[2].neg()]
+}
+
+/// A bond in its local frame: Δ, θ₁, θ₂ and the matrix from the bond frame to world axes.
+#[derive(Clone, Copy)]
+struct Local<L> {
+    pos2: V3<L>,
+    angle1: V3<L>,
+    angle2: V3<L>,
+    to_world: M3<L>,
+}
+
+impl<L: Lane> Local<L> {
+    fn select(m: L::Mask, t: Local<L>, f: Local<L>) -> Local<L> {
+        Local {
+            pos2: select3(m, t.pos2, f.pos2),
+            angle1: select3(m, t.angle1, f.angle1),
+            angle2: select3(m, t.angle2, f.angle2),
+            to_world: [
+                select3(m, t.to_world[0], f.to_world[0]),
+                select3(m, t.to_world[1], f.to_world[1]),
+                select3(m, t.to_world[2], f.to_world[2]),
+            ],
+        }
+    }
+}
+
+/// Small angle: θ₁ = 0, θ₂ = rotvec(q₁*·q₂), Δ = d̃ − (ℓ₀, 0, 0), frame R = q₁*.
+#[inline(always)]
+fn small_angle<L: Lane>(aligned: V3<L>, rel: Quat<L>, nom: L, back: M3<L>) -> Local<L> {
+    Local {
+        pos2: [aligned[0] - nom, aligned[1], aligned[2]],
+        angle1: [L::splat(0.0); 3],
+        angle2: rel.to_rotation_vector(),
+        to_world: back,
+    }
+}
+
+/// Large angle: Q rotates d̃ onto +x, Δ = (|d| − ℓ₀, 0, 0), θ₁ = rotvec(Q), θ₂ = rotvec(Q·q₁*·q₂),
+/// frame R = Q·q₁*.
+#[inline(always)]
+fn large_angle<L: Lane>(aligned: V3<L>, d: V3<L>, rel: Quat<L>, nom: L, back: M3<L>) -> Local<L> {
+    // world = B·S_Qᵀ·local, so row i of the matrix is S_Q·(row i of B).
+    let to_x = Quat::from_angle_to_pos_x(aligned);
+    let s_q = to_x.sandwich_matrix();
+    let zero = L::splat(0.0);
+    Local {
+        pos2: [length(d) - nom, zero, zero],
+        angle1: to_x.to_rotation_vector(),
+        angle2: to_x.mul(rel).to_rotation_vector(),
+        to_world: [
+            mat_vec(&s_q, back[0]),
+            mat_vec(&s_q, back[1]),
+            mat_vec(&s_q, back[2]),
+        ],
+    }
+}
+
+/// Compute one bond (or one per lane) along axis `Axis::ALL[A]`: its output and its strain
+/// Δ_x/L_b (the divergence test reads it). The axis is a constant so that the relabelling
+/// compiles to register moves. `damping` is false in step 1, where the reference's dt is still
+/// 0 and it skips damping.
+#[inline(always)]
+pub fn update<L: Lane, const A: usize>(
+    k: &BondCoeffs<L>,
+    mem: &mut BondMemory<L>,
     thresholds: AngleThresholds,
-    e1: End<'_>,
-    e2: End<'_>,
+    e1: &End<L>,
+    e2: &End<L>,
     damping: bool,
-    out: &mut BondOutput,
-) -> f64 {
+) -> (BondOutput<L>, L) {
     let axis = Axis::ALL[A];
+    let c = L::splat;
     let d = sub(e2.pos, e1.pos);
     // B = S₁·Pᵀ takes bond-frame vectors to world axes; row i of B is P applied to row i of S₁.
-    let s1 = &e1.orient.rot;
-    let back: M3 = [axis.to_x(s1[0]), axis.to_x(s1[1]), axis.to_x(s1[2])];
+    let s1 = &e1.rot;
+    let back: M3<L> = [axis.to_x(s1[0]), axis.to_x(s1[1]), axis.to_x(s1[2])];
     let aligned = mat_t_vec(&back, d);
-    let new_ang2 = relabel(axis, e1.orient.q.conjugate().mul(e2.orient.q));
-    let nom_distance = (e1.scale + e2.scale) * 0.5;
+    let rel = relabel(axis, e1.q.conjugate().mul(e2.q));
+    let nom_distance = (e1.scale + e2.scale) * c(0.5);
 
+    // Mode switch with hysteresis. `!(w > threshold)` is also true for NaN, as in the reference.
     let small_turn = (aligned[2].abs() + aligned[1].abs()) / aligned[0];
     let extend_perc = aligned[0] / nom_distance;
-    let mut changed = false;
-    if !mem.small_angle
-        && new_ang2.w > thresholds.small_w
-        && small_turn < SA_BOND_BEND_RAD
-        && extend_perc < SA_BOND_EXT_PERC
-    {
-        mem.small_angle = true;
-        changed = true;
-    } else if mem.small_angle
-        && (!(new_ang2.w > thresholds.smallish_w)
-            || small_turn > HYSTERESIS_FACTOR * SA_BOND_BEND_RAD
-            || extend_perc > HYSTERESIS_FACTOR * SA_BOND_EXT_PERC)
-    {
-        mem.small_angle = false;
-        changed = true;
-    }
+    let was_small = mem.small_angle;
+    let enter = L::and(
+        L::not(was_small),
+        L::and(
+            L::and(
+                rel.w.gt(c(thresholds.small_w)),
+                small_turn.lt(c(SA_BOND_BEND_RAD)),
+            ),
+            extend_perc.lt(c(SA_BOND_EXT_PERC)),
+        ),
+    );
+    let leave = L::and(
+        was_small,
+        L::or(
+            L::or(
+                L::not(rel.w.gt(c(thresholds.smallish_w))),
+                small_turn.gt(c(HYSTERESIS_FACTOR * SA_BOND_BEND_RAD)),
+            ),
+            extend_perc.gt(c(HYSTERESIS_FACTOR * SA_BOND_EXT_PERC)),
+        ),
+    );
+    let small = L::or(L::and(was_small, L::not(leave)), enter);
+    let keep = L::not(L::or(enter, leave));
+    mem.small_angle = small;
 
-    // Δ, θ₁, θ₂ in the bond frame, and the matrix from the bond frame to world axes.
-    let (pos2, angle1, angle2, to_world) = if mem.small_angle {
-        (
-            [aligned[0] - nom_distance, aligned[1], aligned[2]],
-            [0.0; 3],
-            new_ang2.to_rotation_vector(),
-            back,
-        )
+    let Local {
+        pos2,
+        angle1,
+        angle2,
+        to_world,
+    } = if L::all(small) {
+        small_angle(aligned, rel, nom_distance, back)
+    } else if !L::any(small) {
+        large_angle(aligned, d, rel, nom_distance, back)
     } else {
-        // R = Q·q₁*: world = B·S_Qᵀ·local, so row i of the matrix is S_Q·(row i of B).
-        let to_x = Quat::from_angle_to_pos_x(aligned);
-        let s_q = to_x.sandwich_matrix();
-        (
-            [length(d) - nom_distance, 0.0, 0.0],
-            to_x.to_rotation_vector(),
-            to_x.mul(new_ang2).to_rotation_vector(),
-            [
-                mat_vec(&s_q, back[0]),
-                mat_vec(&s_q, back[1]),
-                mat_vec(&s_q, back[2]),
-            ],
+        Local::select(
+            small,
+            small_angle(aligned, rel, nom_distance, back),
+            large_angle(aligned, d, rel, nom_distance, back),
         )
     };
 
     let strain = pos2[0] * k.inv_length;
+    let two = c(2.0);
     let mut f1 = [
         k.axial * pos2[0],
         k.b1 * pos2[1] - k.b2 * (angle1[2] + angle2[2]),
         k.b1 * pos2[2] + k.b2 * (angle1[1] + angle2[1]),
     ];
-    let mut f2 = [-f1[0], -f1[1], -f1[2]];
+    let mut f2 = neg3(f1);
     let mut m1 = [
         k.a2 * (angle1[0] - angle2[0]),
-        k.b2 * pos2[2] + k.b3 * (2.0 * angle1[1] + angle2[1]),
-        -k.b2 * pos2[1] + k.b3 * (2.0 * angle1[2] + angle2[2]),
+        k.b2 * pos2[2] + k.b3 * (two * angle1[1] + angle2[1]),
+        k.b2.neg() * pos2[1] + k.b3 * (two * angle1[2] + angle2[2]),
     ];
     let mut m2 = [
         k.a2 * (angle2[0] - angle1[0]),
-        k.b2 * pos2[2] + k.b3 * (angle1[1] + 2.0 * angle2[1]),
-        -k.b2 * pos2[1] + k.b3 * (angle1[2] + 2.0 * angle2[2]),
+        k.b2 * pos2[2] + k.b3 * (angle1[1] + two * angle2[1]),
+        k.b2.neg() * pos2[1] + k.b3 * (angle1[2] + two * angle2[2]),
     ];
 
-    if !changed {
-        if damping {
-            // Changes over the last step (the reference divides them by dt; BondCoeffs does).
-            let v = sub(pos2, mem.last_pos2);
-            let w1 = sub(angle1, mem.last_angle1);
-            let w2 = sub(angle2, mem.last_angle2);
-            let (wy, wz) = (w1[1] + w2[1], w1[2] + w2[2]);
-            f1[0] += k.da1[0] * v[0];
-            f1[1] += k.db1[0] * v[1] - k.db2_force[0] * wz;
-            f1[2] += k.db1[0] * v[2] + k.db2_force[0] * wy;
-            if !k.symmetric {
-                f2[0] -= k.da1[1] * v[0];
-                f2[1] += -k.db1[1] * v[1] + k.db2_force[1] * wz;
-                f2[2] += -k.db1[1] * v[2] - k.db2_force[1] * wy;
-            }
-            let twist = w2[0] - w1[0];
-            m1[0] -= k.da2[0] * twist;
-            m1[1] += k.db2_moment[0] * v[2] + k.db3[0] * (2.0 * w1[1] + w2[1]);
-            m1[2] += -k.db2_moment[0] * v[1] + k.db3[0] * (2.0 * w1[2] + w2[2]);
-            m2[0] += k.da2[1] * twist;
-            m2[1] += k.db2_moment[1] * v[2] + k.db3[1] * (w1[1] + 2.0 * w2[1]);
-            m2[2] += -k.db2_moment[1] * v[1] + k.db3[1] * (w1[2] + 2.0 * w2[2]);
+    // Damping, skipped in the lanes whose bond switched mode; those also keep their memory.
+    let all_symmetric = L::all(k.symmetric);
+    if damping && L::any(keep) {
+        // Changes over the last step (the reference divides them by dt; BondCoeffs does).
+        let v = sub(pos2, mem.last_pos2);
+        let w1 = sub(angle1, mem.last_angle1);
+        let w2 = sub(angle2, mem.last_angle2);
+        let (wy, wz) = (w1[1] + w2[1], w1[2] + w2[2]);
+        let damped_f1 = [
+            f1[0] + k.da1[0] * v[0],
+            f1[1] + (k.db1[0] * v[1] - k.db2_force[0] * wz),
+            f1[2] + (k.db1[0] * v[2] + k.db2_force[0] * wy),
+        ];
+        f1 = select3(keep, damped_f1, f1);
+        if !all_symmetric {
+            let damped_f2 = [
+                f2[0] - k.da1[1] * v[0],
+                f2[1] + (k.db1[1].neg() * v[1] + k.db2_force[1] * wz),
+                f2[2] + (k.db1[1].neg() * v[2] - k.db2_force[1] * wy),
+            ];
+            f2 = select3(keep, damped_f2, f2);
         }
-        mem.last_pos2 = pos2;
-        mem.last_angle1 = angle1;
-        mem.last_angle2 = angle2;
+        let twist = w2[0] - w1[0];
+        let damped_m1 = [
+            m1[0] - k.da2[0] * twist,
+            m1[1] + (k.db2_moment[0] * v[2] + k.db3[0] * (two * w1[1] + w2[1])),
+            m1[2] + (k.db2_moment[0].neg() * v[1] + k.db3[0] * (two * w1[2] + w2[2])),
+        ];
+        let damped_m2 = [
+            m2[0] + k.da2[1] * twist,
+            m2[1] + (k.db2_moment[1] * v[2] + k.db3[1] * (w1[1] + two * w2[1])),
+            m2[2] + (k.db2_moment[1].neg() * v[1] + k.db3[1] * (w1[2] + two * w2[2])),
+        ];
+        m1 = select3(keep, damped_m1, m1);
+        m2 = select3(keep, damped_m2, m2);
     }
+    mem.last_pos2 = select3(keep, pos2, mem.last_pos2);
+    mem.last_angle1 = select3(keep, angle1, mem.last_angle1);
+    mem.last_angle2 = select3(keep, angle2, mem.last_angle2);
 
     let f1 = mat_vec(&to_world, f1);
-    out.force = [
-        f1,
-        if k.symmetric {
-            [-f1[0], -f1[1], -f1[2]]
-        } else {
-            mat_vec(&to_world, f2)
-        },
-    ];
-    out.moment = [mat_vec(&to_world, m1), mat_vec(&to_world, m2)];
-    strain
+    let f2 = if all_symmetric {
+        neg3(f1)
+    } else {
+        select3(k.symmetric, neg3(f1), mat_vec(&to_world, f2))
+    };
+    let out = BondOutput {
+        force: [f1, f2],
+        moment: [mat_vec(&to_world, m1), mat_vec(&to_world, m2)],
+    };
+    (out, strain)
+}
+
+/// True in the lanes whose strain exceeds `max_strain` or is not finite (divergence).
+#[inline(always)]
+pub fn diverged<L: Lane>(strain: L, max_strain: f64) -> bool {
+    L::any(L::or(
+        strain.gt(L::splat(max_strain)),
+        L::not(strain.abs().lt(L::splat(f64::INFINITY))),
+    ))
 }
 
 /// Bond stress σ for a strain (`UpdateBondStrain`, linear material): for unequal moduli the

@@ -8,8 +8,10 @@
 //! results differ from the reference's only by rounding (~1e-16 relative), far inside the 1e-6 m
 //! conformance tolerance; the conformance test checks this on every case.
 
-/// A 3-vector (x, y, z).
-pub type V3 = [f64; 3];
+use crate::engine::lanes::Lane;
+
+/// A 3-vector (x, y, z), of numbers or of lane packs.
+pub type V3<L = f64> = [L; 3];
 
 /// The reference's π macro (`PI` in Vec3D.h), used only in the 180° test (see
 /// `ANTIPARALLEL_COS`).
@@ -42,30 +44,30 @@ fn slthresh_acos2sqrt() -> f64 {
     1.0 - W_THRESH_ACOS2SQRT * W_THRESH_ACOS2SQRT
 }
 
-#[inline]
-pub fn sub(a: V3, b: V3) -> V3 {
+#[inline(always)]
+pub fn sub<L: Lane>(a: V3<L>, b: V3<L>) -> V3<L> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-#[inline]
-pub fn length2(v: V3) -> f64 {
+#[inline(always)]
+pub fn length2<L: Lane>(v: V3<L>) -> L {
     v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
 }
 
-#[inline]
-pub fn length(v: V3) -> f64 {
+#[inline(always)]
+pub fn length<L: Lane>(v: V3<L>) -> L {
     length2(v).sqrt()
 }
 
 /// A 3×3 matrix, by rows.
-pub type M3 = [[f64; 3]; 3];
+pub type M3<L = f64> = [[L; 3]; 3];
 
 /// The identity matrix.
 pub const M3_IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 /// `m · v`.
-#[inline]
-pub fn mat_vec(m: &M3, v: V3) -> V3 {
+#[inline(always)]
+pub fn mat_vec<L: Lane>(m: &M3<L>, v: V3<L>) -> V3<L> {
     [
         m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
         m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
@@ -74,8 +76,8 @@ pub fn mat_vec(m: &M3, v: V3) -> V3 {
 }
 
 /// `mᵀ · v`.
-#[inline]
-pub fn mat_t_vec(m: &M3, v: V3) -> V3 {
+#[inline(always)]
+pub fn mat_t_vec<L: Lane>(m: &M3<L>, v: V3<L>) -> V3<L> {
     [
         m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
         m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
@@ -83,13 +85,23 @@ pub fn mat_t_vec(m: &M3, v: V3) -> V3 {
     ]
 }
 
-/// A unit quaternion (w, x, y, z) for orientations.
+/// Per-lane choice between two vectors.
+#[inline(always)]
+pub fn select3<L: Lane>(m: L::Mask, t: V3<L>, f: V3<L>) -> V3<L> {
+    [
+        L::select(m, t[0], f[0]),
+        L::select(m, t[1], f[1]),
+        L::select(m, t[2], f[2]),
+    ]
+}
+
+/// A unit quaternion (w, x, y, z) for orientations, of numbers or of lane packs.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Quat {
-    pub w: f64,
-    pub x: f64,
-    pub y: f64,
-    pub z: f64,
+pub struct Quat<L = f64> {
+    pub w: L,
+    pub x: L,
+    pub y: L,
+    pub z: L,
 }
 
 impl Quat {
@@ -100,62 +112,6 @@ impl Quat {
         y: 0.0,
         z: 0.0,
     };
-
-    #[inline]
-    pub fn new(w: f64, x: f64, y: f64, z: f64) -> Quat {
-        Quat { w, x, y, z }
-    }
-
-    /// Hamilton product `self * f`.
-    #[inline]
-    pub fn mul(self, f: Quat) -> Quat {
-        let Quat { w, x, y, z } = self;
-        Quat {
-            w: w * f.w - x * f.x - y * f.y - z * f.z,
-            x: w * f.x + x * f.w + y * f.z - z * f.y,
-            y: w * f.y - x * f.z + y * f.w + z * f.x,
-            z: w * f.z + x * f.y - y * f.x + z * f.w,
-        }
-    }
-
-    #[inline]
-    pub fn conjugate(self) -> Quat {
-        Quat {
-            w: self.w,
-            x: -self.x,
-            y: -self.y,
-            z: -self.z,
-        }
-    }
-
-    /// Every component times `f`.
-    #[inline]
-    pub fn scaled(self, f: f64) -> Quat {
-        Quat {
-            w: self.w * f,
-            x: self.x * f,
-            y: self.y * f,
-            z: self.z * f,
-        }
-    }
-
-    /// The matrix S of the sandwich product v ↦ q·v·q*, in its homogeneous form: a rotation
-    /// for a unit q, and for any q exactly the map the reference's two quaternion products
-    /// compute (a rotation scaled by |q|²). `RotateVec3D(v)` is S·v and `RotateVec3DInv(v)`,
-    /// q*·v·q, is Sᵀ·v. Building S once costs about as much as one quaternion rotation; every
-    /// further vector then costs 9 products instead of 24.
-    #[inline]
-    pub fn sandwich_matrix(self) -> M3 {
-        let Quat { w, x, y, z } = self;
-        let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
-        let (wx, wy, wz) = (w * x, w * y, w * z);
-        let (xy, xz, yz) = (x * y, x * z, y * z);
-        [
-            [ww + xx - yy - zz, 2.0 * (xy - wz), 2.0 * (xz + wy)],
-            [2.0 * (xy + wz), ww - xx + yy - zz, 2.0 * (yz - wx)],
-            [2.0 * (xz - wy), 2.0 * (yz + wx), ww - xx - yy + zz],
-        ]
-    }
 
     /// Rotate `f` by the inverse of this quaternion (`RotateVec3DInv`), by two quaternion
     /// products as the reference does (kept as the test oracle for [`Quat::sandwich_matrix`]).
@@ -173,95 +129,15 @@ impl Quat {
         ]
     }
 
-    /// The rotation vector (axis · angle) of this quaternion (`ToRotationVector`).
-    ///
-    /// The reference scales the vector part by 2·acos(w)/√(1 − w²), and for w > 0.9988 by its
-    /// approximation 2·√((2 − 2w)/(1 − w²)). Since 1 − w² = (1 − w)(1 + w), the latter is
-    /// 2·√(2/(1 + w)): the same value without the cancellation in 1 − w², and no acos.
-    #[inline]
-    pub fn to_rotation_vector(self) -> V3 {
-        let square_length = 1.0 - self.w * self.w;
-        if square_length <= 0.0 {
-            return [0.0; 3];
-        }
-        // square_length > 0 implies |w| < 1, so the reference's clamp of w to 1 never applies.
-        let f = if square_length < slthresh_acos2sqrt() {
-            2.0 * (2.0 / (1.0 + self.w)).sqrt()
-        } else {
-            2.0 * self.w.acos() / square_length.sqrt()
-        };
-        [self.x * f, self.y * f, self.z * f]
-    }
-
-    /// The quaternion that rotates `v` onto +x (`FromAngleToPosX`), identity for a zero vector.
-    ///
-    /// Like the reference, a vector within `SMALL_ANGLE_RAD` of +x (in y/x and z/x) gets the
-    /// first-order, not quite unit, quaternion (1 − (y² + z²)/2, 0, z/2x, −y/2x). Otherwise the
-    /// reference normalises v, takes θ = acos(n_x) and builds (cos θ/2, 0, sin θ/2 · axis); the
-    /// same unit quaternion is (L + v_x, 0, v_z, −v_y)/√(2L(L + v_x)) with L = |v|, which needs
-    /// one square root instead of acos, sin and cos. L + v_x is formed as (v_y² + v_z²)/(L − v_x)
-    /// when v_x < 0, so a nearly antiparallel vector keeps its accuracy.
-    #[inline]
-    pub fn from_angle_to_pos_x(v: V3) -> Quat {
-        if v == [0.0; 3] {
-            return Quat::IDENTITY;
-        }
-        let y_over_x = v[1] / v[0];
-        let z_over_x = v[2] / v[0];
-        if y_over_x < SMALL_ANGLE_RAD
-            && y_over_x > -SMALL_ANGLE_RAD
-            && z_over_x < SMALL_ANGLE_RAD
-            && z_over_x > -SMALL_ANGLE_RAD
-        {
-            let y = 0.5 * z_over_x;
-            let z = -0.5 * y_over_x;
-            return Quat {
-                w: 1.0 + 0.5 * (-y * y - z * z),
-                x: 0.0,
-                y,
-                z,
-            };
-        }
-        let l = length(v);
-        if v[0] < ANTIPARALLEL_COS * l {
-            return Quat::new(0.0, 0.0, 1.0, 0.0);
-        }
-        let lateral2 = v[1] * v[1] + v[2] * v[2];
-        let h = if v[0] >= 0.0 {
-            l + v[0]
-        } else {
-            lateral2 / (l - v[0])
-        };
-        let inv = 1.0 / (2.0 * l * h).sqrt();
-        Quat {
-            w: h * inv,
-            x: 0.0,
-            y: v[2] * inv,
-            z: -v[1] * inv,
-        }
-    }
-
     /// The reference's `FromAngleToPosX` (acos, sin, cos), the test oracle for the fast form.
     #[cfg(test)]
     fn from_angle_to_pos_x_reference(v: V3) -> Quat {
         if v == [0.0; 3] {
             return Quat::IDENTITY;
         }
-        let y_over_x = v[1] / v[0];
-        let z_over_x = v[2] / v[0];
-        if y_over_x < SMALL_ANGLE_RAD
-            && y_over_x > -SMALL_ANGLE_RAD
-            && z_over_x < SMALL_ANGLE_RAD
-            && z_over_x > -SMALL_ANGLE_RAD
-        {
-            let y = 0.5 * z_over_x;
-            let z = -0.5 * y_over_x;
-            return Quat {
-                w: 1.0 + 0.5 * (-y * y - z * z),
-                x: 0.0,
-                y,
-                z,
-            };
+        let (first_order, q) = Quat::first_order_to_pos_x(v);
+        if first_order {
+            return q;
         }
         let l = length(v);
         let n = [v[0] / l, v[1] / l, v[2] / l];
@@ -317,6 +193,151 @@ impl Quat {
         } else {
             q
         }
+    }
+}
+
+impl<L: Lane> Quat<L> {
+    #[inline(always)]
+    pub fn new(w: L, x: L, y: L, z: L) -> Quat<L> {
+        Quat { w, x, y, z }
+    }
+
+    /// Hamilton product `self * f`.
+    #[inline(always)]
+    pub fn mul(self, f: Quat<L>) -> Quat<L> {
+        let Quat { w, x, y, z } = self;
+        Quat {
+            w: w * f.w - x * f.x - y * f.y - z * f.z,
+            x: w * f.x + x * f.w + y * f.z - z * f.y,
+            y: w * f.y - x * f.z + y * f.w + z * f.x,
+            z: w * f.z + x * f.y - y * f.x + z * f.w,
+        }
+    }
+
+    #[inline(always)]
+    pub fn conjugate(self) -> Quat<L> {
+        Quat {
+            w: self.w,
+            x: self.x.neg(),
+            y: self.y.neg(),
+            z: self.z.neg(),
+        }
+    }
+
+    /// Every component times `f`.
+    #[inline(always)]
+    pub fn scaled(self, f: L) -> Quat<L> {
+        Quat {
+            w: self.w * f,
+            x: self.x * f,
+            y: self.y * f,
+            z: self.z * f,
+        }
+    }
+
+    /// Per-lane choice between two quaternions.
+    #[inline(always)]
+    pub fn select(m: L::Mask, t: Quat<L>, f: Quat<L>) -> Quat<L> {
+        Quat {
+            w: L::select(m, t.w, f.w),
+            x: L::select(m, t.x, f.x),
+            y: L::select(m, t.y, f.y),
+            z: L::select(m, t.z, f.z),
+        }
+    }
+
+    /// The matrix S of the sandwich product v ↦ q·v·q*, in its homogeneous form: a rotation
+    /// for a unit q, and for any q exactly the map the reference's two quaternion products
+    /// compute (a rotation scaled by |q|²). `RotateVec3D(v)` is S·v and `RotateVec3DInv(v)`,
+    /// q*·v·q, is Sᵀ·v. Building S once costs about as much as one quaternion rotation; every
+    /// further vector then costs 9 products instead of 24.
+    #[inline(always)]
+    pub fn sandwich_matrix(self) -> M3<L> {
+        let Quat { w, x, y, z } = self;
+        let two = L::splat(2.0);
+        let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
+        let (wx, wy, wz) = (w * x, w * y, w * z);
+        let (xy, xz, yz) = (x * y, x * z, y * z);
+        [
+            [ww + xx - yy - zz, two * (xy - wz), two * (xz + wy)],
+            [two * (xy + wz), ww - xx + yy - zz, two * (yz - wx)],
+            [two * (xz - wy), two * (yz + wx), ww - xx - yy + zz],
+        ]
+    }
+
+    /// The rotation vector (axis · angle) of this quaternion (`ToRotationVector`).
+    ///
+    /// The reference scales the vector part by 2·acos(w)/√(1 − w²), and for w > 0.9988 by its
+    /// approximation 2·√((2 − 2w)/(1 − w²)). Since 1 − w² = (1 − w)(1 + w), the latter is
+    /// 2·√(2/(1 + w)): the same value without the cancellation in 1 − w², and no acos (which
+    /// runs only when some lane needs it).
+    #[inline(always)]
+    pub fn to_rotation_vector(self) -> V3<L> {
+        let (one, two) = (L::splat(1.0), L::splat(2.0));
+        let square_length = one - self.w * self.w;
+        // square_length > 0 implies |w| < 1, so the reference's clamp of w to 1 never applies.
+        let near = square_length.lt(L::splat(slthresh_acos2sqrt()));
+        let mut f = two * (two / (one + self.w)).sqrt();
+        if !L::all(near) {
+            let far = two * self.w.acos() / square_length.sqrt();
+            f = L::select(near, f, far);
+        }
+        let v = [self.x * f, self.y * f, self.z * f];
+        select3(square_length.le(L::splat(0.0)), [L::splat(0.0); 3], v)
+    }
+
+    /// The reference's first-order `FromAngleToPosX` for a vector within `SMALL_ANGLE_RAD` of
+    /// +x (in y/x and z/x): whether it applies, and the (not quite unit) quaternion
+    /// (1 − (y² + z²)/2, 0, z/2x, −y/2x).
+    #[inline(always)]
+    fn first_order_to_pos_x(v: V3<L>) -> (L::Mask, Quat<L>) {
+        let y_over_x = v[1] / v[0];
+        let z_over_x = v[2] / v[0];
+        let (lo, hi) = (L::splat(-SMALL_ANGLE_RAD), L::splat(SMALL_ANGLE_RAD));
+        let applies = L::and(
+            L::and(y_over_x.lt(hi), y_over_x.gt(lo)),
+            L::and(z_over_x.lt(hi), z_over_x.gt(lo)),
+        );
+        let half = L::splat(0.5);
+        let y = half * z_over_x;
+        let z = L::splat(-0.5) * y_over_x;
+        let q = Quat {
+            w: L::splat(1.0) + half * (y.neg() * y - z * z),
+            x: L::splat(0.0),
+            y,
+            z,
+        };
+        (applies, q)
+    }
+
+    /// The quaternion that rotates `v` onto +x (`FromAngleToPosX`), identity for a zero vector.
+    ///
+    /// Like the reference, a vector within `SMALL_ANGLE_RAD` of +x gets the first-order
+    /// quaternion. Otherwise the reference normalises v, takes θ = acos(n_x) and builds
+    /// (cos θ/2, 0, sin θ/2 · axis); the same unit quaternion is (L + v_x, 0, v_z, −v_y)/√(2L(L +
+    /// v_x)) with L = |v|, which needs one square root instead of acos, sin and cos. L + v_x is
+    /// formed as (v_y² + v_z²)/(L − v_x) when v_x < 0, so a nearly antiparallel vector keeps its
+    /// accuracy.
+    #[inline(always)]
+    pub fn from_angle_to_pos_x(v: V3<L>) -> Quat<L> {
+        let zero = L::splat(0.0);
+        let (first_order, first) = Quat::first_order_to_pos_x(v);
+        let l = length(v);
+        let lateral2 = v[1] * v[1] + v[2] * v[2];
+        let h = L::select(v[0].ge(zero), l + v[0], lateral2 / (l - v[0]));
+        let inv = L::splat(1.0) / (L::splat(2.0) * l * h).sqrt();
+        let exact = Quat {
+            w: h * inv,
+            x: zero,
+            y: v[2] * inv,
+            z: v[1].neg() * inv,
+        };
+        let one = L::splat(1.0);
+        let antiparallel = v[0].lt(L::splat(ANTIPARALLEL_COS) * l);
+        let exact = Quat::select(antiparallel, Quat::new(zero, zero, one, zero), exact);
+        let is_zero = L::and(L::and(v[0].eq(zero), v[1].eq(zero)), v[2].eq(zero));
+        let identity = Quat::new(one, zero, zero, zero);
+        Quat::select(is_zero, identity, Quat::select(first_order, first, exact))
     }
 }
 

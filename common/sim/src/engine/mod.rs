@@ -8,6 +8,7 @@
 mod actuation;
 mod bond;
 mod collision;
+mod lanes;
 mod math;
 mod outcome;
 mod step;

@@ -6,9 +6,10 @@ use crate::engine::bond::{
     self, AngleThresholds, BondCoeffs, BondMemory, BondOutput, End, Orientation,
 };
 use crate::engine::collision::{ContactRule, Contacts};
+use crate::engine::lanes::F64x2;
 use crate::engine::math::{Quat, V3};
 use crate::engine::outcome::{SimOutcome, TraceEntry};
-use crate::engine::topology::{Bond, Topology};
+use crate::engine::topology::{BondPair, Topology};
 use crate::settings::{SimSettings, TipRule};
 
 /// The reference initialises its rebuild accumulator to `FLT_MAX`, forcing a rebuild in step 1.
@@ -27,7 +28,8 @@ struct VoxelState {
 
 /// What the bond pass reads: the voxel state and the per-run constants.
 struct BondPass<'a> {
-    coeffs: &'a [BondCoeffs],
+    /// Coefficient packs indexed by [`BondPair::kinds`].
+    coeffs: &'a [BondCoeffs<F64x2>],
     thresholds: AngleThresholds,
     pos: &'a [V3],
     orient: &'a [Orientation],
@@ -37,32 +39,28 @@ struct BondPass<'a> {
 }
 
 impl BondPass<'_> {
-    /// Update the bonds along axis `Axis::ALL[A]`; true if one of them diverged.
+    /// Update the bond pairs along axis `Axis::ALL[A]`, two bonds at a time; true if one of
+    /// them diverged.
     fn run<const A: usize>(
         &self,
-        bonds: &[Bond],
-        memory: &mut [BondMemory],
+        pairs: &[BondPair],
+        memory: &mut [BondMemory<F64x2>],
         out: &mut [BondOutput],
     ) -> bool {
         let mut diverged = false;
-        for ((b, mem), out) in bonds.iter().zip(memory).zip(out) {
-            let end = |v: u32| End {
-                pos: self.pos[v as usize],
-                orient: &self.orient[v as usize],
-                scale: self.scale[v as usize],
-            };
-            let strain = bond::update::<A>(
-                &self.coeffs[b.kind as usize],
+        for (p, mem) in pairs.iter().zip(memory) {
+            let end = |v| End::gather(self.pos, self.orient, self.scale, v);
+            let (o, strain) = bond::update::<F64x2, A>(
+                &self.coeffs[p.kinds as usize],
                 mem,
                 self.thresholds,
-                end(b.v1),
-                end(b.v2),
+                &end(p.v1),
+                &end(p.v2),
                 self.damping,
-                out,
             );
-            if strain > self.max_strain || !strain.is_finite() {
-                diverged = true;
-            }
+            diverged |= bond::diverged(strain, self.max_strain);
+            out[p.out[0] as usize] = o.lane(0);
+            out[p.out[1] as usize] = o.lane(1);
         }
         diverged
     }
@@ -90,9 +88,14 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
         .iter()
         .map(|c| BondCoeffs::new(c, s.bond_damping_z, topo.dt))
         .collect();
-    let mut memory = vec![BondMemory::default(); topo.bonds.len()];
-    // One more output than bonds: the zero that empty slots gather (`Topology::gather_slots`).
-    let mut forces = vec![BondOutput::default(); topo.bonds.len() + 1];
+    let pair_coeffs: Vec<BondCoeffs<F64x2>> = coeffs
+        .iter()
+        .flat_map(|a| coeffs.iter().map(|b| BondCoeffs::lanes(a, b)))
+        .collect();
+    let mut memory = vec![BondMemory::start(); topo.bond_pairs.len()];
+    // Two more outputs than bonds: the zero that empty slots gather (`Topology::gather_slots`)
+    // and the scratch output of padding lanes (`Topology::scratch_output`).
+    let mut forces = vec![BondOutput::default(); topo.bonds.len() + 2];
     let mut contacts = Contacts::default();
     let rule = ContactRule {
         model: s.contact_model,
@@ -126,7 +129,7 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
         }
         // 3. Permanent bonds, then the divergence check.
         let pass = BondPass {
-            coeffs: &coeffs,
+            coeffs: &pair_coeffs,
             thresholds,
             pos: &st.pos,
             orient: &st.orient,
@@ -135,14 +138,13 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
             damping: dt_prev != 0.0,
             max_strain: s.max_strain,
         };
-        let [x0, y0, z0, end] = topo.bond_axis_start;
+        let [x0, y0, z0, end] = topo.pair_axis_start;
+        let pairs = &topo.bond_pairs;
         let (mem_x, rest) = memory.split_at_mut(y0 - x0);
         let (mem_y, mem_z) = rest.split_at_mut(z0 - y0);
-        let (out_x, rest) = forces[..end].split_at_mut(y0 - x0);
-        let (out_y, out_z) = rest.split_at_mut(z0 - y0);
-        diverged |= pass.run::<0>(&topo.bonds[x0..y0], mem_x, out_x);
-        diverged |= pass.run::<1>(&topo.bonds[y0..z0], mem_y, out_y);
-        diverged |= pass.run::<2>(&topo.bonds[z0..end], mem_z, out_z);
+        diverged |= pass.run::<0>(&pairs[x0..y0], mem_x, &mut forces);
+        diverged |= pass.run::<1>(&pairs[y0..z0], mem_y, &mut forces);
+        diverged |= pass.run::<2>(&pairs[z0..end], mem_z, &mut forces);
         if diverged {
             break;
         }
@@ -215,7 +217,7 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
         surface_voxels: topo.surface.len(),
         collision_pairs_min_max: if rebuilds == 0 { [0, 0] } else { pairs_min_max },
         collision_rebuilds: rebuilds,
-        large_angle_bonds: memory.iter().filter(|m| !m.small_angle).count(),
+        large_angle_bonds: large_angle_bonds(topo, &memory),
         diverged,
         profile: s.profile,
     }
@@ -319,6 +321,18 @@ fn euler_step(
         st.orient[v] = Orientation::new(q);
         st.ang_mom[v] = h;
     }
+}
+
+/// Bonds in large-angle mode (padding lanes not counted).
+fn large_angle_bonds(topo: &Topology, memory: &[BondMemory<F64x2>]) -> usize {
+    let scratch = topo.scratch_output();
+    let mut count = 0;
+    for (p, m) in topo.bond_pairs.iter().zip(memory) {
+        let small = m.small_angle.mask_lanes();
+        count += usize::from(!small[0]);
+        count += usize::from(!small[1] && p.out[1] != scratch);
+    }
+    count
 }
 
 fn tip_position(topo: &Topology, rule: TipRule, pos: &[V3]) -> V3 {

@@ -4,6 +4,7 @@
 //! Everything here is immutable during a run, so one [`Topology`] serves any number of
 //! phase-offset fields (and threads).
 
+use crate::engine::lanes::Lane;
 use crate::engine::math::V3;
 use crate::error::SimError;
 use crate::morphology::Morphology;
@@ -28,12 +29,12 @@ impl Axis {
     /// The three axes in slot (and bond storage) order.
     pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
     /// Relabel a vector so that the bond axis becomes +x (`ToXDirBond`).
-    #[inline]
-    pub fn to_x(self, v: V3) -> V3 {
+    #[inline(always)]
+    pub fn to_x<L: Lane>(self, v: V3<L>) -> V3<L> {
         match self {
             Axis::X => v,
-            Axis::Y => [v[1], -v[0], v[2]],
-            Axis::Z => [v[2], v[1], -v[0]],
+            Axis::Y => [v[1], v[0].neg(), v[2]],
+            Axis::Z => [v[2], v[1], v[0].neg()],
         }
     }
 }
@@ -53,6 +54,19 @@ pub struct Bond {
     pub v2: u32,
     /// Index into [`Topology::bond_kinds`].
     pub kind: u32,
+}
+
+/// Two bonds along the same axis that the bond pass computes together, one per lane. An axis
+/// with an odd bond count ends with its last bond in both lanes, lane 1 writing to the scratch
+/// output [`Topology::scratch_output`].
+#[derive(Clone, Copy, Debug)]
+pub struct BondPair {
+    pub v1: [u32; 2],
+    pub v2: [u32; 2],
+    /// Output index per lane (the bond index, or the scratch output).
+    pub out: [u32; 2],
+    /// Index of the lanes' coefficient pack: `kind[0] · kinds + kind[1]`.
+    pub kinds: u32,
 }
 
 /// Constants of a permanent bond (`CVX_Bond::LinkVoxels` / `UpdateConstants`), shared by every
@@ -152,6 +166,10 @@ pub struct Topology {
     /// Bonds, axis by axis: those along axis `a` are `bonds[bond_axis_start[a]..bond_axis_start[a + 1]]`.
     pub bonds: Vec<Bond>,
     pub bond_axis_start: [usize; 4],
+    /// The bonds in lane pairs, axis by axis like [`Topology::bonds`]: those along axis `a` are
+    /// `bond_pairs[pair_axis_start[a]..pair_axis_start[a + 1]]`.
+    pub bond_pairs: Vec<BondPair>,
+    pub pair_axis_start: [usize; 4],
     /// The distinct bond constant sets, indexed by [`Bond::kind`].
     pub bond_kinds: Vec<BondConst>,
     /// Voxels with at least one empty bond slot, in index order.
@@ -194,6 +212,8 @@ impl Topology {
             gather_slots: Vec::new(),
             bonds: Vec::new(),
             bond_axis_start: [0; 4],
+            bond_pairs: Vec::new(),
+            pair_axis_start: [0; 4],
             bond_kinds: Vec::new(),
             surface: Vec::new(),
             nearby_start: Vec::new(),
@@ -322,6 +342,7 @@ impl Topology {
             }
         }
         t.bond_axis_start[3] = t.bonds.len();
+        t.pair_bonds();
         let zero_output = t.bonds.len() as u32;
         t.gather_slots = t
             .slots
@@ -401,6 +422,38 @@ impl Topology {
             t.ang_mom_fact[v] = 1.0 - 10.0 * settings.slow_damping_z * t.inertia_inv[v] * c * t.dt;
         }
         Ok(t)
+    }
+
+    /// Index of the output that padding lanes write to: after the bonds' outputs and the
+    /// always-zero one that empty slots gather.
+    pub fn scratch_output(&self) -> u32 {
+        self.bonds.len() as u32 + 1
+    }
+
+    /// Group each axis's bonds in lane pairs, in storage order.
+    fn pair_bonds(&mut self) {
+        let kinds = self.bond_kinds.len() as u32;
+        let scratch = self.scratch_output();
+        self.bond_pairs.clear();
+        for a in 0..3 {
+            self.pair_axis_start[a] = self.bond_pairs.len();
+            let (start, end) = (self.bond_axis_start[a], self.bond_axis_start[a + 1]);
+            for first in (start..end).step_by(2) {
+                let (second, out) = if first + 1 < end {
+                    (first + 1, first as u32 + 1)
+                } else {
+                    (first, scratch)
+                };
+                let (b0, b1) = (self.bonds[first], self.bonds[second]);
+                self.bond_pairs.push(BondPair {
+                    v1: [b0.v1, b1.v1],
+                    v2: [b0.v2, b1.v2],
+                    out: [first as u32, out],
+                    kinds: b0.kind * kinds + b1.kind,
+                });
+            }
+        }
+        self.pair_axis_start[3] = self.bond_pairs.len();
     }
 
     /// Number of voxels.

@@ -1,0 +1,259 @@
+//! Lanes: the number type the bond kernel is written over, so that one source serves one bond
+//! (`f64`) and two bonds at once in the two lanes of an SSE2 register ([`F64x2`]).
+//!
+//! Every operation is one IEEE operation per lane (add, sub, mul, div, sqrt, sign flips and
+//! selections), or a per-lane call of the same libm function (acos), so a bond computed in
+//! either lane of an [`F64x2`] gives bit for bit what it gives as an `f64`. Branches become
+//! selections: both sides are computed and each lane keeps its own.
+
+use std::ops::{Add, Div, Mul, Sub};
+
+use wide::{f64x2, CmpEq, CmpGe, CmpGt, CmpLe, CmpLt};
+
+/// A number, or a pack of numbers processed in lock step.
+pub trait Lane:
+    Copy
+    + std::fmt::Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+{
+    /// A per-lane truth value.
+    type Mask: Copy + std::fmt::Debug;
+    fn splat(x: f64) -> Self;
+    /// −x (a sign flip, so −0 stays distinct from +0 as in scalar code).
+    fn neg(self) -> Self;
+    fn abs(self) -> Self;
+    fn sqrt(self) -> Self;
+    fn acos(self) -> Self;
+    fn lt(self, other: Self) -> Self::Mask;
+    fn gt(self, other: Self) -> Self::Mask;
+    fn le(self, other: Self) -> Self::Mask;
+    fn ge(self, other: Self) -> Self::Mask;
+    fn eq(self, other: Self) -> Self::Mask;
+    /// `t` in the lanes where `m` holds, else `f`.
+    fn select(m: Self::Mask, t: Self, f: Self) -> Self;
+    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    fn not(m: Self::Mask) -> Self::Mask;
+    /// True if `m` holds in every lane.
+    fn all(m: Self::Mask) -> bool;
+    /// True if `m` holds in some lane.
+    fn any(m: Self::Mask) -> bool;
+}
+
+impl Lane for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        -self
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn acos(self) -> Self {
+        f64::acos(self)
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> bool {
+        self <= other
+    }
+    #[inline(always)]
+    fn ge(self, other: Self) -> bool {
+        self >= other
+    }
+    #[inline(always)]
+    fn eq(self, other: Self) -> bool {
+        self == other
+    }
+    #[inline(always)]
+    fn select(m: bool, t: Self, f: Self) -> Self {
+        if m {
+            t
+        } else {
+            f
+        }
+    }
+    #[inline(always)]
+    fn and(a: bool, b: bool) -> bool {
+        a & b
+    }
+    #[inline(always)]
+    fn or(a: bool, b: bool) -> bool {
+        a | b
+    }
+    #[inline(always)]
+    fn not(m: bool) -> bool {
+        !m
+    }
+    #[inline(always)]
+    fn all(m: bool) -> bool {
+        m
+    }
+    #[inline(always)]
+    fn any(m: bool) -> bool {
+        m
+    }
+}
+
+/// Two `f64` lanes (an SSE2 register on x86-64, part of the baseline instruction set).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct F64x2(f64x2);
+
+impl F64x2 {
+    /// The pack of two values.
+    #[inline(always)]
+    pub fn new(lanes: [f64; 2]) -> Self {
+        F64x2(f64x2::new(lanes))
+    }
+
+    /// The two values.
+    #[inline(always)]
+    pub fn lanes(self) -> [f64; 2] {
+        self.0.to_array()
+    }
+
+    /// A mask of the given per-lane truth values.
+    #[inline(always)]
+    pub fn mask(lanes: [bool; 2]) -> F64x2 {
+        let bit = |b: bool| if b { f64::from_bits(u64::MAX) } else { 0.0 };
+        F64x2::new([bit(lanes[0]), bit(lanes[1])])
+    }
+
+    /// The per-lane truth values of a mask.
+    #[inline(always)]
+    pub fn mask_lanes(self) -> [bool; 2] {
+        let m = self.0.move_mask();
+        [m & 1 != 0, m & 2 != 0]
+    }
+}
+
+macro_rules! f64x2_op {
+    ($trait:ident, $method:ident) => {
+        impl $trait for F64x2 {
+            type Output = F64x2;
+            #[inline(always)]
+            fn $method(self, rhs: F64x2) -> F64x2 {
+                F64x2(self.0.$method(rhs.0))
+            }
+        }
+    };
+}
+f64x2_op!(Add, add);
+f64x2_op!(Sub, sub);
+f64x2_op!(Mul, mul);
+f64x2_op!(Div, div);
+
+impl Lane for F64x2 {
+    /// All bits set in a lane where the mask holds.
+    type Mask = F64x2;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        F64x2(f64x2::splat(x))
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        F64x2(self.0 ^ f64x2::splat(-0.0))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        F64x2(self.0.abs())
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        F64x2(self.0.sqrt())
+    }
+    #[inline(always)]
+    fn acos(self) -> Self {
+        let [a, b] = self.lanes();
+        F64x2::new([a.acos(), b.acos()])
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> F64x2 {
+        F64x2(self.0.cmp_lt(other.0))
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> F64x2 {
+        F64x2(self.0.cmp_gt(other.0))
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> F64x2 {
+        F64x2(self.0.cmp_le(other.0))
+    }
+    #[inline(always)]
+    fn ge(self, other: Self) -> F64x2 {
+        F64x2(self.0.cmp_ge(other.0))
+    }
+    #[inline(always)]
+    fn eq(self, other: Self) -> F64x2 {
+        F64x2(self.0.cmp_eq(other.0))
+    }
+    #[inline(always)]
+    fn select(m: F64x2, t: Self, f: Self) -> Self {
+        F64x2(m.0.blend(t.0, f.0))
+    }
+    #[inline(always)]
+    fn and(a: F64x2, b: F64x2) -> F64x2 {
+        F64x2(a.0 & b.0)
+    }
+    #[inline(always)]
+    fn or(a: F64x2, b: F64x2) -> F64x2 {
+        F64x2(a.0 | b.0)
+    }
+    #[inline(always)]
+    fn not(m: F64x2) -> F64x2 {
+        F64x2(!m.0)
+    }
+    #[inline(always)]
+    fn all(m: F64x2) -> bool {
+        m.0.all()
+    }
+    #[inline(always)]
+    fn any(m: F64x2) -> bool {
+        m.0.any()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_match_scalar_bits() {
+        let (a, b) = (F64x2::new([0.3, -0.0]), F64x2::new([-1e-300, 7.0]));
+        for (i, (x, y)) in [(0.3f64, -1e-300f64), (-0.0, 7.0)].into_iter().enumerate() {
+            let pick = |v: F64x2| v.lanes()[i].to_bits();
+            assert_eq!(pick(a + b), (x + y).to_bits());
+            assert_eq!(pick(a - b), (x - y).to_bits());
+            assert_eq!(pick(a * b), (x * y).to_bits());
+            assert_eq!(pick(a / b), (x / y).to_bits());
+            assert_eq!(pick(a.neg()), (-x).to_bits());
+            assert_eq!(pick(b.abs().sqrt()), y.abs().sqrt().to_bits());
+            let m = a.lt(b);
+            assert_eq!(m.mask_lanes()[i], x < y);
+            assert_eq!(pick(F64x2::select(m, a, b)), if x < y { x } else { y }.to_bits());
+        }
+        assert_eq!(F64x2::mask([true, false]).mask_lanes(), [true, false]);
+        assert!(F64x2::all(F64x2::mask([true, true])));
+        assert!(!F64x2::any(F64x2::mask([false, false])));
+    }
+}
