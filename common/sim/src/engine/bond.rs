@@ -235,12 +235,16 @@ fn neg3<L: Lane>(v: V3<L>) -> V3<L> {
     [v[0].neg(), v[1].neg(), v[2].neg()]
 }
 
-/// A bond in its local frame: Δ, θ₁, θ₂ and the matrix from the bond frame to world axes.
+/// A bond in its local frame: Δ, θ₁, θ₂, the undamped local force and moments of voxel 1
+/// (F₂ = −F₁ before damping) and voxel 2, and the matrix from the bond frame to world axes.
 #[derive(Clone, Copy)]
 struct Local<L> {
     pos2: V3<L>,
     angle1: V3<L>,
     angle2: V3<L>,
+    f1: V3<L>,
+    m1: V3<L>,
+    m2: V3<L>,
     to_world: M3<L>,
 }
 
@@ -250,6 +254,9 @@ impl<L: Lane> Local<L> {
             pos2: select3(m, t.pos2, f.pos2),
             angle1: select3(m, t.angle1, f.angle1),
             angle2: select3(m, t.angle2, f.angle2),
+            f1: select3(m, t.f1, f.f1),
+            m1: select3(m, t.m1, f.m1),
+            m2: select3(m, t.m2, f.m2),
             to_world: [
                 select3(m, t.to_world[0], f.to_world[0]),
                 select3(m, t.to_world[1], f.to_world[1]),
@@ -259,34 +266,97 @@ impl<L: Lane> Local<L> {
     }
 }
 
-/// Small angle: θ₁ = 0, θ₂ = rotvec(q₁*·q₂), Δ = d̃ − (ℓ₀, 0, 0), frame R = q₁*.
+/// Small angle: θ₁ = 0, θ₂ = rotvec(q₁*·q₂), Δ = d̃ − (ℓ₀, 0, 0), frame R = q₁*. The force
+/// formulas of section 3 with the θ₁ terms dropped.
 #[inline(always)]
-fn small_angle<L: Lane>(aligned: V3<L>, rel: Quat<L>, nom: L, back: M3<L>) -> Local<L> {
+fn small_angle<L: Lane>(
+    k: &BondCoeffs<L>,
+    aligned: V3<L>,
+    rel: Quat<L>,
+    nom: L,
+    back: M3<L>,
+) -> Local<L> {
+    let pos2 = [aligned[0] - nom, aligned[1], aligned[2]];
+    let angle2 = rel.to_rotation_vector();
+    let two = L::splat(2.0);
+    let bend_y = k.b2 * pos2[2];
+    let bend_z = k.b2.neg() * pos2[1];
     Local {
-        pos2: [aligned[0] - nom, aligned[1], aligned[2]],
+        pos2,
         angle1: [L::splat(0.0); 3],
-        angle2: rel.to_rotation_vector(),
+        angle2,
+        f1: [
+            k.axial * pos2[0],
+            k.b1 * pos2[1] - k.b2 * angle2[2],
+            k.b1 * pos2[2] + k.b2 * angle2[1],
+        ],
+        m1: [
+            k.a2 * angle2[0].neg(),
+            bend_y + k.b3 * angle2[1],
+            bend_z + k.b3 * angle2[2],
+        ],
+        m2: [
+            k.a2 * angle2[0],
+            bend_y + k.b3 * (two * angle2[1]),
+            bend_z + k.b3 * (two * angle2[2]),
+        ],
         to_world: back,
     }
 }
 
 /// Large angle: Q rotates d̃ onto +x, Δ = (|d| − ℓ₀, 0, 0), θ₁ = rotvec(Q), θ₂ = rotvec(Q·q₁*·q₂),
-/// frame R = Q·q₁*.
+/// frame R = Q·q₁*. The force formulas of section 3 with the Δ_y, Δ_z terms dropped.
 #[inline(always)]
-fn large_angle<L: Lane>(aligned: V3<L>, d: V3<L>, rel: Quat<L>, nom: L, back: M3<L>) -> Local<L> {
+fn large_angle<L: Lane>(
+    k: &BondCoeffs<L>,
+    aligned: V3<L>,
+    d: V3<L>,
+    rel: Quat<L>,
+    nom: L,
+    back: M3<L>,
+) -> Local<L> {
     // world = B·S_Qᵀ·local, so row i of the matrix is S_Q·(row i of B).
     let to_x = Quat::from_angle_to_pos_x(aligned);
     let s_q = to_x.sandwich_matrix();
     let zero = L::splat(0.0);
+    let two = L::splat(2.0);
+    let pos2 = [length(d) - nom, zero, zero];
+    let angle1 = to_x.to_rotation_vector();
+    let angle2 = to_x.mul(rel).to_rotation_vector();
     Local {
-        pos2: [length(d) - nom, zero, zero],
-        angle1: to_x.to_rotation_vector(),
-        angle2: to_x.mul(rel).to_rotation_vector(),
+        pos2,
+        angle1,
+        angle2,
+        f1: [
+            k.axial * pos2[0],
+            (k.b2 * (angle1[2] + angle2[2])).neg(),
+            k.b2 * (angle1[1] + angle2[1]),
+        ],
+        m1: [
+            k.a2 * (angle1[0] - angle2[0]),
+            k.b3 * (two * angle1[1] + angle2[1]),
+            k.b3 * (two * angle1[2] + angle2[2]),
+        ],
+        m2: [
+            k.a2 * (angle2[0] - angle1[0]),
+            k.b3 * (angle1[1] + two * angle2[1]),
+            k.b3 * (angle1[2] + two * angle2[2]),
+        ],
         to_world: [
             mat_vec(&s_q, back[0]),
             mat_vec(&s_q, back[1]),
             mat_vec(&s_q, back[2]),
         ],
+    }
+}
+
+/// `t` where `m` holds, else `f`; `all` says that `m` holds in every lane.
+#[inline(always)]
+fn choose3<L: Lane>(all: bool, m: L::Mask, t: V3<L>, f: V3<L>) -> V3<L> {
+    if all {
+        t
+    } else {
+        select3(m, t, f)
     }
 }
 
@@ -345,42 +415,30 @@ pub fn update<L: Lane, const A: usize>(
         pos2,
         angle1,
         angle2,
+        mut f1,
+        mut m1,
+        mut m2,
         to_world,
     } = if L::all(small) {
-        small_angle(aligned, rel, nom_distance, back)
+        small_angle(k, aligned, rel, nom_distance, back)
     } else if !L::any(small) {
-        large_angle(aligned, d, rel, nom_distance, back)
+        large_angle(k, aligned, d, rel, nom_distance, back)
     } else {
         Local::select(
             small,
-            small_angle(aligned, rel, nom_distance, back),
-            large_angle(aligned, d, rel, nom_distance, back),
+            small_angle(k, aligned, rel, nom_distance, back),
+            large_angle(k, aligned, d, rel, nom_distance, back),
         )
     };
-
     let strain = pos2[0] * k.inv_length;
-    let two = c(2.0);
-    let mut f1 = [
-        k.axial * pos2[0],
-        k.b1 * pos2[1] - k.b2 * (angle1[2] + angle2[2]),
-        k.b1 * pos2[2] + k.b2 * (angle1[1] + angle2[1]),
-    ];
     let mut f2 = neg3(f1);
-    let mut m1 = [
-        k.a2 * (angle1[0] - angle2[0]),
-        k.b2 * pos2[2] + k.b3 * (two * angle1[1] + angle2[1]),
-        k.b2.neg() * pos2[1] + k.b3 * (two * angle1[2] + angle2[2]),
-    ];
-    let mut m2 = [
-        k.a2 * (angle2[0] - angle1[0]),
-        k.b2 * pos2[2] + k.b3 * (angle1[1] + two * angle2[1]),
-        k.b2.neg() * pos2[1] + k.b3 * (angle1[2] + two * angle2[2]),
-    ];
 
     // Damping, skipped in the lanes whose bond switched mode; those also keep their memory.
     let all_symmetric = L::all(k.symmetric);
-    if damping && L::any(keep) {
+    let all_keep = L::all(keep);
+    if damping && (all_keep || L::any(keep)) {
         // Changes over the last step (the reference divides them by dt; BondCoeffs does).
+        let two = c(2.0);
         let v = sub(pos2, mem.last_pos2);
         let w1 = sub(angle1, mem.last_angle1);
         let w2 = sub(angle2, mem.last_angle2);
@@ -390,15 +448,15 @@ pub fn update<L: Lane, const A: usize>(
             f1[1] + (k.db1[0] * v[1] - k.db2_force[0] * wz),
             f1[2] + (k.db1[0] * v[2] + k.db2_force[0] * wy),
         ];
-        f1 = select3(keep, damped_f1, f1);
         if !all_symmetric {
             let damped_f2 = [
                 f2[0] - k.da1[1] * v[0],
                 f2[1] + (k.db1[1].neg() * v[1] + k.db2_force[1] * wz),
                 f2[2] + (k.db1[1].neg() * v[2] - k.db2_force[1] * wy),
             ];
-            f2 = select3(keep, damped_f2, f2);
+            f2 = choose3(all_keep, keep, damped_f2, f2);
         }
+        f1 = choose3(all_keep, keep, damped_f1, f1);
         let twist = w2[0] - w1[0];
         let damped_m1 = [
             m1[0] - k.da2[0] * twist,
@@ -410,12 +468,12 @@ pub fn update<L: Lane, const A: usize>(
             m2[1] + (k.db2_moment[1] * v[2] + k.db3[1] * (w1[1] + two * w2[1])),
             m2[2] + (k.db2_moment[1].neg() * v[1] + k.db3[1] * (w1[2] + two * w2[2])),
         ];
-        m1 = select3(keep, damped_m1, m1);
-        m2 = select3(keep, damped_m2, m2);
+        m1 = choose3(all_keep, keep, damped_m1, m1);
+        m2 = choose3(all_keep, keep, damped_m2, m2);
     }
-    mem.last_pos2 = select3(keep, pos2, mem.last_pos2);
-    mem.last_angle1 = select3(keep, angle1, mem.last_angle1);
-    mem.last_angle2 = select3(keep, angle2, mem.last_angle2);
+    mem.last_pos2 = choose3(all_keep, keep, pos2, mem.last_pos2);
+    mem.last_angle1 = choose3(all_keep, keep, angle1, mem.last_angle1);
+    mem.last_angle2 = choose3(all_keep, keep, angle2, mem.last_angle2);
 
     let f1 = mat_vec(&to_world, f1);
     let f2 = if all_symmetric {

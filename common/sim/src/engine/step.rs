@@ -110,6 +110,7 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
     let mut pairs_min_max = [usize::MAX, 0];
     let mut rebuilds = 0usize;
     let mut trace: Vec<TraceEntry> = Vec::new();
+    let general = needs_general_voxel_pass(topo, s);
     let tip_before = tip_position(topo, s.tip, &st.pos);
     let face_before = face_mean_z(topo, &st.pos);
     let mut diverged = false;
@@ -153,31 +154,26 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
             contacts.compute_forces(s.contact_model, &st.pos, &st.vel, &st.scale);
         }
         // 6. Voxels.
-        for v in 0..n {
-            euler_step(topo, s, &forces, &contacts, &mut st, v, dt);
-            st.scale[v] = act.new_scale(
-                t,
-                topo.cte[v],
-                phase[v],
-                topo.nominal_size[v],
-                prenatal[v],
-                st.scale[v],
-            );
-            let mi = topo.mass_inv[v];
-            let p = st.lin_mom[v];
-            st.vel[v] = [p[0] * mi, p[1] * mi, p[2] * mi];
-        }
+        let pass = VoxelPass {
+            topo,
+            s,
+            act: &act,
+            phase: &phase,
+            prenatal: &prenatal,
+            forces: &forces,
+            contacts: &contacts,
+            t,
+            dt,
+        };
+        let max_vel2 = if general {
+            pass.run::<true>(&mut st)
+        } else {
+            pass.run::<false>(&mut st)
+        };
         // 7-8. Time, statistics, trace.
         t += dt;
         dt_prev = dt;
         done = step;
-        let mut max_vel2 = 0.0f64;
-        for vel in &st.vel {
-            let v2 = vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2];
-            if v2 > max_vel2 {
-                max_vel2 = v2;
-            }
-        }
         max_vel = max_vel2.sqrt();
         if t > 0.0
             && trace
@@ -223,103 +219,176 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
     }
 }
 
-/// One voxel's symplectic Euler step (`CVXS_Voxel::EulerStep`, without the size update).
-#[inline]
-fn euler_step(
-    topo: &Topology,
-    s: &SimSettings,
-    forces: &[BondOutput],
-    contacts: &Contacts,
-    st: &mut VoxelState,
-    v: usize,
+/// True if some voxel needs more than the paper's voxel step: gravity, drag, a floor, external
+/// loads, or a partly fixed voxel.
+fn needs_general_voxel_pass(topo: &Topology, s: &SimSettings) -> bool {
+    let zero = [0.0; 3];
+    s.gravity
+        || s.fluid_drag_n_s_m > 0.0
+        || s.floor
+        || topo.ext_force.iter().any(|f| *f != zero)
+        || topo.ext_torque.iter().any(|m| *m != zero)
+        || topo.dof_fixed.iter().any(|&d| d != 0 && d != 63)
+}
+
+/// What the voxel pass reads besides the voxel state.
+struct VoxelPass<'a> {
+    topo: &'a Topology,
+    s: &'a SimSettings,
+    act: &'a Actuation,
+    phase: &'a [f64],
+    prenatal: &'a [f64],
+    forces: &'a [BondOutput],
+    contacts: &'a Contacts,
+    /// Time before the step, in s.
+    t: f64,
     dt: f64,
-) {
-    let fixed = topo.dof_fixed[v];
-    if fixed == 63 {
-        st.lin_mom[v] = [0.0; 3];
-        st.pos[v] = topo.nominal_pos[v];
-        st.ang_mom[v] = [0.0; 3];
-        st.orient[v] = Orientation::IDENTITY;
-        return;
-    }
-    // Force: slow damping to ground, bonds in slot order, contacts, gravity, external, drag.
-    // Moments enter with a minus sign (`CalcTotalMoment`). An odd slot (−x, −y, −z) means the
-    // voxel is voxel 2 of that bond; an empty slot reads the always-zero output.
-    let vel = st.vel[v];
-    let zs = -s.slow_damping_z;
-    let c = topo.slow_lin[v];
-    let mut f = [zs * vel[0] * c, zs * vel[1] * c, zs * vel[2] * c];
-    let mut m = [0.0f64; 3];
-    for (slot, &b) in topo.gather_slots[v].iter().enumerate() {
-        let out = &forces[b as usize];
-        let (bf, bm) = (out.force[slot & 1], out.moment[slot & 1]);
-        f = [f[0] + bf[0], f[1] + bf[1], f[2] + bf[2]];
-        m = [m[0] - bm[0], m[1] - bm[1], m[2] - bm[2]];
-    }
-    if s.self_collision {
-        contacts.add_voxel_force(v, &mut f);
-    }
-    if s.gravity {
-        f[2] += topo.mass[v] * s.grav_acc_m_s2;
-    }
-    let ext = topo.ext_force[v];
-    f = [f[0] + ext[0], f[1] + ext[1], f[2] + ext[2]];
-    if s.fluid_drag_n_s_m > 0.0 {
-        let d = s.fluid_drag_n_s_m;
-        f = [f[0] - d * vel[0], f[1] - d * vel[1], f[2] - d * vel[2]];
-    }
-    if s.floor {
-        let penetration = 0.5 * st.scale[v] - st.pos[v][2];
-        if penetration > 0.0 {
-            let stiffness = 2.0 * topo.e_mod[v] * topo.nominal_size[v];
-            f[2] += stiffness * penetration;
-            f[2] -= s.col_damping_z * c * vel[2];
+}
+
+impl VoxelPass<'_> {
+    /// Every voxel's symplectic Euler step (`CVXS_Voxel::EulerStep`), its new size and velocity;
+    /// returns the largest squared speed. `GENERAL` adds gravity, drag, floor, external loads
+    /// and partly fixed voxels (see [`needs_general_voxel_pass`]); without it those branches
+    /// are compiled out of the loop.
+    fn run<const GENERAL: bool>(&self, st: &mut VoxelState) -> f64 {
+        let (topo, s, dt) = (self.topo, self.s, self.dt);
+        let n = topo.len();
+        // Slices of length n, so that indexing by v < n needs no bounds checks.
+        let pos = &mut st.pos[..n];
+        let lin_mom = &mut st.lin_mom[..n];
+        let orient = &mut st.orient[..n];
+        let ang_mom = &mut st.ang_mom[..n];
+        let vel = &mut st.vel[..n];
+        let scale = &mut st.scale[..n];
+        let dof_fixed = &topo.dof_fixed[..n];
+        let nominal_pos = &topo.nominal_pos[..n];
+        let slow_lin = &topo.slow_lin[..n];
+        let gather_slots = &topo.gather_slots[..n];
+        let mass_inv = &topo.mass_inv[..n];
+        let inertia_inv = &topo.inertia_inv[..n];
+        let ang_mom_fact = &topo.ang_mom_fact[..n];
+        let (cte, nominal_size) = (&topo.cte[..n], &topo.nominal_size[..n]);
+        let (phase, prenatal) = (&self.phase[..n], &self.prenatal[..n]);
+        let zs = -s.slow_damping_z;
+        let mut max_vel2 = 0.0f64;
+        for v in 0..n {
+            let fixed = dof_fixed[v];
+            if fixed == 63 {
+                lin_mom[v] = [0.0; 3];
+                pos[v] = nominal_pos[v];
+                ang_mom[v] = [0.0; 3];
+                orient[v] = Orientation::IDENTITY;
+            } else {
+                // Force: slow damping to ground, bonds in slot order, contacts, gravity,
+                // external, drag. Moments enter with a minus sign (`CalcTotalMoment`). An odd
+                // slot (−x, −y, −z) means the voxel is voxel 2 of that bond; an empty slot
+                // reads the always-zero output.
+                let u = vel[v];
+                let c = slow_lin[v];
+                let mut f = [zs * u[0] * c, zs * u[1] * c, zs * u[2] * c];
+                let mut m = [0.0f64; 3];
+                for (slot, &b) in gather_slots[v].iter().enumerate() {
+                    let out = &self.forces[b as usize];
+                    let (bf, bm) = (out.force[slot & 1], out.moment[slot & 1]);
+                    f = [f[0] + bf[0], f[1] + bf[1], f[2] + bf[2]];
+                    m = [m[0] - bm[0], m[1] - bm[1], m[2] - bm[2]];
+                }
+                if s.self_collision {
+                    self.contacts.add_voxel_force(v, &mut f);
+                }
+                if GENERAL {
+                    self.general_forces(v, u, scale[v], pos[v], &mut f);
+                }
+
+                // Translation.
+                let p = lin_mom[v];
+                let mut p = [p[0] + f[0] * dt, p[1] + f[1] * dt, p[2] + f[2] * dt];
+                let k = dt * mass_inv[v];
+                let x = pos[v];
+                let mut x = [x[0] + p[0] * k, x[1] + p[1] * k, x[2] + p[2] * k];
+                if GENERAL {
+                    for a in 0..3 {
+                        if fixed & (1 << a) != 0 {
+                            x[a] = nominal_pos[v][a];
+                            p[a] = 0.0;
+                        }
+                    }
+                }
+                pos[v] = x;
+                lin_mom[v] = p;
+
+                // Rotation.
+                if GENERAL {
+                    let torque = topo.ext_torque[v];
+                    m = [m[0] + torque[0], m[1] + torque[1], m[2] + torque[2]];
+                    for (a, component) in m.iter_mut().enumerate() {
+                        if fixed & (8 << a) != 0 {
+                            *component = 0.0;
+                        }
+                    }
+                }
+                let h = ang_mom[v];
+                let fact = ang_mom_fact[v];
+                let h = [
+                    (h[0] + m[0] * dt) * fact,
+                    (h[1] + m[1] * dt) * fact,
+                    (h[2] + m[2] * dt) * fact,
+                ];
+                let ii = inertia_inv[v];
+                let w = [h[0] * ii, h[1] * ii, h[2] * ii];
+                let q = orient[v].q;
+                let spin = Quat::new(0.0 * 0.5, w[0] * 0.5, w[1] * 0.5, w[2] * 0.5).mul(q);
+                let d = spin.scaled(dt);
+                let q = Quat::new(q.w + d.w, q.x + d.x, q.y + d.y, q.z + d.z).normalize_fast();
+                if GENERAL && fixed & 56 == 56 {
+                    orient[v] = Orientation::IDENTITY;
+                    ang_mom[v] = [0.0; 3];
+                } else {
+                    orient[v] = Orientation::new(q);
+                    ang_mom[v] = h;
+                }
+            }
+            scale[v] = self.act.new_scale(
+                self.t,
+                cte[v],
+                phase[v],
+                nominal_size[v],
+                prenatal[v],
+                scale[v],
+            );
+            let mi = mass_inv[v];
+            let p = lin_mom[v];
+            let u = [p[0] * mi, p[1] * mi, p[2] * mi];
+            vel[v] = u;
+            let v2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+            if v2 > max_vel2 {
+                max_vel2 = v2;
+            }
         }
+        max_vel2
     }
 
-    // Translation.
-    let p = st.lin_mom[v];
-    let p = [p[0] + f[0] * dt, p[1] + f[1] * dt, p[2] + f[2] * dt];
-    let k = dt * topo.mass_inv[v];
-    let x = st.pos[v];
-    let mut x = [x[0] + p[0] * k, x[1] + p[1] * k, x[2] + p[2] * k];
-    let mut p = p;
-    for a in 0..3 {
-        if fixed & (1 << a) != 0 {
-            x[a] = topo.nominal_pos[v][a];
-            p[a] = 0.0;
+    /// Gravity, external force, drag and floor contact on free voxel `v` (velocity `u`, size
+    /// `scale`, position `pos`).
+    fn general_forces(&self, v: usize, u: V3, scale: f64, pos: V3, f: &mut V3) {
+        let (topo, s) = (self.topo, self.s);
+        if s.gravity {
+            f[2] += topo.mass[v] * s.grav_acc_m_s2;
         }
-    }
-    st.pos[v] = x;
-    st.lin_mom[v] = p;
-
-    // Rotation.
-    let torque = topo.ext_torque[v];
-    m = [m[0] + torque[0], m[1] + torque[1], m[2] + torque[2]];
-    for (a, component) in m.iter_mut().enumerate() {
-        if fixed & (8 << a) != 0 {
-            *component = 0.0;
+        let ext = topo.ext_force[v];
+        *f = [f[0] + ext[0], f[1] + ext[1], f[2] + ext[2]];
+        if s.fluid_drag_n_s_m > 0.0 {
+            let d = s.fluid_drag_n_s_m;
+            *f = [f[0] - d * u[0], f[1] - d * u[1], f[2] - d * u[2]];
         }
-    }
-    let h = st.ang_mom[v];
-    let fact = topo.ang_mom_fact[v];
-    let h = [
-        (h[0] + m[0] * dt) * fact,
-        (h[1] + m[1] * dt) * fact,
-        (h[2] + m[2] * dt) * fact,
-    ];
-    let ii = topo.inertia_inv[v];
-    let w = [h[0] * ii, h[1] * ii, h[2] * ii];
-    let q = st.orient[v].q;
-    let spin = Quat::new(0.0 * 0.5, w[0] * 0.5, w[1] * 0.5, w[2] * 0.5).mul(q);
-    let d = spin.scaled(dt);
-    let q = Quat::new(q.w + d.w, q.x + d.x, q.y + d.y, q.z + d.z).normalize_fast();
-    if fixed & 56 == 56 {
-        st.orient[v] = Orientation::IDENTITY;
-        st.ang_mom[v] = [0.0; 3];
-    } else {
-        st.orient[v] = Orientation::new(q);
-        st.ang_mom[v] = h;
+        if s.floor {
+            let penetration = 0.5 * scale - pos[2];
+            if penetration > 0.0 {
+                let stiffness = 2.0 * topo.e_mod[v] * topo.nominal_size[v];
+                f[2] += stiffness * penetration;
+                f[2] -= s.col_damping_z * topo.slow_lin[v] * u[2];
+            }
+        }
     }
 }
 
