@@ -56,28 +56,49 @@ impl Actuation {
         }
     }
 
-    /// The new size of a voxel at time `t` (before the step), given its last size.
+    /// The phase of a voxel as a rotation (sin φ', cos φ'), φ' = 2π·φ (periods) or φ
+    /// (radians): the waveform sin(2π·t/T + φ') is then formed by angle addition, one sine and
+    /// cosine per step instead of one sine per voxel and step. It differs from the reference's
+    /// sin(2π·(t/T + φ)) by rounding only (~1e-16 of the amplitude).
+    pub fn phase_rotation(&self, phase: f64) -> [f64; 2] {
+        let angle = match self.phase_unit {
+            PhaseUnit::Periods => self.two_pi * phase,
+            PhaseUnit::Radians => phase,
+        };
+        [angle.sin(), angle.cos()]
+    }
+
+    /// The waveform's state at time `t` (before the step), shared by every voxel.
+    pub fn clock(&self, t: f64) -> Clock {
+        let angle = self.two_pi * (t / self.period);
+        Clock {
+            started: t >= self.start_s,
+            sin: angle.sin(),
+            cos: angle.cos(),
+        }
+    }
+
+    /// The new size of a voxel (`rotation` from [`Actuation::phase_rotation`]), given its last
+    /// size.
     #[inline]
     pub fn new_scale(
         &self,
-        t: f64,
+        clock: &Clock,
         cte: f64,
-        phase: f64,
+        rotation: [f64; 2],
         nominal: f64,
         prenatal: f64,
         last: f64,
     ) -> f64 {
         let max_scale = self.max_fact * nominal;
         let min_scale = self.min_fact * nominal;
-        let this_cte = if t >= self.start_s { cte } else { 0.0 };
+        let this_cte = if clock.started { cte } else { 0.0 };
         let ctrl = if this_cte == 0.0 {
             0.0
         } else {
-            let arg = match self.phase_unit {
-                PhaseUnit::Periods => self.two_pi * (t / self.period + phase),
-                PhaseUnit::Radians => self.two_pi * (t / self.period) + phase,
-            };
-            this_cte * self.amplitude * arg.sin()
+            let [sin_phase, cos_phase] = rotation;
+            let sine = clock.sin * cos_phase + clock.cos * sin_phase;
+            this_cte * self.amplitude * sine
         };
         let mut scale = ctrl * nominal + (1.0 + prenatal) * nominal;
         if scale < last && scale < min_scale {
@@ -88,4 +109,12 @@ impl Actuation {
         }
         scale
     }
+}
+
+/// The waveform at one time: whether actuation has started, and sin, cos of 2π·t/T.
+#[derive(Clone, Copy, Debug)]
+pub struct Clock {
+    started: bool,
+    sin: f64,
+    cos: f64,
 }

@@ -33,6 +33,8 @@ pub struct Contacts {
     cell_start: Vec<u32>,
     cell_items: Vec<u32>,
     candidates: Vec<u32>,
+    /// Per voxel: 1 + the surface index whose nearby list was marked last.
+    near_mark: Vec<u32>,
     grid_dims: [u32; 3],
 }
 
@@ -56,10 +58,20 @@ impl Contacts {
         if !surface.is_empty() {
             self.fill_grid(surface, pos, filter);
         }
+        let reference = rule.model == ContactModel::Reference;
+        if reference {
+            self.near_mark.clear();
+            self.near_mark.resize(topo.len(), 0);
+        }
         for i in 0..surface.len() {
             let v1 = surface[i];
             let p1 = pos[v1 as usize];
             self.collect_candidates(i, surface, pos, p1, filter2);
+            if reference && !self.candidates.is_empty() {
+                for &u in topo.nearby_of_surface(i) {
+                    self.near_mark[u as usize] = i as u32 + 1;
+                }
+            }
             // Only the candidates that pass the distance filter are sorted, so the pairs come
             // out in the reference's (i, j) order.
             self.candidates.sort_unstable();
@@ -68,7 +80,7 @@ impl Contacts {
                 let d2 = length2(sub(p1, pos[v2 as usize]));
                 let keep = match rule.model {
                     ContactModel::Reference => {
-                        if topo.is_nearby(v1, v2) {
+                        if self.near_mark[v2 as usize] == i as u32 + 1 {
                             false
                         } else {
                             let s1 = scale[v1 as usize];

@@ -1,7 +1,7 @@
 //! The time loop (`CVX_Sim::TimeStep` / `Integrate`, `CVXS_Voxel::EulerStep`): collisions, bond
 //! forces, contact forces, then a symplectic Euler step of every voxel, then statistics and trace.
 
-use crate::engine::actuation::Actuation;
+use crate::engine::actuation::{Actuation, Clock};
 use crate::engine::bond::{
     self, AngleThresholds, BondCoeffs, BondMemory, BondOutput, End, Orientation,
 };
@@ -71,8 +71,16 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
     let n = topo.len();
     let act = Actuation::new(s);
     let thresholds = AngleThresholds::new();
-    let phase: Vec<f64> = (0..n)
+    let phase: Vec<[f64; 2]> = (0..n)
         .map(|v| act.stored_phase(phases[topo.lattice_index[v]]))
+        .zip(&topo.cte)
+        .map(|(phase, &cte)| {
+            if cte == 0.0 {
+                [0.0, 1.0] // never read: a voxel without CTE does not actuate
+            } else {
+                act.phase_rotation(phase)
+            }
+        })
         .collect();
     let prenatal: Vec<f64> = topo.nominal_size.iter().map(|&l| act.prenatal(l)).collect();
     let mut st = VoxelState {
@@ -158,11 +166,11 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
             topo,
             s,
             act: &act,
+            clock: act.clock(t),
             phase: &phase,
             prenatal: &prenatal,
             forces: &forces,
             contacts: &contacts,
-            t,
             dt,
         };
         let max_vel2 = if general {
@@ -236,12 +244,12 @@ struct VoxelPass<'a> {
     topo: &'a Topology,
     s: &'a SimSettings,
     act: &'a Actuation,
-    phase: &'a [f64],
+    clock: Clock,
+    /// Per voxel, [`Actuation::phase_rotation`] of its phase.
+    phase: &'a [[f64; 2]],
     prenatal: &'a [f64],
     forces: &'a [BondOutput],
     contacts: &'a Contacts,
-    /// Time before the step, in s.
-    t: f64,
     dt: f64,
 }
 
@@ -349,7 +357,7 @@ impl VoxelPass<'_> {
                 }
             }
             scale[v] = self.act.new_scale(
-                self.t,
+                &self.clock,
                 cte[v],
                 phase[v],
                 nominal_size[v],

@@ -8,7 +8,7 @@ use crate::engine::lanes::Lane;
 use crate::engine::math::V3;
 use crate::error::SimError;
 use crate::morphology::Morphology;
-use crate::settings::SimSettings;
+use crate::settings::{ContactModel, SimSettings};
 
 /// Marks an empty bond slot.
 pub const NO_BOND: u32 = u32::MAX;
@@ -174,7 +174,8 @@ pub struct Topology {
     pub bond_kinds: Vec<BondConst>,
     /// Voxels with at least one empty bond slot, in index order.
     pub surface: Vec<u32>,
-    /// Voxels within ⌊1.5·H⌋ bond hops of each voxel (itself included), sorted; CSR layout.
+    /// Voxels within ⌊1.5·H⌋ bond hops of each surface voxel (itself included), by surface
+    /// index; CSR layout. Empty unless the reference contact rule is on.
     pub nearby_start: Vec<u32>,
     pub nearby: Vec<u32>,
     /// Voxels of the free-end face (x = max), in index order.
@@ -350,40 +351,13 @@ impl Topology {
             .map(|slots| slots.map(|b| if b == NO_BOND { zero_output } else { b }))
             .collect();
 
-        // Surface voxels and nearby lists (breadth-first over permanent bonds).
-        let hops = (settings.collision_horizon * 1.5) as usize;
-        let mut seen = vec![u32::MAX; n];
-        let mut list: Vec<u32> = Vec::new();
+        // Surface voxels, and their nearby lists when the reference contact rule needs them.
+        t.surface = (0..n as u32)
+            .filter(|&v| t.slots[v as usize].contains(&NO_BOND))
+            .collect();
         t.nearby_start.push(0);
-        for v in 0..n {
-            if t.slots[v].contains(&NO_BOND) {
-                t.surface.push(v as u32);
-            }
-            list.clear();
-            list.push(v as u32);
-            seen[v] = v as u32;
-            let (mut start, mut stop) = (0, 1);
-            for _ in 0..hops {
-                for j in start..stop {
-                    let u = list[j] as usize;
-                    for (slot, &b) in t.slots[u].iter().enumerate() {
-                        if b == NO_BOND {
-                            continue;
-                        }
-                        let bond = &t.bonds[b as usize];
-                        let other = if slot % 2 == 1 { bond.v1 } else { bond.v2 };
-                        if seen[other as usize] != v as u32 {
-                            seen[other as usize] = v as u32;
-                            list.push(other);
-                        }
-                    }
-                }
-                start = stop;
-                stop = list.len();
-            }
-            list.sort_unstable();
-            t.nearby.extend_from_slice(&list);
-            t.nearby_start.push(t.nearby.len() as u32);
+        if settings.self_collision && settings.contact_model == ContactModel::Reference {
+            t.nearby_lists((settings.collision_horizon * 1.5) as usize);
         }
 
         let max_x = t.coords.iter().map(|c| c[0]).max().unwrap_or(0);
@@ -461,12 +435,46 @@ impl Topology {
         self.lattice_index.len()
     }
 
-    /// True if `other` is within the nearby hop count of `v`.
+    /// Fill the nearby list of every surface voxel: the voxels within `hops` permanent bonds
+    /// (breadth-first), itself included, in the order they are reached.
+    fn nearby_lists(&mut self, hops: usize) {
+        let mut seen = vec![u32::MAX; self.len()];
+        let mut list: Vec<u32> = Vec::new();
+        for (i, &v) in self.surface.iter().enumerate() {
+            let stamp = i as u32;
+            list.clear();
+            list.push(v);
+            seen[v as usize] = stamp;
+            let (mut start, mut stop) = (0, 1);
+            for _ in 0..hops {
+                for j in start..stop {
+                    let u = list[j] as usize;
+                    for (slot, &b) in self.slots[u].iter().enumerate() {
+                        if b == NO_BOND {
+                            continue;
+                        }
+                        let bond = &self.bonds[b as usize];
+                        let other = if slot % 2 == 1 { bond.v1 } else { bond.v2 };
+                        if seen[other as usize] != stamp {
+                            seen[other as usize] = stamp;
+                            list.push(other);
+                        }
+                    }
+                }
+                start = stop;
+                stop = list.len();
+            }
+            self.nearby.extend_from_slice(&list);
+            self.nearby_start.push(self.nearby.len() as u32);
+        }
+    }
+
+    /// The nearby list of surface voxel `surface[i]` (unordered).
     #[inline]
-    pub fn is_nearby(&self, v: u32, other: u32) -> bool {
-        let s = self.nearby_start[v as usize] as usize;
-        let e = self.nearby_start[v as usize + 1] as usize;
-        self.nearby[s..e].binary_search(&other).is_ok()
+    pub fn nearby_of_surface(&self, i: usize) -> &[u32] {
+        let s = self.nearby_start[i] as usize;
+        let e = self.nearby_start[i + 1] as usize;
+        &self.nearby[s..e]
     }
 
     /// Material mixing of two voxels (used for collision bonds).
