@@ -139,3 +139,19 @@ pub enum SimError {
         max: u64,
     },
 }
+
+impl SimError {
+    /// The simulator's error for a morphology that fails [`crate::Morphology::validate`].
+    pub fn invalid_morphology(name: &str, error: crate::validate::MorphologyError) -> SimError {
+        use crate::validate::MorphologyError;
+        let name = name.to_owned();
+        match error {
+            MorphologyError::NoVoxel => SimError::NoVoxels { name },
+            MorphologyError::NoFixedVoxel => SimError::NoFixedVoxel { name },
+            other => SimError::InvalidMorphology {
+                name,
+                problem: other.to_string(),
+            },
+        }
+    }
+}

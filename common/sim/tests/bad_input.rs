@@ -87,14 +87,14 @@ fn inconsistent_morphologies_are_rejected() {
     assert!(World::new(&m, &SimSettings::paper())
         .unwrap_err()
         .to_string()
-        .contains("15 cells"));
+        .contains("15 cell values"));
     let mut m = ok_beam();
     m.cells[3] = 7;
     let msg = World::new(&m, &SimSettings::paper())
         .unwrap_err()
         .to_string();
     assert!(
-        msg.contains("material 7") && msg.contains("not in the palette"),
+        msg.contains("material 7") && msg.contains("palette does not define"),
         "{msg}"
     );
     let mut m = ok_beam();
@@ -102,7 +102,7 @@ fn inconsistent_morphologies_are_rejected() {
     assert!(World::new(&m, &SimSettings::paper())
         .unwrap_err()
         .to_string()
-        .contains("Young"));
+        .contains("Elastic_Mod"));
     let mut m = ok_beam();
     m.voxel_size_m = f64::NAN;
     assert!(World::new(&m, &SimSettings::paper()).is_err());

@@ -3,8 +3,8 @@
 //! For each morphology the command times `repeat` complete simulations ([`bha_sim::simulate`]:
 //! preparing the world and running it) after one untimed warm-up, and separately the run alone
 //! on a prepared [`World`] (what an evolution does when it evaluates many controllers on one
-//! morphology), and the thread CPU time of the complete simulations (which a loaded machine does
-//! not inflate). The phase field is the file's own (a .vxa with PhaseOffset) or φ = 0 everywhere.
+//! morphology), each in wall time and in thread CPU time (which other processes on the machine
+//! inflate much less). The phase field is the file's own (a .vxa with PhaseOffset) or φ = 0 everywhere.
 //!
 //! Default morphologies: `builtin:bender`, plus the paper's `catheter_1..3.json` when
 //! `../shared/morphologies/` exists relative to the current directory (the layout of a checkout
@@ -58,6 +58,8 @@ struct Timing {
     cpu_ms_per_sim: Option<f64>,
     /// Mean wall time of one run on a prepared world, in ms.
     run_ms_per_sim: f64,
+    /// Mean thread CPU time of one run on a prepared world, in ms (if the OS reports it).
+    run_cpu_ms_per_sim: Option<f64>,
     /// Wall time of preparing the world once, in ms.
     prepare_ms: f64,
 }
@@ -92,12 +94,16 @@ fn time_morphology(spec: &str, repeat: usize) -> anyhow::Result<Timing> {
     let cpu_ms_per_sim = cpu_start
         .zip(thread_cpu_ns())
         .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-6 / repeat as f64);
+    let cpu_start = thread_cpu_ns();
     let start = Instant::now();
     for i in 0..repeat {
         std::hint::black_box(world.run(&phases)?);
         progress("runs on a prepared world", i + 1);
     }
     let run_ms_per_sim = start.elapsed().as_secs_f64() * 1e3 / repeat as f64;
+    let run_cpu_ms_per_sim = cpu_start
+        .zip(thread_cpu_ns())
+        .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-6 / repeat as f64);
     Ok(Timing {
         name: morphology.name.clone(),
         spec: spec.to_owned(),
@@ -107,6 +113,7 @@ fn time_morphology(spec: &str, repeat: usize) -> anyhow::Result<Timing> {
         ms_per_sim,
         cpu_ms_per_sim,
         run_ms_per_sim,
+        run_cpu_ms_per_sim,
         prepare_ms,
     })
 }
@@ -143,6 +150,7 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                         "cpu_ms_per_sim": t.cpu_ms_per_sim,
                         "sims_per_s": 1e3 / t.ms_per_sim,
                         "run_ms_per_sim": t.run_ms_per_sim,
+                        "run_cpu_ms_per_sim": t.run_cpu_ms_per_sim,
                         "prepare_ms": t.prepare_ms,
                     })
                 })
@@ -161,7 +169,7 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                 args.repeat
             );
             println!(
-                "{:<28} {:>6} {:>6} {:>5} {:>10} {:>9} {:>12} {:>10}",
+                "{:<28} {:>6} {:>6} {:>5} {:>10} {:>9} {:>12} {:>10} {:>14}",
                 "morphology",
                 "voxels",
                 "bonds",
@@ -169,11 +177,13 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                 "ms/sim",
                 "sims/s",
                 "run ms/sim",
-                "CPU ms/sim"
+                "CPU ms/sim",
+                "run CPU ms/sim"
             );
+            let cpu = |ms: Option<f64>| ms.map_or("n/a".to_owned(), |ms| format!("{ms:.3}"));
             for t in &timings {
                 println!(
-                    "{:<28} {:>6} {:>6} {:>5} {:>10.3} {:>9.1} {:>12.3} {:>10}",
+                    "{:<28} {:>6} {:>6} {:>5} {:>10.3} {:>9.1} {:>12.3} {:>10} {:>14}",
                     t.name,
                     t.voxels,
                     t.bonds,
@@ -181,8 +191,8 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                     t.ms_per_sim,
                     1e3 / t.ms_per_sim,
                     t.run_ms_per_sim,
-                    t.cpu_ms_per_sim
-                        .map_or("n/a".to_owned(), |ms| format!("{ms:.3}"))
+                    cpu(t.cpu_ms_per_sim),
+                    cpu(t.run_cpu_ms_per_sim)
                 );
             }
         }

@@ -43,6 +43,19 @@ pub trait Lane:
     fn any(m: Self::Mask) -> bool;
 }
 
+/// The five comparison methods of a [`Lane`] impl, each given as an expression in `a`, `b`.
+macro_rules! compare {
+    (|$a:ident, $b:ident| $($name:ident: $e:expr),+ $(,)?) => {
+        $(
+            #[inline(always)]
+            fn $name(self, other: Self) -> Self::Mask {
+                let ($a, $b) = (self, other);
+                $e
+            }
+        )+
+    };
+}
+
 impl Lane for f64 {
     type Mask = bool;
     #[inline(always)]
@@ -65,26 +78,7 @@ impl Lane for f64 {
     fn acos(self) -> Self {
         f64::acos(self)
     }
-    #[inline(always)]
-    fn lt(self, other: Self) -> bool {
-        self < other
-    }
-    #[inline(always)]
-    fn gt(self, other: Self) -> bool {
-        self > other
-    }
-    #[inline(always)]
-    fn le(self, other: Self) -> bool {
-        self <= other
-    }
-    #[inline(always)]
-    fn ge(self, other: Self) -> bool {
-        self >= other
-    }
-    #[inline(always)]
-    fn eq(self, other: Self) -> bool {
-        self == other
-    }
+    compare!(|a, b| lt: a < b, gt: a > b, le: a <= b, ge: a >= b, eq: a == b);
     #[inline(always)]
     fn select(m: bool, t: Self, f: Self) -> Self {
         if m {
@@ -187,26 +181,8 @@ impl Lane for F64x2 {
         let [a, b] = self.lanes();
         F64x2::new([a.acos(), b.acos()])
     }
-    #[inline(always)]
-    fn lt(self, other: Self) -> F64x2 {
-        F64x2(self.0.cmp_lt(other.0))
-    }
-    #[inline(always)]
-    fn gt(self, other: Self) -> F64x2 {
-        F64x2(self.0.cmp_gt(other.0))
-    }
-    #[inline(always)]
-    fn le(self, other: Self) -> F64x2 {
-        F64x2(self.0.cmp_le(other.0))
-    }
-    #[inline(always)]
-    fn ge(self, other: Self) -> F64x2 {
-        F64x2(self.0.cmp_ge(other.0))
-    }
-    #[inline(always)]
-    fn eq(self, other: Self) -> F64x2 {
-        F64x2(self.0.cmp_eq(other.0))
-    }
+    compare!(|a, b| lt: F64x2(a.0.cmp_lt(b.0)), gt: F64x2(a.0.cmp_gt(b.0)),
+        le: F64x2(a.0.cmp_le(b.0)), ge: F64x2(a.0.cmp_ge(b.0)), eq: F64x2(a.0.cmp_eq(b.0)));
     #[inline(always)]
     fn select(m: F64x2, t: Self, f: Self) -> Self {
         F64x2(m.0.blend(t.0, f.0))
@@ -250,7 +226,10 @@ mod tests {
             assert_eq!(pick(b.abs().sqrt()), y.abs().sqrt().to_bits());
             let m = a.lt(b);
             assert_eq!(m.mask_lanes()[i], x < y);
-            assert_eq!(pick(F64x2::select(m, a, b)), if x < y { x } else { y }.to_bits());
+            assert_eq!(
+                pick(F64x2::select(m, a, b)),
+                if x < y { x } else { y }.to_bits()
+            );
         }
         assert_eq!(F64x2::mask([true, false]).mask_lanes(), [true, false]);
         assert!(F64x2::all(F64x2::mask([true, true])));

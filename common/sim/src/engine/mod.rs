@@ -49,6 +49,9 @@ impl World {
     /// Validate the settings and the morphology and prepare the topology.
     pub fn new(morphology: &Morphology, settings: &SimSettings) -> Result<World, SimError> {
         settings.validate()?;
+        morphology
+            .validate()
+            .map_err(|e| SimError::invalid_morphology(&morphology.name, e))?;
         let topology = Topology::new(morphology, settings)?;
         let steps = step_count(settings, topology.dt);
         if steps > settings.max_steps {

@@ -186,9 +186,17 @@ pub struct Topology {
 }
 
 impl Topology {
-    /// Build the world of a morphology under the given settings (which must be valid).
+    /// Build the world of a morphology under the given settings (both must be valid:
+    /// [`Morphology::validate`], [`SimSettings::validate`]).
     pub fn new(m: &Morphology, settings: &SimSettings) -> Result<Topology, SimError> {
-        check_structure(m)?;
+        // The morphology is valid (`Morphology::validate`); the engine's own limit is that
+        // lattice coordinates fit its i32 arithmetic.
+        if m.dims.iter().any(|&d| d > i32::MAX as usize / 4) {
+            return Err(SimError::InvalidMorphology {
+                name: m.name.clone(),
+                problem: format!("lattice dims {:?} are too large", m.dims),
+            });
+        }
         let l = m.voxel_size_m;
         let [nx, ny, nz] = m.dims;
         let mut sim_index = vec![u32::MAX; m.cells.len()];
@@ -260,11 +268,6 @@ impl Topology {
             t.slots.push([NO_BOND; SLOTS]);
         }
         let n = t.lattice_index.len();
-        if n == 0 {
-            return Err(SimError::NoVoxels {
-                name: m.name.clone(),
-            });
-        }
 
         // Boundary conditions: each region fixes DOFs and shares its force among its voxels.
         for region in &m.boundary {
@@ -284,11 +287,6 @@ impl Topology {
             }
         }
         t.fixed_count = t.dof_fixed.iter().filter(|&&d| d == 63).count();
-        if t.fixed_count == 0 {
-            return Err(SimError::NoFixedVoxel {
-                name: m.name.clone(),
-            });
-        }
 
         // Permanent bonds: +x, +y, +z neighbour of each voxel, none between two fixed voxels.
         // They are stored axis by axis (all x bonds, then y, then z) so that the bond loop can
@@ -547,81 +545,4 @@ fn bond_constants(
         d_b2_fm: [d(b2y, fm1), d(b2y, fm2)],
         d_b3_i: [d(b3y, i1), d(b3y, i2)],
     }
-}
-
-/// Structural checks before building: dims, cells, palette and material values.
-fn check_structure(m: &Morphology) -> Result<(), SimError> {
-    let bad = |problem: String| SimError::InvalidMorphology {
-        name: m.name.clone(),
-        problem,
-    };
-    if m.dims.iter().any(|&d| d == 0 || d > i32::MAX as usize / 4) {
-        return Err(bad(format!("lattice dims {:?} must all be ≥ 1", m.dims)));
-    }
-    let cells = m.dims[0]
-        .checked_mul(m.dims[1])
-        .and_then(|c| c.checked_mul(m.dims[2]))
-        .ok_or_else(|| bad(format!("lattice dims {:?} are too large", m.dims)))?;
-    if m.cells.len() != cells {
-        return Err(bad(format!(
-            "{} cells for a {}×{}×{} lattice (expected {cells})",
-            m.cells.len(),
-            m.dims[0],
-            m.dims[1],
-            m.dims[2]
-        )));
-    }
-    if !(m.voxel_size_m.is_finite() && m.voxel_size_m > 0.0) {
-        return Err(bad(format!(
-            "voxel size must be a finite length > 0 m, got {}",
-            m.voxel_size_m
-        )));
-    }
-    for (index, &id) in m.cells.iter().enumerate() {
-        if id != 0 && !m.palette.contains_key(&id) {
-            let [x, y, z] = m.coords(index);
-            return Err(bad(format!(
-                "cell (x = {x}, y = {y}, z = {z}) uses material {id}, which is not in the palette"
-            )));
-        }
-    }
-    for (id, mat) in &m.palette {
-        let name = &mat.name;
-        if !(mat.youngs_modulus_pa.is_finite() && mat.youngs_modulus_pa > 0.0) {
-            return Err(bad(format!(
-                "material {id} ({name}): Young's modulus must be finite and > 0 Pa, got {}",
-                mat.youngs_modulus_pa
-            )));
-        }
-        if !(mat.density_kg_m3.is_finite() && mat.density_kg_m3 > 0.0) {
-            return Err(bad(format!(
-                "material {id} ({name}): density must be finite and > 0 kg/m³, got {}",
-                mat.density_kg_m3
-            )));
-        }
-        if !(mat.poisson_ratio >= 0.0 && mat.poisson_ratio < 0.5) {
-            return Err(bad(format!(
-                "material {id} ({name}): Poisson ratio must be in [0, 0.5), got {}",
-                mat.poisson_ratio
-            )));
-        }
-        if !mat.cte_per_k.is_finite() {
-            return Err(bad(format!(
-                "material {id} ({name}): CTE must be finite, got {}",
-                mat.cte_per_k
-            )));
-        }
-    }
-    for (k, region) in m.boundary.iter().enumerate() {
-        let values = region
-            .corner
-            .iter()
-            .chain(&region.size)
-            .chain(&region.force_n)
-            .chain(&region.torque_nm);
-        if values.into_iter().any(|v| !v.is_finite()) {
-            return Err(bad(format!("boundary region {k} has a non-finite value")));
-        }
-    }
-    Ok(())
 }
