@@ -19,7 +19,8 @@ use crate::run::designer::{AlgorithmKind, Designer, DesignerSettings};
 use crate::run::dir::RunDir;
 use crate::run::progress::Progress;
 use crate::run::session::{morphology_sha256, Ending, Session};
-use bha_server::coordinator::{Coordinator, CoordinatorConfig};
+use bha_server::coordinator::{Coordinator, CoordinatorConfig, TlsIdentity};
+use bha_worker::signal::shutdown_signal;
 
 /// The morphology of a run when no `--morphology` is given.
 pub const DEFAULT_MORPHOLOGY: &str = "builtin:bender";
@@ -38,10 +39,11 @@ pub struct Workers {
     pub token: Option<String>,
     /// How long a remote worker may hold a task before it is re-dispatched.
     pub lease_timeout: Option<Duration>,
+    /// Serve TLS with this certificate and key.
+    pub tls: Option<TlsIdentity>,
 }
 
 /// What to run: a new run or the continuation of a stopped one.
-#[allow(clippy::large_enum_variant)] // one value per run, never in a hot loop
 pub enum Start {
     /// A new run in an empty directory.
     New {
@@ -122,7 +124,7 @@ impl Plan {
                 };
                 let morphologies = load_morphologies(&specs)?;
                 let profile = profile.unwrap_or(Profile::Paper);
-                let mut designer = DesignerSettings::paper(algorithm)?;
+                let mut designer = DesignerSettings::paper(algorithm);
                 if let Some(p) = args.population {
                     designer.set_population(p as usize);
                 }
@@ -204,11 +206,16 @@ fn validate_workers(args: &EvolveArgs) -> anyhow::Result<Workers> {
     if args.lease_timeout_ms == Some(0) {
         bail!("--lease-timeout-ms 0: a lease must last at least 1 ms");
     }
+    let tls = match (&args.tls_cert, &args.tls_key) {
+        (Some(cert), Some(key)) => Some(TlsIdentity::from_files(cert, key)?),
+        _ => None,
+    };
     Ok(Workers {
         local,
         listen,
         token,
         lease_timeout: args.lease_timeout_ms.map(Duration::from_millis),
+        tls,
     })
 }
 
@@ -274,6 +281,7 @@ async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
     let mut config = CoordinatorConfig {
         listen: w.listen,
         token: w.token.clone(),
+        tls: w.tls.clone(),
         local_workers: w.local,
         ..CoordinatorConfig::embedded()
     };
@@ -284,7 +292,8 @@ async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
         .await
         .context("start the coordinator")?;
     if let Some(addr) = coordinator.local_addr() {
-        progress.message(&format!("listening on {addr}"));
+        let tls = if w.tls.is_some() { " (TLS)" } else { "" };
+        progress.message(&format!("listening on {addr}{tls}"));
     }
     let ending = session
         .run(&coordinator, &progress, shutdown_signal())
@@ -316,28 +325,4 @@ fn report(summary: &crate::run::summary::Summary, format: Format) -> anyhow::Res
         ),
     }
     Ok(())
-}
-
-/// Resolves on SIGINT or SIGTERM.
-async fn shutdown_signal() {
-    let ctrl_c = async {
-        if tokio::signal::ctrl_c().await.is_err() {
-            std::future::pending::<()>().await;
-        }
-    };
-    #[cfg(unix)]
-    let term = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
-        }
-    };
-    #[cfg(not(unix))]
-    let term = std::future::pending::<()>();
-    tokio::select! {
-        () = ctrl_c => {}
-        () = term => {}
-    }
 }
