@@ -4,10 +4,11 @@
 //! Everything here is immutable during a run, so one [`Topology`] serves any number of
 //! phase-offset fields (and threads).
 
+use crate::engine::lanes::Lane;
 use crate::engine::math::V3;
 use crate::error::SimError;
 use crate::morphology::Morphology;
-use crate::settings::SimSettings;
+use crate::settings::{ContactModel, SimSettings};
 
 /// Marks an empty bond slot.
 pub const NO_BOND: u32 = u32::MAX;
@@ -28,12 +29,12 @@ impl Axis {
     /// The three axes in slot (and bond storage) order.
     pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
     /// Relabel a vector so that the bond axis becomes +x (`ToXDirBond`).
-    #[inline]
-    pub fn to_x(self, v: V3) -> V3 {
+    #[inline(always)]
+    pub fn to_x<L: Lane>(self, v: V3<L>) -> V3<L> {
         match self {
             Axis::X => v,
-            Axis::Y => [v[1], -v[0], v[2]],
-            Axis::Z => [v[2], v[1], -v[0]],
+            Axis::Y => [v[1], v[0].neg(), v[2]],
+            Axis::Z => [v[2], v[1], v[0].neg()],
         }
     }
 }
@@ -53,6 +54,19 @@ pub struct Bond {
     pub v2: u32,
     /// Index into [`Topology::bond_kinds`].
     pub kind: u32,
+}
+
+/// Two bonds along the same axis that the bond pass computes together, one per lane. An axis
+/// with an odd bond count ends with its last bond in both lanes, lane 1 writing to the scratch
+/// output [`Topology::scratch_output`].
+#[derive(Clone, Copy, Debug)]
+pub struct BondPair {
+    pub v1: [u32; 2],
+    pub v2: [u32; 2],
+    /// Output index per lane (the bond index, or the scratch output).
+    pub out: [u32; 2],
+    /// Index of the lanes' coefficient pack: `kind[0] · kinds + kind[1]`.
+    pub kinds: u32,
 }
 
 /// Constants of a permanent bond (`CVX_Bond::LinkVoxels` / `UpdateConstants`), shared by every
@@ -152,11 +166,16 @@ pub struct Topology {
     /// Bonds, axis by axis: those along axis `a` are `bonds[bond_axis_start[a]..bond_axis_start[a + 1]]`.
     pub bonds: Vec<Bond>,
     pub bond_axis_start: [usize; 4],
+    /// The bonds in lane pairs, axis by axis like [`Topology::bonds`]: those along axis `a` are
+    /// `bond_pairs[pair_axis_start[a]..pair_axis_start[a + 1]]`.
+    pub bond_pairs: Vec<BondPair>,
+    pub pair_axis_start: [usize; 4],
     /// The distinct bond constant sets, indexed by [`Bond::kind`].
     pub bond_kinds: Vec<BondConst>,
     /// Voxels with at least one empty bond slot, in index order.
     pub surface: Vec<u32>,
-    /// Voxels within ⌊1.5·H⌋ bond hops of each voxel (itself included), sorted; CSR layout.
+    /// Voxels within ⌊1.5·H⌋ bond hops of each surface voxel (itself included), by surface
+    /// index; CSR layout. Empty unless the reference contact rule is on.
     pub nearby_start: Vec<u32>,
     pub nearby: Vec<u32>,
     /// Voxels of the free-end face (x = max), in index order.
@@ -167,9 +186,17 @@ pub struct Topology {
 }
 
 impl Topology {
-    /// Build the world of a morphology under the given settings (which must be valid).
+    /// Build the world of a morphology under the given settings (both must be valid:
+    /// [`Morphology::validate`], [`SimSettings::validate`]).
     pub fn new(m: &Morphology, settings: &SimSettings) -> Result<Topology, SimError> {
-        check_structure(m)?;
+        // The morphology is valid (`Morphology::validate`); the engine's own limit is that
+        // lattice coordinates fit its i32 arithmetic.
+        if m.dims.iter().any(|&d| d > i32::MAX as usize / 4) {
+            return Err(SimError::InvalidMorphology {
+                name: m.name.clone(),
+                problem: format!("lattice dims {:?} are too large", m.dims),
+            });
+        }
         let l = m.voxel_size_m;
         let [nx, ny, nz] = m.dims;
         let mut sim_index = vec![u32::MAX; m.cells.len()];
@@ -194,6 +221,8 @@ impl Topology {
             gather_slots: Vec::new(),
             bonds: Vec::new(),
             bond_axis_start: [0; 4],
+            bond_pairs: Vec::new(),
+            pair_axis_start: [0; 4],
             bond_kinds: Vec::new(),
             surface: Vec::new(),
             nearby_start: Vec::new(),
@@ -239,11 +268,6 @@ impl Topology {
             t.slots.push([NO_BOND; SLOTS]);
         }
         let n = t.lattice_index.len();
-        if n == 0 {
-            return Err(SimError::NoVoxels {
-                name: m.name.clone(),
-            });
-        }
 
         // Boundary conditions: each region fixes DOFs and shares its force among its voxels.
         for region in &m.boundary {
@@ -263,11 +287,6 @@ impl Topology {
             }
         }
         t.fixed_count = t.dof_fixed.iter().filter(|&&d| d == 63).count();
-        if t.fixed_count == 0 {
-            return Err(SimError::NoFixedVoxel {
-                name: m.name.clone(),
-            });
-        }
 
         // Permanent bonds: +x, +y, +z neighbour of each voxel, none between two fixed voxels.
         // They are stored axis by axis (all x bonds, then y, then z) so that the bond loop can
@@ -322,6 +341,7 @@ impl Topology {
             }
         }
         t.bond_axis_start[3] = t.bonds.len();
+        t.pair_bonds();
         let zero_output = t.bonds.len() as u32;
         t.gather_slots = t
             .slots
@@ -329,40 +349,13 @@ impl Topology {
             .map(|slots| slots.map(|b| if b == NO_BOND { zero_output } else { b }))
             .collect();
 
-        // Surface voxels and nearby lists (breadth-first over permanent bonds).
-        let hops = (settings.collision_horizon * 1.5) as usize;
-        let mut seen = vec![u32::MAX; n];
-        let mut list: Vec<u32> = Vec::new();
+        // Surface voxels, and their nearby lists when the reference contact rule needs them.
+        t.surface = (0..n as u32)
+            .filter(|&v| t.slots[v as usize].contains(&NO_BOND))
+            .collect();
         t.nearby_start.push(0);
-        for v in 0..n {
-            if t.slots[v].contains(&NO_BOND) {
-                t.surface.push(v as u32);
-            }
-            list.clear();
-            list.push(v as u32);
-            seen[v] = v as u32;
-            let (mut start, mut stop) = (0, 1);
-            for _ in 0..hops {
-                for j in start..stop {
-                    let u = list[j] as usize;
-                    for (slot, &b) in t.slots[u].iter().enumerate() {
-                        if b == NO_BOND {
-                            continue;
-                        }
-                        let bond = &t.bonds[b as usize];
-                        let other = if slot % 2 == 1 { bond.v1 } else { bond.v2 };
-                        if seen[other as usize] != v as u32 {
-                            seen[other as usize] = v as u32;
-                            list.push(other);
-                        }
-                    }
-                }
-                start = stop;
-                stop = list.len();
-            }
-            list.sort_unstable();
-            t.nearby.extend_from_slice(&list);
-            t.nearby_start.push(t.nearby.len() as u32);
+        if settings.self_collision && settings.contact_model == ContactModel::Reference {
+            t.nearby_lists((settings.collision_horizon * 1.5) as usize);
         }
 
         let max_x = t.coords.iter().map(|c| c[0]).max().unwrap_or(0);
@@ -403,17 +396,83 @@ impl Topology {
         Ok(t)
     }
 
+    /// Index of the output that padding lanes write to: after the bonds' outputs and the
+    /// always-zero one that empty slots gather.
+    pub fn scratch_output(&self) -> u32 {
+        self.bonds.len() as u32 + 1
+    }
+
+    /// Group each axis's bonds in lane pairs, in storage order.
+    fn pair_bonds(&mut self) {
+        let kinds = self.bond_kinds.len() as u32;
+        let scratch = self.scratch_output();
+        self.bond_pairs.clear();
+        for a in 0..3 {
+            self.pair_axis_start[a] = self.bond_pairs.len();
+            let (start, end) = (self.bond_axis_start[a], self.bond_axis_start[a + 1]);
+            for first in (start..end).step_by(2) {
+                let (second, out) = if first + 1 < end {
+                    (first + 1, first as u32 + 1)
+                } else {
+                    (first, scratch)
+                };
+                let (b0, b1) = (self.bonds[first], self.bonds[second]);
+                self.bond_pairs.push(BondPair {
+                    v1: [b0.v1, b1.v1],
+                    v2: [b0.v2, b1.v2],
+                    out: [first as u32, out],
+                    kinds: b0.kind * kinds + b1.kind,
+                });
+            }
+        }
+        self.pair_axis_start[3] = self.bond_pairs.len();
+    }
+
     /// Number of voxels.
     pub fn len(&self) -> usize {
         self.lattice_index.len()
     }
 
-    /// True if `other` is within the nearby hop count of `v`.
+    /// Fill the nearby list of every surface voxel: the voxels within `hops` permanent bonds
+    /// (breadth-first), itself included, in the order they are reached.
+    fn nearby_lists(&mut self, hops: usize) {
+        let mut seen = vec![u32::MAX; self.len()];
+        let mut list: Vec<u32> = Vec::new();
+        for (i, &v) in self.surface.iter().enumerate() {
+            let stamp = i as u32;
+            list.clear();
+            list.push(v);
+            seen[v as usize] = stamp;
+            let (mut start, mut stop) = (0, 1);
+            for _ in 0..hops {
+                for j in start..stop {
+                    let u = list[j] as usize;
+                    for (slot, &b) in self.slots[u].iter().enumerate() {
+                        if b == NO_BOND {
+                            continue;
+                        }
+                        let bond = &self.bonds[b as usize];
+                        let other = if slot % 2 == 1 { bond.v1 } else { bond.v2 };
+                        if seen[other as usize] != stamp {
+                            seen[other as usize] = stamp;
+                            list.push(other);
+                        }
+                    }
+                }
+                start = stop;
+                stop = list.len();
+            }
+            self.nearby.extend_from_slice(&list);
+            self.nearby_start.push(self.nearby.len() as u32);
+        }
+    }
+
+    /// The nearby list of surface voxel `surface[i]` (unordered).
     #[inline]
-    pub fn is_nearby(&self, v: u32, other: u32) -> bool {
-        let s = self.nearby_start[v as usize] as usize;
-        let e = self.nearby_start[v as usize + 1] as usize;
-        self.nearby[s..e].binary_search(&other).is_ok()
+    pub fn nearby_of_surface(&self, i: usize) -> &[u32] {
+        let s = self.nearby_start[i] as usize;
+        let e = self.nearby_start[i + 1] as usize;
+        &self.nearby[s..e]
     }
 
     /// Material mixing of two voxels (used for collision bonds).
@@ -486,81 +545,4 @@ fn bond_constants(
         d_b2_fm: [d(b2y, fm1), d(b2y, fm2)],
         d_b3_i: [d(b3y, i1), d(b3y, i2)],
     }
-}
-
-/// Structural checks before building: dims, cells, palette and material values.
-fn check_structure(m: &Morphology) -> Result<(), SimError> {
-    let bad = |problem: String| SimError::InvalidMorphology {
-        name: m.name.clone(),
-        problem,
-    };
-    if m.dims.iter().any(|&d| d == 0 || d > i32::MAX as usize / 4) {
-        return Err(bad(format!("lattice dims {:?} must all be ≥ 1", m.dims)));
-    }
-    let cells = m.dims[0]
-        .checked_mul(m.dims[1])
-        .and_then(|c| c.checked_mul(m.dims[2]))
-        .ok_or_else(|| bad(format!("lattice dims {:?} are too large", m.dims)))?;
-    if m.cells.len() != cells {
-        return Err(bad(format!(
-            "{} cells for a {}×{}×{} lattice (expected {cells})",
-            m.cells.len(),
-            m.dims[0],
-            m.dims[1],
-            m.dims[2]
-        )));
-    }
-    if !(m.voxel_size_m.is_finite() && m.voxel_size_m > 0.0) {
-        return Err(bad(format!(
-            "voxel size must be a finite length > 0 m, got {}",
-            m.voxel_size_m
-        )));
-    }
-    for (index, &id) in m.cells.iter().enumerate() {
-        if id != 0 && !m.palette.contains_key(&id) {
-            let [x, y, z] = m.coords(index);
-            return Err(bad(format!(
-                "cell (x = {x}, y = {y}, z = {z}) uses material {id}, which is not in the palette"
-            )));
-        }
-    }
-    for (id, mat) in &m.palette {
-        let name = &mat.name;
-        if !(mat.youngs_modulus_pa.is_finite() && mat.youngs_modulus_pa > 0.0) {
-            return Err(bad(format!(
-                "material {id} ({name}): Young's modulus must be finite and > 0 Pa, got {}",
-                mat.youngs_modulus_pa
-            )));
-        }
-        if !(mat.density_kg_m3.is_finite() && mat.density_kg_m3 > 0.0) {
-            return Err(bad(format!(
-                "material {id} ({name}): density must be finite and > 0 kg/m³, got {}",
-                mat.density_kg_m3
-            )));
-        }
-        if !(mat.poisson_ratio >= 0.0 && mat.poisson_ratio < 0.5) {
-            return Err(bad(format!(
-                "material {id} ({name}): Poisson ratio must be in [0, 0.5), got {}",
-                mat.poisson_ratio
-            )));
-        }
-        if !mat.cte_per_k.is_finite() {
-            return Err(bad(format!(
-                "material {id} ({name}): CTE must be finite, got {}",
-                mat.cte_per_k
-            )));
-        }
-    }
-    for (k, region) in m.boundary.iter().enumerate() {
-        let values = region
-            .corner
-            .iter()
-            .chain(&region.size)
-            .chain(&region.force_n)
-            .chain(&region.torque_nm);
-        if values.into_iter().any(|v| !v.is_finite()) {
-            return Err(bad(format!("boundary region {k} has a non-finite value")));
-        }
-    }
-    Ok(())
 }
