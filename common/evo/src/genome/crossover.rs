@@ -2,7 +2,7 @@
 
 use rand::Rng;
 
-use super::{Genome, GenomeKey};
+use super::{GeneFinder, GeneMap, Genome, GenomeKey};
 
 impl Genome {
     /// The child of two parents with fitness ranks `fitness1`, `fitness2` (`None` = failed,
@@ -27,20 +27,27 @@ impl Genome {
         } else {
             (genome2, genome1)
         };
-        let mut child = Genome::empty(key);
+        // The child takes p1's keys, which are unique: genes are appended without a search.
+        let mut child = Genome {
+            key,
+            nodes: GeneMap::with_capacity(p1.nodes.len() + 1),
+            connections: GeneMap::with_capacity(p1.connections.len() + 3),
+        };
+        let mut finder = GeneFinder::new(&p2.connections);
         for c1 in p1.connections.iter() {
-            let gene = match p2.connections.get(c1.key) {
+            let gene = match finder.find(c1) {
                 Some(c2) => c1.crossover(c2, rng),
                 None => c1.clone(),
             };
-            child.connections.insert(gene);
+            child.connections.push_new(gene);
         }
+        let mut finder = GeneFinder::new(&p2.nodes);
         for n1 in p1.nodes.iter() {
-            let gene = match p2.nodes.get(n1.key) {
+            let gene = match finder.find(n1) {
                 Some(n2) => n1.crossover(n2, rng),
                 None => n1.clone(),
             };
-            child.nodes.insert(gene);
+            child.nodes.push_new(gene);
         }
         child
     }

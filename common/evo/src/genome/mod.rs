@@ -11,7 +11,8 @@ mod mutation;
 mod node;
 
 pub use connection::{ConnectionGene, ConnectionKey};
-pub use gene_map::{Gene, GeneMap};
+pub use distance::KeySignature;
+pub use gene_map::{Gene, GeneFinder, GeneMap};
 pub use node::{NodeGene, NodeKey};
 
 use rand::seq::SliceRandom;
@@ -155,6 +156,15 @@ impl Genome {
         self.nodes.keys().filter(|&k| !config.is_output(k))
     }
 
+    /// The keys of the enabled connections, in order.
+    pub fn enabled_connection_keys(&self) -> Vec<ConnectionKey> {
+        self.connections
+            .iter()
+            .filter(|c| c.enabled)
+            .map(|c| c.key)
+            .collect()
+    }
+
     /// All connection keys (enabled or not), in order.
     pub fn connection_keys(&self) -> Vec<ConnectionKey> {
         self.connections.keys().collect()
@@ -199,7 +209,7 @@ impl Genome {
         }
         if config.feed_forward {
             for (i, &k) in keys.iter().enumerate() {
-                if creates_cycle(&keys[..i], k) {
+                if creates_cycle(keys[..i].iter().copied(), k) {
                     return Err(format!(
                         "genome {key}: connection {k:?} closes a cycle in a feed-forward genome"
                     ));
