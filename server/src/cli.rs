@@ -106,7 +106,12 @@ pub struct EvolveArgs {
     /// Number of generations [default: the paper's 200].
     #[arg(long)]
     pub generations: Option<u32>,
-    /// Population size, at least 2 [default: the paper's 50].
+    /// NEAT config of `--algorithm neat` or `hyperneat`: a neat-python INI file (e.g. the paper's
+    /// `paper_controller_NEAT.cfg`) or a TOML file [default: the paper's settings]. Its
+    /// `fitness_threshold` ends the run early when met, as in neat-python.
+    #[arg(long, conflicts_with = "resume")]
+    pub neat_config: Option<PathBuf>,
+    /// Population size, at least 2 [default: the paper's 50, or the NEAT config's pop_size].
     #[arg(long)]
     pub population: Option<u32>,
     /// Seed of the run's random number generator [default: 0].

@@ -131,6 +131,36 @@ impl Neat {
         }
     }
 
+    /// Records the evaluations of the current population without breeding a next one:
+    /// neat-python's stop once [`Neat::reaches_threshold`] holds (it breaks before
+    /// reproduction). The best genome is updated as by `tell`; the population and the
+    /// generation counter stay as evaluated.
+    pub fn conclude(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
+        let ranks = told_ranks(self.population.len(), evaluations)?;
+        let report =
+            GenerationReport::from_ranks(self.generation, &ranks, self.species.species.len());
+        if let Some(best) = self.improved_best(&ranks) {
+            self.best = Some(best);
+        }
+        Ok(report)
+    }
+
+    /// The fittest genome of these ranks (first of equals) with its fitness, if it beats the
+    /// best so far.
+    fn improved_best(&self, ranks: &[Option<f64>]) -> Option<(Genome, f64)> {
+        let mut generation_best: Option<(usize, f64)> = None;
+        for (i, f) in ranks.iter().enumerate() {
+            if let Some(f) = *f {
+                if generation_best.is_none_or(|(_, b)| f > b) {
+                    generation_best = Some((i, f));
+                }
+            }
+        }
+        generation_best
+            .filter(|&(_, f)| self.best.as_ref().is_none_or(|(_, b)| f > *b))
+            .map(|(i, f)| (self.population[i].clone(), f))
+    }
+
     /// Serialises the whole state (JSON): resuming with [`Neat::from_checkpoint`] continues
     /// exactly as the uninterrupted run.
     pub fn to_checkpoint(&self) -> String {
@@ -302,18 +332,8 @@ impl Algorithm for Neat {
         let ranks = told_ranks(self.population.len(), evaluations)?;
         let report =
             GenerationReport::from_ranks(self.generation, &ranks, self.species.species.len());
-        let mut generation_best: Option<(usize, f64)> = None;
-        for (i, f) in ranks.iter().enumerate() {
-            if let Some(f) = *f {
-                if generation_best.is_none_or(|(_, b)| f > b) {
-                    generation_best = Some((i, f));
-                }
-            }
-        }
         // Copied before reproduction replaces the population, kept only if it succeeds.
-        let new_best = generation_best
-            .filter(|&(_, f)| self.best.as_ref().is_none_or(|(_, b)| f > *b))
-            .map(|(i, f)| (self.population[i].clone(), f));
+        let new_best = self.improved_best(&ranks);
         self.reproduce(&ranks)?;
         if new_best.is_some() {
             self.best = new_best;

@@ -148,3 +148,32 @@ fn every_evaluation_failing_still_breeds_a_full_population() {
     }
     assert!(neat.best().is_none());
 }
+
+#[test]
+fn concluding_at_the_threshold_records_the_best_without_breeding() {
+    let mut config = NeatConfig::paper();
+    config.pop_size = 12;
+    config.fitness_threshold = 0.25;
+    let mut neat = Neat::new(config, 3).unwrap();
+    let evals: Vec<Evaluation> = (0..12)
+        .map(|i| Evaluation::Fitness(if i == 5 { 0.3 } else { 0.01 * i as f64 }))
+        .collect();
+    assert!(neat.reaches_threshold(&evals));
+    let before: Vec<u64> = neat.population().iter().map(|g| g.key).collect();
+    let report = neat.conclude(&evals).unwrap();
+    assert_eq!(report.generation, 0);
+    assert_eq!(report.best.map(f64::to_bits), Some(0.3f64.to_bits()));
+    // Nothing bred: same generation, same genomes; the best is genome 5 of the evaluated ones.
+    assert_eq!(neat.generation(), 0);
+    let after: Vec<u64> = neat.population().iter().map(|g| g.key).collect();
+    assert_eq!(after, before);
+    let (best, f) = neat.best().unwrap();
+    assert_eq!((best.key, f.to_bits()), (before[5], 0.3f64.to_bits()));
+    // Below the threshold it is not reached; failed evaluations never reach it.
+    let low: Vec<Evaluation> = (0..12).map(|_| Evaluation::Fitness(0.1)).collect();
+    assert!(!neat.reaches_threshold(&low));
+    let failed: Vec<Evaluation> = (0..12)
+        .map(|_| Evaluation::Failed { reason: "x".into() })
+        .collect();
+    assert!(!neat.reaches_threshold(&failed));
+}

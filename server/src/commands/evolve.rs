@@ -13,6 +13,7 @@ use anyhow::{bail, Context};
 use bha_sim::{Morphology, Profile, SimSettings};
 
 use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
+use crate::commands::bench_neat_xor::load_neat_config;
 use crate::input;
 use crate::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
 use crate::run::designer::{AlgorithmKind, Designer, DesignerSettings};
@@ -125,6 +126,10 @@ impl Plan {
                 let morphologies = load_morphologies(&specs)?;
                 let profile = profile.unwrap_or(Profile::Paper);
                 let mut designer = DesignerSettings::paper(algorithm);
+                if let Some(path) = &args.neat_config {
+                    let config = load_neat_config(path).context("--neat-config")?;
+                    designer.set_neat_config(config)?;
+                }
                 if let Some(p) = args.population {
                     designer.set_population(p as usize);
                 }

@@ -34,6 +34,10 @@ pub struct Checkpoint<S> {
     pub failed: u64,
     /// Wall time spent so far, summed over every session of the run, in s.
     pub seconds: f64,
+    /// The last generation met the NEAT fitness threshold: the run is complete, and the
+    /// algorithm still holds that generation (nothing was bred after it).
+    #[serde(default)]
+    pub reached_threshold: bool,
     /// The algorithm's whole state, ready to breed the next generation.
     pub algorithm: S,
 }
@@ -105,6 +109,7 @@ mod tests {
             evaluations: 0,
             failed: 0,
             seconds: 0.5,
+            reached_threshold: false,
             // Values whose shortest decimal form is long: they must come back bit for bit.
             algorithm: vec![0.1 + 0.2, std::f64::consts::PI, 1e-310, -2.0 / 3.0],
         }

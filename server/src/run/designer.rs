@@ -104,6 +104,21 @@ impl DesignerSettings {
         }
     }
 
+    /// Replaces the NEAT config of a NEAT or HyperNEAT designer (`--neat-config`).
+    pub fn set_neat_config(&mut self, config: NeatConfig) -> Result<(), EvoError> {
+        match self {
+            DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. } => {
+                **neat = config;
+                Ok(())
+            }
+            DesignerSettings::Ga { .. } => Err(EvoError::Config {
+                field: "--neat-config".into(),
+                problem: "the GA has no NEAT config (use it with --algorithm neat or hyperneat)"
+                    .into(),
+            }),
+        }
+    }
+
     /// Sets the genomes per generation (`--population`).
     pub fn set_population(&mut self, n: usize) {
         match self {
@@ -192,6 +207,15 @@ impl DesignerSettings {
     }
 }
 
+/// What telling a generation gave.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Told {
+    /// The statistics of the evaluated generation.
+    pub report: GenerationReport,
+    /// The fitness threshold is met: the run ends with this generation.
+    pub reached_threshold: bool,
+}
+
 /// The state of a run's designer: serialised whole into every checkpoint.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub enum Designer {
@@ -266,11 +290,29 @@ impl Designer {
         }
     }
 
-    /// Tells the evaluations of [`Designer::genomes`] and breeds the next generation.
-    pub fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
+    /// Tells the evaluations of [`Designer::genomes`]. NEAT and HyperNEAT stop as neat-python
+    /// does when the evaluations meet the config's `fitness_criterion`/`fitness_threshold`
+    /// (unless `no_fitness_termination`): the generation is recorded, nothing is bred, and
+    /// [`Told::reached_threshold`] is set. Otherwise the next generation is bred.
+    pub fn tell(&mut self, evaluations: &[Evaluation]) -> Result<Told, EvoError> {
         match self {
-            Designer::Neat(a) | Designer::HyperNeat { neat: a, .. } => a.tell(evaluations),
-            Designer::Ga(a) => a.tell(evaluations),
+            Designer::Neat(a) | Designer::HyperNeat { neat: a, .. } => {
+                if a.reaches_threshold(evaluations) {
+                    Ok(Told {
+                        report: a.conclude(evaluations)?,
+                        reached_threshold: true,
+                    })
+                } else {
+                    Ok(Told {
+                        report: a.tell(evaluations)?,
+                        reached_threshold: false,
+                    })
+                }
+            }
+            Designer::Ga(a) => Ok(Told {
+                report: a.tell(evaluations)?,
+                reached_threshold: false,
+            }),
         }
     }
 

@@ -63,6 +63,7 @@ impl Session {
             evaluations: 0,
             failed: 0,
             seconds: 0.0,
+            reached_threshold: false,
             algorithm: designer,
         };
         checkpoint.save(&dir.checkpoint())?;
@@ -119,8 +120,10 @@ impl Session {
             }
             .into());
         }
+        // A run that stopped at the fitness threshold holds its last generation, unbred.
+        let bred = checkpoint.generations_done - u32::from(checkpoint.reached_threshold);
         if checkpoint.algorithm.kind() != config.run.algorithm
-            || checkpoint.algorithm.generation() != checkpoint.generations_done
+            || checkpoint.algorithm.generation() != bred
         {
             return Err(RunError::Corrupt {
                 path: dir.checkpoint(),
@@ -154,9 +157,10 @@ impl Session {
         Ok(session)
     }
 
-    /// Whether every generation has been evaluated.
+    /// Whether every generation has been evaluated, or the fitness threshold was met.
     pub fn is_complete(&self) -> bool {
-        self.checkpoint.generations_done >= self.config.run.generations
+        self.checkpoint.reached_threshold
+            || self.checkpoint.generations_done >= self.config.run.generations
     }
 
     /// Rewrites the files derived from the checkpoint (a run killed between writing the
@@ -218,7 +222,8 @@ impl Session {
                 ));
             }
             let previous_best = self.checkpoint.algorithm.best_fitness();
-            let report = self.checkpoint.algorithm.tell(&evaluations)?;
+            let told = self.checkpoint.algorithm.tell(&evaluations)?;
+            let report = told.report;
             let best_now = self.checkpoint.algorithm.best_fitness();
             let improved = match (previous_best, best_now) {
                 (None, Some(_)) => true,
@@ -235,6 +240,7 @@ impl Session {
             c.evaluations += report.evaluations as u64;
             c.failed += report.failed as u64;
             c.seconds += seconds;
+            c.reached_threshold = told.reached_threshold;
             c.history.push(row.clone());
             c.save(&self.dir.checkpoint())?;
             write_atomic(
@@ -253,6 +259,13 @@ impl Session {
                     w.local + w.remote
                 },
             });
+            if told.reached_threshold {
+                progress.message(&format!(
+                    "generation {}: the fitness threshold of the NEAT config is met; the run \
+                     ends here, as neat-python's does",
+                    self.checkpoint.generations_done
+                ));
+            }
         }
         let summary = self.summary();
         let text = serde_json::to_string_pretty(&summary).context("serialise the summary")?;
@@ -280,6 +293,7 @@ impl Session {
                 0.0
             },
             out: self.dir.root().to_path_buf(),
+            reached_threshold: c.reached_threshold,
         }
     }
 }

@@ -33,6 +33,9 @@ pub struct Summary {
     pub evaluations_per_second: f64,
     /// The run directory.
     pub out: PathBuf,
+    /// The run ended before its last generation because the NEAT fitness threshold was met.
+    #[serde(default)]
+    pub reached_threshold: bool,
 }
 
 impl Summary {
@@ -46,8 +49,13 @@ impl Summary {
             .best_generation
             .map(|g| format!(" (generation {g})"))
             .unwrap_or_default();
+        let stop = if self.reached_threshold {
+            " (stopped: the fitness threshold is met)"
+        } else {
+            ""
+        };
         format!(
-            "{} on the {} profile, seed {}: {} generations x {} genomes\n\
+            "{} on the {} profile, seed {}: {} generations x {} genomes{stop}\n\
              best fitness: {best}{at}\n\
              evaluations: {} ({} failed) in {:.1} s, {:.1} per second\n\
              run directory: {}",
@@ -84,6 +92,7 @@ mod tests {
             seconds: 4.0,
             evaluations_per_second: 25.0,
             out: "runs/x".into(),
+            reached_threshold: false,
         };
         let v: serde_json::Value = serde_json::to_value(&s).unwrap();
         for key in [
@@ -93,6 +102,7 @@ mod tests {
             "failed",
             "seconds",
             "out",
+            "reached_threshold",
         ] {
             assert!(v.get(key).is_some(), "missing {key}");
         }

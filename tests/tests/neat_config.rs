@@ -1,0 +1,116 @@
+//! `evolve --neat-config`: the paper's neat-python INI file drives the run, and its fitness
+//! threshold ends the run as neat-python's does (before breeding); such a run is complete for
+//! `--resume`. A bad config or one given to the GA is refused before anything is written.
+
+use std::path::Path;
+
+use bha_tests::{algorithm_run_args, binary, shared, summary, Proc, TIMEOUT};
+
+/// The paper's NEAT config with another `fitness_threshold` and `pop_size`, and feed-forward
+/// genomes (the paper's file has `feed_forward = False`, which the default feed-forward CPPN
+/// evaluation refuses: design §14).
+fn paper_cfg_with(dir: &Path, threshold: &str, pop_size: u32) -> String {
+    let text = std::fs::read_to_string(shared("reference/paper_controller_NEAT.cfg")).unwrap();
+    let text = text
+        .lines()
+        .map(|l| {
+            let key = l.split('=').next().unwrap_or("").trim();
+            match key {
+                "fitness_threshold" => format!("fitness_threshold = {threshold}"),
+                "pop_size" => format!("pop_size = {pop_size}"),
+                "feed_forward" => "feed_forward = True".to_string(),
+                _ => l.to_string(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let path = dir.join(format!("neat-{threshold}.cfg"));
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+fn with_config(mut args: Vec<String>, cfg: &str) -> Vec<String> {
+    // `--population` would override the file's pop_size: drop it.
+    if let Some(i) = args.iter().position(|a| a == "--population") {
+        args.drain(i..i + 2);
+    }
+    args.extend([
+        "--neat-config".into(),
+        cfg.into(),
+        "--local-workers".into(),
+        "2".into(),
+    ]);
+    args
+}
+
+#[test]
+fn the_fitness_threshold_of_the_neat_config_ends_the_run_before_breeding() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = paper_cfg_with(tmp.path(), "-1000", 8);
+    let out = tmp.path().join("solved");
+    let args = with_config(algorithm_run_args(&out, "neat", 5, 20), &cfg);
+    let mut server = Proc::spawn("threshold", &binary("bha-server"), &args);
+    let s = summary(&server.wait_success(TIMEOUT));
+    assert_eq!(s["generations"], 1, "{s}");
+    assert_eq!(s["population"], 8, "{s}");
+    assert_eq!(s["evaluations"], 8, "{s}");
+    assert_eq!(s["reached_threshold"], true, "{s}");
+    assert!(server.stderr_text().contains("fitness threshold"));
+    let csv = std::fs::read_to_string(out.join("generations.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 2, "{csv}");
+    assert!(out.join("best_genome.json").is_file());
+
+    // The run is complete: a resume reports it and evaluates nothing more.
+    let resume = vec![
+        "evolve".to_string(),
+        "--resume".into(),
+        out.display().to_string(),
+        "--format".into(),
+        "json".into(),
+    ];
+    let mut again = Proc::spawn("resume", &binary("bha-server"), &resume);
+    let s2 = summary(&again.wait_success(TIMEOUT));
+    assert_eq!(s2["generations"], 1, "{s2}");
+    assert_eq!(s2["evaluations"], 8, "{s2}");
+    assert!(again.stderr_text().contains("already complete"));
+
+    // The paper's own threshold (0.5 voxel lengths) is far above what 2 generations reach:
+    // the run goes on to its last generation.
+    let cfg = paper_cfg_with(tmp.path(), "0.5", 8);
+    let out = tmp.path().join("unsolved");
+    let args = with_config(algorithm_run_args(&out, "hyperneat", 2, 20), &cfg);
+    let mut server = Proc::spawn("paper-threshold", &binary("bha-server"), &args);
+    let s = summary(&server.wait_success(TIMEOUT));
+    assert_eq!(s["generations"], 2, "{s}");
+    assert_eq!(s["reached_threshold"], false, "{s}");
+}
+
+#[test]
+fn a_bad_neat_config_is_refused_before_anything_is_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = paper_cfg_with(tmp.path(), "0.5", 8);
+    let misspelled = tmp.path().join("misspelled.cfg");
+    let text = std::fs::read_to_string(&good)
+        .unwrap()
+        .replace("[NEAT]", "[NEAT]\npop_sise = 8");
+    std::fs::write(&misspelled, text).unwrap();
+    let misspelled = misspelled.display().to_string();
+    let paper = shared("reference/paper_controller_NEAT.cfg")
+        .display()
+        .to_string();
+    for (algorithm, cfg, expected) in [
+        ("neat", paper.as_str(), "feed_forward"),
+        ("neat", misspelled.as_str(), "pop_sise"),
+        ("ga", good.as_str(), "--neat-config"),
+        ("neat", "/nonexistent/neat.cfg", "/nonexistent/neat.cfg"),
+    ] {
+        let out = tmp.path().join("run");
+        let args = with_config(algorithm_run_args(&out, algorithm, 2, 4), cfg);
+        let mut server = Proc::spawn("bad-config", &binary("bha-server"), &args);
+        let status = server.wait(TIMEOUT);
+        assert!(!status.success(), "{cfg}: the run started");
+        let stderr = server.stderr_text();
+        assert!(stderr.contains(expected), "{cfg}: {stderr}");
+        assert!(!out.exists(), "{cfg}: a run directory was written");
+    }
+}
