@@ -57,8 +57,19 @@ fn queries() -> Vec<[f64; 4]> {
     q
 }
 
+/// The bits of every value, with every NaN as one pattern: the sign and payload of a NaN that
+/// arithmetic produces are unspecified in Rust (the compiler may swap commutative operands), and
+/// no consumer tells NaNs apart (a controller maps any NaN to offset 0).
 fn bits(v: &[f64]) -> Vec<u64> {
-    v.iter().map(|x| x.to_bits()).collect()
+    v.iter()
+        .map(|x| {
+            if x.is_nan() {
+                f64::NAN.to_bits()
+            } else {
+                x.to_bits()
+            }
+        })
+        .collect()
 }
 
 proptest! {
@@ -77,11 +88,16 @@ proptest! {
         let queries = queries();
         let single: Vec<f64> = queries.iter().map(|q| net.activate(q)[0]).collect();
         let mut batch = BatchBuffer::new();
-        // Twice through the same buffer, with another batch in between: no state leaks.
+        // Twice through the same buffer, with a smaller batch of another network in between:
+        // nothing leaks from one batch into the next.
         net.activate_batch(queries.iter(), &mut batch);
         prop_assert_eq!(bits(net.batch_output(&batch, 0)), bits(&single));
-        net.activate_batch(queries[..3].iter(), &mut batch);
+        let other = random_cppn(seed ^ 1, steps + 3, mixed);
+        let mut other = FeedForwardNetwork::compile(&other, 4, 1, mode).unwrap();
+        other.activate_batch(queries[..3].iter(), &mut batch);
         prop_assert_eq!(batch.len(), 3);
+        let expected: Vec<f64> = queries[..3].iter().map(|q| other.activate(q)[0]).collect();
+        prop_assert_eq!(bits(other.batch_output(&batch, 0)), bits(&expected));
         net.activate_batch(queries.iter(), &mut batch);
         prop_assert_eq!(bits(net.batch_output(&batch, 0)), bits(&single));
     }

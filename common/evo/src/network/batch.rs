@@ -36,20 +36,24 @@ impl BatchBuffer {
         &self.values[slot * self.len..(slot + 1) * self.len]
     }
 
-    /// Zeroes `slots` rows for `queries` and writes the queries' inputs (one slice per query,
-    /// one value per input pin) into the first rows. Panics if a query has another number of
-    /// inputs than `num_inputs` (a caller bug).
+    /// Sizes `slots` rows for `queries`, writes the queries' inputs (one slice per query, one
+    /// value per input pin) into the first rows and zeroes the `idle` rows (slots that are
+    /// never computed and read 0). Every other row is written by its node before any read, so
+    /// it is not cleared. Panics if a query has another number of inputs than `num_inputs` (a
+    /// caller bug).
     pub(super) fn load<Q: AsRef<[f64]>>(
         &mut self,
         slots: usize,
         num_inputs: usize,
+        idle: &[usize],
         queries: impl ExactSizeIterator<Item = Q>,
     ) {
         let n = queries.len();
         self.len = n;
-        self.values.clear();
         self.values.resize(slots * n, 0.0);
-        self.sums.clear();
+        for &slot in idle {
+            self.values[slot * n..(slot + 1) * n].fill(0.0);
+        }
         self.sums.resize(n, 0.0);
         for (i, q) in queries.enumerate() {
             let q = q.as_ref();
@@ -67,11 +71,21 @@ impl BatchBuffer {
         for e in evals {
             let links = &links[e.links.clone()];
             if e.aggregation == Aggregation::Sum {
-                sums.fill(0.0);
-                for l in links {
-                    let src = &values[l.src * n..(l.src + 1) * n];
-                    for (s, &v) in sums.iter_mut().zip(src) {
-                        *s += v * l.weight;
+                // `0.0 + v·w` first, as the single evaluation's sum starts at 0.0 (so a
+                // product of −0 sums to +0 there too), then the other links in order.
+                match links.split_first() {
+                    None => sums.fill(0.0),
+                    Some((first, rest)) => {
+                        let src = &values[first.src * n..(first.src + 1) * n];
+                        for (s, &v) in sums.iter_mut().zip(src) {
+                            *s = 0.0 + v * first.weight;
+                        }
+                        for l in rest {
+                            let src = &values[l.src * n..(l.src + 1) * n];
+                            for (s, &v) in sums.iter_mut().zip(src) {
+                                *s += v * l.weight;
+                            }
+                        }
                     }
                 }
             } else {

@@ -26,6 +26,8 @@ pub struct FeedForwardNetwork {
     evals: Vec<NodeEval>,
     links: Vec<Link>,
     output_slots: Vec<usize>,
+    /// Node slots that are never computed (they read 0).
+    idle_slots: Vec<usize>,
     values: Vec<f64>,
     outputs: Vec<f64>,
     scratch: Vec<f64>,
@@ -73,11 +75,15 @@ impl FeedForwardNetwork {
             });
         }
         let (evals, links, output_slots) = plan(genome, &slots, &order, num_outputs, |c| c.enabled);
+        let idle_slots = (num_inputs..slots.len())
+            .filter(|&s| evals.iter().all(|e| e.slot != s))
+            .collect();
         Ok(FeedForwardNetwork {
             num_inputs,
             evals,
             links,
             output_slots,
+            idle_slots,
             values: vec![0.0; slots.len()],
             outputs: vec![0.0; num_outputs],
             scratch: Vec::new(),
@@ -119,7 +125,12 @@ impl FeedForwardNetwork {
         queries: impl ExactSizeIterator<Item = Q>,
         batch: &mut BatchBuffer,
     ) {
-        batch.load(self.values.len(), self.num_inputs, queries);
+        batch.load(
+            self.values.len(),
+            self.num_inputs,
+            &self.idle_slots,
+            queries,
+        );
         batch.run(&self.evals, &self.links, &mut self.scratch);
     }
 
