@@ -468,6 +468,26 @@ fn words<T>(items: &[T], name: impl Fn(&T) -> &'static str) -> String {
     items.iter().map(name).collect::<Vec<_>>().join(" ")
 }
 
+/// The three keys of a string attribute `name`: default ("random" for none), options, rate.
+fn choice_entries<T: Copy>(
+    name: &str,
+    c: &ChoiceAttributeConfig<T>,
+    label: impl Fn(T) -> &'static str,
+) -> [(String, Value); 3] {
+    use Value::*;
+    [
+        (
+            format!("{name}_default"),
+            Str(c.default.map_or("random", &label).into()),
+        ),
+        (
+            format!("{name}_options"),
+            Str(words(&c.options, |&t| label(t))),
+        ),
+        (format!("{name}_mutate_rate"), Float(c.mutate_rate)),
+    ]
+}
+
 fn entries(c: &NeatConfig) -> Vec<(&'static str, Vec<(String, Value)>)> {
     use Value::*;
     let g = &c.genome;
@@ -553,31 +573,9 @@ fn entries(c: &NeatConfig) -> Vec<(&'static str, Vec<(String, Value)>)> {
             "enabled_rate_to_false_add".into(),
             Float(g.enabled.rate_to_false_add),
         ),
-        (
-            "activation_default".into(),
-            Str(g.activation.default.map_or("random", |a| a.name()).into()),
-        ),
-        (
-            "activation_options".into(),
-            Str(words(&g.activation.options, |a| a.name())),
-        ),
-        (
-            "activation_mutate_rate".into(),
-            Float(g.activation.mutate_rate),
-        ),
-        (
-            "aggregation_default".into(),
-            Str(g.aggregation.default.map_or("random", |a| a.name()).into()),
-        ),
-        (
-            "aggregation_options".into(),
-            Str(words(&g.aggregation.options, |a| a.name())),
-        ),
-        (
-            "aggregation_mutate_rate".into(),
-            Float(g.aggregation.mutate_rate),
-        ),
     ]);
+    genome.extend(choice_entries("activation", &g.activation, |a| a.name()));
+    genome.extend(choice_entries("aggregation", &g.aggregation, |a| a.name()));
     let criterion = match c.fitness_criterion {
         FitnessCriterion::Max => "max",
         FitnessCriterion::Min => "min",
