@@ -7,7 +7,7 @@ use bha_evo::activation::{Activation, Aggregation};
 use bha_evo::controller::{ControllerSettings, NeatController};
 use bha_evo::genome::{ConnectionGene, Genome, NodeGene};
 use bha_evo::neat::Neat;
-use bha_evo::network::{FeedForwardMode, FeedForwardNetwork};
+use bha_evo::network::{BatchBuffer, FeedForwardMode, FeedForwardNetwork};
 use bha_evo::xor::xor_fitness;
 use bha_evo::{Algorithm, Evaluation, Lattice, NeatConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -66,6 +66,13 @@ fn benches(c: &mut Criterion) {
                 s += net.activate(black_box(i))[0];
             }
             s
+        })
+    });
+    let mut batch = BatchBuffer::new();
+    c.bench_function("cppn_1280_queries_batch", |b| {
+        b.iter(|| {
+            net.activate_batch(black_box(&inputs).iter(), &mut batch);
+            net.batch_output(&batch, 0)[0]
         })
     });
     let settings = ControllerSettings::paper();
