@@ -1,13 +1,18 @@
 //! Self-collision: the candidate pair list (rebuilt on the reference's displacement rule) and the
 //! contact forces of the two contact models (design/physics.md section 5 and section 11).
 //!
-//! The reference tests all pairs of surface voxels; here a uniform grid with cells one filter
+//! The reference tests all pairs of surface voxels; here a uniform grid with cells half a filter
 //! distance wide enumerates only neighbouring cells, and each voxel's candidates are sorted, so
 //! the pair list (and its order, which fixes the force summation order) is identical.
 
 use crate::engine::math::{length, length2, sub, V3};
 use crate::engine::topology::Topology;
 use crate::settings::ContactModel;
+
+/// Grid cells are 1/`GRID_REACH` of the filter distance wide, so the candidates of a voxel lie
+/// within `GRID_REACH` cells of its own: (2·2 + 1)³ cells of (filter/2)³ cover 2.3× less volume
+/// than 3³ cells of filter³.
+const GRID_REACH: u32 = 2;
 
 /// One candidate contact (voxel `v1` < voxel `v2`).
 #[derive(Clone, Copy, Debug)]
@@ -115,7 +120,7 @@ impl Contacts {
 
     /// Sort the surface voxels into grid cells of width ≥ `filter`.
     fn fill_grid(&mut self, surface: &[u32], pos: &[V3], filter: f64) {
-        let cell = filter * 1.0001;
+        let cell = filter / f64::from(GRID_REACH) * 1.0001;
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
         for &v in surface {
@@ -165,7 +170,7 @@ impl Contacts {
         self.grid_dims = dims;
     }
 
-    /// Surface indices j > i in the 27 cells around surface voxel i whose squared distance to
+    /// Surface indices j > i in the cells around surface voxel i whose squared distance to
     /// `p1` is below `filter2` (the reference's first test), unsorted.
     fn collect_candidates(&mut self, i: usize, surface: &[u32], pos: &[V3], p1: V3, filter2: f64) {
         self.candidates.clear();
@@ -174,17 +179,19 @@ impl Contacts {
         let cx = c % dims[0];
         let cy = (c / dims[0]) % dims[1];
         let cz = c / (dims[0] * dims[1]);
-        for z in cz.saturating_sub(1)..=(cz + 1).min(dims[2] - 1) {
-            for y in cy.saturating_sub(1)..=(cy + 1).min(dims[1] - 1) {
-                for x in cx.saturating_sub(1)..=(cx + 1).min(dims[0] - 1) {
-                    let cell = (x + dims[0] * (y + dims[1] * z)) as usize;
-                    let (s, e) = (self.cell_start[cell], self.cell_start[cell + 1]);
-                    for &j in &self.cell_items[s as usize..e as usize] {
-                        if j as usize > i {
-                            let d2 = length2(sub(p1, pos[surface[j as usize] as usize]));
-                            if d2 < filter2 {
-                                self.candidates.push(j);
-                            }
+        let r = GRID_REACH;
+        let (x0, x1) = (cx.saturating_sub(r), (cx + r).min(dims[0] - 1));
+        for z in cz.saturating_sub(r)..=(cz + r).min(dims[2] - 1) {
+            for y in cy.saturating_sub(r)..=(cy + r).min(dims[1] - 1) {
+                // Cells x0..=x1 of this row are consecutive, and so are their items.
+                let row = dims[0] * (y + dims[1] * z);
+                let s = self.cell_start[(row + x0) as usize] as usize;
+                let e = self.cell_start[(row + x1) as usize + 1] as usize;
+                for &j in &self.cell_items[s..e] {
+                    if j as usize > i {
+                        let d2 = length2(sub(p1, pos[surface[j as usize] as usize]));
+                        if d2 < filter2 {
+                            self.candidates.push(j);
                         }
                     }
                 }

@@ -320,24 +320,39 @@ impl<L: Lane> Quat<L> {
     /// accuracy.
     #[inline(always)]
     pub fn from_angle_to_pos_x(v: V3<L>) -> Quat<L> {
-        let zero = L::splat(0.0);
+        let (zero, one) = (L::splat(0.0), L::splat(1.0));
         let (first_order, first) = Quat::first_order_to_pos_x(v);
-        let l = length(v);
-        let lateral2 = v[1] * v[1] + v[2] * v[2];
-        let h = L::select(v[0].ge(zero), l + v[0], lateral2 / (l - v[0]));
-        let inv = L::splat(1.0) / (L::splat(2.0) * l * h).sqrt();
-        let exact = Quat {
-            w: h * inv,
-            x: zero,
-            y: v[2] * inv,
-            z: v[1].neg() * inv,
+        // Each special case is computed only when some lane needs it.
+        let q = if L::all(first_order) {
+            first
+        } else {
+            let l = length(v);
+            let ahead = v[0].ge(zero);
+            let h = if L::all(ahead) {
+                l + v[0]
+            } else {
+                let lateral2 = v[1] * v[1] + v[2] * v[2];
+                L::select(ahead, l + v[0], lateral2 / (l - v[0]))
+            };
+            let inv = one / (L::splat(2.0) * l * h).sqrt();
+            let mut exact = Quat {
+                w: h * inv,
+                x: zero,
+                y: v[2] * inv,
+                z: v[1].neg() * inv,
+            };
+            let antiparallel = v[0].lt(L::splat(ANTIPARALLEL_COS) * l);
+            if L::any(antiparallel) {
+                exact = Quat::select(antiparallel, Quat::new(zero, zero, one, zero), exact);
+            }
+            Quat::select(first_order, first, exact)
         };
-        let one = L::splat(1.0);
-        let antiparallel = v[0].lt(L::splat(ANTIPARALLEL_COS) * l);
-        let exact = Quat::select(antiparallel, Quat::new(zero, zero, one, zero), exact);
         let is_zero = L::and(L::and(v[0].eq(zero), v[1].eq(zero)), v[2].eq(zero));
-        let identity = Quat::new(one, zero, zero, zero);
-        Quat::select(is_zero, identity, Quat::select(first_order, first, exact))
+        if L::any(is_zero) {
+            Quat::select(is_zero, Quat::new(one, zero, zero, zero), q)
+        } else {
+            q
+        }
     }
 }
 
