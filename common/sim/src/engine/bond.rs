@@ -17,6 +17,13 @@
 //! Per-run constants ([`BondCoeffs`]) fold the material constants with the damping ratio and
 //! 1/dt, and the stress–strain split of `UpdateBondStrain`, which is linear in the strain, into
 //! one effective axial stiffness.
+//!
+//! Lanes. [`update`] is written over a [`Lane`] type; the engine runs it on [`F64x2`], two bonds
+//! of the same axis per SSE2 register. The reference's branches (small or large angle, mode
+//! switch, damping skipped, asymmetric F₂) become per-lane selections; each side is computed only
+//! when some lane takes it, so a pair whose bonds agree costs one path. Every lane operation is
+//! the IEEE operation of scalar code, so a bond's bits do not depend on its partner (tested
+//! against the `f64` instantiation).
 
 use crate::engine::lanes::{F64x2, Lane};
 use crate::engine::math::{

@@ -3,7 +3,9 @@
 //!
 //! One run is single-threaded and deterministic: the same inputs give bit-identical outcomes on
 //! any thread. State is stored as arrays per quantity (positions, momenta, orientations, …), bond
-//! constants are computed once in [`World::new`], and a step allocates nothing.
+//! constants are computed once in [`World::new`], and a step allocates nothing. The bond pass
+//! computes two bonds at a time in the two lanes of an SSE2 register (`lanes`, `bond`), with
+//! results bit-identical to one bond at a time.
 
 mod actuation;
 mod bond;
@@ -113,9 +115,11 @@ impl World {
 
     /// Simulate several phase-offset fields on this world.
     ///
-    /// This is the seam for lane-parallel execution: every field shares the topology, so a
-    /// vectorised engine can advance one field per SIMD lane through the same bond and voxel
-    /// loops. Today the fields run one after another; results are identical to [`World::run`].
+    /// This is the seam for lane-parallel execution across fields: every field shares the
+    /// topology, so an engine can advance one field per SIMD lane through the same bond and voxel
+    /// loops (the bond kernel is already generic over its lane type). Today the fields run one
+    /// after another, each with its bonds paired in lanes; results are identical to
+    /// [`World::run`].
     pub fn run_batch(&self, fields: &[&[f64]]) -> Vec<Result<SimOutcome, SimError>> {
         fields.iter().map(|field| self.run(field)).collect()
     }
