@@ -7,14 +7,14 @@
 //! generation `g` uses [`generation_rng`]`(seed, g)`; nothing else draws. So the whole state
 //! serialises (a checkpoint), and a resumed run continues bit for bit.
 
-use std::collections::HashMap;
-
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::algorithm::{generation_rng, Algorithm, Evaluation, GenerationReport};
+use crate::algorithm::{
+    fitness_rank, generation_rng, told_ranks, Algorithm, Evaluation, GenerationReport,
+};
 use crate::config::{FitnessCriterion, NeatConfig};
 use crate::error::EvoError;
 use crate::genome::{Genome, GenomeKey, NodeKeyCounter};
@@ -22,9 +22,34 @@ use crate::reproduction::compute_spawn;
 use crate::species::{Species, SpeciesSet};
 use crate::stagnation::{self, rank_cmp};
 
-/// The fitness rank of an evaluation: `None` for a failed one or a non-finite fitness.
-pub fn fitness_rank(e: &Evaluation) -> Option<f64> {
-    e.fitness().filter(|f| f.is_finite())
+/// Positions of a population's genomes by key: a sorted list searched by bisection (cheaper than
+/// hashing for a few hundred keys).
+struct KeyIndex(Vec<(GenomeKey, usize)>);
+
+impl KeyIndex {
+    fn new(population: &[Genome]) -> KeyIndex {
+        let mut keys: Vec<(GenomeKey, usize)> = population
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (g.key, i))
+            .collect();
+        keys.sort_unstable();
+        KeyIndex(keys)
+    }
+
+    /// The position of the genome with `key`, if it is in the population.
+    fn get(&self, key: GenomeKey) -> Option<usize> {
+        self.0
+            .binary_search_by_key(&key, |&(k, _)| k)
+            .ok()
+            .map(|i| self.0[i].1)
+    }
+
+    /// The position of a member of the population (species members always are).
+    fn position(&self, key: GenomeKey) -> usize {
+        self.get(key)
+            .expect("species members are in the population")
+    }
 }
 
 /// NEAT as an ask/tell [`Algorithm`] over [`Genome`]s.
@@ -138,24 +163,21 @@ impl Neat {
         let config = &self.config;
         let repro = &config.reproduction;
         let mut rng = generation_rng(self.seed, generation);
-        let index: HashMap<GenomeKey, usize> = self
-            .population
-            .iter()
-            .enumerate()
-            .map(|(i, g)| (g.key, i))
-            .collect();
-        let fitness: HashMap<GenomeKey, Option<f64>> = self
-            .population
-            .iter()
-            .zip(ranks)
-            .map(|(g, &f)| (g.key, f))
-            .collect();
+        let index = KeyIndex::new(&self.population);
+        let fitness = |k: GenomeKey| index.get(k).and_then(|i| ranks[i]);
 
-        let mut species = self.species.clone();
+        // Stagnation updates the species in place; `undo` restores them if reproduction fails.
+        let undo: Vec<(Option<f64>, u32, Option<f64>)> = self
+            .species
+            .species
+            .iter()
+            .map(|s| (s.fitness, s.last_improved, s.adjusted_fitness))
+            .collect();
+        let mut species = std::mem::take(&mut self.species);
         let verdicts = stagnation::update(
             &config.stagnation,
             &mut species.species,
-            &fitness,
+            fitness,
             generation,
         );
         let remaining: Vec<usize> = verdicts
@@ -169,6 +191,14 @@ impl Neat {
         let mut new_population: Vec<Genome> = Vec::with_capacity(config.pop_size);
         if remaining.is_empty() {
             if !config.reset_on_extinction {
+                for (s, (fitness, last_improved, adjusted)) in species.species.iter_mut().zip(undo)
+                {
+                    s.fitness = fitness;
+                    s.last_improved = last_improved;
+                    s.adjusted_fitness = adjusted;
+                    s.fitness_history.pop();
+                }
+                self.species = species;
                 return Err(EvoError::Extinction { generation });
             }
             species.species.clear();
@@ -184,10 +214,7 @@ impl Neat {
         } else {
             // Adjusted fitness over the successful members of the remaining species.
             let member_fitness = |s: &Species| -> Vec<f64> {
-                s.members
-                    .iter()
-                    .filter_map(|k| fitness.get(k).copied().flatten())
-                    .collect()
+                s.members.iter().filter_map(|&k| fitness(k)).collect()
             };
             let all: Vec<f64> = remaining
                 .iter()
@@ -217,12 +244,12 @@ impl Neat {
             for (&i, &spawn) in remaining.iter().zip(&spawn) {
                 let s = &species.species[i];
                 let mut members: Vec<(GenomeKey, Option<f64>)> =
-                    s.members.iter().map(|&k| (k, fitness[&k])).collect();
+                    s.members.iter().map(|&k| (k, fitness(k))).collect();
                 // Best first; ties to the larger key (neat-python 2.0's deterministic order).
                 members.sort_by(|a, b| rank_cmp(b.1, a.1).then(b.0.cmp(&a.0)));
                 let elites = repro.elitism.min(spawn).min(members.len());
                 for &(k, _) in &members[..elites] {
-                    new_population.push(self.population[index[&k]].clone());
+                    new_population.push(self.population[index.position(k)].clone());
                 }
                 let children = spawn - elites;
                 if children == 0 {
@@ -235,8 +262,8 @@ impl Neat {
                 for _ in 0..children {
                     let (k1, f1) = pool[rng.gen_range(0..pool.len())];
                     let (k2, f2) = pool[rng.gen_range(0..pool.len())];
-                    let p1 = &self.population[index[&k1]];
-                    let p2 = &self.population[index[&k2]];
+                    let p1 = &self.population[index.position(k1)];
+                    let p2 = &self.population[index.position(k2)];
                     let mut child = Genome::crossover(next_key, p1, f1, p2, f2, &mut rng);
                     next_key += 1;
                     child.mutate(&config.genome, &mut node_keys, &mut rng);
@@ -257,35 +284,6 @@ impl Neat {
     }
 }
 
-/// Statistics of the successful fitnesses of one generation.
-fn report(generation: u32, ranks: &[Option<f64>], species: usize) -> GenerationReport {
-    let mut ok: Vec<f64> = ranks.iter().flatten().copied().collect();
-    let n = ok.len();
-    let (best, mean, median, std) = if n == 0 {
-        (None, None, None, None)
-    } else {
-        ok.sort_by(f64::total_cmp);
-        let mean = ok.iter().sum::<f64>() / n as f64;
-        let var = ok.iter().map(|f| (f - mean) * (f - mean)).sum::<f64>() / n as f64;
-        let median = if n % 2 == 1 {
-            ok[n / 2]
-        } else {
-            (ok[n / 2 - 1] + ok[n / 2]) / 2.0
-        };
-        (Some(ok[n - 1]), Some(mean), Some(median), Some(var.sqrt()))
-    };
-    GenerationReport {
-        generation,
-        best,
-        mean,
-        median,
-        std,
-        species,
-        evaluations: ranks.len(),
-        failed: ranks.len() - n,
-    }
-}
-
 impl Algorithm for Neat {
     type Genome = Genome;
 
@@ -301,14 +299,9 @@ impl Algorithm for Neat {
     /// fitness), updates the best genome (strict improvement, first of equals) and breeds the
     /// next generation. On error (wrong count, extinction) the state is unchanged.
     fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
-        if evaluations.len() != self.population.len() {
-            return Err(EvoError::EvaluationCount {
-                expected: self.population.len(),
-                got: evaluations.len(),
-            });
-        }
-        let ranks: Vec<Option<f64>> = evaluations.iter().map(fitness_rank).collect();
-        let report = report(self.generation, &ranks, self.species.species.len());
+        let ranks = told_ranks(self.population.len(), evaluations)?;
+        let report =
+            GenerationReport::from_ranks(self.generation, &ranks, self.species.species.len());
         let mut generation_best: Option<(usize, f64)> = None;
         for (i, f) in ranks.iter().enumerate() {
             if let Some(f) = *f {
@@ -317,15 +310,13 @@ impl Algorithm for Neat {
                 }
             }
         }
-        let previous_best = self.best.clone();
-        if let Some((i, f)) = generation_best {
-            if self.best.as_ref().is_none_or(|(_, b)| f > *b) {
-                self.best = Some((self.population[i].clone(), f));
-            }
-        }
-        if let Err(e) = self.reproduce(&ranks) {
-            self.best = previous_best;
-            return Err(e);
+        // Copied before reproduction replaces the population, kept only if it succeeds.
+        let new_best = generation_best
+            .filter(|&(_, f)| self.best.as_ref().is_none_or(|(_, b)| f > *b))
+            .map(|(i, f)| (self.population[i].clone(), f));
+        self.reproduce(&ranks)?;
+        if new_best.is_some() {
+            self.best = new_best;
         }
         Ok(report)
     }

@@ -5,14 +5,13 @@ use rand::seq::SliceRandom;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::algorithm::told_ranks;
 use crate::{generation_rng, Algorithm, Evaluation, EvoError, GenerationReport};
 
 use super::crossover::two_point;
 use super::mutation::replace_one_gene;
-use super::report::summarize;
 use super::selection::binary_tournament;
 use super::GaConfig;
-use crate::neat::fitness_rank;
 
 /// A genome of the standard GA: the phase offsets themselves, one per lattice cell in lattice
 /// order, in radians.
@@ -192,15 +191,10 @@ impl Algorithm for StandardGa {
     }
 
     fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
-        if evaluations.len() != self.population.len() {
-            return Err(EvoError::EvaluationCount {
-                expected: self.population.len(),
-                got: evaluations.len(),
-            });
-        }
-        let report = summarize(self.generation, evaluations, 1);
-        for (genome, evaluation) in self.population.iter().zip(evaluations) {
-            if let Some(fitness) = fitness_rank(evaluation) {
+        let ranks = told_ranks(self.population.len(), evaluations)?;
+        let report = GenerationReport::from_ranks(self.generation, &ranks, 1);
+        for (genome, &rank) in self.population.iter().zip(&ranks) {
+            if let Some(fitness) = rank {
                 if self.best.as_ref().is_none_or(|b| fitness > b.fitness) {
                     self.best = Some(Elite {
                         genome: genome.clone(),
