@@ -1,9 +1,66 @@
 //! Graph algorithms on connection keys, as neat-python's `neat/graphs.py` defines them: the
 //! cycle test of add-connection, the nodes required for the outputs, and the feed-forward layers.
 
-use std::collections::HashSet;
-
 use crate::genome::{ConnectionKey, NodeKey};
+
+/// A set of node keys kept as a sorted list: genomes hold tens of nodes, so bisection beats
+/// hashing. Iterates in ascending key order.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct NodeSet(Vec<NodeKey>);
+
+impl NodeSet {
+    /// The empty set.
+    pub fn new() -> NodeSet {
+        NodeSet(Vec::new())
+    }
+
+    /// Whether `key` is in the set.
+    pub fn contains(&self, key: &NodeKey) -> bool {
+        self.0.binary_search(key).is_ok()
+    }
+
+    /// Adds `key`; false if it was there already.
+    pub fn insert(&mut self, key: NodeKey) -> bool {
+        match self.0.binary_search(&key) {
+            Ok(_) => false,
+            Err(i) => {
+                self.0.insert(i, key);
+                true
+            }
+        }
+    }
+
+    /// The keys, ascending.
+    pub fn iter(&self) -> std::slice::Iter<'_, NodeKey> {
+        self.0.iter()
+    }
+
+    /// Number of keys.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether the set is empty.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl Extend<NodeKey> for NodeSet {
+    fn extend<I: IntoIterator<Item = NodeKey>>(&mut self, keys: I) {
+        self.0.extend(keys);
+        self.0.sort_unstable();
+        self.0.dedup();
+    }
+}
+
+impl FromIterator<NodeKey> for NodeSet {
+    fn from_iter<I: IntoIterator<Item = NodeKey>>(keys: I) -> NodeSet {
+        let mut set = NodeSet::new();
+        set.extend(keys);
+        set
+    }
+}
 
 /// Whether adding `test` to `connections` would close a cycle (a self-loop counts). The
 /// visited set is a small list: genomes hold tens of nodes, so a scan beats hashing.
@@ -38,11 +95,11 @@ pub fn required_for_output(
     is_input: impl Fn(NodeKey) -> bool,
     outputs: impl IntoIterator<Item = NodeKey>,
     connections: &[ConnectionKey],
-) -> HashSet<NodeKey> {
-    let mut required: HashSet<NodeKey> = outputs.into_iter().collect();
+) -> NodeSet {
+    let mut required: NodeSet = outputs.into_iter().collect();
     let mut frontier = required.clone();
     loop {
-        let t: HashSet<NodeKey> = connections
+        let t: NodeSet = connections
             .iter()
             .filter(|(a, b)| frontier.contains(b) && !frontier.contains(a))
             .map(|&(a, _)| a)
@@ -55,7 +112,7 @@ pub fn required_for_output(
             break;
         }
         required.extend(layer);
-        frontier.extend(t);
+        frontier.extend(t.iter().copied());
     }
     required
 }
@@ -66,19 +123,20 @@ pub fn required_for_output(
 /// and everything downstream of one, are never scheduled. Layer members are sorted by key.
 pub fn feed_forward_layers(
     seeds: impl IntoIterator<Item = NodeKey>,
-    required: &HashSet<NodeKey>,
+    required: &NodeSet,
     connections: &[ConnectionKey],
 ) -> Vec<Vec<NodeKey>> {
-    let mut scheduled: HashSet<NodeKey> = seeds.into_iter().collect();
+    let mut scheduled: NodeSet = seeds.into_iter().collect();
     let mut layers = Vec::new();
     loop {
-        let candidates: HashSet<NodeKey> = connections
+        let candidates: NodeSet = connections
             .iter()
             .filter(|(a, b)| scheduled.contains(a) && !scheduled.contains(b))
             .map(|&(_, b)| b)
             .collect();
         let mut layer: Vec<NodeKey> = candidates
-            .into_iter()
+            .iter()
+            .copied()
             .filter(|n| {
                 required.contains(n)
                     && connections
@@ -115,7 +173,7 @@ mod tests {
         // -1 → 1 → 0, -2 → 0, 3 dangling (no path to the output), 2 fed by 1 only.
         let c = [(-1, 1), (1, 0), (-2, 0), (1, 3), (2, 0)];
         let req = required_for_output(|k| k < 0, [0], &c);
-        assert_eq!(req, HashSet::from([0, 1, 2]));
+        assert_eq!(req.iter().copied().collect::<Vec<_>>(), vec![0, 1, 2]);
         let layers = feed_forward_layers([-1, -2], &req, &c);
         // 2 has no inputs, so 0 is never scheduled in 0.93's layering.
         assert_eq!(layers, vec![vec![1]]);

@@ -5,7 +5,7 @@ use std::collections::HashSet;
 use super::{eval_node, plan, BatchBuffer, Link, NodeEval, Slots};
 use crate::error::EvoError;
 use crate::genome::{ConnectionKey, Genome, NodeKey};
-use crate::graph::{feed_forward_layers, required_for_output};
+use crate::graph::{feed_forward_layers, required_for_output, NodeSet};
 
 /// How nodes that cannot be scheduled are treated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -50,7 +50,7 @@ impl FeedForwardNetwork {
         let required = required_for_output(is_input, outputs.clone(), &enabled);
         let mut seeds: Vec<NodeKey> = (1..=num_inputs as NodeKey).map(|k| -k).collect();
         if mode == FeedForwardMode::Correct {
-            let fed: HashSet<NodeKey> = enabled.iter().map(|&(_, b)| b).collect();
+            let fed: NodeSet = enabled.iter().map(|&(_, b)| b).collect();
             seeds.extend(required.iter().copied().filter(|k| !fed.contains(k)));
         }
         let layers = feed_forward_layers(seeds.iter().copied(), &required, &enabled);

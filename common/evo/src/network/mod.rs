@@ -11,8 +11,6 @@ pub use batch::BatchBuffer;
 pub use feed_forward::{FeedForwardMode, FeedForwardNetwork};
 pub use recurrent::RecurrentNetwork;
 
-use std::collections::HashMap;
-
 use crate::activation::{Activation, Aggregation};
 use crate::error::EvoError;
 use crate::genome::{Genome, NodeKey};
@@ -38,7 +36,8 @@ struct Link {
 /// Value slots of a genome: input pin `-k` at `k − 1`, node genes after, in genome order.
 struct Slots {
     num_inputs: usize,
-    nodes: HashMap<NodeKey, usize>,
+    /// (node key, slot), ascending by key.
+    nodes: Vec<(NodeKey, usize)>,
 }
 
 impl Slots {
@@ -49,21 +48,23 @@ impl Slots {
             genome: genome.key,
             problem,
         };
-        let mut nodes = HashMap::with_capacity(genome.nodes.len());
+        let mut nodes: Vec<(NodeKey, usize)> = Vec::with_capacity(genome.nodes.len());
         for (i, n) in genome.nodes.iter().enumerate() {
             if n.key < 0 {
                 return Err(invalid(format!("node gene with input-pin key {}", n.key)));
             }
-            if nodes.insert(n.key, num_inputs + i).is_some() {
+            if nodes.iter().any(|&(k, _)| k == n.key) {
                 return Err(invalid(format!("node key {} appears twice", n.key)));
             }
+            nodes.push((n.key, num_inputs + i));
         }
+        nodes.sort_unstable();
+        let slots = Slots { num_inputs, nodes };
         for o in 0..num_outputs as NodeKey {
-            if !nodes.contains_key(&o) {
+            if slots.node_slot(o).is_none() {
                 return Err(invalid(format!("output node {o} is missing")));
             }
         }
-        let slots = Slots { num_inputs, nodes };
         for c in genome.connections.iter() {
             let (a, b) = c.key;
             if slots.slot(a).is_none() {
@@ -71,7 +72,7 @@ impl Slots {
                     "connection ({a}, {b}) from a missing node"
                 )));
             }
-            if b < 0 || !slots.nodes.contains_key(&b) {
+            if b < 0 || slots.node_slot(b).is_none() {
                 return Err(invalid(format!("connection ({a}, {b}) to a missing node")));
             }
         }
@@ -83,8 +84,16 @@ impl Slots {
             let k = key.unsigned_abs() as usize;
             (k <= self.num_inputs).then(|| k - 1)
         } else {
-            self.nodes.get(&key).copied()
+            self.node_slot(key)
         }
+    }
+
+    /// The slot of node gene `key`.
+    fn node_slot(&self, key: NodeKey) -> Option<usize> {
+        self.nodes
+            .binary_search_by_key(&key, |&(k, _)| k)
+            .ok()
+            .map(|i| self.nodes[i].1)
     }
 
     fn len(&self) -> usize {

@@ -2,8 +2,6 @@
 //! node from the previous tick's values (a synchronous update), so a signal needs k ticks to
 //! cross k links.
 
-use std::collections::HashSet;
-
 use super::{eval_node, plan, Link, NodeEval, Slots};
 use crate::error::EvoError;
 use crate::genome::{ConnectionKey, Genome, NodeKey};
@@ -34,8 +32,7 @@ impl RecurrentNetwork {
     ) -> Result<RecurrentNetwork, EvoError> {
         let slots = Slots::new(genome, num_inputs, num_outputs)?;
         let all: Vec<ConnectionKey> = genome.connection_keys();
-        let required: HashSet<NodeKey> =
-            required_for_output(|k| k < 0, 0..num_outputs as NodeKey, &all);
+        let required = required_for_output(|k| k < 0, 0..num_outputs as NodeKey, &all);
         let kept = |c: &&crate::genome::ConnectionGene| {
             c.enabled && (required.contains(&c.key.0) || required.contains(&c.key.1))
         };
