@@ -117,7 +117,9 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimO
     let mut max_vel = 0.0f64;
     let mut pairs_min_max = [usize::MAX, 0];
     let mut rebuilds = 0usize;
-    let mut trace: Vec<TraceEntry> = Vec::new();
+    // Room for every trace entry up front, so that no step allocates.
+    let entries = (steps as f64 * dt / s.trace_interval_s).ceil() + 1.0;
+    let mut trace: Vec<TraceEntry> = Vec::with_capacity(entries.min(steps as f64) as usize);
     let general = needs_general_voxel_pass(topo, s);
     let tip_before = tip_position(topo, s.tip, &st.pos);
     let face_before = face_mean_z(topo, &st.pos);
