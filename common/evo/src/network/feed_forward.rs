@@ -5,7 +5,7 @@ use std::collections::HashSet;
 use super::{eval_node, plan, BatchBuffer, Link, NodeEval, Slots};
 use crate::error::EvoError;
 use crate::genome::{ConnectionKey, Genome, NodeKey};
-use crate::graph::{feed_forward_layers, required_for_output};
+use crate::graph::{feed_forward_layers, required_for_output, NodeSet};
 
 /// How nodes that cannot be scheduled are treated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,6 +26,8 @@ pub struct FeedForwardNetwork {
     evals: Vec<NodeEval>,
     links: Vec<Link>,
     output_slots: Vec<usize>,
+    /// Node slots that are never computed (they read 0).
+    idle_slots: Vec<usize>,
     values: Vec<f64>,
     outputs: Vec<f64>,
     scratch: Vec<f64>,
@@ -48,7 +50,7 @@ impl FeedForwardNetwork {
         let required = required_for_output(is_input, outputs.clone(), &enabled);
         let mut seeds: Vec<NodeKey> = (1..=num_inputs as NodeKey).map(|k| -k).collect();
         if mode == FeedForwardMode::Correct {
-            let fed: HashSet<NodeKey> = enabled.iter().map(|&(_, b)| b).collect();
+            let fed: NodeSet = enabled.iter().map(|&(_, b)| b).collect();
             seeds.extend(required.iter().copied().filter(|k| !fed.contains(k)));
         }
         let layers = feed_forward_layers(seeds.iter().copied(), &required, &enabled);
@@ -73,11 +75,15 @@ impl FeedForwardNetwork {
             });
         }
         let (evals, links, output_slots) = plan(genome, &slots, &order, num_outputs, |c| c.enabled);
+        let idle_slots = (num_inputs..slots.len())
+            .filter(|&s| evals.iter().all(|e| e.slot != s))
+            .collect();
         Ok(FeedForwardNetwork {
             num_inputs,
             evals,
             links,
             output_slots,
+            idle_slots,
             values: vec![0.0; slots.len()],
             outputs: vec![0.0; num_outputs],
             scratch: Vec::new(),
@@ -119,7 +125,12 @@ impl FeedForwardNetwork {
         queries: impl ExactSizeIterator<Item = Q>,
         batch: &mut BatchBuffer,
     ) {
-        batch.load(self.values.len(), self.num_inputs, queries);
+        batch.load(
+            self.values.len(),
+            self.num_inputs,
+            &self.idle_slots,
+            queries,
+        );
         batch.run(&self.evals, &self.links, &mut self.scratch);
     }
 
