@@ -7,11 +7,12 @@
 //! and their mean as the fitness, in voxel lengths. A diverged simulation or a genome that does
 //! not fit the context is a failed evaluation with its reason — never a made-up fitness.
 
+use std::sync::OnceLock;
 use std::time::Instant;
 
 use bha_evo::hyperneat::{HyperNeatSettings, Substrate, SubstrateNetwork};
 use bha_evo::{ControllerSettings, Evaluation, Genome, Lattice, NeatController};
-use bha_sim::{Morphology, SimSettings};
+use bha_sim::{Morphology, SimSettings, World};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -20,14 +21,29 @@ use sha2::{Digest, Sha256};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum EvalContext {
     /// Decode the genome, simulate every morphology, average the tip displacements.
-    Simulation(SimulationContext),
+    Simulation(Box<SimulationContext>),
     /// No simulation: the fitness is a cheap pure function of the genome ([`probe_fitness`]).
     /// Measures the dispatcher itself (`bench dispatch`, load tests).
     Probe,
 }
 
+impl EvalContext {
+    /// A simulation context ([`SimulationContext::new`]).
+    pub fn simulation(
+        morphologies: Vec<Morphology>,
+        settings: SimSettings,
+        controller: ControllerSpec,
+    ) -> Self {
+        EvalContext::Simulation(Box::new(SimulationContext::new(
+            morphologies,
+            settings,
+            controller,
+        )))
+    }
+}
+
 /// The context of a real evaluation.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct SimulationContext {
     /// The fitness is the mean tip displacement over these (several: the paper's robustness
     /// setting). At least one.
@@ -36,6 +52,58 @@ pub struct SimulationContext {
     pub settings: SimSettings,
     /// How a genome becomes phase offsets.
     pub controller: ControllerSpec,
+    /// The morphologies prepared for simulation under `settings`, built on first use and shared
+    /// by every evaluation of this context (a generation simulates many controllers on the same
+    /// morphologies: their topology is built once, not once per genome).
+    #[serde(skip)]
+    worlds: OnceLock<Vec<Result<World, String>>>,
+}
+
+impl SimulationContext {
+    /// A context; its worlds are prepared when the first genome is evaluated.
+    pub fn new(
+        morphologies: Vec<Morphology>,
+        settings: SimSettings,
+        controller: ControllerSpec,
+    ) -> Self {
+        SimulationContext {
+            morphologies,
+            settings,
+            controller,
+            worlds: OnceLock::new(),
+        }
+    }
+
+    /// The prepared world of morphology `index` (or why it cannot be simulated).
+    fn world(&self, index: usize) -> Result<&World, &str> {
+        let worlds = self.worlds.get_or_init(|| {
+            self.morphologies
+                .iter()
+                .map(|m| World::new(m, &self.settings).map_err(|e| e.to_string()))
+                .collect()
+        });
+        worlds[index].as_ref().map_err(String::as_str)
+    }
+}
+
+impl Clone for SimulationContext {
+    /// A copy of the content; the copy prepares its own worlds.
+    fn clone(&self) -> Self {
+        SimulationContext::new(
+            self.morphologies.clone(),
+            self.settings.clone(),
+            self.controller.clone(),
+        )
+    }
+}
+
+impl PartialEq for SimulationContext {
+    /// Equal content (the prepared worlds are derived from it).
+    fn eq(&self, other: &Self) -> bool {
+        self.morphologies == other.morphologies
+            && self.settings == other.settings
+            && self.controller == other.controller
+    }
 }
 
 /// How genomes are decoded into phase offsets; must match the genome kind.
@@ -277,7 +345,7 @@ fn evaluate_simulation(sim: &SimulationContext, genome: &TaskGenome) -> TaskOutc
         Err(why) => return TaskOutcome::failed(why),
     };
     timings.decode_us += micros(t0.elapsed());
-    for morphology in &sim.morphologies {
+    for (index, morphology) in sim.morphologies.iter().enumerate() {
         let t0 = Instant::now();
         let offsets = match decoder.offsets(&lattice_of(morphology)) {
             Ok(offsets) => offsets,
@@ -290,7 +358,10 @@ fn evaluate_simulation(sim: &SimulationContext, genome: &TaskGenome) -> TaskOutc
         };
         let t1 = Instant::now();
         timings.decode_us += micros(t1 - t0);
-        let outcome = bha_sim::simulate(morphology, &offsets, &sim.settings);
+        let outcome = match sim.world(index) {
+            Ok(world) => world.run(&offsets).map_err(|e| e.to_string()),
+            Err(why) => Err(why.to_string()),
+        };
         timings.simulate_us += micros(t1.elapsed());
         match outcome {
             Ok(out) => {

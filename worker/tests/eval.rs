@@ -13,7 +13,7 @@ use bha_sim::formats::paper_json;
 use bha_sim::{simulate, Morphology, SimSettings};
 use bha_worker::eval::{lattice_of, substrate_id};
 use bha_worker::wire::{self, WireLimits};
-use bha_worker::{evaluate, ControllerSpec, EvalContext, SimulationContext, TaskGenome};
+use bha_worker::{evaluate, ControllerSpec, EvalContext, TaskGenome};
 
 fn catheter(n: u32) -> Morphology {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -24,11 +24,7 @@ fn catheter(n: u32) -> Morphology {
 }
 
 fn context(morphologies: Vec<Morphology>, controller: ControllerSpec) -> EvalContext {
-    EvalContext::Simulation(SimulationContext {
-        morphologies,
-        settings: SimSettings::paper(),
-        controller,
-    })
+    EvalContext::simulation(morphologies, SimSettings::paper(), controller)
 }
 
 /// A small CPPN: phase = sin(0.3·x − 0.2·z + 0.1) through one hidden gauss node on y.
@@ -214,5 +210,36 @@ fn a_hyperneat_genome_paints_the_substrate_and_survives_the_wire_bit_for_bit() {
             "{reason}"
         ),
         Evaluation::Fitness(f) => panic!("expected a failure, got {f}"),
+    }
+}
+
+#[test]
+fn a_context_prepares_its_worlds_once_and_gives_the_same_bits_as_fresh_ones() {
+    let shared_ctx = context(vec![catheter(1), catheter(3)], ControllerSpec::Ga);
+    let cells = catheter(1).cell_count();
+    let genomes: Vec<TaskGenome> = (0..3)
+        .map(|k| TaskGenome::Ga((0..cells).map(|i| ((i + k) % 7) as f64 * 0.2).collect()))
+        .collect();
+    for g in &genomes {
+        let reused = evaluate(&shared_ctx, g);
+        let fresh = evaluate(
+            &context(vec![catheter(1), catheter(3)], ControllerSpec::Ga),
+            g,
+        );
+        assert_eq!(
+            fitness(&reused.evaluation).to_bits(),
+            fitness(&fresh.evaluation).to_bits()
+        );
+        assert_eq!(reused.morphologies, fresh.morphologies);
+    }
+    // A morphology that cannot be simulated fails every genome with the simulator's reason.
+    let mut broken = catheter(1);
+    broken.voxel_size_m = -1.0;
+    let ctx = context(vec![broken], ControllerSpec::Ga);
+    for g in &genomes {
+        match evaluate(&ctx, g).evaluation {
+            Evaluation::Failed { reason } => assert!(reason.contains("voxel size"), "{reason}"),
+            Evaluation::Fitness(f) => panic!("expected a failure, got {f}"),
+        }
     }
 }

@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::Context;
 use bha_evo::Evaluation;
 use bha_sim::Morphology;
-use bha_worker::{EvalContext, SimulationContext};
+use bha_worker::EvalContext;
 
 use super::checkpoint::{sha256_hex, Checkpoint, CHECKPOINT_FORMAT};
 use super::config::{profile_name, RunConfig, RunFlags};
@@ -182,11 +182,11 @@ impl Session {
         progress: &Progress,
         interrupted: impl std::future::Future<Output = ()>,
     ) -> anyhow::Result<Ending> {
-        let context = Arc::new(EvalContext::Simulation(SimulationContext {
-            morphologies: self.morphologies.clone(),
-            settings: self.config.simulation.clone(),
-            controller: self.config.designer.controller_spec(),
-        }));
+        let context = Arc::new(EvalContext::simulation(
+            self.morphologies.clone(),
+            self.config.simulation.clone(),
+            self.config.designer.controller_spec(),
+        ));
         tokio::pin!(interrupted);
         while !self.is_complete() {
             let start = Instant::now();

@@ -13,9 +13,7 @@ use sha2::{Digest, Sha256};
 
 mod settings;
 
-use crate::eval::{
-    EvalContext, MorphologyOutcome, SimulationContext, TaskGenome, TaskOutcome, Timings,
-};
+use crate::eval::{EvalContext, MorphologyOutcome, TaskGenome, TaskOutcome, Timings};
 
 /// Size limits applied to incoming genomes and contexts.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -458,11 +456,7 @@ pub fn context_from_wire(
                 .collect::<Result<Vec<_>, _>>()?;
             let settings = settings::sim_settings_from_wire(sim.settings)?;
             let controller = settings::controller_from_wire(sim.controller)?;
-            Ok(EvalContext::Simulation(SimulationContext {
-                morphologies,
-                settings,
-                controller,
-            }))
+            Ok(EvalContext::simulation(morphologies, settings, controller))
         }
     }
 }
@@ -627,11 +621,7 @@ mod tests {
     }
 
     fn simulation_context() -> EvalContext {
-        EvalContext::Simulation(SimulationContext {
-            morphologies: vec![morphology()],
-            settings: SimSettings::paper(),
-            controller: ControllerSpec::Ga,
-        })
+        EvalContext::simulation(vec![morphology()], SimSettings::paper(), ControllerSpec::Ga)
     }
 
     #[test]
@@ -646,11 +636,7 @@ mod tests {
         // The same content always has the same id; other content another.
         let mut other = morphology();
         other.cells[0] = 3;
-        let ctx2 = EvalContext::Simulation(SimulationContext {
-            morphologies: vec![other],
-            settings: SimSettings::paper(),
-            controller: ControllerSpec::Ga,
-        });
+        let ctx2 = EvalContext::simulation(vec![other], SimSettings::paper(), ControllerSpec::Ga);
         assert_ne!(context_id(&ctx2), wire.context_id);
         assert_eq!(context_id(&simulation_context()), wire.context_id);
     }
