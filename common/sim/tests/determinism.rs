@@ -1,16 +1,21 @@
-//! Bit-identical results on rerun, from two threads at once, and through `run_batch`
-//! (issue 2, point 2).
+//! Bit-identical results on rerun, from two threads at once, through `run_batch`, and between
+//! the baseline and AVX2 variants of the step loop (issue 2, points 2 and 5).
 
 mod common;
 
 use bha_sim::{SimOutcome, SimSettings, World};
 use proptest::prelude::*;
 
+/// The bits of every floating-point output (the others are compared with `==`).
 fn bits(out: &SimOutcome) -> Vec<u64> {
     let mut v = vec![
         out.tip_dz_m.to_bits(),
+        out.tip_dz_voxels.to_bits(),
         out.free_end_face_mean_dz_m.to_bits(),
+        out.dt_s.to_bits(),
+        out.t_end_s.to_bits(),
     ];
+    v.extend(out.tip_start.iter().map(|x| x.to_bits()));
     v.extend(out.tip_final.iter().map(|x| x.to_bits()));
     for e in &out.trace {
         v.push(e.t_s.to_bits());
@@ -46,6 +51,31 @@ fn rerun_and_two_threads_are_bit_identical() {
     // A fresh world (topology rebuilt) gives the same bits too.
     let fresh = bha_sim::simulate(&morphology, &phases, &SimSettings::paper()).unwrap();
     assert_eq!(bits(&fresh), bits(&first));
+}
+
+/// The AVX2 variant that `run` picks on a CPU with AVX2 and the baseline variant give the same
+/// bits: in both profiles, and with gravity and a floor (the general voxel pass).
+#[test]
+fn instruction_set_variants_are_bit_identical() {
+    for n in 1..=3 {
+        let morphology = common::catheter(n);
+        let general = SimSettings {
+            gravity: true,
+            floor: true,
+            ..SimSettings::paper()
+        };
+        for settings in [SimSettings::paper(), SimSettings::physical(), general] {
+            let world = World::new(&morphology, &settings).unwrap();
+            for seed in [0, 5] {
+                let phases = field(morphology.cell_count(), seed);
+                let detected = world.run(&phases).unwrap();
+                let baseline = world.run_baseline(&phases).unwrap();
+                assert_eq!(bits(&detected), bits(&baseline), "catheter_{n} seed {seed}");
+                assert_eq!(detected, baseline);
+                assert!(detected.steps > 0 && !detected.trace.is_empty());
+            }
+        }
+    }
 }
 
 #[test]

@@ -80,7 +80,7 @@ impl Actuation {
 
     /// The new size of a voxel (`rotation` from [`Actuation::phase_rotation`]), given its last
     /// size.
-    #[inline]
+    #[inline(always)]
     pub fn new_scale(
         &self,
         clock: &Clock,

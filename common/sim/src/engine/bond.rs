@@ -185,6 +185,7 @@ impl Orientation {
         rot: M3_IDENTITY,
     };
 
+    #[inline(always)]
     pub fn new(q: Quat) -> Self {
         Orientation {
             q,
@@ -256,6 +257,7 @@ struct Local<L> {
 }
 
 impl<L: Lane> Local<L> {
+    #[inline(always)]
     fn select(m: L::Mask, t: Local<L>, f: Local<L>) -> Local<L> {
         Local {
             pos2: select3(m, t.pos2, f.pos2),

@@ -222,6 +222,7 @@ impl Contacts {
     }
 
     /// Contact forces of every pair from the current state.
+    #[inline(always)]
     pub fn compute_forces(&mut self, model: ContactModel, pos: &[V3], vel: &[V3], scale: &[f64]) {
         for (k, p) in self.pairs.iter().enumerate() {
             let (i, j) = (p.v1 as usize, p.v2 as usize);
@@ -260,7 +261,7 @@ impl Contacts {
     }
 
     /// Sum of contact forces on voxel `v`, in pair order (`CalcTotalForce`).
-    #[inline]
+    #[inline(always)]
     pub fn add_voxel_force(&self, v: usize, total: &mut V3) {
         let (s, e) = (self.voxel_start[v], self.voxel_start[v + 1]);
         for &item in &self.voxel_items[s as usize..e as usize] {

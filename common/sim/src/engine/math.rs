@@ -175,7 +175,7 @@ impl Quat {
     }
 
     /// Normalise; snap to identity when w reaches 1 (`NormalizeFast`).
-    #[inline]
+    #[inline(always)]
     pub fn normalize_fast(self) -> Quat {
         let l = (self.x * self.x + self.y * self.y + self.z * self.z + self.w * self.w).sqrt();
         let mut q = self;

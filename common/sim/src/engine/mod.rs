@@ -5,7 +5,9 @@
 //! any thread. State is stored as arrays per quantity (positions, momenta, orientations, …), bond
 //! constants are computed once in [`World::new`], and a step allocates nothing. The bond pass
 //! computes two bonds at a time in the two lanes of an SSE2 register (`lanes`, `bond`), with
-//! results bit-identical to one bond at a time.
+//! results bit-identical to one bond at a time. The step loop is compiled twice, for the
+//! baseline and for AVX2, and a run takes the AVX2 variant when the CPU has it (`step::run`);
+//! both give the same bits.
 
 mod actuation;
 mod bond;
@@ -106,6 +108,19 @@ impl World {
     pub fn run(&self, phase_offsets: &[f64]) -> Result<SimOutcome, SimError> {
         self.check_phases(phase_offsets)?;
         Ok(step::run(
+            &self.topology,
+            &self.settings,
+            self.steps,
+            phase_offsets,
+        ))
+    }
+
+    /// [`World::run`] on the target's baseline instruction set (SSE2 on x86-64), never the
+    /// AVX2 variant that `run` picks when the CPU has it. The outcome is bit-identical to
+    /// `run`'s; this is the reference that shows it, and the slower path of `bench` figures.
+    pub fn run_baseline(&self, phase_offsets: &[f64]) -> Result<SimOutcome, SimError> {
+        self.check_phases(phase_offsets)?;
+        Ok(step::run_baseline(
             &self.topology,
             &self.settings,
             self.steps,

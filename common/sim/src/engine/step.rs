@@ -41,6 +41,7 @@ struct BondPass<'a> {
 impl BondPass<'_> {
     /// Update the bond pairs along axis `Axis::ALL[A]`, two bonds at a time; true if one of
     /// them diverged.
+    #[inline(always)]
     fn run<const A: usize>(
         &self,
         pairs: &[BondPair],
@@ -66,8 +67,36 @@ impl BondPass<'_> {
     }
 }
 
-/// Run `steps` steps of one phase field (already validated).
+/// Run `steps` steps of one phase field (already validated), with the widest instruction set
+/// this CPU offers (AVX2 on x86-64 when present, else the baseline). Both give bit-identical
+/// outcomes: the same source, the same IEEE operations, no fused multiply-add.
 pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimOutcome {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: `run_avx2` only requires the CPU to support AVX2, which was just detected.
+        #[allow(unsafe_code)]
+        return unsafe { run_avx2(topo, s, steps, phases) };
+    }
+    run_baseline(topo, s, steps, phases)
+}
+
+/// [`run`] compiled for the target's baseline instruction set only (SSE2 on x86-64).
+pub fn run_baseline(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimOutcome {
+    run_steps(topo, s, steps, phases)
+}
+
+/// [`run`] compiled a second time with AVX2 (VEX encoding, three-operand forms). FMA stays
+/// off: it would round differently from the baseline.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_avx2(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimOutcome {
+    run_steps(topo, s, steps, phases)
+}
+
+/// The body of [`run`]; inlined into each instruction-set variant together with everything
+/// the step loop calls.
+#[inline(always)]
+fn run_steps(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimOutcome {
     let n = topo.len();
     let act = Actuation::new(s);
     let thresholds = AngleThresholds::new();
@@ -260,6 +289,7 @@ impl VoxelPass<'_> {
     /// returns the largest squared speed. `GENERAL` adds gravity, drag, floor, external loads
     /// and partly fixed voxels (see [`needs_general_voxel_pass`]); without it those branches
     /// are compiled out of the loop.
+    #[inline(always)]
     fn run<const GENERAL: bool>(&self, st: &mut VoxelState) -> f64 {
         let (topo, s, dt) = (self.topo, self.s, self.dt);
         let n = topo.len();
@@ -380,6 +410,7 @@ impl VoxelPass<'_> {
 
     /// Gravity, external force, drag and floor contact on free voxel `v` (velocity `u`, size
     /// `scale`, position `pos`).
+    #[inline(always)]
     fn general_forces(&self, v: usize, u: V3, scale: f64, pos: V3, f: &mut V3) {
         let (topo, s) = (self.topo, self.s);
         if s.gravity {
