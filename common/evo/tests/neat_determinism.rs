@@ -148,3 +148,41 @@ fn every_evaluation_failing_still_breeds_a_full_population() {
     }
     assert!(neat.best().is_none());
 }
+
+/// FNV-1a over a run's fingerprints: a stable digest to pin a run.
+fn digest(prints: &[Vec<u64>]) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for word in prints.iter().flatten() {
+        for byte in word.to_le_bytes() {
+            h = (h ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+/// Regression guard for speed work: these runs (the paper's controllers with the stand-in
+/// fitness, and XOR) must keep every bit. The digests are those of the code before the NEAT
+/// speed work of issue 3 (same values computed on both). A change of either digest is a change
+/// of behaviour: make it only on purpose, and say so.
+#[test]
+fn known_runs_keep_their_bits() {
+    let mut paper = Neat::new(NeatConfig::paper(), 11).unwrap();
+    let paper_digest = digest(&run(&mut paper, 25));
+    let mut xor = Neat::new(NeatConfig::xor_standard(), 3).unwrap();
+    let mut prints = Vec::new();
+    for _ in 0..40 {
+        let evals: Vec<Evaluation> = xor
+            .population()
+            .iter()
+            .map(bha_evo::xor::xor_fitness)
+            .collect();
+        prints.push(fingerprint(&xor, &evals));
+        xor.tell(&evals).unwrap();
+    }
+    let xor_digest = digest(&prints);
+    assert_eq!(
+        (paper_digest, xor_digest),
+        (0x3c25_ced3_94a0_efbc, 0x82cc_4f52_063d_1970),
+        "digests {paper_digest:#018x}, {xor_digest:#018x}"
+    );
+}
