@@ -163,7 +163,8 @@ fn digest(prints: &[Vec<u64>]) -> u64 {
 /// Regression guard for speed work: these runs (the paper's controllers with the stand-in
 /// fitness, and XOR) must keep every bit. The digests are those of the code before the NEAT
 /// speed work of issue 3 (same values computed on both). A change of either digest is a change
-/// of behaviour: make it only on purpose, and say so.
+/// of behaviour: make it only on purpose, and say so. (The activations call the platform's libm,
+/// so another libm, not glibc on x86-64, may round differently and give other digests.)
 #[test]
 fn known_runs_keep_their_bits() {
     let mut paper = Neat::new(NeatConfig::paper(), 11).unwrap();
