@@ -200,28 +200,30 @@ impl Topology {
         let l = m.voxel_size_m;
         let [nx, ny, nz] = m.dims;
         let mut sim_index = vec![u32::MAX; m.cells.len()];
+        // Every per-voxel array has its final length: reserve it once.
+        let n = m.cells.iter().filter(|&&c| c != 0).count();
         let mut t = Topology {
             voxel_size: l,
-            lattice_index: Vec::new(),
-            coords: Vec::new(),
-            nominal_pos: Vec::new(),
-            nominal_size: Vec::new(),
-            mass: Vec::new(),
-            mass_inv: Vec::new(),
-            inertia_inv: Vec::new(),
-            e_mod: Vec::new(),
-            poisson: Vec::new(),
-            cte: Vec::new(),
-            slow_lin: Vec::new(),
-            ang_mom_fact: Vec::new(),
-            dof_fixed: Vec::new(),
-            ext_force: Vec::new(),
-            ext_torque: Vec::new(),
-            slots: Vec::new(),
+            lattice_index: Vec::with_capacity(n),
+            coords: Vec::with_capacity(n),
+            nominal_pos: Vec::with_capacity(n),
+            nominal_size: Vec::with_capacity(n),
+            mass: Vec::with_capacity(n),
+            mass_inv: Vec::with_capacity(n),
+            inertia_inv: Vec::with_capacity(n),
+            e_mod: Vec::with_capacity(n),
+            poisson: Vec::with_capacity(n),
+            cte: Vec::with_capacity(n),
+            slow_lin: Vec::with_capacity(n),
+            ang_mom_fact: Vec::with_capacity(n),
+            dof_fixed: Vec::with_capacity(n),
+            ext_force: Vec::with_capacity(n),
+            ext_torque: Vec::with_capacity(n),
+            slots: Vec::with_capacity(n),
             gather_slots: Vec::new(),
-            bonds: Vec::new(),
+            bonds: Vec::with_capacity(3 * n),
             bond_axis_start: [0; 4],
-            bond_pairs: Vec::new(),
+            bond_pairs: Vec::with_capacity(3 * n / 2 + 3),
             pair_axis_start: [0; 4],
             bond_kinds: Vec::new(),
             surface: Vec::new(),
@@ -231,8 +233,8 @@ impl Topology {
             fixed_count: 0,
             dt: 0.0,
         };
-        let mut inertia = Vec::new();
-        let mut first_moment = Vec::new();
+        let mut inertia = Vec::with_capacity(n);
+        let mut first_moment = Vec::with_capacity(n);
         for (index, &material) in m.cells.iter().enumerate() {
             if material == 0 {
                 continue;
@@ -267,7 +269,7 @@ impl Topology {
             t.ext_torque.push([0.0; 3]);
             t.slots.push([NO_BOND; SLOTS]);
         }
-        let n = t.lattice_index.len();
+        debug_assert_eq!(n, t.lattice_index.len());
 
         // Boundary conditions: each region fixes DOFs and shares its force among its voxels.
         for region in &m.boundary {
@@ -436,34 +438,44 @@ impl Topology {
     /// Fill the nearby list of every surface voxel: the voxels within `hops` permanent bonds
     /// (breadth-first), itself included, in the order they are reached.
     fn nearby_lists(&mut self, hops: usize) {
+        // The voxel across each slot (`u32::MAX` if none): one load per neighbour in the search.
+        let neighbours: Vec<[u32; SLOTS]> = self
+            .slots
+            .iter()
+            .map(|slots| {
+                std::array::from_fn(|slot| match slots[slot] {
+                    NO_BOND => u32::MAX,
+                    b if slot % 2 == 1 => self.bonds[b as usize].v1,
+                    b => self.bonds[b as usize].v2,
+                })
+            })
+            .collect();
         let mut seen = vec![u32::MAX; self.len()];
-        let mut list: Vec<u32> = Vec::new();
+        // Each list is built in place at the end of `nearby`.
+        let list = &mut self.nearby;
+        list.reserve(self.surface.len() * 8);
+        self.nearby_start.reserve(self.surface.len());
         for (i, &v) in self.surface.iter().enumerate() {
             let stamp = i as u32;
-            list.clear();
+            let base = list.len();
             list.push(v);
             seen[v as usize] = stamp;
-            let (mut start, mut stop) = (0, 1);
+            let (mut start, mut stop) = (base, base + 1);
             for _ in 0..hops {
                 for j in start..stop {
-                    let u = list[j] as usize;
-                    for (slot, &b) in self.slots[u].iter().enumerate() {
-                        if b == NO_BOND {
-                            continue;
-                        }
-                        let bond = &self.bonds[b as usize];
-                        let other = if slot % 2 == 1 { bond.v1 } else { bond.v2 };
-                        if seen[other as usize] != stamp {
-                            seen[other as usize] = stamp;
-                            list.push(other);
+                    for &other in &neighbours[list[j] as usize] {
+                        if let Some(mark) = seen.get_mut(other as usize) {
+                            if *mark != stamp {
+                                *mark = stamp;
+                                list.push(other);
+                            }
                         }
                     }
                 }
                 start = stop;
                 stop = list.len();
             }
-            self.nearby.extend_from_slice(&list);
-            self.nearby_start.push(self.nearby.len() as u32);
+            self.nearby_start.push(list.len() as u32);
         }
     }
 
