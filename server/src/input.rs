@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
+use bha_evo::NeatConfig;
 use bha_sim::builtin::{self, SPEC_PREFIX};
 use bha_sim::formats::offsets::parse_offsets;
 use bha_sim::formats::paper_json;
@@ -118,4 +119,16 @@ pub fn load_offsets(path: &Path, morphology: &Morphology) -> anyhow::Result<Vec<
 /// Reads a UTF-8 text file, naming it in the error.
 pub fn read_text(path: &Path) -> anyhow::Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))
+}
+
+/// Loads a NEAT config: TOML for `.toml` files, a neat-python INI file otherwise. The error
+/// names the file and the key at fault.
+pub fn load_neat_config(path: &Path) -> anyhow::Result<NeatConfig> {
+    let text = read_text(path)?;
+    let config = if path.extension().is_some_and(|e| e == "toml") {
+        NeatConfig::from_toml(&text)
+    } else {
+        NeatConfig::from_neat_python_ini(&text)
+    };
+    config.with_context(|| format!("{}", path.display()))
 }

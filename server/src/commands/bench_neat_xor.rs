@@ -7,10 +7,8 @@
 //! in a first pass and fed again to a fresh `Neat` with the same seed in a second pass that does
 //! nothing but `tell`, timed in thread CPU time.
 
-use std::path::Path;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use bha_evo::neat::Neat;
 use bha_evo::xor::{xor_fitness, XOR_MAX_GENERATIONS};
 use bha_evo::{Algorithm, Evaluation, NeatConfig};
@@ -18,6 +16,7 @@ use serde::Serialize;
 
 use super::bench_cppn::Stopwatch;
 use crate::cli::{BenchNeatXorArgs, Format};
+use crate::input::load_neat_config;
 
 /// The report of the benchmark.
 #[derive(Debug, Serialize)]
@@ -39,18 +38,6 @@ struct XorReport {
     generations_bred: u64,
     /// Whether `ms_per_generation` is thread CPU time (else wall time).
     cpu_time: bool,
-}
-
-/// Loads a NEAT config: TOML for `.toml` files, a neat-python INI file otherwise.
-pub fn load_neat_config(path: &Path) -> anyhow::Result<NeatConfig> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let config = if path.extension().is_some_and(|e| e == "toml") {
-        NeatConfig::from_toml(&text)
-    } else {
-        NeatConfig::from_neat_python_ini(&text)
-    };
-    config.with_context(|| format!("{}", path.display()))
 }
 
 /// The `q`-quantile of sorted values with linear interpolation (NumPy's default).

@@ -13,8 +13,7 @@ use anyhow::{bail, Context};
 use bha_sim::{Morphology, Profile, SimSettings};
 
 use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
-use crate::commands::bench_neat_xor::load_neat_config;
-use crate::input;
+use crate::input::{self, load_neat_config};
 use crate::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
 use crate::run::designer::{AlgorithmKind, Designer, DesignerSettings};
 use crate::run::dir::RunDir;
