@@ -15,57 +15,68 @@ use super::{invalid, WireError};
 use crate::eval::ControllerSpec;
 
 use pb::sim_settings as ss;
+use pb::SimSettings as WireSimSettings;
 
 // ---------------------------------------------------------------------------------------------
 // Simulation settings
 
+/// Builds settings of type `$ty` from `$src`: the fields that travel unchanged (numbers and
+/// flags, listed once here for both directions) are copied, the others given.
+macro_rules! with_plain_fields {
+    ($ty:ident, $src:ident, $($field:ident: $value:expr),* $(,)?) => {
+        $ty {
+            dt_frac: $src.dt_frac,
+            bond_damping_z: $src.bond_damping_z,
+            col_damping_z: $src.col_damping_z,
+            slow_damping_z: $src.slow_damping_z,
+            self_collision: $src.self_collision,
+            collision_horizon: $src.collision_horizon,
+            temp_amp: $src.temp_amp,
+            temp_base: $src.temp_base,
+            temp_period_s: $src.temp_period_s,
+            actuation_start_s: $src.actuation_start_s,
+            reference_rounding: $src.reference_rounding,
+            gravity: $src.gravity,
+            grav_acc_m_s2: $src.grav_acc_m_s2,
+            floor: $src.floor,
+            min_temp_fact: $src.min_temp_fact,
+            max_temp_fact: $src.max_temp_fact,
+            trace_interval_s: $src.trace_interval_s,
+            max_strain: $src.max_strain,
+            fluid_drag_n_s_m: $src.fluid_drag_n_s_m,
+            max_steps: $src.max_steps,
+            $($field: $value,)*
+        }
+    };
+}
+
 /// The wire form of simulation settings.
 pub(super) fn sim_settings_to_wire(s: &SimSettings) -> pb::SimSettings {
-    pb::SimSettings {
+    with_plain_fields! { WireSimSettings, s,
         profile: match s.profile {
             Profile::Paper => ss::Profile::Paper,
             Profile::Physical => ss::Profile::Physical,
         } as i32,
-        dt_frac: s.dt_frac,
-        bond_damping_z: s.bond_damping_z,
-        col_damping_z: s.col_damping_z,
-        slow_damping_z: s.slow_damping_z,
-        self_collision: s.self_collision,
         contact_model: match s.contact_model {
             ContactModel::Reference => ss::ContactModel::Reference,
             ContactModel::Physical => ss::ContactModel::Physical,
         } as i32,
-        collision_horizon: s.collision_horizon,
         horizon: Some(match s.horizon {
             Horizon::StopTime { seconds } => ss::Horizon::StopTimeS(seconds),
             Horizon::Periods { count } => ss::Horizon::Periods(count),
         }),
-        temp_amp: s.temp_amp,
-        temp_base: s.temp_base,
         amplitude_rule: match s.amplitude_rule {
             AmplitudeRule::AmpMinusBase => ss::AmplitudeRule::AmpMinusBase,
             AmplitudeRule::AsWritten => ss::AmplitudeRule::AsWritten,
         } as i32,
-        temp_period_s: s.temp_period_s,
         phase_unit: match s.phase_unit {
             PhaseUnit::Periods => ss::PhaseUnit::Periods,
             PhaseUnit::Radians => ss::PhaseUnit::Radians,
         } as i32,
-        actuation_start_s: s.actuation_start_s,
-        reference_rounding: s.reference_rounding,
-        gravity: s.gravity,
-        grav_acc_m_s2: s.grav_acc_m_s2,
-        floor: s.floor,
-        min_temp_fact: s.min_temp_fact,
-        max_temp_fact: s.max_temp_fact,
-        trace_interval_s: s.trace_interval_s,
-        max_strain: s.max_strain,
-        fluid_drag_n_s_m: s.fluid_drag_n_s_m,
         tip: match s.tip {
             TipRule::LastVoxel => ss::TipRule::LastVoxel,
             TipRule::FreeEndFaceMean => ss::TipRule::FreeEndFaceMean,
         } as i32,
-        max_steps: s.max_steps,
     }
 }
 
@@ -89,23 +100,17 @@ pub(super) fn sim_settings_from_wire(s: Option<pb::SimSettings>) -> Result<SimSe
     const F: &str = "context.settings";
     let s = s.ok_or_else(|| invalid(F, "no simulation settings set"))?;
     let field = |name: &str| format!("{F}.{name}");
-    let settings = SimSettings {
+    let settings = with_plain_fields! { SimSettings, s,
         profile: wire_enum(&field("profile"), s.profile, |p| match p {
             ss::Profile::Paper => Some(Profile::Paper),
             ss::Profile::Physical => Some(Profile::Physical),
             ss::Profile::Unspecified => None,
         })?,
-        dt_frac: s.dt_frac,
-        bond_damping_z: s.bond_damping_z,
-        col_damping_z: s.col_damping_z,
-        slow_damping_z: s.slow_damping_z,
-        self_collision: s.self_collision,
         contact_model: wire_enum(&field("contact_model"), s.contact_model, |c| match c {
             ss::ContactModel::Reference => Some(ContactModel::Reference),
             ss::ContactModel::Physical => Some(ContactModel::Physical),
             ss::ContactModel::Unspecified => None,
         })?,
-        collision_horizon: s.collision_horizon,
         horizon: match s.horizon {
             Some(ss::Horizon::StopTimeS(seconds)) => Horizon::StopTime { seconds },
             Some(ss::Horizon::Periods(count)) => Horizon::Periods { count },
@@ -116,35 +121,21 @@ pub(super) fn sim_settings_from_wire(s: Option<pb::SimSettings>) -> Result<SimSe
                 ))
             }
         },
-        temp_amp: s.temp_amp,
-        temp_base: s.temp_base,
         amplitude_rule: wire_enum(&field("amplitude_rule"), s.amplitude_rule, |a| match a {
             ss::AmplitudeRule::AmpMinusBase => Some(AmplitudeRule::AmpMinusBase),
             ss::AmplitudeRule::AsWritten => Some(AmplitudeRule::AsWritten),
             ss::AmplitudeRule::Unspecified => None,
         })?,
-        temp_period_s: s.temp_period_s,
         phase_unit: wire_enum(&field("phase_unit"), s.phase_unit, |p| match p {
             ss::PhaseUnit::Periods => Some(PhaseUnit::Periods),
             ss::PhaseUnit::Radians => Some(PhaseUnit::Radians),
             ss::PhaseUnit::Unspecified => None,
         })?,
-        actuation_start_s: s.actuation_start_s,
-        reference_rounding: s.reference_rounding,
-        gravity: s.gravity,
-        grav_acc_m_s2: s.grav_acc_m_s2,
-        floor: s.floor,
-        min_temp_fact: s.min_temp_fact,
-        max_temp_fact: s.max_temp_fact,
-        trace_interval_s: s.trace_interval_s,
-        max_strain: s.max_strain,
-        fluid_drag_n_s_m: s.fluid_drag_n_s_m,
         tip: wire_enum(&field("tip"), s.tip, |t| match t {
             ss::TipRule::LastVoxel => Some(TipRule::LastVoxel),
             ss::TipRule::FreeEndFaceMean => Some(TipRule::FreeEndFaceMean),
             ss::TipRule::Unspecified => None,
         })?,
-        max_steps: s.max_steps,
     };
     settings.validate().map_err(|e| match e {
         SimError::InvalidSettings {
