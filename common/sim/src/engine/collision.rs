@@ -55,6 +55,7 @@ pub struct ContactRule {
 
 impl Contacts {
     /// Rebuild the candidate list from the current positions and sizes.
+    #[inline(always)]
     pub fn rebuild(&mut self, topo: &Topology, rule: ContactRule, pos: &[V3], scale: &[f64]) {
         self.pairs.clear();
         let surface = &topo.surface;
@@ -119,6 +120,7 @@ impl Contacts {
     }
 
     /// Sort the surface voxels into grid cells of width ≥ `filter`.
+    #[inline(always)]
     fn fill_grid(&mut self, surface: &[u32], pos: &[V3], filter: f64) {
         let cell = filter / f64::from(GRID_REACH) * 1.0001;
         let mut lo = [f64::INFINITY; 3];
@@ -172,6 +174,7 @@ impl Contacts {
 
     /// Surface indices j > i in the cells around surface voxel i whose squared distance to
     /// `p1` is below `filter2` (the reference's first test), unsorted.
+    #[inline(always)]
     fn collect_candidates(&mut self, i: usize, surface: &[u32], pos: &[V3], p1: V3, filter2: f64) {
         self.candidates.clear();
         let dims = self.grid_dims;
@@ -199,6 +202,7 @@ impl Contacts {
         }
     }
 
+    #[inline(always)]
     fn index_by_voxel(&mut self, n: usize) {
         self.voxel_start.clear();
         self.voxel_start.resize(n + 2, 0);
