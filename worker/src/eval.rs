@@ -14,7 +14,6 @@ use bha_evo::hyperneat::{HyperNeatSettings, Substrate, SubstrateNetwork};
 use bha_evo::{ControllerSettings, Evaluation, Genome, Lattice, NeatController};
 use bha_sim::{Morphology, SimSettings, World};
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 
 /// Everything a worker needs besides the genome. Sent once per worker and cached by its content
 /// hash (see [`crate::wire::context_id`]).
@@ -57,6 +56,9 @@ pub struct SimulationContext {
     /// morphologies: their topology is built once, not once per genome).
     #[serde(skip)]
     worlds: OnceLock<Vec<Result<World, String>>>,
+    /// [`substrate_id`] of a HyperNEAT controller's substrate, computed on first use.
+    #[serde(skip)]
+    substrate: OnceLock<Option<String>>,
 }
 
 impl SimulationContext {
@@ -71,7 +73,18 @@ impl SimulationContext {
             settings,
             controller,
             worlds: OnceLock::new(),
+            substrate: OnceLock::new(),
         }
+    }
+
+    /// The id of the substrate HyperNEAT genomes must name (`None` for other controllers).
+    fn substrate_id(&self) -> Option<&str> {
+        self.substrate
+            .get_or_init(|| match &self.controller {
+                ControllerSpec::HyperNeat(settings) => Some(substrate_id(&settings.substrate)),
+                ControllerSpec::Ga | ControllerSpec::Neat(_) => None,
+            })
+            .as_deref()
     }
 
     /// The prepared world of morphology `index` (or why it cannot be simulated).
@@ -246,10 +259,7 @@ fn finite_mean(values: impl Iterator<Item = f64>) -> f64 {
 pub fn substrate_id(substrate: &Substrate) -> String {
     // A substrate is plain data (numbers and lists): serialising it cannot fail.
     let json = serde_json::to_string(substrate).unwrap_or_default();
-    Sha256::digest(json.as_bytes())
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    crate::wire::sha256_hex(json.as_bytes())
 }
 
 /// The lattice a controller paints on: the morphology's size and materials.
@@ -271,8 +281,8 @@ enum Decoder<'a> {
 }
 
 impl<'a> Decoder<'a> {
-    fn new(controller: &ControllerSpec, genome: &'a TaskGenome) -> Result<Self, String> {
-        match (controller, genome) {
+    fn new(sim: &SimulationContext, genome: &'a TaskGenome) -> Result<Self, String> {
+        match (&sim.controller, genome) {
             (ControllerSpec::Ga, TaskGenome::Ga(offsets)) => {
                 if let Some(i) = offsets.iter().position(|v| !v.is_finite()) {
                     return Err(format!("GA genome offset {i} is not finite"));
@@ -285,8 +295,8 @@ impl<'a> Decoder<'a> {
                     .map_err(|e| format!("NEAT genome {}: {e}", g.key))
             }
             (ControllerSpec::HyperNeat(settings), TaskGenome::HyperNeat { cppn, substrate }) => {
-                let expected = substrate_id(&settings.substrate);
-                if *substrate != expected {
+                let expected = sim.substrate_id().unwrap_or_default();
+                if substrate != expected {
                     return Err(format!(
                         "HyperNEAT genome {} was evolved for substrate {substrate}, the context's \
                          substrate is {expected}",
@@ -340,7 +350,7 @@ fn evaluate_simulation(sim: &SimulationContext, genome: &TaskGenome) -> TaskOutc
     let mut morphologies = Vec::with_capacity(sim.morphologies.len());
     let mut failure: Option<String> = None;
     let t0 = Instant::now();
-    let mut decoder = match Decoder::new(&sim.controller, genome) {
+    let mut decoder = match Decoder::new(sim, genome) {
         Ok(d) => d,
         Err(why) => return TaskOutcome::failed(why),
     };

@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
+pub use bha_worker::wire::sha256_hex;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 
 use super::history::GenerationRow;
 use super::RunError;
@@ -85,14 +85,6 @@ impl<S: DeserializeOwned> Checkpoint<S> {
         }
         Ok(checkpoint)
     }
-}
-
-/// Lower-case hex SHA-256 of some bytes.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
 }
 
 #[cfg(test)]

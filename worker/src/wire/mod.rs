@@ -398,8 +398,15 @@ pub fn context_id(context: &EvalContext) -> String {
 }
 
 fn hash_body(body: &pb::EvalContextBody) -> String {
-    let digest = Sha256::digest(body.encode_to_vec());
-    digest.iter().map(|b| format!("{b:02x}")).collect()
+    sha256_hex(&body.encode_to_vec())
+}
+
+/// Lower-case hex SHA-256 of some bytes: how contexts, substrates and run files are identified.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 fn context_body(context: &EvalContext) -> pb::EvalContextBody {
