@@ -1,5 +1,7 @@
-//! Generated gRPC code for the `bha.v1` package (see `bha/v1/coordinator.proto`), compiled at
-//! build time by protox: no system `protoc` is needed.
+//! The `bha.v1` protocol: the generated gRPC code ([`v1`], from `bha/v1/coordinator.proto`,
+//! compiled at build time by protox: no system `protoc` is needed) and the conversions between
+//! its messages and the domain types of `bha-eval` ([`convert`]), with the validation of
+//! everything that arrives.
 
 #[allow(clippy::all, clippy::pedantic, missing_docs)]
 pub mod v1 {
@@ -8,3 +10,7 @@ pub mod v1 {
     /// The protocol revision this build speaks (`Hello.protocol`).
     pub const PROTOCOL: u32 = 1;
 }
+
+pub mod convert;
+
+pub use convert::{WireError, WireLimits};

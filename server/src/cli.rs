@@ -199,9 +199,12 @@ pub struct BenchCppnArgs {
 
 #[derive(Debug, Args)]
 pub struct BenchDispatchArgs {
-    /// In-process workers.
+    /// `bha-worker` processes to start (one evaluation thread each).
     #[arg(long, default_value_t = 4)]
     pub workers: usize,
+    /// The `bha-worker` executable (default: the one beside this `bha-server`).
+    #[arg(long)]
+    pub worker_bin: Option<std::path::PathBuf>,
     /// Tasks to dispatch.
     #[arg(long, default_value_t = 20_000)]
     pub tasks: usize,

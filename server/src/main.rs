@@ -6,12 +6,10 @@ use clap::Parser;
 
 mod cli;
 mod commands;
-mod input;
-mod output;
-mod run;
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
+    bha_process::init_logging();
     match commands::run(cli) {
         Ok(code) => code,
         Err(err) => {

@@ -6,9 +6,10 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
 
+use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::Evaluation;
 use bha_server::coordinator::{Coordinator, CoordinatorConfig, CoordinatorError};
-use bha_worker::{run_worker, EvalContext, TaskGenome, WorkerConfig, WorkerError};
+use bha_worker::{run_worker, WorkerConfig, WorkerError};
 use tokio::sync::watch;
 
 /// Generous bound on anything that should take milliseconds: a hang fails instead of blocking.
@@ -74,7 +75,7 @@ async fn wait_for_workers(c: &Coordinator, n: usize) {
     .expect("workers connect");
 }
 
-fn fitness_bits(outcomes: &[bha_worker::TaskOutcome]) -> Vec<u64> {
+fn fitness_bits(outcomes: &[bha_eval::TaskOutcome]) -> Vec<u64> {
     outcomes
         .iter()
         .map(|o| match o.evaluation {

@@ -6,9 +6,10 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
 
+use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::Evaluation;
 use bha_server::coordinator::{Coordinator, CoordinatorConfig, SchedulerSettings};
-use bha_worker::{run_worker, EvalContext, TaskGenome, WorkerConfig};
+use bha_worker::{run_worker, WorkerConfig};
 
 const WORKERS: usize = 32;
 const TASKS: usize = 20_000;

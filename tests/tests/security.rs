@@ -12,12 +12,13 @@ use std::process::{Command, Stdio};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
+use bha_eval::{EvalContext, TaskGenome, TaskOutcome};
 use bha_evo::Evaluation;
 use bha_proto::v1 as pb;
 use bha_proto::v1::coordinator_client::CoordinatorClient;
 use bha_server::coordinator::{Coordinator, CoordinatorConfig};
 use bha_worker::client::TokenInterceptor;
-use bha_worker::{run_worker, EvalContext, TaskGenome, TaskOutcome, WorkerConfig};
+use bha_worker::{run_worker, WorkerConfig};
 use prost::Message;
 use tokio::sync::mpsc;
 use tokio_stream::wrappers::ReceiverStream;
@@ -206,6 +207,7 @@ fn evaluated(task_id: u64, fitness: Option<f64>, failure: &str, entries: usize) 
                     tip_dz_voxels: 0.0,
                     diverged: false,
                     steps: 1,
+                    nan_outputs: 0,
                 })
                 .collect(),
             fitness_voxels: fitness,

@@ -18,8 +18,9 @@ use tonic::service::interceptor::InterceptedService;
 use tonic::transport::{Certificate, Channel, ClientTlsConfig, Endpoint};
 use tonic::{Code, Request, Status};
 
-use crate::eval::{evaluate, EvalContext, TaskGenome};
-use crate::wire::{self, WireLimits};
+use bha_eval::{evaluate_caught, EvalContext, TaskGenome};
+use bha_proto::convert as wire;
+use bha_proto::WireLimits;
 
 /// Settings of a remote worker.
 #[derive(Clone, Debug)]
@@ -167,8 +168,19 @@ impl Pool {
                     if job.epoch != epoch.load(Ordering::Acquire) {
                         continue;
                     }
-                    let outcome = evaluate(&job.context, &job.genome);
-                    let result = wire::outcome_to_wire(job.task_id, &outcome);
+                    let result = match evaluate_caught(&job.context, &job.genome) {
+                        Ok(outcome) => wire::outcome_to_wire(job.task_id, &outcome),
+                        Err(panicked) => {
+                            tracing::error!(task = job.task_id, "{panicked}");
+                            pb::TaskResult {
+                                task_id: job.task_id,
+                                outcome: Some(pb::task_result::Outcome::Error(
+                                    panicked.to_string(),
+                                )),
+                                timings: None,
+                            }
+                        }
+                    };
                     if done
                         .send(Done {
                             epoch: job.epoch,

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use bha_worker::signal::shutdown_signal;
+use bha_process::shutdown_signal;
 use bha_worker::{run_worker, WorkerConfig};
 use clap::Parser;
 
@@ -37,13 +37,7 @@ struct Args {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    bha_process::init_logging();
     match run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {

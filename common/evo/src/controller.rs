@@ -170,16 +170,47 @@ impl NeatController {
     /// included (the paper queries all of them). A feed-forward CPPN evaluates all cells as one
     /// batch, with the same values as [`NeatController::query`] cell by cell.
     pub fn phase_offsets(&mut self, lattice: &Lattice) -> Vec<f64> {
+        self.decode(lattice).values
+    }
+
+    /// [`NeatController::phase_offsets`] with the count of NaN outputs mapped to 0.
+    pub fn decode(&mut self, lattice: &Lattice) -> Offsets {
         let max = self.max_abs_offset;
         match &mut self.cppn {
             Cppn::FeedForward(net) => {
                 net.activate_batch(lattice.inputs(), &mut self.batch);
-                net.batch_output(&self.batch, 0)
-                    .iter()
-                    .map(|&v| clamp_offset(v, max))
-                    .collect()
+                Offsets::clamped(net.batch_output(&self.batch, 0).iter().copied(), max)
             }
-            Cppn::Recurrent { .. } => lattice.inputs().map(|i| self.query(i)).collect(),
+            Cppn::Recurrent { .. } => {
+                let raw: Vec<f64> = lattice.inputs().map(|i| self.query_raw(i)).collect();
+                Offsets::clamped(raw.into_iter(), max)
+            }
+        }
+    }
+}
+
+/// A controller's phase offsets, with how many raw outputs were NaN (and became 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Offsets {
+    /// One offset per lattice cell, finite and within the controller's bound.
+    pub values: Vec<f64>,
+    /// Cells whose raw output was NaN.
+    pub nan_outputs: u64,
+}
+
+impl Offsets {
+    /// Clamps raw outputs with [`clamp_offset`], counting the NaNs.
+    pub fn clamped(raw: impl Iterator<Item = f64>, max: f64) -> Offsets {
+        let mut nan_outputs = 0;
+        let values = raw
+            .map(|v| {
+                nan_outputs += u64::from(v.is_nan());
+                clamp_offset(v, max)
+            })
+            .collect();
+        Offsets {
+            values,
+            nan_outputs,
         }
     }
 }

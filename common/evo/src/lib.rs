@@ -27,7 +27,7 @@ pub use activation::{Activation, Aggregation};
 pub use algorithm::{fitness_rank, generation_rng, Algorithm, Evaluation, GenerationReport};
 pub use complexity::Complexity;
 pub use config::{GenomeConfig, NeatConfig};
-pub use controller::{phase_offsets, ControllerSettings, NeatController, NetworkKind};
+pub use controller::{phase_offsets, ControllerSettings, NeatController, NetworkKind, Offsets};
 pub use error::EvoError;
 pub use genome::{ConnectionGene, Genome, NodeGene, NodeKeyCounter};
 pub use lattice::Lattice;

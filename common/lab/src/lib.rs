@@ -1,3 +1,16 @@
 //! `bha-lab`: what a researcher does with the evolution — runs, experiments, statistics, figures
-//! and reports. Reads and writes files; no networking and no async (evaluations come through an
-//! evaluator that the server implements).
+//! and reports. Reads and writes files; no networking and no async: evaluations come through an
+//! [`Evaluator`] that the server's coordinator implements.
+//!
+//! * [`run`] — one run: session, designer, checkpoint, run directory, history, summary,
+//!   best-controller files.
+//! * [`evaluator`] — the [`Evaluator`] trait a run is driven through.
+//! * [`input`] — loading what the user points at (morphology specs, phase files, NEAT configs).
+//! * [`files`] — atomic writes.
+
+pub mod evaluator;
+pub mod files;
+pub mod input;
+pub mod run;
+
+pub use evaluator::{BatchProgress, Evaluator, EvaluatorError, InlineEvaluator};

@@ -1,18 +1,20 @@
 //! `bha-server bench dispatch`: coordinator throughput. A coordinator listens on loopback with
-//! no embedded workers; `--workers` in-process remote workers (the real `bha-worker` pull loop,
-//! one evaluation thread each) dial it over gRPC; a probe context makes each evaluation trivial,
-//! so what is timed is the dispatch machinery: scheduling, leases, encoding, the stream, the
-//! worker's pool and the results path.
+//! no embedded workers; `--workers` real `bha-worker` processes (one evaluation thread each,
+//! found beside this executable or given by `--worker-bin`) dial it over gRPC; a probe context
+//! makes each evaluation trivial, so what is timed is the dispatch machinery: scheduling,
+//! leases, encoding, the stream, the worker's pool and the results path.
 
 use std::net::SocketAddr;
+use std::path::Path;
 use std::process::ExitCode;
+use std::process::Stdio;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
+use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::Evaluation;
 use bha_server::coordinator::{Coordinator, CoordinatorConfig};
-use bha_worker::{EvalContext, TaskGenome, WorkerConfig};
 use serde::Serialize;
 
 use crate::cli::{BenchDispatchArgs, Format};
@@ -45,7 +47,19 @@ pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
         .enable_all()
         .build()
         .context("starting the async runtime")?;
-    let report = runtime.block_on(measure(args.workers, args.tasks))?;
+    let worker_bin = match args.worker_bin {
+        Some(path) => path,
+        None => std::env::current_exe()
+            .context("locate this executable")?
+            .with_file_name(format!("bha-worker{}", std::env::consts::EXE_SUFFIX)),
+    };
+    anyhow::ensure!(
+        worker_bin.is_file(),
+        "--worker-bin {}: no bha-worker executable there (build it with `cargo build --release \
+         -p bha-worker`, or point --worker-bin at it)",
+        worker_bin.display()
+    );
+    let report = runtime.block_on(measure(&worker_bin, args.workers, args.tasks))?;
     match args.format {
         Format::Json => println!("{}", serde_json::to_string(&report)?),
         Format::Text => {
@@ -70,7 +84,7 @@ pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-async fn measure(workers: usize, tasks: usize) -> anyhow::Result<Report> {
+async fn measure(worker_bin: &Path, workers: usize, tasks: usize) -> anyhow::Result<Report> {
     let config = CoordinatorConfig {
         listen: Some(SocketAddr::from(([127, 0, 0, 1], 0))),
         local_workers: 0,
@@ -80,23 +94,27 @@ async fn measure(workers: usize, tasks: usize) -> anyhow::Result<Report> {
     let addr = coordinator
         .local_addr()
         .context("the coordinator has no address")?;
-    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
-    let mut handles = Vec::new();
+    let mut children = Vec::with_capacity(workers);
     for i in 0..workers {
-        let mut wc = WorkerConfig::new(format!("http://{addr}"));
-        wc.threads = 1;
-        wc.capacity = WORKER_CAPACITY;
-        wc.name = format!("bench-{i}");
-        let mut rx = stop_rx.clone();
-        handles.push(tokio::spawn(bha_worker::run_worker(wc, async move {
-            let _ = rx.wait_for(|s| *s).await;
-        })));
+        let child = tokio::process::Command::new(worker_bin)
+            .args(["--server", &format!("http://{addr}")])
+            .args(["--threads", "1", "--capacity", &WORKER_CAPACITY.to_string()])
+            .args(["--name", &format!("bench-{i}")])
+            .env("RUST_LOG", "warn")
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .kill_on_drop(true)
+            .spawn()
+            .with_context(|| format!("start {}", worker_bin.display()))?;
+        children.push(child);
     }
-    let deadline = Instant::now() + Duration::from_secs(20);
+    let pids: Vec<u32> = children.iter().filter_map(|c| c.id()).collect();
+    let deadline = Instant::now() + Duration::from_secs(60);
     while coordinator.connected_workers() < workers {
         anyhow::ensure!(
             Instant::now() < deadline,
-            "the workers did not connect within 20 s"
+            "{} of {workers} workers connected within 60 s",
+            coordinator.connected_workers()
         );
         tokio::time::sleep(Duration::from_millis(5)).await;
     }
@@ -108,13 +126,13 @@ async fn measure(workers: usize, tasks: usize) -> anyhow::Result<Report> {
         .evaluate_generation(Arc::clone(&context), genomes(workers * WORKER_CAPACITY))
         .await?;
 
-    let cpu0 = process_cpu_seconds();
+    let cpu0 = cpu_seconds(&pids);
     let t0 = Instant::now();
     let outcomes = coordinator
         .evaluate_generation(Arc::clone(&context), genomes(tasks))
         .await?;
     let seconds = t0.elapsed().as_secs_f64();
-    let cpu = process_cpu_seconds().zip(cpu0).map(|(b, a)| b - a);
+    let cpu = cpu_seconds(&pids).zip(cpu0).map(|(b, a)| b - a);
     for (i, o) in outcomes.iter().enumerate() {
         anyhow::ensure!(
             o.evaluation == Evaluation::Fitness(i as f64),
@@ -131,11 +149,10 @@ async fn measure(workers: usize, tasks: usize) -> anyhow::Result<Report> {
     }
     let ms_per_generation_of_50 = t1.elapsed().as_secs_f64() * 1e3 / GENERATIONS as f64;
 
-    stop_tx.send_replace(true);
-    for h in handles {
-        let _ = h.await;
-    }
     coordinator.shutdown().await;
+    for mut child in children {
+        let _ = child.kill().await;
+    }
     Ok(Report {
         workers,
         tasks,
@@ -147,9 +164,19 @@ async fn measure(workers: usize, tasks: usize) -> anyhow::Result<Report> {
     })
 }
 
-/// User plus system CPU time of this process, from `/proc/self/stat` (Linux; `None` elsewhere).
-fn process_cpu_seconds() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+/// User plus system CPU time of this process and of the worker processes `pids`, from
+/// `/proc/PID/stat` (Linux; `None` elsewhere).
+fn cpu_seconds(pids: &[u32]) -> Option<f64> {
+    let mut total = process_cpu_seconds("self")?;
+    for pid in pids {
+        total += process_cpu_seconds(&pid.to_string())?;
+    }
+    Some(total)
+}
+
+/// User plus system CPU time of process `pid` (`self` for this one), from `/proc/PID/stat`.
+fn process_cpu_seconds(pid: &str) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
     // Fields after the command name (which is in parentheses and may contain spaces).
     let rest = &stat[stat.rfind(')')? + 2..];
     let fields: Vec<&str> = rest.split_whitespace().collect();

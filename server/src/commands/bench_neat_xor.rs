@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use super::bench_cppn::Stopwatch;
 use crate::cli::{BenchNeatXorArgs, Format};
-use crate::input::load_neat_config;
+use bha_lab::input::load_neat_config;
 
 /// The report of the benchmark.
 #[derive(Debug, Serialize)]

@@ -19,7 +19,7 @@ use bha_sim::{simulate, SimSettings, World};
 use serde_json::json;
 
 use crate::cli::{BenchSimArgs, Format};
-use crate::input::load_morphology;
+use bha_lab::input::load_morphology;
 
 /// Where the default set looks for the paper's morphologies.
 const PAPER_MORPHOLOGY_DIR: &str = "../shared/morphologies";

@@ -7,20 +7,22 @@
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{bail, Context};
 use bha_sim::{Morphology, Profile, SimSettings};
 
 use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
-use crate::input::{self, load_neat_config};
-use crate::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
-use crate::run::designer::{AlgorithmKind, Designer, DesignerSettings};
-use crate::run::dir::RunDir;
-use crate::run::progress::Progress;
-use crate::run::session::{morphology_sha256, Ending, Session};
-use bha_server::coordinator::{Coordinator, CoordinatorConfig, TlsIdentity};
-use bha_worker::signal::shutdown_signal;
+use bha_lab::input::{self, load_neat_config};
+use bha_lab::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
+use bha_lab::run::designer::{AlgorithmKind, Designer, DesignerSettings};
+use bha_lab::run::dir::RunDir;
+use bha_lab::run::progress::Progress;
+use bha_lab::run::session::{morphology_sha256, Ending, Session};
+use bha_lab::run::summary::Summary;
+use bha_process::shutdown_signal;
+use bha_server::coordinator::{Coordinator, CoordinatorConfig, CoordinatorEvaluator, TlsIdentity};
 
 /// The morphology of a run when no `--morphology` is given.
 pub const DEFAULT_MORPHOLOGY: &str = "builtin:bender";
@@ -70,11 +72,7 @@ pub struct Plan {
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let plan = Plan::from_args(args)?;
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .enable_all()
-        .build()
-        .context("start the async runtime")?;
-    runtime.block_on(execute(plan))
+    execute(plan)
 }
 
 impl Plan {
@@ -100,8 +98,8 @@ impl Plan {
                         load_morphologies(&args.morphology)?
                             .iter()
                             .zip(&args.morphology)
-                            .map(|(m, spec)| (spec.clone(), morphology_sha256(m)))
-                            .collect(),
+                            .map(|(m, spec)| Ok((spec.clone(), morphology_sha256(m)?)))
+                            .collect::<anyhow::Result<_>>()?,
                     )
                 };
                 let flags = RunFlags {
@@ -149,12 +147,14 @@ impl Plan {
                     morphologies: specs
                         .iter()
                         .zip(&morphologies)
-                        .map(|(spec, m)| MorphologyRef {
-                            spec: spec.clone(),
-                            name: m.name.clone(),
-                            sha256: morphology_sha256(m),
+                        .map(|(spec, m)| {
+                            Ok(MorphologyRef {
+                                spec: spec.clone(),
+                                name: m.name.clone(),
+                                sha256: morphology_sha256(m)?,
+                            })
                         })
-                        .collect(),
+                        .collect::<anyhow::Result<_>>()?,
                     simulation,
                     designer,
                 };
@@ -249,7 +249,7 @@ fn profile(p: ProfileArg) -> Profile {
     }
 }
 
-async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
+fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
     let mut session = match plan.start {
         Start::Resume(session) => session,
         Start::New {
@@ -281,29 +281,10 @@ async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
             session.config.run.generations
         ));
     }
-    let w = &plan.workers;
-    let mut config = CoordinatorConfig {
-        listen: w.listen,
-        token: w.token.clone(),
-        tls: w.tls.clone(),
-        local_workers: w.local,
-        ..CoordinatorConfig::embedded()
-    };
-    if let Some(t) = w.lease_timeout {
-        config.scheduler.lease_timeout = t;
-    }
-    let coordinator = Coordinator::start(config)
-        .await
-        .context("start the coordinator")?;
-    if let Some(addr) = coordinator.local_addr() {
-        let tls = if w.tls.is_some() { " (TLS)" } else { "" };
-        progress.message(&format!("listening on {addr}{tls}"));
-    }
-    let ending = session
-        .run(&coordinator, &progress, shutdown_signal())
-        .await;
+    let served = Served::start(&plan.workers, &progress)?;
+    let ending = session.run(&served.evaluator, &progress);
     progress.finish();
-    coordinator.shutdown().await;
+    served.shutdown();
     match ending? {
         Ending::Complete(summary) => {
             report(&summary, plan.format)?;
@@ -320,7 +301,72 @@ async fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
     }
 }
 
-fn report(summary: &crate::run::summary::Summary, format: Format) -> anyhow::Result<()> {
+/// A running coordinator (embedded workers, and a gRPC endpoint with `--listen`) on its own
+/// async runtime, seen by runs as an evaluator; SIGINT/SIGTERM interrupt it.
+pub struct Served {
+    runtime: tokio::runtime::Runtime,
+    coordinator: Arc<Coordinator>,
+    /// What runs evaluate with.
+    pub evaluator: CoordinatorEvaluator,
+}
+
+impl Served {
+    /// Starts the coordinator for `workers`, and says where it listens.
+    pub fn start(workers: &Workers, progress: &Progress) -> anyhow::Result<Self> {
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .enable_all()
+            .build()
+            .context("start the async runtime")?;
+        let mut config = CoordinatorConfig {
+            listen: workers.listen,
+            token: workers.token.clone(),
+            tls: workers.tls.clone(),
+            local_workers: workers.local,
+            ..CoordinatorConfig::embedded()
+        };
+        if let Some(t) = workers.lease_timeout {
+            config.scheduler.lease_timeout = t;
+        }
+        let coordinator = Arc::new(
+            runtime
+                .block_on(Coordinator::start(config))
+                .context("start the coordinator")?,
+        );
+        if let Some(addr) = coordinator.local_addr() {
+            let tls = if workers.tls.is_some() { " (TLS)" } else { "" };
+            progress.message(&format!("listening on {addr}{tls}"));
+        }
+        let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+        runtime.spawn(async move {
+            shutdown_signal().await;
+            stop_tx.send_replace(true);
+        });
+        let evaluator =
+            CoordinatorEvaluator::new(Arc::clone(&coordinator), runtime.handle().clone(), stop_rx);
+        Ok(Served {
+            runtime,
+            coordinator,
+            evaluator,
+        })
+    }
+
+    /// Says goodbye to every worker and stops the server.
+    pub fn shutdown(self) {
+        let Served {
+            runtime,
+            coordinator,
+            evaluator,
+        } = self;
+        drop(evaluator);
+        match Arc::try_unwrap(coordinator) {
+            Ok(coordinator) => runtime.block_on(coordinator.shutdown()),
+            // Someone still holds it: dropping the runtime stops its tasks all the same.
+            Err(_) => tracing::warn!("the coordinator is still in use at shutdown"),
+        }
+    }
+}
+
+fn report(summary: &Summary, format: Format) -> anyhow::Result<()> {
     match format {
         Format::Text => println!("{}", summary.text()),
         Format::Json => println!(

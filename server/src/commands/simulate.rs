@@ -15,8 +15,8 @@ use bha_sim::{Morphology, PhaseUnit, Profile, SimOutcome, SimSettings, World};
 use serde_json::json;
 
 use crate::cli::{Format, ProfileArg, SimulateArgs};
-use crate::input::{load_morphology, load_offsets};
-use crate::output::write_atomic;
+use bha_lab::files::write_atomic;
+use bha_lab::input::{load_morphology, load_offsets};
 
 /// Where the phase offsets of a run came from (reported with the result).
 #[derive(Clone, Debug, PartialEq)]

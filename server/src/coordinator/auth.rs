@@ -1,17 +1,15 @@
 //! Worker authentication: the shared token, compared in constant time.
 
 use sha2::{Digest, Sha256};
+use subtle::ConstantTimeEq;
 use tonic::{Request, Status};
 
 /// Compares two byte strings in time that depends on neither their content nor their lengths:
-/// both are hashed to 32 bytes first, and the digests are compared without an early exit.
+/// both are hashed to 32 bytes first, and the digests are compared by `subtle`'s constant-time
+/// equality.
 pub fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
     let (da, db) = (Sha256::digest(a), Sha256::digest(b));
-    let diff = da
-        .iter()
-        .zip(db.iter())
-        .fold(0u8, |acc, (x, y)| acc | std::hint::black_box(x ^ y));
-    std::hint::black_box(diff) == 0
+    bool::from(da.as_slice().ct_eq(db.as_slice()))
 }
 
 /// The gRPC interceptor that admits only callers presenting `authorization: Bearer <token>`.

@@ -6,8 +6,8 @@ use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::sync::{Arc, Mutex, MutexGuard};
 
+use bha_eval::{EvalContext, TaskGenome, TaskOutcome};
 use bha_proto::v1 as pb;
-use bha_worker::{EvalContext, TaskGenome, TaskOutcome};
 use tokio::sync::{watch, Notify};
 
 use super::scheduler::{BatchId, BatchProgress, Scheduler, WorkerId};

@@ -1,11 +1,11 @@
 //! Embedded local workers: tasks of the server's own runtime that lease tasks from the same
 //! scheduler as remote workers — same queue, same leases, same deadlines — and run
-//! [`bha_worker::evaluate`] on the blocking thread pool, one evaluation each at a time.
+//! [`bha_eval::evaluate_caught`] on the blocking thread pool, one evaluation each at a time.
 
 use std::sync::Arc;
 use std::time::Instant;
 
-use bha_worker::evaluate;
+use bha_eval::evaluate_caught;
 use tokio::task::JoinHandle;
 
 use super::hub::Hub;
@@ -42,12 +42,16 @@ async fn run(hub: Arc<Hub>, id: u64) {
             }
         };
         let payload = Arc::clone(&lease.payload);
-        let job = tokio::task::spawn_blocking(move || evaluate(&payload.context, &payload.genome));
+        let job =
+            tokio::task::spawn_blocking(move || evaluate_caught(&payload.context, &payload.genome));
         let outcome = tokio::select! {
             r = job => r,
             _ = hub.stopped() => break,
         };
-        match outcome {
+        match outcome
+            .map_err(|e| e.to_string())
+            .and_then(|r| r.map_err(|e| e.to_string()))
+        {
             Ok(outcome) => {
                 let c = hub.with(|st| st.sched.complete(id, lease.task, outcome));
                 if c != Completion::Accepted {
@@ -56,11 +60,8 @@ async fn run(hub: Arc<Hub>, id: u64) {
             }
             Err(err) => {
                 // The evaluation panicked: a bug, reported as this attempt's failure.
-                tracing::error!(task = lease.task, "evaluation panicked: {err}");
-                hub.with(|st| {
-                    st.sched
-                        .report_error(id, lease.task, &format!("evaluation panicked: {err}"))
-                });
+                tracing::error!(task = lease.task, "embedded worker: {err}");
+                hub.with(|st| st.sched.report_error(id, lease.task, &err));
             }
         }
     }

@@ -4,8 +4,8 @@
 //! # Using it (the `evolve` command)
 //!
 //! ```no_run
-//! # async fn demo(ctx: std::sync::Arc<bha_worker::EvalContext>,
-//! #               genomes: Vec<bha_worker::TaskGenome>) -> Result<(), bha_server::coordinator::CoordinatorError> {
+//! # async fn demo(ctx: std::sync::Arc<bha_eval::EvalContext>,
+//! #               genomes: Vec<bha_eval::TaskGenome>) -> Result<(), bha_server::coordinator::CoordinatorError> {
 //! use bha_server::coordinator::{Coordinator, CoordinatorConfig};
 //! // Embedded workers on every core, no network:
 //! let coordinator = Coordinator::start(CoordinatorConfig::embedded()).await?;
@@ -32,6 +32,7 @@
 //! `local` (embedded workers), [`auth`] (the token).
 
 pub mod auth;
+mod evaluator;
 mod hub;
 mod local;
 pub mod scheduler;
@@ -42,13 +43,16 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use bha_eval::{EvalContext, TaskGenome, TaskOutcome};
+use bha_proto::convert as wire;
 use bha_proto::v1::coordinator_server::CoordinatorServer;
-use bha_worker::{wire, EvalContext, TaskGenome, TaskOutcome, WireLimits};
+use bha_proto::WireLimits;
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
 use tonic::service::interceptor::InterceptedService;
 use tonic::transport::{Identity, Server, ServerTlsConfig};
 
+pub use evaluator::CoordinatorEvaluator;
 pub use hub::RemoteWorker;
 use hub::{Hub, Payload};
 pub use scheduler::SchedulerSettings;

@@ -8,10 +8,10 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
+use bha_eval::{probe_fitness, EvalContext, TaskOutcome};
 use bha_evo::Evaluation;
+use bha_proto::convert as wire;
 use bha_proto::v1 as pb;
-use bha_worker::eval::probe_fitness;
-use bha_worker::{wire, EvalContext, TaskOutcome};
 use prost::Message;
 use tokio::sync::mpsc;
 use tokio_stream::wrappers::ReceiverStream;

@@ -5,7 +5,7 @@ use std::f64::consts::TAU;
 use serde::{Deserialize, Serialize};
 
 use crate::config::GenomeConfig;
-use crate::controller::{clamp_offset, ControllerSettings, NeatController, NetworkKind};
+use crate::controller::{ControllerSettings, NeatController, NetworkKind, Offsets};
 use crate::genome::Genome;
 use crate::{EvoError, Lattice};
 
@@ -96,10 +96,15 @@ impl SubstrateNetwork {
     /// The controller: one phase offset per lattice cell, in lattice order, from the cell's
     /// raw `(x, y, z, material)` inputs, clamped to [−bound, bound] (never NaN).
     pub fn phase_offsets(&self, lattice: &Lattice, bound: f64) -> Vec<f64> {
+        self.decode(lattice, bound).values
+    }
+
+    /// [`SubstrateNetwork::phase_offsets`] with the count of NaN outputs mapped to 0.
+    pub fn decode(&self, lattice: &Lattice, bound: f64) -> Offsets {
         let cells: Vec<[f64; CONTROLLER_INPUTS]> = lattice.inputs().collect();
-        let mut offsets = Vec::with_capacity(cells.len());
-        self.activate_all(&cells, |v| offsets.push(clamp_offset(v, bound)));
-        offsets
+        let mut raw = Vec::with_capacity(cells.len());
+        self.activate_all(&cells, |v| raw.push(v));
+        Offsets::clamped(raw.into_iter(), bound)
     }
 }
 

@@ -4,15 +4,13 @@
 
 use std::fmt;
 
+use bha_eval::{substrate_id, ControllerSpec, EvalError, TaskGenome};
 use bha_evo::ga::{GaConfig, StandardGa};
 use bha_evo::hyperneat::{self, HyperNeatSettings};
 use bha_evo::{
-    phase_offsets, Algorithm, ControllerSettings, Evaluation, EvoError, GenerationReport, Neat,
-    NeatConfig,
+    Algorithm, ControllerSettings, Evaluation, EvoError, GenerationReport, Neat, NeatConfig,
 };
 use bha_sim::Morphology;
-use bha_worker::eval::{lattice_of, substrate_id};
-use bha_worker::{ControllerSpec, TaskGenome};
 use serde::{Deserialize, Serialize};
 
 /// Which designer a run uses.
@@ -171,39 +169,14 @@ impl DesignerSettings {
         }
     }
 
-    /// The phase offsets a genome of this designer gives on `morphology`: the same decoding the
-    /// workers apply (for the best-controller files).
+    /// The phase offsets a genome of this designer gives on `morphology`: the workers' own
+    /// decoding ([`bha_eval::decode::phase_offsets`]), for the best-controller files.
     pub fn phase_offsets(
         &self,
         genome: &TaskGenome,
         morphology: &Morphology,
-    ) -> Result<Vec<f64>, String> {
-        let cells = morphology.cell_count();
-        match (self, genome) {
-            (DesignerSettings::Neat { controller, .. }, TaskGenome::Neat(g)) => {
-                phase_offsets(g, controller, &lattice_of(morphology)).map_err(|e| e.to_string())
-            }
-            (DesignerSettings::HyperNeat { hyperneat, .. }, TaskGenome::HyperNeat { cppn, .. }) => {
-                hyperneat::phase_offsets(cppn, hyperneat, &lattice_of(morphology))
-                    .map_err(|e| e.to_string())
-            }
-            (DesignerSettings::Ga { .. }, TaskGenome::Ga(offsets)) => {
-                if offsets.len() == cells {
-                    Ok(offsets.clone())
-                } else {
-                    Err(format!(
-                        "a GA genome of {} offsets does not fit the {cells} cells of {}",
-                        offsets.len(),
-                        morphology.name
-                    ))
-                }
-            }
-            (settings, genome) => Err(format!(
-                "a {} genome cannot be decoded with {} settings",
-                genome.kind(),
-                settings.kind()
-            )),
-        }
+    ) -> Result<Vec<f64>, EvalError> {
+        bha_eval::decode::phase_offsets(&self.controller_spec(), genome, morphology)
     }
 }
 
@@ -244,7 +217,10 @@ impl Designer {
             }
             DesignerSettings::HyperNeat { neat, hyperneat } => Designer::HyperNeat {
                 neat: Box::new(Neat::new(NeatConfig::clone(neat), seed)?),
-                substrate: substrate_id(&hyperneat.substrate),
+                substrate: substrate_id(&hyperneat.substrate).map_err(|e| EvoError::Config {
+                    field: "substrate".into(),
+                    problem: e.to_string(),
+                })?,
             },
             DesignerSettings::Ga { ga } => {
                 Designer::Ga(Box::new(StandardGa::new(ga.clone(), seed)?))

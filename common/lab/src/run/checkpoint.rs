@@ -4,13 +4,13 @@
 
 use std::path::Path;
 
-pub use bha_worker::wire::sha256_hex;
+pub use bha_eval::sha256_hex;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::history::GenerationRow;
 use super::RunError;
-use crate::output::write_atomic;
+use crate::files::write_atomic;
 
 /// Version of the checkpoint layout; a checkpoint of another version is refused.
 pub const CHECKPOINT_FORMAT: u32 = 1;

@@ -15,7 +15,7 @@
 //! With several morphologies the last two are written once per morphology,
 //! `best_offsets.<name>.txt` and `best.<name>.vxa`.
 //!
-//! Every file is written atomically ([`crate::output::write_atomic`]), so a run killed at any moment
+//! Every file is written atomically ([`crate::files::write_atomic`]), so a run killed at any moment
 //! leaves each file either in its previous or in its new state. The checkpoint is written first;
 //! the other per-generation files are derived from it and are rewritten from it on resume.
 

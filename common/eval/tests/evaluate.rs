@@ -5,19 +5,19 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use bha_eval::{evaluate, lattice_of, substrate_id, ControllerSpec, EvalContext, TaskGenome};
 use bha_evo::hyperneat::{self, HyperNeatSettings};
 use bha_evo::{
     Activation, Aggregation, ConnectionGene, ControllerSettings, Evaluation, Genome, NodeGene,
 };
+use bha_proto::convert as wire;
+use bha_proto::WireLimits;
 use bha_sim::formats::paper_json;
 use bha_sim::{simulate, Morphology, SimSettings};
-use bha_worker::eval::{lattice_of, substrate_id};
-use bha_worker::wire::{self, WireLimits};
-use bha_worker::{evaluate, ControllerSpec, EvalContext, TaskGenome};
 
 fn catheter(n: u32) -> Morphology {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../shared/morphologies/catheter_{n}.json"));
+        .join(format!("../../../shared/morphologies/catheter_{n}.json"));
     let text = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
     paper_json::parse(&text).unwrap()
@@ -167,7 +167,7 @@ fn a_hyperneat_genome_paints_the_substrate_and_survives_the_wire_bit_for_bit() {
     );
     let genome = TaskGenome::HyperNeat {
         cppn: cppn(),
-        substrate: substrate_id(&HyperNeatSettings::paper().substrate),
+        substrate: substrate_id(&HyperNeatSettings::paper().substrate).unwrap(),
     };
     let here = evaluate(&ctx, &genome);
     let f = fitness(&here.evaluation);
@@ -184,12 +184,12 @@ fn a_hyperneat_genome_paints_the_substrate_and_survives_the_wire_bit_for_bit() {
     // A genome evolved for another substrate is refused, naming both.
     let other = TaskGenome::HyperNeat {
         cppn: cppn(),
-        substrate: substrate_id(&HyperNeatSettings::paper_code().substrate),
+        substrate: substrate_id(&HyperNeatSettings::paper_code().substrate).unwrap(),
     };
     match evaluate(&ctx, &other).evaluation {
         Evaluation::Failed { reason } => assert!(
             reason.contains("was evolved for substrate")
-                && reason.contains(&substrate_id(&HyperNeatSettings::paper().substrate)),
+                && reason.contains(&substrate_id(&HyperNeatSettings::paper().substrate).unwrap()),
             "{reason}"
         ),
         Evaluation::Fitness(f) => panic!("expected a failure, got {f}"),

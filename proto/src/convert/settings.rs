@@ -2,17 +2,17 @@
 //! ([`SimSettings`]) and the controller decoding ([`ControllerSpec`]). Incoming settings are
 //! validated as the domain crates validate them; errors name the field.
 
+use crate::v1 as pb;
 use bha_evo::hyperneat::{
     HyperNeatSettings, MappingStyle, Point, Substrate, SubstrateLayer, WeightMapping,
 };
 use bha_evo::{ControllerSettings, NetworkKind};
-use bha_proto::v1 as pb;
 use bha_sim::{
     AmplitudeRule, ContactModel, Horizon, PhaseUnit, Profile, SimError, SimSettings, TipRule,
 };
 
 use super::{invalid, WireError};
-use crate::eval::ControllerSpec;
+use bha_eval::ControllerSpec;
 
 use pb::sim_settings as ss;
 use pb::SimSettings as WireSimSettings;

@@ -5,13 +5,13 @@
 use anyhow::Context;
 use serde::Serialize;
 
+use bha_eval::TaskGenome;
 use bha_sim::formats::offsets::write_offsets;
 use bha_sim::formats::vxa::{export_vxa, VxaSettings};
-use bha_worker::TaskGenome;
 
 use super::designer::AlgorithmKind;
 use super::session::Session;
-use crate::output::write_atomic;
+use crate::files::write_atomic;
 
 /// The content of `best_genome.json`.
 #[derive(Serialize)]

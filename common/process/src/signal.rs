@@ -1,4 +1,4 @@
-//! Graceful stop on SIGINT or SIGTERM, shared by `bha-worker` and `bha-server evolve`.
+//! Graceful stop on SIGINT or SIGTERM, shared by `bha-worker` and `bha-server`.
 
 /// Resolves on SIGINT (Ctrl-C) or, on Unix, SIGTERM. A signal that cannot be listened to never
 /// resolves (the process then stops only by the other signal or by being killed).

@@ -6,9 +6,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
+use bha_eval::{EvalContext, TaskOutcome};
 use bha_evo::Evaluation;
 use bha_sim::Morphology;
-use bha_worker::EvalContext;
 
 use super::checkpoint::{sha256_hex, Checkpoint, CHECKPOINT_FORMAT};
 use super::config::{profile_name, RunConfig, RunFlags};
@@ -18,8 +18,8 @@ use super::history::{render_csv, GenerationRow};
 use super::progress::{GenerationProgress, Progress};
 use super::summary::Summary;
 use super::{best, RunError};
-use crate::output::write_atomic;
-use bha_server::coordinator::Coordinator;
+use crate::evaluator::{Evaluator, EvaluatorError};
+use crate::files::write_atomic;
 
 /// A run ready to evaluate its next generation.
 pub struct Session {
@@ -112,7 +112,7 @@ impl Session {
             && morphologies
                 .iter()
                 .zip(&config.morphologies)
-                .all(|(m, r)| morphology_sha256(m) == r.sha256);
+                .all(|(m, r)| morphology_sha256(m).is_ok_and(|h| h == r.sha256));
         if !hashes_match {
             return Err(RunError::Corrupt {
                 path: morph_path,
@@ -174,41 +174,45 @@ impl Session {
         Ok(())
     }
 
-    /// Evaluates the remaining generations on `coordinator`, reporting to `progress`; stops
-    /// early (after the last checkpoint) when `interrupted` resolves.
-    pub async fn run(
+    /// Evaluates the remaining generations with `evaluator`, reporting to `progress`. Stops
+    /// early, keeping the last checkpoint, when the evaluator reports
+    /// [`EvaluatorError::Interrupted`].
+    pub fn run(
         &mut self,
-        coordinator: &Coordinator,
+        evaluator: &dyn Evaluator,
         progress: &Progress,
-        interrupted: impl std::future::Future<Output = ()>,
     ) -> anyhow::Result<Ending> {
         let context = Arc::new(EvalContext::simulation(
             self.morphologies.clone(),
             self.config.simulation.clone(),
             self.config.designer.controller_spec(),
         ));
-        tokio::pin!(interrupted);
         while !self.is_complete() {
             let start = Instant::now();
             let genomes = self.checkpoint.algorithm.genomes();
             let count = genomes.len();
-            let outcomes = tokio::select! {
-                outcomes = coordinator.evaluate_generation_with_progress(
-                    Arc::clone(&context),
-                    genomes,
-                    |p| progress.tasks(p.finished, p.total, p.workers),
-                ) => {
-                    outcomes.context("evaluate a generation")?
-                }
-                () = &mut interrupted => {
+            let outcomes = match evaluator.evaluate(&context, genomes, &|p| {
+                progress.tasks(p.finished, p.total, p.workers)
+            }) {
+                Ok(outcomes) => outcomes,
+                Err(EvaluatorError::Interrupted) => {
                     return Ok(Ending::Interrupted(self.checkpoint.generations_done));
                 }
+                Err(e) => return Err(anyhow::Error::new(e).context("evaluate a generation")),
             };
             anyhow::ensure!(
                 outcomes.len() == count,
                 "the coordinator returned {} results for {count} genomes",
                 outcomes.len()
             );
+            let nan_outputs: u64 = outcomes.iter().map(TaskOutcome::nan_outputs).sum();
+            if nan_outputs > 0 {
+                progress.message(&format!(
+                    "generation {}: {nan_outputs} controller output(s) were NaN and got phase \
+                     offset 0",
+                    self.checkpoint.generations_done + 1
+                ));
+            }
             let evaluations: Vec<Evaluation> = outcomes.into_iter().map(|o| o.evaluation).collect();
             let mut failures = evaluations.iter().filter_map(|e| match e {
                 Evaluation::Failed { reason } => Some(reason),
@@ -254,10 +258,7 @@ impl Session {
                 row: &row,
                 total_generations: self.config.run.generations,
                 evaluations_per_second: count as f64 / seconds.max(1e-9),
-                workers: {
-                    let w = coordinator.workers();
-                    w.local + w.remote
-                },
+                workers: evaluator.workers(),
             });
             if told.reached_threshold {
                 progress.message(&format!(
@@ -299,8 +300,8 @@ impl Session {
 }
 
 /// SHA-256 of a morphology's JSON form: what `config.toml` records to recognise it.
-pub fn morphology_sha256(morphology: &Morphology) -> String {
-    // Serialising plain data (numbers, strings, maps with string-like keys) cannot fail.
-    let json = serde_json::to_string(morphology).unwrap_or_default();
-    sha256_hex(json.as_bytes())
+pub fn morphology_sha256(morphology: &Morphology) -> anyhow::Result<String> {
+    let json = serde_json::to_string(morphology)
+        .with_context(|| format!("serialise morphology {} for its hash", morphology.name))?;
+    Ok(sha256_hex(json.as_bytes()))
 }

@@ -1,0 +1,28 @@
+//! `bha-eval`: what a worker does with a task. Pure, synchronous, no RNG and no I/O: one code
+//! path for the server's embedded workers and for remote `bha-worker` processes, so a result
+//! never depends on where it was computed.
+//!
+//! * [`context`] — [`EvalContext`]: the morphologies, the simulation settings and how genomes
+//!   are decoded ([`ControllerSpec`]); sent once per worker and cached by its content hash.
+//! * [`genome`] — [`TaskGenome`]: a NEAT CPPN, a HyperNEAT CPPN with its substrate id, or GA
+//!   offsets.
+//! * [`decode`] — the one decoder from a genome to phase offsets ([`decode::phase_offsets`]),
+//!   used by the workers and by a run's best-controller files.
+//! * [`evaluate()`] — decode, simulate every morphology, average: a [`TaskOutcome`].
+//! * [`hash`] — [`sha256_hex`], the content hash of contexts, substrates and run files.
+
+pub mod context;
+pub mod decode;
+pub mod error;
+mod evaluate;
+pub mod genome;
+pub mod hash;
+pub mod outcome;
+
+pub use context::{ControllerSpec, EvalContext, SimulationContext};
+pub use decode::{lattice_of, Decoded, Decoder};
+pub use error::EvalError;
+pub use evaluate::{evaluate, evaluate_caught, probe_fitness};
+pub use genome::TaskGenome;
+pub use hash::{sha256_hex, substrate_id};
+pub use outcome::{mean_fitness, MorphologyOutcome, TaskOutcome, Timings};

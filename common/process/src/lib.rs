@@ -1,0 +1,22 @@
+//! What both binaries do as processes, in one place: stop gracefully on SIGINT/SIGTERM
+//! ([`shutdown_signal`]) and log to stderr ([`init_logging`]). The only async code under
+//! `common/`: a signal is an event of the process, not of the domain.
+
+mod signal;
+
+pub use signal::shutdown_signal;
+
+/// Installs the process's tracing subscriber: events to stderr, filtered by `RUST_LOG` (default
+/// `info`), without ANSI colours when stderr is not a terminal. Calling it twice is harmless
+/// (the second call keeps the first subscriber).
+pub fn init_logging() {
+    use std::io::IsTerminal;
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
+        .with_target(false)
+        .try_init();
+}
