@@ -13,11 +13,10 @@ fn grid(len: std::ops::Range<usize>) -> impl Strategy<Value = Vec<f64>> {
 }
 
 fn groups() -> impl Strategy<Value = Vec<Vec<f64>>> {
-    prop::collection::vec(grid(1..25), 2..6)
-        .prop_filter("not all values identical", |g| {
-            let first = g[0][0];
-            g.iter().flatten().any(|&v| v != first)
-        })
+    prop::collection::vec(grid(1..25), 2..6).prop_filter("not all values identical", |g| {
+        let first = g[0][0];
+        g.iter().flatten().any(|&v| v != first)
+    })
 }
 
 fn unit(p: f64) -> bool {

@@ -48,7 +48,10 @@ fn shapiro_matches_scipy_from_n3_to_n5000() {
 fn wilcoxon_matches_scipy_with_ties_zeros_and_every_method() {
     let cases = reference().wilcoxon;
     for method in ["exact", "permutation", "asymptotic"] {
-        assert!(cases.iter().any(|c| c.method == method), "a case uses {method}");
+        assert!(
+            cases.iter().any(|c| c.method == method),
+            "a case uses {method}"
+        );
     }
     for c in cases {
         let w = wilcoxon(&c.x, &c.y).unwrap();
@@ -58,7 +61,11 @@ fn wilcoxon_matches_scipy_with_ties_zeros_and_every_method() {
             WilcoxonMethod::Asymptotic => "asymptotic",
             WilcoxonMethod::Auto => "auto",
         };
-        assert_eq!(method, c.method, "{}: the method scipy's auto picks", c.name);
+        assert_eq!(
+            method, c.method,
+            "{}: the method scipy's auto picks",
+            c.name
+        );
         close(&format!("{} statistic", c.name), w.statistic, c.statistic);
         close(&format!("{} p", c.name), w.p, c.p);
     }
@@ -67,7 +74,10 @@ fn wilcoxon_matches_scipy_with_ties_zeros_and_every_method() {
 #[test]
 fn wilcoxon_reference_includes_zero_differences() {
     let cases = reference().wilcoxon;
-    let zeros = cases.iter().filter(|c| wilcoxon(&c.x, &c.y).unwrap().n_zero > 0).count();
+    let zeros = cases
+        .iter()
+        .filter(|c| wilcoxon(&c.x, &c.y).unwrap().n_zero > 0)
+        .count();
     assert!(zeros >= 2, "{zeros} cases with zero differences");
 }
 
@@ -97,7 +107,11 @@ fn dunn_matches_scikit_posthocs_for_every_adjustment() {
             let got = d.adjusted(method);
             assert_eq!(got.len(), want.len());
             for (pair, (g, w)) in d.pairs.iter().zip(got.iter().zip(want)) {
-                close(&format!("{} {} ({},{})", c.name, method.name(), pair.i, pair.j), *g, *w);
+                close(
+                    &format!("{} {} ({},{})", c.name, method.name(), pair.i, pair.j),
+                    *g,
+                    *w,
+                );
             }
         }
     }

@@ -78,18 +78,15 @@ pub fn wilcoxon_with(x: &[f64], y: &[f64], method: WilcoxonMethod) -> Result<Wil
     }
     let magnitudes: Vec<f64> = nonzero.iter().map(|v| v.abs()).collect();
     let (ranks, ties) = rank::average_ranks(&magnitudes);
-    let r_plus: f64 = nonzero
-        .iter()
-        .zip(&ranks)
-        .filter(|(v, _)| **v > 0.0)
-        .map(|(_, r)| r)
-        .sum();
-    let r_minus: f64 = nonzero
-        .iter()
-        .zip(&ranks)
-        .filter(|(v, _)| **v < 0.0)
-        .map(|(_, r)| r)
-        .sum();
+    // Folded from +0.0: an empty f64 `sum()` is −0.0, which would print as a statistic of "-0".
+    let rank_sum = |positive: bool| -> f64 {
+        nonzero
+            .iter()
+            .zip(&ranks)
+            .filter(|(v, _)| (**v > 0.0) == positive)
+            .fold(0.0, |s, (_, r)| s + r)
+    };
+    let (r_plus, r_minus) = (rank_sum(true), rank_sum(false));
     let has_ties = ties.iter().any(|&t| t > 1);
     let method = match method {
         WilcoxonMethod::Auto if d.len() > WILCOXON_EXACT_MAX_N => WilcoxonMethod::Asymptotic,

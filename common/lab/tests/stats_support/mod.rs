@@ -87,6 +87,13 @@ pub const REL: f64 = 1e-8;
 
 /// Asserts that `got` agrees with scipy's `want` to [`REL`] (absolutely, for `want` = 0).
 pub fn close(what: &str, got: f64, want: f64) {
-    let err = if want == 0.0 { got.abs() } else { ((got - want) / want).abs() };
-    assert!(err <= REL, "{what}: got {got:e}, scipy says {want:e} (relative error {err:e})");
+    let err = if want == 0.0 {
+        got.abs()
+    } else {
+        ((got - want) / want).abs()
+    };
+    assert!(
+        err <= REL,
+        "{what}: got {got:e}, scipy says {want:e} (relative error {err:e})"
+    );
 }

@@ -145,7 +145,7 @@ impl Serialize for Report {
             .map(|g| (g.name.as_str(), Entry(&g.shapiro)))
             .collect();
         map.serialize_entry("shapiro", &Ordered(shapiro))?;
-        if self.paired() {
+        if self.paired() && !self.wilcoxon.is_empty() {
             let pairs = self
                 .wilcoxon
                 .iter()
