@@ -71,7 +71,7 @@ pub fn dunn(groups: &[&[f64]]) -> Result<Dunn, StatsError> {
     let (ranks, ties) = rank::average_ranks(&pooled);
     let n = pooled.len() as f64;
     let variance = n * (n + 1.0) / 12.0 - rank::tie_sum(&ties) / (12.0 * (n - 1.0));
-    if variance <= 0.0 || n < 2.0 {
+    if variance <= 0.0 {
         return Err(StatsError::Constant { test: "dunn" });
     }
     let mut start = 0;

@@ -7,6 +7,13 @@
 //! so in its doc comment; the tests compare them with values computed by those libraries
 //! (`tests/data/make_reference.py`). Bad input (empty, NaN, ±∞, mismatched pairs, too few values,
 //! all values equal) is a [`StatsError`], never a panic or a NaN.
+//!
+//! ```
+//! use bha_lab::stats::{wilcoxon, WilcoxonMethod};
+//! // Five positive differences: R⁻ = 0 and, exactly, p = 2 / 2⁵ (scipy.stats.wilcoxon agrees).
+//! let w = wilcoxon(&[5.0, 6.0, 7.0, 8.0, 9.0], &[1.0, 1.5, 2.1, 2.7, 3.6]).unwrap();
+//! assert_eq!((w.statistic, w.p, w.method), (0.0, 0.0625, WilcoxonMethod::Exact));
+//! ```
 
 mod check;
 mod describe;

@@ -8,6 +8,18 @@
 //! `describe`, Kruskal–Wallis and Dunn when all values are identical) does not fail the
 //! report: its entry holds the error message instead (`{"error": "..."}` in JSON, the message
 //! in the text table).
+//!
+//! ```
+//! use bha_lab::stats::report::{parse, InputFormat, Report};
+//! let csv = "NEAT,SGA\n0.150,0.119\n0.147,0.121\n0.149,0.117\n0.152,0.120\n";
+//! let report = Report::compute(&parse(csv, InputFormat::Csv, true)?);
+//! let json: serde_json::Value = serde_json::from_str(&report.to_json()).unwrap();
+//! assert_eq!(json["groups"]["NEAT"]["n"], 4);
+//! assert_eq!(json["wilcoxon"]["NEAT-SGA"]["p"], 0.125); // exact: 2 / 2⁴
+//! let ranking = report.ranking().unwrap(); // Dunn: z = 2.31, p = 0.021
+//! assert_eq!(ranking.statement, "NEAT > SGA (Dunn, Holm, p < 0.05)");
+//! # Ok::<(), bha_lab::stats::report::ReportError>(())
+//! ```
 
 mod data;
 mod error;

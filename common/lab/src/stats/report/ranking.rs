@@ -42,6 +42,9 @@ pub struct Ranking {
 
 /// Ranks the groups `names` (the order `dunn` was run in) by Dunn's mean ranks and tests each
 /// neighbouring pair with its Holm-adjusted p-value at level `alpha`. Larger values rank higher.
+///
+/// # Panics
+/// If `names` has fewer entries than `dunn` has groups (a caller's bug, not bad data).
 pub fn ranking(names: &[&str], dunn: &Dunn, alpha: f64) -> Ranking {
     let mut order: Vec<usize> = (0..dunn.mean_ranks.len()).collect();
     order.sort_by(|&a, &b| dunn.mean_ranks[b].total_cmp(&dunn.mean_ranks[a]));
@@ -66,15 +69,14 @@ pub fn ranking(names: &[&str], dunn: &Dunn, alpha: f64) -> Ranking {
             }
         })
         .collect();
-    let fold = |sig: bool, init: f64, f: fn(f64, f64) -> f64| {
+    let p_where = |significant: bool| {
         steps
             .iter()
-            .filter(|s| s.significant == sig)
+            .filter(move |s| s.significant == significant)
             .map(|s| s.p_holm)
-            .fold(None, |acc, p| Some(f(acc.unwrap_or(init), p)))
     };
-    let largest_significant_p = fold(true, 0.0, f64::max);
-    let smallest_insignificant_p = fold(false, 1.0, f64::min);
+    let largest_significant_p = p_where(true).reduce(f64::max);
+    let smallest_insignificant_p = p_where(false).reduce(f64::min);
     let mut line = names[order[0]].to_string();
     for s in &steps {
         line.push_str(if s.significant { " > " } else { " ~ " });
