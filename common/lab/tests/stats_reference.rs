@@ -3,7 +3,9 @@
 
 mod stats_support;
 
-use bha_lab::stats::{describe, dunn, kruskal, shapiro, wilcoxon, PAdjust, WilcoxonMethod};
+use bha_lab::stats::{
+    describe, dunn, kruskal, shapiro, wilcoxon, wilcoxon_with, PAdjust, WilcoxonMethod,
+};
 use stats_support::{close, reference};
 
 #[test]
@@ -54,7 +56,13 @@ fn wilcoxon_matches_scipy_with_ties_zeros_and_every_method() {
         );
     }
     for c in cases {
-        let w = wilcoxon(&c.x, &c.y).unwrap();
+        let w = match c.method_arg.as_str() {
+            "auto" => wilcoxon(&c.x, &c.y),
+            "exact" => wilcoxon_with(&c.x, &c.y, WilcoxonMethod::Exact),
+            "asymptotic" => wilcoxon_with(&c.x, &c.y, WilcoxonMethod::Asymptotic),
+            other => panic!("no such scipy method {other}"),
+        }
+        .unwrap();
         let method = match w.method {
             WilcoxonMethod::Exact => "exact",
             WilcoxonMethod::Permutation => "permutation",

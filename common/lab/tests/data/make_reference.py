@@ -56,15 +56,17 @@ def shapiro_case(name, x):
 
 
 # ---------------------------------------------------------------- wilcoxon
-def wilcoxon_case(name, x, y, expect_method):
+def wilcoxon_case(name, x, y, expect_method, method="auto"):
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    r = stats.wilcoxon(x, y)
+    r = stats.wilcoxon(x, y, method=method)
     return {
         "name": name,
         "x": floats(x),
         "y": floats(y),
-        "call": "stats.wilcoxon(x, y)",
-        "method": expect_method,  # what scipy's method="auto" chooses here (read from its source)
+        "call": "stats.wilcoxon(x, y)" if method == "auto" else f"stats.wilcoxon(x, y, method={method!r})",
+        "method_arg": method,
+        # With method="auto": what scipy chooses here (read from its source, _wilcoxon.py).
+        "method": expect_method,
         "statistic": float(r.statistic),
         "p": float(r.pvalue),
     }
@@ -156,6 +158,11 @@ def main():
         wilcoxon_case("n14_ties_asymptotic", t14x, t14y, "asymptotic"),
         wilcoxon_case("n30_zeros_ties_asymptotic", zt30x, zt30y, "asymptotic"),
         wilcoxon_case("n200_ties_asymptotic", r200x, r200y, "asymptotic"),
+        wilcoxon_case("n50_ties_asymptotic", np.round(x50, 0), np.round(y50, 0), "asymptotic"),
+        wilcoxon_case("n13_zeros_ties_permutation", zt30x[:13], zt30y[:13], "permutation"),
+        wilcoxon_case("n10_explicit_asymptotic", x10, y10, "asymptotic", method="asymptotic"),
+        wilcoxon_case("n13_ties_explicit_exact", t13x, t13y, "exact", method="exact"),
+        wilcoxon_case("n30_zeros_ties_explicit_exact", zt30x, zt30y, "exact", method="exact"),
     ]
 
     groups = [

@@ -44,6 +44,9 @@ pub struct WilcoxonCase {
     pub name: String,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
+    /// scipy's `method=` argument.
+    pub method_arg: String,
+    /// The method that produced the p-value.
     pub method: String,
     pub statistic: f64,
     pub p: f64,
