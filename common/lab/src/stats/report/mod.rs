@@ -3,6 +3,18 @@
 //! ([`Report::to_json`]) or as a text table ([`Report::to_text`]). No I/O: the caller reads the
 //! file and prints the result.
 //!
+//! The JSON object (pairs `"A-B"` for every pair in input order, A before B; every map in input
+//! order; `wilcoxon` only for paired data with two or more groups, `kruskal` and `dunn` only
+//! with two or more groups):
+//!
+//! ```json
+//! {"groups":   {"A": {"n": 20, "mean": 0.0, "median": 0.0, "std": 0.0, "min": 0.0, "max": 0.0, "ci95": [0.0, 0.0]}},
+//!  "shapiro":  {"A": {"W": 0.0, "p": 0.0}},
+//!  "wilcoxon": {"A-B": {"statistic": 0.0, "p": 0.0}},
+//!  "kruskal":  {"H": 0.0, "p": 0.0},
+//!  "dunn":     {"none": {"A-B": 0.0}, "bonferroni": {"A-B": 0.0}, "holm": {"A-B": 0.0}}}
+//! ```
+//!
 //! A test that cannot be computed on some group or pair (Shapiro–Wilk on fewer than 3 or on
 //! identical values, Wilcoxon when every difference is zero, a group of one value for
 //! `describe`, Kruskal–Wallis and Dunn when all values are identical) does not fail the
