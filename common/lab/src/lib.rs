@@ -7,10 +7,12 @@
 //! * [`evaluator`] — the [`Evaluator`] trait a run is driven through.
 //! * [`input`] — loading what the user points at (morphology specs, phase files, NEAT configs).
 //! * [`files`] — atomic writes.
+//! * [`stats`] — the paper's statistics, exact to scipy (no I/O).
 
 pub mod evaluator;
 pub mod files;
 pub mod input;
 pub mod run;
+pub mod stats;
 
 pub use evaluator::{BatchProgress, Evaluator, EvaluatorError, InlineEvaluator};
