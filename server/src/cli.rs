@@ -120,6 +120,22 @@ pub struct EvolveArgs {
     /// Run directory, new or empty [default: `runs/<algorithm>-seed<S>`].
     #[arg(long, conflicts_with = "resume")]
     pub out: Option<PathBuf>,
+    /// Where evaluations run.
+    #[command(flatten)]
+    pub workers: WorkerArgs,
+    /// Continue the stopped run in this directory from its last checkpoint. Flags that define
+    /// the run (algorithm, morphology, profile, sizes, seed) may be left out; given, they must
+    /// match the stored run.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// Report format: `json` prints one summary object on stdout at the end.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// Where evaluations run: embedded workers and, with `--listen`, remote `bha-worker`s.
+#[derive(Debug, Args)]
+pub struct WorkerArgs {
     /// Embedded local worker threads (default: one per core; 0 = remote workers only).
     #[arg(long)]
     pub local_workers: Option<usize>,
@@ -137,18 +153,10 @@ pub struct EvolveArgs {
     /// PEM private key of --tls-cert.
     #[arg(long, requires = "tls_cert")]
     pub tls_key: Option<PathBuf>,
-    /// Continue the stopped run in this directory from its last checkpoint. Flags that define
-    /// the run (algorithm, morphology, profile, sizes, seed) may be left out; given, they must
-    /// match the stored run.
-    #[arg(long)]
-    pub resume: Option<PathBuf>,
     /// How long a remote worker may hold a task before it is given to another worker, in ms
     /// (tests shorten it to exercise hung workers).
     #[arg(long, hide = true)]
     pub lease_timeout_ms: Option<u64>,
-    /// Report format: `json` prints one summary object on stdout at the end.
-    #[arg(long, value_enum, default_value_t)]
-    pub format: Format,
 }
 
 #[derive(Debug, Subcommand)]
@@ -159,7 +167,7 @@ pub enum BenchCommand {
     NeatXor(BenchNeatXorArgs),
     /// CPPN queries per second and controller decoding time.
     Cppn(BenchCppnArgs),
-    /// Coordinator throughput with in-process workers over loopback gRPC.
+    /// Coordinator throughput with bha-worker processes over loopback gRPC.
     Dispatch(BenchDispatchArgs),
 }
 
