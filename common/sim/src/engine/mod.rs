@@ -14,10 +14,12 @@ mod bond;
 mod collision;
 mod lanes;
 mod math;
+mod observe;
 mod outcome;
 mod step;
 mod topology;
 
+pub use observe::StepView;
 pub use outcome::{SimOutcome, TraceEntry};
 
 use crate::error::SimError;
@@ -113,6 +115,35 @@ impl World {
             self.steps,
             phase_offsets,
         ))
+    }
+
+    /// [`World::run`], calling `observer` with a read-only [`StepView`] of every voxel after
+    /// each step (for pictures and animations). The outcome is bit-identical to `run`'s; the
+    /// observer only reads.
+    pub fn run_observed(
+        &self,
+        phase_offsets: &[f64],
+        observer: &mut impl FnMut(&StepView<'_>),
+    ) -> Result<SimOutcome, SimError> {
+        self.check_phases(phase_offsets)?;
+        Ok(step::run_observed(
+            &self.topology,
+            &self.settings,
+            self.steps,
+            phase_offsets,
+            observer,
+        ))
+    }
+
+    /// The lattice index of each voxel, in simulation order (the order of a [`StepView`]'s
+    /// slices).
+    pub fn voxel_cells(&self) -> &[usize] {
+        &self.topology.lattice_index
+    }
+
+    /// Each voxel's centre at rest, in m, in simulation order.
+    pub fn rest_positions_m(&self) -> &[[f64; 3]] {
+        &self.topology.nominal_pos
     }
 
     /// [`World::run`] on the target's baseline instruction set (SSE2 on x86-64), never the

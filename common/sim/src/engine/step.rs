@@ -8,6 +8,7 @@ use crate::engine::bond::{
 use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::F64x2;
 use crate::engine::math::{Quat, V3};
+use crate::engine::observe::StepView;
 use crate::engine::outcome::{SimOutcome, TraceEntry};
 use crate::engine::topology::{BondPair, Topology};
 use crate::settings::{SimSettings, TipRule};
@@ -71,32 +72,56 @@ impl BondPass<'_> {
 /// this CPU offers (AVX2 on x86-64 when present, else the baseline). Both give bit-identical
 /// outcomes: the same source, the same IEEE operations, no fused multiply-add.
 pub fn run(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimOutcome {
+    run_observed(topo, s, steps, phases, &mut |_: &StepView<'_>| {})
+}
+
+/// [`run`], calling `observe` after every step. The plain [`run`] passes a closure that does
+/// nothing: the loop is monomorphised per observer, so that one compiles to the unobserved loop.
+pub fn run_observed<O: FnMut(&StepView<'_>)>(
+    topo: &Topology,
+    s: &SimSettings,
+    steps: u64,
+    phases: &[f64],
+    observe: &mut O,
+) -> SimOutcome {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: `run_avx2` only requires the CPU to support AVX2, which was just detected.
         #[allow(unsafe_code)]
-        return unsafe { run_avx2(topo, s, steps, phases) };
+        return unsafe { run_avx2(topo, s, steps, phases, observe) };
     }
-    run_baseline(topo, s, steps, phases)
+    run_steps(topo, s, steps, phases, observe)
 }
 
 /// [`run`] compiled for the target's baseline instruction set only (SSE2 on x86-64).
 pub fn run_baseline(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimOutcome {
-    run_steps(topo, s, steps, phases)
+    run_steps(topo, s, steps, phases, &mut |_: &StepView<'_>| {})
 }
 
 /// [`run`] compiled a second time with AVX2 (VEX encoding, three-operand forms). FMA stays
 /// off: it would round differently from the baseline.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn run_avx2(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimOutcome {
-    run_steps(topo, s, steps, phases)
+fn run_avx2<O: FnMut(&StepView<'_>)>(
+    topo: &Topology,
+    s: &SimSettings,
+    steps: u64,
+    phases: &[f64],
+    observe: &mut O,
+) -> SimOutcome {
+    run_steps(topo, s, steps, phases, observe)
 }
 
 /// The body of [`run`]; inlined into each instruction-set variant together with everything
 /// the step loop calls.
 #[inline(always)]
-fn run_steps(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> SimOutcome {
+fn run_steps<O: FnMut(&StepView<'_>)>(
+    topo: &Topology,
+    s: &SimSettings,
+    steps: u64,
+    phases: &[f64],
+    observe: &mut O,
+) -> SimOutcome {
     let n = topo.len();
     let act = Actuation::new(s);
     let thresholds = AngleThresholds::new();
@@ -225,6 +250,12 @@ fn run_steps(topo: &Topology, s: &SimSettings, steps: u64, phases: &[f64]) -> Si
                 position_m: tip_position(topo, s.tip, &st.pos),
             });
         }
+        observe(&StepView {
+            step,
+            t_s: t,
+            positions_m: &st.pos,
+            sizes_m: &st.scale,
+        });
     }
 
     let (tip_start, tip_final) = match s.tip {
