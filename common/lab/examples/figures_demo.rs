@@ -143,9 +143,9 @@ fn run(out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     actuator::render(&bender, &zero, &deformed)?.write(&out.join("bender-side-final.png"))?;
     let animation = AnimateOptions {
         render: RenderOptions {
-            width_px: 640,
-            height_px: 360,
-            font_px: 11.0,
+            width_px: 560,
+            height_px: 315,
+            font_px: 10.0,
             view: View::Side,
             colouring: Colouring::Material,
             cut_front_layers: 1,

@@ -279,6 +279,7 @@ impl Panel {
             .configure_series_labels()
             .position(SeriesLabelPosition::LowerRight)
             .label_font(fonts.label())
+            .legend_area_size((fonts.base * 2.4) as u32)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.4))
             .margin((fonts.base * 0.6) as i32)

@@ -56,7 +56,7 @@ pub struct RenderOptions {
     /// Leave out the voxels of the first N layers along y (y < N): a section that shows the
     /// inside of the beam from the front (0 = the whole beam).
     pub cut_front_layers: usize,
-    /// Factor applied to every voxel's displacement and size change from rest before drawing (1 = true scale;
+    /// Factor applied to every voxel's displacement from rest before drawing (1 = true scale;
     /// the paper's displacements are a tenth of a voxel, so ×10 makes them visible). Shown in
     /// the subtitle when not 1.
     pub exaggeration: f64,

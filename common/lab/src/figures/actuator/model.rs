@@ -148,9 +148,9 @@ impl Model {
     }
 
     /// The drawn position of every lattice vertex: the mean, over the drawn voxels that share
-    /// it, of that voxel's corner (its centre and size with displacements and size changes
-    /// from rest scaled by `exaggeration`). Neighbours share their corners, so the surface
-    /// stays closed and shows bending instead of cubes drifting apart.
+    /// it, of that voxel's corner (its size, about its centre displaced from rest by
+    /// `exaggeration` times the true displacement). Neighbours share their corners, so the
+    /// surface stays closed and shows bending instead of cubes drifting apart.
     fn vertices(&self, shape: &Shape, exaggeration: f64) -> Vec<V3> {
         let [nx, ny, nz] = self.dims;
         let mut sum = vec![[0.0; 3]; (nx + 1) * (ny + 1) * (nz + 1)];
@@ -158,7 +158,7 @@ impl Model {
         for v in (0..self.coords.len()).filter(|&v| self.shown(v)) {
             let (p, r) = (shape.centres[v], self.rest.centres[v]);
             let c: V3 = std::array::from_fn(|a| r[a] + exaggeration * (p[a] - r[a]));
-            let half = (1.0 + exaggeration * (shape.sizes[v] - 1.0)) / 2.0;
+            let half = shape.sizes[v] / 2.0;
             for corner in 0..8 {
                 let d = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
                 let lattice: [usize; 3] = std::array::from_fn(|a| self.coords[v][a] + d[a]);
@@ -308,7 +308,7 @@ impl Model {
                     Vec::new()
                 };
                 let mut text = format!(
-                    "step {} of {steps} (t = {:.4} s), tip \u{394}z = {:+.4} voxel lengths",
+                    "step {} of {steps} (t = {:.4} s), last voxel \u{394}z = {:+.4} voxel lengths",
                     s.step,
                     s.t_s,
                     self.tip_dz(s)
