@@ -31,6 +31,12 @@ fn figure3_png_has_a_panel_per_scenario_and_every_algorithm_colour() {
         );
     }
     assert!(image.inked() > 20_000);
+    // The title is drawn with the embedded font: dark text pixels in the top band.
+    let dark = (0..image.width)
+        .flat_map(|x| (0..style.font_px as u32 * 2).map(move |y| (x, y)))
+        .filter(|&(x, y)| image.pixel(x, y).iter().all(|&c| c < 80))
+        .count();
+    assert!(dark > 500, "title text pixels: {dark}");
 }
 
 #[test]

@@ -112,7 +112,7 @@ pub enum ParseError {
 /// The fields of one data line, read by column name with errors that name line and column.
 struct Line<'a> {
     number: usize,
-    columns: Vec<&'static str>,
+    columns: &'a [&'static str],
     fields: Vec<&'a str>,
 }
 
@@ -168,7 +168,11 @@ impl<'a> Line<'a> {
 }
 
 /// Splits `text` into data lines after checking its header; blank lines are skipped.
-fn lines<'a>(text: &'a str, header: &'static str) -> Result<Vec<Line<'a>>, ParseError> {
+fn lines<'a>(
+    text: &'a str,
+    header: &'static str,
+    columns: &'a mut Vec<&'static str>,
+) -> Result<Vec<Line<'a>>, ParseError> {
     let mut all = text.lines().enumerate();
     let (_, first) = all.next().ok_or(ParseError::Empty { expected: header })?;
     let first = first.trim_end_matches('\r');
@@ -178,7 +182,8 @@ fn lines<'a>(text: &'a str, header: &'static str) -> Result<Vec<Line<'a>>, Parse
             expected: header,
         });
     }
-    let columns: Vec<&'static str> = header.split(',').collect();
+    *columns = header.split(',').collect();
+    let columns: &'a [&'static str] = columns;
     let mut out = Vec::new();
     for (i, raw) in all {
         let raw = raw.trim_end_matches('\r');
@@ -195,7 +200,7 @@ fn lines<'a>(text: &'a str, header: &'static str) -> Result<Vec<Line<'a>>, Parse
         }
         out.push(Line {
             number: i + 1,
-            columns: columns.clone(),
+            columns,
             fields,
         });
     }
@@ -204,7 +209,8 @@ fn lines<'a>(text: &'a str, header: &'static str) -> Result<Vec<Line<'a>>, Parse
 
 /// Parses `report/curves.csv`.
 pub fn parse_curves(text: &str) -> Result<Vec<CurveRow>, ParseError> {
-    lines(text, CURVES_HEADER)?
+    let mut columns = Vec::new();
+    lines(text, CURVES_HEADER, &mut columns)?
         .iter()
         .map(|l| {
             Ok(CurveRow {
@@ -222,7 +228,8 @@ pub fn parse_curves(text: &str) -> Result<Vec<CurveRow>, ParseError> {
 
 /// Parses `report/robustness.csv`.
 pub fn parse_robustness(text: &str) -> Result<Vec<RobustnessRow>, ParseError> {
-    lines(text, ROBUSTNESS_HEADER)?
+    let mut columns = Vec::new();
+    lines(text, ROBUSTNESS_HEADER, &mut columns)?
         .iter()
         .map(|l| {
             Ok(RobustnessRow {
@@ -241,7 +248,8 @@ pub fn parse_robustness(text: &str) -> Result<Vec<RobustnessRow>, ParseError> {
 /// Parses a run's `generations.csv` into the points of its fitness figure (the other columns
 /// are checked for their header only).
 pub fn parse_generations(text: &str) -> Result<Vec<FitnessPoint>, ParseError> {
-    lines(text, GENERATIONS_HEADER)?
+    let mut columns = Vec::new();
+    lines(text, GENERATIONS_HEADER, &mut columns)?
         .iter()
         .map(|l| {
             Ok(FitnessPoint {

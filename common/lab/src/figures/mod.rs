@@ -11,7 +11,7 @@
 //!
 //! Every function takes plain data and returns a [`Figure`], which renders to PNG bytes, SVG
 //! text, or a file (written to a temporary file, then renamed). Text uses the embedded DejaVu
-//! Sans font ([`font`]), so figures render the same on a machine with no system fonts.
+//! Sans font (from the `dejavu` crate), so figures render the same on a machine with no system fonts.
 
 pub mod actuator;
 mod canvas;
