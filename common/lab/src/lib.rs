@@ -8,8 +8,10 @@
 //! * [`input`] — loading what the user points at (morphology specs, phase files, NEAT configs).
 //! * [`files`] — atomic writes.
 //! * [`stats`] — the paper's statistics, exact to scipy (no I/O).
+//! * [`figures`] — the paper's Figures 3 and 4, run curves and pictures of the actuator.
 
 pub mod evaluator;
+pub mod figures;
 pub mod files;
 pub mod input;
 pub mod run;
