@@ -4,6 +4,8 @@ use sha2::{Digest, Sha256};
 use subtle::ConstantTimeEq;
 use tonic::{Request, Status};
 
+use super::error::ServiceError;
+
 /// Compares two byte strings in time that depends on neither their content nor their lengths:
 /// both are hashed to 32 bytes first, and the digests are compared by `subtle`'s constant-time
 /// equality.
@@ -58,9 +60,7 @@ impl tonic::service::Interceptor for TokenCheck {
                     .remote_addr()
                     .map_or_else(|| "unknown".to_string(), |a| a.to_string());
                 tracing::warn!(%peer, "refused a worker: {why}");
-                Err(Status::unauthenticated(format!(
-                    "refused: {why} (set --token or BHA_TOKEN to the server's token)"
-                )))
+                Err(ServiceError::Unauthenticated(why).into())
             }
         }
     }

@@ -32,6 +32,7 @@
 //! `local` (embedded workers), [`auth`] (the token).
 
 pub mod auth;
+mod error;
 mod evaluator;
 mod hub;
 mod local;
@@ -243,6 +244,7 @@ impl Coordinator {
                 "no local workers and no listen address: nothing could evaluate".into(),
             ));
         }
+        config.scheduler.validate().map_err(CoordinatorError::Config)?;
         if config.scheduler.lease_timeout < Duration::from_millis(30) {
             return Err(CoordinatorError::Config(format!(
                 "the lease timeout {:?} is below 30 ms",

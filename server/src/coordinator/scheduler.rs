@@ -35,6 +35,22 @@ pub struct SchedulerSettings {
     pub max_attempts: u32,
 }
 
+impl SchedulerSettings {
+    /// Checks every setting; the error names the setting and the problem.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.max_attempts == 0 {
+            return Err("scheduler.max_attempts: 0; a task needs at least 1 attempt".into());
+        }
+        if self.max_task_time < self.lease_timeout {
+            return Err(format!(
+                "scheduler.max_task_time: {:?} is shorter than scheduler.lease_timeout {:?}",
+                self.max_task_time, self.lease_timeout
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for SchedulerSettings {
     /// 10 s leases, 10 min per task at most, 3 attempts.
     fn default() -> Self {
@@ -161,9 +177,9 @@ pub struct BatchProgress {
 }
 
 impl<P: Clone, R> Scheduler<P, R> {
-    /// An empty scheduler. `max_attempts` below 1 is taken as 1.
-    pub fn new(mut settings: SchedulerSettings) -> Self {
-        settings.max_attempts = settings.max_attempts.max(1);
+    /// An empty scheduler. The settings should pass [`SchedulerSettings::validate`] (the
+    /// coordinator checks them); with `max_attempts` 0 a task fails on its first lost lease.
+    pub fn new(settings: SchedulerSettings) -> Self {
         Scheduler {
             settings,
             next_task: 1,

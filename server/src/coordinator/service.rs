@@ -17,6 +17,7 @@ use tokio::sync::mpsc;
 use tokio_stream::wrappers::ReceiverStream;
 use tonic::{Request, Response, Status, Streaming};
 
+use super::error::ServiceError;
 use super::hub::Payload;
 use super::hub::{Hub, RemoteWorker};
 use super::scheduler::{Completion, Lease, WorkerId};
@@ -53,23 +54,44 @@ impl pb::coordinator_server::Coordinator for CoordinatorService {
         &self,
         request: Request<Streaming<pb::WorkerMessage>>,
     ) -> Result<Response<Self::WorkStream>, Status> {
+        self.open_stream(request).await.map_err(Status::from)
+    }
+
+    async fn get_context(
+        &self,
+        request: Request<pb::ContextRequest>,
+    ) -> Result<Response<pb::EvalContext>, Status> {
+        let id = request.into_inner().context_id;
+        let found = self.hub.lock().context(&id);
+        match found {
+            Some(ctx) => Ok(Response::new((*ctx).clone())),
+            None => Err(ServiceError::UnknownContext(id).into()),
+        }
+    }
+}
+
+impl CoordinatorService {
+    /// Admits a worker's stream: a hello of this protocol with a sane capacity, within the
+    /// hello timeout.
+    async fn open_stream(
+        &self,
+        request: Request<Streaming<pb::WorkerMessage>>,
+    ) -> Result<Response<ReceiverStream<Result<pb::ServerMessage, Status>>>, ServiceError> {
         let peer = request.remote_addr();
         let mut inbound = request.into_inner();
         if self.hub.is_stopping() {
-            return Err(Status::unavailable("the server is shutting down"));
+            return Err(ServiceError::ShuttingDown);
         }
         let first = tokio::time::timeout(self.limits.hello_timeout, inbound.message())
             .await
-            .map_err(|_| Status::deadline_exceeded("no hello in time"))??;
+            .map_err(|_| ServiceError::HelloTimeout)??;
         let hello = match first {
             Some(pb::WorkerMessage {
                 kind: Some(pb::worker_message::Kind::Hello(h)),
             }) => h,
             _ => {
                 tracing::warn!(?peer, "refused a stream that did not start with a hello");
-                return Err(Status::invalid_argument(
-                    "the first message of a stream must be a hello",
-                ));
+                return Err(ServiceError::NoHello);
             }
         };
         if hello.protocol != pb::PROTOCOL {
@@ -78,19 +100,18 @@ impl pb::coordinator_server::Coordinator for CoordinatorService {
                 protocol = hello.protocol,
                 "refused a worker of another protocol"
             );
-            return Err(Status::failed_precondition(format!(
-                "this server speaks protocol {}, the worker {}",
-                pb::PROTOCOL,
-                hello.protocol
-            )));
+            return Err(ServiceError::Protocol {
+                server: pb::PROTOCOL,
+                worker: hello.protocol,
+            });
         }
         let capacity = hello.capacity as usize;
         if capacity == 0 || capacity > self.limits.max_capacity {
             tracing::warn!(?peer, capacity, "refused a worker with an invalid capacity");
-            return Err(Status::invalid_argument(format!(
-                "hello.capacity: {capacity} is not in 1..={}",
-                self.limits.max_capacity
-            )));
+            return Err(ServiceError::Capacity {
+                capacity,
+                max: self.limits.max_capacity,
+            });
         }
         let name: String = hello.worker_name.chars().take(128).collect();
         let worker = self.hub.with(|st| {
@@ -128,18 +149,6 @@ impl pb::coordinator_server::Coordinator for CoordinatorService {
         };
         tokio::spawn(conn.serve(inbound, tx));
         Ok(Response::new(ReceiverStream::new(rx)))
-    }
-
-    async fn get_context(
-        &self,
-        request: Request<pb::ContextRequest>,
-    ) -> Result<Response<pb::EvalContext>, Status> {
-        let id = request.into_inner().context_id;
-        let found = self.hub.lock().context(&id);
-        match found {
-            Some(ctx) => Ok(Response::new((*ctx).clone())),
-            None => Err(Status::not_found(format!("no context {id}"))),
-        }
     }
 }
 
@@ -185,7 +194,7 @@ impl Connection {
             });
             if !leases.is_empty() {
                 if let Err(why) = self.send_tasks(&tx, leases).await {
-                    break why;
+                    break why.to_string();
                 }
                 continue;
             }
@@ -195,7 +204,7 @@ impl Connection {
                 msg = inbound.message() => match msg {
                     Ok(Some(msg)) => self.handle(msg),
                     Ok(None) => break "the worker closed the stream".to_string(),
-                    Err(status) => break format!("stream error: {status}"),
+                    Err(status) => break ServiceError::Stream(status).to_string(),
                 },
             }
         };
@@ -221,7 +230,7 @@ impl Connection {
         &self,
         tx: &Outbound,
         leases: Vec<Lease<Arc<Payload>>>,
-    ) -> Result<(), String> {
+    ) -> Result<(), ServiceError> {
         let now_instant = Instant::now();
         let now_unix = SystemTime::now()
             .duration_since(UNIX_EPOCH)
@@ -296,6 +305,7 @@ impl Connection {
                         c => problems.push(format!("task {task}: result dropped ({c:?})")),
                     },
                     Err(why) => {
+                        let why = why.to_string();
                         problems.push(format!("task {task}: {why}"));
                         st.sched.report_error(worker, task, &why);
                     }
@@ -309,37 +319,33 @@ impl Connection {
 }
 
 /// Decodes and validates one result against its task.
-fn check_result(payload: &Payload, result: pb::TaskResult) -> Result<TaskOutcome, String> {
+fn check_result(payload: &Payload, result: pb::TaskResult) -> Result<TaskOutcome, ServiceError> {
     let outcome = match result.outcome {
         Some(pb::task_result::Outcome::Evaluated(e)) => {
-            wire::outcome_from_wire(e, result.timings, payload.morphologies)
-                .map_err(|e| format!("invalid result: {e}"))?
+            wire::outcome_from_wire(e, result.timings, payload.morphologies)?
         }
         Some(pb::task_result::Outcome::Error(why)) => {
-            return Err(format!(
-                "could not evaluate: {}",
-                why.chars().take(500).collect::<String>()
+            return Err(ServiceError::CouldNotEvaluate(
+                why.chars().take(500).collect::<String>(),
             ))
         }
-        None => return Err("invalid result: no outcome".to_string()),
+        None => return Err(ServiceError::NoOutcome),
     };
     // A probe's fitness is known in advance: check it exactly.
     if let (EvalContext::Probe, Evaluation::Fitness(f)) = (&*payload.context, &outcome.evaluation) {
         let expected = probe_fitness(&payload.genome);
         if f.to_bits() != expected.to_bits() {
-            return Err(format!(
-                "invalid result: probe fitness {f}, expected {expected}"
-            ));
+            return Err(ServiceError::ProbeMismatch { got: *f, expected });
         }
     }
     Ok(outcome)
 }
 
-async fn send(tx: &Outbound, tasks: Vec<pb::Task>) -> Result<(), String> {
+async fn send(tx: &Outbound, tasks: Vec<pb::Task>) -> Result<(), ServiceError> {
     let msg = pb::ServerMessage {
         kind: Some(pb::server_message::Kind::Tasks(pb::TaskBatch { tasks })),
     };
     tx.send(Ok(msg))
         .await
-        .map_err(|_| "the response stream closed".to_string())
+        .map_err(|_| ServiceError::StreamClosed)
 }
