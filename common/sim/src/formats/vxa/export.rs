@@ -1,14 +1,37 @@
-//! Writing a world as a .vxa text that VoxCAD opens and [`super::import_vxa`] reads back exactly.
+//! Writing a world as a .vxa text that the paper's engine runs, VoxCAD opens and
+//! [`super::import_vxa`] reads back exactly.
+//!
+//! The paper's engine (VoxCAD-era Voxelyze, `voxelyze -f FILE.vxa`) reads some sections without
+//! checking that they are there, and crashes on a file that leaves them out (issue 18). So the
+//! document has every element of the authors' `base_controller.vxa`, in its order.
 
 use std::fmt::Write;
 
 use quick_xml::escape::escape;
 
-use super::{VxaError, VxaSettings};
-use crate::morphology::Morphology;
+use super::{VxaError, VxaSettings, PALETTE_GAP_NAME};
+use crate::morphology::{Material, Morphology};
+
+/// `Simulator/GA/FitnessFileName`: the result file the paper's engine writes, in the directory
+/// it runs in (its `-of FILE` option overrides it). It holds the trace of the last voxel, from
+/// which the paper's fitness is `TraceZ[last] - TraceZ[0]`.
+pub const ENGINE_FITNESS_FILE: &str = "fitness.xml";
 
 /// The largest material id ASCII_READABLE data can hold as a digit.
 const MAX_WRITABLE_ID: u8 = 9;
+
+/// The display colour (red, green, blue) of a palette placeholder: grey.
+const GAP_COLOUR: [f64; 3] = [0.5, 0.5, 0.5];
+
+/// The palette entry written for an id the morphology does not define (see
+/// [`PALETTE_GAP_NAME`]): the paper's passive material under the placeholder name. No voxel
+/// uses it.
+fn gap_material() -> Material {
+    Material {
+        name: PALETTE_GAP_NAME.to_owned(),
+        ..Material::paper_passive()
+    }
+}
 
 /// Display colours (red, green, blue) by material id, so materials look distinct in VoxCAD:
 /// passive cyan and contractile red, as in base_controller.vxa.
@@ -57,6 +80,11 @@ fn flag(on: bool) -> &'static str {
     }
 }
 
+/// Writes the document in the element order of the authors' `base_controller.vxa`, with every
+/// element that file has, so that the paper's engine (which reads some sections without checking
+/// that they are there) and VoxCAD find all of them. Elements of features the model does not
+/// have are written with the value that turns the feature off, and the parameters of those
+/// features with the template's values (the engine reads them only when the feature is on).
 fn write_document(
     out: &mut String,
     m: &Morphology,
@@ -65,6 +93,13 @@ fn write_document(
 ) -> std::fmt::Result {
     writeln!(out, "<?xml version=\"1.0\" encoding=\"ISO-8859-1\"?>")?;
     writeln!(out, "<VXA Version=\"1.0\">")?;
+    write_simulator(out, s)?;
+    write_environment(out, m, s)?;
+    write_vxc(out, m, phase_offsets)?;
+    writeln!(out, "</VXA>")
+}
+
+fn write_simulator(out: &mut String, s: &VxaSettings) -> std::fmt::Result {
     writeln!(
         out,
         "  <Simulator>
@@ -83,10 +118,21 @@ fn write_document(
       <CollisionHorizon>{horizon}</CollisionHorizon>
     </Collisions>
     <Features>
+      <MaxVelLimitEnabled>0</MaxVelLimitEnabled>
+      <BlendingEnabled>0</BlendingEnabled>
       <FluidDampEnabled>0</FluidDampEnabled>
+      <VolumeEffectsEnabled>0</VolumeEffectsEnabled>
       <PoissonKickBackEnabled>0</PoissonKickBackEnabled>
       <EnforceLatticeEnabled>0</EnforceLatticeEnabled>
     </Features>
+    <SurfMesh>
+      <CMesh>
+        <DrawSmooth>1</DrawSmooth>
+        <Vertices/>
+        <Facets/>
+        <Lines/>
+      </CMesh>
+    </SurfMesh>
     <StopCondition>
       <StopConditionType>2</StopConditionType>
       <StopConditionValue>{stop}</StopConditionValue>
@@ -96,7 +142,21 @@ fn write_document(
     <EquilibriumMode>
       <EquilibriumModeEnabled>0</EquilibriumModeEnabled>
     </EquilibriumMode>
+    <GA>
+      <WriteFitnessFile>1</WriteFitnessFile>
+      <FitnessFileName>{fitness_file}</FitnessFileName>
+    </GA>
     <MinTempFact>{min_temp_fact}</MinTempFact>
+    <MaxTempFactChange>1e-05</MaxTempFactChange>
+    <DampEvolvedStiffness>1</DampEvolvedStiffness>
+    <MaxStiffnessChange>10000</MaxStiffnessChange>
+    <MinElasticMod>5000000.0</MinElasticMod>
+    <MaxElasticMod>500000000.0</MaxElasticMod>
+    <ErrorThreshold>0</ErrorThreshold>
+    <ThresholdTime>0</ThresholdTime>
+    <MaxKP>0</MaxKP>
+    <MaxKI>0</MaxKI>
+    <MaxANTIWINDUP>0</MaxANTIWINDUP>
   </Simulator>",
         dt_frac = num(s.dt_frac),
         bond = num(s.bond_damping_z),
@@ -107,8 +167,12 @@ fn write_document(
         stop = num(s.stop_time_s),
         init_cm = num(s.init_cm_time_s),
         actuation_start = num(s.actuation_start_s),
+        fitness_file = ENGINE_FITNESS_FILE,
         min_temp_fact = num(s.min_temp_fact),
-    )?;
+    )
+}
+
+fn write_environment(out: &mut String, m: &Morphology, s: &VxaSettings) -> std::fmt::Result {
     writeln!(
         out,
         "  <Environment>\n    <Boundary_Conditions>\n      <NumBCs>{}</NumBCs>",
@@ -158,6 +222,7 @@ fn write_document(
       <GravEnabled>{grav}</GravEnabled>
       <GravAcc>{grav_acc}</GravAcc>
       <FloorEnabled>0</FloorEnabled>
+      <FloorSlope>0.0</FloorSlope>
     </Gravity>
     <Thermal>
       <TempEnabled>1</TempEnabled>
@@ -166,7 +231,42 @@ fn write_document(
       <VaryTempEnabled>1</VaryTempEnabled>
       <TempPeriod>{temp_period}</TempPeriod>
     </Thermal>
+    <LightSource>
+      <X>0</X>
+      <Y>0</Y>
+      <Z>0</Z>
+    </LightSource>
+    <RegenerationModel>
+      <TiltVectorsUpdatesPerTempCycle>0</TiltVectorsUpdatesPerTempCycle>
+      <RegenerationModelUpdatesPerTempCycle>0</RegenerationModelUpdatesPerTempCycle>
+      <NumHiddenRegenerationNeurons>0</NumHiddenRegenerationNeurons>
+      <RegenerationModelInputBias>1</RegenerationModelInputBias>
+    </RegenerationModel>
+    <ForwardModel>
+      <ForwardModelUpdatesPerTempCycle>0</ForwardModelUpdatesPerTempCycle>
+    </ForwardModel>
+    <Controller>
+      <ControllerUpdatesPerTempCycle>0</ControllerUpdatesPerTempCycle>
+    </Controller>
+    <Signaling>
+      <SignalingUpdatesPerTempCycle>0</SignalingUpdatesPerTempCycle>
+      <DepolarizationsPerTempCycle>5</DepolarizationsPerTempCycle>
+      <RepolarizationsPerTempCycle>1</RepolarizationsPerTempCycle>
+    </Signaling>
+    <GrowthAmplitude>0</GrowthAmplitude>
+    <GrowthSpeedLimit>0</GrowthSpeedLimit>
+    <GreedyGrowth>0</GreedyGrowth>
+    <GreedyThreshold>0</GreedyThreshold>
     <TimeBetweenTraces>{traces}</TimeBetweenTraces>
+    <SavePassiveData>0</SavePassiveData>
+    <StickyFloor>0</StickyFloor>
+    <BlockPushing>0</BlockPushing>
+    <BlockMaterial>8</BlockMaterial>
+    <ContractOnly>0</ContractOnly>
+    <ExpandOnly>0</ExpandOnly>
+    <FallingProhibited>0</FallingProhibited>
+    <FluidEnvironment>0</FluidEnvironment>
+    <AggregateDragCoefficient>750</AggregateDragCoefficient>
   </Environment>",
         grav = flag(s.gravity),
         grav_acc = num(s.grav_acc_m_s2),
@@ -174,7 +274,10 @@ fn write_document(
         temp_base = num(s.temp_base),
         temp_period = num(s.temp_period_s),
         traces = num(s.time_between_traces_s),
-    )?;
+    )
+}
+
+fn write_vxc(out: &mut String, m: &Morphology, phase_offsets: Option<&[f64]>) -> std::fmt::Result {
     writeln!(
         out,
         "  <VXC Version=\"0.93\">
@@ -197,8 +300,17 @@ fn write_document(
     <Palette>",
         dim = num(m.voxel_size_m),
     )?;
-    for (&id, material) in &m.palette {
-        let [r, g, b] = colour(id, material.cte_per_k);
+    // The engine and VoxCAD take the n-th <Material> as material n (the ID attribute is not
+    // read), so every id from 1 to the largest is written, a gap as a placeholder.
+    let gap = gap_material();
+    let largest = m.palette.keys().next_back().copied().unwrap_or(0);
+    for id in 1..=largest {
+        let material = m.palette.get(&id).unwrap_or(&gap);
+        let [r, g, b] = if m.palette.contains_key(&id) {
+            colour(id, material.cte_per_k)
+        } else {
+            GAP_COLOUR
+        };
         writeln!(
             out,
             "      <Material ID=\"{id}\">
@@ -242,6 +354,9 @@ fn write_document(
       <X_Voxels>{nx}</X_Voxels>
       <Y_Voxels>{ny}</Y_Voxels>
       <Z_Voxels>{nz}</Z_Voxels>
+      <numRegenerationModelSynapses>0</numRegenerationModelSynapses>
+      <numForwardModelSynapses>0</numForwardModelSynapses>
+      <numControllerSynapses>0</numControllerSynapses>
       <Data>"
     )?;
     let layer_len = nx * ny;
@@ -262,5 +377,5 @@ fn write_document(
         }
         writeln!(out, "      </PhaseOffset>")?;
     }
-    writeln!(out, "    </Structure>\n  </VXC>\n</VXA>")
+    writeln!(out, "    </Structure>\n  </VXC>")
 }

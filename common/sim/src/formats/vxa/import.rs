@@ -52,12 +52,13 @@ pub fn import_vxa(text: &str, name: &str) -> Result<VxaWorld, VxaError> {
         path: "VXA/VXC/Structure".into(),
     })?;
     let (dims, cells, phase_offsets) = read_structure(structure, &template)?;
+    let palette = super::without_unused_gaps(&template.palette, &cells);
     let morphology = Morphology {
         name: name.to_owned(),
         dims,
         voxel_size_m: template.voxel_size_m,
         cells,
-        palette: template.palette,
+        palette,
         boundary: template.boundary,
     };
     morphology.validate()?;
@@ -452,8 +453,9 @@ fn read_structure(structure: &Element, template: &VxaTemplate) -> Result<Structu
     let known = || {
         template
             .palette
-            .keys()
-            .map(u8::to_string)
+            .iter()
+            .filter(|(_, material)| material.name != super::PALETTE_GAP_NAME)
+            .map(|(id, _)| id.to_string())
             .collect::<Vec<_>>()
             .join(", ")
     };

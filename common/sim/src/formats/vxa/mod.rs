@@ -10,7 +10,9 @@
 //! * [`import_vxa`] reads a complete world (morphology, phase offsets, settings).
 //! * [`import_template`] reads only the settings, palette, boundary conditions and voxel size of a
 //!   file such as the paper's `base_controller.vxa`, which has no structure (`X_Voxels` 0).
-//! * [`export_vxa`] writes a world that VoxCAD opens and that [`import_vxa`] reads back exactly.
+//! * [`export_vxa`] writes a world that the paper's engine runs (`voxelyze -f FILE.vxa`, with the
+//!   elements of the authors' template, features the model lacks written as off), that VoxCAD
+//!   opens, and that [`import_vxa`] reads back exactly.
 //!
 //! The importer is strict: every element must be known. A setting the engine does not model must
 //! be off, settings must not contradict each other, and values must be finite and in range; the
@@ -29,8 +31,14 @@ use thiserror::Error;
 use crate::morphology::{BoundaryRegion, Material, Morphology};
 use crate::validate::MorphologyError;
 
-pub use export::export_vxa;
+pub use export::{export_vxa, ENGINE_FITNESS_FILE};
 pub use import::{import_template, import_vxa};
+
+/// The `Name` of the palette entries the export writes for material ids the morphology does not
+/// define. The paper's engine and VoxCAD take the n-th `<Material>` as material n (they do not
+/// read the `ID` attribute), so a palette must list ids 1, 2, 3, … without gaps; the importer
+/// drops an entry of this name that no voxel uses, so the morphology reads back unchanged.
+pub const PALETTE_GAP_NAME: &str = "Unused_Id";
 
 /// The simulator and environment settings of a .vxa world that the engine models, with the file's
 /// names and units. Settings the engine does not model are not kept: the importer requires them
@@ -135,17 +143,27 @@ impl VxaTemplate {
         dims: [usize; 3],
         cells: Vec<u8>,
     ) -> Result<Morphology, MorphologyError> {
+        let palette = without_unused_gaps(&self.palette, &cells);
         let morphology = Morphology {
             name: name.to_owned(),
             dims,
             voxel_size_m: self.voxel_size_m,
             cells,
-            palette: self.palette.clone(),
+            palette,
             boundary: self.boundary.clone(),
         };
         morphology.validate()?;
         Ok(morphology)
     }
+}
+
+/// `palette` without the placeholders ([`PALETTE_GAP_NAME`]) that no cell uses.
+fn without_unused_gaps(palette: &BTreeMap<u8, Material>, cells: &[u8]) -> BTreeMap<u8, Material> {
+    palette
+        .iter()
+        .filter(|(id, material)| material.name != PALETTE_GAP_NAME || cells.contains(id))
+        .map(|(&id, material)| (id, material.clone()))
+        .collect()
 }
 
 /// Why a .vxa text cannot be imported or exported. `line` is 1-based; `path` is the element path

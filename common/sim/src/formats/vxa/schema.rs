@@ -53,6 +53,14 @@ pub(super) const SIMULATOR: &[(&str, Kind)] = &[
     ("Collisions/SelfColEnabled", Number),
     ("Collisions/ColSystem", OptionalNumber),
     ("Collisions/CollisionHorizon", Number),
+    (
+        "Features/MaxVelLimitEnabled",
+        off("a voxel speed limit is not modelled; it must be 0"),
+    ),
+    (
+        "Features/BlendingEnabled",
+        off("material blending is not modelled; it must be 0"),
+    ),
     ("Features/FluidDampEnabled", off(NOT_MODELLED)),
     ("Features/PoissonKickBackEnabled", off(NOT_MODELLED)),
     ("Features/EnforceLatticeEnabled", off(NOT_MODELLED)),

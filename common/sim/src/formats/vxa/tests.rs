@@ -301,21 +301,96 @@ fn unknown_settings_are_named_with_their_line() {
 #[test]
 fn unmodelled_features_must_be_off() {
     let cases = [
-        ("<MatModel>0</MatModel>", "<MatModel>1</MatModel>", "MatModel"),
-        ("<FluidDampEnabled>0</FluidDampEnabled>", "<FluidDampEnabled>1</FluidDampEnabled>", "FluidDampEnabled"),
-        ("<FloorEnabled>0</FloorEnabled>", "<FloorEnabled>1</FloorEnabled>", "FloorEnabled"),
-        ("<Integrator>0</Integrator>", "<Integrator>1</Integrator>", "Integrator"),
-        ("<ColSystem>3</ColSystem>", "<ColSystem>1</ColSystem>", "ColSystem"),
-        ("<DisplaceX>0</DisplaceX>", "<DisplaceX>0.1</DisplaceX>", "DisplaceX"),
-        ("<TempEnabled>1</TempEnabled>", "<TempEnabled>0</TempEnabled>", "TempEnabled"),
-        ("<Vox_Name>BOX</Vox_Name>", "<Vox_Name>SPHERE</Vox_Name>", "Vox_Name"),
-        ("<X_Dim_Adj>1</X_Dim_Adj>", "<X_Dim_Adj>0.8</X_Dim_Adj>", "X_Dim_Adj"),
         (
-            "<EnforceLatticeEnabled>0</EnforceLatticeEnabled>",
-            "<EnforceLatticeEnabled>0</EnforceLatticeEnabled><VolumeEffectsEnabled>1</VolumeEffectsEnabled>",
+            "<MatModel>0</MatModel>",
+            "<MatModel>1</MatModel>",
+            "MatModel",
+        ),
+        (
+            "<FluidDampEnabled>0</FluidDampEnabled>",
+            "<FluidDampEnabled>1</FluidDampEnabled>",
+            "FluidDampEnabled",
+        ),
+        (
+            "<FloorEnabled>0</FloorEnabled>",
+            "<FloorEnabled>1</FloorEnabled>",
+            "FloorEnabled",
+        ),
+        (
+            "<Integrator>0</Integrator>",
+            "<Integrator>1</Integrator>",
+            "Integrator",
+        ),
+        (
+            "<ColSystem>3</ColSystem>",
+            "<ColSystem>1</ColSystem>",
+            "ColSystem",
+        ),
+        (
+            "<DisplaceX>0</DisplaceX>",
+            "<DisplaceX>0.1</DisplaceX>",
+            "DisplaceX",
+        ),
+        (
+            "<TempEnabled>1</TempEnabled>",
+            "<TempEnabled>0</TempEnabled>",
+            "TempEnabled",
+        ),
+        (
+            "<Vox_Name>BOX</Vox_Name>",
+            "<Vox_Name>SPHERE</Vox_Name>",
+            "Vox_Name",
+        ),
+        (
+            "<X_Dim_Adj>1</X_Dim_Adj>",
+            "<X_Dim_Adj>0.8</X_Dim_Adj>",
+            "X_Dim_Adj",
+        ),
+        (
+            "<VolumeEffectsEnabled>0</VolumeEffectsEnabled>",
+            "<VolumeEffectsEnabled>1</VolumeEffectsEnabled>",
             "VolumeEffectsEnabled",
         ),
-        ("Compression=\"ASCII_READABLE\"", "Compression=\"ZLIB\"", "Compression"),
+        (
+            "<MaxVelLimitEnabled>0</MaxVelLimitEnabled>",
+            "<MaxVelLimitEnabled>1</MaxVelLimitEnabled>",
+            "MaxVelLimitEnabled",
+        ),
+        (
+            "<BlendingEnabled>0</BlendingEnabled>",
+            "<BlendingEnabled>1</BlendingEnabled>",
+            "BlendingEnabled",
+        ),
+        (
+            "<ControllerUpdatesPerTempCycle>0</ControllerUpdatesPerTempCycle>",
+            "<ControllerUpdatesPerTempCycle>4</ControllerUpdatesPerTempCycle>",
+            "ControllerUpdatesPerTempCycle",
+        ),
+        (
+            "<SignalingUpdatesPerTempCycle>0</SignalingUpdatesPerTempCycle>",
+            "<SignalingUpdatesPerTempCycle>1</SignalingUpdatesPerTempCycle>",
+            "SignalingUpdatesPerTempCycle",
+        ),
+        (
+            "<numControllerSynapses>0</numControllerSynapses>",
+            "<numControllerSynapses>2</numControllerSynapses>",
+            "numControllerSynapses",
+        ),
+        (
+            "<GrowthAmplitude>0</GrowthAmplitude>",
+            "<GrowthAmplitude>0.5</GrowthAmplitude>",
+            "GrowthAmplitude",
+        ),
+        (
+            "<FluidEnvironment>0</FluidEnvironment>",
+            "<FluidEnvironment>1</FluidEnvironment>",
+            "FluidEnvironment",
+        ),
+        (
+            "Compression=\"ASCII_READABLE\"",
+            "Compression=\"ZLIB\"",
+            "Compression",
+        ),
     ];
     for (from, to, name) in cases {
         let err = import_err(&bender_with(from, to));
@@ -494,5 +569,240 @@ proptest! {
         prop_assert_eq!(&world.settings, &settings);
         let bits = |v: &Option<Vec<f64>>| v.as_ref().map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
         prop_assert_eq!(bits(&world.phase_offsets), bits(&phases));
+    }
+}
+
+#[test]
+fn palette_gaps_are_written_as_placeholders_and_dropped_on_import() {
+    // The paper's palette is {1, 3}; the engine reads the n-th <Material> as material n.
+    let text = bender_vxa();
+    let names: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("<Name>")?.strip_suffix("</Name>"))
+        .collect();
+    assert_eq!(names, ["Passive_Soft", PALETTE_GAP_NAME, "Active_+"]);
+    assert_eq!(text.matches("<Material ID=\"2\">").count(), 1);
+    let world = import_vxa(&text, "b").unwrap();
+    assert_eq!(
+        world.morphology.palette.keys().copied().collect::<Vec<_>>(),
+        [1, 3]
+    );
+    // A placeholder that a voxel uses is a material of the world like any other.
+    let used = bender_with("<Layer><![CDATA[1111", "<Layer><![CDATA[1211");
+    assert!(import_vxa(&used, "b")
+        .unwrap()
+        .morphology
+        .palette
+        .contains_key(&2));
+}
+
+/// Issue 18: an exported world has every element of the authors' `base_controller.vxa` (the
+/// file the paper's engine runs), with a value compatible with the template's, and reads back
+/// exactly. The engine reads some sections without checking that they exist and crashed on a
+/// file without them.
+mod issue_18_engine_template {
+    use super::*;
+    use crate::formats::paper_json;
+    use crate::settings::SimSettings;
+    use tree::Element;
+
+    /// Elements the export writes beyond the template: switches the engine (and VoxCAD's save)
+    /// know, written off.
+    const EXTRAS: &[&str] = &[
+        "VXA/Simulator/Features/MaxVelLimitEnabled",
+        "VXA/Simulator/Features/BlendingEnabled",
+        "VXA/Simulator/Features/VolumeEffectsEnabled",
+    ];
+
+    fn catheter(n: usize) -> Morphology {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("../../../shared/morphologies/catheter_{n}.json"));
+        let text =
+            std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        paper_json::parse(&text).unwrap()
+    }
+
+    /// The template's tree. Its `<PhaseOffset>` CDATA is never closed, so reading stops there.
+    fn template_tree() -> Element {
+        let text = base_controller();
+        assert!(text.contains("<PhaseOffset>"));
+        tree::parse(&text, Some(&["VXA", "VXC", "Structure", "PhaseOffset"])).unwrap()
+    }
+
+    fn is_number(text: &str) -> bool {
+        text.trim().parse::<f64>().is_ok()
+    }
+
+    /// Checks that `ours` (at `path`) has every attribute and child of `template` with a
+    /// compatible value: the same number (or text), except the values that describe the world
+    /// (its dimensions, layers, number of regions: the morphology's) and the result file's name.
+    fn check(template: &Element, ours: &Element, path: &str, m: &Morphology) {
+        for (key, value) in &template.attrs {
+            assert_eq!(ours.attr(key), Some(value.as_str()), "{path}/@{key}");
+        }
+        if template.children.is_empty() {
+            check_leaf(&template.text, &ours.text, path, m);
+            return;
+        }
+        let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
+        for child in &template.children {
+            let name = child.name.as_str();
+            let index = seen.entry(name).or_default();
+            *index += 1;
+            let child_path = format!("{path}/{name}");
+            let mine = match name {
+                // A palette lists the world's own materials, matched by ID; an id the world
+                // lacks is absent or a placeholder that no voxel uses.
+                "Material" => {
+                    let id = child.attr("ID").unwrap();
+                    let mine = ours.children_named(name).find(|c| c.attr("ID") == Some(id));
+                    let placeholder = mine.is_some_and(|e| {
+                        e.children_named("Name").next().map(|n| n.text.as_str())
+                            == Some(PALETTE_GAP_NAME)
+                    });
+                    match mine {
+                        Some(mine) if !placeholder => mine,
+                        _ => {
+                            let id: u8 = id.parse().unwrap();
+                            assert!(!m.palette.contains_key(&id), "{child_path}[ID={id}]");
+                            continue;
+                        }
+                    }
+                }
+                // The layers are the world's (checked against the morphology below).
+                "Layer" => continue,
+                _ => match ours.children_named(name).nth(*index - 1) {
+                    Some(mine) => mine,
+                    // The template's second region fixes nothing and applies no load.
+                    None if name == "FRegion" => {
+                        for leaf in &child.children {
+                            if leaf.name.starts_with("Force")
+                                || leaf.name.starts_with("Torque")
+                                || leaf.name == "DofFixed"
+                            {
+                                assert_eq!(leaf.text.parse::<f64>().unwrap(), 0.0, "{child_path}");
+                            }
+                        }
+                        continue;
+                    }
+                    None => panic!("{child_path} (occurrence {index}) is missing"),
+                },
+            };
+            check(child, mine, &child_path, m);
+        }
+    }
+
+    fn check_leaf(template: &str, ours: &str, path: &str, m: &Morphology) {
+        let structure = "VXA/VXC/Structure/";
+        match path {
+            "VXA/Simulator/GA/FitnessFileName" => assert_eq!(ours, ENGINE_FITNESS_FILE),
+            "VXA/Environment/Boundary_Conditions/NumBCs" => {
+                assert_eq!(ours.parse::<usize>().unwrap(), m.boundary.len(), "{path}");
+            }
+            _ if path.starts_with(structure) && path.ends_with("_Voxels") => {
+                let axis = ["X", "Y", "Z"]
+                    .iter()
+                    .position(|a| path[structure.len()..].starts_with(a))
+                    .unwrap();
+                assert_eq!(ours.parse::<usize>().unwrap(), m.dims[axis], "{path}");
+            }
+            _ if is_number(template) => assert_eq!(
+                ours.trim().parse::<f64>().ok(),
+                template.trim().parse::<f64>().ok(),
+                "{path}: ours {ours:?}, template {template:?}"
+            ),
+            _ => assert_eq!(ours, template, "{path}"),
+        }
+    }
+
+    /// Every element path of ours must be the template's or one of [`EXTRAS`].
+    fn paths(e: &Element, path: &str, out: &mut Vec<String>) {
+        out.push(path.to_owned());
+        for child in &e.children {
+            paths(child, &format!("{path}/{}", child.name), out);
+        }
+    }
+
+    #[test]
+    fn export_has_every_template_element_and_reads_back_exactly() {
+        let template = template_tree();
+        let mut template_paths = Vec::new();
+        paths(&template, "VXA", &mut template_paths);
+        let settings = VxaSettings::from_sim(&SimSettings::paper());
+        for n in 1..=3 {
+            let m = catheter(n);
+            let phases: Vec<f64> = (0..m.cell_count())
+                .map(|i| (i as f64 * 0.37 + n as f64).sin() * 2.0 * std::f64::consts::PI)
+                .collect();
+            let text = export_vxa(&m, Some(&phases), &settings).unwrap();
+            let ours = tree::parse(&text, None).unwrap();
+            check(&template, &ours, "VXA", &m);
+
+            let mut our_paths = Vec::new();
+            paths(&ours, "VXA", &mut our_paths);
+            for path in &our_paths {
+                assert!(
+                    template_paths.contains(path)
+                        || EXTRAS.contains(&path.as_str())
+                        || path.starts_with("VXA/VXC/Structure/PhaseOffset"),
+                    "catheter_{n}: {path} is not in the template"
+                );
+            }
+
+            // The engine takes the k-th <Material> as material k: the ids must run 1, 2, 3, ….
+            let vxc = ours.children_named("VXC").next().unwrap();
+            let ids: Vec<String> = vxc
+                .children_named("Palette")
+                .next()
+                .unwrap()
+                .children_named("Material")
+                .map(|e| e.attr("ID").unwrap().to_owned())
+                .collect();
+            let largest = *m.palette.keys().next_back().unwrap();
+            let expected: Vec<String> = (1..=largest).map(|id| id.to_string()).collect();
+            assert_eq!(ids, expected, "catheter_{n}: palette ids in document order");
+
+            // The layers: one per z, as the engine reads them.
+            let structure = vxc.children_named("Structure").next().unwrap();
+            let [nx, ny, nz] = m.dims;
+            for section in ["Data", "PhaseOffset"] {
+                let layers: Vec<&Element> = structure
+                    .children_named(section)
+                    .next()
+                    .unwrap()
+                    .children_named("Layer")
+                    .collect();
+                assert_eq!(layers.len(), nz, "catheter_{n} {section}");
+                for layer in layers {
+                    let count = match section {
+                        "Data" => layer.text.chars().count(),
+                        _ => layer.text.split(',').count(),
+                    };
+                    assert_eq!(count, nx * ny, "catheter_{n} {section}");
+                }
+            }
+
+            let world = import_vxa(&text, &m.name).unwrap();
+            assert_eq!(world.morphology, m, "catheter_{n}");
+            assert_eq!(world.settings, settings, "catheter_{n}");
+            let back = world.phase_offsets.unwrap();
+            assert_eq!(back.len(), phases.len());
+            assert!(
+                back.iter()
+                    .zip(&phases)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "catheter_{n}: phase offsets changed"
+            );
+        }
+    }
+
+    #[test]
+    fn the_template_itself_still_reads_as_the_paper_settings() {
+        // The elements the export now writes are the template's: the importer accepts them.
+        let template = import_template(&base_controller()).unwrap();
+        assert_eq!(
+            template.settings,
+            VxaSettings::from_sim(&SimSettings::paper())
+        );
     }
 }
