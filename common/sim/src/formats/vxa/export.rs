@@ -47,8 +47,15 @@ fn colour(id: u8, cte: f64) -> [f64; 3] {
 /// Writes `morphology` (validated first), its optional phase offsets (one per lattice cell, z, y,
 /// x order, validated too) and `settings` as a .vxa document.
 ///
+/// The document runs in the paper's engine (`voxelyze -f FILE`, which writes
+/// [`ENGINE_FITNESS_FILE`]) and opens in VoxCAD: it has every element of the authors'
+/// `base_controller.vxa`, and the palette lists ids 1 to the largest, with a placeholder
+/// ([`PALETTE_GAP_NAME`]) for each id the morphology does not define. Without phase offsets
+/// (no `<PhaseOffset>` section) the engine actuates every voxel with phase 0.
+///
 /// Numbers are written in Rust's shortest round-trip form, so importing the text gives the same
-/// bits. Material ids must be 1-9 (ASCII_READABLE digits).
+/// bits (the engine parses them with `atof`, to the same doubles). Material ids must be 1-9
+/// (ASCII_READABLE digits).
 pub fn export_vxa(
     morphology: &Morphology,
     phase_offsets: Option<&[f64]>,
