@@ -5,6 +5,8 @@
 //!
 //! Every wait is bounded by a timeout (a safety net against hangs, not a speed assertion).
 
+pub mod rogue;
+
 use std::ffi::OsStr;
 use std::io::{BufRead, BufReader, Read};
 use std::net::SocketAddr;

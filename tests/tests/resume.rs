@@ -136,3 +136,56 @@ fn resume_refuses_what_is_not_the_same_run() {
     let err = refused(&resume_args(&dir, &[]));
     assert!(err.contains("config.toml"), "{err}");
 }
+
+/// The files of a run directory and their contents, to show a refused command wrote nothing.
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn a_refused_resume_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("stopped");
+    let mut first = server("first", &embedded(&dir));
+    first.wait_for_stderr("generation 1/5", TIMEOUT);
+    first.signal(Signal::Kill);
+    first.wait(TIMEOUT);
+    // A derived file that a resume would rewrite first, if it wrote before checking everything.
+    std::fs::remove_file(dir.join("generations.csv")).unwrap();
+    let before = snapshot(&dir);
+
+    let missing = tmp.path().join("missing.pem");
+    let missing = missing.display().to_string();
+    let err = refused(&resume_args(
+        &dir,
+        &[
+            "--listen",
+            "127.0.0.1:0",
+            "--token",
+            "t",
+            "--tls-cert",
+            &missing,
+            "--tls-key",
+            &missing,
+        ],
+    ));
+    assert!(err.contains("--tls-cert"), "{err}");
+    let err = refused(&resume_args(&dir, &["--generations", "9"]));
+    assert!(err.contains("--generations"), "{err}");
+    assert_eq!(
+        snapshot(&dir),
+        before,
+        "a refused resume changed the run directory"
+    );
+}

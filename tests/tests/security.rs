@@ -17,12 +17,10 @@ use bha_evo::Evaluation;
 use bha_proto::v1 as pb;
 use bha_proto::v1::coordinator_client::CoordinatorClient;
 use bha_server::coordinator::{Coordinator, CoordinatorConfig};
+use bha_tests::rogue::{channel, evaluated, hello, Rogue};
 use bha_worker::client::TokenInterceptor;
 use bha_worker::{run_worker, WorkerConfig};
 use prost::Message;
-use tokio::sync::mpsc;
-use tokio_stream::wrappers::ReceiverStream;
-use tonic::transport::{Channel, Endpoint};
 
 const TOKEN: &str = "open-sesame";
 /// Generous bound on anything that should take well under a second.
@@ -133,93 +131,6 @@ fn worker_binary() -> PathBuf {
     bin
 }
 
-async fn channel(addr: SocketAddr) -> Channel {
-    Endpoint::from_shared(format!("http://{addr}"))
-        .unwrap()
-        .connect()
-        .await
-        .unwrap()
-}
-
-fn hello(capacity: u32) -> pb::WorkerMessage {
-    pb::WorkerMessage {
-        kind: Some(pb::worker_message::Kind::Hello(pb::Hello {
-            protocol: pb::PROTOCOL,
-            worker_name: "rogue".into(),
-            capacity,
-        })),
-    }
-}
-
-/// A raw, authenticated worker stream the test drives by hand.
-struct Rogue {
-    out: mpsc::Sender<pb::WorkerMessage>,
-    inbound: tonic::Streaming<pb::ServerMessage>,
-}
-
-impl Rogue {
-    async fn join(addr: SocketAddr, capacity: u32) -> Rogue {
-        let interceptor = TokenInterceptor::new(Some(TOKEN)).unwrap();
-        let mut client = CoordinatorClient::with_interceptor(channel(addr).await, interceptor);
-        let (out, rx) = mpsc::channel(16);
-        out.send(hello(capacity)).await.unwrap();
-        let mut inbound = client
-            .work(ReceiverStream::new(rx))
-            .await
-            .unwrap()
-            .into_inner();
-        let first = inbound.message().await.unwrap().unwrap();
-        assert!(matches!(
-            first.kind,
-            Some(pb::server_message::Kind::Welcome(_))
-        ));
-        Rogue { out, inbound }
-    }
-
-    /// Waits for `n` tasks.
-    async fn tasks(&mut self, n: usize) -> Vec<pb::Task> {
-        let mut tasks = Vec::new();
-        while tasks.len() < n {
-            match self.inbound.message().await.unwrap().unwrap().kind {
-                Some(pb::server_message::Kind::Tasks(b)) => tasks.extend(b.tasks),
-                other => panic!("expected tasks, got {other:?}"),
-            }
-        }
-        tasks
-    }
-
-    async fn send_results(&self, results: Vec<pb::TaskResult>) {
-        let msg = pb::WorkerMessage {
-            kind: Some(pb::worker_message::Kind::Results(pb::ResultBatch {
-                results,
-            })),
-        };
-        self.out.send(msg).await.unwrap();
-    }
-}
-
-fn evaluated(task_id: u64, fitness: Option<f64>, failure: &str, entries: usize) -> pb::TaskResult {
-    pb::TaskResult {
-        task_id,
-        outcome: Some(pb::task_result::Outcome::Evaluated(pb::Evaluated {
-            morphologies: (0..entries)
-                .map(|_| pb::MorphologyResult {
-                    tip_dz_voxels: 0.0,
-                    diverged: false,
-                    steps: 1,
-                    nan_outputs: 0,
-                })
-                .collect(),
-            fitness_voxels: fitness,
-            failure: failure.into(),
-        })),
-        timings: None,
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Tests
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn worker_processes_with_a_wrong_or_missing_token_are_refused_and_logged() {
     let c = coordinator(1, 16 << 20).await;
@@ -276,7 +187,7 @@ async fn an_oversize_message_ends_only_its_own_stream() {
             (c, outcomes)
         }
     });
-    let mut rogue = Rogue::join(addr, 4).await;
+    let mut rogue = Rogue::join(addr, 4, TOKEN).await;
     let tasks = rogue.tasks(4).await;
     // A result with a 1 MiB failure reason: far above the 64 KiB limit.
     let huge = evaluated(tasks[0].task_id, None, &"x".repeat(1 << 20), 0);
@@ -316,7 +227,7 @@ async fn malformed_results_are_rejected_and_the_run_is_unharmed() {
             .await;
         (c, outcomes)
     });
-    let mut rogue = Rogue::join(addr, 8).await;
+    let mut rogue = Rogue::join(addr, 8, TOKEN).await;
     let t: Vec<u64> = rogue.tasks(8).await.iter().map(|t| t.task_id).collect();
     rogue
         .send_results(vec![

@@ -217,6 +217,9 @@ fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
         ));
     }
     let served = Served::start(&plan.workers, &progress)?;
+    // A run killed between its checkpoint and the derived files is made consistent again, now
+    // that everything has been checked.
+    session.write_derived()?;
     let ending = session.run(&served.evaluator, &progress);
     progress.finish();
     served.shutdown();

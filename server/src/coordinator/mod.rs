@@ -244,7 +244,10 @@ impl Coordinator {
                 "no local workers and no listen address: nothing could evaluate".into(),
             ));
         }
-        config.scheduler.validate().map_err(CoordinatorError::Config)?;
+        config
+            .scheduler
+            .validate()
+            .map_err(CoordinatorError::Config)?;
         if config.scheduler.lease_timeout < Duration::from_millis(30) {
             return Err(CoordinatorError::Config(format!(
                 "the lease timeout {:?} is below 30 ms",

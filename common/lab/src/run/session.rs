@@ -80,6 +80,7 @@ impl Session {
 
     /// Opens a stopped run for `--resume`: reads its config, morphologies and checkpoint, and
     /// refuses an edited config, changed morphologies, or `flags` that contradict the run.
+    /// Writes nothing: call [`Session::write_derived`] once every other check has passed.
     pub fn open(dir: RunDir, flags: &RunFlags) -> anyhow::Result<Self> {
         let config_path = dir.config();
         let config_text = std::fs::read_to_string(&config_path).map_err(|source| RunError::Io {
@@ -147,14 +148,12 @@ impl Session {
             }
             .into());
         }
-        let session = Self {
+        Ok(Self {
             dir,
             config,
             morphologies,
             checkpoint,
-        };
-        session.write_derived()?;
-        Ok(session)
+        })
     }
 
     /// Whether every generation has been evaluated, or the fitness threshold was met.
