@@ -1,0 +1,209 @@
+//! A run is a library call: `Session::run` over any `Evaluator`, tested here in-process with
+//! fakes — an inline evaluator, one whose every evaluation fails, one that breaks down, one
+//! that is interrupted mid-run (and then resumed) — with no server and no process.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+use bha_eval::{EvalContext, TaskGenome, TaskOutcome};
+use bha_lab::input::load_morphology;
+use bha_lab::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
+use bha_lab::run::designer::{AlgorithmKind, Designer, DesignerSettings};
+use bha_lab::run::dir::RunDir;
+use bha_lab::run::progress::Progress;
+use bha_lab::run::session::{morphology_sha256, Ending, Session};
+use bha_lab::{BatchProgress, Evaluator, EvaluatorError, InlineEvaluator};
+use bha_sim::{Profile, SimSettings};
+
+const GENERATIONS: u32 = 3;
+const POPULATION: usize = 6;
+
+/// A new session of a small NEAT run on the built-in morphology, in `dir`.
+fn new_session(dir: &std::path::Path) -> Session {
+    let spec = "builtin:bender";
+    let morphology = load_morphology(spec).unwrap().morphology;
+    let mut designer = DesignerSettings::paper(AlgorithmKind::Neat);
+    designer.set_population(POPULATION);
+    designer
+        .validate(std::slice::from_ref(&morphology))
+        .unwrap();
+    let config = RunConfig {
+        run: RunSection {
+            format: CONFIG_FORMAT,
+            bha_version: "test".into(),
+            algorithm: AlgorithmKind::Neat,
+            seed: 11,
+            generations: GENERATIONS,
+            population: POPULATION,
+            profile: Profile::Paper,
+        },
+        morphologies: vec![MorphologyRef {
+            spec: spec.into(),
+            name: morphology.name.clone(),
+            sha256: morphology_sha256(&morphology).unwrap(),
+        }],
+        simulation: SimSettings::for_profile(Profile::Paper),
+        designer,
+    };
+    let state = Designer::new(&config.designer, config.run.seed).unwrap();
+    Session::create(
+        RunDir::create(dir).unwrap(),
+        config,
+        vec![morphology],
+        state,
+    )
+    .unwrap()
+}
+
+fn progress() -> Progress {
+    Progress::new(GENERATIONS, 0)
+}
+
+fn generations_csv(dir: &std::path::Path) -> String {
+    // Drop the wall-time column, the only one that differs between identical runs.
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Fails every evaluation, as workers do for a diverged simulation.
+struct FailingEvaluator;
+
+impl Evaluator for FailingEvaluator {
+    fn evaluate(
+        &self,
+        _: &Arc<EvalContext>,
+        genomes: Vec<TaskGenome>,
+        _: &(dyn Fn(BatchProgress) + Sync),
+    ) -> Result<Vec<TaskOutcome>, EvaluatorError> {
+        Ok(genomes
+            .iter()
+            .map(|_| TaskOutcome::failed("the simulation diverged"))
+            .collect())
+    }
+    fn workers(&self) -> usize {
+        1
+    }
+}
+
+/// Evaluates inline for `generations` generations, then reports an interruption (or, with
+/// `broken`, a breakdown) on every later call.
+struct StopsAfter {
+    generations: usize,
+    calls: AtomicUsize,
+    broken: bool,
+}
+
+impl Evaluator for StopsAfter {
+    fn evaluate(
+        &self,
+        context: &Arc<EvalContext>,
+        genomes: Vec<TaskGenome>,
+        progress: &(dyn Fn(BatchProgress) + Sync),
+    ) -> Result<Vec<TaskOutcome>, EvaluatorError> {
+        if self.calls.fetch_add(1, Ordering::SeqCst) >= self.generations {
+            return Err(if self.broken {
+                EvaluatorError::Failed("every worker is gone".into())
+            } else {
+                EvaluatorError::Interrupted
+            });
+        }
+        InlineEvaluator.evaluate(context, genomes, progress)
+    }
+    fn workers(&self) -> usize {
+        1
+    }
+}
+
+#[test]
+fn an_inline_run_completes_and_writes_its_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let mut session = new_session(&dir);
+    let Ending::Complete(summary) = session.run(&InlineEvaluator, &progress()).unwrap() else {
+        panic!("the run was not interrupted");
+    };
+    assert_eq!(summary.generations, GENERATIONS);
+    assert_eq!(
+        summary.evaluations,
+        (GENERATIONS as u64) * POPULATION as u64
+    );
+    assert_eq!(summary.failed, 0);
+    assert!(summary.best_fitness_voxels.is_some_and(f64::is_finite));
+    for file in [
+        "config.toml",
+        "checkpoint.json",
+        "best_genome.json",
+        "best_offsets.txt",
+    ] {
+        assert!(dir.join(file).is_file(), "{file} is missing");
+    }
+    assert_eq!(
+        generations_csv(&dir).lines().count(),
+        1 + GENERATIONS as usize
+    );
+}
+
+#[test]
+fn failed_evaluations_are_counted_never_turned_into_fitness() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let mut session = new_session(&dir);
+    let Ending::Complete(summary) = session.run(&FailingEvaluator, &progress()).unwrap() else {
+        panic!("the run was not interrupted");
+    };
+    assert_eq!(summary.failed, summary.evaluations);
+    assert_eq!(summary.best_fitness_voxels, None);
+    assert!(!dir.join("best_genome.json").exists());
+}
+
+#[test]
+fn a_broken_evaluator_stops_the_run_with_its_checkpoint_intact() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let mut session = new_session(&dir);
+    let broken = StopsAfter {
+        generations: 1,
+        calls: AtomicUsize::new(0),
+        broken: true,
+    };
+    let err = session.run(&broken, &progress()).err().expect("an error");
+    assert!(
+        format!("{err:#}").contains("every worker is gone"),
+        "{err:#}"
+    );
+    let reopened = Session::open(RunDir::open(&dir).unwrap(), &RunFlags::default()).unwrap();
+    assert_eq!(reopened.checkpoint.generations_done, 1);
+}
+
+#[test]
+fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    new_session(&whole)
+        .run(&InlineEvaluator, &progress())
+        .unwrap();
+
+    let parts = tmp.path().join("parts");
+    let stopping = StopsAfter {
+        generations: 2,
+        calls: AtomicUsize::new(0),
+        broken: false,
+    };
+    match new_session(&parts).run(&stopping, &progress()).unwrap() {
+        Ending::Interrupted(done) => assert_eq!(done, 2),
+        Ending::Complete(_) => panic!("the run should have been interrupted"),
+    }
+    assert!(!parts.join("summary.json").exists());
+    let mut resumed = Session::open(RunDir::open(&parts).unwrap(), &RunFlags::default()).unwrap();
+    resumed.write_derived().unwrap();
+    resumed.run(&InlineEvaluator, &progress()).unwrap();
+    assert_eq!(generations_csv(&parts), generations_csv(&whole));
+    assert_eq!(
+        std::fs::read(parts.join("best_genome.json")).unwrap(),
+        std::fs::read(whole.join("best_genome.json")).unwrap()
+    );
+}
