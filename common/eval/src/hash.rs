@@ -7,7 +7,7 @@ use crate::EvalError;
 
 /// Lower-case hex SHA-256 of some bytes.
 pub fn sha256_hex(bytes: &[u8]) -> String {
-    format!("{:x}", Sha256::digest(bytes))
+    hex::encode(Sha256::digest(bytes))
 }
 
 /// The id of a HyperNEAT substrate: the lower-case hex SHA-256 of its JSON form. A HyperNEAT

@@ -7,8 +7,8 @@
 //! generation `g` uses [`generation_rng`]`(seed, g)`; nothing else draws. So the whole state
 //! serialises (a checkpoint), and a resumed run continues bit for bit.
 
-use rand::Rng;
 use rand::SeedableRng;
+use rand::{Rng, RngExt};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -290,8 +290,8 @@ impl Neat {
                     .min(members.len());
                 let pool = &members[..cutoff];
                 for _ in 0..children {
-                    let (k1, f1) = pool[rng.gen_range(0..pool.len())];
-                    let (k2, f2) = pool[rng.gen_range(0..pool.len())];
+                    let (k1, f1) = pool[rng.random_range(0..pool.len())];
+                    let (k2, f2) = pool[rng.random_range(0..pool.len())];
                     let p1 = &self.population[index.position(k1)];
                     let p2 = &self.population[index.position(k2)];
                     let mut child = Genome::crossover(next_key, p1, f1, p2, f2, &mut rng);

@@ -161,9 +161,10 @@ fn digest(prints: &[Vec<u64>]) -> u64 {
 }
 
 /// Regression guard for speed work: these runs (the paper's controllers with the stand-in
-/// fitness, and XOR) must keep every bit. The digests are those of the code before the NEAT
-/// speed work of issue 3 (same values computed on both). A change of either digest is a change
-/// of behaviour: make it only on purpose, and say so. (The activations call the platform's libm,
+/// fitness, and XOR) must keep every bit. The digests were regenerated on purpose once, with the
+/// move to rand 0.10 (issue 9: every random stream changed; checkpoint format 2); before that
+/// they were those of the code before the NEAT speed work of issue 3. A change of either digest
+/// is a change of behaviour: make it only on purpose, and say so. (The activations call the platform's libm,
 /// so another libm, not glibc on x86-64, may round differently and give other digests.)
 #[test]
 fn known_runs_keep_their_bits() {
@@ -183,7 +184,7 @@ fn known_runs_keep_their_bits() {
     let xor_digest = digest(&prints);
     assert_eq!(
         (paper_digest, xor_digest),
-        (0x3c25_ced3_94a0_efbc, 0x82cc_4f52_063d_1970),
+        (0xf299_f391_14b5_0ba4, 0x4eb3_7d8b_71b8_a4f9),
         "digests {paper_digest:#018x}, {xor_digest:#018x}"
     );
 }

@@ -6,7 +6,7 @@ use bha_evo::config::InitialConnection;
 use bha_evo::neat::Neat;
 use bha_evo::{Algorithm, Evaluation, Genome, NeatConfig, NodeKeyCounter};
 use proptest::prelude::*;
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A config with every structural mutation likely, so short sequences exercise them all.
@@ -43,9 +43,9 @@ proptest! {
             .collect();
         let mut seen_node_keys = std::collections::HashSet::new();
         for next_key in 5..5 + steps as u64 {
-            let a = rng.gen_range(0..pool.len());
-            let b = rng.gen_range(0..pool.len());
-            let (fa, fb) = (Some(rng.gen::<f64>()), if rng.gen_bool(0.1) { None } else { Some(rng.gen::<f64>()) });
+            let a = rng.random_range(0..pool.len());
+            let b = rng.random_range(0..pool.len());
+            let (fa, fb) = (Some(rng.random::<f64>()), if rng.random_bool(0.1) { None } else { Some(rng.random::<f64>()) });
             let mut child = Genome::crossover(next_key, &pool[a], fa, &pool[b], fb, &mut rng);
             let before: Vec<i64> = child.nodes.keys().collect();
             child.mutate(gc, &mut counter, &mut rng);
@@ -60,7 +60,7 @@ proptest! {
             for n in child.nodes.iter() {
                 prop_assert!(n.bias.abs() <= 30.0 && n.response.abs() <= 3.0);
             }
-            let slot = rng.gen_range(0..pool.len());
+            let slot = rng.random_range(0..pool.len());
             pool[slot] = child;
         }
     }
@@ -104,10 +104,10 @@ proptest! {
             let evals: Vec<Evaluation> = neat
                 .population()
                 .iter()
-                .map(|_| if rng.gen_bool(fail_rate) {
+                .map(|_| if rng.random_bool(fail_rate) {
                     Evaluation::Failed { reason: "test".into() }
                 } else {
-                    Evaluation::Fitness(rng.gen_range(-1.0..1.0))
+                    Evaluation::Fitness(rng.random_range(-1.0..1.0))
                 })
                 .collect();
             neat.tell(&evals).unwrap();

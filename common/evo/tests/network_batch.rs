@@ -11,7 +11,7 @@ use bha_evo::{
     NeatController, NetworkKind, NodeKeyCounter,
 };
 use proptest::prelude::*;
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A random feed-forward CPPN: an initial paper genome mutated `steps` times with every
@@ -33,7 +33,7 @@ fn random_cppn(seed: u64, steps: usize, mixed: bool) -> Genome {
     }
     if mixed {
         for n in genome.nodes.iter_mut() {
-            n.aggregation = Aggregation::ALL[rng.gen_range(0..Aggregation::ALL.len())];
+            n.aggregation = Aggregation::ALL[rng.random_range(0..Aggregation::ALL.len())];
         }
     }
     genome

@@ -7,7 +7,8 @@ use std::path::Path;
 
 use bha_sim::formats::paper_json;
 use bha_sim::{simulate, SimSettings, World};
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
 
 fn catheters(c: &mut Criterion) {
     let settings = SimSettings::paper();

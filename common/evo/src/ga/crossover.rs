@@ -1,6 +1,6 @@
 //! Two-point crossover of two phase-offset vectors.
 
-use rand::Rng;
+use rand::{Rng, RngExt};
 
 /// Two-point crossover in place: draws two distinct points `a < b` and swaps the inclusive
 /// segment `a..=b` between the parents, which become the two children. Every position keeps the
@@ -11,8 +11,8 @@ pub fn two_point<R: Rng + ?Sized>(first: &mut [f64], second: &mut [f64], rng: &m
     if len < 2 || second.len() != len {
         return;
     }
-    let p = rng.gen_range(0..len);
-    let mut q = rng.gen_range(0..len - 1);
+    let p = rng.random_range(0..len);
+    let mut q = rng.random_range(0..len - 1);
     if q >= p {
         q += 1;
     }

@@ -1,7 +1,7 @@
 //! Single-gene uniform mutation.
 
-use rand::distributions::{Distribution, Uniform};
-use rand::Rng;
+use rand::distr::{Distribution, Uniform};
+use rand::{Rng, RngExt};
 
 /// Replaces one uniformly chosen gene with a fresh value from `values`. An empty genome is left
 /// unchanged.
@@ -9,7 +9,7 @@ pub fn replace_one_gene<R: Rng + ?Sized>(genome: &mut [f64], values: &Uniform<f6
     if genome.is_empty() {
         return;
     }
-    let i = rng.gen_range(0..genome.len());
+    let i = rng.random_range(0..genome.len());
     genome[i] = values.sample(rng);
 }
 
@@ -20,7 +20,7 @@ mod tests {
 
     #[test]
     fn changes_exactly_one_gene_within_the_range() {
-        let values = Uniform::new_inclusive(-1.0, 1.0);
+        let values = Uniform::new_inclusive(-1.0, 1.0).unwrap();
         for generation in 0..100 {
             let mut genome = vec![5.0; 16];
             replace_one_gene(&mut genome, &values, &mut generation_rng(3, generation));

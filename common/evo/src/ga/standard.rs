@@ -1,8 +1,8 @@
 //! The standard GA as an ask/tell [`Algorithm`].
 
-use rand::distributions::{Distribution, Uniform};
+use rand::distr::{Distribution, Uniform};
 use rand::seq::SliceRandom;
-use rand::Rng;
+use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
 use crate::algorithm::told_ranks;
@@ -120,7 +120,7 @@ impl StandardGa {
     pub fn new(config: GaConfig, seed: u64) -> Result<Self, EvoError> {
         config.validate()?;
         let mut rng = generation_rng(seed, 0);
-        let values = gene_values(&config);
+        let values = gene_values(&config)?;
         let population = (0..config.population_size)
             .map(|_| {
                 (0..config.genome_length)
@@ -149,19 +149,23 @@ impl StandardGa {
 
     /// Breeds the next population from the current one and its evaluations: tournament, pairing
     /// in a random order, crossover, mutation, then the elite into slot 0.
-    fn breed<R: Rng + ?Sized>(&self, evaluations: &[Evaluation], rng: &mut R) -> Vec<PhaseGenome> {
+    fn breed<R: Rng + ?Sized>(
+        &self,
+        evaluations: &[Evaluation],
+        rng: &mut R,
+    ) -> Result<Vec<PhaseGenome>, EvoError> {
         let mut pool = binary_tournament(evaluations, rng);
         pool.shuffle(rng);
         let mut next: Vec<PhaseGenome> = pool.iter().map(|&i| self.population[i].clone()).collect();
         for pair in next.chunks_exact_mut(2) {
-            if rng.gen_bool(self.config.crossover_probability) {
+            if rng.random_bool(self.config.crossover_probability) {
                 let (first, second) = pair.split_at_mut(1);
                 two_point(&mut first[0], &mut second[0], rng);
             }
         }
-        let values = gene_values(&self.config);
+        let values = gene_values(&self.config)?;
         for child in &mut next {
-            if rng.gen_bool(self.config.mutation_probability) {
+            if rng.random_bool(self.config.mutation_probability) {
                 replace_one_gene(child, &values, rng);
             }
         }
@@ -170,13 +174,18 @@ impl StandardGa {
                 next[0].clone_from(&elite.genome);
             }
         }
-        next
+        Ok(next)
     }
 }
 
 /// The distribution of a fresh gene: uniform on [−offset_bound, offset_bound].
-fn gene_values(config: &GaConfig) -> Uniform<f64> {
-    Uniform::new_inclusive(-config.offset_bound, config.offset_bound)
+fn gene_values(config: &GaConfig) -> Result<Uniform<f64>, EvoError> {
+    Uniform::new_inclusive(-config.offset_bound, config.offset_bound).map_err(|e| {
+        EvoError::Config {
+            field: "offset_bound".into(),
+            problem: format!("{}: {e}", config.offset_bound),
+        }
+    })
 }
 
 impl Algorithm for StandardGa {
@@ -204,7 +213,7 @@ impl Algorithm for StandardGa {
             }
         }
         let mut rng = generation_rng(self.seed, self.generation + 1);
-        self.population = self.breed(evaluations, &mut rng);
+        self.population = self.breed(evaluations, &mut rng)?;
         self.generation += 1;
         Ok(report)
     }

@@ -1,7 +1,7 @@
 //! Initialisation and mutation of gene attributes, with neat-python 0.93's exact probability
 //! semantics (design/evolution.md §8.3), including the RNG draws it makes even when a rate is 0.
 
-use rand::Rng;
+use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
 use crate::config::{
@@ -16,12 +16,12 @@ pub(crate) fn gauss<R: Rng + ?Sized>(rng: &mut R, mean: f64, stdev: f64) -> f64 
 
 /// Python's `random.random()`.
 pub(crate) fn random<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    rng.gen::<f64>()
+    rng.random::<f64>()
 }
 
 /// Python's `random.choice(seq)` for a non-empty sequence of length `len`: an index.
 pub(crate) fn choice<R: Rng + ?Sized>(rng: &mut R, len: usize) -> usize {
-    rng.gen_range(0..len)
+    rng.random_range(0..len)
 }
 
 impl FloatAttributeConfig {

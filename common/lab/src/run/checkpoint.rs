@@ -12,8 +12,9 @@ use super::history::GenerationRow;
 use super::RunError;
 use crate::files::write_atomic;
 
-/// Version of the checkpoint layout; a checkpoint of another version is refused.
-pub const CHECKPOINT_FORMAT: u32 = 1;
+/// Version of the checkpoint layout; a checkpoint of another version is refused. Version 2:
+/// rand 0.10 (every random stream changed, so a version-1 run cannot be continued identically).
+pub const CHECKPOINT_FORMAT: u32 = 2;
 
 /// The state of a run after its last completed generation. `S` is the algorithm's state.
 #[derive(Clone, Debug, Serialize, Deserialize)]
