@@ -1,5 +1,7 @@
 # Multi-stage build of both bha binaries.
 #   docker build -f deploy/Dockerfile -t bha .
+# Without internet (no base image can be pulled) use deploy/build-image.sh instead: the same
+# image from binaries built on the host (see deploy/README.md).
 # The image holds `bha-server` and `bha-worker`; the entrypoint is chosen per container
 # (see docker-compose.yml and k8s/). The paper's morphologies are not in the image: mount them
 # (e.g. -v "$PWD/../shared/morphologies:/data:ro") or use the built-in morphology.
@@ -17,12 +19,14 @@ RUN cargo build --release --locked -p bha-server -p bha-worker \
  && cp target/release/bha-server target/release/bha-worker /usr/local/bin/
 
 FROM debian:bookworm-slim
-RUN useradd --system --uid 10001 --create-home --home-dir /home/bha bha \
+RUN groupadd --system --gid 10001 bha \
+ && useradd --system --uid 10001 --gid 10001 --create-home --home-dir /home/bha bha \
  && mkdir -p /runs && chown bha /runs
 COPY --from=build /usr/local/bin/bha-server /usr/local/bin/bha-worker /usr/local/bin/
 COPY deploy/run-server.sh /usr/local/bin/bha-run-server
-USER bha
+USER 10001:10001
 WORKDIR /runs
+VOLUME ["/runs"]
 # Workers and the server speak gRPC on this port.
 EXPOSE 50051
 ENTRYPOINT ["bha-worker"]

@@ -316,3 +316,32 @@ proptest! {
         prop_assert_eq!(back, genome);
     }
 }
+
+#[test]
+fn timed_probes_round_trip_and_an_untimed_probe_keeps_its_id() {
+    use prost::Message;
+    let limits = WireLimits::default();
+    let timed = EvalContext::TimedProbe { wait_us: 5_000 };
+    let wire = context_to_wire(&timed);
+    assert_eq!(context_from_wire(wire.clone(), &limits).unwrap(), timed);
+    assert_ne!(wire.context_id, context_id(&EvalContext::Probe));
+    // A wait of 0 is the plain probe, whose body still encodes as before the field existed:
+    // field 2 (probe), length 0.
+    let plain = context_to_wire(&EvalContext::Probe);
+    assert_eq!(plain.body.as_ref().unwrap().encode_to_vec(), [0x12, 0x00]);
+    assert_eq!(
+        context_from_wire(plain, &limits).unwrap(),
+        EvalContext::Probe
+    );
+    // A wait beyond the limit is refused, naming the field.
+    let too_long = rehash(pb::EvalContext {
+        context_id: String::new(),
+        body: Some(pb::EvalContextBody {
+            kind: Some(pb::eval_context_body::Kind::Probe(pb::ProbeContext {
+                wait_us: MAX_PROBE_WAIT_US + 1,
+            })),
+        }),
+    });
+    let err = context_from_wire(too_long, &limits).unwrap_err().to_string();
+    assert!(err.contains("context.probe.wait_us"), "{err}");
+}

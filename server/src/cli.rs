@@ -22,6 +22,8 @@ pub enum Command {
     /// Measure the speed of the simulator, NEAT, the CPPN decoders and the dispatcher.
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// Ask a running server whether it is ready (grpc.health.v1): exit 0 if serving, else 1.
+    Health(HealthArgs),
 }
 
 /// Output format of a command's report.
@@ -153,9 +155,9 @@ pub struct WorkerArgs {
     /// PEM private key of --tls-cert.
     #[arg(long, requires = "tls_cert")]
     pub tls_key: Option<PathBuf>,
-    /// How long a remote worker may hold a task before it is given to another worker, in ms
-    /// (tests shorten it to exercise hung workers).
-    #[arg(long, hide = true)]
+    /// How long a remote worker may hold a task without a heartbeat before it is given to
+    /// another worker, in ms [default: 10000]; heartbeats come every quarter of it.
+    #[arg(long)]
     pub lease_timeout_ms: Option<u64>,
 }
 
@@ -213,10 +215,35 @@ pub struct BenchDispatchArgs {
     /// The `bha-worker` executable (default: the one beside this `bha-server`).
     #[arg(long)]
     pub worker_bin: Option<std::path::PathBuf>,
-    /// Tasks to dispatch.
-    #[arg(long, default_value_t = 20_000)]
-    pub tasks: usize,
+    /// Tasks to dispatch [default: 20000, or 400 per worker with --eval-ms].
+    #[arg(long)]
+    pub tasks: Option<usize>,
+    /// Each evaluation waits this long instead of computing, in ms (0: answers at once). The
+    /// report then gives the throughput as a fraction of the ideal workers / eval-ms.
+    #[arg(long, default_value_t = 0.0)]
+    pub eval_ms: f64,
     /// Report format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
+}
+
+/// `health`: a readiness probe for containers (compose healthcheck, Kubernetes probes).
+#[derive(Debug, Args)]
+pub struct HealthArgs {
+    /// The server: HOST:PORT (plaintext) or a URL (http://HOST:PORT, https://HOST:PORT with
+    /// --tls-ca).
+    #[arg(long, default_value = "127.0.0.1:50051")]
+    pub addr: String,
+    /// The gRPC service whose status is asked.
+    #[arg(long, default_value = "bha.v1.Coordinator")]
+    pub service: String,
+    /// Give up after this long (connect and answer), in ms.
+    #[arg(long, default_value_t = 3_000)]
+    pub timeout_ms: u64,
+    /// PEM file of the certificate authority that signed the server's certificate (TLS).
+    #[arg(long)]
+    pub tls_ca: Option<PathBuf>,
+    /// Name the server's certificate must carry (default: the host of --addr).
+    #[arg(long)]
+    pub tls_domain: Option<String>,
 }

@@ -18,6 +18,13 @@ pub enum EvalContext {
     /// No simulation: the fitness is a cheap pure function of the genome
     /// ([`crate::probe_fitness`]). Measures the dispatcher itself (`bench dispatch`, load tests).
     Probe,
+    /// As [`EvalContext::Probe`], after waiting `wait_us` µs without computing: an evaluation of
+    /// known duration, to measure how many workers one coordinator keeps busy (`bench dispatch
+    /// --eval-ms`).
+    TimedProbe {
+        /// How long each evaluation waits, in µs.
+        wait_us: u64,
+    },
 }
 
 impl EvalContext {

@@ -22,6 +22,14 @@ pub fn evaluate(context: &EvalContext, genome: &TaskGenome) -> TaskOutcome {
             morphologies: Vec::new(),
             timings: Timings::default(),
         },
+        EvalContext::TimedProbe { wait_us } => {
+            std::thread::sleep(std::time::Duration::from_micros(*wait_us));
+            TaskOutcome {
+                evaluation: Evaluation::Fitness(probe_fitness(genome)),
+                morphologies: Vec::new(),
+                timings: Timings::default(),
+            }
+        }
         EvalContext::Simulation(sim) => evaluate_simulation(sim, genome),
     }
 }

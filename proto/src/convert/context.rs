@@ -11,6 +11,9 @@ use super::settings;
 use super::{finite, invalid, WireError, WireLimits};
 use crate::v1 as pb;
 
+/// The longest wait a timed probe may ask of a worker per evaluation: 10 s, in µs.
+pub const MAX_PROBE_WAIT_US: u64 = 10_000_000;
+
 /// The wire form of a context, with its content hash as id.
 pub fn context_to_wire(context: &EvalContext) -> pb::EvalContext {
     let body = context_body(context);
@@ -31,7 +34,10 @@ fn hash_body(body: &pb::EvalContextBody) -> String {
 
 fn context_body(context: &EvalContext) -> pb::EvalContextBody {
     let kind = match context {
-        EvalContext::Probe => pb::eval_context_body::Kind::Probe(pb::ProbeContext {}),
+        EvalContext::Probe => pb::eval_context_body::Kind::Probe(pb::ProbeContext { wait_us: 0 }),
+        EvalContext::TimedProbe { wait_us } => {
+            pb::eval_context_body::Kind::Probe(pb::ProbeContext { wait_us: *wait_us })
+        }
         EvalContext::Simulation(sim) => {
             pb::eval_context_body::Kind::Simulation(pb::SimulationContext {
                 morphologies: sim.morphologies.iter().map(morphology_to_wire).collect(),
@@ -60,7 +66,14 @@ pub fn context_from_wire(
     }
     match body.kind {
         None => Err(invalid("context.body", "no context kind set")),
-        Some(pb::eval_context_body::Kind::Probe(_)) => Ok(EvalContext::Probe),
+        Some(pb::eval_context_body::Kind::Probe(probe)) => match probe.wait_us {
+            0 => Ok(EvalContext::Probe),
+            wait_us if wait_us > MAX_PROBE_WAIT_US => Err(invalid(
+                "context.probe.wait_us",
+                format!("{wait_us} µs, more than the limit of {MAX_PROBE_WAIT_US}"),
+            )),
+            wait_us => Ok(EvalContext::TimedProbe { wait_us }),
+        },
         Some(pb::eval_context_body::Kind::Simulation(sim)) => {
             if sim.morphologies.is_empty() {
                 return Err(invalid("context.morphologies", "empty"));

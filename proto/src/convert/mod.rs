@@ -8,7 +8,7 @@ mod genome;
 mod outcome;
 mod settings;
 
-pub use context::{context_from_wire, context_id, context_to_wire};
+pub use context::{context_from_wire, context_id, context_to_wire, MAX_PROBE_WAIT_US};
 pub use genome::{check_genome, genome_from_wire, genome_to_wire};
 pub use outcome::{outcome_from_wire, outcome_to_wire};
 

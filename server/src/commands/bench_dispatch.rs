@@ -2,7 +2,9 @@
 //! no embedded workers; `--workers` real `bha-worker` processes (one evaluation thread each,
 //! found beside this executable or given by `--worker-bin`) dial it over gRPC; a probe context
 //! makes each evaluation trivial, so what is timed is the dispatch machinery: scheduling,
-//! leases, encoding, the stream, the worker's pool and the results path.
+//! leases, encoding, the stream, the worker's pool and the results path. With `--eval-ms T`
+//! every evaluation waits T ms instead (a timed probe): the ideal throughput is then
+//! workers / T, and the report says which fraction of it one coordinator reaches.
 
 use std::net::SocketAddr;
 use std::path::Path;
@@ -25,6 +27,13 @@ const GENERATION_SIZE: usize = 50;
 const GENERATIONS: usize = 40;
 /// Tasks each worker holds at once.
 const WORKER_CAPACITY: usize = 64;
+/// Tasks dispatched without `--tasks`.
+const DEFAULT_TASKS: usize = 20_000;
+/// Tasks per worker dispatched with `--eval-ms` and without `--tasks` (2 s of ideal work at
+/// 5 ms per evaluation).
+const DEFAULT_TASKS_PER_WORKER_TIMED: usize = 400;
+/// The longest `--eval-ms` (the wire's limit of a timed probe).
+const MAX_EVAL_MS: f64 = bha_proto::convert::MAX_PROBE_WAIT_US as f64 / 1e3;
 
 #[derive(Debug, Serialize)]
 struct Report {
@@ -38,11 +47,28 @@ struct Report {
     cpu_us_per_task: Option<f64>,
     /// Mean wall time of one 50-genome generation, in ms.
     ms_per_generation_of_50: f64,
+    /// The wait of each evaluation, in ms (0: none).
+    eval_ms: f64,
+    /// With a wait: workers / eval time, the throughput of a dispatcher that costs nothing.
+    ideal_tasks_per_second: Option<f64>,
+    /// With a wait: tasks_per_second / ideal_tasks_per_second.
+    efficiency: Option<f64>,
 }
 
 pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(args.workers >= 1, "--workers: must be at least 1");
-    anyhow::ensure!(args.tasks >= 1, "--tasks: must be at least 1");
+    anyhow::ensure!(
+        args.eval_ms.is_finite() && (0.0..=MAX_EVAL_MS).contains(&args.eval_ms),
+        "--eval-ms {}: must be between 0 and {MAX_EVAL_MS}",
+        args.eval_ms
+    );
+    let wait_us = (args.eval_ms * 1e3).round() as u64;
+    let tasks = args.tasks.unwrap_or(if wait_us > 0 {
+        DEFAULT_TASKS_PER_WORKER_TIMED * args.workers
+    } else {
+        DEFAULT_TASKS
+    });
+    anyhow::ensure!(tasks >= 1, "--tasks: must be at least 1");
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -59,7 +85,7 @@ pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
          -p bha-worker`, or point --worker-bin at it)",
         worker_bin.display()
     );
-    let report = runtime.block_on(measure(&worker_bin, args.workers, args.tasks))?;
+    let report = runtime.block_on(measure(&worker_bin, args.workers, tasks, wait_us))?;
     match args.format {
         Format::Json => println!("{}", serde_json::to_string(&report)?),
         Format::Text => {
@@ -68,6 +94,16 @@ pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
                 report.tasks, report.workers, report.seconds
             );
             println!("  tasks per second:      {:.0}", report.tasks_per_second);
+            if let (Some(ideal), Some(efficiency)) =
+                (report.ideal_tasks_per_second, report.efficiency)
+            {
+                println!(
+                    "  of the ideal:          {:.1} % ({ideal:.0}/s = {} workers / {} ms)",
+                    efficiency * 100.0,
+                    report.workers,
+                    report.eval_ms
+                );
+            }
             println!(
                 "  overhead per task:     {:.2} µs (wall)",
                 report.overhead_us_per_task
@@ -84,7 +120,12 @@ pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-async fn measure(worker_bin: &Path, workers: usize, tasks: usize) -> anyhow::Result<Report> {
+async fn measure(
+    worker_bin: &Path,
+    workers: usize,
+    tasks: usize,
+    wait_us: u64,
+) -> anyhow::Result<Report> {
     let config = CoordinatorConfig {
         listen: Some(SocketAddr::from(([127, 0, 0, 1], 0))),
         local_workers: 0,
@@ -118,7 +159,10 @@ async fn measure(worker_bin: &Path, workers: usize, tasks: usize) -> anyhow::Res
         );
         tokio::time::sleep(Duration::from_millis(5)).await;
     }
-    let context = Arc::new(EvalContext::Probe);
+    let context = Arc::new(match wait_us {
+        0 => EvalContext::Probe,
+        wait_us => EvalContext::TimedProbe { wait_us },
+    });
     let genomes =
         |n: usize| -> Vec<TaskGenome> { (0..n).map(|i| TaskGenome::Ga(vec![i as f64])).collect() };
     // Warm up: connections, context fetch, allocations.
@@ -153,14 +197,20 @@ async fn measure(worker_bin: &Path, workers: usize, tasks: usize) -> anyhow::Res
     for mut child in children {
         let _ = child.kill().await;
     }
+    let tasks_per_second = tasks as f64 / seconds;
+    let eval_ms = wait_us as f64 / 1e3;
+    let ideal_tasks_per_second = (wait_us > 0).then(|| workers as f64 * 1e6 / wait_us as f64);
     Ok(Report {
         workers,
         tasks,
         seconds,
-        tasks_per_second: tasks as f64 / seconds,
+        tasks_per_second,
         overhead_us_per_task: seconds * 1e6 / tasks as f64,
         cpu_us_per_task: cpu.map(|c| c * 1e6 / tasks as f64),
         ms_per_generation_of_50,
+        eval_ms,
+        ideal_tasks_per_second,
+        efficiency: ideal_tasks_per_second.map(|ideal| tasks_per_second / ideal),
     })
 }
 

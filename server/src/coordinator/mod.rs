@@ -377,7 +377,7 @@ impl Coordinator {
         let context_id: Arc<str> = Arc::from(wire_context.context_id.as_str());
         let morphologies = match &*context {
             EvalContext::Simulation(sim) => sim.morphologies.len(),
-            EvalContext::Probe => 0,
+            EvalContext::Probe | EvalContext::TimedProbe { .. } => 0,
         };
         let payloads: Vec<Arc<Payload>> = genomes
             .into_iter()

@@ -324,7 +324,9 @@ fn check_result(payload: &Payload, result: pb::TaskResult) -> Result<TaskOutcome
         None => return Err("invalid result: no outcome".to_string()),
     };
     // A probe's fitness is known in advance: check it exactly.
-    if let (EvalContext::Probe, Evaluation::Fitness(f)) = (&*payload.context, &outcome.evaluation) {
+    if let (EvalContext::Probe | EvalContext::TimedProbe { .. }, Evaluation::Fitness(f)) =
+        (&*payload.context, &outcome.evaluation)
+    {
         let expected = probe_fitness(&payload.genome);
         if f.to_bits() != expected.to_bits() {
             return Err(format!(
