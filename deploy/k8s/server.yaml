@@ -36,15 +36,17 @@ spec:
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001
+        runAsGroup: 10001
         fsGroup: 10001
+      terminationGracePeriodSeconds: 30   # SIGTERM: the server checkpoints and stops
       containers:
         - name: server
           image: bha:latest
           imagePullPolicy: IfNotPresent
           command: ["bha-run-server"]
           # Evolve arguments for the first start.
-          args: ["--algorithm", "neat", "--generations", "200", "--population", "50",
-                 "--seed", "0"]
+          args: ["--algorithm", "neat", "--morphology", "builtin:bender", "--generations", "200",
+                 "--population", "50", "--seed", "0"]
           env:
             - name: BHA_TOKEN
               valueFrom:
@@ -57,19 +59,29 @@ spec:
               value: 0.0.0.0:50051
             - name: BHA_LOCAL_WORKERS
               value: "0"
+            - name: BHA_LEASE_TIMEOUT_MS # re-dispatch a task after 10 s without a heartbeat
+              value: "10000"
             - name: BHA_KEEP_ALIVE       # stay up after the run: kubectl cp the results
               value: "1"
           ports:
             - name: grpc
               containerPort: 50051
+          # Ready while the coordinator serves (grpc.health.v1, service bha.v1.Coordinator),
+          # asked by the image's own probe command. No liveness probe: after the run the pod
+          # stays up (BHA_KEEP_ALIVE) without serving, and restarting it would gain nothing.
           readinessProbe:
-            grpc:
-              port: 50051
+            exec:
+              command: ["bha-server", "health", "--addr", "127.0.0.1:50051", "--timeout-ms", "2000"]
+            initialDelaySeconds: 2
             periodSeconds: 10
+            timeoutSeconds: 3
           resources:
             requests:
               cpu: 500m
               memory: 256Mi
+            limits:
+              cpu: "1"
+              memory: 1Gi
           volumeMounts:
             - name: runs
               mountPath: /runs

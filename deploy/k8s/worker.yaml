@@ -22,6 +22,7 @@ spec:
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001
+        runAsGroup: 10001
       terminationGracePeriodSeconds: 30   # SIGTERM: the worker returns unfinished leases
       containers:
         - name: worker

@@ -342,6 +342,8 @@ fn timed_probes_round_trip_and_an_untimed_probe_keeps_its_id() {
             })),
         }),
     });
-    let err = context_from_wire(too_long, &limits).unwrap_err().to_string();
+    let err = context_from_wire(too_long, &limits)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("context.probe.wait_us"), "{err}");
 }

@@ -58,8 +58,9 @@ impl Probe {
             .timeout(timeout);
         match (&args.tls_ca, url.starts_with("https://")) {
             (Some(path), true) => {
-                let pem = std::fs::read(path)
-                    .with_context(|| format!("--tls-ca {}: cannot read the file", path.display()))?;
+                let pem = std::fs::read(path).with_context(|| {
+                    format!("--tls-ca {}: cannot read the file", path.display())
+                })?;
                 let mut tls = ClientTlsConfig::new().ca_certificate(Certificate::from_pem(pem));
                 if let Some(domain) = &args.tls_domain {
                     tls = tls.domain_name(domain.clone());
