@@ -29,8 +29,13 @@ spec:
           image: bha:latest
           imagePullPolicy: IfNotPresent
           command: ["bha-worker"]
-          args: ["--server", "http://bha-server:50051", "--threads", "2"]
+          # The pod's name names the worker in the server's log.
+          args: ["--server", "http://bha-server:50051", "--threads", "2", "--name", "$(POD_NAME)"]
           env:
+            - name: POD_NAME
+              valueFrom:
+                fieldRef:
+                  fieldPath: metadata.name
             - name: BHA_TOKEN
               valueFrom:
                 secretKeyRef:

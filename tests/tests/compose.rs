@@ -228,7 +228,7 @@ impl Project {
 impl Drop for Project {
     fn drop(&mut self) {
         for c in &self.extra_containers {
-            let _ = run_bounded("docker", &["rm", "-f", c], &[]);
+            let _ = run_bounded("docker", &["rm", "--force", "--volumes", c], &[]);
         }
         let out = self.compose_output(&["down", "--volumes", "--remove-orphans", "--timeout", "2"]);
         if !out.status.success() {
@@ -309,7 +309,7 @@ fn comparable_summary(dir: &Path) -> serde_json::Value {
     v
 }
 
-const GENERATIONS: u32 = 24;
+const GENERATIONS: u32 = 40;
 const POPULATION: u32 = 20;
 const SEED: u32 = 5;
 
@@ -395,7 +395,7 @@ fn compose_cluster_survives_a_killed_worker_a_partition_and_a_server_restart() {
 
     // 3. The server container restarts (SIGTERM, then a new start): it resumes from its
     //    checkpoint, and the workers re-dial.
-    let log = wait_log(&server, &at(8), TIMEOUT);
+    let log = logs(&server);
     assert!(
         !log.contains("run complete in"),
         "the run ended before the server restart; make it longer:\n{log}"

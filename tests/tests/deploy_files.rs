@@ -358,8 +358,14 @@ fn the_kubernetes_manifests_use_only_what_the_binaries_have() {
         for env in get(container, &["env"]).as_sequence().unwrap() {
             let name = text(get(env, &["name"]));
             if let Some(from) = env.get("valueFrom") {
-                assert_eq!(text(get(from, &["secretKeyRef", "name"])), "bha-token");
-                assert_eq!(text(get(from, &["secretKeyRef", "key"])), "token");
+                if let Some(secret) = from.get("secretKeyRef") {
+                    assert_eq!(text(get(secret, &["name"])), "bha-token");
+                    assert_eq!(text(get(secret, &["key"])), "token");
+                }
+            }
+            if args.iter().any(|a| a.contains(&format!("$({name})"))) {
+                // Only substituted into the arguments (Kubernetes' `$(NAME)`).
+                continue;
             }
             if binary_name == "bha-worker" {
                 assert!(
