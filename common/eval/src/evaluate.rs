@@ -23,11 +23,16 @@ pub fn evaluate(context: &EvalContext, genome: &TaskGenome) -> TaskOutcome {
             timings: Timings::default(),
         },
         EvalContext::TimedProbe { wait_us } => {
+            let t0 = Instant::now();
             std::thread::sleep(std::time::Duration::from_micros(*wait_us));
             TaskOutcome {
                 evaluation: Evaluation::Fitness(probe_fitness(genome)),
                 morphologies: Vec::new(),
-                timings: Timings::default(),
+                // The wait as measured (the sleep may overrun): what the worker was busy for.
+                timings: Timings {
+                    decode_us: 0,
+                    simulate_us: t0.elapsed().as_micros() as u64,
+                },
             }
         }
         EvalContext::Simulation(sim) => evaluate_simulation(sim, genome),

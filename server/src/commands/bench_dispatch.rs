@@ -45,6 +45,9 @@ struct Report {
     overhead_us_per_task: f64,
     /// CPU time of the whole process (server and workers) per task, in µs, where measurable.
     cpu_us_per_task: Option<f64>,
+    /// CPU time of the coordinator alone (this process) per task, in µs, where measurable:
+    /// 1e6 / this is how many tasks per second one core of coordinator can dispatch.
+    server_cpu_us_per_task: Option<f64>,
     /// Mean wall time of one 50-genome generation, in ms.
     ms_per_generation_of_50: f64,
     /// The wait of each evaluation, in ms (0: none).
@@ -53,6 +56,12 @@ struct Report {
     ideal_tasks_per_second: Option<f64>,
     /// With a wait: tasks_per_second / ideal_tasks_per_second.
     efficiency: Option<f64>,
+    /// With a wait: the mean wait the workers measured, in ms (the nominal wait plus the
+    /// operating system's sleep overrun).
+    measured_eval_ms: Option<f64>,
+    /// With a wait: the workers' busy time (the measured waits) over workers x wall time, the
+    /// fraction of the workers the coordinator kept busy whatever the sleeps overran.
+    utilisation: Option<f64>,
 }
 
 pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
@@ -104,12 +113,23 @@ pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
                     report.eval_ms
                 );
             }
+            if let (Some(measured), Some(utilisation)) =
+                (report.measured_eval_ms, report.utilisation)
+            {
+                println!(
+                    "  workers busy:          {:.1} % (waits measured at {measured:.3} ms)",
+                    utilisation * 100.0
+                );
+            }
             println!(
                 "  overhead per task:     {:.2} µs (wall)",
                 report.overhead_us_per_task
             );
             if let Some(cpu) = report.cpu_us_per_task {
                 println!("  CPU per task:          {cpu:.2} µs (server + workers)");
+            }
+            if let Some(cpu) = report.server_cpu_us_per_task {
+                println!("  server CPU per task:   {cpu:.2} µs");
             }
             println!(
                 "  50-genome generation:  {:.3} ms",
@@ -171,12 +191,17 @@ async fn measure(
         .await?;
 
     let cpu0 = cpu_seconds(&pids);
+    let server_cpu0 = process_cpu_seconds("self");
     let t0 = Instant::now();
     let outcomes = coordinator
         .evaluate_generation(Arc::clone(&context), genomes(tasks))
         .await?;
     let seconds = t0.elapsed().as_secs_f64();
     let cpu = cpu_seconds(&pids).zip(cpu0).map(|(b, a)| b - a);
+    let server_cpu = process_cpu_seconds("self")
+        .zip(server_cpu0)
+        .map(|(b, a)| b - a);
+    let busy_us: u64 = outcomes.iter().map(|o| o.timings.simulate_us).sum();
     for (i, o) in outcomes.iter().enumerate() {
         anyhow::ensure!(
             o.evaluation == Evaluation::Fitness(i as f64),
@@ -207,10 +232,13 @@ async fn measure(
         tasks_per_second,
         overhead_us_per_task: seconds * 1e6 / tasks as f64,
         cpu_us_per_task: cpu.map(|c| c * 1e6 / tasks as f64),
+        server_cpu_us_per_task: server_cpu.map(|c| c * 1e6 / tasks as f64),
         ms_per_generation_of_50,
         eval_ms,
         ideal_tasks_per_second,
         efficiency: ideal_tasks_per_second.map(|ideal| tasks_per_second / ideal),
+        measured_eval_ms: (wait_us > 0).then(|| busy_us as f64 / 1e3 / tasks as f64),
+        utilisation: (wait_us > 0).then(|| busy_us as f64 / 1e6 / (workers as f64 * seconds)),
     })
 }
 
