@@ -23,6 +23,11 @@
 services:
   server:
     image: ${BHA_IMAGE:-bha:latest}
+    # `up --build` builds the image with deploy/Dockerfile (needs a registry for its base
+    # images); without one, build it with deploy/build-image.sh first.
+    build: &build
+      context: ..
+      dockerfile: deploy/Dockerfile
     entrypoint: ["bha-run-server"]
     # Evolve arguments for the first start (the run directory's config is reused on restarts).
     command:
@@ -65,6 +70,7 @@ services:
 
   worker:
     image: ${BHA_IMAGE:-bha:latest}
+    build: *build
     entrypoint: ["bha-worker"]
     # Threads default to the cores the container may use (BHA_WORKER_CPUS). After a server
     # restart the workers re-dial with backoff until it is back.

@@ -224,6 +224,15 @@ fn the_compose_file_uses_only_what_the_binaries_have() {
             strings(get(service, &["env_file"])),
             ["${BHA_ENV_FILE:-bha.env}"]
         );
+        // `up --build` builds the multi-stage Dockerfile from the workspace root.
+        let context = deploy(&text(get(service, &["build", "context"])));
+        let dockerfile = context.join(text(get(service, &["build", "dockerfile"])));
+        assert!(dockerfile.is_file(), "{}", dockerfile.display());
+        assert!(
+            context.join("Cargo.toml").is_file(),
+            "{}",
+            context.display()
+        );
     }
     assert!(get(compose, &["volumes"]).get("runs").is_some());
     assert_eq!(strings(get(server, &["volumes"])), ["runs:/runs"]);

@@ -243,3 +243,17 @@ fn a_context_prepares_its_worlds_once_and_gives_the_same_bits_as_fresh_ones() {
         }
     }
 }
+
+#[test]
+fn a_timed_probe_scores_like_the_probe_and_reports_its_wait() {
+    let genome = TaskGenome::Ga(vec![0.25, 0.5, f64::NAN, 1.0]);
+    let plain = evaluate(&EvalContext::Probe, &genome);
+    let timed = evaluate(&EvalContext::TimedProbe { wait_us: 1_000 }, &genome);
+    // The mean of the finite offsets, whether or not the probe waits first.
+    assert_eq!(plain.evaluation, Evaluation::Fitness(1.75 / 3.0));
+    assert_eq!(timed.evaluation, plain.evaluation);
+    assert!(timed.morphologies.is_empty());
+    // The measured wait is reported as the evaluation's time; a sleep never ends early.
+    assert!(timed.timings.simulate_us >= 1_000, "{:?}", timed.timings);
+    assert_eq!(plain.timings.simulate_us, 0);
+}
