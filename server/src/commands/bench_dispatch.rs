@@ -2,7 +2,9 @@
 //! no embedded workers; `--workers` real `bha-worker` processes (one evaluation thread each,
 //! found beside this executable or given by `--worker-bin`) dial it over gRPC; a probe context
 //! makes each evaluation trivial, so what is timed is the dispatch machinery: scheduling,
-//! leases, encoding, the stream, the worker's pool and the results path.
+//! leases, encoding, the stream, the worker's pool and the results path. With `--eval-ms T`
+//! every evaluation waits T ms instead (a timed probe): the ideal throughput is then
+//! workers / T, and the report says which fraction of it one coordinator reaches.
 
 use std::net::SocketAddr;
 use std::path::Path;
@@ -25,6 +27,13 @@ const GENERATION_SIZE: usize = 50;
 const GENERATIONS: usize = 40;
 /// Tasks each worker holds at once.
 const WORKER_CAPACITY: usize = 64;
+/// Tasks dispatched without `--tasks`.
+const DEFAULT_TASKS: usize = 20_000;
+/// Tasks per worker dispatched with `--eval-ms` and without `--tasks` (2 s of ideal work at
+/// 5 ms per evaluation).
+const DEFAULT_TASKS_PER_WORKER_TIMED: usize = 400;
+/// The longest `--eval-ms` (the wire's limit of a timed probe).
+const MAX_EVAL_MS: f64 = bha_proto::convert::MAX_PROBE_WAIT_US as f64 / 1e3;
 
 #[derive(Debug, Serialize)]
 struct Report {
@@ -36,13 +45,39 @@ struct Report {
     overhead_us_per_task: f64,
     /// CPU time of the whole process (server and workers) per task, in µs, where measurable.
     cpu_us_per_task: Option<f64>,
+    /// CPU time of the coordinator alone (this process) per task, in µs, where measurable:
+    /// 1e6 / this is how many tasks per second one core of coordinator can dispatch.
+    server_cpu_us_per_task: Option<f64>,
     /// Mean wall time of one 50-genome generation, in ms.
     ms_per_generation_of_50: f64,
+    /// The wait of each evaluation, in ms (0: none).
+    eval_ms: f64,
+    /// With a wait: workers / eval time, the throughput of a dispatcher that costs nothing.
+    ideal_tasks_per_second: Option<f64>,
+    /// With a wait: tasks_per_second / ideal_tasks_per_second.
+    efficiency: Option<f64>,
+    /// With a wait: the mean wait the workers measured, in ms (the nominal wait plus the
+    /// operating system's sleep overrun).
+    measured_eval_ms: Option<f64>,
+    /// With a wait: the workers' busy time (the measured waits) over workers x wall time, the
+    /// fraction of the workers the coordinator kept busy whatever the sleeps overran.
+    utilisation: Option<f64>,
 }
 
 pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(args.workers >= 1, "--workers: must be at least 1");
-    anyhow::ensure!(args.tasks >= 1, "--tasks: must be at least 1");
+    anyhow::ensure!(
+        args.eval_ms.is_finite() && (0.0..=MAX_EVAL_MS).contains(&args.eval_ms),
+        "--eval-ms {}: must be between 0 and {MAX_EVAL_MS}",
+        args.eval_ms
+    );
+    let wait_us = (args.eval_ms * 1e3).round() as u64;
+    let tasks = args.tasks.unwrap_or(if wait_us > 0 {
+        DEFAULT_TASKS_PER_WORKER_TIMED * args.workers
+    } else {
+        DEFAULT_TASKS
+    });
+    anyhow::ensure!(tasks >= 1, "--tasks: must be at least 1");
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -59,7 +94,7 @@ pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
          -p bha-worker`, or point --worker-bin at it)",
         worker_bin.display()
     );
-    let report = runtime.block_on(measure(&worker_bin, args.workers, args.tasks))?;
+    let report = runtime.block_on(measure(&worker_bin, args.workers, tasks, wait_us))?;
     match args.format {
         Format::Json => println!("{}", serde_json::to_string(&report)?),
         Format::Text => {
@@ -68,12 +103,33 @@ pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
                 report.tasks, report.workers, report.seconds
             );
             println!("  tasks per second:      {:.0}", report.tasks_per_second);
+            if let (Some(ideal), Some(efficiency)) =
+                (report.ideal_tasks_per_second, report.efficiency)
+            {
+                println!(
+                    "  of the ideal:          {:.1} % ({ideal:.0}/s = {} workers / {} ms)",
+                    efficiency * 100.0,
+                    report.workers,
+                    report.eval_ms
+                );
+            }
+            if let (Some(measured), Some(utilisation)) =
+                (report.measured_eval_ms, report.utilisation)
+            {
+                println!(
+                    "  workers busy:          {:.1} % (waits measured at {measured:.3} ms)",
+                    utilisation * 100.0
+                );
+            }
             println!(
                 "  overhead per task:     {:.2} µs (wall)",
                 report.overhead_us_per_task
             );
             if let Some(cpu) = report.cpu_us_per_task {
                 println!("  CPU per task:          {cpu:.2} µs (server + workers)");
+            }
+            if let Some(cpu) = report.server_cpu_us_per_task {
+                println!("  server CPU per task:   {cpu:.2} µs");
             }
             println!(
                 "  50-genome generation:  {:.3} ms",
@@ -84,7 +140,12 @@ pub fn run(args: BenchDispatchArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-async fn measure(worker_bin: &Path, workers: usize, tasks: usize) -> anyhow::Result<Report> {
+async fn measure(
+    worker_bin: &Path,
+    workers: usize,
+    tasks: usize,
+    wait_us: u64,
+) -> anyhow::Result<Report> {
     let config = CoordinatorConfig {
         listen: Some(SocketAddr::from(([127, 0, 0, 1], 0))),
         local_workers: 0,
@@ -118,7 +179,10 @@ async fn measure(worker_bin: &Path, workers: usize, tasks: usize) -> anyhow::Res
         );
         tokio::time::sleep(Duration::from_millis(5)).await;
     }
-    let context = Arc::new(EvalContext::Probe);
+    let context = Arc::new(match wait_us {
+        0 => EvalContext::Probe,
+        wait_us => EvalContext::TimedProbe { wait_us },
+    });
     let genomes =
         |n: usize| -> Vec<TaskGenome> { (0..n).map(|i| TaskGenome::Ga(vec![i as f64])).collect() };
     // Warm up: connections, context fetch, allocations.
@@ -127,12 +191,17 @@ async fn measure(worker_bin: &Path, workers: usize, tasks: usize) -> anyhow::Res
         .await?;
 
     let cpu0 = cpu_seconds(&pids);
+    let server_cpu0 = process_cpu_seconds("self");
     let t0 = Instant::now();
     let outcomes = coordinator
         .evaluate_generation(Arc::clone(&context), genomes(tasks))
         .await?;
     let seconds = t0.elapsed().as_secs_f64();
     let cpu = cpu_seconds(&pids).zip(cpu0).map(|(b, a)| b - a);
+    let server_cpu = process_cpu_seconds("self")
+        .zip(server_cpu0)
+        .map(|(b, a)| b - a);
+    let busy_us: u64 = outcomes.iter().map(|o| o.timings.simulate_us).sum();
     for (i, o) in outcomes.iter().enumerate() {
         anyhow::ensure!(
             o.evaluation == Evaluation::Fitness(i as f64),
@@ -153,14 +222,23 @@ async fn measure(worker_bin: &Path, workers: usize, tasks: usize) -> anyhow::Res
     for mut child in children {
         let _ = child.kill().await;
     }
+    let tasks_per_second = tasks as f64 / seconds;
+    let eval_ms = wait_us as f64 / 1e3;
+    let ideal_tasks_per_second = (wait_us > 0).then(|| workers as f64 * 1e6 / wait_us as f64);
     Ok(Report {
         workers,
         tasks,
         seconds,
-        tasks_per_second: tasks as f64 / seconds,
+        tasks_per_second,
         overhead_us_per_task: seconds * 1e6 / tasks as f64,
         cpu_us_per_task: cpu.map(|c| c * 1e6 / tasks as f64),
+        server_cpu_us_per_task: server_cpu.map(|c| c * 1e6 / tasks as f64),
         ms_per_generation_of_50,
+        eval_ms,
+        ideal_tasks_per_second,
+        efficiency: ideal_tasks_per_second.map(|ideal| tasks_per_second / ideal),
+        measured_eval_ms: (wait_us > 0).then(|| busy_us as f64 / 1e3 / tasks as f64),
+        utilisation: (wait_us > 0).then(|| busy_us as f64 / 1e6 / (workers as f64 * seconds)),
     })
 }
 
