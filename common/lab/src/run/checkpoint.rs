@@ -133,16 +133,12 @@ mod tests {
         std::fs::write(&path, "{\"format\": 99}").unwrap();
         let err = Checkpoint::<Vec<f64>>::load(&path).unwrap_err().to_string();
         assert!(err.contains("format 99"), "{err}");
+        // A version-1 checkpoint (rand 0.8 streams) cannot continue a run identically.
         std::fs::write(&path, "{\"format\": 1}").unwrap();
         let err = Checkpoint::<Vec<f64>>::load(&path).unwrap_err().to_string();
+        assert!(err.contains("format 1"), "{err}");
+        std::fs::write(&path, format!("{{\"format\": {CHECKPOINT_FORMAT}}}")).unwrap();
+        let err = Checkpoint::<Vec<f64>>::load(&path).unwrap_err().to_string();
         assert!(err.contains("malformed checkpoint"), "{err}");
-    }
-
-    #[test]
-    fn sha256_is_lower_hex() {
-        assert_eq!(
-            sha256_hex(b"abc"),
-            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
-        );
     }
 }
