@@ -19,6 +19,9 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Evolve a controller (NEAT, HyperNEAT or GA), evaluating on local or remote workers.
     Evolve(EvolveArgs),
+    /// Run a study from an experiment spec (algorithms × scenarios × trials), resumable, ending
+    /// in the paper's tables, statistics and figures.
+    Experiment(ExperimentArgs),
     /// Measure the speed of the simulator, NEAT, the CPPN decoders and the dispatcher.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -128,6 +131,44 @@ pub struct EvolveArgs {
     /// match the stored run.
     #[arg(long)]
     pub resume: Option<PathBuf>,
+    /// Report format: `json` prints one summary object on stdout at the end.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// `experiment`: the spec defines the study; the flags say where it runs and which part.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:\n  \
+    bha-server experiment experiments/quick.toml\n  \
+    bha-server experiment experiments/paper.toml --out runs/paper          # stop and re-run at will\n  \
+    bha-server experiment experiments/paper.toml --only '*/bha2' --out runs/paper\n  \
+    bha-server experiment experiments/paper.toml --listen 0.0.0.0:50051 --token SECRET --local-workers 0")]
+pub struct ExperimentArgs {
+    /// The experiment spec (TOML); relative paths in it are relative to its directory.
+    pub spec: PathBuf,
+    /// Experiment directory: new, empty, or holding this experiment (which is continued)
+    /// [default: `runs/<name>`, `runs/<name>-quick` with --quick].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Shrink the spec to 2 trials × 3 generations × 6 genomes (at most): the whole pipeline
+    /// in a few minutes.
+    #[arg(long)]
+    pub quick: bool,
+    /// Continue the experiment in --out; refused if there is none (re-running into the same
+    /// directory continues it too).
+    #[arg(long)]
+    pub resume: bool,
+    /// Run only the trials of ALGORITHM/SCENARIO (either may be `*`; repeatable). The report
+    /// covers every complete cell.
+    #[arg(long, value_name = "ALGORITHM/SCENARIO")]
+    pub only: Vec<String>,
+    /// At most this many trials at once [default: enough to give every worker two genomes,
+    /// at least 2].
+    #[arg(long)]
+    pub trials_in_flight: Option<usize>,
+    /// Where evaluations run.
+    #[command(flatten)]
+    pub workers: WorkerArgs,
     /// Report format: `json` prints one summary object on stdout at the end.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,

@@ -4,6 +4,7 @@
 //!
 //! * [`run`] — one run: session, designer, checkpoint, run directory, history, summary,
 //!   best-controller files.
+//! * [`experiment`] — a study: spec, trial matrix, resume, robustness, Tables 2–3, report.
 //! * [`evaluator`] — the [`Evaluator`] trait a run is driven through.
 //! * [`input`] — loading what the user points at (morphology specs, phase files, NEAT configs).
 //! * [`files`] — atomic writes.
@@ -11,6 +12,7 @@
 //! * [`figures`] — the paper's Figures 3 and 4, run curves and pictures of the actuator.
 
 pub mod evaluator;
+pub mod experiment;
 pub mod figures;
 pub mod files;
 pub mod input;

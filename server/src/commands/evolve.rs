@@ -8,14 +8,15 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Context};
-use bha_sim::{Morphology, Profile, SimSettings};
+use bha_sim::{Morphology, Profile};
 
 use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
 use crate::serve::{Served, Workers};
 use bha_lab::input::{self, load_neat_config};
-use bha_lab::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
-use bha_lab::run::designer::{AlgorithmKind, Designer, DesignerSettings};
+use bha_lab::run::config::{RunConfig, RunFlags};
+use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
+use bha_lab::run::plan::{plan_run, RunParams, PAPER_GENERATIONS};
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{morphology_sha256, Ending, Session};
 use bha_lab::run::summary::Summary;
@@ -102,43 +103,19 @@ impl Plan {
                     args.morphology.clone()
                 };
                 let morphologies = load_morphologies(&specs)?;
-                let profile = profile.unwrap_or(Profile::Paper);
-                let mut designer = DesignerSettings::paper(algorithm);
-                if let Some(path) = &args.neat_config {
-                    let config = load_neat_config(path).context("--neat-config")?;
-                    designer.set_neat_config(config)?;
-                }
-                if let Some(p) = args.population {
-                    designer.set_population(p as usize);
-                }
-                designer
-                    .validate(&morphologies)
-                    .context("the algorithm's settings")?;
-                let simulation = SimSettings::for_profile(profile);
-                let config = RunConfig {
-                    run: RunSection {
-                        format: CONFIG_FORMAT,
-                        bha_version: env!("CARGO_PKG_VERSION").into(),
-                        algorithm,
-                        seed,
-                        generations: args.generations.unwrap_or(200),
-                        population: designer.population(),
-                        profile,
-                    },
-                    morphologies: specs
-                        .iter()
-                        .zip(&morphologies)
-                        .map(|(spec, m)| {
-                            Ok(MorphologyRef {
-                                spec: spec.clone(),
-                                name: m.name.clone(),
-                                sha256: morphology_sha256(m)?,
-                            })
-                        })
-                        .collect::<anyhow::Result<_>>()?,
-                    simulation,
-                    designer,
+                let neat_config = match &args.neat_config {
+                    Some(path) => Some(load_neat_config(path).context("--neat-config")?),
+                    None => None,
                 };
+                let params = RunParams {
+                    algorithm,
+                    seed,
+                    generations: args.generations.unwrap_or(PAPER_GENERATIONS),
+                    population: args.population.map(|p| p as usize),
+                    profile: profile.unwrap_or(Profile::Paper),
+                    neat_config,
+                };
+                let config = plan_run(&params, &specs, &morphologies)?;
                 let out = args
                     .out
                     .clone()

@@ -9,6 +9,7 @@ mod bench_dispatch;
 mod bench_neat_xor;
 mod bench_sim;
 mod evolve;
+mod experiment;
 mod simulate;
 
 /// Runs the parsed command line.
@@ -16,6 +17,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Evolve(args) => evolve::run(args),
+        Command::Experiment(args) => experiment::run(args),
         Command::Bench(BenchCommand::Sim(args)) => bench_sim::run(args),
         Command::Bench(BenchCommand::NeatXor(args)) => bench_neat_xor::run(args),
         Command::Bench(BenchCommand::Cppn(args)) => bench_cppn::run(args),

@@ -25,6 +25,7 @@ pub mod config;
 pub mod designer;
 pub mod dir;
 pub mod history;
+pub mod plan;
 pub mod progress;
 pub mod session;
 pub mod summary;

@@ -2,6 +2,7 @@
 //! otherwise (logs, CI, and the end-to-end tests, which read these lines).
 
 use std::io::IsTerminal;
+use std::sync::Arc;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -20,9 +21,20 @@ pub struct GenerationProgress<'a> {
     pub workers: usize,
 }
 
+/// Receives every finished generation of an observed run ([`Progress::observed`]).
+pub type GenerationObserver = Arc<dyn Fn(&GenerationProgress<'_>) + Send + Sync>;
+
 /// Reports progress on stderr.
 pub struct Progress {
     bar: Option<ProgressBar>,
+    observed: Option<Observed>,
+}
+
+/// A run that is one of several (an experiment's trial): its generations go to an observer,
+/// its messages to stderr with a prefix.
+struct Observed {
+    prefix: String,
+    observer: GenerationObserver,
 }
 
 impl Progress {
@@ -41,11 +53,30 @@ impl Progress {
             bar.set_position(u64::from(done));
             bar
         });
-        Self { bar }
+        Self {
+            bar,
+            observed: None,
+        }
+    }
+
+    /// A reporter that draws nothing: each finished generation goes to `observer`, and messages
+    /// go to `message` (e.g. an experiment's progress bar) prefixed with `prefix` (the trial).
+    pub fn observed(prefix: impl Into<String>, observer: GenerationObserver) -> Self {
+        Self {
+            bar: None,
+            observed: Some(Observed {
+                prefix: prefix.into(),
+                observer,
+            }),
+        }
     }
 
     /// Reports a finished generation.
     pub fn generation(&self, p: &GenerationProgress<'_>) {
+        if let Some(observed) = &self.observed {
+            (observed.observer)(p);
+            return;
+        }
         match &self.bar {
             Some(bar) => {
                 bar.set_position(u64::from(p.row.generation) + 1);
@@ -71,6 +102,10 @@ impl Progress {
 
     /// Prints a message without disturbing the bar.
     pub fn message(&self, text: &str) {
+        if let Some(observed) = &self.observed {
+            eprintln!("{}: {text}", observed.prefix);
+            return;
+        }
         match &self.bar {
             Some(bar) => bar.println(text),
             None => eprintln!("{text}"),

@@ -1,0 +1,187 @@
+//! Progress of a whole experiment on stderr: trials done/running/total, generations,
+//! evaluations per second, workers and the estimated time left — a bar on a terminal, else a
+//! line when a trial ends and at most every [`LINE_INTERVAL`] in between:
+//!
+//! ```text
+//! experiment: trials 3/60 done, 2 running | generations 640/12000 | 95.1 evals/s | 2 workers | eta 1h59m
+//! ```
+
+use std::io::IsTerminal;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::run::progress::GenerationProgress;
+
+/// Least time between two plain progress lines while trials run.
+pub const LINE_INTERVAL: Duration = Duration::from_secs(10);
+
+#[derive(Debug)]
+struct State {
+    trials_total: usize,
+    trials_done: usize,
+    running: usize,
+    generations_total: u64,
+    generations_done: u64,
+    /// Generations and evaluations made by this invocation (for the rate and the ETA).
+    session_generations: u64,
+    session_evaluations: u64,
+    workers: usize,
+    last_line: Option<Instant>,
+}
+
+/// The experiment's progress reporter, shared by every trial thread.
+pub struct MatrixProgress {
+    state: Mutex<State>,
+    bar: Option<ProgressBar>,
+    start: Instant,
+}
+
+impl MatrixProgress {
+    /// A reporter for `trials` trials of `generations` generations each.
+    pub fn new(trials: usize, generations: u32) -> MatrixProgress {
+        let generations_total = trials as u64 * u64::from(generations);
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = ProgressBar::with_draw_target(
+                Some(generations_total),
+                ProgressDrawTarget::stderr(),
+            );
+            let style = ProgressStyle::with_template(
+                "gen {pos}/{len} [{bar:30}] {elapsed_precise} | {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> ");
+            bar.set_style(style);
+            bar
+        });
+        MatrixProgress {
+            state: Mutex::new(State {
+                trials_total: trials,
+                trials_done: 0,
+                running: 0,
+                generations_total,
+                generations_done: 0,
+                session_generations: 0,
+                session_evaluations: 0,
+                workers: 0,
+                last_line: None,
+            }),
+            bar,
+            start: Instant::now(),
+        }
+    }
+
+    fn update(&self, force_line: bool, f: impl FnOnce(&mut State)) {
+        let mut s = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        f(&mut s);
+        let text = self.line(&s);
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(s.generations_done);
+                bar.set_message(text);
+            }
+            None => {
+                let due = s.last_line.is_none_or(|t| t.elapsed() >= LINE_INTERVAL);
+                if force_line || due {
+                    s.last_line = Some(Instant::now());
+                    eprintln!("experiment: {text}");
+                }
+            }
+        }
+    }
+
+    fn line(&self, s: &State) -> String {
+        let elapsed = self.start.elapsed().as_secs_f64();
+        let rate = s.session_evaluations as f64 / elapsed.max(1e-9);
+        let eta = if s.session_generations == 0 {
+            "-".to_string()
+        } else {
+            let left = s.generations_total.saturating_sub(s.generations_done) as f64;
+            duration_text(left * elapsed / s.session_generations as f64)
+        };
+        format!(
+            "trials {}/{} done, {} running | generations {}/{} | {rate:.1} evals/s | {} workers | eta {eta}",
+            s.trials_done,
+            s.trials_total,
+            s.running,
+            s.generations_done,
+            s.generations_total,
+            s.workers
+        )
+    }
+
+    /// A trial found already complete (skipped), with its generations.
+    pub fn trial_skipped(&self, generations: u32) {
+        self.update(false, |s| {
+            s.trials_done += 1;
+            s.generations_done += u64::from(generations);
+        });
+    }
+
+    /// A trial starts or continues after `generations_done` generations.
+    pub fn trial_started(&self, generations_done: u32) {
+        self.update(false, |s| {
+            s.running += 1;
+            s.generations_done += u64::from(generations_done);
+        });
+    }
+
+    /// A generation of a running trial is done.
+    pub fn generation(&self, p: &GenerationProgress<'_>) {
+        self.update(false, |s| {
+            s.generations_done += 1;
+            s.session_generations += 1;
+            s.session_evaluations += p.row.evaluations as u64;
+            s.workers = p.workers;
+        });
+    }
+
+    /// A running trial ended: complete (`finished`) or interrupted. A run that stopped early
+    /// at the NEAT fitness threshold is complete with `skipped_generations` never evaluated.
+    pub fn trial_ended(&self, label: &str, finished: bool, skipped_generations: u32) {
+        self.message(&format!(
+            "{label}: {}",
+            if finished { "complete" } else { "interrupted" }
+        ));
+        self.update(true, |s| {
+            s.running = s.running.saturating_sub(1);
+            if finished {
+                s.trials_done += 1;
+                s.generations_done += u64::from(skipped_generations);
+            }
+        });
+    }
+
+    /// Prints a message without disturbing the bar.
+    pub fn message(&self, text: &str) {
+        match &self.bar {
+            Some(bar) => bar.println(text),
+            None => eprintln!("{text}"),
+        }
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+
+    /// Seconds since the reporter was made.
+    pub fn elapsed_seconds(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+}
+
+/// `1h02m`, `3m05s`, `12s`.
+pub fn duration_text(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    if s >= 3600 {
+        format!("{}h{:02}m", s / 3600, (s % 3600) / 60)
+    } else if s >= 60 {
+        format!("{}m{:02}s", s / 60, s % 60)
+    } else {
+        format!("{s}s")
+    }
+}

@@ -1,0 +1,203 @@
+//! `report.md`: the study in one readable file — what was run, Tables 2 and 3 beside the
+//! paper's, the statistics and ranking, the robustness, the figures, and where the results
+//! differ from the paper's.
+
+use std::fmt::Write;
+
+use super::tables::{self, best_fitness, by_scenario, summarize};
+use super::{paper, ScenarioStats, Written};
+use crate::experiment::matrix::Experiment;
+use crate::experiment::progress::duration_text;
+use crate::experiment::results::Results;
+use crate::figures::palette::{algorithm_label, scenario_label};
+use crate::run::config::profile_name;
+
+/// Facts about the invocation that wrote the report (not part of the results).
+#[derive(Clone, Debug, Default)]
+pub struct RunFacts {
+    /// The command line, as given.
+    pub command: String,
+    /// Wall time of this invocation, in s.
+    pub wall_seconds: f64,
+    /// Workers at the end (embedded plus remote).
+    pub workers: usize,
+}
+
+/// Renders `report.md`.
+pub fn report_md(
+    experiment: &Experiment,
+    results: &Results,
+    stats: &[ScenarioStats],
+    figures: &Written,
+    facts: &RunFacts,
+) -> anyhow::Result<String> {
+    let spec = &experiment.spec;
+    let mut md = String::new();
+    writeln!(md, "# Experiment `{}`\n", spec.name)?;
+    let trials: Vec<_> = results.cells.iter().flat_map(|c| &c.trials).collect();
+    let evaluations: u64 = trials.iter().map(|t| t.evaluations).sum();
+    let trial_seconds: f64 = trials.iter().map(|t| t.seconds).sum();
+    writeln!(
+        md,
+        "* bha {} · profile `{}` · {} algorithms × {} scenarios × {} trials × {} generations × {} genomes · base seed {}",
+        env!("CARGO_PKG_VERSION"),
+        profile_name(spec.profile),
+        spec.algorithms.len(),
+        spec.scenarios.len(),
+        spec.trials,
+        spec.generations,
+        spec.population,
+        spec.base_seed
+    )?;
+    writeln!(md, "* command: `{}`", facts.command)?;
+    writeln!(
+        md,
+        "* this invocation: wall time {} ({:.0} s) with {} workers",
+        duration_text(facts.wall_seconds),
+        facts.wall_seconds,
+        facts.workers
+    )?;
+    writeln!(
+        md,
+        "* the {} complete trials: {evaluations} evaluations, {:.0} s of trial wall time summed \
+         over trials (trials run concurrently, so this exceeds the elapsed time)",
+        trials.len(),
+        trial_seconds
+    )?;
+    if results.incomplete.is_empty() {
+        writeln!(md, "* every cell of the matrix is complete\n")?;
+    } else {
+        writeln!(
+            md,
+            "* **not complete yet** (left out of every table): {}\n",
+            results.incomplete.join(", ")
+        )?;
+    }
+
+    writeln!(
+        md,
+        "## Table 2: best displacement (voxel lengths), mean over trials\n"
+    )?;
+    md.push_str(&tables::table2_md(spec, results)?);
+    writeln!(
+        md,
+        "\n## Table 3: size of the fittest controllers\n\nNEAT counts the CPPN (hidden node genes, \
+         enabled connections); HyperNEAT the substrate network the CPPN expresses (hidden neurons \
+         on a path to the output, expressed links).\n"
+    )?;
+    md.push_str(&tables::table3_md(results)?);
+
+    writeln!(
+        md,
+        "\n## Statistics (paired by trial, per scenario)\n\nThe paper's ranking: {}.\n",
+        paper::RANKING
+    )?;
+    md.push_str(
+        "| scenario | ranking | Kruskal–Wallis | paired Wilcoxon |\n| --- | --- | --- | --- |\n",
+    );
+    for s in stats {
+        let ranking = s
+            .report
+            .ranking()
+            .map_or_else(|| "–".into(), |r| r.statement);
+        let kruskal = match &s.report.kruskal {
+            Some(Ok(k)) => format!("H = {:.3}, p = {:.3e}", k.h, k.p),
+            Some(Err(e)) => e.to_string(),
+            None => "–".into(),
+        };
+        let wilcoxon: Vec<String> = s
+            .report
+            .wilcoxon
+            .iter()
+            .map(|p| match &p.wilcoxon {
+                Ok(w) => format!("{}: p = {:.3e}", p.name, w.p),
+                Err(e) => format!("{}: {e}", p.name),
+            })
+            .collect();
+        writeln!(
+            md,
+            "| {} | {ranking} | {kruskal} | {} |",
+            scenario_label(&s.scenario),
+            if wilcoxon.is_empty() {
+                "–".into()
+            } else {
+                wilcoxon.join("; ")
+            }
+        )?;
+    }
+    md.push_str("\nEvery test with its statistics: `stats.json`.\n");
+
+    if !spec.robustness.is_empty() {
+        let names: Vec<String> = spec.robustness.iter().map(|m| m.label()).collect();
+        writeln!(
+            md,
+            "\n## Robustness\n\nEach trial's fittest controller on each of {} morphologies ({}); \
+             the aptitude is the mean. Per trial and morphology: `robustness.csv`.\n",
+            names.len(),
+            names.join(", ")
+        )?;
+        md.push_str(&tables::robustness_md(results)?);
+    }
+
+    md.push_str("\n## Figures\n\n");
+    if figures.figure3 {
+        md.push_str(
+            "Figure 3: best-so-far fitness, mean over trials with 95 % CI (`curves.csv`).\n\n\
+             ![Figure 3](figure3.png)\n\n",
+        );
+    }
+    if let Some(s) = &figures.figure4 {
+        writeln!(
+            md,
+            "Figure 4: robustness of the fittest controllers evolved on {} (`robustness.csv`).\n\n\
+             ![Figure 4](figure4.png)\n",
+            scenario_label(s)
+        )?;
+    }
+
+    md.push_str("\n## Differences from the paper\n\n");
+    let mut any = false;
+    for cell in by_scenario(spec, results) {
+        let Some(p) = paper::table2(&cell.scenario, &cell.algorithm) else {
+            continue;
+        };
+        any = true;
+        let s = summarize(&best_fitness(cell))?;
+        let inside = s.ci.0 <= p && p <= s.ci.1;
+        writeln!(
+            md,
+            "* {} {}: {:.4} vs the paper's {p:.4} ({:+.4}, {:+.1} %); the paper's value is {} our 95 % CI",
+            scenario_label(&cell.scenario),
+            algorithm_label(&cell.algorithm),
+            s.mean,
+            s.mean - p,
+            100.0 * (s.mean - p) / p,
+            if inside { "inside" } else { "outside" }
+        )?;
+    }
+    if !any {
+        md.push_str("No scenario of this spec has a value in the paper (they are matched by the names bha1, bha2, bha3, set9).\n");
+    }
+    for s in stats {
+        if let Some(r) = s.report.ranking() {
+            let ours = r.order.join(" > ");
+            if ours != paper::RANKING {
+                writeln!(
+                    md,
+                    "* {}: our order by mean rank is {ours} ({}), the paper's {}",
+                    scenario_label(&s.scenario),
+                    r.statement,
+                    paper::RANKING
+                )?;
+            }
+        }
+    }
+
+    writeln!(
+        md,
+        "\n## Spec\n\n`{}`:\n\n```toml\n{}```",
+        spec.path.display(),
+        spec.text
+    )?;
+    Ok(md)
+}

@@ -1,0 +1,152 @@
+//! `DIR/report/`: Tables 2 and 3 (CSV and Markdown, beside the paper's values), the
+//! robustness and curve data, the statistics, Figures 3 and 4, and `report.md` with all of it.
+//!
+//! Everything but `report.md` (which also states wall times) is a pure function of the trials'
+//! results, so an interrupted and resumed experiment writes the same bytes as one that ran
+//! through. Figure 4 shows the robustness of the last scenario of the spec that has any (in
+//! the paper's study: the set of 9).
+
+mod markdown;
+pub mod paper;
+pub mod tables;
+
+use std::path::Path;
+
+use anyhow::Context;
+use serde_json::{Map, Value};
+
+use super::matrix::Experiment;
+use super::results::Results;
+use crate::figures::palette::algorithm_label;
+use crate::figures::{self, parse_curves, parse_robustness, Style};
+use crate::files::write_atomic;
+use crate::stats::report::{Dataset, Group, Report};
+
+pub use markdown::RunFacts;
+
+/// The statistics of one scenario: the report of `bha-server stats --paired` on the trials'
+/// best fitness, one group per algorithm (display names, spec order).
+pub struct ScenarioStats {
+    /// The scenario.
+    pub scenario: String,
+    /// The analysis.
+    pub report: Report,
+}
+
+/// The per-scenario statistics of the complete cells.
+pub fn scenario_stats(
+    experiment: &Experiment,
+    results: &Results,
+) -> anyhow::Result<Vec<ScenarioStats>> {
+    let mut out = Vec::new();
+    for s in &experiment.spec.scenarios {
+        let groups: Vec<Group> = experiment
+            .spec
+            .algorithms
+            .iter()
+            .filter_map(|a| results.cell(&a.kind.to_string(), &s.name))
+            .map(|cell| Group {
+                name: algorithm_label(&cell.algorithm),
+                values: tables::best_fitness(cell),
+            })
+            .collect();
+        if groups.is_empty() {
+            continue;
+        }
+        let data = Dataset::new(groups, true)
+            .with_context(|| format!("statistics of scenario {}", s.name))?;
+        out.push(ScenarioStats {
+            scenario: s.name.clone(),
+            report: Report::compute(&data),
+        });
+    }
+    Ok(out)
+}
+
+/// `stats.json`: per scenario, the stats object plus `"ranking"` (the statement, or null when
+/// it cannot be computed).
+pub fn stats_json(stats: &[ScenarioStats]) -> anyhow::Result<String> {
+    let mut all = Map::new();
+    for s in stats {
+        let mut object: Value = serde_json::from_str(&s.report.to_json())?;
+        if let Value::Object(map) = &mut object {
+            map.insert(
+                "ranking".into(),
+                s.report
+                    .ranking()
+                    .map_or(Value::Null, |r| Value::String(r.statement)),
+            );
+        }
+        all.insert(s.scenario.clone(), object);
+    }
+    Ok(serde_json::to_string_pretty(&Value::Object(all))?)
+}
+
+/// Writes every file of `DIR/report/` from `results`.
+pub fn write_report(
+    experiment: &Experiment,
+    results: &Results,
+    facts: &RunFacts,
+) -> anyhow::Result<()> {
+    let dir = experiment.report_dir();
+    std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+    let spec = &experiment.spec;
+    let write = |name: &str, text: &str| write_atomic(&dir.join(name), text.as_bytes());
+    let table2 = tables::table2_csv(spec, results)?;
+    write("table2.csv", &table2)?;
+    write("table2.md", &tables::table2_md(spec, results)?)?;
+    write("table3.csv", &tables::table3_csv(results)?)?;
+    write("table3.md", &tables::table3_md(results)?)?;
+    let curves = tables::curves_csv(results)?;
+    write("curves.csv", &curves)?;
+    let robustness = tables::robustness_csv(spec, results)?;
+    write("robustness.csv", &robustness)?;
+    let stats = scenario_stats(experiment, results)?;
+    write("stats.json", &stats_json(&stats)?)?;
+    let order: Vec<&str> = spec.scenarios.iter().map(|s| s.name.as_str()).collect();
+    let figures = write_figures(&dir, &curves, &robustness, &order)?;
+    let md = markdown::report_md(experiment, results, &stats, &figures, facts)?;
+    write("report.md", &md)?;
+    Ok(())
+}
+
+/// The figures written, by file stem.
+#[derive(Clone, Debug, Default)]
+pub struct Written {
+    /// `figure3` was drawn.
+    pub figure3: bool,
+    /// The scenario Figure 4 shows, if drawn.
+    pub figure4: Option<String>,
+}
+
+/// Figures 3 and 4 from the CSV text just written (parsed back with the figures' own parsers,
+/// so the files and the figures cannot disagree).
+fn write_figures(
+    dir: &Path,
+    curves: &str,
+    robustness: &str,
+    scenarios: &[&str],
+) -> anyhow::Result<Written> {
+    let style = Style::default();
+    let mut written = Written::default();
+    let curve_rows = parse_curves(curves).context("report/curves.csv")?;
+    if !curve_rows.is_empty() {
+        let figure = figures::figure3(&curve_rows, &style)?;
+        figure.write(&dir.join("figure3.png"))?;
+        figure.write(&dir.join("figure3.svg"))?;
+        written.figure3 = true;
+    }
+    let rows = parse_robustness(robustness).context("report/robustness.csv")?;
+    let last = scenarios
+        .iter()
+        .rev()
+        .find(|s| rows.iter().any(|r| r.scenario == **s));
+    if let Some(last) = last.map(|s| s.to_string()) {
+        let of_last: Vec<_> = rows.into_iter().filter(|r| r.scenario == last).collect();
+        let figure = figures::figure4(&of_last, &style)?;
+        figure.write(&dir.join("figure4.png"))?;
+        figure.write(&dir.join("figure4.svg"))?;
+        written.figure4 = Some(last);
+    }
+    Ok(written)
+}

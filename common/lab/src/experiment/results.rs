@@ -1,0 +1,236 @@
+//! What the report is made of: each complete cell's trials read back from their run
+//! directories (best fitness, best-so-far curve, fittest genome), the size of each fittest
+//! controller (Table 3), and its robustness (each fittest controller simulated on every
+//! robustness morphology, through the same evaluator as the trials).
+
+use std::sync::Arc;
+
+use anyhow::{bail, Context};
+use bha_eval::{EvalContext, TaskGenome};
+use bha_evo::{hyperneat, Complexity, Evaluation};
+
+use super::matrix::{Experiment, TrialPlan};
+use crate::evaluator::Evaluator;
+use crate::run::designer::DesignerSettings;
+use crate::run::dir::RunDir;
+use crate::run::session::Session;
+
+/// The size of a fittest controller, as the paper's Table 3 counts it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ControllerSize {
+    /// NEAT: hidden node genes of the CPPN; HyperNEAT: hidden substrate neurons on a path to
+    /// the output.
+    pub hidden: usize,
+    /// NEAT: enabled connection genes of the CPPN; HyperNEAT: expressed substrate links.
+    pub connections: usize,
+}
+
+/// One complete trial.
+#[derive(Clone, Debug)]
+pub struct TrialResult {
+    /// Trial number, from 0.
+    pub trial: u32,
+    /// Its seed.
+    pub seed: u64,
+    /// Best fitness of the run, in voxel lengths.
+    pub best_fitness: f64,
+    /// The fittest genome.
+    pub best_genome: TaskGenome,
+    /// Best-so-far fitness after each generation (from 0), in voxel lengths; a run that ended
+    /// early at the NEAT fitness threshold keeps its last value to the last generation.
+    pub best_so_far: Vec<f64>,
+    /// The fittest controller's size (`None` for the GA, whose genome is the offsets).
+    pub size: Option<ControllerSize>,
+    /// Tip displacement of the fittest controller on each robustness morphology, in voxel
+    /// lengths, in spec order.
+    pub robustness: Vec<f64>,
+    /// Evaluations made.
+    pub evaluations: u64,
+    /// Wall time of the run, summed over its sessions, in s.
+    pub seconds: f64,
+}
+
+/// One algorithm × scenario with all its trials complete.
+#[derive(Clone, Debug)]
+pub struct Cell {
+    /// Algorithm name.
+    pub algorithm: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// Its trials, by number.
+    pub trials: Vec<TrialResult>,
+}
+
+/// The complete cells, in spec order (algorithm-major), and the labels of the others.
+#[derive(Clone, Debug)]
+pub struct Results {
+    /// Cells whose every trial is complete.
+    pub cells: Vec<Cell>,
+    /// `algorithm/scenario` of the cells with a trial missing or unfinished.
+    pub incomplete: Vec<String>,
+}
+
+impl Results {
+    /// The cell of `algorithm` on `scenario`, if complete.
+    pub fn cell(&self, algorithm: &str, scenario: &str) -> Option<&Cell> {
+        self.cells
+            .iter()
+            .find(|c| c.algorithm == algorithm && c.scenario == scenario)
+    }
+}
+
+/// Reads every complete cell of `experiment` and simulates its fittest controllers on the
+/// robustness set with `evaluator`.
+pub fn collect(experiment: &Experiment, evaluator: &dyn Evaluator) -> anyhow::Result<Results> {
+    let mut cells = Vec::new();
+    let mut incomplete = Vec::new();
+    let spec = &experiment.spec;
+    for a in 0..spec.algorithms.len() {
+        for s in 0..spec.scenarios.len() {
+            let plans: Vec<&TrialPlan> = experiment
+                .trials
+                .iter()
+                .filter(|t| t.algorithm == a && t.scenario == s)
+                .collect();
+            let algorithm = spec.algorithms[a].kind.to_string();
+            let scenario = spec.scenarios[s].name.clone();
+            let mut trials = Vec::new();
+            for plan in &plans {
+                match read_trial(experiment, plan)? {
+                    Some(t) => trials.push(t),
+                    None => break,
+                }
+            }
+            if trials.len() < plans.len() {
+                incomplete.push(format!("{algorithm}/{scenario}"));
+                continue;
+            }
+            robustness(experiment, plans[0], &mut trials, evaluator)?;
+            cells.push(Cell {
+                algorithm,
+                scenario,
+                trials,
+            });
+        }
+    }
+    Ok(Results { cells, incomplete })
+}
+
+/// A trial's results, or `None` when it has not run to its end.
+fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Option<TrialResult>> {
+    if !plan.dir.join("config.toml").is_file() {
+        return Ok(None);
+    }
+    let session = Session::open(RunDir::open(&plan.dir)?, &experiment.flags(plan))
+        .with_context(|| format!("trial {}", plan.label))?;
+    if !session.is_complete() {
+        return Ok(None);
+    }
+    let Some((genome, fitness)) = session.checkpoint.algorithm.best() else {
+        bail!(
+            "trial {}: every evaluation of the run failed; it has no fittest controller",
+            plan.label
+        );
+    };
+    let mut best_so_far = Vec::with_capacity(plan.config.run.generations as usize);
+    for row in &session.checkpoint.history {
+        let value = row.best_so_far.with_context(|| {
+            format!(
+                "trial {}: generation {} has no successful evaluation yet",
+                plan.label, row.generation
+            )
+        })?;
+        best_so_far.push(value);
+    }
+    if let Some(&last) = best_so_far.last() {
+        best_so_far.resize(plan.config.run.generations as usize, last);
+    }
+    let size = controller_size(&session.config.designer, &genome)
+        .with_context(|| format!("trial {}: the size of the fittest controller", plan.label))?;
+    Ok(Some(TrialResult {
+        trial: plan.trial,
+        seed: plan.seed,
+        best_fitness: fitness,
+        best_genome: genome,
+        best_so_far,
+        size,
+        robustness: Vec::new(),
+        evaluations: session.checkpoint.evaluations,
+        seconds: session.checkpoint.seconds,
+    }))
+}
+
+/// The Table 3 size of a fittest controller.
+pub fn controller_size(
+    designer: &DesignerSettings,
+    genome: &TaskGenome,
+) -> anyhow::Result<Option<ControllerSize>> {
+    Ok(match (designer, genome) {
+        (DesignerSettings::Neat { neat, .. }, TaskGenome::Neat(g)) => {
+            let c = Complexity::of(g, neat.genome.num_outputs);
+            Some(ControllerSize {
+                hidden: c.hidden_nodes,
+                connections: c.enabled_connections,
+            })
+        }
+        (DesignerSettings::HyperNeat { hyperneat: h, .. }, TaskGenome::HyperNeat { cppn, .. }) => {
+            let c = hyperneat::complexity(cppn, h)?;
+            Some(ControllerSize {
+                hidden: c.hidden_neurons,
+                connections: c.links,
+            })
+        }
+        (DesignerSettings::Ga { .. }, TaskGenome::Ga(_)) => None,
+        (d, g) => bail!("a {} genome in a {} run", g.kind(), d.kind()),
+    })
+}
+
+/// Simulates the fittest controller of every trial of one cell on the robustness set (one
+/// batch; the cell's trials share their simulation and decoding settings).
+fn robustness(
+    experiment: &Experiment,
+    first: &TrialPlan,
+    trials: &mut [TrialResult],
+    evaluator: &dyn Evaluator,
+) -> anyhow::Result<()> {
+    let set = &experiment.spec.robustness;
+    if set.is_empty() {
+        return Ok(());
+    }
+    let context = Arc::new(EvalContext::simulation(
+        set.iter().map(|m| m.morphology.clone()).collect(),
+        first.config.simulation.clone(),
+        first.config.designer.controller_spec(),
+    ));
+    let genomes = trials.iter().map(|t| t.best_genome.clone()).collect();
+    let outcomes = evaluator
+        .evaluate(&context, genomes, &|_| {})
+        .map_err(|e| anyhow::anyhow!("robustness of {}: {e}", first.label))?;
+    anyhow::ensure!(
+        outcomes.len() == trials.len(),
+        "robustness: {} results for {} controllers",
+        outcomes.len(),
+        trials.len()
+    );
+    for (trial, outcome) in trials.iter_mut().zip(outcomes) {
+        if let Evaluation::Failed { reason } = &outcome.evaluation {
+            bail!(
+                "robustness of the fittest controller of trial {} ({}): {reason}",
+                trial.trial,
+                first.label
+            );
+        }
+        anyhow::ensure!(
+            outcome.morphologies.len() == set.len(),
+            "robustness: {} morphology results for {} morphologies",
+            outcome.morphologies.len(),
+            set.len()
+        );
+        trial.robustness = outcome
+            .morphologies
+            .iter()
+            .map(|m| m.tip_dz_voxels)
+            .collect();
+    }
+    Ok(())
+}

@@ -1,0 +1,439 @@
+//! Experiment specs (TOML): parsing and validation into a [`Spec`] with every morphology and
+//! NEAT config loaded. Every error names the spec file and the key at fault, and comes before
+//! anything runs or is written.
+//!
+//! ```toml
+//! name = "paper"
+//! algorithms = ["ga", "neat", "hyperneat"]   # any of the designers, in table order
+//! trials = 20
+//! generations = 200
+//! population = 50
+//! profile = "paper"                           # or "physical"
+//! base_seed = 0
+//! robustness = ["../morphologies/catheter_1.json", "builtin:bender"]
+//!
+//! [settings.neat]                             # optional, per algorithm
+//! neat_config = "my_neat.ini"                 # neat-python INI or TOML (NEAT, HyperNEAT)
+//!
+//! [[scenarios]]
+//! name = "bha2"                               # [a-z0-9_-]+, unique
+//! morphologies = ["../morphologies/catheter_2.json"]   # several: the fitness is their mean
+//! ```
+//!
+//! Relative paths (morphologies, robustness, `neat_config`) are relative to the directory of
+//! the spec file, so a spec works from any working directory; `builtin:NAME` and absolute
+//! paths are taken as they are.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use bha_evo::NeatConfig;
+use bha_sim::builtin::SPEC_PREFIX;
+use bha_sim::{Morphology, Profile};
+use serde::Deserialize;
+
+use crate::input::{load_morphology, load_neat_config, read_text};
+use crate::run::checkpoint::sha256_hex;
+use crate::run::designer::AlgorithmKind;
+use crate::run::session::morphology_sha256;
+
+/// Most trials per cell: trial directories are numbered with two digits (`trial-00` …).
+pub const MAX_TRIALS: u32 = 100;
+
+/// The spec as written (every key checked, unknown keys refused).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpec {
+    name: String,
+    algorithms: Vec<String>,
+    #[serde(default)]
+    settings: BTreeMap<String, RawSettings>,
+    scenarios: Vec<RawScenario>,
+    trials: u32,
+    generations: u32,
+    population: u32,
+    profile: String,
+    base_seed: u64,
+    #[serde(default)]
+    robustness: Vec<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSettings {
+    neat_config: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    name: String,
+    morphologies: Vec<String>,
+}
+
+/// A morphology named by a spec, loaded.
+#[derive(Clone, Debug)]
+pub struct MorphologyInput {
+    /// The spec as written in the experiment file.
+    pub spec: String,
+    /// The spec resolved against the spec file's directory (what is loaded, and what trial
+    /// configs record).
+    pub resolved: String,
+    /// The morphology.
+    pub morphology: Morphology,
+    /// SHA-256 of the morphology's JSON form ([`morphology_sha256`]).
+    pub sha256: String,
+}
+
+impl MorphologyInput {
+    /// A short label for tables: the built-in name, or the file name without its extension
+    /// (`../shared/morphologies/catheter_2.json` → `catheter_2`).
+    pub fn label(&self) -> String {
+        if let Some(name) = self.spec.strip_prefix(SPEC_PREFIX) {
+            return name.to_owned();
+        }
+        Path::new(&self.spec)
+            .file_stem()
+            .map_or_else(|| self.spec.clone(), |s| s.to_string_lossy().into_owned())
+    }
+}
+
+/// A NEAT config file named by `neat_config`, loaded.
+#[derive(Clone, Debug)]
+pub struct NeatConfigInput {
+    /// The path as written.
+    pub path: String,
+    /// SHA-256 of the file's bytes.
+    pub sha256: String,
+    /// The config.
+    pub config: NeatConfig,
+}
+
+/// One algorithm of the study with its settings.
+#[derive(Clone, Debug)]
+pub struct AlgorithmSpec {
+    /// The designer.
+    pub kind: AlgorithmKind,
+    /// `settings.<algorithm>.neat_config`.
+    pub neat_config: Option<NeatConfigInput>,
+}
+
+/// One scenario: a named set of morphologies (several: the fitness is their mean).
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Its name (a directory name under `trials/<algorithm>/`).
+    pub name: String,
+    /// Its morphologies, in order.
+    pub morphologies: Vec<MorphologyInput>,
+}
+
+/// A validated experiment spec.
+#[derive(Clone, Debug)]
+pub struct Spec {
+    /// The spec file.
+    pub path: PathBuf,
+    /// The spec file's text, as read.
+    pub text: String,
+    /// The experiment's name.
+    pub name: String,
+    /// The algorithms, in spec order.
+    pub algorithms: Vec<AlgorithmSpec>,
+    /// The scenarios, in spec order.
+    pub scenarios: Vec<Scenario>,
+    /// Trials per algorithm × scenario.
+    pub trials: u32,
+    /// Generations per trial.
+    pub generations: u32,
+    /// Genomes per generation.
+    pub population: usize,
+    /// Simulation profile.
+    pub profile: Profile,
+    /// The seed every trial seed derives from ([`super::seed::trial_seed`]).
+    pub base_seed: u64,
+    /// The morphologies every trial's fittest controller is simulated on afterwards.
+    pub robustness: Vec<MorphologyInput>,
+}
+
+/// The sizes of `--quick`: the whole pipeline in a few minutes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct QuickSizes {
+    /// Trials per cell.
+    pub trials: u32,
+    /// Generations per trial.
+    pub generations: u32,
+    /// Genomes per generation.
+    pub population: usize,
+}
+
+impl QuickSizes {
+    /// 2 trials × 3 generations × 6 genomes.
+    pub const DEFAULT: QuickSizes = QuickSizes {
+        trials: 2,
+        generations: 3,
+        population: 6,
+    };
+}
+
+impl Spec {
+    /// Reads and validates the spec file at `path`.
+    pub fn load(path: &Path) -> anyhow::Result<Spec> {
+        let text = read_text(path)?;
+        Spec::parse(&text, path)
+    }
+
+    /// Validates spec `text`; `path` names the file in errors and anchors relative paths.
+    pub fn parse(text: &str, path: &Path) -> anyhow::Result<Spec> {
+        let at = path.display();
+        let raw: RawSpec = toml::from_str(text).map_err(|e| anyhow::anyhow!("{at}: {e}"))?;
+        let base = path.parent().unwrap_or(Path::new(""));
+        let err = |key: &str, problem: String| anyhow::anyhow!("{at}: {key}: {problem}");
+
+        if raw.name.trim().is_empty() {
+            return Err(err("name", "is empty".into()));
+        }
+        if raw.algorithms.is_empty() {
+            return Err(err("algorithms", "lists no algorithm".into()));
+        }
+        let mut kinds = Vec::new();
+        for (i, name) in raw.algorithms.iter().enumerate() {
+            let kind = algorithm_kind(name).ok_or_else(|| {
+                err(
+                    &format!("algorithms[{i}]"),
+                    format!("{name:?} is not an algorithm (ga, neat, hyperneat)"),
+                )
+            })?;
+            if kinds.contains(&kind) {
+                return Err(err(
+                    &format!("algorithms[{i}]"),
+                    format!("{name:?} is listed twice"),
+                ));
+            }
+            kinds.push(kind);
+        }
+        for key in raw.settings.keys() {
+            if !raw.algorithms.contains(key) {
+                return Err(err(
+                    &format!("settings.{key}"),
+                    "names an algorithm that is not in `algorithms`".into(),
+                ));
+            }
+        }
+        let mut algorithms = Vec::new();
+        for (name, &kind) in raw.algorithms.iter().zip(&kinds) {
+            let neat_config = match raw.settings.get(name).and_then(|s| s.neat_config.as_ref()) {
+                None => None,
+                Some(_) if kind == AlgorithmKind::Ga => {
+                    return Err(err(
+                        &format!("settings.{name}.neat_config"),
+                        "the GA has no NEAT config".into(),
+                    ))
+                }
+                Some(file) => {
+                    let key = format!("settings.{name}.neat_config");
+                    let resolved = resolve(base, file);
+                    let config = load_neat_config(Path::new(&resolved))
+                        .with_context(|| format!("{at}: {key}"))?;
+                    let bytes = std::fs::read(&resolved)
+                        .with_context(|| format!("{at}: {key}: {resolved}"))?;
+                    Some(NeatConfigInput {
+                        path: file.clone(),
+                        sha256: sha256_hex(&bytes),
+                        config,
+                    })
+                }
+            };
+            algorithms.push(AlgorithmSpec { kind, neat_config });
+        }
+
+        if raw.scenarios.is_empty() {
+            return Err(err("scenarios", "lists no scenario".into()));
+        }
+        let mut scenarios: Vec<Scenario> = Vec::new();
+        for (i, s) in raw.scenarios.iter().enumerate() {
+            let key = format!("scenarios[{i}]");
+            if !is_dir_name(&s.name) {
+                return Err(err(
+                    &format!("{key}.name"),
+                    format!(
+                        "{:?} is not a name of lower-case letters, digits, '-' and '_'",
+                        s.name
+                    ),
+                ));
+            }
+            if scenarios.iter().any(|t| t.name == s.name) {
+                return Err(err(
+                    &format!("{key}.name"),
+                    format!("scenario {:?} is defined twice", s.name),
+                ));
+            }
+            if s.morphologies.is_empty() {
+                return Err(err(
+                    &format!("{key}.morphologies"),
+                    "lists no morphology".into(),
+                ));
+            }
+            let morphologies = load_all(base, &s.morphologies, &format!("{key}.morphologies"))
+                .with_context(|| format!("{at}"))?;
+            scenarios.push(Scenario {
+                name: s.name.clone(),
+                morphologies,
+            });
+        }
+
+        if raw.trials == 0 || raw.trials > MAX_TRIALS {
+            return Err(err(
+                "trials",
+                format!("{} is outside 1..={MAX_TRIALS}", raw.trials),
+            ));
+        }
+        if raw.generations == 0 {
+            return Err(err(
+                "generations",
+                "a trial needs at least 1 generation".into(),
+            ));
+        }
+        if raw.population < 2 {
+            return Err(err(
+                "population",
+                format!("{}: a population needs at least 2 genomes", raw.population),
+            ));
+        }
+        let profile = match raw.profile.as_str() {
+            "paper" => Profile::Paper,
+            "physical" => Profile::Physical,
+            other => {
+                return Err(err(
+                    "profile",
+                    format!("{other:?} is not a profile (paper, physical)"),
+                ))
+            }
+        };
+        let robustness =
+            load_all(base, &raw.robustness, "robustness").with_context(|| format!("{at}"))?;
+        if let Some((i, _)) = robustness
+            .iter()
+            .enumerate()
+            .find(|(i, m)| robustness[..*i].iter().any(|o| o.sha256 == m.sha256))
+        {
+            return Err(err(
+                &format!("robustness[{i}]"),
+                "the same morphology is listed twice".into(),
+            ));
+        }
+        Ok(Spec {
+            path: path.to_path_buf(),
+            text: text.to_owned(),
+            name: raw.name,
+            algorithms,
+            scenarios,
+            trials: raw.trials,
+            generations: raw.generations,
+            population: raw.population as usize,
+            profile,
+            base_seed: raw.base_seed,
+            robustness,
+        })
+    }
+
+    /// This spec at most at the `--quick` sizes.
+    pub fn quick(mut self, sizes: QuickSizes) -> Spec {
+        self.trials = self.trials.min(sizes.trials);
+        self.generations = self.generations.min(sizes.generations);
+        self.population = self.population.min(sizes.population);
+        self
+    }
+
+    /// The scenario named `name`.
+    pub fn scenario(&self, name: &str) -> Option<&Scenario> {
+        self.scenarios.iter().find(|s| s.name == name)
+    }
+}
+
+/// `ga`, `neat` or `hyperneat`.
+pub fn algorithm_kind(name: &str) -> Option<AlgorithmKind> {
+    match name {
+        "ga" => Some(AlgorithmKind::Ga),
+        "neat" => Some(AlgorithmKind::Neat),
+        "hyperneat" => Some(AlgorithmKind::HyperNeat),
+        _ => None,
+    }
+}
+
+fn is_dir_name(name: &str) -> bool {
+    !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_')
+}
+
+/// A morphology spec or file path resolved against the spec file's directory.
+fn resolve(base: &Path, spec: &str) -> String {
+    if spec.starts_with(SPEC_PREFIX) || Path::new(spec).is_absolute() {
+        spec.to_owned()
+    } else {
+        base.join(spec).to_string_lossy().into_owned()
+    }
+}
+
+fn load_all(base: &Path, specs: &[String], key: &str) -> anyhow::Result<Vec<MorphologyInput>> {
+    specs
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| {
+            let resolved = resolve(base, spec);
+            let morphology = load_morphology(&resolved)
+                .with_context(|| format!("{key}[{i}] {spec:?}"))?
+                .morphology;
+            let sha256 = morphology_sha256(&morphology)?;
+            Ok(MorphologyInput {
+                spec: spec.clone(),
+                resolved,
+                morphology,
+                sha256,
+            })
+        })
+        .collect()
+}
+
+/// `--only ALGORITHM/SCENARIO`: one cell of the matrix, or all of a row or column with `*`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Selector {
+    /// Algorithm name, or `None` for `*`.
+    pub algorithm: Option<String>,
+    /// Scenario name, or `None` for `*`.
+    pub scenario: Option<String>,
+}
+
+impl Selector {
+    /// Parses `ALGORITHM/SCENARIO` (either may be `*`) and checks both against `spec`.
+    pub fn parse(text: &str, spec: &Spec) -> anyhow::Result<Selector> {
+        let Some((a, s)) = text.split_once('/') else {
+            bail!("--only {text}: expected ALGORITHM/SCENARIO, e.g. neat/bha2 or */bha2");
+        };
+        let algorithm = (a != "*").then(|| a.to_owned());
+        let scenario = (s != "*").then(|| s.to_owned());
+        if let Some(a) = &algorithm {
+            let known =
+                algorithm_kind(a).is_some_and(|k| spec.algorithms.iter().any(|x| x.kind == k));
+            if !known {
+                bail!("--only {text}: the spec has no algorithm {a:?}");
+            }
+        }
+        if let Some(s) = &scenario {
+            if spec.scenario(s).is_none() {
+                bail!("--only {text}: the spec has no scenario {s:?}");
+            }
+        }
+        Ok(Selector {
+            algorithm,
+            scenario,
+        })
+    }
+
+    /// Whether the cell (algorithm, scenario) is selected.
+    pub fn matches(&self, algorithm: &str, scenario: &str) -> bool {
+        self.algorithm.as_deref().is_none_or(|a| a == algorithm)
+            && self.scenario.as_deref().is_none_or(|s| s == scenario)
+    }
+}

@@ -1,0 +1,159 @@
+//! `bha-server experiment SPEC.toml`: validate the spec and the experiment directory (nothing
+//! is written or started before), start the coordinator, run the selected trials several at a
+//! time, then simulate the fittest controllers on the robustness set and write the report.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Context;
+use bha_lab::experiment::progress::MatrixProgress;
+use bha_lab::experiment::report::{tables, write_report, RunFacts};
+use bha_lab::experiment::results::{collect, Results};
+use bha_lab::experiment::runner::{run_trials, MatrixEnding, RunOptions};
+use bha_lab::experiment::{Experiment, QuickSizes, Selector, Spec};
+use bha_lab::run::progress::Progress;
+use bha_lab::Evaluator;
+use serde_json::json;
+
+use crate::cli::{ExperimentArgs, Format};
+use crate::serve::{Served, Workers};
+
+/// Exit code of an experiment stopped by SIGINT/SIGTERM (128 + SIGINT), resumable.
+const EXIT_INTERRUPTED: u8 = 130;
+
+pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let workers = Workers::from_args(&args.workers)?;
+    if args.trials_in_flight == Some(0) {
+        anyhow::bail!("--trials-in-flight 0: at least one trial must run");
+    }
+    let mut spec = Spec::load(&args.spec)?;
+    if args.quick {
+        spec = spec.quick(QuickSizes::DEFAULT);
+    }
+    let only = args
+        .only
+        .iter()
+        .map(|o| Selector::parse(o, &spec))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("runs").join(if args.quick {
+            format!("{}-quick", spec.name)
+        } else {
+            spec.name.clone()
+        })
+    });
+    let experiment = Experiment::prepare(spec, &out, args.resume, &only)?;
+
+    let progress = Arc::new(MatrixProgress::new(
+        experiment.selected.len(),
+        experiment.spec.generations,
+    ));
+    let server_messages = Progress::observed("experiment", Arc::new(|_| {}));
+    let served = Served::start(&workers, &server_messages)?;
+    progress.message(&format!(
+        "experiment {}: {} of {} trials selected, into {}",
+        experiment.spec.name,
+        experiment.selected.len(),
+        experiment.trials.len(),
+        out.display()
+    ));
+    let options = RunOptions {
+        max_in_flight: args.trials_in_flight,
+    };
+    let ending = run_trials(&experiment, &served.evaluator, &progress, options);
+    progress.finish();
+    let ending = match ending {
+        Ok(e) => e,
+        Err(e) => {
+            served.shutdown();
+            return Err(e);
+        }
+    };
+    if ending == MatrixEnding::Interrupted {
+        served.shutdown();
+        eprintln!(
+            "interrupted; every trial keeps its last checkpoint: continue with \
+             `bha-server experiment {} --out {}`",
+            args.spec.display(),
+            out.display()
+        );
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
+    progress.message("simulating the fittest controllers on the robustness set");
+    let results = collect(&experiment, &served.evaluator);
+    let worker_count = served.evaluator.workers();
+    served.shutdown();
+    let results = results?;
+    let facts = RunFacts {
+        command,
+        wall_seconds: started.elapsed().as_secs_f64(),
+        workers: worker_count,
+    };
+    write_report(&experiment, &results, &facts)?;
+    report(&experiment, &results, &facts, args.format)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report(
+    experiment: &Experiment,
+    results: &Results,
+    facts: &RunFacts,
+    format: Format,
+) -> anyhow::Result<()> {
+    let report_dir = experiment.report_dir();
+    match format {
+        Format::Text => {
+            println!(
+                "experiment {}: {} complete cells, report in {}",
+                experiment.spec.name,
+                results.cells.len(),
+                report_dir.display()
+            );
+            if !results.incomplete.is_empty() {
+                println!("not complete yet: {}", results.incomplete.join(", "));
+            }
+            print!("{}", tables::table2_md(&experiment.spec, results)?);
+        }
+        Format::Json => {
+            let mut rows = Vec::new();
+            for cell in tables::by_scenario(&experiment.spec, results) {
+                let s = tables::summarize(&tables::best_fitness(cell))?;
+                rows.push(json!({
+                    "scenario": cell.scenario,
+                    "algorithm": cell.algorithm,
+                    "n": s.n,
+                    "mean": s.mean,
+                    "ci95": [s.ci.0, s.ci.1],
+                    "paper": bha_lab::experiment::report::paper::table2(&cell.scenario, &cell.algorithm),
+                }));
+            }
+            let evaluations: u64 = results
+                .cells
+                .iter()
+                .flat_map(|c| &c.trials)
+                .map(|t| t.evaluations)
+                .sum();
+            let object = json!({
+                "name": experiment.spec.name,
+                "out": experiment.root,
+                "report": report_dir,
+                "trials": experiment.trials.len(),
+                "complete_cells": results.cells.len(),
+                "incomplete_cells": results.incomplete,
+                "evaluations": evaluations,
+                "wall_seconds": facts.wall_seconds,
+                "workers": facts.workers,
+                "table2": rows,
+            });
+            println!(
+                "{}",
+                serde_json::to_string(&object).context("serialise the summary")?
+            );
+        }
+    }
+    Ok(())
+}
