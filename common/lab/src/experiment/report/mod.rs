@@ -13,7 +13,6 @@ pub mod tables;
 use std::path::Path;
 
 use anyhow::Context;
-use serde_json::{Map, Value};
 
 use super::matrix::Experiment;
 use super::results::Results;
@@ -63,23 +62,29 @@ pub fn scenario_stats(
     Ok(out)
 }
 
-/// `stats.json`: per scenario, the stats object plus `"ranking"` (the statement, or null when
-/// it cannot be computed).
+/// `stats.json`: per scenario (spec order), the stats object (groups in spec order) plus
+/// `"ranking"` (the statement, or null when it cannot be computed). Written as text so that
+/// every map keeps its order.
 pub fn stats_json(stats: &[ScenarioStats]) -> anyhow::Result<String> {
-    let mut all = Map::new();
-    for s in stats {
-        let mut object: Value = serde_json::from_str(&s.report.to_json())?;
-        if let Value::Object(map) = &mut object {
-            map.insert(
-                "ranking".into(),
-                s.report
-                    .ranking()
-                    .map_or(Value::Null, |r| Value::String(r.statement)),
-            );
-        }
-        all.insert(s.scenario.clone(), object);
+    let mut out = String::from("{");
+    for (i, s) in stats.iter().enumerate() {
+        let body = s.report.to_json();
+        let open = body
+            .trim_end()
+            .strip_suffix('}')
+            .context("a stats report is a JSON object")?
+            .trim_end();
+        let ranking = s.report.ranking().map(|r| r.statement);
+        let sep = if open.ends_with('{') { "" } else { "," };
+        out.push_str(&format!(
+            "{}\n{}: {open}{sep}\n\"ranking\": {}\n}}",
+            if i == 0 { "" } else { "," },
+            serde_json::to_string(&s.scenario)?,
+            serde_json::to_string(&ranking)?
+        ));
     }
-    Ok(serde_json::to_string_pretty(&Value::Object(all))?)
+    out.push_str("\n}\n");
+    Ok(out)
 }
 
 /// Writes every file of `DIR/report/` from `results`.

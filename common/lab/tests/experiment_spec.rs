@@ -1,0 +1,175 @@
+//! Experiment specs: bad specs are refused with the key at fault before anything is written,
+//! relative paths resolve against the spec file, and trial seeds depend only on their own
+//! (base seed, algorithm, scenario, trial).
+
+use std::path::Path;
+
+use bha_lab::experiment::{Experiment, QuickSizes, Selector, Spec};
+
+const GOOD: &str = r#"
+name = "t"
+algorithms = ["ga", "neat"]
+trials = 2
+generations = 3
+population = 6
+profile = "paper"
+base_seed = 5
+robustness = ["builtin:bender"]
+
+[[scenarios]]
+name = "a"
+morphologies = ["builtin:bender"]
+"#;
+
+fn parse(text: &str) -> anyhow::Result<Spec> {
+    Spec::parse(text, Path::new("specs/t.toml"))
+}
+
+fn error(text: &str) -> String {
+    format!("{:#}", parse(text).unwrap_err())
+}
+
+#[test]
+fn bad_specs_name_the_file_and_the_key() {
+    assert!(parse(GOOD).is_ok());
+    let cases = [
+        (
+            GOOD.replace("base_seed = 5", "base_seed = 5\nseeds = 3"),
+            "unknown field `seeds`",
+        ),
+        (
+            GOOD.replace("trials = 2", "trials = 0"),
+            "trials: 0 is outside",
+        ),
+        (
+            GOOD.replace("population = 6", "population = 1"),
+            "population: 1",
+        ),
+        (
+            GOOD.replace("generations = 3", "generations = 0"),
+            "generations:",
+        ),
+        (
+            GOOD.replace("\"ga\", \"neat\"", "\"ga\", \"ga\""),
+            "algorithms[1]",
+        ),
+        (
+            GOOD.replace("\"ga\", \"neat\"", "\"sga\""),
+            "algorithms[0]: \"sga\"",
+        ),
+        (
+            GOOD.replace("profile = \"paper\"", "profile = \"fast\""),
+            "profile: \"fast\"",
+        ),
+        (
+            format!("{GOOD}\n[[scenarios]]\nname = \"a\"\nmorphologies = [\"builtin:swell\"]\n"),
+            "scenarios[1].name: scenario \"a\" is defined twice",
+        ),
+        (
+            GOOD.replace(
+                "morphologies = [\"builtin:bender\"]",
+                "morphologies = [\"missing.json\"]",
+            ),
+            "scenarios[0].morphologies[0] \"missing.json\"",
+        ),
+        (
+            GOOD.replace(
+                "robustness = [\"builtin:bender\"]",
+                "robustness = [\"builtin:nope\"]",
+            ),
+            "robustness[0]",
+        ),
+        (
+            format!("{GOOD}\n[settings.ga]\nneat_config = \"x.ini\"\n"),
+            "settings.ga.neat_config: the GA has no NEAT config",
+        ),
+        (
+            format!("{GOOD}\n[settings.hyperneat]\nneat_config = \"x.ini\"\n"),
+            "settings.hyperneat: names an algorithm that is not in `algorithms`",
+        ),
+        (
+            format!("{GOOD}\n[settings.neat]\nneat_config = \"x.ini\"\n"),
+            "settings.neat.neat_config",
+        ),
+    ];
+    for (text, expected) in cases {
+        let err = error(&text);
+        assert!(err.starts_with("specs/t.toml"), "{err}");
+        assert!(err.contains(expected), "expected {expected:?} in {err}");
+    }
+}
+
+#[test]
+fn missing_files_resolve_relative_to_the_spec_and_nothing_is_written() {
+    let temp = tempfile::tempdir().unwrap();
+    let spec_path = temp.path().join("sub/t.toml");
+    let text = GOOD.replace(
+        "morphologies = [\"builtin:bender\"]",
+        "morphologies = [\"m/x.json\"]",
+    );
+    let err = format!("{:#}", Spec::parse(&text, &spec_path).unwrap_err());
+    let expected = temp.path().join("sub/m/x.json");
+    assert!(err.contains(&expected.display().to_string()), "{err}");
+    assert!(!temp.path().join("out").exists());
+}
+
+#[test]
+fn an_occupied_directory_is_refused_before_anything_is_written() {
+    let temp = tempfile::tempdir().unwrap();
+    std::fs::write(temp.path().join("stray.txt"), "x").unwrap();
+    let err = Experiment::prepare(parse(GOOD).unwrap(), temp.path(), false, &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("is not empty and holds no experiment"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_dir(temp.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn adding_a_scenario_or_an_algorithm_changes_no_other_trial_seed() {
+    let temp = tempfile::tempdir().unwrap();
+    let seeds = |text: &str| {
+        let e =
+            Experiment::prepare(parse(text).unwrap(), &temp.path().join("e"), false, &[]).unwrap();
+        e.trials
+            .iter()
+            .map(|t| (t.label.clone(), t.seed))
+            .collect::<std::collections::BTreeMap<_, _>>()
+    };
+    let base = seeds(GOOD);
+    let more = seeds(
+        &format!("{GOOD}\n[[scenarios]]\nname = \"b\"\nmorphologies = [\"builtin:swell\"]\n")
+            .replace("\"ga\", \"neat\"", "\"hyperneat\", \"ga\", \"neat\""),
+    );
+    assert_eq!(base.len(), 4);
+    assert_eq!(more.len(), 12);
+    for (label, seed) in &base {
+        assert_eq!(more[label], *seed, "{label}");
+    }
+    let distinct: std::collections::BTreeSet<_> = more.values().collect();
+    assert_eq!(distinct.len(), more.len());
+}
+
+#[test]
+fn quick_shrinks_and_only_selects_cells() {
+    let text = GOOD
+        .replace("trials = 2", "trials = 20")
+        .replace("population = 6", "population = 50");
+    let spec = parse(&text).unwrap().quick(QuickSizes::DEFAULT);
+    assert_eq!((spec.trials, spec.generations, spec.population), (2, 3, 6));
+    let temp = tempfile::tempdir().unwrap();
+    let only = [Selector::parse("neat/*", &spec).unwrap()];
+    let e = Experiment::prepare(spec.clone(), &temp.path().join("e"), false, &only).unwrap();
+    let labels: Vec<&str> = e
+        .selected
+        .iter()
+        .map(|&i| e.trials[i].label.as_str())
+        .collect();
+    assert_eq!(labels, ["neat/a/trial-00", "neat/a/trial-01"]);
+    let err = Selector::parse("neat/zzz", &spec).unwrap_err().to_string();
+    assert!(err.contains("no scenario \"zzz\""), "{err}");
+    let err = Selector::parse("neat", &spec).unwrap_err().to_string();
+    assert!(err.contains("expected ALGORITHM/SCENARIO"), "{err}");
+}
