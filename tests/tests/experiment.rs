@@ -1,0 +1,133 @@
+//! `bha-server experiment` end to end on the quick spec: embedded workers, a study killed with
+//! `kill -9` after some trials and run again into the same directory, and a study over remote
+//! `bha-worker` processes all end in byte-identical tables; the matrix progress is on stderr.
+
+use std::path::{Path, PathBuf};
+
+use bha_tests::{binary, start_server, start_worker, Proc, Signal, TIMEOUT};
+
+/// The report files that are pure functions of the trials (report.md adds wall times).
+const TABLES: [&str; 7] = [
+    "table2.csv",
+    "table2.md",
+    "table3.csv",
+    "curves.csv",
+    "robustness.csv",
+    "stats.json",
+    "table3.md",
+];
+
+fn quick_spec() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/quick.toml")
+}
+
+fn args(out: &Path, extra: &[&str]) -> Vec<String> {
+    let mut all = vec![
+        "experiment".to_string(),
+        quick_spec().display().to_string(),
+        "--out".into(),
+        out.display().to_string(),
+        "--format".into(),
+        "json".into(),
+    ];
+    all.extend(extra.iter().map(|s| s.to_string()));
+    all
+}
+
+fn tables(dir: &Path) -> Vec<(String, String)> {
+    TABLES
+        .iter()
+        .map(|name| {
+            let path = dir.join("report").join(name);
+            let text = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            (name.to_string(), text)
+        })
+        .collect()
+}
+
+fn assert_same_tables(a: &Path, b: &Path, what: &str) {
+    for ((name, x), (_, y)) in tables(a).into_iter().zip(tables(b)) {
+        assert_eq!(x, y, "{what}: report/{name} differs");
+    }
+}
+
+#[test]
+fn quick_study_is_the_same_killed_and_resumed_and_on_remote_workers() {
+    let tmp = tempfile::tempdir().unwrap();
+
+    // Embedded workers, uninterrupted.
+    let embedded = tmp.path().join("embedded");
+    let mut server = Proc::spawn(
+        "embedded",
+        &binary("bha-server"),
+        args(&embedded, &["--local-workers", "2"]),
+    );
+    let stdout = server.wait_success(TIMEOUT);
+    let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(summary["complete_cells"], 6);
+    assert_eq!(summary["table2"].as_array().unwrap().len(), 6);
+    server.wait_for_stderr("experiment: trials 12/12 done, 0 running", TIMEOUT);
+    let table2 = std::fs::read_to_string(embedded.join("report/table2.csv")).unwrap();
+    assert_eq!(table2.lines().count(), 1 + 6);
+
+    // Killed after its first trial, then run again into the same directory.
+    let killed = tmp.path().join("killed");
+    let server = Proc::spawn(
+        "killed",
+        &binary("bha-server"),
+        args(
+            &killed,
+            &["--local-workers", "1", "--trials-in-flight", "1"],
+        ),
+    );
+    server.wait_for_stderr("ga/bender/trial-00: complete", TIMEOUT);
+    server.signal(Signal::Kill);
+    drop(server);
+    assert!(
+        !killed.join("report").exists(),
+        "the killed study wrote no report"
+    );
+    let mut again = Proc::spawn(
+        "resumed",
+        &binary("bha-server"),
+        args(&killed, &["--resume", "--local-workers", "2"]),
+    );
+    again.wait_success(TIMEOUT);
+    assert_same_tables(&embedded, &killed, "killed and resumed");
+
+    // Remote workers only.
+    let remote = tmp.path().join("remote");
+    let (mut server, addr) = start_server(&args(&remote, &["--local-workers", "0"]), 2000);
+    let _w1 = start_worker("worker-1", addr, 1);
+    let _w2 = start_worker("worker-2", addr, 1);
+    server.wait_success(TIMEOUT);
+    assert_same_tables(&embedded, &remote, "remote workers");
+}
+
+#[test]
+fn a_bad_spec_is_refused_before_anything_is_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("bad.toml");
+    let text = std::fs::read_to_string(quick_spec())
+        .unwrap()
+        .replace("population = 6", "population = 6\npopulaton = 7");
+    std::fs::write(&spec, text).unwrap();
+    let out = tmp.path().join("out");
+    let mut server = Proc::spawn(
+        "bad-spec",
+        &binary("bha-server"),
+        [
+            "experiment",
+            &spec.display().to_string(),
+            "--out",
+            &out.display().to_string(),
+        ],
+    );
+    let status = server.wait(TIMEOUT);
+    assert!(!status.success());
+    let stderr = server.stderr_text();
+    assert!(stderr.contains("bad.toml"), "{stderr}");
+    assert!(stderr.contains("unknown field `populaton`"), "{stderr}");
+    assert!(!out.exists());
+}
