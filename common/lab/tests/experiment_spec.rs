@@ -80,6 +80,13 @@ fn bad_specs_name_the_file_and_the_key() {
             "robustness[0]",
         ),
         (
+            GOOD.replace(
+                "robustness = [\"builtin:bender\"]",
+                "robustness = [\"builtin:bender\", \"builtin:bender\"]",
+            ),
+            "robustness[1]: the same morphology is listed twice",
+        ),
+        (
             format!("{GOOD}\n[settings.ga]\nneat_config = \"x.ini\"\n"),
             "settings.ga.neat_config: the GA has no NEAT config",
         ),

@@ -321,6 +321,20 @@ impl Spec {
                 "the same morphology is listed twice".into(),
             ));
         }
+        if let Some((i, m)) = robustness
+            .iter()
+            .enumerate()
+            .find(|(i, m)| robustness[..*i].iter().any(|o| o.label() == m.label()))
+        {
+            return Err(err(
+                &format!("robustness[{i}]"),
+                format!(
+                    "another robustness morphology has the same name {:?} (robustness.csv names \
+                     them by file name)",
+                    m.label()
+                ),
+            ));
+        }
         Ok(Spec {
             path: path.to_path_buf(),
             text: text.to_owned(),
