@@ -9,7 +9,9 @@ mod bench_dispatch;
 mod bench_neat_xor;
 mod bench_sim;
 mod evolve;
+mod experiment;
 mod health;
+mod stats;
 mod simulate;
 
 /// Runs the parsed command line.
@@ -17,7 +19,9 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Evolve(args) => evolve::run(args),
+        Command::Experiment(args) => experiment::run(args),
         Command::Health(args) => health::run(args),
+        Command::Stats(args) => stats::run(args),
         Command::Bench(BenchCommand::Sim(args)) => bench_sim::run(args),
         Command::Bench(BenchCommand::NeatXor(args)) => bench_neat_xor::run(args),
         Command::Bench(BenchCommand::Cppn(args)) => bench_cppn::run(args),
