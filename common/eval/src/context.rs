@@ -8,7 +8,7 @@ use bha_evo::ControllerSettings;
 use bha_sim::{Morphology, SimSettings, World};
 use serde::{Deserialize, Serialize};
 
-use crate::{substrate_id, EvalError};
+use crate::{substrate_id, EvalError, MorphologyContext};
 
 /// What a task is evaluated in.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -18,6 +18,9 @@ pub enum EvalContext {
     /// No simulation: the fitness is a cheap pure function of the genome
     /// ([`crate::probe_fitness`]). Measures the dispatcher itself (`bench dispatch`, load tests).
     Probe,
+    /// Score the morphology each task carries ([`crate::TaskGenome::Morphology`]) under a fixed
+    /// uniform-phase controller: a morphology search.
+    Morphology(Box<MorphologyContext>),
 }
 
 impl EvalContext {
@@ -32,6 +35,16 @@ impl EvalContext {
             settings,
             controller,
         )))
+    }
+
+    /// How many per-morphology results one task of this context returns: the context's
+    /// morphologies, 1 for a morphology-scoring context, 0 for a probe.
+    pub fn morphologies_per_task(&self) -> usize {
+        match self {
+            EvalContext::Simulation(sim) => sim.morphologies.len(),
+            EvalContext::Morphology(_) => 1,
+            EvalContext::Probe => 0,
+        }
     }
 }
 

@@ -8,6 +8,7 @@ use std::time::Instant;
 use bha_evo::Evaluation;
 
 use crate::decode::{lattice_of, Decoder};
+use crate::morphology::evaluate_morphology;
 use crate::{
     mean_fitness, EvalContext, EvalError, MorphologyOutcome, SimulationContext, TaskGenome,
     TaskOutcome, Timings,
@@ -23,18 +24,26 @@ pub fn evaluate(context: &EvalContext, genome: &TaskGenome) -> TaskOutcome {
             timings: Timings::default(),
         },
         EvalContext::Simulation(sim) => evaluate_simulation(sim, genome),
+        EvalContext::Morphology(context) => match genome {
+            TaskGenome::Morphology(morphology) => evaluate_morphology(context, morphology),
+            other => TaskOutcome::error(&EvalError::KindMismatch {
+                genome: other.kind(),
+                controller: "uniform-phase morphology",
+            }),
+        },
     }
 }
 
 /// The fitness of a genome in a [`EvalContext::Probe`] context: a cheap, finite, deterministic
-/// function of the genome (the mean of the finite GA offsets, or of the CPPN's finite
-/// connection weights).
+/// function of the genome (the mean of the finite GA offsets, of the CPPN's finite
+/// connection weights, or of a morphology's material ids).
 pub fn probe_fitness(genome: &TaskGenome) -> f64 {
     match genome {
         TaskGenome::Neat(g) | TaskGenome::HyperNeat { cppn: g, .. } => {
             finite_mean(g.connections.iter().map(|c| c.weight))
         }
         TaskGenome::Ga(offsets) => finite_mean(offsets.iter().copied()),
+        TaskGenome::Morphology(m) => finite_mean(m.cells.iter().map(|&c| f64::from(c))),
     }
 }
 

@@ -1,6 +1,7 @@
 //! The genomes a task carries.
 
 use bha_evo::Genome;
+use bha_sim::Morphology;
 use serde::{Deserialize, Serialize};
 
 /// A genome to evaluate.
@@ -19,6 +20,9 @@ pub enum TaskGenome {
     },
     /// Standard GA: one phase offset per lattice cell, z, y, x order (x fastest).
     Ga(Vec<f64>),
+    /// A morphology to score under a [`crate::EvalContext::Morphology`] context (a morphology
+    /// search's design, decoded on the server).
+    Morphology(Box<Morphology>),
 }
 
 impl TaskGenome {
@@ -28,6 +32,7 @@ impl TaskGenome {
             TaskGenome::Neat(_) => "neat",
             TaskGenome::HyperNeat { .. } => "hyperneat",
             TaskGenome::Ga(_) => "ga",
+            TaskGenome::Morphology(_) => "morphology",
         }
     }
 }

@@ -5,7 +5,9 @@
 //! * [`context`] — [`EvalContext`]: the morphologies, the simulation settings and how genomes
 //!   are decoded ([`ControllerSpec`]); sent once per worker and cached by its content hash.
 //! * [`genome`] — [`TaskGenome`]: a NEAT CPPN, a HyperNEAT CPPN with its substrate id, or GA
-//!   offsets.
+//!   offsets, or a morphology to score.
+//! * [`morphology`] — [`MorphologyContext`]: a morphology search's task, a morphology scored
+//!   under a uniform-phase controller.
 //! * [`decode`] — the one decoder from a genome to phase offsets ([`decode::phase_offsets`]),
 //!   used by the workers and by a run's best-controller files.
 //! * [`evaluate()`] — decode, simulate every morphology, average: a [`TaskOutcome`].
@@ -17,6 +19,7 @@ pub mod error;
 mod evaluate;
 pub mod genome;
 pub mod hash;
+pub mod morphology;
 pub mod outcome;
 
 pub use context::{ControllerSpec, EvalContext, SimulationContext};
@@ -25,4 +28,5 @@ pub use error::EvalError;
 pub use evaluate::{evaluate, evaluate_caught, probe_fitness};
 pub use genome::TaskGenome;
 pub use hash::{sha256_hex, substrate_id};
+pub use morphology::MorphologyContext;
 pub use outcome::{mean_fitness, MorphologyOutcome, TaskOutcome, Timings};

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use bha_eval::{sha256_hex, EvalContext};
+use bha_eval::{sha256_hex, EvalContext, MorphologyContext};
 use bha_sim::{BoundaryRegion, Material, Morphology};
 use prost::Message;
 
@@ -39,6 +39,12 @@ fn context_body(context: &EvalContext) -> pb::EvalContextBody {
                 controller: Some(settings::controller_to_wire(&sim.controller)),
             })
         }
+        EvalContext::Morphology(m) => {
+            pb::eval_context_body::Kind::Morphology(pb::MorphologyContext {
+                settings: Some(settings::sim_settings_to_wire(&m.settings)),
+                phase: m.phase,
+            })
+        }
     };
     pb::EvalContextBody { kind: Some(kind) }
 }
@@ -61,6 +67,12 @@ pub fn context_from_wire(
     match body.kind {
         None => Err(invalid("context.body", "no context kind set")),
         Some(pb::eval_context_body::Kind::Probe(_)) => Ok(EvalContext::Probe),
+        Some(pb::eval_context_body::Kind::Morphology(m)) => {
+            Ok(EvalContext::Morphology(Box::new(MorphologyContext {
+                settings: settings::sim_settings_from_wire(m.settings)?,
+                phase: finite("context.morphology.phase", m.phase)?,
+            })))
+        }
         Some(pb::eval_context_body::Kind::Simulation(sim)) => {
             if sim.morphologies.is_empty() {
                 return Err(invalid("context.morphologies", "empty"));
@@ -79,7 +91,7 @@ pub fn context_from_wire(
                 .morphologies
                 .into_iter()
                 .enumerate()
-                .map(|(i, m)| morphology_from_wire(i, m, limits))
+                .map(|(i, m)| morphology_from_wire(&format!("context.morphologies[{i}]"), m, limits))
                 .collect::<Result<Vec<_>, _>>()?;
             let settings = settings::sim_settings_from_wire(sim.settings)?;
             let controller = settings::controller_from_wire(sim.controller)?;
@@ -88,7 +100,8 @@ pub fn context_from_wire(
     }
 }
 
-fn morphology_to_wire(m: &Morphology) -> pb::Morphology {
+/// The wire form of a morphology (in a simulation context, or a morphology task's genome).
+pub(super) fn morphology_to_wire(m: &Morphology) -> pb::Morphology {
     let [nx, ny, nz] = m.dims;
     pb::Morphology {
         name: m.name.clone(),
@@ -135,12 +148,15 @@ fn vec3(field: &str, v: &[f64]) -> Result<[f64; 3], WireError> {
     Ok(arr)
 }
 
-fn morphology_from_wire(
-    index: usize,
+/// A morphology from the wire, checked field by field (`field` names it in errors, e.g.
+/// `context.morphologies[0]`): lattice within the cell limit, one cell per lattice cell, a
+/// positive voxel size, a palette entry for every material used, finite boundary regions.
+pub(super) fn morphology_from_wire(
+    field: &str,
     m: pb::Morphology,
     limits: &WireLimits,
 ) -> Result<Morphology, WireError> {
-    let f = |name: &str| format!("context.morphologies[{index}].{name}");
+    let f = |name: &str| format!("{field}.{name}");
     let dims = [m.nx as usize, m.ny as usize, m.nz as usize];
     let cells = dims
         .iter()

@@ -1,10 +1,12 @@
-//! Genomes on the wire: NEAT and HyperNEAT CPPNs and GA offsets, validated on arrival.
+//! Genomes on the wire: NEAT and HyperNEAT CPPNs, GA offsets and morphologies to score,
+//! validated on arrival.
 
 use std::collections::HashSet;
 
 use bha_eval::TaskGenome;
 use bha_evo::{Activation, Aggregation, ConnectionGene, Genome, NodeGene};
 
+use super::context::{morphology_from_wire, morphology_to_wire};
 use super::{finite, invalid, WireError, WireLimits};
 use crate::v1 as pb;
 
@@ -21,6 +23,7 @@ pub fn genome_to_wire(genome: &TaskGenome) -> pb::Genome {
         TaskGenome::Ga(offsets) => pb::genome::Kind::Ga(pb::GaGenome {
             offsets: offsets.clone(),
         }),
+        TaskGenome::Morphology(m) => pb::genome::Kind::Morphology(morphology_to_wire(m)),
     };
     pb::Genome { kind: Some(kind) }
 }
@@ -45,6 +48,15 @@ pub fn check_genome(genome: &TaskGenome, limits: &WireLimits) -> Result<(), Wire
             ),
         )),
         TaskGenome::Ga(_) => Ok(()),
+        TaskGenome::Morphology(m) if m.cells.len() > limits.max_cells => Err(invalid(
+            "genome.morphology.cells",
+            format!(
+                "{} cells, more than the limit of {}",
+                m.cells.len(),
+                limits.max_cells
+            ),
+        )),
+        TaskGenome::Morphology(_) => Ok(()),
     }
 }
 
@@ -67,6 +79,10 @@ pub fn genome_from_wire(genome: pb::Genome, limits: &WireLimits) -> Result<TaskG
                 finite(&format!("genome.ga.offsets[{i}]"), v)?;
             }
             Ok(TaskGenome::Ga(ga.offsets))
+        }
+        Some(pb::genome::Kind::Morphology(m)) => {
+            morphology_from_wire("genome.morphology", m, limits)
+                .map(|m| TaskGenome::Morphology(Box::new(m)))
         }
         Some(pb::genome::Kind::Neat(g)) => {
             cppn_from_wire("genome.neat", g, limits).map(TaskGenome::Neat)

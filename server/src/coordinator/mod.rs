@@ -375,10 +375,7 @@ impl Coordinator {
         }
         let wire_context = wire::context_to_wire(&context);
         let context_id: Arc<str> = Arc::from(wire_context.context_id.as_str());
-        let morphologies = match &*context {
-            EvalContext::Simulation(sim) => sim.morphologies.len(),
-            EvalContext::Probe => 0,
-        };
+        let morphologies = context.morphologies_per_task();
         let payloads: Vec<Arc<Payload>> = genomes
             .into_iter()
             .map(|genome| {
