@@ -22,6 +22,77 @@ pub enum Command {
     /// Measure the speed of the simulator, NEAT, the CPPN decoders and the dispatcher.
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// Design morphologies.
+    #[command(subcommand)]
+    Morphology(MorphologyCommand),
+}
+
+#[derive(Debug, Subcommand)]
+pub enum MorphologyCommand {
+    /// CPPN-NEAT search for BHA morphologies scored under a uniform-phase controller; keeps the
+    /// best distinct designs as paper JSON and .vxa.
+    Search(MorphologySearchArgs),
+}
+
+/// `morphology search`: the search-defining flags are `Option`s so that `--resume` can refuse
+/// one that was given (a resumed search keeps its stored settings).
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:\n  \
+    bha-server morphology search --generations 30 --population 40 --out runs/morph\n  \
+    bha-server morphology search --distinct-from catheter_1.json --distinct-from catheter_2.json\n  \
+    bha-server morphology search --resume runs/morph")]
+pub struct MorphologySearchArgs {
+    /// Seed of the search [default: 0].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Generations [default: 30].
+    #[arg(long)]
+    pub generations: Option<u32>,
+    /// CPPNs per generation, at least 2 [default: 40].
+    #[arg(long)]
+    pub population: Option<u32>,
+    /// Simulation profile of the score [default: paper].
+    #[arg(long, value_enum)]
+    pub profile: Option<ProfileArg>,
+    /// The phase offset of every voxel while a design is scored, in the profile's unit
+    /// [default: 0].
+    #[arg(long, allow_hyphen_values = true)]
+    pub phase: Option<f64>,
+    /// Fewest voxels of a design [default: 800; the shell alone has 632].
+    #[arg(long)]
+    pub min_voxels: Option<usize>,
+    /// Most voxels of a design [default: 1260; the lattice has 1280].
+    #[arg(long)]
+    pub max_voxels: Option<usize>,
+    /// Designs to keep [default: 6].
+    #[arg(long)]
+    pub keep: Option<usize>,
+    /// Smallest fraction of differing cells between kept designs, and between a kept design and
+    /// each --distinct-from morphology [default: 0.1].
+    #[arg(long)]
+    pub min_difference: Option<f64>,
+    /// Morphologies (paper JSON, .vxa or `builtin:NAME`) the designs must differ from; their
+    /// scores are reported beside the designs'.
+    #[arg(long)]
+    pub distinct_from: Vec<String>,
+    /// Kept designs are called PREFIX1, PREFIX2, … (see --first-index) [default: design_].
+    #[arg(long)]
+    pub name_prefix: Option<String>,
+    /// Number of the first kept design [default: 1].
+    #[arg(long)]
+    pub first_index: Option<usize>,
+    /// Search directory, new or empty [default: `runs/morphology-seed<S>`].
+    #[arg(long, conflicts_with = "resume")]
+    pub out: Option<PathBuf>,
+    /// Where evaluations run.
+    #[command(flatten)]
+    pub workers: WorkerArgs,
+    /// Continue the stopped search in this directory from its last checkpoint.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// Report format: `json` prints one summary object on stdout at the end.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
 }
 
 /// Output format of a command's report.

@@ -5,6 +5,7 @@
 //! * [`run`] — one run: session, designer, checkpoint, run directory, history, summary,
 //!   best-controller files.
 //! * [`evaluator`] — the [`Evaluator`] trait a run is driven through.
+//! * [`morphology_search`] — a CPPN-NEAT search for BHA morphologies (the set of nine).
 //! * [`input`] — loading what the user points at (morphology specs, phase files, NEAT configs).
 //! * [`files`] — atomic writes.
 //! * [`stats`] — the paper's statistics, exact to scipy (no I/O).
@@ -14,6 +15,7 @@ pub mod evaluator;
 pub mod figures;
 pub mod files;
 pub mod input;
+pub mod morphology_search;
 pub mod run;
 pub mod stats;
 

@@ -2,13 +2,14 @@
 
 use std::process::ExitCode;
 
-use crate::cli::{BenchCommand, Cli, Command};
+use crate::cli::{BenchCommand, Cli, Command, MorphologyCommand};
 
 mod bench_cppn;
 mod bench_dispatch;
 mod bench_neat_xor;
 mod bench_sim;
 mod evolve;
+mod morphology;
 mod simulate;
 
 /// Runs the parsed command line.
@@ -20,5 +21,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(BenchCommand::NeatXor(args)) => bench_neat_xor::run(args),
         Command::Bench(BenchCommand::Cppn(args)) => bench_cppn::run(args),
         Command::Bench(BenchCommand::Dispatch(args)) => bench_dispatch::run(args),
+        Command::Morphology(MorphologyCommand::Search(args)) => morphology::run(args),
     }
 }
