@@ -88,7 +88,10 @@ fn morphology_genomes_are_validated() {
     let err = check_genome(&genome, &small).unwrap_err();
     assert!(err.to_string().contains("limit of 8"), "{err}");
     let err = genome_from_wire(genome_to_wire(&genome), &small).unwrap_err();
-    assert!(err.to_string().contains("genome.morphology.nx/ny/nz"), "{err}");
+    assert!(
+        err.to_string().contains("genome.morphology.nx/ny/nz"),
+        "{err}"
+    );
 }
 
 proptest! {

@@ -91,7 +91,9 @@ pub fn context_from_wire(
                 .morphologies
                 .into_iter()
                 .enumerate()
-                .map(|(i, m)| morphology_from_wire(&format!("context.morphologies[{i}]"), m, limits))
+                .map(|(i, m)| {
+                    morphology_from_wire(&format!("context.morphologies[{i}]"), m, limits)
+                })
                 .collect::<Result<Vec<_>, _>>()?;
             let settings = settings::sim_settings_from_wire(sim.settings)?;
             let controller = settings::controller_from_wire(sim.controller)?;

@@ -1,9 +1,12 @@
 //! The genome of the search: a NEAT CPPN queried once per interior cell with
-//! `(x, y, z, d)` — the cell's coordinates scaled to [−1, 1] and its distance from the beam's
-//! long axis — whose two outputs decide the cell: output 0 above `presence_threshold` puts a
+//! `(x, y, z, d)` — the cell's coordinates and its distance from the beam's long axis, in
+//! cells — whose two outputs decide the cell: output 0 above `presence_threshold` puts a
 //! voxel there, output 1 above `contractile_threshold` makes it contractile (else passive).
-//! The shell is always passive ([`super::constraints`]); voxels cut off from the fixed end are
-//! dropped; a design outside the voxel bounds is rejected.
+//! The shell is always passive ([`super::constraints`]). A design outside the voxel bounds is
+//! brought inside them by rank of output 0 (the weakest present cells are emptied, or the
+//! strongest empty ones filled), so the bounds are no cliff in the fitness landscape; then
+//! voxels cut off from the fixed end are dropped, and a design that falls below the minimum by
+//! that is rejected.
 
 use bha_evo::network::{BatchBuffer, FeedForwardMode, FeedForwardNetwork};
 use bha_evo::Genome;
@@ -61,12 +64,17 @@ pub enum DecodeError {
     },
 }
 
-/// The CPPN inputs of cell (x, y, z) of the paper lattice.
+/// The CPPN inputs of cell (x, y, z) of the paper lattice: the raw cell coordinates, as the
+/// paper's controller CPPNs get them (so a unit weight into `sin` already varies from cell to
+/// cell, and fine patterns like the published BHAs' are within reach), and the distance from
+/// the beam's long axis in cells.
 pub fn cell_inputs([x, y, z]: [usize; 3]) -> [f64; INPUTS] {
-    let scale = |v: usize, n: usize| 2.0 * v as f64 / (n - 1) as f64 - 1.0;
-    let [nx, ny, nz] = PAPER_DIMS;
-    let (xs, ys, zs) = (scale(x, nx), scale(y, ny), scale(z, nz));
-    [xs, ys, zs, (ys * ys + zs * zs).sqrt()]
+    let [_, ny, nz] = PAPER_DIMS;
+    let (dy, dz) = (
+        y as f64 - (ny - 1) as f64 / 2.0,
+        z as f64 - (nz - 1) as f64 / 2.0,
+    );
+    [x as f64, y as f64, z as f64, (dy * dy + dz * dz).sqrt()]
 }
 
 /// Decodes `genome` into a design called `name` that satisfies `constraints`, or says why not.
@@ -98,14 +106,39 @@ pub fn decode(
         .iter()
         .map(|&c| if on_shell(c) { PASSIVE_ID } else { 0 })
         .collect();
-    for (k, &i) in interior.iter().enumerate() {
-        if presence[k] > decoding.presence_threshold {
-            cells[i] = if material[k] > decoding.contractile_threshold {
-                ACTIVE_ID
-            } else {
-                PASSIVE_ID
-            };
+    let voxel = |k: usize| {
+        if material[k] > decoding.contractile_threshold {
+            ACTIVE_ID
+        } else {
+            PASSIVE_ID
         }
+    };
+    // NaN ranks as the least present.
+    let strength = |k: usize| {
+        let p = presence[k];
+        if p.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            p
+        }
+    };
+    let (mut present, mut absent): (Vec<usize>, Vec<usize>) =
+        (0..interior.len()).partition(|&k| strength(k) > decoding.presence_threshold);
+    let shell = coords.len() - interior.len();
+    // Within the bounds by rank: the weakest present cells go, the strongest absent ones come.
+    if shell + present.len() > constraints.max_voxels {
+        present.sort_by(|&a, &b| strength(a).total_cmp(&strength(b)).then(a.cmp(&b)));
+        present.drain(..shell + present.len() - constraints.max_voxels);
+    } else if shell + present.len() < constraints.min_voxels {
+        absent.sort_by(|&a, &b| strength(b).total_cmp(&strength(a)).then(a.cmp(&b)));
+        present.extend(
+            absent
+                .iter()
+                .take(constraints.min_voxels - shell - present.len()),
+        );
+    }
+    for k in present {
+        cells[interior[k]] = voxel(k);
     }
     drop_floating(&mut cells);
     let morphology = paper_morphology(name, cells);
