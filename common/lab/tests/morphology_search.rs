@@ -38,7 +38,8 @@ fn short_config() -> SearchConfig {
 
 fn run_to_end(dir: &Path, config: SearchConfig, evaluator: &dyn Evaluator) {
     let mut state = driver::start(dir, config).unwrap();
-    driver::run(dir, &mut state, evaluator, &driver::progress_for(&state)).unwrap();
+    let progress = driver::progress_for(&state);
+    driver::run(dir, &mut state, evaluator, &progress).unwrap();
 }
 
 /// Every file of the search directory whose content is a pure function of the config: all but
@@ -149,23 +150,13 @@ fn an_interrupted_search_resumes_bit_for_bit() {
         batches: 2,
         done: AtomicUsize::new(0),
     };
-    let err = driver::run(
-        &stopped,
-        &mut state,
-        &stopper,
-        &driver::progress_for(&state),
-    )
-    .unwrap_err();
+    let progress = driver::progress_for(&state);
+    let err = driver::run(&stopped, &mut state, &stopper, &progress).unwrap_err();
     assert!(err.to_string().contains("interrupted"), "{err}");
     let mut resumed = driver::resume(&stopped).unwrap();
     assert_eq!(resumed.history.len(), 1);
-    driver::run(
-        &stopped,
-        &mut resumed,
-        &InlineEvaluator,
-        &driver::progress_for(&resumed),
-    )
-    .unwrap();
+    let progress = driver::progress_for(&resumed);
+    driver::run(&stopped, &mut resumed, &InlineEvaluator, &progress).unwrap();
     assert_eq!(outputs(&stopped), outputs(&straight));
 }
 
