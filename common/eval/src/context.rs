@@ -8,7 +8,7 @@ use bha_evo::ControllerSettings;
 use bha_sim::{Morphology, SimSettings, World};
 use serde::{Deserialize, Serialize};
 
-use crate::{substrate_id, EvalError};
+use crate::{substrate_id, EvalError, MorphologyContext};
 
 /// What a task is evaluated in.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -25,6 +25,9 @@ pub enum EvalContext {
         /// How long each evaluation waits, in µs.
         wait_us: u64,
     },
+    /// Score the morphology each task carries ([`crate::TaskGenome::Morphology`]) under a fixed
+    /// uniform-phase controller: a morphology search.
+    Morphology(Box<MorphologyContext>),
 }
 
 impl EvalContext {
@@ -39,6 +42,16 @@ impl EvalContext {
             settings,
             controller,
         )))
+    }
+
+    /// How many per-morphology results one task of this context returns: the context's
+    /// morphologies, 1 for a morphology-scoring context, 0 for a probe.
+    pub fn morphologies_per_task(&self) -> usize {
+        match self {
+            EvalContext::Simulation(sim) => sim.morphologies.len(),
+            EvalContext::Morphology(_) => 1,
+            EvalContext::Probe | EvalContext::TimedProbe { .. } => 0,
+        }
     }
 }
 

@@ -6,6 +6,7 @@
 //!   best-controller files.
 //! * [`experiment`] — a study: spec, trial matrix, resume, robustness, Tables 2–3, report.
 //! * [`evaluator`] — the [`Evaluator`] trait a run is driven through.
+//! * [`morphology_search`] — a CPPN-NEAT search for BHA morphologies (the set of nine).
 //! * [`input`] — loading what the user points at (morphology specs, phase files, NEAT configs).
 //! * [`files`] — atomic writes.
 //! * [`stats`] — the paper's statistics, exact to scipy (no I/O).
@@ -16,6 +17,7 @@ pub mod experiment;
 pub mod figures;
 pub mod files;
 pub mod input;
+pub mod morphology_search;
 pub mod run;
 pub mod stats;
 

@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use crate::cli::{BenchCommand, Cli, Command};
+use crate::cli::{BenchCommand, Cli, Command, MorphologyCommand};
 
 mod bench_cppn;
 mod bench_dispatch;
@@ -12,6 +12,7 @@ mod evolve;
 mod experiment;
 mod health;
 mod stats;
+mod morphology;
 mod simulate;
 
 /// Runs the parsed command line.
@@ -26,5 +27,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(BenchCommand::NeatXor(args)) => bench_neat_xor::run(args),
         Command::Bench(BenchCommand::Cppn(args)) => bench_cppn::run(args),
         Command::Bench(BenchCommand::Dispatch(args)) => bench_dispatch::run(args),
+        Command::Morphology(MorphologyCommand::Search(args)) => morphology::run(args),
     }
 }
