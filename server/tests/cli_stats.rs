@@ -21,7 +21,11 @@ fn paired_json_has_the_documented_shape() {
         .arg(example())
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
@@ -35,7 +39,10 @@ fn paired_json_has_the_documented_shape() {
         assert!(v["wilcoxon"][pair]["p"].as_f64().is_some(), "{pair}");
     }
     // Pairs in header order, A before B, in the text as well.
-    let (a, b) = (text.find("\"NEAT-SGA\"").unwrap(), text.find("\"HyperNEAT-SGA\"").unwrap());
+    let (a, b) = (
+        text.find("\"NEAT-SGA\"").unwrap(),
+        text.find("\"HyperNEAT-SGA\"").unwrap(),
+    );
     assert!(a < b);
 }
 
@@ -48,7 +55,11 @@ fn a_bad_file_is_named_and_fails() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad.csv") && err.contains("line 3"), "{err}");
-    let out = bha_server().arg("stats").arg(dir.path().join("x.txt")).output().unwrap();
+    let out = bha_server()
+        .arg("stats")
+        .arg(dir.path().join("x.txt"))
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown format"));
 }

@@ -11,9 +11,9 @@ mod bench_sim;
 mod evolve;
 mod experiment;
 mod health;
-mod stats;
 mod morphology;
 mod simulate;
+mod stats;
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
