@@ -93,8 +93,30 @@ fn quick_study_is_the_same_killed_and_resumed_and_on_remote_workers() {
         &binary("bha-server"),
         args(&killed, &["--resume", "--local-workers", "2"]),
     );
-    again.wait_success(TIMEOUT);
+    let resumed: serde_json::Value =
+        serde_json::from_str(again.wait_success(TIMEOUT).trim()).unwrap();
     assert_same_tables(&embedded, &killed, "killed and resumed");
+    // The killed invocation had no chance to record itself; the resumed one did.
+    assert_eq!(resumed["invocations"], 1);
+    // Once more (every trial complete: only the report is made): two invocations, whose wall
+    // times the report sums.
+    let mut third = Proc::spawn(
+        "report only",
+        &binary("bha-server"),
+        args(&killed, &["--resume", "--local-workers", "1"]),
+    );
+    let last: serde_json::Value = serde_json::from_str(third.wait_success(TIMEOUT).trim()).unwrap();
+    assert_eq!(last["invocations"], 2);
+    let sum = last["wall_seconds_all_invocations"].as_f64().unwrap();
+    let own = last["wall_seconds"].as_f64().unwrap();
+    let first = resumed["wall_seconds"].as_f64().unwrap();
+    assert!(
+        (sum - (first + own)).abs() < 1e-9,
+        "{sum} = {first} + {own}"
+    );
+    let report = std::fs::read_to_string(killed.join("report/report.md")).unwrap();
+    assert!(report.contains("all 2 recorded invocations"), "{report}");
+    assert_same_tables(&embedded, &killed, "report made again");
 
     // Remote workers only.
     let remote = tmp.path().join("remote");

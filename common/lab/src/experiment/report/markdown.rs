@@ -6,6 +6,7 @@ use std::fmt::Write;
 
 use super::tables::{self, best_fitness, by_scenario, summarize};
 use super::{paper, ScenarioStats, Written};
+use crate::experiment::ledger::{total_wall_seconds, Invocation};
 use crate::experiment::matrix::Experiment;
 use crate::experiment::progress::duration_text;
 use crate::experiment::results::Results;
@@ -21,6 +22,9 @@ pub struct RunFacts {
     pub wall_seconds: f64,
     /// Workers at the end (embedded plus remote).
     pub workers: usize,
+    /// Every invocation of the experiment that ran trials, this one included
+    /// ([`crate::experiment::ledger`]).
+    pub invocations: Vec<Invocation>,
 }
 
 /// Renders `report.md`.
@@ -56,6 +60,14 @@ pub fn report_md(
         duration_text(facts.wall_seconds),
         facts.wall_seconds,
         facts.workers
+    )?;
+    let total = total_wall_seconds(&facts.invocations);
+    writeln!(
+        md,
+        "* all {} recorded invocations (`{}`): wall time {} ({total:.0} s) summed",
+        facts.invocations.len(),
+        crate::experiment::ledger::FILE,
+        duration_text(total)
     )?;
     writeln!(
         md,
@@ -146,12 +158,13 @@ pub fn report_md(
              ![Figure 3](figure3.png)\n\n",
         );
     }
-    if let Some(s) = &figures.figure4 {
+    for (scenario, stem) in &figures.figure4 {
         writeln!(
             md,
             "Figure 4: robustness of the fittest controllers evolved on {} (`robustness.csv`).\n\n\
-             ![Figure 4](figure4.png)\n",
-            scenario_label(s)
+             ![Figure 4, {}]({stem}.png)\n",
+            scenario_label(scenario),
+            scenario_label(scenario)
         )?;
     }
 
