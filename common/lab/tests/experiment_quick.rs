@@ -165,6 +165,9 @@ fn quick_experiment_writes_the_tables_and_resumes_to_the_same_bytes() {
     assert_eq!(table3.len(), 2 * spec.scenarios.len());
     assert!(table3.iter().all(|r| r["algorithm"] != "ga"));
     assert!(table3.iter().all(|r| num(r, "n") == f64::from(spec.trials)));
+    assert!(table3
+        .iter()
+        .all(|r| (0.0..=f64::from(spec.trials)).contains(&num(r, "uniform_fields"))));
 
     // Curves: one row per cell × generation.
     let curves = rows(&read(&whole, "curves.csv"));

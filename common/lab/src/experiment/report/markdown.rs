@@ -95,7 +95,10 @@ pub fn report_md(
         md,
         "\n## Table 3: size of the fittest controllers\n\nNEAT counts the CPPN (hidden node genes, \
          enabled connections); HyperNEAT the substrate network the CPPN expresses (hidden neurons \
-         on a path to the output, expressed links).\n"
+         on a path to the output, expressed links). The paper counts every hidden node of the \
+         substrate (always 13). A uniform phase field is a fittest controller that paints one \
+         phase offset (bit for bit) on every acting voxel of the scenario's first morphology: \
+         whatever its size, it computes a constant.\n"
     )?;
     md.push_str(&tables::table3_md(results)?);
 
