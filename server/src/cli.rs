@@ -309,7 +309,8 @@ pub enum BenchCommand {
 #[derive(Debug, Args)]
 pub struct BenchSimArgs {
     /// Morphologies to time (default: `builtin:bender`, plus the paper's catheter_1..3.json when
-    /// `../shared/morphologies/` exists relative to the current directory).
+    /// the paper's data is found: BHA_PAPER_DATA, else ../shared from the current directory or
+    /// beside the checkout of the executable).
     #[arg(long)]
     pub morphology: Vec<String>,
     /// Simulations per morphology.

@@ -8,10 +8,11 @@ use bha_sim::builtin;
 use bha_sim::formats::vxa::{export_vxa, VxaSettings};
 use serde_json::Value;
 
-fn shared(rel: &str) -> PathBuf {
+/// A morphology file of the project's own (`data/morphologies/`).
+fn project_morphology(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared")
-        .join(rel)
+        .join("../data/morphologies")
+        .join(name)
 }
 
 fn bha(args: &[&str]) -> Output {
@@ -144,7 +145,9 @@ fn builtin_simulation_reports_the_json_fields() {
 
 #[test]
 fn text_report_for_a_paper_catheter() {
-    let cath = shared("morphologies/catheter_2.json");
+    let Some([cath]) = bha_paper_data::test_files(["morphologies/catheter_2.json"]) else {
+        return;
+    };
     let output = bha(&[
         "simulate",
         "--morphology",
@@ -424,12 +427,40 @@ fn bad_vxa_is_rejected() {
 
 #[test]
 fn the_paper_template_is_not_a_world() {
+    let Some([template]) = bha_paper_data::test_files(["reference/base_controller.vxa"]) else {
+        return;
+    };
     let s = Scratch::new();
-    let template = shared("reference/base_controller.vxa");
     assert_rejected(
         &s,
         &["--morphology", template.to_str().unwrap(), "--phase", "0"],
         &["base_controller.vxa", "no structure", "template"],
+    );
+}
+
+#[test]
+fn a_missing_paper_file_says_where_the_papers_data_comes_from() {
+    let s = Scratch::new();
+    let missing = s.path("catheter_1.json");
+    assert_rejected(
+        &s,
+        &["--morphology", &missing, "--phase", "0"],
+        &[
+            &missing,
+            "cannot read",
+            "oguh1-61803/biomeld-catheter-controller",
+            "BHA_PAPER_DATA",
+            "README, The paper's data",
+        ],
+    );
+    // Any other missing file is only named.
+    let other = s.path("mine.json");
+    let output = bha(&["simulate", "--morphology", &other, "--phase", "0"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains(&other) && !stderr.contains("BHA_PAPER_DATA"),
+        "{stderr}"
     );
 }
 
@@ -469,14 +500,15 @@ fn missing_output_directory_fails_before_simulating() {
 
 #[test]
 fn bench_sim_reports_ms_per_sim_per_morphology() {
-    let cath = shared("morphologies/catheter_1.json");
+    // The project's BHA 8: a paper-format file with 956 voxels (data/morphologies/designs.csv).
+    let file = project_morphology("bha_8.json");
     let report = stdout_json(&bha(&[
         "bench",
         "sim",
         "--morphology",
         "builtin:swell",
         "--morphology",
-        cath.to_str().unwrap(),
+        file.to_str().unwrap(),
         "--repeat",
         "2",
         "--format",
@@ -485,7 +517,7 @@ fn bench_sim_reports_ms_per_sim_per_morphology() {
     let rows = report["morphologies"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
     assert_eq!(rows[0]["morphology"], "builtin:swell");
-    assert_eq!(rows[1]["voxels"], 900);
+    assert_eq!(rows[1]["voxels"], 956);
     for row in rows {
         assert!(row["ms_per_sim"].as_f64().unwrap() > 0.0, "{row}");
         assert!(row["sims_per_s"].as_f64().unwrap() > 0.0, "{row}");

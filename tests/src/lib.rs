@@ -47,11 +47,22 @@ pub fn binary(name: &str) -> PathBuf {
     path
 }
 
-/// The shared data beside the checkout (`../shared` of the workspace).
+/// A file of the paper's data (`relative` as in `../shared`: `morphologies/catheter_1.json`,
+/// `reference/…`), found by [`bha_paper_data`] (`BHA_PAPER_DATA`, else `../shared` beside the
+/// checkout). A test that reads it starts with `bha_paper_data::test_files([...])`, which skips
+/// it when the data is absent (and fails it under CI).
+///
+/// # Panics
+/// If the file is missing, saying where the data comes from.
 pub fn shared(relative: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared")
-        .join(relative)
+    bha_paper_data::path(relative)
+}
+
+/// The morphology of the end-to-end runs: the project's BHA 8 (`data/morphologies/bha_8.json`,
+/// 956 voxels with holes, a paper-format file of the project's own), so they need none of the
+/// paper's data.
+pub fn run_morphology() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/morphologies/bha_8.json")
 }
 
 /// Lines a process printed on one stream, collected by a reader thread.
@@ -313,7 +324,7 @@ impl Drop for Proc {
 pub const ALGORITHM: &str = "neat";
 
 /// The arguments of the short, deterministic run the end-to-end tests share:
-/// 5 generations of 20 genomes on the paper's smallest morphology, seed 7.
+/// 5 generations of 20 genomes on [`run_morphology`], seed 7.
 pub fn short_run_args(out: &Path) -> Vec<String> {
     run_args(out, 5, 20)
 }
@@ -335,7 +346,7 @@ pub fn algorithm_run_args(
         "--algorithm".into(),
         algorithm.into(),
         "--morphology".into(),
-        shared("morphologies/catheter_1.json").display().to_string(),
+        run_morphology().display().to_string(),
         "--generations".into(),
         generations.to_string(),
         "--population".into(),

@@ -1,6 +1,7 @@
-//! The evaluation on the paper's morphologies: it is the simulator's tip displacement in voxel
-//! lengths, the mean over several morphologies, identical bit for bit after the context and the
-//! genome travel over the wire, and a clear failure when genome and context do not fit.
+//! The evaluation on paper-sized morphologies of the project's own (so these tests need none of
+//! the paper's data): it is the simulator's tip displacement in voxel lengths, the mean over
+//! several morphologies, identical bit for bit after the context and the genome travel over the
+//! wire, and a clear failure when genome and context do not fit.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -15,9 +16,14 @@ use bha_proto::WireLimits;
 use bha_sim::formats::paper_json;
 use bha_sim::{simulate, Morphology, SimSettings};
 
-fn catheter(n: u32) -> Morphology {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../../shared/morphologies/catheter_{n}.json"));
+/// A built-in morphology (`bender`, `swell`: full 20 × 8 × 8 lattices) or one of the project's
+/// designs in `data/morphologies/` (`bha_8`: 956 voxels with holes).
+fn morphology(name: &str) -> Morphology {
+    if let Ok(m) = bha_sim::builtin::builtin(name) {
+        return m;
+    }
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../data/morphologies/{name}.json"));
     let text = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
     paper_json::parse(&text).unwrap()
@@ -63,7 +69,7 @@ fn fitness(e: &Evaluation) -> f64 {
 
 #[test]
 fn a_ga_genome_scores_the_simulated_tip_displacement_in_voxel_lengths() {
-    let m = catheter(1);
+    let m = morphology("bha_8");
     let offsets: Vec<f64> = (0..m.cell_count()).map(|i| (i % 13) as f64 * 0.1).collect();
     let direct = simulate(&m, &offsets, &SimSettings::paper()).unwrap();
     let outcome = evaluate(
@@ -79,7 +85,11 @@ fn a_ga_genome_scores_the_simulated_tip_displacement_in_voxel_lengths() {
 #[test]
 fn several_morphologies_give_the_mean_and_survive_the_wire_bit_for_bit() {
     let ctx = context(
-        vec![catheter(1), catheter(2), catheter(3)],
+        vec![
+            morphology("bha_8"),
+            morphology("bender"),
+            morphology("swell"),
+        ],
         ControllerSpec::Neat(ControllerSettings::paper()),
     );
     let genome = TaskGenome::Neat(cppn());
@@ -114,7 +124,7 @@ fn several_morphologies_give_the_mean_and_survive_the_wire_bit_for_bit() {
 
 #[test]
 fn genomes_that_do_not_fit_the_context_fail_with_a_reason() {
-    let m = catheter(2);
+    let m = morphology("bender");
     let reason = |ctx: &EvalContext, g: &TaskGenome| match evaluate(ctx, g).evaluation {
         Evaluation::Failed { reason } => reason,
         Evaluation::Fitness(f) => panic!("expected a failure, got fitness {f}"),
@@ -157,7 +167,7 @@ fn the_probe_context_simulates_nothing() {
 
 #[test]
 fn a_hyperneat_genome_paints_the_substrate_and_survives_the_wire_bit_for_bit() {
-    let m = catheter(2);
+    let m = morphology("bender");
     let settings = HyperNeatSettings::paper();
     let offsets = hyperneat::phase_offsets(&cppn(), &settings, &lattice_of(&m)).unwrap();
     let direct = simulate(&m, &offsets, &SimSettings::paper()).unwrap();
@@ -215,15 +225,21 @@ fn a_hyperneat_genome_paints_the_substrate_and_survives_the_wire_bit_for_bit() {
 
 #[test]
 fn a_context_prepares_its_worlds_once_and_gives_the_same_bits_as_fresh_ones() {
-    let shared_ctx = context(vec![catheter(1), catheter(3)], ControllerSpec::Ga);
-    let cells = catheter(1).cell_count();
+    let shared_ctx = context(
+        vec![morphology("bha_8"), morphology("swell")],
+        ControllerSpec::Ga,
+    );
+    let cells = morphology("bha_8").cell_count();
     let genomes: Vec<TaskGenome> = (0..3)
         .map(|k| TaskGenome::Ga((0..cells).map(|i| ((i + k) % 7) as f64 * 0.2).collect()))
         .collect();
     for g in &genomes {
         let reused = evaluate(&shared_ctx, g);
         let fresh = evaluate(
-            &context(vec![catheter(1), catheter(3)], ControllerSpec::Ga),
+            &context(
+                vec![morphology("bha_8"), morphology("swell")],
+                ControllerSpec::Ga,
+            ),
             g,
         );
         assert_eq!(
@@ -233,7 +249,7 @@ fn a_context_prepares_its_worlds_once_and_gives_the_same_bits_as_fresh_ones() {
         assert_eq!(reused.morphologies, fresh.morphologies);
     }
     // A morphology that cannot be simulated fails every genome with the simulator's reason.
-    let mut broken = catheter(1);
+    let mut broken = morphology("bha_8");
     broken.voxel_size_m = -1.0;
     let ctx = context(vec![broken], ControllerSpec::Ga);
     for g in &genomes {

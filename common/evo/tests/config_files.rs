@@ -6,16 +6,41 @@ use std::path::Path;
 use bha_evo::config::InitialConnection;
 use bha_evo::{Activation, NeatConfig};
 
-fn reference(name: &str) -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/reference")
-        .join(name);
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The INI text of neat-python's XOR example settings as this crate writes them (the file
+/// itself, `reference/xor_neat_python.cfg`, is checked to load as the same preset).
+fn xor_ini() -> String {
+    NeatConfig::xor_standard().to_neat_python_ini()
+}
+
+/// `ini` with the line of `key` replaced by `line`.
+fn with_line(ini: &str, key: &str, line: &str) -> String {
+    let mut found = false;
+    let text = ini
+        .lines()
+        .map(|l| {
+            if l.split('=').next().is_some_and(|k| k.trim() == key) {
+                found = true;
+                line.to_owned()
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(found, "no {key} in the INI text");
+    text
 }
 
 #[test]
 fn paper_neat_config_loads_with_the_papers_values() {
-    let c = NeatConfig::from_neat_python_ini(&reference("paper_controller_NEAT.cfg")).unwrap();
+    let Some([file]) = bha_paper_data::test_files(["reference/paper_controller_NEAT.cfg"]) else {
+        return;
+    };
+    let c = NeatConfig::from_neat_python_ini(&read(&file)).unwrap();
     let mut expected = NeatConfig::paper();
     // The file keeps the paper's feed_forward = False; the preset corrects it (§14).
     expected.genome.feed_forward = false;
@@ -26,14 +51,21 @@ fn paper_neat_config_loads_with_the_papers_values() {
 
 #[test]
 fn paper_hyperneat_config_loads() {
-    let c = NeatConfig::from_neat_python_ini(&reference("paper_controller_HyperNEAT.cfg")).unwrap();
+    let Some([file]) = bha_paper_data::test_files(["reference/paper_controller_HyperNEAT.cfg"])
+    else {
+        return;
+    };
+    let c = NeatConfig::from_neat_python_ini(&read(&file)).unwrap();
     assert_eq!(c.pop_size, 50);
     assert_eq!(c.genome.initial_connection, InitialConnection::FullNoDirect);
 }
 
 #[test]
 fn xor_config_matches_the_preset() {
-    let c = NeatConfig::from_neat_python_ini(&reference("xor_neat_python.cfg")).unwrap();
+    let Some([file]) = bha_paper_data::test_files(["reference/xor_neat_python.cfg"]) else {
+        return;
+    };
+    let c = NeatConfig::from_neat_python_ini(&read(&file)).unwrap();
     assert_eq!(c, NeatConfig::xor_standard());
 }
 
@@ -50,14 +82,13 @@ fn toml_and_ini_writers_round_trip() {
 
 #[test]
 fn misspelled_key_is_named() {
-    let text = reference("xor_neat_python.cfg").replace("conn_add_prob", "conn_add_prop");
+    let text = xor_ini().replace("conn_add_prob", "conn_add_prop");
     let e = NeatConfig::from_neat_python_ini(&text)
         .unwrap_err()
         .to_string();
     // The missing correct key is reported first, or the unknown one: either way it is named.
     assert!(e.contains("[DefaultGenome] conn_add_pro"), "{e}");
-    let text = reference("xor_neat_python.cfg")
-        .replace("[DefaultReproduction]", "[DefaultReproduction]\nelitsm = 2");
+    let text = xor_ini().replace("[DefaultReproduction]", "[DefaultReproduction]\nelitsm = 2");
     let e = NeatConfig::from_neat_python_ini(&text)
         .unwrap_err()
         .to_string();
@@ -69,51 +100,50 @@ fn misspelled_key_is_named() {
 
 #[test]
 fn out_of_range_and_malformed_values_are_named() {
-    let xor = reference("xor_neat_python.cfg");
+    let xor = xor_ini();
     let cases = [
         (
-            "node_add_prob           = 0.2",
+            "node_add_prob",
             "node_add_prob = 1.5",
             "[DefaultGenome] node_add_prob",
             "outside [0, 1]",
         ),
         (
-            "pop_size               = 150",
+            "pop_size",
             "pop_size = many",
             "[NEAT] pop_size",
             "not a non-negative integer",
         ),
         (
-            "activation_options      = sigmoid",
+            "activation_options",
             "activation_options = sigmoid sine",
             "[DefaultGenome] activation_options",
             "sine",
         ),
         (
-            "compatibility_threshold = 3.0",
+            "compatibility_threshold",
             "compatibility_threshold = -1",
             "[DefaultSpeciesSet] compatibility_threshold",
             "> 0",
         ),
         (
-            "feed_forward            = True",
+            "feed_forward",
             "feed_forward = maybe",
             "[DefaultGenome] feed_forward",
             "True or False",
         ),
         (
-            "bias_min_value          = -30.0",
+            "bias_min_value",
             "bias_min_value = 40",
             "[DefaultGenome] bias_min_value",
             "exceeds",
         ),
     ];
-    for (from, to, field, problem) in cases {
-        assert!(xor.contains(from), "{from}");
-        let e = NeatConfig::from_neat_python_ini(&xor.replace(from, to))
+    for (key, line, field, problem) in cases {
+        let e = NeatConfig::from_neat_python_ini(&with_line(&xor, key, line))
             .unwrap_err()
             .to_string();
-        assert!(e.contains(field) && e.contains(problem), "{to}: {e}");
+        assert!(e.contains(field) && e.contains(problem), "{line}: {e}");
     }
     let e = NeatConfig::from_neat_python_ini(
         &xor.replace("[DefaultStagnation]", "[DefaultStagnatoin]"),

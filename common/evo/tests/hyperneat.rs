@@ -371,20 +371,15 @@ fn initial_paper_cppns_decode_to_finite_offsets() {
     }
 }
 
-fn reference(name: &str) -> String {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/reference")
-        .join(name);
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
 #[test]
 fn the_paper_code_decoding_reproduces_its_dead_generation_zero() {
     // The paper's HyperNEAT config keeps feed_forward = False: every initial CPPN has the output
     // self-loop, neat-python's feed-forward network never computes it, every query returns 0, so
     // no link is expressed, every bias is 0 and the controller is 0 everywhere (design §9.1).
-    let config =
-        NeatConfig::from_neat_python_ini(&reference("paper_controller_HyperNEAT.cfg")).unwrap();
+    // The paper's file is the paper preset with feed_forward = False (checked against the file
+    // in hyperneat_algorithm.rs).
+    let mut config = hyperneat::paper_config();
+    config.genome.feed_forward = false;
     let settings = HyperNeatSettings::paper_code();
     settings.validate(&config.genome).unwrap();
     assert!(HyperNeatSettings::paper().validate(&config.genome).is_err());

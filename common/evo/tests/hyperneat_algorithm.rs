@@ -1,17 +1,8 @@
 //! HyperNEAT as an algorithm: NEAT over CPPN genomes decoded through the substrate. Same seed →
 //! bit-identical run; checkpoint + resume → identical to the uninterrupted run.
 
-use std::path::Path;
-
 use bha_evo::hyperneat::{self, HyperNeat, HyperNeatSettings};
 use bha_evo::{Algorithm, Evaluation, GenerationReport, Lattice, NeatConfig};
-
-fn reference(name: &str) -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/reference")
-        .join(name);
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
 
 fn lattice() -> Lattice {
     Lattice {
@@ -61,8 +52,12 @@ fn step(run: &mut HyperNeat, settings: &HyperNeatSettings, lattice: &Lattice) ->
 
 #[test]
 fn the_paper_hyperneat_config_is_the_neat_config() {
-    let mut file =
-        NeatConfig::from_neat_python_ini(&reference("paper_controller_HyperNEAT.cfg")).unwrap();
+    let Some([path]) = bha_paper_data::test_files(["reference/paper_controller_HyperNEAT.cfg"])
+    else {
+        return;
+    };
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut file = NeatConfig::from_neat_python_ini(&text).unwrap();
     assert!(
         !file.genome.feed_forward,
         "the paper's file keeps feed_forward = False"

@@ -116,9 +116,19 @@ pub fn load_offsets(path: &Path, morphology: &Morphology) -> anyhow::Result<Vec<
     Ok(offsets)
 }
 
-/// Reads a UTF-8 text file, naming it in the error.
+/// Reads a UTF-8 text file, naming it in the error. A missing file of the paper's data (one of
+/// its file names, or a path through `shared/`) also says where that data comes from.
 pub fn read_text(path: &Path) -> anyhow::Result<String> {
-    std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))
+    let context = || format!("{}: cannot read", path.display());
+    match std::fs::read_to_string(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            match bha_paper_data::hint_for_missing(path) {
+                Some(hint) => bail!("{}: {e}; {hint}", context()),
+                None => Err(e).with_context(context),
+            }
+        }
+        read => read.with_context(context),
+    }
 }
 
 /// Loads a NEAT config: TOML for `.toml` files, a neat-python INI file otherwise. The error

@@ -1,7 +1,8 @@
 //! The morphology search (issue 13): a shortened search is deterministic (bit-identical outputs
 //! for the same seed, also across an interruption and `resume`), and every design it outputs
 //! satisfies the constraints and the distinctness measure. The constraints themselves are
-//! checked against the paper's three published BHAs, which share them.
+//! checked against the paper's three published BHAs, which share them (when the paper's data is
+//! there); the search runs against one of the project's own designs.
 
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -16,11 +17,14 @@ use bha_lab::{BatchProgress, Evaluator, EvaluatorError, InlineEvaluator};
 use bha_sim::formats::paper_json;
 
 fn published(k: usize) -> bha_sim::Morphology {
-    let path = format!(
-        "{}/../../../shared/morphologies/catheter_{k}.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    paper_json::parse(&std::fs::read_to_string(&path).expect(&path)).expect(&path)
+    let path = bha_paper_data::path(&format!("morphologies/catheter_{k}.json"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    paper_json::parse(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The project's BHA 4 (`data/morphologies/bha_4.json`), which satisfies the constraints.
+fn bha_4() -> bha_sim::Morphology {
+    paper_json::parse(include_str!("../../../data/morphologies/bha_4.json")).unwrap()
 }
 
 fn short_config() -> SearchConfig {
@@ -29,9 +33,9 @@ fn short_config() -> SearchConfig {
     config.neat = bha_lab::morphology_search::config::design_neat(8);
     config.keep = 4;
     config.references = vec![Reference {
-        name: "AFPO".into(),
-        source: "catheter_1.json".into(),
-        cells: published(1).cells,
+        name: "bha_4".into(),
+        source: "bha_4.json".into(),
+        cells: bha_4().cells,
     }];
     config
 }
@@ -179,6 +183,13 @@ fn a_directory_that_is_not_empty_or_holds_no_search_is_refused() {
 
 #[test]
 fn the_published_bhas_satisfy_the_constraints() {
+    let Some(_) = bha_paper_data::test_files([
+        "morphologies/catheter_1.json",
+        "morphologies/catheter_2.json",
+        "morphologies/catheter_3.json",
+    ]) else {
+        return;
+    };
     // The constraints are the properties the paper's three published morphologies share.
     for k in 1..=3 {
         Constraints::default().check(&published(k)).unwrap();
@@ -187,7 +198,7 @@ fn the_published_bhas_satisfy_the_constraints() {
 
 #[test]
 fn broken_constraints_are_named() {
-    let m = published(2);
+    let m = bha_4();
     let c = Constraints::default();
     // A hole in the shell.
     let mut holed = m.clone();
@@ -215,7 +226,7 @@ fn broken_constraints_are_named() {
 #[test]
 fn floating_voxels_are_dropped_and_connected_ones_kept() {
     // A shell with an empty interior, one voxel touching the shell and one floating in the middle.
-    let base = published(1);
+    let base = bha_sim::builtin::builtin("bender").unwrap();
     let mut cells: Vec<u8> = (0..base.cell_count())
         .map(|i| {
             let [x, y, z] = base.coords(i);

@@ -25,11 +25,8 @@ fn data(name: &str) -> Morphology {
 }
 
 fn published(k: usize) -> Morphology {
-    let path = format!(
-        "{}/../../../shared/morphologies/catheter_{k}.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    paper_json::parse(&read(&path)).unwrap()
+    let path = bha_paper_data::path(&format!("morphologies/catheter_{k}.json"));
+    paper_json::parse(&read(&path.display().to_string())).unwrap()
 }
 
 /// Tip displacement in voxel lengths under every voxel at phase 0, and whether it diverged.
@@ -39,20 +36,40 @@ fn uniform_phase_score(m: &Morphology, settings: &SimSettings) -> (f64, bool) {
     (out.tip_dz_m / m.voxel_size_m, out.diverged)
 }
 
+/// Checks that each of `these` differs from each of `others` in at least 10 % of its cells.
+fn assert_distinct<'a>(these: &[Morphology], others: impl Fn(usize) -> &'a [Morphology]) {
+    for (i, m) in these.iter().enumerate() {
+        for other in others(i) {
+            let d = difference(&m.cells, &other.cells);
+            assert!(d >= 0.10, "{} and {}: {d}", m.name, other.name);
+        }
+    }
+}
+
 #[test]
 fn the_six_satisfy_the_constraints_and_are_distinct() {
     let six: Vec<Morphology> = SIX.iter().map(|n| data(n)).collect();
-    let published: Vec<Morphology> = (1..=3).map(published).collect();
     for (i, m) in six.iter().enumerate() {
         assert_eq!(m.name, SIX[i]);
         Constraints::default()
             .check(m)
             .unwrap_or_else(|e| panic!("{}: {e}", m.name));
-        for other in six[i + 1..].iter().chain(&published) {
-            let d = difference(&m.cells, &other.cells);
-            assert!(d >= 0.10, "{} and {}: {d}", m.name, other.name);
-        }
     }
+    assert_distinct(&six, |i| &six[i + 1..]);
+}
+
+#[test]
+fn the_six_differ_from_the_papers_three() {
+    let Some(_) = bha_paper_data::test_files([
+        "morphologies/catheter_1.json",
+        "morphologies/catheter_2.json",
+        "morphologies/catheter_3.json",
+    ]) else {
+        return;
+    };
+    let six: Vec<Morphology> = SIX.iter().map(|n| data(n)).collect();
+    let published: Vec<Morphology> = (1..=3).map(published).collect();
+    assert_distinct(&six, |_| &published);
 }
 
 #[test]

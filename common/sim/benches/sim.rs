@@ -1,24 +1,49 @@
-//! One paper-profile simulation of each catheter, one thread (issue 2, point 5).
+//! One paper-profile simulation of each catheter, one thread (issue 2, point 5). Without the
+//! paper's data (`BHA_PAPER_DATA` or `../shared`, see README, The paper's data) the built-in
+//! morphologies are timed instead.
 //!
 //! `World::run` is the per-evaluation cost (the topology is prepared once per morphology);
 //! `simulate` includes the preparation.
 
-use std::path::Path;
-
 use bha_sim::formats::paper_json;
-use bha_sim::{simulate, SimSettings, World};
+use bha_sim::{builtin, simulate, Morphology, SimSettings, World};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
+/// The paper's three catheters, or the built-in morphologies when the data is absent.
+fn morphologies() -> Vec<(String, Morphology)> {
+    let catheters = bha_paper_data::for_workspace().and_then(|data| {
+        bha_paper_data::MORPHOLOGIES
+            .iter()
+            .map(|f| data.path(f))
+            .collect::<Result<Vec<_>, _>>()
+    });
+    match catheters {
+        Ok(paths) => paths
+            .iter()
+            .map(|path| {
+                let text = std::fs::read_to_string(path)
+                    .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+                let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+                (name, paper_json::parse(&text).expect("a paper morphology"))
+            })
+            .collect(),
+        Err(missing) => {
+            eprintln!(
+                "the paper's data: {missing}; {}: timing the built-in morphologies",
+                bha_paper_data::SEE
+            );
+            builtin::BUILTINS
+                .iter()
+                .map(|b| (b.name.to_owned(), b.build()))
+                .collect()
+        }
+    }
+}
+
 fn catheters(c: &mut Criterion) {
     let settings = SimSettings::paper();
-    for name in ["catheter_1", "catheter_2", "catheter_3"] {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/morphologies")
-            .join(format!("{name}.json"));
-        let text = std::fs::read_to_string(&path)
-            .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-        let morphology = paper_json::parse(&text).expect("a paper morphology");
+    for (name, morphology) in morphologies() {
         // A non-uniform field, like an evolved controller.
         let phases: Vec<f64> = (0..morphology.cell_count())
             .map(|i| ((i * 7919) % 1000) as f64 / 1000.0 * 4.0 - 2.0)

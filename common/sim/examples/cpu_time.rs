@@ -1,12 +1,24 @@
 //! CPU time per paper-profile simulation of each catheter (thread CPU time, not wall time, so
 //! that a loaded machine does not inflate the figure). Usage:
-//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [catheter_N ...]` (all three
-//! catheters when none is named).
-
-use std::path::Path;
+//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [catheter_N | builtin:NAME ...]`
+//! (all three catheters when none is named; the catheters are the paper's data, found at
+//! `BHA_PAPER_DATA` or `../shared`, see README, The paper's data).
 
 use bha_sim::formats::paper_json;
-use bha_sim::{SimSettings, World};
+use bha_sim::{builtin, Morphology, SimSettings, World};
+
+/// The morphology called `name`: `builtin:NAME`, or `catheter_N` of the paper's data.
+fn morphology(name: &str) -> Result<Morphology, String> {
+    if let Some(b) = name.strip_prefix(builtin::SPEC_PREFIX) {
+        return builtin::builtin(b).map_err(|e| e.to_string());
+    }
+    let file = format!("morphologies/{name}.json");
+    let path = bha_paper_data::for_workspace()
+        .and_then(|data| data.path(&file))
+        .map_err(|missing| format!("{missing}; {}", bha_paper_data::SEE))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    paper_json::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
 
 /// This thread's CPU time in ns (Linux `/proc/thread-self/schedstat`), if available.
 fn thread_cpu_ns() -> Option<u64> {
@@ -25,14 +37,13 @@ fn main() {
     }
     let settings = SimSettings::paper();
     for name in &names {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/morphologies")
-            .join(format!("{name}.json"));
-        let Ok(text) = std::fs::read_to_string(&path) else {
-            eprintln!("cannot read {}", path.display());
-            continue;
+        let morphology = match morphology(name) {
+            Ok(m) => m,
+            Err(e) => {
+                eprintln!("{name}: {e}");
+                continue;
+            }
         };
-        let morphology = paper_json::parse(&text).expect("a paper morphology");
         let phases: Vec<f64> = (0..morphology.cell_count())
             .map(|i| ((i * 7919) % 1000) as f64 / 1000.0 * 4.0 - 2.0)
             .collect();

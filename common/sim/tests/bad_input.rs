@@ -124,7 +124,7 @@ fn bad_paper_json_never_panics() {
 
 #[test]
 fn divergence_is_reported_in_the_outcome_not_as_an_error() {
-    let m = common::catheter(2);
+    let m = bha_sim::builtin::builtin("bender").unwrap();
     let mut s = SimSettings::paper();
     s.max_strain = 1e-6; // any real strain now counts as divergence
     let out = simulate(&m, &vec![0.0; m.cell_count()], &s).unwrap();

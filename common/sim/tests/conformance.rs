@@ -2,15 +2,11 @@
 //! within the file's tolerance, with matching step count, dt, voxel/bond/fixed/surface counts and
 //! collision-pair min/max.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use bha_sim::formats::paper_json;
 use bha_sim::{simulate, SimSettings};
 use serde_json::Value;
-
-fn shared() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
-}
 
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
@@ -18,9 +14,16 @@ fn read(path: &Path) -> String {
 
 #[test]
 fn paper_profile_matches_the_reference_engine() {
+    let Some([conformance, ..]) = bha_paper_data::test_files([
+        "reference/conformance.json",
+        "morphologies/catheter_1.json",
+        "morphologies/catheter_2.json",
+        "morphologies/catheter_3.json",
+    ]) else {
+        return;
+    };
     let reference: Value =
-        serde_json::from_str(&read(&shared().join("reference/conformance.json")))
-            .expect("conformance.json is JSON");
+        serde_json::from_str(&read(&conformance)).expect("conformance.json is JSON");
     let tolerance = reference["tolerance_m"].as_f64().unwrap();
     let cases = reference["cases"].as_array().unwrap();
     assert_eq!(cases.len(), 6);
@@ -28,7 +31,7 @@ fn paper_profile_matches_the_reference_engine() {
     let mut report = Vec::new();
     for case in cases {
         let file = case["morphology"].as_str().unwrap();
-        let morphology = paper_json::parse(&read(&shared().join(file))).unwrap();
+        let morphology = paper_json::parse(&read(&bha_paper_data::path(file))).unwrap();
         let phase = case["phase_offset_all_voxels"].as_f64().unwrap();
         let phases = vec![phase; morphology.cell_count()];
         let out = simulate(&morphology, &phases, &settings).unwrap();

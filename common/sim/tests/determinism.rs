@@ -3,7 +3,7 @@
 
 mod common;
 
-use bha_sim::{SimOutcome, SimSettings, World};
+use bha_sim::{Morphology, SimOutcome, SimSettings, World};
 use proptest::prelude::*;
 
 /// The bits of every floating-point output (the others are compared with `==`).
@@ -32,7 +32,7 @@ fn field(cells: usize, seed: usize) -> Vec<f64> {
 
 #[test]
 fn rerun_and_two_threads_are_bit_identical() {
-    let morphology = common::catheter(2);
+    let morphology = common::project_bha(4);
     let world = World::new(&morphology, &SimSettings::paper()).unwrap();
     let phases = field(morphology.cell_count(), 3);
     let first = world.run(&phases).unwrap();
@@ -55,26 +55,47 @@ fn rerun_and_two_threads_are_bit_identical() {
 
 /// The AVX2 variant that `run` picks on a CPU with AVX2 and the baseline variant give the same
 /// bits: in both profiles, and with gravity and a floor (the general voxel pass).
+fn check_instruction_set_variants(morphology: &Morphology) {
+    let general = SimSettings {
+        gravity: true,
+        floor: true,
+        ..SimSettings::paper()
+    };
+    for settings in [SimSettings::paper(), SimSettings::physical(), general] {
+        let world = World::new(morphology, &settings).unwrap();
+        for seed in [0, 5] {
+            let phases = field(morphology.cell_count(), seed);
+            let detected = world.run(&phases).unwrap();
+            let baseline = world.run_baseline(&phases).unwrap();
+            let label = format!("{} seed {seed}", morphology.name);
+            assert_eq!(bits(&detected), bits(&baseline), "{label}");
+            assert_eq!(detected, baseline, "{label}");
+            assert!(detected.steps > 0 && !detected.trace.is_empty());
+        }
+    }
+}
+
 #[test]
 fn instruction_set_variants_are_bit_identical() {
+    for b in bha_sim::builtin::BUILTINS {
+        check_instruction_set_variants(&b.build());
+    }
+    for n in [4, 8] {
+        check_instruction_set_variants(&common::project_bha(n));
+    }
+}
+
+#[test]
+fn instruction_set_variants_are_bit_identical_on_the_papers_catheters() {
+    let Some(_) = bha_paper_data::test_files([
+        "morphologies/catheter_1.json",
+        "morphologies/catheter_2.json",
+        "morphologies/catheter_3.json",
+    ]) else {
+        return;
+    };
     for n in 1..=3 {
-        let morphology = common::catheter(n);
-        let general = SimSettings {
-            gravity: true,
-            floor: true,
-            ..SimSettings::paper()
-        };
-        for settings in [SimSettings::paper(), SimSettings::physical(), general] {
-            let world = World::new(&morphology, &settings).unwrap();
-            for seed in [0, 5] {
-                let phases = field(morphology.cell_count(), seed);
-                let detected = world.run(&phases).unwrap();
-                let baseline = world.run_baseline(&phases).unwrap();
-                assert_eq!(bits(&detected), bits(&baseline), "catheter_{n} seed {seed}");
-                assert_eq!(detected, baseline);
-                assert!(detected.steps > 0 && !detected.trace.is_empty());
-            }
-        }
+        check_instruction_set_variants(&common::catheter(n));
     }
 }
 

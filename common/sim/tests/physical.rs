@@ -23,6 +23,9 @@ fn passive_beam_at_rest_stays_at_rest() {
 
 #[test]
 fn catheter_without_actuation_stays_at_rest() {
+    let Some(_) = bha_paper_data::test_files(["morphologies/catheter_1.json"]) else {
+        return;
+    };
     // The paper's morphology has edge-touching voxels that the reference rule repels at rest;
     // the physical contact model must not.
     let m = common::catheter(1);

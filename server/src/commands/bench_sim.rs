@@ -6,11 +6,10 @@
 //! morphology), each in wall time and in thread CPU time (which other processes on the machine
 //! inflate much less). The phase field is the file's own (a .vxa with PhaseOffset) or φ = 0 everywhere.
 //!
-//! Default morphologies: `builtin:bender`, plus the paper's `catheter_1..3.json` when
-//! `../shared/morphologies/` exists relative to the current directory (the layout of a checkout
-//! with the paper's data beside it).
+//! Default morphologies: `builtin:bender`, plus the paper's `catheter_1..3.json` when the paper's
+//! data is found ([`bha_paper_data::for_cli`]: `BHA_PAPER_DATA`, else `../shared` from the current
+//! directory, else `../shared` beside the workspace of the executable).
 
-use std::path::Path;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
@@ -21,8 +20,6 @@ use serde_json::json;
 use crate::cli::{BenchSimArgs, Format};
 use bha_lab::input::load_morphology;
 
-/// Where the default set looks for the paper's morphologies.
-const PAPER_MORPHOLOGY_DIR: &str = "../shared/morphologies";
 /// Progress is printed at most this often.
 const PROGRESS_EVERY: Duration = Duration::from_secs(2);
 
@@ -36,11 +33,13 @@ fn thread_cpu_ns() -> Option<u64> {
 /// The morphologies timed when none is given.
 fn default_specs() -> Vec<String> {
     let mut specs = vec!["builtin:bender".to_owned()];
-    for n in 1..=3 {
-        let path = Path::new(PAPER_MORPHOLOGY_DIR).join(format!("catheter_{n}.json"));
-        if path.is_file() {
-            specs.push(path.display().to_string());
-        }
+    if let Ok(data) = bha_paper_data::for_cli() {
+        specs.extend(
+            bha_paper_data::MORPHOLOGIES
+                .iter()
+                .filter_map(|f| data.path(f).ok())
+                .map(|p| p.display().to_string()),
+        );
     }
     specs
 }

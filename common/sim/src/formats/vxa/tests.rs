@@ -1,15 +1,13 @@
 //! Tests of the .vxa importer and exporter.
 
-use std::path::Path;
-
 use proptest::prelude::*;
 
 use super::*;
 use crate::builtin::{self, ACTIVE_ID, PASSIVE_ID};
 
+/// The paper's `reference/base_controller.vxa`, for a test gated on it.
 fn base_controller() -> String {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/base_controller.vxa");
+    let path = bha_paper_data::path("reference/base_controller.vxa");
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
@@ -33,6 +31,9 @@ fn import_err(text: &str) -> VxaError {
 
 #[test]
 fn base_controller_is_a_template_with_the_paper_settings() {
+    let Some(_) = bha_paper_data::test_files(["reference/base_controller.vxa"]) else {
+        return;
+    };
     let template = import_template(&base_controller()).unwrap();
     assert_eq!(template.settings, VxaSettings::paper());
     assert_eq!(template.voxel_size_m, 0.05);
@@ -47,6 +48,9 @@ fn base_controller_is_a_template_with_the_paper_settings() {
 
 #[test]
 fn base_controller_as_a_world_says_it_has_no_structure() {
+    let Some(_) = bha_paper_data::test_files(["reference/base_controller.vxa"]) else {
+        return;
+    };
     let err = import_err(&base_controller());
     assert!(matches!(err, VxaError::NoStructure { .. }), "{err}");
     assert!(err.to_string().contains("template"), "{err}");
@@ -54,6 +58,9 @@ fn base_controller_as_a_world_says_it_has_no_structure() {
 
 #[test]
 fn template_builds_a_valid_morphology() {
+    let Some(_) = bha_paper_data::test_files(["reference/base_controller.vxa"]) else {
+        return;
+    };
     let template = import_template(&base_controller()).unwrap();
     let bender = builtin::builtin("bender").unwrap();
     let m = template
@@ -615,8 +622,7 @@ mod issue_18_engine_template {
     ];
 
     fn catheter(n: usize) -> Morphology {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join(format!("../../../shared/morphologies/catheter_{n}.json"));
+        let path = bha_paper_data::path(&format!("morphologies/catheter_{n}.json"));
         let text =
             std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         paper_json::parse(&text).unwrap()
@@ -725,6 +731,14 @@ mod issue_18_engine_template {
 
     #[test]
     fn export_has_every_template_element_and_reads_back_exactly() {
+        let Some(_) = bha_paper_data::test_files([
+            "reference/base_controller.vxa",
+            "morphologies/catheter_1.json",
+            "morphologies/catheter_2.json",
+            "morphologies/catheter_3.json",
+        ]) else {
+            return;
+        };
         let template = template_tree();
         let mut template_paths = Vec::new();
         paths(&template, "VXA", &mut template_paths);
@@ -798,6 +812,9 @@ mod issue_18_engine_template {
 
     #[test]
     fn the_template_itself_still_reads_as_the_paper_settings() {
+        let Some(_) = bha_paper_data::test_files(["reference/base_controller.vxa"]) else {
+            return;
+        };
         // The elements the export now writes are the template's: the importer accepts them.
         let template = import_template(&base_controller()).unwrap();
         assert_eq!(
