@@ -69,7 +69,7 @@ fn the_six_differ_from_the_papers_three() {
     };
     let six: Vec<Morphology> = SIX.iter().map(|n| data(n)).collect();
     let published: Vec<Morphology> = (1..=3).map(published).collect();
-    assert_distinct(&six, |_| &published);
+    assert_distinct(&six, |_| published.as_slice());
 }
 
 #[test]

@@ -55,16 +55,9 @@ pub fn take(root: &Path) -> Result<Census, String> {
                 for source in sources {
                     let text = fs::read_to_string(&source)
                         .map_err(|e| format!("{}: cannot read: {e}", source.display()))?;
-                    for (line, files, test) in
-                        uses_in(&text).map_err(|e| format!("{}:{e}", source.display()))?
-                    {
-                        census.uses.push(Use {
-                            source: source.clone(),
-                            line,
-                            files,
-                            test,
-                        });
-                    }
+                    census.uses.extend(
+                        uses_in(&source, &text).map_err(|e| format!("{}:{e}", source.display()))?,
+                    );
                 }
                 census.folders.push(folder);
             }
@@ -113,12 +106,12 @@ fn rust_files(folder: &Path, out: &mut Vec<PathBuf>) -> Result<(), String> {
     Ok(())
 }
 
-/// The calls of [`MARKER`] in one source text, outside `//` comments: their line, the files they
-/// name and the test function they are in.
+/// The calls of [`MARKER`] in the text of `source`, outside `//` comments: their line, the files
+/// they name and the test function they are in.
 ///
 /// # Errors
 /// `LINE: …` when a call does not take an array of string literals.
-pub fn uses_in(text: &str) -> Result<Vec<(usize, Vec<String>, Option<String>)>, String> {
+pub fn uses_in(source: &Path, text: &str) -> Result<Vec<Use>, String> {
     let lines: Vec<&str> = text.lines().collect();
     let mut offset = 0;
     let mut found = Vec::new();
@@ -136,7 +129,12 @@ pub fn uses_in(text: &str) -> Result<Vec<(usize, Vec<String>, Option<String>)>, 
                         i + 1
                     )
                 })?;
-            found.push((i + 1, files, enclosing_test(&lines[..=i])));
+            found.push(Use {
+                source: source.to_path_buf(),
+                line: i + 1,
+                files,
+                test: enclosing_test(&lines[..=i]),
+            });
         }
         offset += line.len() + 1;
     }
@@ -207,7 +205,11 @@ mod tests {
              async fn two() {{\n    if {MARKER}[\n        \"reference/a\",\n        \"reference/b\",\n    ])\n    .is_none() {{ return; }}\n}}\n\
              fn helper() {{ {MARKER}[]); }}\n"
         );
-        let uses = uses_in(&text).unwrap();
+        let uses: Vec<_> = uses_in(Path::new("t.rs"), &text)
+            .unwrap()
+            .into_iter()
+            .map(|u| (u.line, u.files, u.test))
+            .collect();
         assert_eq!(
             uses,
             vec![
@@ -229,10 +231,10 @@ mod tests {
     #[test]
     fn a_gate_without_literal_files_is_refused_with_its_line() {
         let text = format!("#[test]\nfn t() {{\n    {MARKER}FILES);\n}}\n");
-        let err = uses_in(&text).unwrap_err();
+        let err = uses_in(Path::new("t.rs"), &text).unwrap_err();
         assert!(err.starts_with("3: "), "{err}");
         let text = format!("fn t() {{ {MARKER}[\"a\\\"b\"]); }}\n");
-        assert!(uses_in(&text).is_err());
+        assert!(uses_in(Path::new("t.rs"), &text).is_err());
     }
 
     #[test]

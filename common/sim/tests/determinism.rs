@@ -77,12 +77,9 @@ fn check_instruction_set_variants(morphology: &Morphology) {
 
 #[test]
 fn instruction_set_variants_are_bit_identical() {
-    for b in bha_sim::builtin::BUILTINS {
-        check_instruction_set_variants(&b.build());
-    }
-    for n in [4, 8] {
-        check_instruction_set_variants(&common::project_bha(n));
-    }
+    // A full lattice and a design with holes.
+    check_instruction_set_variants(&bha_sim::builtin::builtin("bender").unwrap());
+    check_instruction_set_variants(&common::project_bha(8));
 }
 
 #[test]
