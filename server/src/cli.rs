@@ -17,6 +17,9 @@ pub struct Cli {
 pub enum Command {
     /// Simulate one morphology with one phase-offset field and print the tip displacement.
     Simulate(SimulateArgs),
+    /// Draw an actuator (PNG or SVG): its voxels and phase field, at rest or deformed at a step
+    /// of its simulation, or the whole simulation as an animated GIF.
+    Render(RenderArgs),
     /// Evolve a controller (NEAT, HyperNEAT or GA), evaluating on local or remote workers.
     Evolve(EvolveArgs),
     /// Run a study from an experiment spec (algorithms × scenarios × trials), resumable, ending
@@ -167,6 +170,75 @@ pub struct SimulateArgs {
     /// Report format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
+}
+
+/// `render`: the morphology, the phase field, the pose and the pictures to write.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:\n  \
+    bha-server render --morphology builtin:bender --phase 0 --view side --step final --exaggerate 10 --out bent.png\n  \
+    bha-server render --morphology catheter_2.json --offsets best_offsets.txt --cut 4 --out phases.svg\n  \
+    bha-server render --run runs/neat-seed0 --view side --cut 4 --exaggerate 10 --animate run.gif")]
+pub struct RenderArgs {
+    /// Morphology: the paper's JSON, a .vxa file, or `builtin:NAME` [default with --run: the
+    /// run's morphology, when it has one].
+    #[arg(long, required_unless_present = "run")]
+    pub morphology: Option<String>,
+    /// Phase offsets: one number per lattice cell in z, y, x order (x fastest), as for
+    /// `simulate --offsets`.
+    #[arg(long, conflicts_with_all = ["phase", "run"])]
+    pub offsets: Option<PathBuf>,
+    /// One phase offset for every voxel.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "run")]
+    pub phase: Option<f64>,
+    /// Draw the best controller of this run directory (its best genome decoded on the
+    /// morphology, simulated with the run's settings).
+    #[arg(long)]
+    pub run: Option<PathBuf>,
+    /// Simulation profile [default: paper, or the run's with --run].
+    #[arg(long, value_enum)]
+    pub profile: Option<ProfileArg>,
+    /// Camera: `iso` (front, above and free end), `side` (front: x right, z up) or `top`.
+    #[arg(long, default_value = "iso")]
+    pub view: String,
+    /// Draw the shape after step N of the simulation (1-based), or `final` for the last step
+    /// [default: the rest shape].
+    #[arg(long, conflicts_with = "animate")]
+    pub step: Option<String>,
+    /// Write the whole simulation as an animated GIF (a frame per --every steps, the first at
+    /// rest).
+    #[arg(long, value_name = "FILE.gif")]
+    pub animate: Option<PathBuf>,
+    /// A frame of --animate every this many steps.
+    #[arg(long, default_value_t = 1, requires = "animate")]
+    pub every: u64,
+    /// The picture: `.png` or `.svg` (required unless --animate).
+    #[arg(long, value_name = "FILE.png|svg", required_unless_present = "animate")]
+    pub out: Option<PathBuf>,
+    /// Colour contractile voxels by their phase offset (cyclic map) or by material (red).
+    #[arg(long, value_enum, default_value_t)]
+    pub colour: ColourArg,
+    /// Leave out the first N layers along y, to show the interior from the front.
+    #[arg(long, default_value_t = 0)]
+    pub cut: usize,
+    /// Draw displacements from rest this many times larger (the subtitle says so when not 1).
+    #[arg(long, default_value_t = 1.0)]
+    pub exaggerate: f64,
+    /// Width of the picture in pixels [default: 1600, 960 for --animate].
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Height of the picture in pixels [default: 900, 540 for --animate].
+    #[arg(long)]
+    pub height: Option<u32>,
+}
+
+/// How `render` colours contractile voxels.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum ColourArg {
+    /// By phase offset, on a cyclic colour map with a legend.
+    #[default]
+    Phase,
+    /// By material: passive blue, contractile red.
+    Material,
 }
 
 /// Controller designer.

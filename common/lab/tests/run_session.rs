@@ -158,6 +158,8 @@ fn failed_evaluations_are_counted_never_turned_into_fitness() {
     assert_eq!(summary.failed, summary.evaluations);
     assert_eq!(summary.best_fitness_voxels, None);
     assert!(!dir.join("best_genome.json").exists());
+    // Nothing to draw: no pictures, and no error.
+    assert!(!dir.join("best.png").exists() && !dir.join("fitness.png").exists());
 }
 
 #[test]
@@ -198,10 +200,17 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
         Ending::Complete(_) => panic!("the run should have been interrupted"),
     }
     assert!(!parts.join("summary.json").exists());
+    assert!(!parts.join("best.png").exists(), "pictures come at the end");
     let mut resumed = Session::open(RunDir::open(&parts).unwrap(), &RunFlags::default()).unwrap();
     resumed.write_derived().unwrap();
     resumed.run(&InlineEvaluator, &progress()).unwrap();
     assert_eq!(generations_csv(&parts), generations_csv(&whole));
+    for picture in ["best.png", "fitness.png"] {
+        assert!(
+            parts.join(picture).is_file(),
+            "the resumed run drew {picture}"
+        );
+    }
     assert_eq!(
         std::fs::read(parts.join("best_genome.json")).unwrap(),
         std::fs::read(whole.join("best_genome.json")).unwrap()

@@ -12,6 +12,7 @@ mod evolve;
 mod experiment;
 mod health;
 mod morphology;
+mod render;
 mod simulate;
 mod stats;
 
@@ -19,6 +20,7 @@ mod stats;
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Simulate(args) => simulate::run(args),
+        Command::Render(args) => render::run(args),
         Command::Evolve(args) => evolve::run(args),
         Command::Experiment(args) => experiment::run(args),
         Command::Health(args) => health::run(args),

@@ -5,7 +5,7 @@
 //! written atomically after the simulation succeeded.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -20,7 +20,7 @@ use bha_lab::input::{load_morphology, load_offsets};
 
 /// Where the phase offsets of a run came from (reported with the result).
 #[derive(Clone, Debug, PartialEq)]
-enum PhaseSource {
+pub(crate) enum PhaseSource {
     File(PathBuf),
     Uniform(f64),
     Vxa,
@@ -59,33 +59,18 @@ pub fn profile_of(arg: ProfileArg) -> Profile {
 impl SimulateJob {
     fn resolve(args: SimulateArgs) -> anyhow::Result<Self> {
         let loaded = load_morphology(&args.morphology)?;
-        let cells = loaded.morphology.cell_count();
-        let (phases, phase_source) = match (&args.offsets, args.phase, loaded.phase_offsets) {
-            (Some(path), _, _) => (
-                load_offsets(path, &loaded.morphology)?,
-                PhaseSource::File(path.clone()),
-            ),
-            (None, Some(value), _) => {
-                if !value.is_finite() {
-                    bail!("--phase {value}: the phase offset must be a finite number");
-                }
-                (vec![value; cells], PhaseSource::Uniform(value))
-            }
-            (None, None, Some(phases)) => (phases, PhaseSource::Vxa),
-            (None, None, None) => bail!(
-                "no phase offsets: {} carries none (only a .vxa with a PhaseOffset section does); \
-                 give --offsets FILE or --phase VALUE",
-                args.morphology
-            ),
-        };
-        let preset = SimSettings::for_profile(profile_of(args.profile));
-        let settings = match &loaded.vxa_settings {
-            Some(file_settings) => file_settings.apply_to(&preset),
-            None => preset,
-        };
-        settings
-            .validate()
-            .with_context(|| format!("simulation settings of {}", args.morphology))?;
+        let (phases, phase_source) = phases_of(
+            &args.morphology,
+            &loaded.morphology,
+            loaded.phase_offsets,
+            args.offsets.as_deref(),
+            args.phase,
+        )?;
+        let settings = settings_of(
+            &args.morphology,
+            profile_of(args.profile),
+            loaded.vxa_settings.as_ref(),
+        )?;
         for (flag, path) in [("--trace", &args.trace), ("--export-vxa", &args.export_vxa)] {
             if let Some(path) = path {
                 check_output_dir(flag, path)?;
@@ -104,8 +89,56 @@ impl SimulateJob {
     }
 }
 
+/// The phase offsets of `--offsets FILE`, else `--phase VALUE`, else the .vxa's own
+/// (`vxa_phases`) for the morphology `spec`; none of the three is an error.
+pub(crate) fn phases_of(
+    spec: &str,
+    morphology: &Morphology,
+    vxa_phases: Option<Vec<f64>>,
+    offsets: Option<&Path>,
+    phase: Option<f64>,
+) -> anyhow::Result<(Vec<f64>, PhaseSource)> {
+    Ok(match (offsets, phase, vxa_phases) {
+        (Some(path), _, _) => (
+            load_offsets(path, morphology)?,
+            PhaseSource::File(path.to_path_buf()),
+        ),
+        (None, Some(value), _) => {
+            if !value.is_finite() {
+                bail!("--phase {value}: the phase offset must be a finite number");
+            }
+            (
+                vec![value; morphology.cell_count()],
+                PhaseSource::Uniform(value),
+            )
+        }
+        (None, None, Some(phases)) => (phases, PhaseSource::Vxa),
+        (None, None, None) => bail!(
+            "no phase offsets: {spec} carries none (only a .vxa with a PhaseOffset section does); \
+             give --offsets FILE or --phase VALUE"
+        ),
+    })
+}
+
+/// The settings of `profile`'s preset with a .vxa's own settings (`vxa`) applied, validated.
+pub(crate) fn settings_of(
+    spec: &str,
+    profile: Profile,
+    vxa: Option<&VxaSettings>,
+) -> anyhow::Result<SimSettings> {
+    let preset = SimSettings::for_profile(profile);
+    let settings = match vxa {
+        Some(file_settings) => file_settings.apply_to(&preset),
+        None => preset,
+    };
+    settings
+        .validate()
+        .with_context(|| format!("simulation settings of {spec}"))?;
+    Ok(settings)
+}
+
 /// Fails early (before simulating) when an output file's directory does not exist.
-fn check_output_dir(flag: &str, path: &std::path::Path) -> anyhow::Result<()> {
+pub(crate) fn check_output_dir(flag: &str, path: &std::path::Path) -> anyhow::Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         if !dir.is_dir() {
             bail!(

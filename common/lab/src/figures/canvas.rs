@@ -6,7 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use thiserror::Error;
 
-use super::{actuator, curves, font, violins};
+use super::{actuator, chart, curves, font, violins};
 
 /// Something that went wrong while drawing or writing a figure.
 #[derive(Debug, Error)]
@@ -53,6 +53,47 @@ pub(crate) enum Scene {
     Curves(curves::Panels),
     Violins(violins::Violins),
     Actuator(actuator::Scene),
+    /// Figures stacked top to bottom under an optional title.
+    Column(Column),
+}
+
+/// Figures of one width stacked top to bottom, under a title band when there is a title.
+#[derive(Clone, Debug)]
+pub(crate) struct Column {
+    title: Option<(String, chart::Fonts)>,
+    /// Each part's height in pixels and what it draws.
+    parts: Vec<(u32, Scene)>,
+}
+
+impl Scene {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
+        match self {
+            Scene::Curves(p) => p.draw(area),
+            Scene::Violins(v) => v.draw(area),
+            Scene::Actuator(a) => a.draw(area),
+            Scene::Column(c) => {
+                let mut rest = match &c.title {
+                    Some((title, fonts)) => {
+                        let (band, below) = area.split_vertically(fonts.title_px());
+                        band.draw(&Text::new(
+                            title.clone(),
+                            ((fonts.base * 0.75) as i32, (fonts.base * 0.75) as i32),
+                            fonts.title(),
+                        ))
+                        .map_err(draw_err)?;
+                        below
+                    }
+                    None => area.clone(),
+                };
+                for (height, scene) in &c.parts {
+                    let (part, below) = rest.split_vertically(*height);
+                    scene.draw(&part)?;
+                    rest = below;
+                }
+                Ok(())
+            }
+        }
+    }
 }
 
 /// A figure ready to render: its size in pixels and what it draws.
@@ -72,6 +113,34 @@ impl Figure {
         }
     }
 
+    /// Stacks `parts` top to bottom in one figure, under `title` (a band of `font_px`-based
+    /// text) when given. Every part must have the same width.
+    pub fn column(
+        title: Option<&str>,
+        font_px: f64,
+        parts: Vec<Figure>,
+    ) -> Result<Figure, FigureError> {
+        let Some(width) = parts.first().map(|p| p.width) else {
+            return Err(FigureError::NoData("a column of no figures".into()));
+        };
+        if let Some(p) = parts.iter().find(|p| p.width != width) {
+            return Err(FigureError::Invalid(format!(
+                "a column of figures {width} and {} px wide",
+                p.width
+            )));
+        }
+        let fonts = chart::Fonts { base: font_px };
+        let title = title.map(|t| (t.to_string(), fonts));
+        let height = title.as_ref().map_or(0, |_| fonts.title_px())
+            + parts.iter().map(|p| p.height).sum::<u32>();
+        let parts = parts.into_iter().map(|p| (p.height, p.scene)).collect();
+        Ok(Figure::new(
+            width,
+            height,
+            Scene::Column(Column { title, parts }),
+        ))
+    }
+
     /// Width and height in pixels (of the PNG; the SVG's user units).
     pub fn size(&self) -> (u32, u32) {
         (self.width, self.height)
@@ -82,11 +151,7 @@ impl Figure {
             return Err(FigureError::Font);
         }
         root.fill(&WHITE).map_err(draw_err)?;
-        match &self.scene {
-            Scene::Curves(p) => p.draw(root),
-            Scene::Violins(v) => v.draw(root),
-            Scene::Actuator(a) => a.draw(root),
-        }?;
+        self.scene.draw(root)?;
         root.present().map_err(draw_err)
     }
 

@@ -68,7 +68,7 @@ pub fn write_best(session: &Session) -> anyhow::Result<()> {
 
 /// The per-morphology file name part: `None` for a single morphology, else its name, with the
 /// index in front when two morphologies share a name.
-fn file_names(names: &[&str]) -> Vec<Option<String>> {
+pub(crate) fn file_names(names: &[&str]) -> Vec<Option<String>> {
     if names.len() == 1 {
         return vec![None];
     }

@@ -11,9 +11,11 @@
 //! DIR/best_offsets.txt   its phase offsets, one per lattice cell (z, y, x order, x fastest)
 //! DIR/best.vxa           the morphology with those offsets, for VoxCAD
 //! DIR/summary.json       written when the run completes
+//! DIR/fitness.png        best and mean fitness per generation, drawn when the run completes
+//! DIR/best.png           the best controller's phase field and final shape (see [`pictures`])
 //! ```
-//! With several morphologies the last two are written once per morphology,
-//! `best_offsets.<name>.txt` and `best.<name>.vxa`.
+//! With several morphologies the offsets, the .vxa and the picture of the best controller are
+//! written once per morphology, `best_offsets.<name>.txt`, `best.<name>.vxa`, `best.<name>.png`.
 //!
 //! Every file is written atomically ([`crate::files::write_atomic`]), so a run killed at any moment
 //! leaves each file either in its previous or in its new state. The checkpoint is written first;
@@ -25,6 +27,7 @@ pub mod config;
 pub mod designer;
 pub mod dir;
 pub mod history;
+pub mod pictures;
 pub mod plan;
 pub mod progress;
 pub mod session;

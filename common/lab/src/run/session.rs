@@ -270,6 +270,7 @@ impl Session {
         let summary = self.summary();
         let text = serde_json::to_string_pretty(&summary).context("serialise the summary")?;
         write_atomic(&self.dir.summary(), text.as_bytes())?;
+        super::pictures::write_pictures(self)?;
         Ok(Ending::Complete(summary))
     }
 

@@ -13,7 +13,7 @@ mod model;
 pub mod projection;
 mod scene;
 
-pub use animate::{animate, AnimateOptions};
+pub use animate::{animate, AnimateOptions, MAX_FRAMES};
 pub use projection::View;
 pub(crate) use scene::Scene;
 
