@@ -208,8 +208,8 @@ pub struct RenderArgs {
     /// rest).
     #[arg(long, value_name = "FILE.gif")]
     pub animate: Option<PathBuf>,
-    /// A frame of --animate every this many steps.
-    #[arg(long, default_value_t = 1, requires = "animate")]
+    /// With --animate: a frame every this many steps.
+    #[arg(long, default_value_t = 1)]
     pub every: u64,
     /// The picture: `.png` or `.svg` (required unless --animate).
     #[arg(long, value_name = "FILE.png|svg", required_unless_present = "animate")]

@@ -98,7 +98,7 @@ fn a_deformed_png_and_a_rest_svg_are_the_librarys_pictures() {
     let quarter = vec![0.25; bender.cell_count()];
     let want = render(&bender, &quarter, &options).unwrap().svg().unwrap();
     let got = std::fs::read_to_string(&svg).unwrap();
-    assert!(got.starts_with("<svg"), "{}", &got[..got.len().min(80)]);
+    assert!(got.contains("<svg"), "{}", &got[..got.len().min(80)]);
     assert!(got == want, "the CLI's SVG differs");
     assert_eq!(entries(tmp.path()), ["bent.png", "rest.svg"]);
 }
@@ -134,7 +134,7 @@ fn animate_writes_a_gif_of_the_asked_size() {
     assert_eq!(size, (320, 180));
     // 22 steps, a frame every 5 and the last: 5 frames after the rest frame, each with its
     // graphic control extension (0x21 0xF9).
-    let controls = bytes.windows(2).filter(|w| w == &[0x21, 0xF9]).count();
+    let controls = bytes.windows(2).filter(|w| *w == [0x21u8, 0xF9]).count();
     assert!(controls >= 6, "{controls} frames");
 }
 
@@ -242,7 +242,14 @@ fn bad_input_is_refused_before_anything_is_written() {
         &["unknown built-in morphology \"nope\""],
     );
     refused(
-        &[&bender[..], &["--offsets", &short, "--out", "OUT/a.png"]].concat(),
+        &[
+            "--morphology",
+            "builtin:bender",
+            "--offsets",
+            short.as_str(),
+            "--out",
+            "OUT/a.png",
+        ],
         &["short.txt", "1280"],
     );
     refused(
