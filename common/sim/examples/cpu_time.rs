@@ -1,7 +1,9 @@
 //! CPU time per paper-profile simulation of each catheter (thread CPU time, not wall time, so
 //! that a loaded machine does not inflate the figure). Usage:
-//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [catheter_N ...]` (all three
-//! catheters when none is named).
+//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [--batch] [catheter_N ...]`
+//! (all three catheters when none is named). With `--batch` the simulations run
+//! `World::batch_lanes()` at a time through `World::run_batch`, each lane with its own field, and
+//! the figure is per simulation (batch time / lanes).
 
 use std::path::Path;
 
@@ -20,6 +22,8 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(50);
     let mut names: Vec<String> = std::env::args().skip(2).collect();
+    let batch = names.iter().any(|a| a == "--batch");
+    names.retain(|a| a != "--batch");
     if names.is_empty() {
         names = (1..=3).map(|n| format!("catheter_{n}")).collect();
     }
@@ -33,11 +37,19 @@ fn main() {
             continue;
         };
         let morphology = paper_json::parse(&text).expect("a paper morphology");
-        let phases: Vec<f64> = (0..morphology.cell_count())
-            .map(|i| ((i * 7919) % 1000) as f64 / 1000.0 * 4.0 - 2.0)
+        // One field per lane: the same pattern, shifted by a different prime per lane.
+        let lanes = if batch { World::batch_lanes() } else { 1 };
+        let fields: Vec<Vec<f64>> = (0..lanes)
+            .map(|l| {
+                (0..morphology.cell_count())
+                    .map(|i| (((i + 131 * l) * 7919) % 1000) as f64 / 1000.0 * 4.0 - 2.0)
+                    .collect()
+            })
             .collect();
+        let refs: Vec<&[f64]> = fields.iter().map(Vec::as_slice).collect();
+        let phases = &fields[0];
         let world = World::new(&morphology, &settings).expect("valid world");
-        let first = world.run(&phases).expect("runs");
+        let first = world.run(phases).expect("runs");
         println!(
             "{name}: {} voxels, {} bonds, {} large-angle bonds at the end, {} collision rebuilds",
             first.voxels, first.bonds, first.large_angle_bonds, first.collision_rebuilds
@@ -45,13 +57,23 @@ fn main() {
         let wall = std::time::Instant::now();
         let cpu = thread_cpu_ns();
         for _ in 0..repeats {
-            std::hint::black_box(world.run(std::hint::black_box(&phases)).expect("runs"));
+            if batch {
+                let out = world.run_batch(std::hint::black_box(&refs));
+                assert!(out.iter().all(Result::is_ok), "runs");
+                std::hint::black_box(out);
+            } else {
+                std::hint::black_box(world.run(std::hint::black_box(phases)).expect("runs"));
+            }
         }
-        let wall_ms = wall.elapsed().as_secs_f64() * 1e3 / f64::from(repeats);
+        let sims = f64::from(repeats) * lanes as f64;
+        if batch {
+            println!("{name}: batches of {lanes} fields");
+        }
+        let wall_ms = wall.elapsed().as_secs_f64() * 1e3 / sims;
         match (cpu, thread_cpu_ns()) {
             (Some(a), Some(b)) => println!(
                 "{name}: {:.3} ms CPU per simulation ({wall_ms:.3} ms wall)",
-                (b - a) as f64 / 1e6 / f64::from(repeats)
+                (b - a) as f64 / 1e6 / sims
             ),
             _ => println!("{name}: {wall_ms:.3} ms wall per simulation"),
         }

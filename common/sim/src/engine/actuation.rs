@@ -1,6 +1,7 @@
 //! Actuation: each voxel's size is set directly from a sinusoid at the end of its Euler step,
 //! using the time before the step (`CVXS_Voxel::getNewScale`, design/physics.md section 2).
 
+use crate::engine::lanes::Lane;
 use crate::engine::math::REFERENCE_PI_F32;
 use crate::settings::{PhaseUnit, SimSettings};
 
@@ -79,35 +80,32 @@ impl Actuation {
     }
 
     /// The new size of a voxel (`rotation` from [`Actuation::phase_rotation`]), given its last
-    /// size.
+    /// size; per lane in the batch engine (the voxel's constants are shared by the lanes).
     #[inline(always)]
-    pub fn new_scale(
+    pub fn new_scale<L: Lane>(
         &self,
         clock: &Clock,
         cte: f64,
-        rotation: [f64; 2],
+        rotation: [L; 2],
         nominal: f64,
         prenatal: f64,
-        last: f64,
-    ) -> f64 {
-        let max_scale = self.max_fact * nominal;
-        let min_scale = self.min_fact * nominal;
+        last: L,
+    ) -> L {
+        let max_scale = L::splat(self.max_fact * nominal);
+        let min_scale = L::splat(self.min_fact * nominal);
         let this_cte = if clock.started { cte } else { 0.0 };
         let ctrl = if this_cte == 0.0 {
-            0.0
+            L::splat(0.0)
         } else {
             let [sin_phase, cos_phase] = rotation;
-            let sine = clock.sin * cos_phase + clock.cos * sin_phase;
-            this_cte * self.amplitude * sine
+            let sine = L::splat(clock.sin) * cos_phase + L::splat(clock.cos) * sin_phase;
+            L::splat(this_cte * self.amplitude) * sine
         };
-        let mut scale = ctrl * nominal + (1.0 + prenatal) * nominal;
-        if scale < last && scale < min_scale {
-            scale = last;
-        }
-        if scale > last && scale > max_scale {
-            scale = last;
-        }
-        scale
+        let scale = ctrl * L::splat(nominal) + L::splat((1.0 + prenatal) * nominal);
+        let shrink_stop = L::and(scale.lt(last), scale.lt(min_scale));
+        let scale = L::select(shrink_stop, last, scale);
+        let grow_stop = L::and(scale.gt(last), scale.gt(max_scale));
+        L::select(grow_stop, last, scale)
     }
 }
 

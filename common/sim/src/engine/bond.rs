@@ -27,8 +27,7 @@
 
 use crate::engine::lanes::{F64x2, Lane};
 use crate::engine::math::{
-    length, mat_t_vec, mat_vec, select3, sub, Quat, HYSTERESIS_FACTOR, M3, M3_IDENTITY,
-    SMALL_ANGLE_RAD, V3,
+    length, mat_t_vec, mat_vec, select3, sub, Quat, HYSTERESIS_FACTOR, M3, SMALL_ANGLE_RAD, V3,
 };
 use crate::engine::topology::{Axis, BondConst};
 
@@ -126,6 +125,30 @@ impl BondCoeffs<F64x2> {
     }
 }
 
+impl<L: Lane> BondCoeffs<L> {
+    /// The coefficients of bond kind `k` in every lane (the batch engine: one bond, one
+    /// simulation per lane).
+    pub fn splat(k: &BondCoeffs) -> Self {
+        let one = L::splat;
+        let two = |x: [f64; 2]| [one(x[0]), one(x[1])];
+        BondCoeffs {
+            symmetric: L::splat_mask(k.symmetric),
+            inv_length: one(k.inv_length),
+            axial: one(k.axial),
+            a2: one(k.a2),
+            b1: one(k.b1),
+            b2: one(k.b2),
+            b3: one(k.b3),
+            da1: two(k.da1),
+            db1: two(k.db1),
+            db2_force: two(k.db2_force),
+            db2_moment: two(k.db2_moment),
+            da2: two(k.da2),
+            db3: two(k.db3),
+        }
+    }
+}
+
 /// Per-bond state that survives from step to step (per lane).
 #[derive(Clone, Copy, Debug)]
 pub struct BondMemory<L: Lane = f64> {
@@ -137,12 +160,12 @@ pub struct BondMemory<L: Lane = f64> {
     pub last_angle2: V3<L>,
 }
 
-impl BondMemory<F64x2> {
-    /// The state of two bonds at the start of a run.
+impl<L: Lane> BondMemory<L> {
+    /// The state of a bond (per lane) at the start of a run.
     pub fn start() -> Self {
-        let zero = [F64x2::splat(0.0); 3];
+        let zero = [L::splat(0.0); 3];
         BondMemory {
-            small_angle: F64x2::mask([true, true]),
+            small_angle: L::splat_mask(true),
             last_pos2: zero,
             last_angle1: zero,
             last_angle2: zero,
@@ -171,26 +194,27 @@ impl BondOutput<F64x2> {
 }
 
 /// A voxel's orientation as the bonds read it: the quaternion and its rotation matrix, built
-/// once per voxel and step rather than once per bond end.
+/// once per voxel and step rather than once per bond end (per lane in the batch engine).
 #[derive(Clone, Copy, Debug)]
-pub struct Orientation {
-    pub q: Quat,
+pub struct Orientation<L = f64> {
+    pub q: Quat<L>,
     /// [`Quat::sandwich_matrix`] of `q`.
-    pub rot: M3,
+    pub rot: M3<L>,
 }
 
-impl Orientation {
-    pub const IDENTITY: Orientation = Orientation {
-        q: Quat::IDENTITY,
-        rot: M3_IDENTITY,
-    };
-
+impl<L: Lane> Orientation<L> {
     #[inline(always)]
-    pub fn new(q: Quat) -> Self {
+    pub fn new(q: Quat<L>) -> Self {
         Orientation {
             q,
             rot: q.sandwich_matrix(),
         }
+    }
+
+    /// No rotation (in every lane).
+    #[inline(always)]
+    pub fn identity() -> Self {
+        Orientation::new(Quat::identity())
     }
 }
 
@@ -497,13 +521,19 @@ pub fn update<L: Lane, const A: usize>(
     (out, strain)
 }
 
-/// True in the lanes whose strain exceeds `max_strain` or is not finite (divergence).
+/// True if some lane's strain exceeds `max_strain` or is not finite (divergence).
 #[inline(always)]
 pub fn diverged<L: Lane>(strain: L, max_strain: f64) -> bool {
-    L::any(L::or(
+    L::any(diverged_lanes(strain, max_strain))
+}
+
+/// The lanes whose strain exceeds `max_strain` or is not finite.
+#[inline(always)]
+pub fn diverged_lanes<L: Lane>(strain: L, max_strain: f64) -> L::Mask {
+    L::or(
         strain.gt(L::splat(max_strain)),
         L::not(strain.abs().lt(L::splat(f64::INFINITY))),
-    ))
+    )
 }
 
 /// Bond stress σ for a strain (`UpdateBondStrain`, linear material): for unequal moduli the

@@ -62,9 +62,6 @@ pub fn length<L: Lane>(v: V3<L>) -> L {
 /// A 3×3 matrix, by rows.
 pub type M3<L = f64> = [[L; 3]; 3];
 
-/// The identity matrix.
-pub const M3_IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-
 /// `m · v`.
 #[inline(always)]
 pub fn mat_vec<L: Lane>(m: &M3<L>, v: V3<L>) -> V3<L> {
@@ -106,6 +103,7 @@ pub struct Quat<L = f64> {
 
 impl Quat {
     /// No rotation.
+    #[cfg(test)]
     pub const IDENTITY: Quat = Quat {
         w: 1.0,
         x: 0.0,
@@ -173,30 +171,27 @@ impl Quat {
             z: axis[2] * s,
         }
     }
-
-    /// Normalise; snap to identity when w reaches 1 (`NormalizeFast`).
-    #[inline(always)]
-    pub fn normalize_fast(self) -> Quat {
-        let l = (self.x * self.x + self.y * self.y + self.z * self.z + self.w * self.w).sqrt();
-        let mut q = self;
-        if l != 0.0 {
-            let li = 1.0 / l;
-            q = Quat {
-                w: q.w * li,
-                x: q.x * li,
-                y: q.y * li,
-                z: q.z * li,
-            };
-        }
-        if q.w >= 1.0 {
-            Quat::IDENTITY
-        } else {
-            q
-        }
-    }
 }
 
 impl<L: Lane> Quat<L> {
+    /// No rotation (in every lane).
+    #[inline(always)]
+    pub fn identity() -> Quat<L> {
+        let (zero, one) = (L::splat(0.0), L::splat(1.0));
+        Quat::new(one, zero, zero, zero)
+    }
+
+    /// Normalise; snap to identity when w reaches 1 (`NormalizeFast`). Both branches of the
+    /// reference become per-lane selections (a zero length keeps the quaternion as it is).
+    #[inline(always)]
+    pub fn normalize_fast(self) -> Quat<L> {
+        let l = (self.x * self.x + self.y * self.y + self.z * self.z + self.w * self.w).sqrt();
+        let li = L::splat(1.0) / l;
+        let scaled = Quat::new(self.w * li, self.x * li, self.y * li, self.z * li);
+        let q = Quat::select(L::not(l.eq(L::splat(0.0))), scaled, self);
+        Quat::select(q.w.ge(L::splat(1.0)), Quat::identity(), q)
+    }
+
     #[inline(always)]
     pub fn new(w: L, x: L, y: L, z: L) -> Quat<L> {
         Quat { w, x, y, z }

@@ -7,9 +7,11 @@
 //! computes two bonds at a time in the two lanes of an SSE2 register (`lanes`, `bond`), with
 //! results bit-identical to one bond at a time. The step loop is compiled twice, for the
 //! baseline and for AVX2, and a run takes the AVX2 variant when the CPU has it (`step::run`);
-//! both give the same bits.
+//! both give the same bits. [`World::run_batch`] simulates several fields of one world at once,
+//! one per SIMD lane (`batch`), each bit-identical to its single run.
 
 mod actuation;
+mod batch;
 mod bond;
 mod collision;
 mod lanes;
@@ -159,15 +161,51 @@ impl World {
         ))
     }
 
-    /// Simulate several phase-offset fields on this world.
+    /// Simulate several phase-offset fields on this world, [`World::batch_lanes`] at a time in
+    /// lock step, one field per SIMD lane (the batch engine); results in field order.
     ///
-    /// This is the seam for lane-parallel execution across fields: every field shares the
-    /// topology, so an engine can advance one field per SIMD lane through the same bond and voxel
-    /// loops (the bond kernel is already generic over its lane type). Today the fields run one
-    /// after another, each with its bonds paired in lanes; results are identical to
-    /// [`World::run`].
+    /// Each outcome is bit-identical to [`World::run`] on its field alone, also for a field whose
+    /// run diverges (the other lanes go on). A field that fails validation gets its error and
+    /// takes no lane; a last, partial batch runs with its lanes that have fields.
     pub fn run_batch(&self, fields: &[&[f64]]) -> Vec<Result<SimOutcome, SimError>> {
-        fields.iter().map(|field| self.run(field)).collect()
+        self.run_batch_with(fields, batch::run)
+    }
+
+    /// [`World::run_batch`] on the portable path: two lanes (SSE2 on x86-64) and the target's
+    /// baseline instruction set, never the AVX2 variant. Bit-identical to `run_batch`.
+    pub fn run_batch_baseline(&self, fields: &[&[f64]]) -> Vec<Result<SimOutcome, SimError>> {
+        self.run_batch_with(fields, batch::run_baseline)
+    }
+
+    /// How many fields [`World::run_batch`] simulates at once on this CPU: 4 with AVX2, else 2.
+    pub fn batch_lanes() -> usize {
+        batch::lanes()
+    }
+
+    fn run_batch_with(
+        &self,
+        fields: &[&[f64]],
+        engine: fn(&Topology, &SimSettings, u64, &[&[f64]]) -> Vec<SimOutcome>,
+    ) -> Vec<Result<SimOutcome, SimError>> {
+        let checked: Vec<Result<(), SimError>> =
+            fields.iter().map(|f| self.check_phases(f)).collect();
+        let valid: Vec<&[f64]> = fields
+            .iter()
+            .zip(&checked)
+            .filter(|(_, c)| c.is_ok())
+            .map(|(f, _)| *f)
+            .collect();
+        let mut outcomes = engine(&self.topology, &self.settings, self.steps, &valid).into_iter();
+        checked
+            .into_iter()
+            .map(|c| {
+                c.map(|()| {
+                    outcomes
+                        .next()
+                        .expect("the batch engine returns one outcome per field")
+                })
+            })
+            .collect()
     }
 
     fn check_phases(&self, phases: &[f64]) -> Result<(), SimError> {

@@ -6,7 +6,7 @@ use crate::engine::bond::{
     self, AngleThresholds, BondCoeffs, BondMemory, BondOutput, End, Orientation,
 };
 use crate::engine::collision::{ContactRule, Contacts};
-use crate::engine::lanes::F64x2;
+use crate::engine::lanes::{F64x2, Lane};
 use crate::engine::math::{Quat, V3};
 use crate::engine::observe::StepView;
 use crate::engine::outcome::{SimOutcome, TraceEntry};
@@ -14,17 +14,34 @@ use crate::engine::topology::{BondPair, Topology};
 use crate::settings::{SimSettings, TipRule};
 
 /// The reference initialises its rebuild accumulator to `FLT_MAX`, forcing a rebuild in step 1.
-const REBUILD_ACCUMULATOR_START: f64 = f32::MAX as f64;
+pub(super) const REBUILD_ACCUMULATOR_START: f64 = f32::MAX as f64;
 
 /// Per-run voxel state, one array per quantity (the orientation keeps the quaternion and its
 /// matrix together because every bond end reads both).
-struct VoxelState {
-    pos: Vec<V3>,
-    lin_mom: Vec<V3>,
-    orient: Vec<Orientation>,
-    ang_mom: Vec<V3>,
-    vel: Vec<V3>,
-    scale: Vec<f64>,
+/// Per lane in the batch engine.
+pub(super) struct VoxelState<L = f64> {
+    pub pos: Vec<V3<L>>,
+    pub lin_mom: Vec<V3<L>>,
+    pub orient: Vec<Orientation<L>>,
+    pub ang_mom: Vec<V3<L>>,
+    pub vel: Vec<V3<L>>,
+    pub scale: Vec<L>,
+}
+
+impl<L: Lane> VoxelState<L> {
+    /// Every voxel at rest at its nominal position and size.
+    pub fn start(topo: &Topology) -> Self {
+        let n = topo.len();
+        let zero = [L::splat(0.0); 3];
+        VoxelState {
+            pos: topo.nominal_pos.iter().map(|p| p.map(L::splat)).collect(),
+            lin_mom: vec![zero; n],
+            orient: vec![Orientation::identity(); n],
+            ang_mom: vec![zero; n],
+            vel: vec![zero; n],
+            scale: topo.nominal_size.iter().map(|&l| L::splat(l)).collect(),
+        }
+    }
 }
 
 /// What the bond pass reads: the voxel state and the per-run constants.
@@ -122,29 +139,11 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
     phases: &[f64],
     observe: &mut O,
 ) -> SimOutcome {
-    let n = topo.len();
     let act = Actuation::new(s);
     let thresholds = AngleThresholds::new();
-    let phase: Vec<[f64; 2]> = (0..n)
-        .map(|v| act.stored_phase(phases[topo.lattice_index[v]]))
-        .zip(&topo.cte)
-        .map(|(phase, &cte)| {
-            if cte == 0.0 {
-                [0.0, 1.0] // never read: a voxel without CTE does not actuate
-            } else {
-                act.phase_rotation(phase)
-            }
-        })
-        .collect();
-    let prenatal: Vec<f64> = topo.nominal_size.iter().map(|&l| act.prenatal(l)).collect();
-    let mut st = VoxelState {
-        pos: topo.nominal_pos.clone(),
-        lin_mom: vec![[0.0; 3]; n],
-        orient: vec![Orientation::IDENTITY; n],
-        ang_mom: vec![[0.0; 3]; n],
-        vel: vec![[0.0; 3]; n],
-        scale: topo.nominal_size.clone(),
-    };
+    let phase = phase_rotations(topo, &act, phases);
+    let prenatal = prenatals(topo, &act);
+    let mut st = VoxelState::<f64>::start(topo);
     let coeffs: Vec<BondCoeffs> = topo
         .bond_kinds
         .iter()
@@ -175,7 +174,7 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
     let entries = (steps as f64 * dt / s.trace_interval_s).ceil() + 1.0;
     let mut trace: Vec<TraceEntry> = Vec::with_capacity(entries.min(steps as f64) as usize);
     let general = needs_general_voxel_pass(topo, s);
-    let tip_before = tip_position(topo, s.tip, &st.pos);
+    let tip_before = tip_position(topo, s.tip, |v| st.pos[v]);
     let face_before = face_mean_z(topo, &st.pos);
     let mut diverged = false;
     let mut done = 0u64;
@@ -226,13 +225,17 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
             phase: &phase,
             prenatal: &prenatal,
             forces: &forces,
-            contacts: &contacts,
             dt,
         };
+        let contact = |v: usize, f: &mut V3| {
+            if s.self_collision {
+                contacts.add_voxel_force(v, f);
+            }
+        };
         let max_vel2 = if general {
-            pass.run::<true>(&mut st)
+            pass.run::<true>(&mut st, contact)
         } else {
-            pass.run::<false>(&mut st)
+            pass.run::<false>(&mut st, contact)
         };
         // 7-8. Time, statistics, trace.
         t += dt;
@@ -247,7 +250,7 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
             trace.push(TraceEntry {
                 step,
                 t_s: t,
-                position_m: tip_position(topo, s.tip, &st.pos),
+                position_m: tip_position(topo, s.tip, |v| st.pos[v]),
             });
         }
         observe(&StepView {
@@ -258,40 +261,96 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
         });
     }
 
+    let large_angle = large_angle_bonds(topo, &memory);
+    finish(
+        topo,
+        s,
+        RunEnd {
+            trace,
+            pos: &st.pos,
+            start: (tip_before, face_before),
+            steps: done,
+            t_end: t,
+            collision: (rebuilds, pairs_min_max),
+            large_angle_bonds: large_angle,
+            diverged,
+        },
+    )
+}
+
+/// What a run leaves for its outcome (per simulation; the batch engine fills one per lane).
+pub(super) struct RunEnd<'a> {
+    pub trace: Vec<TraceEntry>,
+    /// Voxel positions at the end, in simulation order.
+    pub pos: &'a [V3],
+    /// The tip position and the free-end face's mean z before the first step.
+    pub start: (V3, f64),
+    pub steps: u64,
+    pub t_end: f64,
+    /// Collision list rebuilds, and the smallest and largest list length seen.
+    pub collision: (usize, [usize; 2]),
+    pub large_angle_bonds: usize,
+    pub diverged: bool,
+}
+
+/// The outcome of a run from its end state.
+pub(super) fn finish(topo: &Topology, s: &SimSettings, end: RunEnd<'_>) -> SimOutcome {
+    let (tip_before, face_before) = end.start;
     let (tip_start, tip_final) = match s.tip {
-        TipRule::LastVoxel => match (trace.first(), trace.last()) {
+        TipRule::LastVoxel => match (end.trace.first(), end.trace.last()) {
             (Some(a), Some(b)) => (a.position_m, b.position_m),
             _ => (tip_before, tip_before),
         },
-        TipRule::FreeEndFaceMean => (tip_before, tip_position(topo, s.tip, &st.pos)),
+        TipRule::FreeEndFaceMean => (tip_before, tip_position(topo, s.tip, |v| end.pos[v])),
     };
-    let face_dz = face_mean_z(topo, &st.pos) - face_before;
+    let face_dz = face_mean_z(topo, end.pos) - face_before;
     let tip_dz = tip_final[2] - tip_start[2];
+    let (rebuilds, pairs_min_max) = end.collision;
     SimOutcome {
         tip_dz_m: tip_dz,
         tip_dz_voxels: tip_dz / topo.voxel_size,
         tip_start,
         tip_final,
         free_end_face_mean_dz_m: face_dz,
-        trace,
-        steps: done,
-        dt_s: dt,
-        t_end_s: t,
-        voxels: n,
+        trace: end.trace,
+        steps: end.steps,
+        dt_s: topo.dt,
+        t_end_s: end.t_end,
+        voxels: topo.len(),
         bonds: topo.bonds.len(),
         fixed_voxels: topo.fixed_count,
         surface_voxels: topo.surface.len(),
         collision_pairs_min_max: if rebuilds == 0 { [0, 0] } else { pairs_min_max },
         collision_rebuilds: rebuilds,
-        large_angle_bonds: large_angle_bonds(topo, &memory),
-        diverged,
+        large_angle_bonds: end.large_angle_bonds,
+        diverged: end.diverged,
         profile: s.profile,
     }
 }
 
+/// Per voxel, [`Actuation::phase_rotation`] of its stored phase offset.
+pub(super) fn phase_rotations(topo: &Topology, act: &Actuation, phases: &[f64]) -> Vec<[f64; 2]> {
+    (0..topo.len())
+        .map(|v| act.stored_phase(phases[topo.lattice_index[v]]))
+        .zip(&topo.cte)
+        .map(|(phase, &cte)| {
+            if cte == 0.0 {
+                [0.0, 1.0] // never read: a voxel without CTE does not actuate
+            } else {
+                act.phase_rotation(phase)
+            }
+        })
+        .collect()
+}
+
+/// Per voxel, [`Actuation::prenatal`] of its nominal size.
+pub(super) fn prenatals(topo: &Topology, act: &Actuation) -> Vec<f64> {
+    topo.nominal_size.iter().map(|&l| act.prenatal(l)).collect()
+}
+
 /// True if some voxel needs more than the paper's voxel step: gravity, drag, a floor, external
 /// loads, or a partly fixed voxel.
-fn needs_general_voxel_pass(topo: &Topology, s: &SimSettings) -> bool {
+pub(super) fn needs_general_voxel_pass(topo: &Topology, s: &SimSettings) -> bool {
     let zero = [0.0; 3];
     s.gravity
         || s.fluid_drag_n_s_m > 0.0
@@ -301,28 +360,35 @@ fn needs_general_voxel_pass(topo: &Topology, s: &SimSettings) -> bool {
         || topo.dof_fixed.iter().any(|&d| d != 0 && d != 63)
 }
 
-/// What the voxel pass reads besides the voxel state.
-struct VoxelPass<'a> {
-    topo: &'a Topology,
-    s: &'a SimSettings,
-    act: &'a Actuation,
-    clock: Clock,
+/// What the voxel pass reads besides the voxel state (per lane in the batch engine).
+pub(super) struct VoxelPass<'a, L: Lane = f64> {
+    pub topo: &'a Topology,
+    pub s: &'a SimSettings,
+    pub act: &'a Actuation,
+    pub clock: Clock,
     /// Per voxel, [`Actuation::phase_rotation`] of its phase.
-    phase: &'a [[f64; 2]],
-    prenatal: &'a [f64],
-    forces: &'a [BondOutput],
-    contacts: &'a Contacts,
-    dt: f64,
+    pub phase: &'a [[L; 2]],
+    pub prenatal: &'a [f64],
+    /// Bond outputs by bond index, then the always-zero output of empty slots.
+    pub forces: &'a [BondOutput<L>],
+    pub dt: f64,
 }
 
-impl VoxelPass<'_> {
+impl<L: Lane> VoxelPass<'_, L> {
     /// Every voxel's symplectic Euler step (`CVXS_Voxel::EulerStep`), its new size and velocity;
-    /// returns the largest squared speed. `GENERAL` adds gravity, drag, floor, external loads
-    /// and partly fixed voxels (see [`needs_general_voxel_pass`]); without it those branches
-    /// are compiled out of the loop.
+    /// returns the largest squared speed. `contact(v, f)` adds the contact forces on voxel `v`
+    /// to `f` in pair order. `GENERAL` adds gravity, drag, floor, external loads and partly
+    /// fixed voxels (see [`needs_general_voxel_pass`]); without it those branches are compiled
+    /// out of the loop. Branches on a voxel's constants stay branches; branches on its state
+    /// are per-lane selections.
     #[inline(always)]
-    fn run<const GENERAL: bool>(&self, st: &mut VoxelState) -> f64 {
+    pub fn run<const GENERAL: bool>(
+        &self,
+        st: &mut VoxelState<L>,
+        mut contact: impl FnMut(usize, &mut V3<L>),
+    ) -> L {
         let (topo, s, dt) = (self.topo, self.s, self.dt);
+        let c = L::splat;
         let n = topo.len();
         // Slices of length n, so that indexing by v < n needs no bounds checks.
         let pos = &mut st.pos[..n];
@@ -340,48 +406,48 @@ impl VoxelPass<'_> {
         let ang_mom_fact = &topo.ang_mom_fact[..n];
         let (cte, nominal_size) = (&topo.cte[..n], &topo.nominal_size[..n]);
         let (phase, prenatal) = (&self.phase[..n], &self.prenatal[..n]);
-        let zs = -s.slow_damping_z;
-        let mut max_vel2 = 0.0f64;
+        let zs = c(-s.slow_damping_z);
+        let zero = [c(0.0); 3];
+        let dt_l = c(dt);
+        let mut max_vel2 = c(0.0);
         for v in 0..n {
             let fixed = dof_fixed[v];
             if fixed == 63 {
-                lin_mom[v] = [0.0; 3];
-                pos[v] = nominal_pos[v];
-                ang_mom[v] = [0.0; 3];
-                orient[v] = Orientation::IDENTITY;
+                lin_mom[v] = zero;
+                pos[v] = nominal_pos[v].map(c);
+                ang_mom[v] = zero;
+                orient[v] = Orientation::identity();
             } else {
                 // Force: slow damping to ground, bonds in slot order, contacts, gravity,
                 // external, drag. Moments enter with a minus sign (`CalcTotalMoment`). An odd
                 // slot (−x, −y, −z) means the voxel is voxel 2 of that bond; an empty slot
                 // reads the always-zero output.
                 let u = vel[v];
-                let c = slow_lin[v];
-                let mut f = [zs * u[0] * c, zs * u[1] * c, zs * u[2] * c];
-                let mut m = [0.0f64; 3];
+                let sl = c(slow_lin[v]);
+                let mut f = [zs * u[0] * sl, zs * u[1] * sl, zs * u[2] * sl];
+                let mut m = zero;
                 for (slot, &b) in gather_slots[v].iter().enumerate() {
                     let out = &self.forces[b as usize];
                     let (bf, bm) = (out.force[slot & 1], out.moment[slot & 1]);
                     f = [f[0] + bf[0], f[1] + bf[1], f[2] + bf[2]];
                     m = [m[0] - bm[0], m[1] - bm[1], m[2] - bm[2]];
                 }
-                if s.self_collision {
-                    self.contacts.add_voxel_force(v, &mut f);
-                }
+                contact(v, &mut f);
                 if GENERAL {
                     self.general_forces(v, u, scale[v], pos[v], &mut f);
                 }
 
                 // Translation.
                 let p = lin_mom[v];
-                let mut p = [p[0] + f[0] * dt, p[1] + f[1] * dt, p[2] + f[2] * dt];
-                let k = dt * mass_inv[v];
+                let mut p = [p[0] + f[0] * dt_l, p[1] + f[1] * dt_l, p[2] + f[2] * dt_l];
+                let k = c(dt * mass_inv[v]);
                 let x = pos[v];
                 let mut x = [x[0] + p[0] * k, x[1] + p[1] * k, x[2] + p[2] * k];
                 if GENERAL {
                     for a in 0..3 {
                         if fixed & (1 << a) != 0 {
-                            x[a] = nominal_pos[v][a];
-                            p[a] = 0.0;
+                            x[a] = c(nominal_pos[v][a]);
+                            p[a] = c(0.0);
                         }
                     }
                 }
@@ -390,30 +456,31 @@ impl VoxelPass<'_> {
 
                 // Rotation.
                 if GENERAL {
-                    let torque = topo.ext_torque[v];
+                    let torque = topo.ext_torque[v].map(c);
                     m = [m[0] + torque[0], m[1] + torque[1], m[2] + torque[2]];
                     for (a, component) in m.iter_mut().enumerate() {
                         if fixed & (8 << a) != 0 {
-                            *component = 0.0;
+                            *component = c(0.0);
                         }
                     }
                 }
                 let h = ang_mom[v];
-                let fact = ang_mom_fact[v];
+                let fact = c(ang_mom_fact[v]);
                 let h = [
-                    (h[0] + m[0] * dt) * fact,
-                    (h[1] + m[1] * dt) * fact,
-                    (h[2] + m[2] * dt) * fact,
+                    (h[0] + m[0] * dt_l) * fact,
+                    (h[1] + m[1] * dt_l) * fact,
+                    (h[2] + m[2] * dt_l) * fact,
                 ];
-                let ii = inertia_inv[v];
+                let ii = c(inertia_inv[v]);
                 let w = [h[0] * ii, h[1] * ii, h[2] * ii];
                 let q = orient[v].q;
-                let spin = Quat::new(0.0 * 0.5, w[0] * 0.5, w[1] * 0.5, w[2] * 0.5).mul(q);
-                let d = spin.scaled(dt);
+                let half = c(0.5);
+                let spin = Quat::new(c(0.0 * 0.5), w[0] * half, w[1] * half, w[2] * half).mul(q);
+                let d = spin.scaled(dt_l);
                 let q = Quat::new(q.w + d.w, q.x + d.x, q.y + d.y, q.z + d.z).normalize_fast();
                 if GENERAL && fixed & 56 == 56 {
-                    orient[v] = Orientation::IDENTITY;
-                    ang_mom[v] = [0.0; 3];
+                    orient[v] = Orientation::identity();
+                    ang_mom[v] = zero;
                 } else {
                     orient[v] = Orientation::new(q);
                     ang_mom[v] = h;
@@ -427,14 +494,12 @@ impl VoxelPass<'_> {
                 prenatal[v],
                 scale[v],
             );
-            let mi = mass_inv[v];
+            let mi = c(mass_inv[v]);
             let p = lin_mom[v];
             let u = [p[0] * mi, p[1] * mi, p[2] * mi];
             vel[v] = u;
             let v2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-            if v2 > max_vel2 {
-                max_vel2 = v2;
-            }
+            max_vel2 = L::select(v2.gt(max_vel2), v2, max_vel2);
         }
         max_vel2
     }
@@ -442,24 +507,24 @@ impl VoxelPass<'_> {
     /// Gravity, external force, drag and floor contact on free voxel `v` (velocity `u`, size
     /// `scale`, position `pos`).
     #[inline(always)]
-    fn general_forces(&self, v: usize, u: V3, scale: f64, pos: V3, f: &mut V3) {
+    fn general_forces(&self, v: usize, u: V3<L>, scale: L, pos: V3<L>, f: &mut V3<L>) {
         let (topo, s) = (self.topo, self.s);
+        let c = L::splat;
         if s.gravity {
-            f[2] += topo.mass[v] * s.grav_acc_m_s2;
+            f[2] = f[2] + c(topo.mass[v] * s.grav_acc_m_s2);
         }
-        let ext = topo.ext_force[v];
+        let ext = topo.ext_force[v].map(c);
         *f = [f[0] + ext[0], f[1] + ext[1], f[2] + ext[2]];
         if s.fluid_drag_n_s_m > 0.0 {
-            let d = s.fluid_drag_n_s_m;
+            let d = c(s.fluid_drag_n_s_m);
             *f = [f[0] - d * u[0], f[1] - d * u[1], f[2] - d * u[2]];
         }
         if s.floor {
-            let penetration = 0.5 * scale - pos[2];
-            if penetration > 0.0 {
-                let stiffness = 2.0 * topo.e_mod[v] * topo.nominal_size[v];
-                f[2] += stiffness * penetration;
-                f[2] -= s.col_damping_z * topo.slow_lin[v] * u[2];
-            }
+            let penetration = c(0.5) * scale - pos[2];
+            let stiffness = c(2.0 * topo.e_mod[v] * topo.nominal_size[v]);
+            let pushed = f[2] + stiffness * penetration;
+            let damped = pushed - c(s.col_damping_z * topo.slow_lin[v]) * u[2];
+            f[2] = L::select(penetration.gt(c(0.0)), damped, f[2]);
         }
     }
 }
@@ -476,13 +541,14 @@ fn large_angle_bonds(topo: &Topology, memory: &[BondMemory<F64x2>]) -> usize {
     count
 }
 
-fn tip_position(topo: &Topology, rule: TipRule, pos: &[V3]) -> V3 {
+/// The tip's position under `rule`, from voxel positions by voxel index.
+pub(super) fn tip_position(topo: &Topology, rule: TipRule, pos: impl Fn(usize) -> V3) -> V3 {
     match rule {
-        TipRule::LastVoxel => pos[topo.len() - 1],
+        TipRule::LastVoxel => pos(topo.len() - 1),
         TipRule::FreeEndFaceMean => {
             let mut sum = [0.0; 3];
             for &v in &topo.free_end_face {
-                let p = pos[v as usize];
+                let p = pos(v as usize);
                 sum = [sum[0] + p[0], sum[1] + p[1], sum[2] + p[2]];
             }
             let k = topo.free_end_face.len() as f64;
@@ -491,7 +557,7 @@ fn tip_position(topo: &Topology, rule: TipRule, pos: &[V3]) -> V3 {
     }
 }
 
-fn face_mean_z(topo: &Topology, pos: &[V3]) -> f64 {
+pub(super) fn face_mean_z(topo: &Topology, pos: &[V3]) -> f64 {
     let sum: f64 = topo.free_end_face.iter().map(|&v| pos[v as usize][2]).sum();
     sum / topo.free_end_face.len() as f64
 }

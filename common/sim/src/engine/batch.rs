@@ -1,0 +1,337 @@
+//! The batch engine: several phase fields of one morphology simulated in lock step, one per SIMD
+//! lane ([`Pack`]: four lanes of [`F64x4`] where the CPU has AVX2, two of [`F64x2`] elsewhere).
+//!
+//! Every lane runs the operations of the single run ([`step`](super::step)) in the same order:
+//! the bond kernel and the voxel pass are the same generic source, instantiated for a pack
+//! instead of a number, and a pack operation is the IEEE operation of each lane (no fused
+//! multiply-add). Where the single run branches on its state, the lanes select. So each lane's
+//! outcome is bit-identical to [`step::run`](super::step::run) on its field alone.
+//!
+//! What is per lane beyond the packed state: the collision list (rebuilt on the lane's own
+//! displacement rule, its forces computed from the lane's positions and added to the lane's
+//! voxel forces in pair order), the trace, and divergence. A lane that diverges gets its outcome
+//! at that step, as the single run would stop there; the others go on, and the batch stops when
+//! every lane has.
+
+use crate::engine::actuation::Actuation;
+use crate::engine::bond::{self, AngleThresholds, BondCoeffs, BondMemory, BondOutput, End};
+use crate::engine::collision::{ContactRule, Contacts};
+use crate::engine::lanes::{F64x2, F64x4, Pack};
+use crate::engine::math::V3;
+use crate::engine::outcome::{SimOutcome, TraceEntry};
+use crate::engine::step::{
+    face_mean_z, finish, needs_general_voxel_pass, phase_rotations, prenatals, tip_position,
+    RunEnd, VoxelPass, VoxelState, REBUILD_ACCUMULATOR_START,
+};
+use crate::engine::topology::Topology;
+use crate::settings::{ContactModel, SimSettings};
+
+/// Lanes of the widest batch this CPU runs: 4 with AVX2 (x86-64), else 2.
+pub fn lanes() -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        return F64x4::LANES;
+    }
+    F64x2::LANES
+}
+
+/// Simulate every field (each already validated) for `steps` steps, [`lanes`] at a time with
+/// the widest instruction set this CPU offers; outcomes in field order.
+pub fn run(topo: &Topology, s: &SimSettings, steps: u64, fields: &[&[f64]]) -> Vec<SimOutcome> {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        return fields
+            .chunks(F64x4::LANES)
+            // SAFETY: `run_avx2` only requires the CPU to support AVX2, which was just detected.
+            .flat_map(|chunk| {
+                #[allow(unsafe_code)]
+                unsafe {
+                    run_avx2(topo, s, steps, chunk)
+                }
+            })
+            .collect();
+    }
+    run_baseline(topo, s, steps, fields)
+}
+
+/// [`run`] on the target's baseline instruction set, two lanes ([`F64x2`], SSE2 on x86-64) at a
+/// time: the portable path, and the reference that shows the AVX2 path gives the same bits.
+pub fn run_baseline(
+    topo: &Topology,
+    s: &SimSettings,
+    steps: u64,
+    fields: &[&[f64]],
+) -> Vec<SimOutcome> {
+    fields
+        .chunks(F64x2::LANES)
+        .flat_map(|chunk| run_lanes::<F64x2>(topo, s, steps, chunk))
+        .collect()
+}
+
+/// Up to four fields in the lanes of an [`F64x4`], compiled with AVX2 (no FMA: it would round
+/// differently from the single run).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_avx2(topo: &Topology, s: &SimSettings, steps: u64, fields: &[&[f64]]) -> Vec<SimOutcome> {
+    run_lanes::<F64x4>(topo, s, steps, fields)
+}
+
+/// What is kept per lane besides the packed state.
+struct LaneState {
+    contacts: Contacts,
+    accumulator: f64,
+    max_vel: f64,
+    pairs_min_max: [usize; 2],
+    rebuilds: usize,
+    trace: Vec<TraceEntry>,
+    /// The outcome once the lane has diverged.
+    outcome: Option<SimOutcome>,
+}
+
+/// Lane `l` of a packed vector.
+#[inline(always)]
+fn lane3<P: Pack>(v: V3<P>, l: usize) -> V3 {
+    [v[0].lane(l), v[1].lane(l), v[2].lane(l)]
+}
+
+/// 1 to `P::LANES` fields in the lanes of `P`; lanes past the last field repeat it and are
+/// dropped from the result.
+#[inline(always)]
+fn run_lanes<P: Pack>(
+    topo: &Topology,
+    s: &SimSettings,
+    steps: u64,
+    fields: &[&[f64]],
+) -> Vec<SimOutcome> {
+    let live = fields.len().min(P::LANES);
+    if live == 0 {
+        return Vec::new();
+    }
+    let n = topo.len();
+    let act = Actuation::new(s);
+    let thresholds = AngleThresholds::new();
+    let rotations: Vec<Vec<[f64; 2]>> = (0..P::LANES)
+        .map(|l| phase_rotations(topo, &act, fields[l.min(live - 1)]))
+        .collect();
+    let phase: Vec<[P; 2]> = (0..n)
+        .map(|v| [0, 1].map(|k| P::from_fn(|l| rotations[l][v][k])))
+        .collect();
+    let prenatal = prenatals(topo, &act);
+    let mut st = VoxelState::<P>::start(topo);
+    let coeffs: Vec<BondCoeffs<P>> = topo
+        .bond_kinds
+        .iter()
+        .map(|c| BondCoeffs::splat(&BondCoeffs::new(c, s.bond_damping_z, topo.dt)))
+        .collect();
+    let mut memory = vec![BondMemory::<P>::start(); topo.bonds.len()];
+    // One more output than bonds: the zero that empty slots gather (`Topology::gather_slots`).
+    let mut forces = vec![BondOutput::<P>::default(); topo.bonds.len() + 1];
+    let rule = ContactRule {
+        model: s.contact_model,
+        horizon: s.collision_horizon,
+        damping_z: s.col_damping_z,
+    };
+    let dt = topo.dt;
+    let mut dt_prev = 0.0;
+    let mut t = 0.0f64;
+    let entries = (steps as f64 * dt / s.trace_interval_s).ceil() + 1.0;
+    let mut lanes: Vec<LaneState> = (0..live)
+        .map(|_| LaneState {
+            contacts: Contacts::default(),
+            accumulator: REBUILD_ACCUMULATOR_START,
+            max_vel: 0.0,
+            pairs_min_max: [usize::MAX, 0],
+            rebuilds: 0,
+            trace: Vec::with_capacity(entries.min(steps as f64) as usize),
+            outcome: None,
+        })
+        .collect();
+    // Scratch copies of one lane's positions, velocities and sizes for its collision pass.
+    let mut lane_pos: Vec<V3> = vec![[0.0; 3]; n];
+    let mut lane_vel: Vec<V3> = vec![[0.0; 3]; n];
+    let mut lane_scale: Vec<f64> = vec![0.0; n];
+    let general = needs_general_voxel_pass(topo, s);
+    // Every lane starts from the rest positions.
+    let ends = Ends {
+        topo,
+        s,
+        start: (
+            tip_position(topo, s.tip, |v| topo.nominal_pos[v]),
+            face_mean_z(topo, &topo.nominal_pos),
+        ),
+    };
+    let mut last_trace_t: Option<f64> = None;
+    let mut done = 0u64;
+    // Bit l set while lane l runs.
+    let mut running: u32 = (1 << live) - 1;
+
+    for step in 1..=steps {
+        // 1. Collision list and contact forces, lane by lane. Positions and sizes do not change
+        //    between the rebuild and the force computation, so one copy serves both.
+        if s.self_collision {
+            for (l, ls) in lanes.iter_mut().enumerate() {
+                if running & (1 << l) == 0 {
+                    continue;
+                }
+                for v in 0..n {
+                    lane_pos[v] = lane3(st.pos[v], l);
+                    lane_scale[v] = st.scale[v].lane(l);
+                }
+                ls.accumulator += (ls.max_vel * dt_prev / topo.voxel_size).abs();
+                if ls.accumulator > (s.collision_horizon - 1.0) / 2.0 {
+                    ls.contacts.rebuild(topo, rule, &lane_pos, &lane_scale);
+                    ls.accumulator = 0.0;
+                    ls.rebuilds += 1;
+                    let len = ls.contacts.pairs.len();
+                    ls.pairs_min_max = [ls.pairs_min_max[0].min(len), ls.pairs_min_max[1].max(len)];
+                }
+                // 4. (before the bonds here: contact forces read only positions, velocities
+                //    and sizes, which the bond pass does not change).
+                if s.contact_model == ContactModel::Physical {
+                    for v in 0..n {
+                        lane_vel[v] = lane3(st.vel[v], l);
+                    }
+                }
+                ls.contacts
+                    .compute_forces(s.contact_model, &lane_pos, &lane_vel, &lane_scale);
+            }
+        }
+        // 3. Permanent bonds, then the divergence check per lane.
+        let damping = dt_prev != 0.0;
+        let mut diverged = P::splat_mask(false);
+        for (a, range) in topo.bond_axis_start.windows(2).enumerate() {
+            let bonds = &topo.bonds[range[0]..range[1]];
+            let (memory, forces) = (&mut memory[range[0]..range[1]], &mut forces[range[0]..]);
+            let end = |v: u32| {
+                let v = v as usize;
+                End {
+                    pos: st.pos[v],
+                    q: st.orient[v].q,
+                    rot: st.orient[v].rot,
+                    scale: st.scale[v],
+                }
+            };
+            for ((b, mem), out) in bonds.iter().zip(memory).zip(forces) {
+                let k = &coeffs[b.kind as usize];
+                let (e1, e2) = (end(b.v1), end(b.v2));
+                let (o, strain) = match a {
+                    0 => bond::update::<P, 0>(k, mem, thresholds, &e1, &e2, damping),
+                    1 => bond::update::<P, 1>(k, mem, thresholds, &e1, &e2, damping),
+                    _ => bond::update::<P, 2>(k, mem, thresholds, &e1, &e2, damping),
+                };
+                diverged = P::or(diverged, bond::diverged_lanes(strain, s.max_strain));
+                *out = o;
+            }
+        }
+        let stopped = P::mask_bits(diverged) & running;
+        for (l, ls) in lanes.iter_mut().enumerate() {
+            if stopped & (1 << l) != 0 {
+                ls.outcome = Some(ends.outcome(ls, l, &st, &memory, (done, t, true)));
+            }
+        }
+        running &= !stopped;
+        if running == 0 {
+            break;
+        }
+        // 6. Voxels.
+        let pass = VoxelPass {
+            topo,
+            s,
+            act: &act,
+            clock: act.clock(t),
+            phase: &phase,
+            prenatal: &prenatal,
+            forces: &forces,
+            dt,
+        };
+        let lanes_ref = &lanes;
+        let contact = |v: usize, f: &mut V3<P>| {
+            if !s.self_collision {
+                return;
+            }
+            for (l, ls) in lanes_ref.iter().enumerate() {
+                let c = &ls.contacts;
+                if running & (1 << l) != 0 && c.voxel_start[v] != c.voxel_start[v + 1] {
+                    let mut total = lane3(*f, l);
+                    c.add_voxel_force(v, &mut total);
+                    *f = [0, 1, 2].map(|a| f[a].with_lane(l, total[a]));
+                }
+            }
+        };
+        let max_vel2 = if general {
+            pass.run::<true>(&mut st, contact)
+        } else {
+            pass.run::<false>(&mut st, contact)
+        };
+        // 7-8. Time, statistics, trace.
+        t += dt;
+        dt_prev = dt;
+        done = step;
+        let record = t > 0.0 && last_trace_t.is_none_or(|last| last + s.trace_interval_s <= t);
+        if record {
+            last_trace_t = Some(t);
+        }
+        for (l, ls) in lanes.iter_mut().enumerate() {
+            if running & (1 << l) == 0 {
+                continue;
+            }
+            ls.max_vel = max_vel2.lane(l).sqrt();
+            if record {
+                ls.trace.push(TraceEntry {
+                    step,
+                    t_s: t,
+                    position_m: tip_position(topo, s.tip, |v| lane3(st.pos[v], l)),
+                });
+            }
+        }
+    }
+
+    lanes
+        .iter_mut()
+        .enumerate()
+        .map(|(l, ls)| match ls.outcome.take() {
+            Some(outcome) => outcome,
+            None => ends.outcome(ls, l, &st, &memory, (done, t, false)),
+        })
+        .collect()
+}
+
+/// What every lane's outcome shares: the world and the start of the run.
+struct Ends<'a> {
+    topo: &'a Topology,
+    s: &'a SimSettings,
+    /// The tip position and the free-end face's mean z before the first step.
+    start: (V3, f64),
+}
+
+impl Ends<'_> {
+    /// Lane `l`'s outcome from the packed state; `(steps, t, diverged)` of its end.
+    fn outcome<P: Pack>(
+        &self,
+        ls: &mut LaneState,
+        l: usize,
+        st: &VoxelState<P>,
+        memory: &[BondMemory<P>],
+        (steps, t_end, diverged): (u64, f64, bool),
+    ) -> SimOutcome {
+        let pos: Vec<V3> = st.pos.iter().map(|&p| lane3(p, l)).collect();
+        let large_angle_bonds = memory
+            .iter()
+            .filter(|m| P::mask_bits(m.small_angle) & (1 << l) == 0)
+            .count();
+        finish(
+            self.topo,
+            self.s,
+            RunEnd {
+                trace: std::mem::take(&mut ls.trace),
+                pos: &pos,
+                start: self.start,
+                steps,
+                t_end,
+                collision: (ls.rebuilds, ls.pairs_min_max),
+                large_angle_bonds,
+                diverged,
+            },
+        )
+    }
+}

@@ -1,0 +1,122 @@
+//! The batch engine (issue 15): every lane of `World::run_batch` gives the bits of `World::run`
+//! on its field alone, on the AVX2 path and on the portable two-lane path, also when one lane
+//! diverges and the others go on. The oracle is the single run, itself checked against the
+//! reference engine in `conformance.rs`.
+
+mod common;
+
+use bha_sim::{Morphology, SimOutcome, SimSettings, World};
+use proptest::prelude::*;
+
+/// Every field of an outcome; `{:?}` prints each `f64` in its shortest round-trip form, so equal
+/// text means equal bits.
+fn bits(out: &SimOutcome) -> String {
+    format!("{out:?}")
+}
+
+/// A random phase field: offsets in [−2, 2) from a seed (a splitmix64 stream).
+fn field(cells: usize, seed: u64) -> Vec<f64> {
+    let mut x = seed;
+    (0..cells)
+        .map(|_| {
+            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        })
+        .collect()
+}
+
+/// The three catheters, read once.
+fn catheters() -> &'static [Morphology; 3] {
+    static CATHETERS: std::sync::OnceLock<[Morphology; 3]> = std::sync::OnceLock::new();
+    CATHETERS.get_or_init(|| [1, 2, 3].map(common::catheter))
+}
+
+/// Both batch paths against single runs of the same fields.
+fn check_batch(world: &World, fields: &[Vec<f64>]) -> Vec<SimOutcome> {
+    let refs: Vec<&[f64]> = fields.iter().map(Vec::as_slice).collect();
+    let singles: Vec<SimOutcome> = fields.iter().map(|f| world.run(f).unwrap()).collect();
+    for (path, batch) in [
+        ("widest", world.run_batch(&refs)),
+        ("baseline", world.run_batch_baseline(&refs)),
+    ] {
+        assert_eq!(batch.len(), fields.len());
+        for (i, (b, single)) in batch.into_iter().zip(&singles).enumerate() {
+            assert_eq!(bits(&b.unwrap()), bits(single), "{path} path, field {i}");
+        }
+    }
+    singles
+}
+
+/// Settings under which some catheter_2 fields diverge and others do not: a strain limit between
+/// the largest strains two fields reach.
+fn touchy_settings() -> SimSettings {
+    SimSettings {
+        max_strain: 0.02,
+        ..SimSettings::paper()
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(6))]
+
+    /// Random catheter, random fields (a full batch and a partial one).
+    #[test]
+    fn every_lane_equals_its_single_run(
+        catheter in 0usize..3,
+        seeds in proptest::collection::vec(any::<u64>(), 1..7),
+    ) {
+        let morphology = &catheters()[catheter];
+        let world = World::new(morphology, &SimSettings::paper()).unwrap();
+        let fields: Vec<Vec<f64>> =
+            seeds.iter().map(|&s| field(morphology.cell_count(), s)).collect();
+        check_batch(&world, &fields);
+    }
+
+    /// A batch where some lanes diverge (at their own step) and others run to the end.
+    #[test]
+    fn a_diverging_lane_does_not_disturb_the_others(seeds in proptest::array::uniform4(any::<u64>())) {
+        let morphology = &catheters()[1];
+        let world = World::new(morphology, &touchy_settings()).unwrap();
+        let cells = morphology.cell_count();
+        // φ = 0 everywhere bends nothing; the random fields bend the catheter.
+        let mut fields = vec![vec![0.0; cells]];
+        fields.extend(seeds.iter().map(|&s| field(cells, s)));
+        let singles = check_batch(&world, &fields);
+        prop_assert!(!singles[0].diverged, "the uniform field stays below the strain limit");
+    }
+}
+
+/// The settings of the divergence test do split lanes: among a few fields some diverge and
+/// some do not, so that test covers a mixed batch.
+#[test]
+fn touchy_settings_split_the_lanes() {
+    let morphology = &catheters()[1];
+    let world = World::new(morphology, &touchy_settings()).unwrap();
+    let cells = morphology.cell_count();
+    let mut fields = vec![vec![0.0; cells]];
+    fields.extend((0..3).map(|s| field(cells, s)));
+    let singles = check_batch(&world, &fields);
+    let diverged: Vec<bool> = singles.iter().map(|o| o.diverged).collect();
+    assert!(
+        diverged.contains(&true) && diverged.contains(&false),
+        "{diverged:?}"
+    );
+}
+
+/// A field that fails validation gets its error and the others still run.
+#[test]
+fn a_bad_field_is_an_error_in_its_place() {
+    let morphology = &catheters()[0];
+    let world = World::new(morphology, &SimSettings::paper()).unwrap();
+    let good = field(morphology.cell_count(), 9);
+    let short = vec![0.0; 3];
+    let out = world.run_batch(&[&good, &short, &good]);
+    assert!(out[1].is_err());
+    let single = bits(&world.run(&good).unwrap());
+    assert_eq!(bits(out[0].as_ref().unwrap()), single);
+    assert_eq!(bits(out[2].as_ref().unwrap()), single);
+}
