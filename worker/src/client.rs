@@ -162,20 +162,22 @@ impl Pool {
                     // first job of the next batch.
                     let mut carry: Option<Job> = None;
                     loop {
-                        let first = match carry.take() {
-                            Some(job) => job,
+                        let batch = match carry.take() {
+                            // Another thread waiting for a job holds the lock only while the
+                            // queue is empty: then the carried job runs alone.
+                            Some(job) => match rx.try_lock() {
+                                Ok(guard) => fill_batch(job, &guard, &epoch, &mut carry),
+                                Err(_) => fill_batch_alone(job, &epoch),
+                            },
                             None => {
                                 let Ok(guard) = rx.lock() else { return };
-                                match guard.recv() {
-                                    Ok(job) => job,
-                                    Err(_) => return,
-                                }
+                                let Ok(job) = guard.recv() else { return };
+                                fill_batch(job, &guard, &epoch, &mut carry)
                             }
                         };
-                        if first.epoch != epoch.load(Ordering::Acquire) {
+                        if batch.is_empty() {
                             continue;
                         }
-                        let batch = fill_batch(first, &rx, &epoch, &mut carry);
                         if !evaluate_jobs(&batch, &done) {
                             return;
                         }
@@ -201,17 +203,17 @@ pub fn default_capacity(threads: usize) -> usize {
 
 /// `first` and the jobs already queued behind it for the same context (the same cached
 /// `Arc`), up to [`batch_size`] in all, without waiting for more. A queued job of another
-/// context ends the batch and is left in `carry`; jobs of an older session are dropped.
+/// context ends the batch and is left in `carry`; jobs of an older session are dropped (so the
+/// batch may be empty).
 fn fill_batch(
     first: Job,
-    rx: &Mutex<std_mpsc::Receiver<Job>>,
+    queue: &std_mpsc::Receiver<Job>,
     epoch: &AtomicU64,
     carry: &mut Option<Job>,
 ) -> Vec<Job> {
-    let mut batch = vec![first];
-    let Ok(guard) = rx.lock() else { return batch };
-    while batch.len() < batch_size() {
-        let Ok(job) = guard.try_recv() else { break };
+    let mut batch = fill_batch_alone(first, epoch);
+    while !batch.is_empty() && batch.len() < batch_size() {
+        let Ok(job) = queue.try_recv() else { break };
         if job.epoch != epoch.load(Ordering::Acquire) {
             continue;
         }
@@ -223,6 +225,15 @@ fn fill_batch(
         }
     }
     batch
+}
+
+/// A batch of `job` alone, or none if it belongs to an older session.
+fn fill_batch_alone(job: Job, epoch: &AtomicU64) -> Vec<Job> {
+    if job.epoch == epoch.load(Ordering::Acquire) {
+        vec![job]
+    } else {
+        Vec::new()
+    }
 }
 
 /// Evaluate a batch of jobs of one context together ([`evaluate_batch_caught`]: every result is

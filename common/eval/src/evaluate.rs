@@ -141,7 +141,7 @@ fn evaluate_simulations<'g>(
     let mut pending: Vec<Option<Pending<'g>>> = genomes
         .iter()
         .zip(&mut done)
-        .map(|(genome, done)| {
+        .map(|(&genome, done)| {
             let t0 = Instant::now();
             let decoder = sim
                 .substrate_id()
@@ -193,7 +193,7 @@ fn evaluate_simulations<'g>(
         });
         // The batch's time, shared out evenly (timings are diagnostics only).
         let share = micros(t1.elapsed()) / fields.len() as u64;
-        let outcomes = match outcomes {
+        let outcomes: Vec<Result<Result<SimOutcome, SimError>, EvalError>> = match outcomes {
             Ok(outcomes) => outcomes.into_iter().map(Ok).collect(),
             Err(err) => vec![Err(err); fields.len()],
         };
