@@ -51,13 +51,25 @@ fn check_batch(world: &World, fields: &[Vec<f64>]) -> Vec<SimOutcome> {
     singles
 }
 
-/// Settings under which some catheter_2 fields diverge and others do not: a strain limit between
-/// the largest strains two fields reach.
-fn touchy_settings() -> SimSettings {
-    SimSettings {
-        max_strain: 0.02,
-        ..SimSettings::paper()
-    }
+/// The paper's settings with the smallest strain limit (from a doubling series) under which some
+/// of `fields` diverge on catheter_2 and some do not, with that world; `None` if no limit splits
+/// them.
+fn splitting_world(fields: &[Vec<f64>]) -> Option<World> {
+    let morphology = &catheters()[1];
+    (0..12)
+        .map(|k| 0.005 * f64::from(1u32 << k))
+        .find_map(|max_strain| {
+            let settings = SimSettings {
+                max_strain,
+                ..SimSettings::paper()
+            };
+            let world = World::new(morphology, &settings).unwrap();
+            let diverged: Vec<bool> = fields
+                .iter()
+                .map(|f| world.run(f).unwrap().diverged)
+                .collect();
+            (diverged.contains(&true) && diverged.contains(&false)).then_some(world)
+        })
 }
 
 proptest! {
@@ -76,35 +88,19 @@ proptest! {
         check_batch(&world, &fields);
     }
 
-    /// A batch where some lanes diverge (at their own step) and others run to the end.
+    /// A batch where some lanes diverge and others run to the end (under the strain limit
+    /// that splits the fields), on both paths.
     #[test]
     fn a_diverging_lane_does_not_disturb_the_others(seeds in proptest::array::uniform4(any::<u64>())) {
-        let morphology = &catheters()[1];
-        let world = World::new(morphology, &touchy_settings()).unwrap();
-        let cells = morphology.cell_count();
+        let cells = catheters()[1].cell_count();
         // φ = 0 everywhere bends nothing; the random fields bend the catheter.
         let mut fields = vec![vec![0.0; cells]];
         fields.extend(seeds.iter().map(|&s| field(cells, s)));
-        let singles = check_batch(&world, &fields);
-        prop_assert!(!singles[0].diverged, "the uniform field stays below the strain limit");
+        let world = splitting_world(&fields);
+        prop_assert!(world.is_some(), "some strain limit splits the fields");
+        let singles = check_batch(&world.unwrap(), &fields);
+        prop_assert!(singles.iter().any(|o| o.diverged) && singles.iter().any(|o| !o.diverged));
     }
-}
-
-/// The settings of the divergence test do split lanes: among a few fields some diverge and
-/// some do not, so that test covers a mixed batch.
-#[test]
-fn touchy_settings_split_the_lanes() {
-    let morphology = &catheters()[1];
-    let world = World::new(morphology, &touchy_settings()).unwrap();
-    let cells = morphology.cell_count();
-    let mut fields = vec![vec![0.0; cells]];
-    fields.extend((0..3).map(|s| field(cells, s)));
-    let singles = check_batch(&world, &fields);
-    let diverged: Vec<bool> = singles.iter().map(|o| o.diverged).collect();
-    assert!(
-        diverged.contains(&true) && diverged.contains(&false),
-        "{diverged:?}"
-    );
 }
 
 /// A field that fails validation gets its error and the others still run.
