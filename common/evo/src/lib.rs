@@ -7,6 +7,7 @@
 
 pub mod activation;
 pub mod algorithm;
+pub mod cmaes;
 pub mod complexity;
 pub mod config;
 pub mod controller;

@@ -115,7 +115,10 @@ impl Plan {
                     profile: profile.unwrap_or(Profile::Paper),
                     neat_config,
                 };
-                let config = plan_run(&params, &specs, &morphologies)?;
+                let mut config = plan_run(&params, &specs, &morphologies)?;
+                if let Some(share) = args.neat_share {
+                    config.designer.set_neat_share(share)?;
+                }
                 let out = args
                     .out
                     .clone()
@@ -151,6 +154,8 @@ fn algorithm_kind(a: AlgorithmArg) -> AlgorithmKind {
         AlgorithmArg::Neat => AlgorithmKind::Neat,
         AlgorithmArg::Hyperneat => AlgorithmKind::HyperNeat,
         AlgorithmArg::Ga => AlgorithmKind::Ga,
+        AlgorithmArg::Cmaes => AlgorithmKind::Cmaes,
+        AlgorithmArg::NeatCmaes => AlgorithmKind::NeatCmaes,
     }
 }
 
@@ -174,7 +179,7 @@ fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
         }
     };
     let progress = Progress::new(
-        session.config.run.generations,
+        session.planned_generations(),
         session.checkpoint.generations_done,
     );
     if session.is_complete() {

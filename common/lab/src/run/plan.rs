@@ -27,7 +27,7 @@ pub struct RunParams {
     pub population: Option<usize>,
     /// Simulation profile.
     pub profile: Profile,
-    /// Replaces the paper's NEAT settings (NEAT and HyperNEAT only).
+    /// Replaces the paper's NEAT settings (NEAT, HyperNEAT and NEAT → CMA-ES only).
     pub neat_config: Option<NeatConfig>,
 }
 
@@ -59,8 +59,9 @@ pub fn plan_run(
         );
         designer.set_population(p);
     }
+    let simulation = SimSettings::for_profile(params.profile);
     designer
-        .validate(morphologies)
+        .validate(morphologies, &simulation, params.generations)
         .context("the algorithm's settings")?;
     Ok(RunConfig {
         run: RunSection {
@@ -83,7 +84,7 @@ pub fn plan_run(
                 })
             })
             .collect::<anyhow::Result<_>>()?,
-        simulation: SimSettings::for_profile(params.profile),
+        simulation,
         designer,
     })
 }
