@@ -44,7 +44,9 @@ fn minimise(
                 best = (v, x.clone());
             }
             if best.0 < TARGET {
-                eprintln!("{covariance:?} seed {seed}: f < {TARGET} after {evaluations} evaluations");
+                eprintln!(
+                    "{covariance:?} seed {seed}: f < {TARGET} after {evaluations} evaluations"
+                );
                 return (evaluations, best.0, best.1);
             }
         }
@@ -80,10 +82,19 @@ fn rosenbrock(x: &[f64]) -> f64 {
 #[test]
 fn sphere_within_the_published_count() {
     for seed in 1..=3 {
-        let (evaluations, best, _) =
-            minimise(&sphere, CovarianceModel::Full, vec![1.0; N], 1.0, seed, 10_000);
+        let (evaluations, best, _) = minimise(
+            &sphere,
+            CovarianceModel::Full,
+            vec![1.0; N],
+            1.0,
+            seed,
+            10_000,
+        );
         assert!(best < TARGET, "seed {seed}: {best} after {evaluations}");
-        assert!(evaluations <= 2_000, "seed {seed}: {evaluations} evaluations");
+        assert!(
+            evaluations <= 2_000,
+            "seed {seed}: {evaluations} evaluations"
+        );
     }
 }
 
@@ -99,18 +110,33 @@ fn rotated_ellipsoid_within_the_published_count() {
         let (evaluations, best, _) =
             minimise(&f, CovarianceModel::Full, vec![1.0; N], 1.0, seed, 20_000);
         assert!(best < TARGET, "seed {seed}: {best} after {evaluations}");
-        assert!(evaluations <= 9_000, "seed {seed}: {evaluations} evaluations");
+        assert!(
+            evaluations <= 9_000,
+            "seed {seed}: {evaluations} evaluations"
+        );
     }
 }
 
 #[test]
 fn rosenbrock_within_the_published_count() {
     for seed in 1..=3 {
-        let (evaluations, best, x) =
-            minimise(&rosenbrock, CovarianceModel::Full, vec![0.0; N], 0.5, seed, 20_000);
+        let (evaluations, best, x) = minimise(
+            &rosenbrock,
+            CovarianceModel::Full,
+            vec![0.0; N],
+            0.5,
+            seed,
+            20_000,
+        );
         assert!(best < TARGET, "seed {seed}: {best} after {evaluations}");
-        assert!(evaluations <= 10_000, "seed {seed}: {evaluations} evaluations");
-        assert!(x.iter().all(|v| (v - 1.0).abs() < 1e-3), "seed {seed}: {x:?}");
+        assert!(
+            evaluations <= 10_000,
+            "seed {seed}: {evaluations} evaluations"
+        );
+        assert!(
+            x.iter().all(|v| (v - 1.0).abs() < 1e-3),
+            "seed {seed}: {x:?}"
+        );
     }
 }
 
@@ -180,15 +206,21 @@ fn damaged_states_are_refused_with_the_field_named() {
     let es = Cmaes::new(config(CovarianceModel::Separable), vec![0.0; N], 0.5, 5).unwrap();
     let mut value: serde_json::Value = serde_json::to_value(&es).unwrap();
     value["sigma"] = serde_json::json!(-1.0);
-    let e = serde_json::from_value::<Cmaes>(value).unwrap_err().to_string();
+    let e = serde_json::from_value::<Cmaes>(value)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("sigma"), "{e}");
     let mut value: serde_json::Value = serde_json::to_value(&es).unwrap();
     value["path_c"] = serde_json::json!([0.0]);
-    let e = serde_json::from_value::<Cmaes>(value).unwrap_err().to_string();
+    let e = serde_json::from_value::<Cmaes>(value)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("path_c"), "{e}");
     let mut value: serde_json::Value = serde_json::to_value(&es).unwrap();
     value["samples"].as_array_mut().unwrap().pop();
-    let e = serde_json::from_value::<Cmaes>(value).unwrap_err().to_string();
+    let e = serde_json::from_value::<Cmaes>(value)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("samples"), "{e}");
 }
 

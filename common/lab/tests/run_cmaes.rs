@@ -33,14 +33,24 @@ fn new_session(dir: &std::path::Path, algorithm: AlgorithmKind) -> Session {
         profile: Profile::Paper,
         neat_config: None,
     };
-    let mut config = plan_run(&params, &[SPEC.to_string()], std::slice::from_ref(&morphology))
-        .unwrap();
+    let mut config = plan_run(
+        &params,
+        &[SPEC.to_string()],
+        std::slice::from_ref(&morphology),
+    )
+    .unwrap();
     if algorithm == AlgorithmKind::NeatCmaes {
         // Two NEAT generations (14 evaluations ≥ 0.4 × 28), then CMA-ES.
         config.designer.set_neat_share(0.4).unwrap();
     }
     let state = Designer::new(&config.designer, config.run.seed).unwrap();
-    Session::create(RunDir::create(dir).unwrap(), config, vec![morphology], state).unwrap()
+    Session::create(
+        RunDir::create(dir).unwrap(),
+        config,
+        vec![morphology],
+        state,
+    )
+    .unwrap()
 }
 
 /// Evaluates inline for `generations` generations, then reports an interruption.
@@ -135,12 +145,17 @@ fn interrupted_runs_resume_to_the_uninterrupted_result() {
             session = Session::open(RunDir::open(&parts).unwrap(), &RunFlags::default()).unwrap();
             session.write_derived().unwrap();
         }
-        let Ending::Complete(summary) = session.run(&InlineEvaluator, &Progress::new(0, 0)).unwrap()
+        let Ending::Complete(summary) =
+            session.run(&InlineEvaluator, &Progress::new(0, 0)).unwrap()
         else {
             panic!("{algorithm}: the resumed run was interrupted");
         };
         assert_eq!(summary.evaluations, BUDGET);
-        assert_eq!(generations_csv(&parts), generations_csv(&whole), "{algorithm}");
+        assert_eq!(
+            generations_csv(&parts),
+            generations_csv(&whole),
+            "{algorithm}"
+        );
         for file in ["best_genome.json", "best_offsets.txt"] {
             assert_eq!(
                 std::fs::read(parts.join(file)).unwrap(),

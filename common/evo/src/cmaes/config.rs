@@ -44,7 +44,8 @@ impl Default for CmaesConfig {
 impl CmaesConfig {
     /// λ for a problem of dimension `n`.
     pub fn lambda(&self, n: usize) -> usize {
-        self.population_size.unwrap_or_else(|| default_population(n))
+        self.population_size
+            .unwrap_or_else(|| default_population(n))
     }
 
     /// Checks every field (`prefix` names the table in errors, e.g. `cmaes`).
@@ -167,7 +168,11 @@ mod tests {
             population_size: Some(1),
             ..CmaesConfig::default()
         };
-        assert!(c.validate("cmaes").unwrap_err().to_string().contains("cmaes.population_size"));
+        assert!(c
+            .validate("cmaes")
+            .unwrap_err()
+            .to_string()
+            .contains("cmaes.population_size"));
         let c: CmaesConfig = toml::from_str("covariance = \"full\"").unwrap();
         assert_eq!(c.covariance, CovarianceModel::Full);
         assert_eq!(c.lambda(621), 23);

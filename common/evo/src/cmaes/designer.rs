@@ -83,7 +83,10 @@ impl PhaseCmaesSettings {
             );
         }
         if !(self.period.is_finite() && self.period > 0.0) {
-            return bad("period", format!("must be finite and > 0, got {}", self.period));
+            return bad(
+                "period",
+                format!("must be finite and > 0, got {}", self.period),
+            );
         }
         if !(self.offset_bound.is_finite() && self.offset_bound >= self.period / 2.0) {
             return bad(
@@ -110,7 +113,10 @@ impl PhaseCmaesSettings {
             );
         }
         if self.evaluations == 0 {
-            return bad("evaluations", "the budget must be at least 1 evaluation".into());
+            return bad(
+                "evaluations",
+                "the budget must be at least 1 evaluation".into(),
+            );
         }
         Ok(())
     }
@@ -215,12 +221,11 @@ impl PhaseCmaes {
                 InitialMean::Zero => vec![0.0; n],
                 InitialMean::Uniform => {
                     let half = settings.period / 2.0;
-                    let values = Uniform::new_inclusive(-half, half).map_err(|e| {
-                        EvoError::Config {
+                    let values =
+                        Uniform::new_inclusive(-half, half).map_err(|e| EvoError::Config {
                             field: "cmaes.period".into(),
                             problem: e.to_string(),
-                        }
-                    })?;
+                        })?;
                     // A stream no generation uses (generations use streams 1, 2, ...).
                     let mut rng = generation_rng(seed, u32::MAX);
                     (0..n).map(|_| values.sample(&mut rng)).collect()

@@ -72,7 +72,9 @@ impl TryFrom<CmaesState> for Cmaes {
         s.config.validate("cmaes state config")?;
         let n = s.mean.len();
         let bad = |field: &str, problem: String| {
-            Err(EvoError::Checkpoint(format!("cmaes state {field}: {problem}")))
+            Err(EvoError::Checkpoint(format!(
+                "cmaes state {field}: {problem}"
+            )))
         };
         if n == 0 {
             return bad("mean", "is empty".into());
@@ -138,7 +140,12 @@ impl TryFrom<CmaesState> for Cmaes {
 impl Cmaes {
     /// A run from `mean` (its length is the dimension) with step size `sigma` and C = I;
     /// draws generation 0.
-    pub fn new(config: CmaesConfig, mean: Vec<f64>, sigma: f64, seed: u64) -> Result<Self, EvoError> {
+    pub fn new(
+        config: CmaesConfig,
+        mean: Vec<f64>,
+        sigma: f64,
+        seed: u64,
+    ) -> Result<Self, EvoError> {
         config.validate("cmaes")?;
         let n = mean.len();
         let bad = |field: &str, problem: String| {
@@ -306,15 +313,24 @@ impl Cmaes {
         match &mut self.covariance {
             Covariance::Separable { diagonal } => {
                 for (j, cj) in diagonal.iter_mut().enumerate() {
-                    let rank_mu: f64 = p.weights.iter().zip(&steps).map(|(w, y)| w * y[j] * y[j]).sum();
+                    let rank_mu: f64 = p
+                        .weights
+                        .iter()
+                        .zip(&steps)
+                        .map(|(w, y)| w * y[j] * y[j])
+                        .sum();
                     *cj = keep * *cj + p.c_1 * self.path_c[j] * self.path_c[j] + p.c_mu * rank_mu;
                 }
             }
             Covariance::Full { c, .. } => {
                 for r in 0..n {
                     for col in r..n {
-                        let rank_mu: f64 =
-                            p.weights.iter().zip(&steps).map(|(w, y)| w * y[r] * y[col]).sum();
+                        let rank_mu: f64 = p
+                            .weights
+                            .iter()
+                            .zip(&steps)
+                            .map(|(w, y)| w * y[r] * y[col])
+                            .sum();
                         let v = keep * c[r * n + col]
                             + p.c_1 * self.path_c[r] * self.path_c[col]
                             + p.c_mu * rank_mu;
@@ -400,9 +416,11 @@ impl Cmaes {
             .map(|_| {
                 let z: Vec<f64> = (0..n).map(|_| StandardNormal.sample(&mut rng)).collect();
                 let y: Vec<f64> = match &self.covariance {
-                    Covariance::Separable { diagonal } => {
-                        z.iter().zip(diagonal).map(|(zi, c)| zi * c.sqrt()).collect()
-                    }
+                    Covariance::Separable { diagonal } => z
+                        .iter()
+                        .zip(diagonal)
+                        .map(|(zi, c)| zi * c.sqrt())
+                        .collect(),
                     Covariance::Full { b, d, .. } => (0..n)
                         .map(|r| (0..n).map(|k| b[r * n + k] * d[k] * z[k]).sum())
                         .collect(),

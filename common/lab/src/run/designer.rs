@@ -141,7 +141,10 @@ pub fn phase_period(simulation: &SimSettings) -> f64 {
 
 /// The lattice indices of the cells that act (a material with a nonzero CTE) in some
 /// morphology, ascending; every morphology must have the same lattice.
-fn acting_cells(morphologies: &[Morphology], designer: &str) -> Result<(usize, Vec<usize>), EvoError> {
+fn acting_cells(
+    morphologies: &[Morphology],
+    designer: &str,
+) -> Result<(usize, Vec<usize>), EvoError> {
     let cells = morphologies.first().map_or(0, Morphology::cell_count);
     if let Some(m) = morphologies.iter().find(|m| m.cell_count() != cells) {
         return Err(EvoError::Config {
@@ -259,7 +262,10 @@ impl DesignerSettings {
             }
             _ => Err(EvoError::Config {
                 field: "--neat-share".into(),
-                problem: format!("{} has no NEAT share (use it with --algorithm neat-cmaes)", self.kind()),
+                problem: format!(
+                    "{} has no NEAT share (use it with --algorithm neat-cmaes)",
+                    self.kind()
+                ),
             }),
         }
     }
@@ -484,7 +490,10 @@ impl NeatThenCmaes {
     ) -> Result<GenerationReport, EvoError> {
         let (report, switch) = match &mut self.phase {
             NeatCmaesPhase::Cmaes { search, .. } => return search.tell(evaluations),
-            NeatCmaesPhase::Neat { neat, evaluations: told } => {
+            NeatCmaesPhase::Neat {
+                neat,
+                evaluations: told,
+            } => {
                 let report = neat.tell(evaluations)?;
                 *told += evaluations.len() as u64;
                 let budget = self.cmaes.evaluations;

@@ -175,8 +175,11 @@ impl Session {
     pub fn is_complete(&self) -> bool {
         let c = &self.checkpoint;
         c.reached_threshold
-            || c.algorithm
-                .is_done(c.generations_done, self.config.run.generations, c.evaluations)
+            || c.algorithm.is_done(
+                c.generations_done,
+                self.config.run.generations,
+                c.evaluations,
+            )
     }
 
     /// The generations the run will have once complete (see [`Designer::planned_generations`]).
@@ -209,7 +212,10 @@ impl Session {
         let mut context: Option<Arc<EvalContext>> = None;
         while !self.is_complete() {
             let start = Instant::now();
-            let spec = self.checkpoint.algorithm.controller_spec(&self.config.designer);
+            let spec = self
+                .checkpoint
+                .algorithm
+                .controller_spec(&self.config.designer);
             let context = match &context {
                 Some(c) if matches!(&**c, EvalContext::Simulation(s) if s.controller == spec) => {
                     Arc::clone(c)
@@ -261,7 +267,10 @@ impl Session {
                 ));
             }
             let previous_best = self.checkpoint.algorithm.best_fitness();
-            let told = self.checkpoint.algorithm.tell(&evaluations, &self.morphologies)?;
+            let told = self
+                .checkpoint
+                .algorithm
+                .tell(&evaluations, &self.morphologies)?;
             let report = told.report;
             let best_now = self.checkpoint.algorithm.best_fitness();
             let improved = match (previous_best, best_now) {
