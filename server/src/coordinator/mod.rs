@@ -39,6 +39,8 @@ mod local;
 pub mod scheduler;
 mod service;
 
+pub use service::{check_result, RejectedResult};
+
 use std::net::SocketAddr;
 use std::path::Path;
 use std::sync::Arc;

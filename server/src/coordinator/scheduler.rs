@@ -359,6 +359,14 @@ impl<P: Clone, R> Scheduler<P, R> {
         Some(self.end_lease(task, &format!("worker {worker} reported: {reason}")))
     }
 
+    /// The tasks `worker` holds leases of, in task id order.
+    pub fn leases_of(&self, worker: WorkerId) -> Vec<TaskId> {
+        self.workers
+            .get(&worker)
+            .map(|w| w.leases.iter().copied().collect())
+            .unwrap_or_default()
+    }
+
     /// `worker` hands these leases back unfinished (it is stopping). They are queued again at
     /// the front and do not count as attempts. Tasks it does not hold are ignored; returns how
     /// many were handed back.

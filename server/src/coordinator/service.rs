@@ -8,7 +8,7 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use bha_eval::{probe_fitness, EvalContext, TaskOutcome};
+use bha_eval::{probe_fitness, EvalContext, TaskGenome, TaskOutcome};
 use bha_evo::Evaluation;
 use bha_proto::convert as wire;
 use bha_proto::v1 as pb;
@@ -204,7 +204,12 @@ impl Connection {
                 msg = inbound.message() => match msg {
                     Ok(Some(msg)) => self.handle(msg),
                     Ok(None) => break "the worker closed the stream".to_string(),
-                    Err(status) => break ServiceError::Stream(status).to_string(),
+                    Err(status) => {
+                        if is_malformed(&status) {
+                            self.release_all();
+                        }
+                        break ServiceError::Stream(status).to_string();
+                    }
                 },
             }
         };
@@ -261,6 +266,25 @@ impl Connection {
         Ok(())
     }
 
+    /// Hands this worker's leases back to the queue without counting them as attempts: the
+    /// worker, not the tasks, is at fault (it sent something that is not a message of the
+    /// protocol), so a broken or hostile worker that repeats it cannot make a task fail.
+    fn release_all(&self) {
+        let n = self.hub.with(|st| {
+            let held = st.sched.leases_of(self.worker);
+            st.sched.release(self.worker, &held)
+        });
+        if n > 0 {
+            tracing::warn!(
+                worker = self.worker,
+                name = %self.name,
+                peer = ?self.peer,
+                "worker sent a malformed message: its {n} unfinished leases (re-dispatched) \
+                 do not count as attempts"
+            );
+        }
+    }
+
     fn handle(&self, msg: pb::WorkerMessage) {
         let now = Instant::now();
         match msg.kind {
@@ -283,9 +307,22 @@ impl Connection {
         }
     }
 
+    /// Takes a batch of results in. A result the worker could not evaluate counts as an
+    /// attempt of its task (the task may be what is wrong); a result that fails validation is
+    /// the worker's fault: the task goes back to the queue without counting an attempt, so a
+    /// broken or hostile worker cannot make a task fail. At most [`LOGGED_PROBLEMS`] problems
+    /// of a batch are logged one by one, so a flood of bad results cannot flood the log.
     fn handle_results(&self, batch: pb::ResultBatch, now: Instant) {
         let worker = self.worker;
         let mut problems: Vec<String> = Vec::new();
+        let mut more = 0usize;
+        let mut note = |p: String| {
+            if problems.len() < LOGGED_PROBLEMS {
+                problems.push(p);
+            } else {
+                more += 1;
+            }
+        };
         self.hub.with(|st| {
             // Any message is a sign of life.
             st.sched.heartbeat(worker, now);
@@ -294,20 +331,29 @@ impl Connection {
                 let Some(payload) = st.sched.payload(task).cloned() else {
                     // Finished already (a late duplicate) or never existed.
                     if !st.sched.was_submitted(task) {
-                        problems.push(format!("task {task}: no such task; result dropped"));
+                        note(format!("task {task}: no such task; result dropped"));
                     }
                     continue;
                 };
-                let outcome = check_result(&payload, result);
+                let outcome = check_result(
+                    &payload.context,
+                    &payload.genome,
+                    payload.morphologies,
+                    result,
+                );
                 match outcome {
                     Ok(outcome) => match st.sched.complete(worker, task, outcome) {
                         Completion::Accepted | Completion::Duplicate => {}
-                        c => problems.push(format!("task {task}: result dropped ({c:?})")),
+                        c => note(format!("task {task}: result dropped ({c:?})")),
                     },
-                    Err(why) => {
-                        let why = why.to_string();
-                        problems.push(format!("task {task}: {why}"));
+                    Err(RejectedResult(ServiceError::CouldNotEvaluate(why))) => {
+                        let why = ServiceError::CouldNotEvaluate(why).to_string();
+                        note(format!("task {task}: {why}"));
                         st.sched.report_error(worker, task, &why);
+                    }
+                    Err(why) => {
+                        note(format!("task {task}: {why}"));
+                        st.sched.release(worker, &[task]);
                     }
                 }
             }
@@ -315,29 +361,65 @@ impl Connection {
         for p in problems {
             tracing::warn!(worker, name = %self.name, "{p}");
         }
+        if more > 0 {
+            tracing::warn!(worker, name = %self.name, "… and {more} more problems in that batch");
+        }
     }
 }
 
-/// Decodes and validates one result against its task.
-fn check_result(payload: &Payload, result: pb::TaskResult) -> Result<TaskOutcome, ServiceError> {
+/// Most problems of one result batch that are logged one by one.
+const LOGGED_PROBLEMS: usize = 16;
+
+/// Whether a stream failed because the worker sent something that is not a message of this
+/// protocol (over the size limit, or not decodable), rather than because the connection broke.
+fn is_malformed(status: &Status) -> bool {
+    match status.code() {
+        tonic::Code::OutOfRange => true,
+        tonic::Code::Internal => {
+            let m = status.message();
+            m.starts_with("failed to decode Protobuf message")
+                || m.contains("invalid compression flag")
+        }
+        _ => false,
+    }
+}
+
+/// A worker's result that the server refuses, with the reason (names the field at fault).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct RejectedResult(pub(crate) ServiceError);
+
+/// Decodes and validates one result against its task, exactly as the server does with every
+/// result a worker sends: the task's context, its genome and the number of morphologies the
+/// context has (the length the result must have).
+pub fn check_result(
+    context: &EvalContext,
+    genome: &TaskGenome,
+    morphologies: usize,
+    result: pb::TaskResult,
+) -> Result<TaskOutcome, RejectedResult> {
     let outcome = match result.outcome {
         Some(pb::task_result::Outcome::Evaluated(e)) => {
-            wire::outcome_from_wire(e, result.timings, payload.morphologies)?
+            wire::outcome_from_wire(e, result.timings, morphologies)
+                .map_err(|e| RejectedResult(e.into()))?
         }
         Some(pb::task_result::Outcome::Error(why)) => {
-            return Err(ServiceError::CouldNotEvaluate(
+            return Err(RejectedResult(ServiceError::CouldNotEvaluate(
                 why.chars().take(500).collect::<String>(),
-            ))
+            )))
         }
-        None => return Err(ServiceError::NoOutcome),
+        None => return Err(RejectedResult(ServiceError::NoOutcome)),
     };
     // A probe's fitness is known in advance: check it exactly.
     if let (EvalContext::Probe | EvalContext::TimedProbe { .. }, Evaluation::Fitness(f)) =
-        (&*payload.context, &outcome.evaluation)
+        (context, &outcome.evaluation)
     {
-        let expected = probe_fitness(&payload.genome);
+        let expected = probe_fitness(genome);
         if f.to_bits() != expected.to_bits() {
-            return Err(ServiceError::ProbeMismatch { got: *f, expected });
+            return Err(RejectedResult(ServiceError::ProbeMismatch {
+                got: *f,
+                expected,
+            }));
         }
     }
     Ok(outcome)

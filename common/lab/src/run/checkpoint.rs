@@ -60,12 +60,18 @@ impl<S: DeserializeOwned> Checkpoint<S> {
             path: path.into(),
             source,
         })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses a checkpoint's text (`path` names the file in errors), refusing another format
+    /// version or a malformed file.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, RunError> {
         let corrupt = |problem: String| RunError::Corrupt {
             path: path.into(),
             problem,
         };
         let value: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| corrupt(format!("not JSON: {e}")))?;
+            serde_json::from_str(text).map_err(|e| corrupt(format!("not JSON: {e}")))?;
         match value.get("format").and_then(serde_json::Value::as_u64) {
             Some(f) if f == u64::from(CHECKPOINT_FORMAT) => {}
             Some(f) => {
@@ -75,7 +81,7 @@ impl<S: DeserializeOwned> Checkpoint<S> {
             }
             None => return Err(corrupt("no checkpoint `format` field".into())),
         }
-        let checkpoint: Self = serde_json::from_str(&text)
+        let checkpoint: Self = serde_json::from_str(text)
             .map_err(|e| corrupt(format!("malformed checkpoint: {e}")))?;
         if checkpoint.history.len() != checkpoint.generations_done as usize {
             return Err(corrupt(format!(

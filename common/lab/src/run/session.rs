@@ -121,10 +121,13 @@ impl Session {
             }
             .into());
         }
-        // A run that stopped at the fitness threshold holds its last generation, unbred.
-        let bred = checkpoint.generations_done - u32::from(checkpoint.reached_threshold);
+        // A run that stopped at the fitness threshold holds its last generation, unbred (and
+        // has completed one at least: a checkpoint that says otherwise is corrupt).
+        let bred = checkpoint
+            .generations_done
+            .checked_sub(u32::from(checkpoint.reached_threshold));
         if checkpoint.algorithm.kind() != config.run.algorithm
-            || checkpoint.algorithm.generation() != bred
+            || bred != Some(checkpoint.algorithm.generation())
         {
             return Err(RunError::Corrupt {
                 path: dir.checkpoint(),
