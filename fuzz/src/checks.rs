@@ -32,9 +32,10 @@ use bha_sim::{Horizon, Morphology, SimSettings};
 use prost::Message;
 
 /// Whether an error message points at where the input is wrong: it names a field, key,
-/// section, element, line/column or value position. Every parser's errors must do so.
+/// section, element, line/column or value position, or — for a file that contradicts another —
+/// the file. Every parser's errors must do so.
 pub fn locates(message: &str) -> bool {
-    const MARKERS: [&str; 20] = [
+    const MARKERS: [&str; 22] = [
         "line",
         "column",
         "layer",
@@ -55,6 +56,8 @@ pub fn locates(message: &str) -> bool {
         "missing",
         "expected",
         "setting",
+        ".json",
+        ".toml",
     ];
     !message.trim().is_empty() && MARKERS.iter().any(|m| message.contains(m))
 }

@@ -7,8 +7,9 @@
 //!
 //! * It loses only its own leases: the run finishes with every genome evaluated, bit-identical to
 //!   the fault-free run on one embedded worker (no task fails because of it).
-//! * The server's memory stays bounded: its VmRSS never grows by more than a few messages'
-//!   worth, however many gigabytes the flood sends (the figures are printed on stderr).
+//! * The server's memory stays bounded: its VmRSS never grows by more than a bound set by the
+//!   message size limit, however many gigabytes the flood sends (the figures are printed on
+//!   stderr).
 //!
 //! What no server can catch without evaluating twice is a plausible lie (a made-up fitness that
 //! is the mean of made-up entries): authorised workers are trusted with that (DESIGN.md).
@@ -33,9 +34,11 @@ use tokio_stream::wrappers::ReceiverStream;
 const MAX_MESSAGE: usize = 16 << 20;
 /// Lease timeout of the flooded server.
 const LEASE_MS: u64 = 1_500;
-/// How much the server's RSS may grow over its idle size: a few messages in flight and their
-/// decoded form, whatever the volume of the flood.
-const RSS_BOUND_KIB: u64 = (8 * MAX_MESSAGE / 1024) as u64;
+/// How much the server's RSS may grow over its idle size, whatever the volume of the flood: one
+/// message being read and its decoded form (a message of the smallest results decodes to about
+/// seven times its size, and the vector holding them grows by doubling), plus the allocator's
+/// slack.
+const RSS_BOUND_KIB: u64 = (24 * MAX_MESSAGE / 1024) as u64;
 
 /// What the flood sent.
 #[derive(Debug, Default)]

@@ -72,15 +72,85 @@ fn replay(kind: &str) -> usize {
 }
 
 #[test]
-fn every_input_that_crashed_a_target_passes_its_check() {
-    let n = replay("regressions");
-    assert!(n > 0, "no regression inputs found under fuzz/regressions/");
+fn every_committed_input_passes_its_check() {
+    let n = replay("corpus") + replay("regressions");
+    assert!(
+        n > 0,
+        "no committed inputs found under fuzz/corpus/ or fuzz/regressions/"
+    );
 }
 
+/// The three files of a fresh run's directory (one designer of `kind`, the built-in bender),
+/// separated by NUL bytes: the input of the `resume` target. `reached_threshold` sets the
+/// checkpoint's flag of that name.
+fn run_dir_input(kind: AlgorithmKind, reached_threshold: bool) -> Vec<u8> {
+    let bender = bha_sim::builtin::builtin("bender").unwrap();
+    let mut designer = DesignerSettings::paper(kind);
+    designer.set_population(4);
+    designer.validate(std::slice::from_ref(&bender)).unwrap();
+    let config = RunConfig {
+        run: RunSection {
+            format: CONFIG_FORMAT,
+            bha_version: "0.1.0".into(),
+            algorithm: kind,
+            seed: 3,
+            generations: 2,
+            population: 4,
+            profile: Profile::Paper,
+        },
+        morphologies: vec![MorphologyRef {
+            spec: "builtin:bender".into(),
+            name: bender.name.clone(),
+            sha256: morphology_sha256(&bender).unwrap(),
+        }],
+        simulation: SimSettings::paper(),
+        designer: designer.clone(),
+    };
+    let config_text = config.to_toml().unwrap();
+    let checkpoint = Checkpoint {
+        format: CHECKPOINT_FORMAT,
+        config_sha256: sha256_hex(config_text.as_bytes()),
+        generations_done: 0,
+        history: vec![],
+        best_generation: None,
+        evaluations: 0,
+        failed: 0,
+        seconds: 0.0,
+        reached_threshold,
+        algorithm: Designer::new(&designer, 3).unwrap(),
+    };
+    let mut input = config_text.into_bytes();
+    input.push(0);
+    input.extend(serde_json::to_vec(&checkpoint).unwrap());
+    input.push(0);
+    input.extend(serde_json::to_vec(&vec![bender]).unwrap());
+    input
+}
+
+/// A checkpoint that claims the fitness threshold was met before any generation was done made
+/// `--resume` subtract 1 from 0 generations (a panic in a debug build, a wrapped count in a
+/// release one); it is now refused as corrupt, naming the file.
 #[test]
-fn every_corpus_entry_passes_its_check() {
-    let n = replay("corpus");
-    assert!(n > 0, "no corpus found under fuzz/corpus/");
+fn resume_refuses_a_threshold_checkpoint_with_no_generation_done() {
+    let input = run_dir_input(AlgorithmKind::Ga, true);
+    checks::resume(&input);
+    let dir = tempfile::tempdir().unwrap();
+    let mut parts = input.split(|&b| b == 0);
+    for name in ["config.toml", "checkpoint.json", "morphologies.json"] {
+        std::fs::write(dir.path().join(name), parts.next().unwrap()).unwrap();
+    }
+    let run_dir = bha_lab::run::dir::RunDir::open(dir.path()).unwrap();
+    let err = bha_lab::run::session::Session::open(run_dir, &Default::default())
+        .err()
+        .expect("the corrupt checkpoint is refused")
+        .to_string();
+    assert!(
+        err.contains("checkpoint.json") && err.contains("after 0 completed generations"),
+        "{err}"
+    );
+    // The same run without the flag opens.
+    let input = run_dir_input(AlgorithmKind::Ga, false);
+    checks::resume(&input);
 }
 
 /// The seeds of every target: inputs made by the project's own writers.
@@ -131,53 +201,13 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
             .to_vec(),
     ));
 
-    // The run directory of a fresh run, per designer: config.toml, checkpoint.json and
-    // morphologies.json, separated by NUL bytes.
+    // The run directory of a fresh run, per designer.
     for kind in [
         AlgorithmKind::Ga,
         AlgorithmKind::Neat,
         AlgorithmKind::HyperNeat,
     ] {
-        let mut designer = DesignerSettings::paper(kind);
-        designer.set_population(4);
-        designer.validate(std::slice::from_ref(&bender)).unwrap();
-        let config = RunConfig {
-            run: RunSection {
-                format: CONFIG_FORMAT,
-                bha_version: "0.1.0".into(),
-                algorithm: kind,
-                seed: 3,
-                generations: 2,
-                population: 4,
-                profile: Profile::Paper,
-            },
-            morphologies: vec![MorphologyRef {
-                spec: "builtin:bender".into(),
-                name: bender.name.clone(),
-                sha256: morphology_sha256(&bender).unwrap(),
-            }],
-            simulation: SimSettings::paper(),
-            designer: designer.clone(),
-        };
-        let config_text = config.to_toml().unwrap();
-        let checkpoint = Checkpoint {
-            format: CHECKPOINT_FORMAT,
-            config_sha256: sha256_hex(config_text.as_bytes()),
-            generations_done: 0,
-            history: vec![],
-            best_generation: None,
-            evaluations: 0,
-            failed: 0,
-            seconds: 0.0,
-            reached_threshold: false,
-            algorithm: Designer::new(&designer, 3).unwrap(),
-        };
-        let mut input = config_text.into_bytes();
-        input.push(0);
-        input.extend(serde_json::to_vec(&checkpoint).unwrap());
-        input.push(0);
-        input.extend(serde_json::to_vec(&vec![bender.clone()]).unwrap());
-        seeds.push(("resume", input));
+        seeds.push(("resume", run_dir_input(kind, false)));
     }
 
     // The wire: what a worker sends, what a server sends.
