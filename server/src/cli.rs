@@ -179,12 +179,6 @@ pub enum AlgorithmArg {
     Hyperneat,
     /// The standard GA over the offsets themselves.
     Ga,
-    /// CMA-ES (sep-CMA-ES by default) over the offsets of the contractile cells, budgeted in
-    /// evaluations: generations × population.
-    Cmaes,
-    /// NEAT for a first share of the budget (`--neat-share`), then CMA-ES from its fittest
-    /// controller's phase field.
-    NeatCmaes,
 }
 
 /// `evolve`: the run-defining flags are `Option`s so that `--resume` can tell a flag that was
@@ -209,19 +203,14 @@ pub struct EvolveArgs {
     /// Number of generations [default: the paper's 200].
     #[arg(long)]
     pub generations: Option<u32>,
-    /// NEAT config of `--algorithm neat`, `hyperneat` or `neat-cmaes`: a neat-python INI file (e.g. the paper's
+    /// NEAT config of `--algorithm neat` or `hyperneat`: a neat-python INI file (e.g. the paper's
     /// `paper_controller_NEAT.cfg`) or a TOML file [default: the paper's settings]. Its
     /// `fitness_threshold` ends the run early when met, as in neat-python.
     #[arg(long, conflicts_with = "resume")]
     pub neat_config: Option<PathBuf>,
     /// Population size, at least 2 [default: the paper's 50, or the NEAT config's pop_size].
-    /// Every designer gets generations × population evaluations; CMA-ES spends them λ at a time.
     #[arg(long)]
     pub population: Option<u32>,
-    /// The share of the budget NEAT spends in `--algorithm neat-cmaes`, in (0, 1)
-    /// [default: 0.25].
-    #[arg(long, conflicts_with = "resume")]
-    pub neat_share: Option<f64>,
     /// Seed of the run's random number generator [default: 0].
     #[arg(long)]
     pub seed: Option<u64>,

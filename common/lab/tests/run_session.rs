@@ -25,11 +25,7 @@ fn new_session(dir: &std::path::Path) -> Session {
     let mut designer = DesignerSettings::paper(AlgorithmKind::Neat);
     designer.set_population(POPULATION);
     designer
-        .validate(
-            std::slice::from_ref(&morphology),
-            &SimSettings::for_profile(Profile::Paper),
-            GENERATIONS,
-        )
+        .validate(std::slice::from_ref(&morphology))
         .unwrap();
     let config = RunConfig {
         run: RunSection {

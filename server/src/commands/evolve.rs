@@ -115,10 +115,7 @@ impl Plan {
                     profile: profile.unwrap_or(Profile::Paper),
                     neat_config,
                 };
-                let mut config = plan_run(&params, &specs, &morphologies)?;
-                if let Some(share) = args.neat_share {
-                    config.designer.set_neat_share(share)?;
-                }
+                let config = plan_run(&params, &specs, &morphologies)?;
                 let out = args
                     .out
                     .clone()
@@ -154,8 +151,6 @@ fn algorithm_kind(a: AlgorithmArg) -> AlgorithmKind {
         AlgorithmArg::Neat => AlgorithmKind::Neat,
         AlgorithmArg::Hyperneat => AlgorithmKind::HyperNeat,
         AlgorithmArg::Ga => AlgorithmKind::Ga,
-        AlgorithmArg::Cmaes => AlgorithmKind::Cmaes,
-        AlgorithmArg::NeatCmaes => AlgorithmKind::NeatCmaes,
     }
 }
 
@@ -179,7 +174,7 @@ fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
         }
     };
     let progress = Progress::new(
-        session.planned_generations(),
+        session.config.run.generations,
         session.checkpoint.generations_done,
     );
     if session.is_complete() {

@@ -92,7 +92,7 @@ impl TryFrom<CmaesState> for Cmaes {
                 if s.config.covariance != CovarianceModel::Separable {
                     return bad("covariance", "is separable, the config says full".into());
                 }
-                if diagonal.iter().any(|v| !(*v > 0.0)) {
+                if diagonal.iter().any(|v| v.is_nan() || *v <= 0.0) {
                     return bad("covariance", "has a diagonal entry that is not > 0".into());
                 }
                 vectors.push(("covariance.diagonal", diagonal, n));
@@ -323,17 +323,16 @@ impl Cmaes {
                 }
             }
             Covariance::Full { c, .. } => {
-                for r in 0..n {
-                    for col in r..n {
+                let path_c = &self.path_c;
+                for (r, &pr) in path_c.iter().enumerate() {
+                    for (col, &pcol) in path_c.iter().enumerate().skip(r) {
                         let rank_mu: f64 = p
                             .weights
                             .iter()
                             .zip(&steps)
                             .map(|(w, y)| w * y[r] * y[col])
                             .sum();
-                        let v = keep * c[r * n + col]
-                            + p.c_1 * self.path_c[r] * self.path_c[col]
-                            + p.c_mu * rank_mu;
+                        let v = keep * c[r * n + col] + p.c_1 * pr * pcol + p.c_mu * rank_mu;
                         c[r * n + col] = v;
                         c[col * n + r] = v;
                     }

@@ -180,19 +180,7 @@ pub fn controller_size(
                 connections: c.links,
             })
         }
-        (
-            DesignerSettings::Ga { .. }
-            | DesignerSettings::Cmaes { .. }
-            | DesignerSettings::NeatCmaes { .. },
-            TaskGenome::Ga(_),
-        ) => None,
-        (DesignerSettings::NeatCmaes { neat, .. }, TaskGenome::Neat(g)) => {
-            let c = Complexity::of(g, neat.genome.num_outputs);
-            Some(ControllerSize {
-                hidden: c.hidden_nodes,
-                connections: c.enabled_connections,
-            })
-        }
+        (DesignerSettings::Ga { .. }, TaskGenome::Ga(_)) => None,
         (d, g) => bail!("a {} genome in a {} run", g.kind(), d.kind()),
     })
 }

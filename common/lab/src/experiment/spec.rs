@@ -200,10 +200,7 @@ impl Spec {
             let kind = algorithm_kind(name).ok_or_else(|| {
                 err(
                     &format!("algorithms[{i}]"),
-                    format!(
-                        "{name:?} is not an algorithm ({})",
-                        AlgorithmKind::ALL.map(AlgorithmKind::name).join(", ")
-                    ),
+                    format!("{name:?} is not an algorithm (ga, neat, hyperneat)"),
                 )
             })?;
             if kinds.contains(&kind) {
@@ -226,10 +223,10 @@ impl Spec {
         for (name, &kind) in raw.algorithms.iter().zip(&kinds) {
             let neat_config = match raw.settings.get(name).and_then(|s| s.neat_config.as_ref()) {
                 None => None,
-                Some(_) if matches!(kind, AlgorithmKind::Ga | AlgorithmKind::Cmaes) => {
+                Some(_) if kind == AlgorithmKind::Ga => {
                     return Err(err(
                         &format!("settings.{name}.neat_config"),
-                        format!("{kind} has no NEAT config"),
+                        "the GA has no NEAT config".into(),
                     ))
                 }
                 Some(file) => {
@@ -367,9 +364,14 @@ impl Spec {
     }
 }
 
-/// `ga`, `neat`, `hyperneat`, `cmaes` or `neat-cmaes`.
+/// `ga`, `neat` or `hyperneat`.
 pub fn algorithm_kind(name: &str) -> Option<AlgorithmKind> {
-    AlgorithmKind::from_name(name)
+    match name {
+        "ga" => Some(AlgorithmKind::Ga),
+        "neat" => Some(AlgorithmKind::Neat),
+        "hyperneat" => Some(AlgorithmKind::HyperNeat),
+        _ => None,
+    }
 }
 
 fn is_dir_name(name: &str) -> bool {

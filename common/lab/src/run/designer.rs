@@ -1,23 +1,16 @@
 //! The controller designer of a run: NEAT, HyperNEAT (the same NEAT over CPPN genomes, decoded
-//! through a substrate), the standard GA, CMA-ES over the phase offsets of the acting cells, or
-//! NEAT followed by CMA-ES from NEAT's fittest controller, behind one type the session drives,
-//! checkpoints and turns into wire genomes.
-//!
-//! Budgets: NEAT, HyperNEAT and the GA evaluate `generations × population` genomes in
-//! `generations` generations. The CMA-ES designers are given the same number of evaluations
-//! and spend it in generations of their own size λ (the last one cut to what is left), so
-//! "10 000 evaluations" means the same for every designer.
+//! through a substrate) or the standard GA, behind one type the session drives, checkpoints and
+//! turns into wire genomes.
 
 use std::fmt;
 
 use bha_eval::{substrate_id, ControllerSpec, EvalError, TaskGenome};
-use bha_evo::cmaes::{PhaseCmaes, PhaseCmaesSettings};
-use bha_evo::ga::{Elite, GaConfig, StandardGa};
+use bha_evo::ga::{GaConfig, StandardGa};
 use bha_evo::hyperneat::{self, HyperNeatSettings};
 use bha_evo::{
     Algorithm, ControllerSettings, Evaluation, EvoError, GenerationReport, Neat, NeatConfig,
 };
-use bha_sim::{Morphology, PhaseUnit, SimSettings};
+use bha_sim::Morphology;
 use serde::{Deserialize, Serialize};
 
 /// Which designer a run uses.
@@ -32,44 +25,15 @@ pub enum AlgorithmKind {
     /// The standard GA over the phase offsets themselves.
     #[serde(rename = "ga")]
     Ga,
-    /// CMA-ES over the phase offsets of the contractile cells.
-    #[serde(rename = "cmaes")]
-    Cmaes,
-    /// NEAT for a first share of the budget, then CMA-ES from its fittest controller.
-    #[serde(rename = "neat-cmaes")]
-    NeatCmaes,
-}
-
-impl AlgorithmKind {
-    /// Every designer, in the order the CLI lists them.
-    pub const ALL: [AlgorithmKind; 5] = [
-        AlgorithmKind::Neat,
-        AlgorithmKind::HyperNeat,
-        AlgorithmKind::Ga,
-        AlgorithmKind::Cmaes,
-        AlgorithmKind::NeatCmaes,
-    ];
-
-    /// The name used in configs, specs and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            AlgorithmKind::Neat => "neat",
-            AlgorithmKind::HyperNeat => "hyperneat",
-            AlgorithmKind::Ga => "ga",
-            AlgorithmKind::Cmaes => "cmaes",
-            AlgorithmKind::NeatCmaes => "neat-cmaes",
-        }
-    }
-
-    /// The designer of that name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == name)
-    }
 }
 
 impl fmt::Display for AlgorithmKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+        f.write_str(match self {
+            AlgorithmKind::Neat => "neat",
+            AlgorithmKind::HyperNeat => "hyperneat",
+            AlgorithmKind::Ga => "ga",
+        })
     }
 }
 
@@ -99,73 +63,6 @@ pub enum DesignerSettings {
         /// GA settings.
         ga: GaConfig,
     },
-    /// CMA-ES over the phase offsets of the acting cells.
-    #[serde(rename = "cmaes")]
-    Cmaes {
-        /// The run's budget is `generations × population` evaluations (the paper's
-        /// population, 50, unless `--population`); CMA-ES spends it λ samples at a time.
-        population: usize,
-        /// The search's settings.
-        cmaes: Box<PhaseCmaesSettings>,
-    },
-    /// NEAT for the first `neat_share` of the budget, then CMA-ES started from the fittest
-    /// NEAT controller's phase field.
-    #[serde(rename = "neat-cmaes")]
-    NeatCmaes {
-        /// The NEAT configuration (paper preset); its `pop_size` is the budget's population.
-        neat: Box<NeatConfig>,
-        /// How a CPPN becomes phase offsets.
-        controller: ControllerSettings,
-        /// The share of the budget NEAT spends, in (0, 1): NEAT breeds generations until its
-        /// evaluations reach `neat_share × budget`, CMA-ES spends the rest.
-        neat_share: f64,
-        /// The CMA-ES settings (its mean is NEAT's fittest controller).
-        cmaes: Box<PhaseCmaesSettings>,
-    },
-}
-
-/// The measured default of `neat_share` (README, "Designers").
-pub const NEAT_SHARE: f64 = 0.25;
-
-/// The default σ₀ of CMA-ES started from a NEAT controller, in periods: a polish of a good
-/// field, not a new search (README, "Designers").
-pub const POLISH_SIGMA0_PERIODS: f64 = 0.05;
-
-/// The period of the actuation in the profile's unit of phase offset.
-pub fn phase_period(simulation: &SimSettings) -> f64 {
-    match simulation.phase_unit {
-        PhaseUnit::Periods => 1.0,
-        PhaseUnit::Radians => std::f64::consts::TAU,
-    }
-}
-
-/// The lattice indices of the cells that act (a material with a nonzero CTE) in some
-/// morphology, ascending; every morphology must have the same lattice.
-fn acting_cells(
-    morphologies: &[Morphology],
-    designer: &str,
-) -> Result<(usize, Vec<usize>), EvoError> {
-    let cells = morphologies.first().map_or(0, Morphology::cell_count);
-    if let Some(m) = morphologies.iter().find(|m| m.cell_count() != cells) {
-        return Err(EvoError::Config {
-            field: "--morphology".into(),
-            problem: format!(
-                "{designer} evolves one offset per lattice cell, so every morphology \
-                 needs the same lattice; {} has {} cells, the first has {cells}",
-                m.name,
-                m.cell_count()
-            ),
-        });
-    }
-    let acts = |m: &Morphology, i: usize| {
-        m.palette
-            .get(&m.cells[i])
-            .is_some_and(|material| material.cte_per_k != 0.0)
-    };
-    let acting = (0..cells)
-        .filter(|&i| morphologies.iter().any(|m| acts(m, i)))
-        .collect();
-    Ok((cells, acting))
 }
 
 impl DesignerSettings {
@@ -183,19 +80,6 @@ impl DesignerSettings {
             AlgorithmKind::Ga => DesignerSettings::Ga {
                 ga: GaConfig::paper(),
             },
-            AlgorithmKind::Cmaes => DesignerSettings::Cmaes {
-                population: GaConfig::paper().population_size,
-                cmaes: Box::default(),
-            },
-            AlgorithmKind::NeatCmaes => DesignerSettings::NeatCmaes {
-                neat: Box::new(NeatConfig::paper()),
-                controller: ControllerSettings::paper(),
-                neat_share: NEAT_SHARE,
-                cmaes: Box::new(PhaseCmaesSettings {
-                    sigma0_periods: POLISH_SIGMA0_PERIODS,
-                    ..PhaseCmaesSettings::default()
-                }),
-            },
         }
     }
 
@@ -205,38 +89,30 @@ impl DesignerSettings {
             DesignerSettings::Neat { .. } => AlgorithmKind::Neat,
             DesignerSettings::HyperNeat { .. } => AlgorithmKind::HyperNeat,
             DesignerSettings::Ga { .. } => AlgorithmKind::Ga,
-            DesignerSettings::Cmaes { .. } => AlgorithmKind::Cmaes,
-            DesignerSettings::NeatCmaes { .. } => AlgorithmKind::NeatCmaes,
         }
     }
 
-    /// Genomes per generation (for the CMA-ES designers: the budget's population, see
-    /// [`DesignerSettings::Cmaes`]).
+    /// Genomes per generation.
     pub fn population(&self) -> usize {
         match self {
-            DesignerSettings::Neat { neat, .. }
-            | DesignerSettings::HyperNeat { neat, .. }
-            | DesignerSettings::NeatCmaes { neat, .. } => neat.pop_size,
+            DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. } => {
+                neat.pop_size
+            }
             DesignerSettings::Ga { ga } => ga.population_size,
-            DesignerSettings::Cmaes { population, .. } => *population,
         }
     }
 
     /// Replaces the NEAT config of a NEAT or HyperNEAT designer (`--neat-config`).
     pub fn set_neat_config(&mut self, config: NeatConfig) -> Result<(), EvoError> {
         match self {
-            DesignerSettings::Neat { neat, .. }
-            | DesignerSettings::HyperNeat { neat, .. }
-            | DesignerSettings::NeatCmaes { neat, .. } => {
+            DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. } => {
                 **neat = config;
                 Ok(())
             }
-            DesignerSettings::Ga { .. } | DesignerSettings::Cmaes { .. } => Err(EvoError::Config {
+            DesignerSettings::Ga { .. } => Err(EvoError::Config {
                 field: "--neat-config".into(),
-                problem: format!(
-                    "{} has no NEAT config (use it with --algorithm neat, hyperneat or neat-cmaes)",
-                    self.kind()
-                ),
+                problem: "the GA has no NEAT config (use it with --algorithm neat or hyperneat)"
+                    .into(),
             }),
         }
     }
@@ -244,42 +120,16 @@ impl DesignerSettings {
     /// Sets the genomes per generation (`--population`).
     pub fn set_population(&mut self, n: usize) {
         match self {
-            DesignerSettings::Neat { neat, .. }
-            | DesignerSettings::HyperNeat { neat, .. }
-            | DesignerSettings::NeatCmaes { neat, .. } => neat.pop_size = n,
-            DesignerSettings::Ga { ga } => ga.population_size = n,
-            DesignerSettings::Cmaes { population, .. } => *population = n,
-        }
-    }
-
-    /// Sets the share of the budget NEAT spends in `neat-cmaes` (`--neat-share`).
-    pub fn set_neat_share(&mut self, share: f64) -> Result<(), EvoError> {
-        match self {
-            DesignerSettings::NeatCmaes { neat_share, .. } => {
-                check_share(share)?;
-                *neat_share = share;
-                Ok(())
+            DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. } => {
+                neat.pop_size = n
             }
-            _ => Err(EvoError::Config {
-                field: "--neat-share".into(),
-                problem: format!(
-                    "{} has no NEAT share (use it with --algorithm neat-cmaes)",
-                    self.kind()
-                ),
-            }),
+            DesignerSettings::Ga { ga } => ga.population_size = n,
         }
     }
 
-    /// Fits the settings to the morphologies (the GA's genome is one offset per lattice cell,
-    /// CMA-ES searches the acting cells), the profile's phase unit and the budget of
-    /// `generations ×` [`DesignerSettings::population`] evaluations, and checks every value.
-    pub fn validate(
-        &mut self,
-        morphologies: &[Morphology],
-        simulation: &SimSettings,
-        generations: u32,
-    ) -> Result<(), EvoError> {
-        let budget = u64::from(generations) * self.population() as u64;
+    /// Fits the settings to the morphologies (the GA's genome is one offset per lattice cell)
+    /// and checks every value.
+    pub fn validate(&mut self, morphologies: &[Morphology]) -> Result<(), EvoError> {
         match self {
             DesignerSettings::Neat { neat, controller } => {
                 neat.validate()?;
@@ -305,28 +155,6 @@ impl DesignerSettings {
                 ga.genome_length = cells;
                 ga.validate()
             }
-            DesignerSettings::Cmaes { population, cmaes } => {
-                if *population < 2 {
-                    return Err(EvoError::Config {
-                        field: "designer.population".into(),
-                        problem: format!("must be at least 2, got {population}"),
-                    });
-                }
-                fit_search(cmaes, morphologies, simulation, budget, "CMA-ES")?;
-                cmaes.validate("designer.cmaes")
-            }
-            DesignerSettings::NeatCmaes {
-                neat,
-                controller,
-                neat_share,
-                cmaes,
-            } => {
-                neat.validate()?;
-                controller.validate(&neat.genome)?;
-                check_share(*neat_share)?;
-                fit_search(cmaes, morphologies, simulation, budget, "NEAT → CMA-ES")?;
-                cmaes.validate("designer.cmaes")
-            }
         }
     }
 
@@ -337,20 +165,7 @@ impl DesignerSettings {
             DesignerSettings::HyperNeat { hyperneat, .. } => {
                 ControllerSpec::HyperNeat(hyperneat.clone())
             }
-            DesignerSettings::Ga { .. }
-            | DesignerSettings::Cmaes { .. }
-            | DesignerSettings::NeatCmaes { .. } => ControllerSpec::Ga,
-        }
-    }
-
-    /// How workers decode `genome` of this designer: as [`DesignerSettings::controller_spec`],
-    /// except that NEAT → CMA-ES sends CPPNs in its NEAT phase.
-    pub fn controller_spec_for(&self, genome: &TaskGenome) -> ControllerSpec {
-        match (self, genome) {
-            (DesignerSettings::NeatCmaes { controller, .. }, TaskGenome::Neat(_)) => {
-                ControllerSpec::Neat(controller.clone())
-            }
-            _ => self.controller_spec(),
+            DesignerSettings::Ga { .. } => ControllerSpec::Ga,
         }
     }
 
@@ -361,35 +176,8 @@ impl DesignerSettings {
         genome: &TaskGenome,
         morphology: &Morphology,
     ) -> Result<Vec<f64>, EvalError> {
-        bha_eval::decode::phase_offsets(&self.controller_spec_for(genome), genome, morphology)
+        bha_eval::decode::phase_offsets(&self.controller_spec(), genome, morphology)
     }
-}
-
-fn check_share(share: f64) -> Result<(), EvoError> {
-    if share > 0.0 && share < 1.0 {
-        Ok(())
-    } else {
-        Err(EvoError::Config {
-            field: "designer.neat_share".into(),
-            problem: format!("must lie strictly between 0 and 1, got {share}"),
-        })
-    }
-}
-
-/// Fills the derived fields of a phase search: the acting cells, the period, the budget.
-fn fit_search(
-    search: &mut PhaseCmaesSettings,
-    morphologies: &[Morphology],
-    simulation: &SimSettings,
-    budget: u64,
-    designer: &str,
-) -> Result<(), EvoError> {
-    let (lattice_cells, cells) = acting_cells(morphologies, designer)?;
-    search.lattice_cells = lattice_cells;
-    search.cells = cells;
-    search.period = phase_period(simulation);
-    search.evaluations = budget;
-    Ok(())
 }
 
 /// What telling a generation gave.
@@ -418,158 +206,6 @@ pub enum Designer {
     /// The standard GA.
     #[serde(rename = "ga")]
     Ga(Box<StandardGa>),
-    /// CMA-ES over the acting cells' offsets.
-    #[serde(rename = "cmaes")]
-    Cmaes(Box<PhaseCmaes>),
-    /// NEAT, then CMA-ES.
-    #[serde(rename = "neat-cmaes")]
-    NeatCmaes(Box<NeatThenCmaes>),
-}
-
-/// NEAT → CMA-ES: its settings and the phase it is in.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NeatThenCmaes {
-    /// How NEAT's CPPNs become phase offsets.
-    controller: ControllerSettings,
-    /// The share of the budget NEAT spends.
-    neat_share: f64,
-    /// The CMA-ES settings, with the whole run's budget.
-    cmaes: PhaseCmaesSettings,
-    /// The run's seed (the CMA-ES phase derives its own, see [`CMAES_SEED_SALT`]).
-    seed: u64,
-    /// The phase the run is in.
-    phase: NeatCmaesPhase,
-}
-
-/// Where a NEAT → CMA-ES run is.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-enum NeatCmaesPhase {
-    /// NEAT is breeding.
-    Neat {
-        /// NEAT's state.
-        neat: Box<Neat>,
-        /// Evaluations told to NEAT.
-        evaluations: u64,
-    },
-    /// CMA-ES polishes NEAT's fittest controller.
-    Cmaes {
-        /// Generations NEAT ran.
-        neat_generations: u32,
-        /// Evaluations NEAT made.
-        neat_evaluations: u64,
-        /// The search, with the rest of the budget; its best starts as NEAT's best.
-        search: Box<PhaseCmaes>,
-    },
-}
-
-/// XORed into the run's seed for the CMA-ES phase of NEAT → CMA-ES, so that its samples do
-/// not reuse the random streams NEAT drew from (the fractional bits of the golden ratio).
-pub const CMAES_SEED_SALT: u64 = 0x9E37_79B9_7F4A_7C15;
-
-impl NeatThenCmaes {
-    /// Evaluations of the whole run so far.
-    fn evaluations(&self) -> u64 {
-        match &self.phase {
-            NeatCmaesPhase::Neat { evaluations, .. } => *evaluations,
-            NeatCmaesPhase::Cmaes {
-                neat_evaluations,
-                search,
-                ..
-            } => neat_evaluations + search.evaluations(),
-        }
-    }
-
-    /// Tells NEAT a generation and, once its share is spent, starts CMA-ES from its fittest
-    /// controller, decoded on `morphologies` by the workers' own decoder.
-    fn tell(
-        &mut self,
-        evaluations: &[Evaluation],
-        morphologies: &[Morphology],
-    ) -> Result<GenerationReport, EvoError> {
-        let (report, switch) = match &mut self.phase {
-            NeatCmaesPhase::Cmaes { search, .. } => return search.tell(evaluations),
-            NeatCmaesPhase::Neat {
-                neat,
-                evaluations: told,
-            } => {
-                let report = neat.tell(evaluations)?;
-                *told += evaluations.len() as u64;
-                let budget = self.cmaes.evaluations;
-                let switch = *told as f64 >= self.neat_share * budget as f64 && *told < budget;
-                (report, switch)
-            }
-        };
-        if switch {
-            self.start_cmaes(morphologies)?;
-        }
-        Ok(report)
-    }
-
-    fn start_cmaes(&mut self, morphologies: &[Morphology]) -> Result<(), EvoError> {
-        let NeatCmaesPhase::Neat { neat, evaluations } = &self.phase else {
-            return Ok(());
-        };
-        let mut settings = self.cmaes.clone();
-        settings.evaluations -= evaluations;
-        let (mean, best) = match neat.best() {
-            None => (None, None),
-            Some((genome, fitness)) => {
-                let mean = neat_offsets(genome, &self.controller, &settings.cells, morphologies)?;
-                let best = Elite {
-                    genome: settings.field(&mean),
-                    fitness,
-                };
-                (Some(mean), Some(best))
-            }
-        };
-        let search = PhaseCmaes::new(settings, mean, best, self.seed ^ CMAES_SEED_SALT)?;
-        self.phase = NeatCmaesPhase::Cmaes {
-            neat_generations: neat.generation(),
-            neat_evaluations: *evaluations,
-            search: Box::new(search),
-        };
-        Ok(())
-    }
-}
-
-/// The offsets a NEAT CPPN gives the acting `cells`: each from the first morphology in which
-/// the cell is contractile (the CPPN's input there is that material).
-fn neat_offsets(
-    genome: &bha_evo::Genome,
-    controller: &ControllerSettings,
-    cells: &[usize],
-    morphologies: &[Morphology],
-) -> Result<Vec<f64>, EvoError> {
-    let spec = ControllerSpec::Neat(controller.clone());
-    let task = TaskGenome::Neat(genome.clone());
-    let fields = morphologies
-        .iter()
-        .map(|m| bha_eval::decode::phase_offsets(&spec, &task, m))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| EvoError::InvalidGenome {
-            genome: genome.key,
-            problem: format!("the fittest NEAT controller does not decode: {e}"),
-        })?;
-    cells
-        .iter()
-        .map(|&cell| {
-            morphologies
-                .iter()
-                .zip(&fields)
-                .find(|(m, _)| {
-                    m.palette
-                        .get(&m.cells[cell])
-                        .is_some_and(|material| material.cte_per_k != 0.0)
-                })
-                .map(|(_, field)| field[cell])
-                .ok_or_else(|| EvoError::Config {
-                    field: "designer.cmaes.cells".into(),
-                    problem: format!("cell {cell} is contractile in no morphology"),
-                })
-        })
-        .collect()
 }
 
 impl Designer {
@@ -589,31 +225,6 @@ impl Designer {
             DesignerSettings::Ga { ga } => {
                 Designer::Ga(Box::new(StandardGa::new(ga.clone(), seed)?))
             }
-            DesignerSettings::Cmaes { cmaes, .. } => Designer::Cmaes(Box::new(PhaseCmaes::new(
-                PhaseCmaesSettings::clone(cmaes),
-                None,
-                None,
-                seed,
-            )?)),
-            DesignerSettings::NeatCmaes {
-                neat,
-                controller,
-                neat_share,
-                cmaes,
-            } => {
-                check_share(*neat_share)?;
-                cmaes.validate("designer.cmaes")?;
-                Designer::NeatCmaes(Box::new(NeatThenCmaes {
-                    controller: controller.clone(),
-                    neat_share: *neat_share,
-                    cmaes: PhaseCmaesSettings::clone(cmaes),
-                    seed,
-                    phase: NeatCmaesPhase::Neat {
-                        neat: Box::new(Neat::new(NeatConfig::clone(neat), seed)?),
-                        evaluations: 0,
-                    },
-                }))
-            }
         })
     }
 
@@ -623,86 +234,14 @@ impl Designer {
             Designer::Neat(_) => AlgorithmKind::Neat,
             Designer::HyperNeat { .. } => AlgorithmKind::HyperNeat,
             Designer::Ga(_) => AlgorithmKind::Ga,
-            Designer::Cmaes(_) => AlgorithmKind::Cmaes,
-            Designer::NeatCmaes(_) => AlgorithmKind::NeatCmaes,
         }
     }
 
-    /// Index of the generation to evaluate next (generations told so far).
+    /// Index of the generation to evaluate next.
     pub fn generation(&self) -> u32 {
         match self {
             Designer::Neat(a) | Designer::HyperNeat { neat: a, .. } => a.generation(),
             Designer::Ga(a) => a.generation(),
-            Designer::Cmaes(a) => a.generation(),
-            Designer::NeatCmaes(a) => match &a.phase {
-                NeatCmaesPhase::Neat { neat, .. } => neat.generation(),
-                NeatCmaesPhase::Cmaes {
-                    neat_generations,
-                    search,
-                    ..
-                } => neat_generations + search.generation(),
-            },
-        }
-    }
-
-    /// The budget in evaluations of a designer that counts them (the CMA-ES designers), or
-    /// `None` for one that runs a number of generations.
-    pub fn budget(&self) -> Option<u64> {
-        match self {
-            Designer::Neat(_) | Designer::HyperNeat { .. } | Designer::Ga(_) => None,
-            Designer::Cmaes(a) => Some(a.settings().evaluations),
-            Designer::NeatCmaes(a) => Some(a.cmaes.evaluations),
-        }
-    }
-
-    /// Whether the run is over after `generations_done` of `generations` generations with
-    /// `evaluations` made: the generations for NEAT, HyperNEAT and the GA, the budget of
-    /// evaluations for the CMA-ES designers.
-    pub fn is_done(&self, generations_done: u32, generations: u32, evaluations: u64) -> bool {
-        match self.budget() {
-            Some(budget) => evaluations >= budget,
-            None => generations_done >= generations,
-        }
-    }
-
-    /// The number of generations the run will have once done (for progress): `generations`,
-    /// or for the CMA-ES designers the generations their budget makes.
-    pub fn planned_generations(&self, generations: u32) -> u32 {
-        let cmaes_generations = |search: &PhaseCmaes| {
-            let lambda = search.strategy().lambda() as u64;
-            let left = search.settings().evaluations - search.evaluations();
-            search.generation() + u32::try_from(left.div_ceil(lambda)).unwrap_or(u32::MAX)
-        };
-        match self {
-            Designer::Neat(_) | Designer::HyperNeat { .. } | Designer::Ga(_) => generations,
-            Designer::Cmaes(a) => cmaes_generations(a),
-            Designer::NeatCmaes(a) => match &a.phase {
-                NeatCmaesPhase::Cmaes {
-                    neat_generations,
-                    search,
-                    ..
-                } => neat_generations + cmaes_generations(search),
-                NeatCmaesPhase::Neat { neat, .. } => {
-                    let per_generation = neat.population().len().max(1) as f64;
-                    let neat_generations =
-                        (a.neat_share * a.cmaes.evaluations as f64 / per_generation).ceil();
-                    let left = a.cmaes.evaluations as f64 - neat_generations * per_generation;
-                    let lambda = a.cmaes.strategy.lambda(a.cmaes.cells.len()) as f64;
-                    (neat_generations + (left.max(0.0) / lambda).ceil()) as u32
-                }
-            },
-        }
-    }
-
-    /// How workers decode the current generation's genomes.
-    pub fn controller_spec(&self, settings: &DesignerSettings) -> ControllerSpec {
-        match (self, settings) {
-            (Designer::NeatCmaes(a), DesignerSettings::NeatCmaes { controller, .. })
-                if matches!(a.phase, NeatCmaesPhase::Neat { .. }) =>
-            {
-                ControllerSpec::Neat(controller.clone())
-            }
-            _ => settings.controller_spec(),
         }
     }
 
@@ -724,62 +263,32 @@ impl Designer {
                 })
                 .collect(),
             Designer::Ga(a) => a.population().iter().cloned().map(TaskGenome::Ga).collect(),
-            Designer::Cmaes(a) => a.population().iter().cloned().map(TaskGenome::Ga).collect(),
-            Designer::NeatCmaes(a) => match &a.phase {
-                NeatCmaesPhase::Neat { neat, .. } => neat
-                    .population()
-                    .iter()
-                    .cloned()
-                    .map(TaskGenome::Neat)
-                    .collect(),
-                NeatCmaesPhase::Cmaes { search, .. } => search
-                    .population()
-                    .iter()
-                    .cloned()
-                    .map(TaskGenome::Ga)
-                    .collect(),
-            },
         }
     }
 
     /// Tells the evaluations of [`Designer::genomes`]. NEAT and HyperNEAT stop as neat-python
     /// does when the evaluations meet the config's `fitness_criterion`/`fitness_threshold`
     /// (unless `no_fitness_termination`): the generation is recorded, nothing is bred, and
-    /// [`Told::reached_threshold`] is set. Otherwise the next generation is bred. NEAT →
-    /// CMA-ES spends its budget whatever the fitness, and decodes NEAT's fittest controller
-    /// on `morphologies` (the run's) when it turns to CMA-ES.
-    pub fn tell(
-        &mut self,
-        evaluations: &[Evaluation],
-        morphologies: &[Morphology],
-    ) -> Result<Told, EvoError> {
-        let report = match self {
+    /// [`Told::reached_threshold`] is set. Otherwise the next generation is bred.
+    pub fn tell(&mut self, evaluations: &[Evaluation]) -> Result<Told, EvoError> {
+        match self {
             Designer::Neat(a) | Designer::HyperNeat { neat: a, .. } => {
                 if a.reaches_threshold(evaluations) {
-                    return Ok(Told {
+                    Ok(Told {
                         report: a.conclude(evaluations)?,
                         reached_threshold: true,
-                    });
+                    })
+                } else {
+                    Ok(Told {
+                        report: a.tell(evaluations)?,
+                        reached_threshold: false,
+                    })
                 }
-                a.tell(evaluations)?
             }
-            Designer::Ga(a) => a.tell(evaluations)?,
-            Designer::Cmaes(a) => a.tell(evaluations)?,
-            Designer::NeatCmaes(a) => a.tell(evaluations, morphologies)?,
-        };
-        Ok(Told {
-            report,
-            reached_threshold: false,
-        })
-    }
-
-    /// Evaluations told so far, as the designer counts them (`None` for the designers that
-    /// count generations).
-    pub fn evaluations(&self) -> Option<u64> {
-        match self {
-            Designer::Neat(_) | Designer::HyperNeat { .. } | Designer::Ga(_) => None,
-            Designer::Cmaes(a) => Some(a.evaluations()),
-            Designer::NeatCmaes(a) => Some(a.evaluations()),
+            Designer::Ga(a) => Ok(Told {
+                report: a.tell(evaluations)?,
+                reached_threshold: false,
+            }),
         }
     }
 
@@ -790,10 +299,8 @@ impl Designer {
 
     /// The best genome seen so far, as a wire genome, and its fitness.
     pub fn best(&self) -> Option<(TaskGenome, f64)> {
-        let neat = |a: &Neat| a.best().map(|(g, f)| (TaskGenome::Neat(g.clone()), f));
-        let phase = |a: &PhaseCmaes| a.best().map(|(g, f)| (TaskGenome::Ga(g.clone()), f));
         match self {
-            Designer::Neat(a) => neat(a),
+            Designer::Neat(a) => a.best().map(|(g, f)| (TaskGenome::Neat(g.clone()), f)),
             Designer::HyperNeat { neat, substrate } => neat.best().map(|(g, f)| {
                 (
                     TaskGenome::HyperNeat {
@@ -804,11 +311,6 @@ impl Designer {
                 )
             }),
             Designer::Ga(a) => a.best().map(|(g, f)| (TaskGenome::Ga(g.clone()), f)),
-            Designer::Cmaes(a) => phase(a),
-            Designer::NeatCmaes(a) => match &a.phase {
-                NeatCmaesPhase::Neat { neat: n, .. } => neat(n),
-                NeatCmaesPhase::Cmaes { search, .. } => phase(search),
-            },
         }
     }
 }

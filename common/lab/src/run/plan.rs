@@ -27,7 +27,7 @@ pub struct RunParams {
     pub population: Option<usize>,
     /// Simulation profile.
     pub profile: Profile,
-    /// Replaces the paper's NEAT settings (NEAT, HyperNEAT and NEAT → CMA-ES only).
+    /// Replaces the paper's NEAT settings (NEAT and HyperNEAT only).
     pub neat_config: Option<NeatConfig>,
 }
 
@@ -59,9 +59,8 @@ pub fn plan_run(
         );
         designer.set_population(p);
     }
-    let simulation = SimSettings::for_profile(params.profile);
     designer
-        .validate(morphologies, &simulation, params.generations)
+        .validate(morphologies)
         .context("the algorithm's settings")?;
     Ok(RunConfig {
         run: RunSection {
@@ -84,7 +83,7 @@ pub fn plan_run(
                 })
             })
             .collect::<anyhow::Result<_>>()?,
-        simulation,
+        simulation: SimSettings::for_profile(params.profile),
         designer,
     })
 }

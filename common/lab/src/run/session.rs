@@ -138,27 +138,13 @@ impl Session {
             }
             .into());
         }
-        let overrun = match checkpoint.algorithm.budget() {
-            Some(budget) => (checkpoint.evaluations > budget
-                || checkpoint.algorithm.evaluations() != Some(checkpoint.evaluations))
-            .then(|| {
-                format!(
-                    "{} evaluations done (the designer counts {:?}), the run's budget is {budget}",
-                    checkpoint.evaluations,
-                    checkpoint.algorithm.evaluations()
-                )
-            }),
-            None => (checkpoint.generations_done > config.run.generations).then(|| {
-                format!(
-                    "{} generations done, more than the run's {}",
-                    checkpoint.generations_done, config.run.generations
-                )
-            }),
-        };
-        if let Some(problem) = overrun {
+        if checkpoint.generations_done > config.run.generations {
             return Err(RunError::Corrupt {
                 path: dir.checkpoint(),
-                problem,
+                problem: format!(
+                    "{} generations done, more than the run's {}",
+                    checkpoint.generations_done, config.run.generations
+                ),
             }
             .into());
         }
@@ -170,23 +156,10 @@ impl Session {
         })
     }
 
-    /// Whether every generation has been evaluated (for the CMA-ES designers: the budget of
-    /// `generations × population` evaluations is spent), or the fitness threshold was met.
+    /// Whether every generation has been evaluated, or the fitness threshold was met.
     pub fn is_complete(&self) -> bool {
-        let c = &self.checkpoint;
-        c.reached_threshold
-            || c.algorithm.is_done(
-                c.generations_done,
-                self.config.run.generations,
-                c.evaluations,
-            )
-    }
-
-    /// The generations the run will have once complete (see [`Designer::planned_generations`]).
-    pub fn planned_generations(&self) -> u32 {
-        self.checkpoint
-            .algorithm
-            .planned_generations(self.config.run.generations)
+        self.checkpoint.reached_threshold
+            || self.checkpoint.generations_done >= self.config.run.generations
     }
 
     /// Rewrites the files derived from the checkpoint (a run killed between writing the
@@ -208,28 +181,13 @@ impl Session {
         evaluator: &dyn Evaluator,
         progress: &Progress,
     ) -> anyhow::Result<Ending> {
-        // One context per controller kind: NEAT → CMA-ES changes kind once, mid-run.
-        let mut context: Option<Arc<EvalContext>> = None;
+        let context = Arc::new(EvalContext::simulation(
+            self.morphologies.clone(),
+            self.config.simulation.clone(),
+            self.config.designer.controller_spec(),
+        ));
         while !self.is_complete() {
             let start = Instant::now();
-            let spec = self
-                .checkpoint
-                .algorithm
-                .controller_spec(&self.config.designer);
-            let context = match &context {
-                Some(c) if matches!(&**c, EvalContext::Simulation(s) if s.controller == spec) => {
-                    Arc::clone(c)
-                }
-                _ => {
-                    let c = Arc::new(EvalContext::simulation(
-                        self.morphologies.clone(),
-                        self.config.simulation.clone(),
-                        spec,
-                    ));
-                    context = Some(Arc::clone(&c));
-                    c
-                }
-            };
             let genomes = self.checkpoint.algorithm.genomes();
             let count = genomes.len();
             let outcomes = match evaluator.evaluate(&context, genomes, &|p| {
@@ -267,10 +225,7 @@ impl Session {
                 ));
             }
             let previous_best = self.checkpoint.algorithm.best_fitness();
-            let told = self
-                .checkpoint
-                .algorithm
-                .tell(&evaluations, &self.morphologies)?;
+            let told = self.checkpoint.algorithm.tell(&evaluations)?;
             let report = told.report;
             let best_now = self.checkpoint.algorithm.best_fitness();
             let improved = match (previous_best, best_now) {
@@ -300,7 +255,7 @@ impl Session {
             }
             progress.generation(&GenerationProgress {
                 row: &row,
-                total_generations: self.planned_generations(),
+                total_generations: self.config.run.generations,
                 evaluations_per_second: count as f64 / seconds.max(1e-9),
                 workers: evaluator.workers(),
             });
