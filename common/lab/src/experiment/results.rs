@@ -182,16 +182,7 @@ pub fn controller_size(
             let c = hyperneat::complexity(cppn, h)?;
             (c.hidden_neurons, c.links)
         }
-        (
-            DesignerSettings::Ga { .. }
-            | DesignerSettings::Cmaes { .. }
-            | DesignerSettings::NeatCmaes { .. },
-            TaskGenome::Ga(_),
-        ) => return Ok(None),
-        (DesignerSettings::NeatCmaes { neat, .. }, TaskGenome::Neat(g)) => {
-            let c = Complexity::of(g, neat.genome.num_outputs);
-            (c.hidden_nodes, c.enabled_connections)
-        }
+        (DesignerSettings::Ga { .. }, TaskGenome::Ga(_)) => return Ok(None),
         (d, g) => bail!("a {} genome in a {} run", g.kind(), d.kind()),
     };
     let offsets = designer.phase_offsets(genome, morphology)?;
