@@ -315,10 +315,6 @@ pub struct BenchSimArgs {
     /// Simulations per morphology.
     #[arg(long, default_value_t = 50)]
     pub repeat: usize,
-    /// Also time the runs in batches of L fields (`World::run_batch`, one field per SIMD lane)
-    /// and report ms per simulation (batch time / L).
-    #[arg(long, value_name = "L")]
-    pub batch: Option<usize>,
     /// Report format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,

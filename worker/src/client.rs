@@ -18,7 +18,7 @@ use tonic::service::interceptor::InterceptedService;
 use tonic::transport::{Certificate, Channel, ClientTlsConfig, Endpoint};
 use tonic::{Code, Request, Status};
 
-use bha_eval::{batch_lanes, evaluate_batch_caught, EvalContext, TaskGenome};
+use bha_eval::{evaluate_caught, EvalContext, TaskGenome};
 use bha_proto::convert as wire;
 use bha_proto::WireLimits;
 
@@ -50,14 +50,14 @@ pub struct WorkerConfig {
 }
 
 impl WorkerConfig {
-    /// Defaults for a server URL: one thread per core, capacity [`default_capacity`], no token.
+    /// Defaults for a server URL: one thread per core, capacity twice the threads, no token.
     pub fn new(server: impl Into<String>) -> Self {
         let threads = std::thread::available_parallelism().map_or(1, usize::from);
         WorkerConfig {
             server: server.into(),
             token: None,
             threads,
-            capacity: default_capacity(threads),
+            capacity: 2 * threads,
             tls_ca_pem: None,
             tls_domain: None,
             name: "bha-worker".into(),
@@ -157,111 +157,44 @@ impl Pool {
             let epoch = Arc::clone(&epoch);
             std::thread::Builder::new()
                 .name(format!("bha-eval-{i}"))
-                .spawn(move || {
-                    // A job taken while filling a batch that belongs to another context: the
-                    // first job of the next batch.
-                    let mut carry: Option<Job> = None;
-                    loop {
-                        let batch = match carry.take() {
-                            // Another thread waiting for a job holds the lock only while the
-                            // queue is empty: then the carried job runs alone.
-                            Some(job) => match rx.try_lock() {
-                                Ok(guard) => fill_batch(job, &guard, &epoch, &mut carry),
-                                Err(_) => fill_batch_alone(job, &epoch),
-                            },
-                            None => {
-                                let Ok(guard) = rx.lock() else { return };
-                                let Ok(job) = guard.recv() else { return };
-                                fill_batch(job, &guard, &epoch, &mut carry)
+                .spawn(move || loop {
+                    let job = {
+                        let Ok(guard) = rx.lock() else { return };
+                        match guard.recv() {
+                            Ok(job) => job,
+                            Err(_) => return,
+                        }
+                    };
+                    if job.epoch != epoch.load(Ordering::Acquire) {
+                        continue;
+                    }
+                    let result = match evaluate_caught(&job.context, &job.genome) {
+                        Ok(outcome) => wire::outcome_to_wire(job.task_id, &outcome),
+                        Err(panicked) => {
+                            tracing::error!(task = job.task_id, "{panicked}");
+                            pb::TaskResult {
+                                task_id: job.task_id,
+                                outcome: Some(pb::task_result::Outcome::Error(
+                                    panicked.to_string(),
+                                )),
+                                timings: None,
                             }
-                        };
-                        if batch.is_empty() {
-                            continue;
                         }
-                        if !evaluate_jobs(&batch, &done) {
-                            return;
-                        }
+                    };
+                    if done
+                        .send(Done {
+                            epoch: job.epoch,
+                            result,
+                        })
+                        .is_err()
+                    {
+                        return;
                     }
                 })
                 .expect("spawning an evaluation thread");
         }
         Pool { jobs, epoch }
     }
-}
-
-/// How many jobs one evaluation thread takes at once: the lanes of the batch engine
-/// ([`batch_lanes`]).
-fn batch_size() -> usize {
-    batch_lanes()
-}
-
-/// The default capacity for `threads` evaluation threads: two batches per thread, so that a
-/// thread finds a full batch queued while it evaluates one.
-pub fn default_capacity(threads: usize) -> usize {
-    2 * threads * batch_size()
-}
-
-/// `first` and the jobs already queued behind it for the same context (the same cached
-/// `Arc`), up to [`batch_size`] in all, without waiting for more. A queued job of another
-/// context ends the batch and is left in `carry`; jobs of an older session are dropped (so the
-/// batch may be empty).
-fn fill_batch(
-    first: Job,
-    queue: &std_mpsc::Receiver<Job>,
-    epoch: &AtomicU64,
-    carry: &mut Option<Job>,
-) -> Vec<Job> {
-    let mut batch = fill_batch_alone(first, epoch);
-    while !batch.is_empty() && batch.len() < batch_size() {
-        let Ok(job) = queue.try_recv() else { break };
-        if job.epoch != epoch.load(Ordering::Acquire) {
-            continue;
-        }
-        if Arc::ptr_eq(&job.context, &batch[0].context) {
-            batch.push(job);
-        } else {
-            *carry = Some(job);
-            break;
-        }
-    }
-    batch
-}
-
-/// A batch of `job` alone, or none if it belongs to an older session.
-fn fill_batch_alone(job: Job, epoch: &AtomicU64) -> Vec<Job> {
-    if job.epoch == epoch.load(Ordering::Acquire) {
-        vec![job]
-    } else {
-        Vec::new()
-    }
-}
-
-/// Evaluate a batch of jobs of one context together ([`evaluate_batch_caught`]: every result is
-/// the one its task gives alone) and send one result per task; false once nobody listens.
-fn evaluate_jobs(batch: &[Job], done: &mpsc::UnboundedSender<Done>) -> bool {
-    let genomes: Vec<&TaskGenome> = batch.iter().map(|job| &job.genome).collect();
-    let outcomes = evaluate_batch_caught(&batch[0].context, &genomes);
-    for (job, outcome) in batch.iter().zip(outcomes) {
-        let result = match outcome {
-            Ok(outcome) => wire::outcome_to_wire(job.task_id, &outcome),
-            Err(panicked) => {
-                tracing::error!(task = job.task_id, "{panicked}");
-                pb::TaskResult {
-                    task_id: job.task_id,
-                    outcome: Some(pb::task_result::Outcome::Error(panicked.to_string())),
-                    timings: None,
-                }
-            }
-        };
-        let sent = done.send(Done {
-            epoch: job.epoch,
-            result,
-        });
-        if sent.is_err() {
-            return false;
-        }
-    }
-    true
 }
 
 /// How a session ended.

@@ -21,8 +21,7 @@ struct Args {
     /// Simulations run at once (default: one per core).
     #[arg(long)]
     threads: Option<usize>,
-    /// Tasks held at once, running or queued here (default: two batches per thread, a batch
-    /// being the tasks one thread simulates at once: 4 with AVX2, else 2).
+    /// Tasks held at once, running or queued here (default: twice the threads).
     #[arg(long)]
     capacity: Option<usize>,
     /// PEM file of the certificate authority that signed the server's certificate (TLS).
@@ -73,7 +72,7 @@ fn config(args: Args) -> anyhow::Result<WorkerConfig> {
     if let Some(threads) = args.threads {
         anyhow::ensure!(threads >= 1, "--threads: must be at least 1, got {threads}");
         config.threads = threads;
-        config.capacity = bha_worker::client::default_capacity(threads);
+        config.capacity = 2 * threads;
     }
     if let Some(capacity) = args.capacity {
         anyhow::ensure!(

@@ -6,9 +6,8 @@
 use std::time::Instant;
 
 use bha_evo::Evaluation;
-use bha_sim::{SimError, SimOutcome, World};
 
-use crate::decode::{lattice_of, Decoded, Decoder};
+use crate::decode::{lattice_of, Decoder};
 use crate::morphology::evaluate_morphology;
 use crate::{
     mean_fitness, EvalContext, EvalError, MorphologyOutcome, SimulationContext, TaskGenome,
@@ -72,190 +71,86 @@ fn finite_mean(values: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
-/// [`evaluate`] of several genomes in one context, outcomes in genome order. In a simulation
-/// context the genomes' phase fields on each morphology run together through
-/// [`World::run_batch`] (one field per SIMD lane): each outcome is the one `evaluate` gives
-/// (timings aside), since every lane is bit-identical to the field's single run. Other contexts
-/// evaluate the genomes one by one.
-pub fn evaluate_batch(context: &EvalContext, genomes: &[&TaskGenome]) -> Vec<TaskOutcome> {
-    match context {
-        EvalContext::Simulation(sim) => evaluate_simulations(sim, genomes, World::run_batch),
-        _ => genomes.iter().map(|g| evaluate(context, g)).collect(),
-    }
-}
-
-/// How many genomes [`evaluate_batch`] simulates at once on this CPU: the lanes of the batch
-/// engine ([`World::batch_lanes`]: 4 with AVX2, else 2).
-pub fn batch_lanes() -> usize {
-    World::batch_lanes()
-}
-
-/// [`evaluate_batch`] with a panic inside it caught: the genomes are then evaluated again one by
-/// one with [`evaluate_caught`], so a genome that panics fails alone, as it would unbatched.
-pub fn evaluate_batch_caught(
-    context: &EvalContext,
-    genomes: &[&TaskGenome],
-) -> Vec<Result<TaskOutcome, EvalError>> {
-    match catch_panic(|| evaluate_batch(context, genomes)) {
-        Ok(outcomes) => outcomes.into_iter().map(Ok).collect(),
-        Err(_) => genomes
-            .iter()
-            .map(|g| evaluate_caught(context, g))
-            .collect(),
-    }
-}
-
 fn evaluate_simulation(sim: &SimulationContext, genome: &TaskGenome) -> TaskOutcome {
-    let one_by_one = |world: &World, fields: &[&[f64]]| -> Vec<Result<SimOutcome, SimError>> {
-        fields.iter().map(|f| world.run(f)).collect()
-    };
-    evaluate_simulations(sim, &[genome], one_by_one)
-        .pop()
-        .expect("one outcome per genome")
-}
-
-/// A genome of a batch while its morphologies are simulated.
-struct Pending<'a> {
-    decoder: Decoder<'a>,
-    morphologies: Vec<MorphologyOutcome>,
-    failure: Option<EvalError>,
-    timings: Timings,
-}
-
-/// Decode every genome on each morphology in turn and simulate the fields of that morphology
-/// together with `run` (one outcome per field, in order). A genome that fails to decode or whose
-/// simulation errs is finished with that error; a diverged morphology fails the genome but its
-/// other morphologies are still simulated, as in a single evaluation.
-fn evaluate_simulations<'g>(
-    sim: &SimulationContext,
-    genomes: &[&'g TaskGenome],
-    run: impl Fn(&World, &[&[f64]]) -> Vec<Result<SimOutcome, SimError>>,
-) -> Vec<TaskOutcome> {
     if sim.morphologies.is_empty() {
-        return genomes
-            .iter()
-            .map(|_| TaskOutcome::error(&EvalError::NoMorphology))
-            .collect();
+        return TaskOutcome::error(&EvalError::NoMorphology);
     }
-    let mut done: Vec<Option<TaskOutcome>> = vec![None; genomes.len()];
-    let mut pending: Vec<Option<Pending<'g>>> = genomes
-        .iter()
-        .zip(&mut done)
-        .map(|(&genome, done)| {
-            let t0 = Instant::now();
-            let decoder = sim
-                .substrate_id()
-                .and_then(|substrate| Decoder::new(&sim.controller, substrate, genome));
-            match decoder {
-                Ok(decoder) => Some(Pending {
-                    decoder,
-                    morphologies: Vec::with_capacity(sim.morphologies.len()),
-                    failure: None,
-                    timings: Timings {
-                        decode_us: micros(t0.elapsed()),
-                        simulate_us: 0,
-                    },
-                }),
-                Err(why) => {
-                    *done = Some(TaskOutcome::error(&why));
-                    None
-                }
-            }
-        })
-        .collect();
+    let mut timings = Timings::default();
+    let mut morphologies = Vec::with_capacity(sim.morphologies.len());
+    let mut failure: Option<EvalError> = None;
+    let t0 = Instant::now();
+    let decoder = sim
+        .substrate_id()
+        .and_then(|substrate| Decoder::new(&sim.controller, substrate, genome));
+    let mut decoder = match decoder {
+        Ok(d) => d,
+        Err(why) => return TaskOutcome::error(&why),
+    };
+    timings.decode_us += micros(t0.elapsed());
     for (index, morphology) in sim.morphologies.iter().enumerate() {
-        let lattice = lattice_of(morphology);
-        // Decode each running genome on this morphology.
-        let mut fields: Vec<(usize, Decoded)> = Vec::with_capacity(genomes.len());
-        for (g, slot) in pending.iter_mut().enumerate() {
-            let Some(p) = slot else { continue };
-            let t0 = Instant::now();
-            let decoded = p.decoder.offsets(&lattice);
-            p.timings.decode_us += micros(t0.elapsed());
-            match decoded {
-                Ok(decoded) => fields.push((g, decoded)),
-                Err(why) => {
-                    done[g] = Some(TaskOutcome {
-                        timings: p.timings,
-                        ..TaskOutcome::error(&why.on(&morphology.name))
-                    });
-                    *slot = None;
+        let t0 = Instant::now();
+        let decoded = match decoder.offsets(&lattice_of(morphology)) {
+            Ok(decoded) => decoded,
+            Err(why) => {
+                return TaskOutcome {
+                    timings,
+                    ..TaskOutcome::error(&why.on(&morphology.name))
                 }
             }
-        }
-        if fields.is_empty() {
-            break;
-        }
-        let t1 = Instant::now();
-        let outcomes = sim.world(index).map(|world| {
-            let refs: Vec<&[f64]> = fields.iter().map(|(_, d)| d.values.as_slice()).collect();
-            run(world, &refs)
-        });
-        // The batch's time, shared out evenly (timings are diagnostics only).
-        let share = micros(t1.elapsed()) / fields.len() as u64;
-        let outcomes: Vec<Result<Result<SimOutcome, SimError>, EvalError>> = match outcomes {
-            Ok(outcomes) => outcomes.into_iter().map(Ok).collect(),
-            Err(err) => vec![Err(err); fields.len()],
         };
-        for ((g, decoded), outcome) in fields.into_iter().zip(outcomes) {
-            let p = pending[g].as_mut().expect("a decoded genome is pending");
-            p.timings.simulate_us += share;
-            let outcome = outcome.and_then(|o| {
-                o.map_err(|e| EvalError::Simulation {
+        let t1 = Instant::now();
+        timings.decode_us += micros(t1 - t0);
+        let outcome = sim.world(index).and_then(|world| {
+            world
+                .run(&decoded.values)
+                .map_err(|e| EvalError::Simulation {
                     morphology: morphology.name.clone(),
                     problem: e.to_string(),
                 })
-            });
-            match outcome {
-                Ok(out) => {
-                    let tip_dz_voxels = out.tip_dz_m / morphology.voxel_size_m;
-                    if p.failure.is_none() {
-                        if out.diverged {
-                            p.failure = Some(EvalError::Diverged {
-                                morphology: morphology.name.clone(),
-                                steps: out.steps,
-                            });
-                        } else if !tip_dz_voxels.is_finite() {
-                            p.failure = Some(EvalError::NonFiniteTip {
-                                morphology: morphology.name.clone(),
-                            });
-                        }
+        });
+        timings.simulate_us += micros(t1.elapsed());
+        match outcome {
+            Ok(out) => {
+                let tip_dz_voxels = out.tip_dz_m / morphology.voxel_size_m;
+                if failure.is_none() {
+                    if out.diverged {
+                        failure = Some(EvalError::Diverged {
+                            morphology: morphology.name.clone(),
+                            steps: out.steps,
+                        });
+                    } else if !tip_dz_voxels.is_finite() {
+                        failure = Some(EvalError::NonFiniteTip {
+                            morphology: morphology.name.clone(),
+                        });
                     }
-                    p.morphologies.push(MorphologyOutcome {
-                        tip_dz_voxels,
-                        diverged: out.diverged,
-                        steps: out.steps,
-                        nan_outputs: decoded.nan_outputs,
-                    });
                 }
-                Err(err) => {
-                    let p = pending[g].take().expect("pending");
-                    done[g] = Some(TaskOutcome {
-                        morphologies: p.morphologies,
-                        timings: p.timings,
-                        ..TaskOutcome::error(&err)
-                    });
+                morphologies.push(MorphologyOutcome {
+                    tip_dz_voxels,
+                    diverged: out.diverged,
+                    steps: out.steps,
+                    nan_outputs: decoded.nan_outputs,
+                });
+            }
+            Err(err) => {
+                return TaskOutcome {
+                    morphologies,
+                    timings,
+                    ..TaskOutcome::error(&err)
                 }
             }
         }
     }
-    done.into_iter()
-        .zip(pending)
-        .map(|(done, pending)| match (done, pending) {
-            (Some(outcome), _) => outcome,
-            (None, Some(p)) => TaskOutcome {
-                evaluation: match p.failure {
-                    Some(reason) => Evaluation::Failed {
-                        reason: reason.to_string(),
-                    },
-                    None => Evaluation::Fitness(mean_fitness(&p.morphologies)),
-                },
-                morphologies: p.morphologies,
-                timings: p.timings,
-            },
-            (None, None) => unreachable!("a genome is either pending or done"),
-        })
-        .collect()
+    let evaluation = match failure {
+        Some(reason) => Evaluation::Failed {
+            reason: reason.to_string(),
+        },
+        None => Evaluation::Fitness(mean_fitness(&morphologies)),
+    };
+    TaskOutcome {
+        evaluation,
+        morphologies,
+        timings,
+    }
 }
 
 fn micros(d: std::time::Duration) -> u64 {
@@ -269,17 +164,14 @@ pub fn evaluate_caught(
     context: &EvalContext,
     genome: &TaskGenome,
 ) -> Result<TaskOutcome, EvalError> {
-    catch_panic(|| evaluate(context, genome))
-}
-
-/// `f()`, or its panic as [`EvalError::Panicked`] with the panic's message.
-fn catch_panic<T>(f: impl FnOnce() -> T) -> Result<T, EvalError> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|payload| {
-        let message = payload
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "a panic without a message".to_string());
-        EvalError::Panicked(message)
-    })
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| evaluate(context, genome))).map_err(
+        |payload| {
+            let message = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic without a message".to_string());
+            EvalError::Panicked(message)
+        },
+    )
 }

@@ -44,9 +44,9 @@ pub trait Evaluator: Sync {
     fn workers(&self) -> usize;
 }
 
-/// Evaluates in the calling thread, [`bha_eval::batch_lanes`] genomes at a time (see
-/// [`InlineBatches`]); a panic becomes a failed evaluation of that genome. For tests, examples
-/// and tiny runs; the server's coordinator is the parallel, distributed evaluator.
+/// Evaluates in the calling thread, one genome after the other, with
+/// [`bha_eval::evaluate_caught`]; a panic becomes a failed evaluation. For tests, examples and
+/// tiny runs; the server's coordinator is the parallel, distributed evaluator.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct InlineEvaluator;
 
@@ -57,42 +57,14 @@ impl Evaluator for InlineEvaluator {
         genomes: Vec<TaskGenome>,
         progress: &(dyn Fn(BatchProgress) + Sync),
     ) -> Result<Vec<TaskOutcome>, EvaluatorError> {
-        InlineBatches {
-            batch: bha_eval::batch_lanes(),
-        }
-        .evaluate(context, genomes, progress)
-    }
-
-    fn workers(&self) -> usize {
-        1
-    }
-}
-
-/// Evaluates in the calling thread, `batch` genomes at a time with
-/// [`bha_eval::evaluate_batch_caught`]: each outcome is the genome's own, bit for bit, as if it
-/// were evaluated alone (`batch` 1 evaluates one genome after the other).
-#[derive(Clone, Copy, Debug)]
-pub struct InlineBatches {
-    /// Genomes simulated together.
-    pub batch: usize,
-}
-
-impl Evaluator for InlineBatches {
-    fn evaluate(
-        &self,
-        context: &Arc<EvalContext>,
-        genomes: Vec<TaskGenome>,
-        progress: &(dyn Fn(BatchProgress) + Sync),
-    ) -> Result<Vec<TaskOutcome>, EvaluatorError> {
         let total = genomes.len();
         let mut outcomes = Vec::with_capacity(total);
-        for chunk in genomes.chunks(self.batch.max(1)) {
-            let refs: Vec<&TaskGenome> = chunk.iter().collect();
-            for outcome in bha_eval::evaluate_batch_caught(context, &refs) {
-                outcomes.push(outcome.unwrap_or_else(|panicked| TaskOutcome::error(&panicked)));
-            }
+        for (i, genome) in genomes.iter().enumerate() {
+            let outcome = bha_eval::evaluate_caught(context, genome)
+                .unwrap_or_else(|panicked| TaskOutcome::error(&panicked));
+            outcomes.push(outcome);
             progress(BatchProgress {
-                finished: outcomes.len(),
+                finished: i + 1,
                 total,
                 workers: 1,
             });

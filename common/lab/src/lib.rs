@@ -21,4 +21,4 @@ pub mod morphology_search;
 pub mod run;
 pub mod stats;
 
-pub use evaluator::{BatchProgress, Evaluator, EvaluatorError, InlineBatches, InlineEvaluator};
+pub use evaluator::{BatchProgress, Evaluator, EvaluatorError, InlineEvaluator};

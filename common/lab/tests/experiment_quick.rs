@@ -165,6 +165,9 @@ fn quick_experiment_writes_the_tables_and_resumes_to_the_same_bytes() {
     assert_eq!(table3.len(), 2 * spec.scenarios.len());
     assert!(table3.iter().all(|r| r["algorithm"] != "ga"));
     assert!(table3.iter().all(|r| num(r, "n") == f64::from(spec.trials)));
+    assert!(table3
+        .iter()
+        .all(|r| (0.0..=f64::from(spec.trials)).contains(&num(r, "uniform_fields"))));
 
     // Curves: one row per cell × generation.
     let curves = rows(&read(&whole, "curves.csv"));
@@ -226,10 +229,21 @@ fn quick_experiment_writes_the_tables_and_resumes_to_the_same_bytes() {
     // Groups in spec order (ga, neat, hyperneat) in the file itself.
     let at = |name: &str| stats_text.find(&format!("\"{name}\"")).unwrap();
     assert!(at("SGA") < at("NEAT") && at("NEAT") < at("HyperNEAT"));
-    for figure in ["figure3.png", "figure3.svg", "figure4.png", "figure4.svg"] {
+    // Figure 4 of every scenario: the last one's is `figure4` (the paper's), the others'
+    // `figure4-<scenario>`.
+    for figure in [
+        "figure3.png",
+        "figure3.svg",
+        "figure4.png",
+        "figure4.svg",
+        "figure4-bender.png",
+        "figure4-bender.svg",
+    ] {
         assert!(whole.join("report").join(figure).is_file(), "{figure}");
     }
-    assert!(read(&whole, "report.md").contains("## Table 2"));
+    let report = read(&whole, "report.md");
+    assert!(report.contains("## Table 2"));
+    assert!(report.contains("](figure4-bender.png)") && report.contains("](figure4.png)"));
 
     // Stopped after some trials (--only), then stopped again inside trials (an interrupted
     // evaluator), then continued: the same tables, byte for byte, with one trial at a time.

@@ -12,7 +12,7 @@ use bha_lab::run::designer::{AlgorithmKind, Designer, DesignerSettings};
 use bha_lab::run::dir::RunDir;
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{morphology_sha256, Ending, Session};
-use bha_lab::{BatchProgress, Evaluator, EvaluatorError, InlineBatches, InlineEvaluator};
+use bha_lab::{BatchProgress, Evaluator, EvaluatorError, InlineEvaluator};
 use bha_sim::{Profile, SimSettings};
 
 const GENERATIONS: u32 = 3;
@@ -206,23 +206,4 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
         std::fs::read(parts.join("best_genome.json")).unwrap(),
         std::fs::read(whole.join("best_genome.json")).unwrap()
     );
-}
-
-/// Issue 15: batching the simulations (several genomes in the SIMD lanes of one batch) changes
-/// nothing a run writes: generations.csv and the best genome are the same bytes with batches of
-/// 1 (one genome after the other), of a partial width (3) and of the engine's width.
-#[test]
-fn batching_the_simulations_changes_no_result() {
-    let tmp = tempfile::tempdir().unwrap();
-    let run = |name: &str, evaluator: &dyn Evaluator| {
-        let dir = tmp.path().join(name);
-        new_session(&dir).run(evaluator, &progress()).unwrap();
-        (
-            generations_csv(&dir),
-            std::fs::read(dir.join("best_genome.json")).unwrap(),
-        )
-    };
-    let unbatched = run("unbatched", &InlineBatches { batch: 1 });
-    assert_eq!(run("partial", &InlineBatches { batch: 3 }), unbatched);
-    assert_eq!(run("batched", &InlineEvaluator), unbatched);
 }

@@ -6,11 +6,6 @@
 //! morphology), each in wall time and in thread CPU time (which other processes on the machine
 //! inflate much less). The phase field is the file's own (a .vxa with PhaseOffset) or φ = 0 everywhere.
 //!
-//! With `--batch L` it also times the same runs in batches of L fields ([`World::run_batch`]: the
-//! fields of one morphology in lock step, one per SIMD lane; every lane gets the same field, so
-//! the figure sits beside the single-field one) and reports the time per simulation (batch time
-//! / L).
-//!
 //! Default morphologies: `builtin:bender`, plus the paper's `catheter_1..3.json` when
 //! `../shared/morphologies/` exists relative to the current directory (the layout of a checkout
 //! with the paper's data beside it).
@@ -67,23 +62,9 @@ struct Timing {
     run_cpu_ms_per_sim: Option<f64>,
     /// Wall time of preparing the world once, in ms.
     prepare_ms: f64,
-    /// With `--batch L`: the same runs L at a time.
-    batch: Option<BatchTiming>,
 }
 
-/// Timings of the runs in batches (`--batch L`).
-struct BatchTiming {
-    /// Fields per batch.
-    fields: usize,
-    /// Lanes the engine runs at once on this CPU ([`World::batch_lanes`]).
-    lanes: usize,
-    /// Mean wall time per simulation (batch time / L), in ms.
-    run_ms_per_sim: f64,
-    /// Mean thread CPU time per simulation, in ms (if the OS reports it).
-    run_cpu_ms_per_sim: Option<f64>,
-}
-
-fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::Result<Timing> {
+fn time_morphology(spec: &str, repeat: usize) -> anyhow::Result<Timing> {
     let loaded = load_morphology(spec)?;
     let morphology = &loaded.morphology;
     let settings = SimSettings::paper();
@@ -123,30 +104,6 @@ fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::R
     let run_cpu_ms_per_sim = cpu_start
         .zip(thread_cpu_ns())
         .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-6 / repeat as f64);
-    let batch = match batch {
-        None => None,
-        Some(fields) => {
-            let refs: Vec<&[f64]> = vec![phases.as_slice(); fields];
-            let batches = repeat.div_ceil(fields);
-            let cpu_start = thread_cpu_ns();
-            let start = Instant::now();
-            for i in 0..batches {
-                for outcome in std::hint::black_box(world.run_batch(&refs)) {
-                    outcome.with_context(|| spec.to_owned())?;
-                }
-                progress("batches on a prepared world", i + 1);
-            }
-            let sims = (batches * fields) as f64;
-            Some(BatchTiming {
-                fields,
-                lanes: World::batch_lanes(),
-                run_ms_per_sim: start.elapsed().as_secs_f64() * 1e3 / sims,
-                run_cpu_ms_per_sim: cpu_start
-                    .zip(thread_cpu_ns())
-                    .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-6 / sims),
-            })
-        }
-    };
     Ok(Timing {
         name: morphology.name.clone(),
         spec: spec.to_owned(),
@@ -158,16 +115,12 @@ fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::R
         run_ms_per_sim,
         run_cpu_ms_per_sim,
         prepare_ms,
-        batch,
     })
 }
 
 pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
     if args.repeat == 0 {
         bail!("--repeat 0: at least one simulation per morphology is needed");
-    }
-    if args.batch == Some(0) {
-        bail!("--batch 0: a batch needs at least one field");
     }
     let specs = if args.morphology.is_empty() {
         default_specs()
@@ -180,7 +133,7 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
             "bench sim: {spec}: {} simulations (paper profile, one thread)",
             args.repeat
         );
-        timings.push(time_morphology(spec, args.repeat, args.batch)?);
+        timings.push(time_morphology(spec, args.repeat)?);
     }
     match args.format {
         Format::Json => {
@@ -199,12 +152,6 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                         "run_ms_per_sim": t.run_ms_per_sim,
                         "run_cpu_ms_per_sim": t.run_cpu_ms_per_sim,
                         "prepare_ms": t.prepare_ms,
-                        "batch": t.batch.as_ref().map(|b| json!({
-                            "fields": b.fields,
-                            "lanes": b.lanes,
-                            "run_ms_per_sim": b.run_ms_per_sim,
-                            "run_cpu_ms_per_sim": b.run_cpu_ms_per_sim,
-                        })),
                     })
                 })
                 .collect();
@@ -247,18 +194,6 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                     cpu(t.cpu_ms_per_sim),
                     cpu(t.run_cpu_ms_per_sim)
                 );
-            }
-            for t in &timings {
-                if let Some(b) = &t.batch {
-                    println!(
-                        "{:<28} batches of {} fields ({} lanes): run {:.3} ms/sim, run CPU {} ms/sim",
-                        t.name,
-                        b.fields,
-                        b.lanes,
-                        b.run_ms_per_sim,
-                        cpu(b.run_cpu_ms_per_sim)
-                    );
-                }
             }
         }
     }

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
+use bha_lab::experiment::ledger::{self, Invocation, InvocationEnding};
 use bha_lab::experiment::progress::MatrixProgress;
 use bha_lab::experiment::report::{tables, write_report, RunFacts};
 use bha_lab::experiment::results::{collect, Results};
@@ -66,15 +67,29 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     };
     let ending = run_trials(&experiment, &served.evaluator, &progress, options);
     progress.finish();
+    let invocation = |ending: InvocationEnding, workers: usize| Invocation {
+        ending,
+        wall_seconds: started.elapsed().as_secs_f64(),
+        workers,
+        trials_selected: experiment.selected.len(),
+        command: command.clone(),
+    };
     let ending = match ending {
         Ok(e) => e,
         Err(e) => {
+            let workers = served.evaluator.workers();
             served.shutdown();
+            record(&experiment, &invocation(InvocationEnding::Failed, workers));
             return Err(e);
         }
     };
     if ending == MatrixEnding::Interrupted {
+        let workers = served.evaluator.workers();
         served.shutdown();
+        record(
+            &experiment,
+            &invocation(InvocationEnding::Interrupted, workers),
+        );
         eprintln!(
             "interrupted; every trial keeps its last checkpoint: continue with \
              `bha-server experiment {} --out {}`",
@@ -87,15 +102,33 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     let results = collect(&experiment, &served.evaluator);
     let worker_count = served.evaluator.workers();
     served.shutdown();
+    let this = invocation(
+        if results.is_ok() {
+            InvocationEnding::Complete
+        } else {
+            InvocationEnding::Failed
+        },
+        worker_count,
+    );
+    ledger::append(&experiment.root, &this)?;
     let results = results?;
     let facts = RunFacts {
         command,
-        wall_seconds: started.elapsed().as_secs_f64(),
+        wall_seconds: this.wall_seconds,
         workers: worker_count,
+        invocations: ledger::read(&experiment.root)?,
     };
     write_report(&experiment, &results, &facts)?;
     report(&experiment, &results, &facts, args.format)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Appends an interrupted or failed invocation to the ledger; a failure to do so is logged,
+/// not raised, so that it cannot hide the reason the invocation ended.
+fn record(experiment: &Experiment, invocation: &Invocation) {
+    if let Err(e) = ledger::append(&experiment.root, invocation) {
+        tracing::warn!("{e:#}");
+    }
 }
 
 fn report(
@@ -146,6 +179,8 @@ fn report(
                 "incomplete_cells": results.incomplete,
                 "evaluations": evaluations,
                 "wall_seconds": facts.wall_seconds,
+                "wall_seconds_all_invocations": ledger::total_wall_seconds(&facts.invocations),
+                "invocations": facts.invocations.len(),
                 "workers": facts.workers,
                 "table2": rows,
             });

@@ -8,13 +8,14 @@
 //! * [`matrix`] — the trials, their directories and planned configs.
 //! * [`runner`] — running the trials concurrently; [`progress`] — the matrix's progress.
 //! * [`results`] — the complete trials read back, their size and robustness.
-//! * [`report`] — `DIR/report/`.
+//! * [`report`] — `DIR/report/`; [`ledger`] — the invocations and their wall times.
 //!
 //! A caller (the `bha-server experiment` command, or a test with an
 //! [`crate::InlineEvaluator`]) validates with [`Spec::load`] and [`Experiment::prepare`]
 //! (nothing is written before), then calls [`runner::run_trials`], [`results::collect`] and
 //! [`report::write_report`].
 
+pub mod ledger;
 pub mod matrix;
 pub mod progress;
 pub mod report;

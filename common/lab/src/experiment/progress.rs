@@ -6,13 +6,12 @@
 //! experiment: trials 3/60 done, 2 running | generations 640/12000 | 95.1 evals/s | 2 workers | eta 1h59m
 //! ```
 
-use std::io::IsTerminal;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 
-use crate::run::progress::GenerationProgress;
+use crate::run::progress::{clear, print_above, terminal_bar, GenerationProgress};
 
 /// Least time between two plain progress lines while trials run.
 pub const LINE_INTERVAL: Duration = Duration::from_secs(10);
@@ -42,19 +41,10 @@ impl MatrixProgress {
     /// A reporter for `trials` trials of `generations` generations each.
     pub fn new(trials: usize, generations: u32) -> MatrixProgress {
         let generations_total = trials as u64 * u64::from(generations);
-        let bar = std::io::stderr().is_terminal().then(|| {
-            let bar = ProgressBar::with_draw_target(
-                Some(generations_total),
-                ProgressDrawTarget::stderr(),
-            );
-            let style = ProgressStyle::with_template(
-                "gen {pos}/{len} [{bar:30}] {elapsed_precise} | {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> ");
-            bar.set_style(style);
-            bar
-        });
+        let bar = terminal_bar(
+            generations_total,
+            "gen {pos}/{len} [{bar:30}] {elapsed_precise} | {msg}",
+        );
         MatrixProgress {
             state: Mutex::new(State {
                 trials_total: trials,
@@ -155,17 +145,12 @@ impl MatrixProgress {
 
     /// Prints a message without disturbing the bar.
     pub fn message(&self, text: &str) {
-        match &self.bar {
-            Some(bar) => bar.println(text),
-            None => eprintln!("{text}"),
-        }
+        print_above(&self.bar, text);
     }
 
     /// Removes the bar.
     pub fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
-        }
+        clear(&self.bar);
     }
 
     /// Seconds since the reporter was made.

@@ -3,11 +3,13 @@
 //! controller (Table 3), and its robustness (each fittest controller simulated on every
 //! robustness morphology, through the same evaluator as the trials).
 
+use std::collections::BTreeSet;
 use std::sync::Arc;
 
 use anyhow::{bail, Context};
 use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::{hyperneat, Complexity, Evaluation};
+use bha_sim::Morphology;
 
 use super::matrix::{Experiment, TrialPlan};
 use crate::evaluator::Evaluator;
@@ -23,6 +25,10 @@ pub struct ControllerSize {
     pub hidden: usize,
     /// NEAT: enabled connection genes of the CPPN; HyperNEAT: expressed substrate links.
     pub connections: usize,
+    /// Distinct phase offsets (bit for bit) the controller paints on the acting voxels (a
+    /// material with a non-zero expansion coefficient) of the scenario's first morphology:
+    /// 1 is a uniform phase field, whatever the controller's size.
+    pub distinct_phases: usize,
 }
 
 /// One complete trial.
@@ -145,7 +151,8 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
     if let Some(&last) = best_so_far.last() {
         best_so_far.resize(plan.config.run.generations as usize, last);
     }
-    let size = controller_size(&session.config.designer, &genome)
+    let morphology = &experiment.spec.scenarios[plan.scenario].morphologies[0].morphology;
+    let size = controller_size(&session.config.designer, &genome, morphology)
         .with_context(|| format!("trial {}: the size of the fittest controller", plan.label))?;
     Ok(Some(TrialResult {
         trial: plan.trial,
@@ -160,29 +167,47 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
     }))
 }
 
-/// The Table 3 size of a fittest controller.
+/// The Table 3 size of a fittest controller, its phase field counted on `morphology`.
 pub fn controller_size(
     designer: &DesignerSettings,
     genome: &TaskGenome,
+    morphology: &Morphology,
 ) -> anyhow::Result<Option<ControllerSize>> {
-    Ok(match (designer, genome) {
+    let (hidden, connections) = match (designer, genome) {
         (DesignerSettings::Neat { neat, .. }, TaskGenome::Neat(g)) => {
             let c = Complexity::of(g, neat.genome.num_outputs);
-            Some(ControllerSize {
-                hidden: c.hidden_nodes,
-                connections: c.enabled_connections,
-            })
+            (c.hidden_nodes, c.enabled_connections)
         }
         (DesignerSettings::HyperNeat { hyperneat: h, .. }, TaskGenome::HyperNeat { cppn, .. }) => {
             let c = hyperneat::complexity(cppn, h)?;
-            Some(ControllerSize {
-                hidden: c.hidden_neurons,
-                connections: c.links,
-            })
+            (c.hidden_neurons, c.links)
         }
-        (DesignerSettings::Ga { .. }, TaskGenome::Ga(_)) => None,
+        (DesignerSettings::Ga { .. }, TaskGenome::Ga(_)) => return Ok(None),
         (d, g) => bail!("a {} genome in a {} run", g.kind(), d.kind()),
-    })
+    };
+    let offsets = designer.phase_offsets(genome, morphology)?;
+    Ok(Some(ControllerSize {
+        hidden,
+        connections,
+        distinct_phases: distinct_acting_phases(morphology, &offsets),
+    }))
+}
+
+/// The distinct offsets (bit for bit) on the cells whose material acts.
+pub fn distinct_acting_phases(morphology: &Morphology, offsets: &[f64]) -> usize {
+    morphology
+        .cells
+        .iter()
+        .zip(offsets)
+        .filter(|(id, _)| {
+            morphology
+                .palette
+                .get(id)
+                .is_some_and(|m| m.cte_per_k != 0.0)
+        })
+        .map(|(_, v)| v.to_bits())
+        .collect::<BTreeSet<u64>>()
+        .len()
 }
 
 /// Simulates the fittest controller of every trial of one cell on the robustness set (one
@@ -233,4 +258,31 @@ fn robustness(
             .collect();
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distinct_phases_count_only_the_acting_voxels() {
+        let bender = bha_sim::builtin::builtin("bender").unwrap();
+        let acting = |id: &u8| bender.palette.get(id).is_some_and(|m| m.cte_per_k != 0.0);
+        let first_acting = bender.cells.iter().position(acting).unwrap();
+        let first_passive = bender
+            .cells
+            .iter()
+            .position(|id| *id != 0 && !acting(id))
+            .unwrap();
+        let mut offsets = vec![0.25; bender.cells.len()];
+        assert_eq!(distinct_acting_phases(&bender, &offsets), 1);
+        offsets[first_passive] = 0.75;
+        assert_eq!(
+            distinct_acting_phases(&bender, &offsets),
+            1,
+            "passive cells do not act"
+        );
+        offsets[first_acting] = 0.5;
+        assert_eq!(distinct_acting_phases(&bender, &offsets), 2);
+    }
 }

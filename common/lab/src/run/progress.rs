@@ -41,18 +41,13 @@ impl Progress {
     /// A reporter for a run of `total` generations of which `done` are already complete
     /// (non-zero after `--resume`). Draws a bar only if stderr is a terminal.
     pub fn new(total: u32, done: u32) -> Self {
-        let bar = std::io::stderr().is_terminal().then(|| {
-            let bar =
-                ProgressBar::with_draw_target(Some(u64::from(total)), ProgressDrawTarget::stderr());
-            let style = ProgressStyle::with_template(
-                "gen {pos}/{len} [{bar:30}] {elapsed_precise} eta {eta} | {prefix} | {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> ");
-            bar.set_style(style);
+        let bar = terminal_bar(
+            u64::from(total),
+            "gen {pos}/{len} [{bar:30}] {elapsed_precise} eta {eta} | {prefix} | {msg}",
+        );
+        if let Some(bar) = &bar {
             bar.set_position(u64::from(done));
-            bar
-        });
+        }
         Self {
             bar,
             observed: None,
@@ -106,17 +101,40 @@ impl Progress {
             eprintln!("{}: {text}", observed.prefix);
             return;
         }
-        match &self.bar {
-            Some(bar) => bar.println(text),
-            None => eprintln!("{text}"),
-        }
+        print_above(&self.bar, text);
     }
 
     /// Removes the bar (the final summary follows).
     pub fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
-        }
+        clear(&self.bar);
+    }
+}
+
+/// A bar of `len` steps drawn with `template` if stderr is a terminal, else `None` (plain
+/// lines).
+pub(crate) fn terminal_bar(len: u64, template: &str) -> Option<ProgressBar> {
+    std::io::stderr().is_terminal().then(|| {
+        let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+        let style = ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> ");
+        bar.set_style(style);
+        bar
+    })
+}
+
+/// Prints `text` above the bar (on a terminal) or as a line on stderr (no bar).
+pub(crate) fn print_above(bar: &Option<ProgressBar>, text: &str) {
+    match bar {
+        Some(bar) => bar.println(text),
+        None => eprintln!("{text}"),
+    }
+}
+
+/// Removes the bar, if there is one.
+pub(crate) fn clear(bar: &Option<ProgressBar>) {
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
     }
 }
 

@@ -6,6 +6,7 @@ use std::fmt::Write;
 
 use super::tables::{self, best_fitness, by_scenario, summarize};
 use super::{paper, ScenarioStats, Written};
+use crate::experiment::ledger::{total_wall_seconds, Invocation};
 use crate::experiment::matrix::Experiment;
 use crate::experiment::progress::duration_text;
 use crate::experiment::results::Results;
@@ -21,6 +22,9 @@ pub struct RunFacts {
     pub wall_seconds: f64,
     /// Workers at the end (embedded plus remote).
     pub workers: usize,
+    /// Every invocation of the experiment that ran trials, this one included
+    /// ([`crate::experiment::ledger`]).
+    pub invocations: Vec<Invocation>,
 }
 
 /// Renders `report.md`.
@@ -57,6 +61,14 @@ pub fn report_md(
         facts.wall_seconds,
         facts.workers
     )?;
+    let total = total_wall_seconds(&facts.invocations);
+    writeln!(
+        md,
+        "* all {} recorded invocations (`{}`): wall time {} ({total:.0} s) summed",
+        facts.invocations.len(),
+        crate::experiment::ledger::FILE,
+        duration_text(total)
+    )?;
     writeln!(
         md,
         "* the {} complete trials: {evaluations} evaluations, {:.0} s of trial wall time summed \
@@ -83,7 +95,10 @@ pub fn report_md(
         md,
         "\n## Table 3: size of the fittest controllers\n\nNEAT counts the CPPN (hidden node genes, \
          enabled connections); HyperNEAT the substrate network the CPPN expresses (hidden neurons \
-         on a path to the output, expressed links).\n"
+         on a path to the output, expressed links). The paper counts every hidden node of the \
+         substrate (always 13). A uniform phase field is a fittest controller that paints one \
+         phase offset (bit for bit) on every acting voxel of the scenario's first morphology: \
+         whatever its size, it computes a constant.\n"
     )?;
     md.push_str(&tables::table3_md(results)?);
 
@@ -146,12 +161,13 @@ pub fn report_md(
              ![Figure 3](figure3.png)\n\n",
         );
     }
-    if let Some(s) = &figures.figure4 {
+    for (scenario, stem) in &figures.figure4 {
         writeln!(
             md,
             "Figure 4: robustness of the fittest controllers evolved on {} (`robustness.csv`).\n\n\
-             ![Figure 4](figure4.png)\n",
-            scenario_label(s)
+             ![Figure 4, {}]({stem}.png)\n",
+            scenario_label(scenario),
+            scenario_label(scenario)
         )?;
     }
 

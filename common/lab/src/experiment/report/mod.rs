@@ -3,8 +3,9 @@
 //!
 //! Everything but `report.md` (which also states wall times) is a pure function of the trials'
 //! results, so an interrupted and resumed experiment writes the same bytes as one that ran
-//! through. Figure 4 shows the robustness of the last scenario of the spec that has any (in
-//! the paper's study: the set of 9).
+//! through. Figure 4 is drawn for every scenario with robustness data: `figure4` for the
+//! spec's last (in the paper's study, the set of 9, as in the paper), `figure4-<scenario>` for
+//! the others.
 
 mod markdown;
 pub mod paper;
@@ -115,13 +116,25 @@ pub fn write_report(
     Ok(())
 }
 
-/// The figures written, by file stem.
+/// The figures written.
 #[derive(Clone, Debug, Default)]
 pub struct Written {
     /// `figure3` was drawn.
     pub figure3: bool,
-    /// The scenario Figure 4 shows, if drawn.
-    pub figure4: Option<String>,
+    /// Figure 4 of each scenario with robustness data, in spec order: (scenario, file stem).
+    /// The last one is `figure4` (the paper's Figure 4 shows the last scenario, the set of 9);
+    /// the others are `figure4-<scenario>`.
+    pub figure4: Vec<(String, String)>,
+}
+
+/// The file stem of Figure 4 of `scenario`, `last` when it is the spec's last scenario with
+/// robustness data.
+fn figure4_stem(scenario: &str, last: bool) -> String {
+    if last {
+        "figure4".into()
+    } else {
+        format!("figure4-{scenario}")
+    }
 }
 
 /// Figures 3 and 4 from the CSV text just written (parsed back with the figures' own parsers,
@@ -142,16 +155,22 @@ fn write_figures(
         written.figure3 = true;
     }
     let rows = parse_robustness(robustness).context("report/robustness.csv")?;
-    let last = scenarios
+    let with_data: Vec<&str> = scenarios
         .iter()
-        .rev()
-        .find(|s| rows.iter().any(|r| r.scenario == **s));
-    if let Some(last) = last.map(|s| s.to_string()) {
-        let of_last: Vec<_> = rows.into_iter().filter(|r| r.scenario == last).collect();
-        let figure = figures::figure4(&of_last, &style)?;
-        figure.write(&dir.join("figure4.png"))?;
-        figure.write(&dir.join("figure4.svg"))?;
-        written.figure4 = Some(last);
+        .copied()
+        .filter(|s| rows.iter().any(|r| r.scenario == *s))
+        .collect();
+    for (i, scenario) in with_data.iter().enumerate() {
+        let of_scenario: Vec<_> = rows
+            .iter()
+            .filter(|r| r.scenario == *scenario)
+            .cloned()
+            .collect();
+        let stem = figure4_stem(scenario, i + 1 == with_data.len());
+        let figure = figures::figure4(&of_scenario, &style)?;
+        figure.write(&dir.join(format!("{stem}.png")))?;
+        figure.write(&dir.join(format!("{stem}.svg")))?;
+        written.figure4.push((scenario.to_string(), stem));
     }
     Ok(written)
 }

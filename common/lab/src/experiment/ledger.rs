@@ -1,0 +1,130 @@
+//! `DIR/invocations.jsonl`: one line per invocation of an experiment that ran trials (it is
+//! appended when the invocation ends: complete, interrupted or failed), so that the report of
+//! a study run in several sittings states the wall time of all of them, not only the last.
+//!
+//! Each line is a JSON object: `{"ending": "complete"|"interrupted"|"failed",
+//! "wall_seconds": 12.5, "workers": 2, "trials_selected": 60, "command": "…"}`. An invocation
+//! killed without a chance to write (SIGKILL, a power cut) leaves no line; the report says how
+//! many invocations it counts.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+
+/// The file name under the experiment directory.
+pub const FILE: &str = "invocations.jsonl";
+
+/// How an invocation ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InvocationEnding {
+    /// Every selected trial was complete at its end.
+    Complete,
+    /// Stopped by SIGINT/SIGTERM, every trial at its last checkpoint.
+    Interrupted,
+    /// Ended by an error.
+    Failed,
+}
+
+/// One invocation's line.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Invocation {
+    /// How it ended.
+    pub ending: InvocationEnding,
+    /// Its wall time, in s.
+    pub wall_seconds: f64,
+    /// Workers at its end (embedded plus remote).
+    pub workers: usize,
+    /// The trials it selected (`--only`).
+    pub trials_selected: usize,
+    /// Its command line.
+    pub command: String,
+}
+
+/// The ledger's path under the experiment directory `root`.
+pub fn path(root: &Path) -> PathBuf {
+    root.join(FILE)
+}
+
+/// Appends `invocation` as one line (the line is written with one `write` call, so a crash
+/// leaves either the whole line or none of it).
+pub fn append(root: &Path, invocation: &Invocation) -> anyhow::Result<()> {
+    let file = path(root);
+    let mut line = serde_json::to_string(invocation).context("serialise an invocation")?;
+    line.push('\n');
+    let mut out = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&file)
+        .with_context(|| format!("{}: cannot open for appending", file.display()))?;
+    out.write_all(line.as_bytes())
+        .with_context(|| format!("{}: cannot append", file.display()))
+}
+
+/// Every invocation recorded under `root`, oldest first (none when the file is absent).
+pub fn read(root: &Path) -> anyhow::Result<Vec<Invocation>> {
+    let file = path(root);
+    let text = match std::fs::read_to_string(&file) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e).with_context(|| format!("{}: cannot read", file.display())),
+    };
+    text.lines()
+        .enumerate()
+        .filter(|(_, line)| !line.trim().is_empty())
+        .map(|(i, line)| {
+            serde_json::from_str(line)
+                .with_context(|| format!("{}: line {}: not an invocation", file.display(), i + 1))
+        })
+        .collect()
+}
+
+/// The wall time summed over `invocations`, in s.
+pub fn total_wall_seconds(invocations: &[Invocation]) -> f64 {
+    invocations.iter().map(|i| i.wall_seconds).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn invocation(ending: InvocationEnding, wall_seconds: f64) -> Invocation {
+        Invocation {
+            ending,
+            wall_seconds,
+            workers: 2,
+            trials_selected: 3,
+            command: "bha-server experiment \"x y\".toml".into(),
+        }
+    }
+
+    #[test]
+    fn appended_invocations_read_back_in_order_and_sum() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(read(dir.path()).unwrap().is_empty());
+        let first = invocation(InvocationEnding::Interrupted, 12.25);
+        let second = invocation(InvocationEnding::Complete, 30.5);
+        append(dir.path(), &first).unwrap();
+        append(dir.path(), &second).unwrap();
+        let back = read(dir.path()).unwrap();
+        assert_eq!(back, vec![first, second]);
+        assert_eq!(total_wall_seconds(&back), 42.75);
+    }
+
+    #[test]
+    fn a_damaged_line_is_an_error_naming_the_file_and_line() {
+        let dir = tempfile::tempdir().unwrap();
+        append(dir.path(), &invocation(InvocationEnding::Complete, 1.0)).unwrap();
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(path(dir.path()))
+            .unwrap()
+            .write_all(b"{\"ending\": \"complete\"\n")
+            .unwrap();
+        let error = format!("{:#}", read(dir.path()).unwrap_err());
+        assert!(error.contains(FILE) && error.contains("line 2"), "{error}");
+    }
+}
