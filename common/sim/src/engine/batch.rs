@@ -188,8 +188,8 @@ fn run_lanes<P: Pack>(
                 // 4. (before the bonds here: contact forces read only positions, velocities
                 //    and sizes, which the bond pass does not change).
                 if s.contact_model == ContactModel::Physical {
-                    for v in 0..n {
-                        lane_vel[v] = lane3(st.vel[v], l);
+                    for (u, &packed) in lane_vel.iter_mut().zip(&st.vel) {
+                        *u = lane3(packed, l);
                     }
                 }
                 ls.contacts

@@ -29,6 +29,9 @@ use crate::morphology::Morphology;
 use crate::settings::{Horizon, SimSettings};
 use topology::Topology;
 
+/// A batch engine entry point: topology, settings, steps, fields → one outcome per field.
+type BatchEngine = fn(&Topology, &SimSettings, u64, &[&[f64]]) -> Vec<SimOutcome>;
+
 /// Simulate one morphology with one phase-offset field (one value per lattice cell, x fastest).
 ///
 /// A run that diverges returns `Ok` with `diverged = true`; bad input returns `Err`.
@@ -185,7 +188,7 @@ impl World {
     fn run_batch_with(
         &self,
         fields: &[&[f64]],
-        engine: fn(&Topology, &SimSettings, u64, &[&[f64]]) -> Vec<SimOutcome>,
+        engine: BatchEngine,
     ) -> Vec<Result<SimOutcome, SimError>> {
         let checked: Vec<Result<(), SimError>> =
             fields.iter().map(|f| self.check_phases(f)).collect();
