@@ -39,7 +39,7 @@ pub fn locates(message: &str) -> bool {
         "line",
         "column",
         "layer",
-        "morphology",
+        "morpholog",
         "cell",
         "material",
         "voxel",

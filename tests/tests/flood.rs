@@ -91,7 +91,7 @@ fn largest(tasks: &[u64], round: u64, limit: usize) -> pb::WorkerMessage {
         .collect();
     let used = results(batch.clone()).encoded_len();
     let room = limit.saturating_sub(used + 64);
-    if round % 2 == 0 {
+    if round.is_multiple_of(2) {
         let one = pb::TaskResult {
             task_id: u64::MAX,
             outcome: Some(pb::task_result::Outcome::Error(String::new())),

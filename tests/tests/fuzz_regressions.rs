@@ -23,8 +23,11 @@ use bha_sim::formats::{offsets, vxa};
 use bha_sim::{Profile, SimSettings};
 use prost::Message;
 
+/// A fuzz target's check of one input.
+type Check = fn(&[u8]);
+
 /// Each target and its check.
-const TARGETS: [(&str, fn(&[u8])); 10] = [
+const TARGETS: [(&str, Check); 10] = [
     ("paper_json", checks::paper_json),
     ("vxa", checks::vxa),
     ("offsets", checks::offsets),
