@@ -346,6 +346,11 @@ pub struct WorkerArgs {
     /// Embedded local worker threads (default: one per core; 0 = remote workers only).
     #[arg(long)]
     pub local_workers: Option<usize>,
+    /// Tasks each embedded worker simulates at once, one per SIMD lane of the batch engine
+    /// [default: 4 where the CPU has AVX2, else 2; 1 = one at a time]. Results are the same bits
+    /// whatever the value.
+    #[arg(long)]
+    pub batch: Option<usize>,
     /// Accept remote workers on this address (e.g. 0.0.0.0:50051; port 0 picks a free port).
     /// The bound address is printed as `listening on ADDR` on stderr.
     #[arg(long, requires = "token")]
@@ -388,6 +393,11 @@ pub struct BenchSimArgs {
     /// Simulations per morphology.
     #[arg(long, default_value_t = 50)]
     pub repeat: usize,
+    /// Also time the batch engine: `--repeat` simulations as batches of L phase fields run in
+    /// lock step on the prepared world (one per SIMD lane), reported per simulation (batch time
+    /// / L). L = 4 fills the AVX2 lanes, 2 the SSE2 ones.
+    #[arg(long, value_name = "L")]
+    pub batch: Option<usize>,
     /// Report format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,

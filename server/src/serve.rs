@@ -13,11 +13,16 @@ use bha_server::coordinator::{Coordinator, CoordinatorConfig, CoordinatorEvaluat
 
 use crate::cli::WorkerArgs;
 
+/// The largest `--batch`: tasks an embedded worker holds at once.
+pub const MAX_BATCH: usize = 64;
+
 /// Where evaluations run.
 #[derive(Clone, Debug)]
 pub struct Workers {
     /// Embedded local worker threads.
     pub local: usize,
+    /// Tasks each embedded worker simulates at once.
+    pub batch: usize,
     /// Address to accept remote workers on.
     pub listen: Option<SocketAddr>,
     /// Token remote workers must present.
@@ -60,6 +65,10 @@ impl Workers {
         if local == 0 && listen.is_none() {
             bail!("--local-workers 0 leaves no worker: add --listen ADDR --token T for remote workers");
         }
+        let batch = args.batch.unwrap_or_else(bha_sim::World::batch_lanes);
+        if !(1..=MAX_BATCH).contains(&batch) {
+            bail!("--batch {batch}: must be in 1..={MAX_BATCH} (tasks simulated at once)");
+        }
         if args.lease_timeout_ms == Some(0) {
             bail!("--lease-timeout-ms 0: a lease must last at least 1 ms");
         }
@@ -69,6 +78,7 @@ impl Workers {
         };
         Ok(Workers {
             local,
+            batch,
             listen,
             token,
             lease_timeout: args.lease_timeout_ms.map(Duration::from_millis),
@@ -98,6 +108,7 @@ impl Served {
             token: workers.token.clone(),
             tls: workers.tls.clone(),
             local_workers: workers.local,
+            local_batch: workers.batch,
             ..CoordinatorConfig::embedded()
         };
         if let Some(t) = workers.lease_timeout {

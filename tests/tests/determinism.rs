@@ -1,13 +1,14 @@
 //! Determinism over the wire: the same short NEAT run gives a bit-identical `generations.csv`
 //! (wall-time column aside) and best genome whether it is evaluated by embedded local workers
-//! only, by one remote `bha-worker`, or by three; and so do HyperNEAT and GA runs, whose
-//! genomes travel in their own wire forms.
+//! only, by one remote `bha-worker`, or by three, and with the batch engine on (several tasks
+//! of a generation simulated together, one per SIMD lane: the default) or off (`--batch 1`);
+//! and so do HyperNEAT and GA runs, whose genomes travel in their own wire forms.
 
 use std::path::Path;
 
 use bha_tests::{
-    algorithm_run_args, binary, run_result, short_run_args, start_server, start_worker, summary,
-    Proc, RunResult, TIMEOUT,
+    algorithm_run_args, binary, run_result, short_run_args, start_server, start_worker,
+    start_worker_with, summary, Proc, RunResult, TIMEOUT,
 };
 
 /// Lease timeout of the remote-worker runs: long next to one simulation, so no lease expires
@@ -15,8 +16,14 @@ use bha_tests::{
 const LEASE_MS: u64 = 10_000;
 
 fn embedded_run(out: &Path) -> RunResult {
+    embedded_run_with(out, &[])
+}
+
+/// [`embedded_run`] with `extra` flags.
+fn embedded_run_with(out: &Path, extra: &[&str]) -> RunResult {
     let mut args = short_run_args(out);
     args.extend(["--local-workers".into(), "2".into()]);
+    args.extend(extra.iter().map(|a| a.to_string()));
     let mut server = Proc::spawn("embedded", &binary("bha-server"), &args);
     let stdout = server.wait_success(TIMEOUT);
     let s = summary(&stdout);
@@ -29,6 +36,20 @@ fn embedded_run(out: &Path) -> RunResult {
 
 fn remote_run(out: &Path, workers: usize) -> RunResult {
     remote_run_with(short_run_args(out), out, workers, 100)
+}
+
+/// A run on `workers` remote workers started with the `extra` worker flags.
+fn remote_run_of(out: &Path, workers: usize, extra: &[&str]) -> RunResult {
+    let mut args = short_run_args(out);
+    args.extend(["--local-workers".into(), "0".into()]);
+    let (mut server, addr) = start_server(&args, LEASE_MS);
+    let extra: Vec<String> = extra.iter().map(|a| a.to_string()).collect();
+    let _workers: Vec<Proc> = (0..workers)
+        .map(|i| start_worker_with(&format!("worker{i}"), &format!("http://{addr}"), 1, &extra))
+        .collect();
+    let s = summary(&server.wait_success(TIMEOUT));
+    assert_eq!(s["evaluations"], 100, "{s}");
+    run_result(out)
 }
 
 /// A run of `args` (writing to `out`) on `workers` remote workers only, which must make
@@ -74,10 +95,19 @@ fn a_run_is_bit_identical_with_embedded_one_and_three_remote_workers() {
     );
     let again = embedded_run(&tmp.path().join("embedded-again"));
     assert_same(&reference, &again, "a second embedded run");
+    for batch in ["1", "3", "8"] {
+        let other = embedded_run_with(
+            &tmp.path().join(format!("batch-{batch}")),
+            &["--batch", batch],
+        );
+        assert_same(&reference, &other, &format!("--batch {batch}"));
+    }
     let one = remote_run(&tmp.path().join("one-remote"), 1);
     assert_same(&reference, &one, "1 remote worker");
     let three = remote_run(&tmp.path().join("three-remote"), 3);
     assert_same(&reference, &three, "3 remote workers");
+    let unbatched = remote_run_of(&tmp.path().join("unbatched-remote"), 2, &["--batch", "1"]);
+    assert_same(&reference, &unbatched, "2 remote workers with --batch 1");
 }
 
 #[test]

@@ -18,7 +18,7 @@ use tonic::service::interceptor::InterceptedService;
 use tonic::transport::{Certificate, Channel, ClientTlsConfig, Endpoint};
 use tonic::{Code, Request, Status};
 
-use bha_eval::{evaluate_caught, EvalContext, TaskGenome};
+use bha_eval::{evaluate_grouped, EvalContext, TaskGenome};
 use bha_proto::convert as wire;
 use bha_proto::WireLimits;
 
@@ -29,9 +29,13 @@ pub struct WorkerConfig {
     pub server: String,
     /// The shared token, sent as `authorization: Bearer <token>`.
     pub token: Option<String>,
-    /// Simulations run at once (threads), at least 1.
+    /// Evaluation threads, at least 1.
     pub threads: usize,
-    /// Tasks held at once (running plus queued here); more than `threads` hides the round trip.
+    /// Tasks one thread takes at once, at least 1: those of one context are simulated together,
+    /// one per SIMD lane of the batch engine (1: one at a time). The results are the same bits.
+    pub batch: usize,
+    /// Tasks held at once (running plus queued here); more than `threads × batch` hides the
+    /// round trip.
     pub capacity: usize,
     /// PEM of the certificate authority that signed the server's certificate (turns TLS on).
     pub tls_ca_pem: Option<Vec<u8>>,
@@ -50,14 +54,17 @@ pub struct WorkerConfig {
 }
 
 impl WorkerConfig {
-    /// Defaults for a server URL: one thread per core, capacity twice the threads, no token.
+    /// Defaults for a server URL: one thread per core, batches of the CPU's SIMD lanes
+    /// ([`bha_sim::World::batch_lanes`]), capacity twice what the threads take at once, no token.
     pub fn new(server: impl Into<String>) -> Self {
         let threads = std::thread::available_parallelism().map_or(1, usize::from);
+        let batch = bha_sim::World::batch_lanes();
         WorkerConfig {
             server: server.into(),
             token: None,
             threads,
-            capacity: 2 * threads,
+            batch,
+            capacity: WorkerConfig::default_capacity(threads, batch),
             tls_ca_pem: None,
             tls_domain: None,
             name: "bha-worker".into(),
@@ -66,6 +73,14 @@ impl WorkerConfig {
             initial_backoff: Duration::from_millis(100),
             max_backoff: Duration::from_secs(2),
         }
+    }
+}
+
+impl WorkerConfig {
+    /// The default capacity for `threads` threads taking `batch` tasks each: twice that, so a
+    /// thread finds its next batch waiting while results travel.
+    pub fn default_capacity(threads: usize, batch: usize) -> usize {
+        2 * threads * batch
     }
 }
 
@@ -147,7 +162,7 @@ struct Pool {
 }
 
 impl Pool {
-    fn start(threads: usize, done: mpsc::UnboundedSender<Done>) -> Pool {
+    fn start(threads: usize, batch: usize, done: mpsc::UnboundedSender<Done>) -> Pool {
         let (jobs, rx) = std_mpsc::channel::<Job>();
         let rx = Arc::new(Mutex::new(rx));
         let epoch = Arc::new(AtomicU64::new(0));
@@ -158,43 +173,54 @@ impl Pool {
             std::thread::Builder::new()
                 .name(format!("bha-eval-{i}"))
                 .spawn(move || loop {
-                    let job = {
-                        let Ok(guard) = rx.lock() else { return };
-                        match guard.recv() {
-                            Ok(job) => job,
-                            Err(_) => return,
-                        }
+                    let Some(taken) = take_jobs(&rx, batch) else {
+                        return;
                     };
-                    if job.epoch != epoch.load(Ordering::Acquire) {
-                        continue;
-                    }
-                    let result = match evaluate_caught(&job.context, &job.genome) {
-                        Ok(outcome) => wire::outcome_to_wire(job.task_id, &outcome),
-                        Err(panicked) => {
-                            tracing::error!(task = job.task_id, "{panicked}");
-                            pb::TaskResult {
-                                task_id: job.task_id,
-                                outcome: Some(pb::task_result::Outcome::Error(
-                                    panicked.to_string(),
-                                )),
-                                timings: None,
+                    let current = epoch.load(Ordering::Acquire);
+                    let jobs: Vec<Job> = taken.into_iter().filter(|j| j.epoch == current).collect();
+                    let tasks: Vec<_> = jobs.iter().map(|j| (&j.context, &j.genome)).collect();
+                    for (job, outcome) in jobs.iter().zip(evaluate_grouped(&tasks)) {
+                        let result = match outcome {
+                            Ok(outcome) => wire::outcome_to_wire(job.task_id, &outcome),
+                            Err(panicked) => {
+                                tracing::error!(task = job.task_id, "{panicked}");
+                                pb::TaskResult {
+                                    task_id: job.task_id,
+                                    outcome: Some(pb::task_result::Outcome::Error(
+                                        panicked.to_string(),
+                                    )),
+                                    timings: None,
+                                }
                             }
-                        }
-                    };
-                    if done
-                        .send(Done {
+                        };
+                        let sent = done.send(Done {
                             epoch: job.epoch,
                             result,
-                        })
-                        .is_err()
-                    {
-                        return;
+                        });
+                        if sent.is_err() {
+                            return;
+                        }
                     }
                 })
                 .expect("spawning an evaluation thread");
         }
         Pool { jobs, epoch }
     }
+}
+
+/// Waits for a job, then takes up to `batch − 1` more that are already queued (a partial batch
+/// runs as it is). `None` when the channel is closed.
+fn take_jobs(rx: &Mutex<std_mpsc::Receiver<Job>>, batch: usize) -> Option<Vec<Job>> {
+    let guard = rx.lock().ok()?;
+    let first = guard.recv().ok()?;
+    let mut jobs = vec![first];
+    while jobs.len() < batch {
+        match guard.try_recv() {
+            Ok(job) => jobs.push(job),
+            Err(_) => break,
+        }
+    }
+    Some(jobs)
 }
 
 /// How a session ended.
@@ -213,6 +239,9 @@ pub async fn run_worker(
     if config.threads == 0 {
         return Err(WorkerError::Config("--threads: must be at least 1".into()));
     }
+    if config.batch == 0 {
+        return Err(WorkerError::Config("--batch: must be at least 1".into()));
+    }
     if config.capacity < config.threads {
         return Err(WorkerError::Config(format!(
             "capacity {} is below the thread count {}",
@@ -222,7 +251,7 @@ pub async fn run_worker(
     let endpoint = endpoint(&config)?;
     let interceptor = TokenInterceptor::new(config.token.as_deref())?;
     let (done_tx, mut done_rx) = mpsc::unbounded_channel();
-    let pool = Pool::start(config.threads, done_tx);
+    let pool = Pool::start(config.threads, config.batch, done_tx);
     let mut contexts = ContextCache::new(8);
     let mut summary = WorkerSummary::default();
     tokio::pin!(shutdown);

@@ -18,10 +18,14 @@ struct Args {
     /// The shared token the server expects.
     #[arg(long, env = "BHA_TOKEN", hide_env_values = true)]
     token: Option<String>,
-    /// Simulations run at once (default: one per core).
+    /// Evaluation threads (default: one per core).
     #[arg(long)]
     threads: Option<usize>,
-    /// Tasks held at once, running or queued here (default: twice the threads).
+    /// Tasks each thread simulates at once, one per SIMD lane of the batch engine (default: 4
+    /// where the CPU has AVX2, else 2; 1 = one at a time). Results are the same bits.
+    #[arg(long)]
+    batch: Option<usize>,
+    /// Tasks held at once, running or queued here (default: twice threads × batch).
     #[arg(long)]
     capacity: Option<usize>,
     /// PEM file of the certificate authority that signed the server's certificate (TLS).
@@ -72,8 +76,12 @@ fn config(args: Args) -> anyhow::Result<WorkerConfig> {
     if let Some(threads) = args.threads {
         anyhow::ensure!(threads >= 1, "--threads: must be at least 1, got {threads}");
         config.threads = threads;
-        config.capacity = 2 * threads;
     }
+    if let Some(batch) = args.batch {
+        anyhow::ensure!(batch >= 1, "--batch: must be at least 1, got {batch}");
+        config.batch = batch;
+    }
+    config.capacity = WorkerConfig::default_capacity(config.threads, config.batch);
     if let Some(capacity) = args.capacity {
         anyhow::ensure!(
             capacity >= config.threads,

@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use bha_evo::Evaluation;
 
-use crate::decode::{lattice_of, Decoder};
+use bha_sim::{Morphology, SimOutcome};
+
+use crate::decode::{lattice_of, Decoded, Decoder};
 use crate::morphology::evaluate_morphology;
 use crate::{
     mean_fitness, EvalContext, EvalError, MorphologyOutcome, SimulationContext, TaskGenome,
@@ -36,7 +38,9 @@ pub fn evaluate(context: &EvalContext, genome: &TaskGenome) -> TaskOutcome {
                 },
             }
         }
-        EvalContext::Simulation(sim) => evaluate_simulation(sim, genome),
+        EvalContext::Simulation(sim) => evaluate_simulations(sim, &[genome])
+            .pop()
+            .expect("one outcome per genome"),
         EvalContext::Morphology(context) => match genome {
             TaskGenome::Morphology(morphology) => evaluate_morphology(context, morphology),
             other => TaskOutcome::error(&EvalError::KindMismatch {
@@ -71,85 +75,188 @@ fn finite_mean(values: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
-fn evaluate_simulation(sim: &SimulationContext, genome: &TaskGenome) -> TaskOutcome {
-    if sim.morphologies.is_empty() {
-        return TaskOutcome::error(&EvalError::NoMorphology);
+/// One genome's evaluation on its way through the morphologies of a simulation context.
+enum Slot<'g> {
+    /// Decoded so far without a definitive failure (boxed: a decoder is large).
+    Going(Box<Going<'g>>),
+    /// Finished early: the genome does not fit, or a morphology cannot be simulated.
+    Done(TaskOutcome),
+}
+
+struct Going<'g> {
+    decoder: Decoder<'g>,
+    morphologies: Vec<MorphologyOutcome>,
+    /// The first morphology's divergence or non-finite tip: the evaluation fails with it, but
+    /// every morphology is still simulated (their outcomes are diagnostics).
+    failure: Option<EvalError>,
+    timings: Timings,
+}
+
+impl Going<'_> {
+    /// Ends the evaluation with `error`, keeping what was simulated.
+    fn fail(&mut self, error: &EvalError) -> TaskOutcome {
+        TaskOutcome {
+            morphologies: std::mem::take(&mut self.morphologies),
+            timings: self.timings,
+            ..TaskOutcome::error(error)
+        }
     }
-    let mut timings = Timings::default();
-    let mut morphologies = Vec::with_capacity(sim.morphologies.len());
-    let mut failure: Option<EvalError> = None;
-    let t0 = Instant::now();
-    let decoder = sim
-        .substrate_id()
-        .and_then(|substrate| Decoder::new(&sim.controller, substrate, genome));
-    let mut decoder = match decoder {
-        Ok(d) => d,
-        Err(why) => return TaskOutcome::error(&why),
-    };
-    timings.decode_us += micros(t0.elapsed());
-    for (index, morphology) in sim.morphologies.iter().enumerate() {
-        let t0 = Instant::now();
-        let decoded = match decoder.offsets(&lattice_of(morphology)) {
-            Ok(decoded) => decoded,
-            Err(why) => {
-                return TaskOutcome {
-                    timings,
-                    ..TaskOutcome::error(&why.on(&morphology.name))
-                }
-            }
-        };
-        let t1 = Instant::now();
-        timings.decode_us += micros(t1 - t0);
-        let outcome = sim.world(index).and_then(|world| {
-            world
-                .run(&decoded.values)
-                .map_err(|e| EvalError::Simulation {
+
+    /// Adds the simulation of `morphology` with a field that had `nan_outputs` NaN cells.
+    fn record(&mut self, morphology: &Morphology, out: &SimOutcome, nan_outputs: u64) {
+        let tip_dz_voxels = out.tip_dz_m / morphology.voxel_size_m;
+        if self.failure.is_none() {
+            if out.diverged {
+                self.failure = Some(EvalError::Diverged {
                     morphology: morphology.name.clone(),
-                    problem: e.to_string(),
-                })
-        });
-        timings.simulate_us += micros(t1.elapsed());
-        match outcome {
-            Ok(out) => {
-                let tip_dz_voxels = out.tip_dz_m / morphology.voxel_size_m;
-                if failure.is_none() {
-                    if out.diverged {
-                        failure = Some(EvalError::Diverged {
-                            morphology: morphology.name.clone(),
-                            steps: out.steps,
-                        });
-                    } else if !tip_dz_voxels.is_finite() {
-                        failure = Some(EvalError::NonFiniteTip {
-                            morphology: morphology.name.clone(),
-                        });
-                    }
-                }
-                morphologies.push(MorphologyOutcome {
-                    tip_dz_voxels,
-                    diverged: out.diverged,
                     steps: out.steps,
-                    nan_outputs: decoded.nan_outputs,
+                });
+            } else if !tip_dz_voxels.is_finite() {
+                self.failure = Some(EvalError::NonFiniteTip {
+                    morphology: morphology.name.clone(),
                 });
             }
-            Err(err) => {
-                return TaskOutcome {
-                    morphologies,
+        }
+        self.morphologies.push(MorphologyOutcome {
+            tip_dz_voxels,
+            diverged: out.diverged,
+            steps: out.steps,
+            nan_outputs,
+        });
+    }
+
+    fn finish(self) -> TaskOutcome {
+        let evaluation = match self.failure {
+            Some(reason) => Evaluation::Failed {
+                reason: reason.to_string(),
+            },
+            None => Evaluation::Fitness(mean_fitness(&self.morphologies)),
+        };
+        TaskOutcome {
+            evaluation,
+            morphologies: self.morphologies,
+            timings: self.timings,
+        }
+    }
+}
+
+/// Evaluates `genomes` in a simulation context, morphology by morphology: the phase fields of
+/// every genome still going are simulated together on the morphology's world, through the batch
+/// engine ([`bha_sim::World::run_batch`], one field per SIMD lane) when there are several. Each outcome is
+/// bit-identical to the genome's evaluation alone.
+fn evaluate_simulations(sim: &SimulationContext, genomes: &[&TaskGenome]) -> Vec<TaskOutcome> {
+    if sim.morphologies.is_empty() {
+        return genomes
+            .iter()
+            .map(|_| TaskOutcome::error(&EvalError::NoMorphology))
+            .collect();
+    }
+    let substrate = sim.substrate_id();
+    let mut slots: Vec<Slot<'_>> = genomes
+        .iter()
+        .map(|genome| {
+            let t0 = Instant::now();
+            let decoder = substrate
+                .clone()
+                .and_then(|substrate| Decoder::new(&sim.controller, substrate, genome));
+            match decoder {
+                Ok(decoder) => Slot::Going(Box::new(Going {
+                    decoder,
+                    morphologies: Vec::with_capacity(sim.morphologies.len()),
+                    failure: None,
+                    timings: Timings {
+                        decode_us: micros(t0.elapsed()),
+                        simulate_us: 0,
+                    },
+                })),
+                Err(why) => Slot::Done(TaskOutcome::error(&why)),
+            }
+        })
+        .collect();
+    for (index, morphology) in sim.morphologies.iter().enumerate() {
+        simulate_morphology(sim, index, morphology, &mut slots);
+    }
+    slots
+        .into_iter()
+        .map(|slot| match slot {
+            Slot::Going(going) => going.finish(),
+            Slot::Done(outcome) => outcome,
+        })
+        .collect()
+}
+
+/// Decodes every going slot's field on morphology `index` and simulates them together.
+fn simulate_morphology(
+    sim: &SimulationContext,
+    index: usize,
+    morphology: &Morphology,
+    slots: &mut [Slot<'_>],
+) {
+    let lattice = lattice_of(morphology);
+    let mut fields: Vec<(usize, Decoded)> = Vec::with_capacity(slots.len());
+    for (i, slot) in slots.iter_mut().enumerate() {
+        let Slot::Going(going) = slot else { continue };
+        let t0 = Instant::now();
+        let decoded = going.decoder.offsets(&lattice);
+        going.timings.decode_us += micros(t0.elapsed());
+        match decoded {
+            Ok(decoded) => fields.push((i, decoded)),
+            Err(why) => {
+                let timings = going.timings;
+                *slot = Slot::Done(TaskOutcome {
                     timings,
-                    ..TaskOutcome::error(&err)
-                }
+                    ..TaskOutcome::error(&why.on(&morphology.name))
+                });
             }
         }
     }
-    let evaluation = match failure {
-        Some(reason) => Evaluation::Failed {
-            reason: reason.to_string(),
-        },
-        None => Evaluation::Fitness(mean_fitness(&morphologies)),
+    if fields.is_empty() {
+        return;
+    }
+    let t0 = Instant::now();
+    let outcomes: Vec<Result<SimOutcome, EvalError>> = match sim.world(index) {
+        Err(err) => fields.iter().map(|_| Err(err.clone())).collect(),
+        Ok(world) => {
+            let values: Vec<&[f64]> = fields.iter().map(|(_, d)| d.values.as_slice()).collect();
+            let runs = match values.as_slice() {
+                [one] => vec![world.run(one)],
+                many => world.run_batch(many),
+            };
+            runs.into_iter()
+                .map(|run| {
+                    run.map_err(|e| EvalError::Simulation {
+                        morphology: morphology.name.clone(),
+                        problem: e.to_string(),
+                    })
+                })
+                .collect()
+        }
     };
-    TaskOutcome {
-        evaluation,
-        morphologies,
-        timings,
+    // The batch's time, shared evenly among its fields.
+    let share = micros(t0.elapsed()) / fields.len() as u64;
+    for ((i, decoded), outcome) in fields.into_iter().zip(outcomes) {
+        let Slot::Going(going) = &mut slots[i] else {
+            unreachable!("only going slots were decoded")
+        };
+        going.timings.simulate_us += share;
+        match outcome {
+            Ok(out) => going.record(morphology, &out, decoded.nan_outputs),
+            Err(err) => {
+                let done = going.fail(&err);
+                slots[i] = Slot::Done(done);
+            }
+        }
+    }
+}
+
+/// Evaluates several genomes in one context: the outcomes of [`evaluate`] on each genome, bit
+/// for bit (timings aside), in genome order. In a simulation context the genomes' phase fields
+/// are simulated [`bha_sim::World::batch_lanes`] at a time in the SIMD lanes of the batch engine, so a
+/// worker holding several tasks of one context runs them faster than one after the other.
+pub fn evaluate_batch(context: &EvalContext, genomes: &[&TaskGenome]) -> Vec<TaskOutcome> {
+    match context {
+        EvalContext::Simulation(sim) => evaluate_simulations(sim, genomes),
+        _ => genomes.iter().map(|g| evaluate(context, g)).collect(),
     }
 }
 
@@ -164,14 +271,47 @@ pub fn evaluate_caught(
     context: &EvalContext,
     genome: &TaskGenome,
 ) -> Result<TaskOutcome, EvalError> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| evaluate(context, genome))).map_err(
-        |payload| {
-            let message = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "a panic without a message".to_string());
-            EvalError::Panicked(message)
-        },
-    )
+    caught(|| evaluate(context, genome))
+}
+
+/// [`evaluate_batch`] with panics caught: when the batch panics, each genome is evaluated again
+/// alone ([`evaluate_caught`]), so only a genome whose own evaluation panics gets
+/// [`EvalError::Panicked`] and the others their outcomes.
+pub fn evaluate_batch_caught(
+    context: &EvalContext,
+    genomes: &[&TaskGenome],
+) -> Vec<Result<TaskOutcome, EvalError>> {
+    match caught(|| evaluate_batch(context, genomes)) {
+        Ok(outcomes) => outcomes.into_iter().map(Ok).collect(),
+        Err(_) if genomes.len() > 1 => genomes
+            .iter()
+            .map(|genome| evaluate_caught(context, genome))
+            .collect(),
+        Err(panicked) => vec![Err(panicked)],
+    }
+}
+
+fn caught<T>(f: impl FnOnce() -> T) -> Result<T, EvalError> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|payload| {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic without a message".to_string());
+        EvalError::Panicked(message)
+    })
+}
+
+/// Evaluates tasks that may belong to different contexts, each run of consecutive tasks of one
+/// context (the same `Arc`) as one [`evaluate_batch_caught`]: what a worker holding a handful
+/// of leased tasks does. Results in task order.
+pub fn evaluate_grouped(
+    tasks: &[(&std::sync::Arc<EvalContext>, &TaskGenome)],
+) -> Vec<Result<TaskOutcome, EvalError>> {
+    let mut results = Vec::with_capacity(tasks.len());
+    for run in tasks.chunk_by(|a, b| std::sync::Arc::ptr_eq(a.0, b.0)) {
+        let genomes: Vec<&TaskGenome> = run.iter().map(|(_, genome)| *genome).collect();
+        results.extend(evaluate_batch_caught(run[0].0, &genomes));
+    }
+    results
 }

@@ -25,7 +25,10 @@ pub mod outcome;
 pub use context::{ControllerSpec, EvalContext, SimulationContext};
 pub use decode::{lattice_of, Decoded, Decoder};
 pub use error::EvalError;
-pub use evaluate::{evaluate, evaluate_caught, probe_fitness};
+pub use evaluate::{
+    evaluate, evaluate_batch, evaluate_batch_caught, evaluate_caught, evaluate_grouped,
+    probe_fitness,
+};
 pub use genome::TaskGenome;
 pub use hash::{sha256_hex, substrate_id};
 pub use morphology::MorphologyContext;

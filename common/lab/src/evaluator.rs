@@ -44,11 +44,38 @@ pub trait Evaluator: Sync {
     fn workers(&self) -> usize;
 }
 
-/// Evaluates in the calling thread, one genome after the other, with
-/// [`bha_eval::evaluate_caught`]; a panic becomes a failed evaluation. For tests, examples and
-/// tiny runs; the server's coordinator is the parallel, distributed evaluator.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct InlineEvaluator;
+/// Evaluates in the calling thread, `batch` genomes at a time with
+/// [`bha_eval::evaluate_batch_caught`] (the batch engine: one phase field per SIMD lane); a panic
+/// becomes a failed evaluation. The outcomes are the same bits whatever the batch size. For
+/// tests, examples and tiny runs; the server's coordinator is the parallel, distributed
+/// evaluator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InlineEvaluator {
+    batch: usize,
+}
+
+impl InlineEvaluator {
+    /// Batches of `batch` genomes (1: one after the other, the batch engine unused).
+    ///
+    /// # Panics
+    /// When `batch` is 0.
+    pub fn new(batch: usize) -> Self {
+        assert!(batch > 0, "a batch holds at least one genome");
+        InlineEvaluator { batch }
+    }
+
+    /// One genome after the other.
+    pub fn one_at_a_time() -> Self {
+        InlineEvaluator::new(1)
+    }
+}
+
+impl Default for InlineEvaluator {
+    /// Batches of [`bha_sim::World::batch_lanes`]: as many as this CPU simulates at once.
+    fn default() -> Self {
+        InlineEvaluator::new(bha_sim::World::batch_lanes())
+    }
+}
 
 impl Evaluator for InlineEvaluator {
     fn evaluate(
@@ -59,12 +86,15 @@ impl Evaluator for InlineEvaluator {
     ) -> Result<Vec<TaskOutcome>, EvaluatorError> {
         let total = genomes.len();
         let mut outcomes = Vec::with_capacity(total);
-        for (i, genome) in genomes.iter().enumerate() {
-            let outcome = bha_eval::evaluate_caught(context, genome)
-                .unwrap_or_else(|panicked| TaskOutcome::error(&panicked));
-            outcomes.push(outcome);
+        for batch in genomes.chunks(self.batch) {
+            let batch: Vec<&TaskGenome> = batch.iter().collect();
+            outcomes.extend(
+                bha_eval::evaluate_batch_caught(context, &batch)
+                    .into_iter()
+                    .map(|r| r.unwrap_or_else(|panicked| TaskOutcome::error(&panicked))),
+            );
             progress(BatchProgress {
-                finished: i + 1,
+                finished: outcomes.len(),
                 total,
                 workers: 1,
             });

@@ -101,7 +101,7 @@ impl Evaluator for StopAfter {
             .batches
             .fetch_update(Ordering::SeqCst, Ordering::SeqCst, |b| b.checked_sub(1));
         match left {
-            Ok(_) => InlineEvaluator.evaluate(context, genomes, progress),
+            Ok(_) => InlineEvaluator::default().evaluate(context, genomes, progress),
             Err(_) => Err(EvaluatorError::Interrupted),
         }
     }
@@ -140,7 +140,7 @@ fn resimulate(trial_dir: &Path, morphology_spec: &str) -> f64 {
 fn quick_experiment_writes_the_tables_and_resumes_to_the_same_bytes() {
     let temp = tempfile::tempdir().unwrap();
     let whole: PathBuf = temp.path().join("whole");
-    let (experiment, ending) = run(&whole, &[], &InlineEvaluator, 4);
+    let (experiment, ending) = run(&whole, &[], &InlineEvaluator::default(), 4);
     assert_eq!(ending, MatrixEnding::Complete);
     let spec = &experiment.spec;
 
@@ -248,7 +248,7 @@ fn quick_experiment_writes_the_tables_and_resumes_to_the_same_bytes() {
     // Stopped after some trials (--only), then stopped again inside trials (an interrupted
     // evaluator), then continued: the same tables, byte for byte, with one trial at a time.
     let resumed = temp.path().join("resumed");
-    let (_, ending) = run(&resumed, &["ga/*"], &InlineEvaluator, 1);
+    let (_, ending) = run(&resumed, &["ga/*"], &InlineEvaluator::default(), 1);
     assert_eq!(ending, MatrixEnding::Complete);
     let stop = StopAfter {
         batches: AtomicUsize::new(4),
@@ -269,7 +269,7 @@ fn quick_experiment_writes_the_tables_and_resumes_to_the_same_bytes() {
         partial,
         "the stop left no trial between its first and last generation"
     );
-    let (_, ending) = run(&resumed, &[], &InlineEvaluator, 1);
+    let (_, ending) = run(&resumed, &[], &InlineEvaluator::default(), 1);
     assert_eq!(ending, MatrixEnding::Complete);
     for name in TABLES {
         assert_eq!(read(&resumed, name), read(&whole, name), "{name}");
@@ -280,7 +280,7 @@ fn quick_experiment_writes_the_tables_and_resumes_to_the_same_bytes() {
 fn a_changed_spec_is_refused_with_the_key_that_differs() {
     let temp = tempfile::tempdir().unwrap();
     let dir = temp.path().join("exp");
-    let (_, ending) = run(&dir, &["ga/bender"], &InlineEvaluator, 2);
+    let (_, ending) = run(&dir, &["ga/bender"], &InlineEvaluator::default(), 2);
     assert_eq!(ending, MatrixEnding::Complete);
     let text = quick_spec().text.replace("trials = 2", "trials = 3");
     let spec_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/quick.toml");

@@ -101,6 +101,42 @@ fn run_figure_shows_best_mean_and_best_so_far() {
 }
 
 #[test]
+fn a_short_runs_generation_axis_is_labelled_once_per_whole_generation() {
+    for generations in [2u32, 3, 5, 12, 200] {
+        let points: Vec<FitnessPoint> = (0..generations)
+            .map(|g| FitnessPoint {
+                generation: g,
+                best: Some(0.1 + f64::from(g) * 1e-3),
+                mean: Some(0.05),
+                best_so_far: Some(0.1 + f64::from(g) * 1e-3),
+            })
+            .collect();
+        let figure = fitness(&points, "runs/short", &Style::default()).unwrap();
+        let svg = parse_svg(&figure.svg().unwrap());
+        // The x tick labels are the texts that are whole numbers (the y labels have decimals).
+        let ticks: Vec<u32> = svg.texts.iter().filter_map(|t| t.parse().ok()).collect();
+        let mut distinct = ticks.clone();
+        distinct.dedup();
+        assert_eq!(
+            distinct, ticks,
+            "{generations} generations: a repeated tick {ticks:?}"
+        );
+        assert!(
+            ticks.len() >= 2,
+            "{generations} generations: ticks {ticks:?}"
+        );
+        assert!(
+            ticks.iter().all(|&t| t < generations),
+            "{generations} generations: ticks {ticks:?}"
+        );
+        assert!(
+            ticks.len() <= 11,
+            "{generations} generations: ticks {ticks:?}"
+        );
+    }
+}
+
+#[test]
 fn figure4_png_has_one_violin_per_algorithm_in_order_and_a_close_up() {
     let figure = figure4(&synthetic_robustness(), &Style::default()).unwrap();
     let image = decode_png(&figure.png().unwrap());

@@ -43,7 +43,7 @@ fn complete_run(dir: &Path, algorithm: AlgorithmKind, specs: &[&str]) {
     let mut session =
         Session::create(RunDir::create(dir).unwrap(), config, morphologies, designer).unwrap();
     let ending = session
-        .run(&InlineEvaluator, &Progress::new(GENERATIONS, 0))
+        .run(&InlineEvaluator::default(), &Progress::new(GENERATIONS, 0))
         .unwrap();
     assert!(matches!(ending, Ending::Complete(_)));
 }
@@ -181,4 +181,37 @@ fn figures_stack_into_a_column_under_a_title() {
         Figure::column(None, 10.0, Vec::new()),
         Err(FigureError::NoData(_))
     ));
+}
+
+#[test]
+fn a_long_title_is_made_to_fit_the_figure_not_cut_off() {
+    let m = bha_sim::builtin::builtin("bender").unwrap();
+    let offsets = vec![0.25; m.cell_count()];
+    let small = RenderOptions {
+        width_px: 400,
+        height_px: 240,
+        font_px: 10.0,
+        ..RenderOptions::default()
+    };
+    let title = "Best of neat on builtin:bender, seed 18446744073709551615: \
+                 0.1234 voxel lengths, generation 199; on builtin:bender";
+    let column = Figure::column(
+        Some(title),
+        10.0,
+        vec![render(&m, &offsets, &small).unwrap()],
+    )
+    .unwrap();
+    let image = decode_png(&column.png().unwrap());
+    let band = 30; // the title band of 10 px text
+    let dark = |x: u32| (0..band).any(|y| image.pixel(x, y).iter().all(|&c| c < 96));
+    let inked: Vec<u32> = (0..image.width).filter(|&x| dark(x)).collect();
+    let (first, last) = (inked[0], *inked.last().unwrap());
+    assert!(
+        first >= 4 && last < image.width - 4,
+        "title spans x {first}..={last}"
+    );
+    assert!(
+        last - first > image.width / 2,
+        "title spans x {first}..={last}"
+    );
 }

@@ -82,8 +82,8 @@ fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
 fn the_same_seed_gives_bit_identical_designs_that_satisfy_the_constraints() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    run_to_end(&a, short_config(), &InlineEvaluator);
-    run_to_end(&b, short_config(), &InlineEvaluator);
+    run_to_end(&a, short_config(), &InlineEvaluator::default());
+    run_to_end(&b, short_config(), &InlineEvaluator::default());
     let (out_a, out_b) = (outputs(&a), outputs(&b));
     assert_eq!(out_a, out_b);
 
@@ -114,7 +114,7 @@ fn the_same_seed_gives_bit_identical_designs_that_satisfy_the_constraints() {
     let c = tmp.path().join("c");
     let mut other = short_config();
     other.seed = 8;
-    run_to_end(&c, other, &InlineEvaluator);
+    run_to_end(&c, other, &InlineEvaluator::default());
     assert_ne!(outputs(&c), out_a);
 }
 
@@ -134,7 +134,7 @@ impl Evaluator for StopsAfter {
         if self.done.fetch_add(1, Ordering::SeqCst) >= self.batches {
             return Err(EvaluatorError::Interrupted);
         }
-        InlineEvaluator.evaluate(context, genomes, progress)
+        InlineEvaluator::default().evaluate(context, genomes, progress)
     }
 
     fn workers(&self) -> usize {
@@ -146,7 +146,7 @@ impl Evaluator for StopsAfter {
 fn an_interrupted_search_resumes_bit_for_bit() {
     let tmp = tempfile::tempdir().unwrap();
     let (straight, stopped) = (tmp.path().join("straight"), tmp.path().join("stopped"));
-    run_to_end(&straight, short_config(), &InlineEvaluator);
+    run_to_end(&straight, short_config(), &InlineEvaluator::default());
 
     let mut state = driver::start(&stopped, short_config()).unwrap();
     // The references' batch and generation 0, then the interruption.
@@ -160,7 +160,13 @@ fn an_interrupted_search_resumes_bit_for_bit() {
     let mut resumed = driver::resume(&stopped).unwrap();
     assert_eq!(resumed.history.len(), 1);
     let progress = driver::progress_for(&resumed);
-    driver::run(&stopped, &mut resumed, &InlineEvaluator, &progress).unwrap();
+    driver::run(
+        &stopped,
+        &mut resumed,
+        &InlineEvaluator::default(),
+        &progress,
+    )
+    .unwrap();
     assert_eq!(outputs(&stopped), outputs(&straight));
 }
 

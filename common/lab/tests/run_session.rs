@@ -111,7 +111,7 @@ impl Evaluator for StopsAfter {
                 EvaluatorError::Interrupted
             });
         }
-        InlineEvaluator.evaluate(context, genomes, progress)
+        InlineEvaluator::default().evaluate(context, genomes, progress)
     }
     fn workers(&self) -> usize {
         1
@@ -123,7 +123,10 @@ fn an_inline_run_completes_and_writes_its_files() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
     let mut session = new_session(&dir);
-    let Ending::Complete(summary) = session.run(&InlineEvaluator, &progress()).unwrap() else {
+    let Ending::Complete(summary) = session
+        .run(&InlineEvaluator::default(), &progress())
+        .unwrap()
+    else {
         panic!("the run was not interrupted");
     };
     assert_eq!(summary.generations, GENERATIONS);
@@ -186,7 +189,7 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
     let tmp = tempfile::tempdir().unwrap();
     let whole = tmp.path().join("whole");
     new_session(&whole)
-        .run(&InlineEvaluator, &progress())
+        .run(&InlineEvaluator::default(), &progress())
         .unwrap();
 
     let parts = tmp.path().join("parts");
@@ -203,7 +206,9 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
     assert!(!parts.join("best.png").exists(), "pictures come at the end");
     let mut resumed = Session::open(RunDir::open(&parts).unwrap(), &RunFlags::default()).unwrap();
     resumed.write_derived().unwrap();
-    resumed.run(&InlineEvaluator, &progress()).unwrap();
+    resumed
+        .run(&InlineEvaluator::default(), &progress())
+        .unwrap();
     assert_eq!(generations_csv(&parts), generations_csv(&whole));
     for picture in ["best.png", "fitness.png"] {
         assert!(
@@ -215,4 +220,25 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
         std::fs::read(parts.join("best_genome.json")).unwrap(),
         std::fs::read(whole.join("best_genome.json")).unwrap()
     );
+}
+
+#[test]
+fn a_run_is_bit_identical_with_the_batch_engine_on_and_off() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut results = Vec::new();
+    for (name, evaluator) in [
+        ("one-at-a-time", InlineEvaluator::one_at_a_time()),
+        ("batched", InlineEvaluator::default()),
+        ("batches-of-3", InlineEvaluator::new(3)),
+    ] {
+        let dir = tmp.path().join(name);
+        new_session(&dir).run(&evaluator, &progress()).unwrap();
+        let best = std::fs::read_to_string(dir.join("best_genome.json")).unwrap();
+        results.push((name, generations_csv(&dir), best));
+    }
+    let (_, csv, best) = &results[0];
+    for (name, other_csv, other_best) in &results[1..] {
+        assert_eq!(other_csv, csv, "generations.csv, {name}");
+        assert_eq!(other_best, best, "best_genome.json, {name}");
+    }
 }

@@ -4,7 +4,10 @@
 //! preparing the world and running it) after one untimed warm-up, and separately the run alone
 //! on a prepared [`World`] (what an evolution does when it evaluates many controllers on one
 //! morphology), each in wall time and in thread CPU time (which other processes on the machine
-//! inflate much less). The phase field is the file's own (a .vxa with PhaseOffset) or φ = 0 everywhere.
+//! inflate much less). With `--batch L` it also times the batch engine ([`World::run_batch`]:
+//! L phase fields in lock step, one per SIMD lane), per simulation. The phase field is the
+//! file's own (a .vxa with PhaseOffset) or φ = 0 everywhere; a batch's lane `l` adds `l`/100 of
+//! a period to it, so the lanes differ as an evolution's controllers do.
 //!
 //! Default morphologies: `builtin:bender`, plus the paper's `catheter_1..3.json` when the paper's
 //! data is found ([`bha_paper_data::for_cli`]: `BHA_PAPER_DATA`, else `../shared` from the current
@@ -18,6 +21,7 @@ use bha_sim::{simulate, SimSettings, World};
 use serde_json::json;
 
 use crate::cli::{BenchSimArgs, Format};
+use crate::serve::MAX_BATCH;
 use bha_lab::input::load_morphology;
 
 /// Progress is printed at most this often.
@@ -61,9 +65,41 @@ struct Timing {
     run_cpu_ms_per_sim: Option<f64>,
     /// Wall time of preparing the world once, in ms.
     prepare_ms: f64,
+    /// The batch engine's figures, with `--batch`.
+    batch: Option<BatchTiming>,
 }
 
-fn time_morphology(spec: &str, repeat: usize) -> anyhow::Result<Timing> {
+/// The batch engine's timings of one morphology.
+struct BatchTiming {
+    /// Fields per batch.
+    lanes: usize,
+    /// Mean wall time per simulation (batch time / lanes), in ms.
+    run_ms_per_sim: f64,
+    /// Mean thread CPU time per simulation, in ms (if the OS reports it).
+    run_cpu_ms_per_sim: Option<f64>,
+}
+
+/// Runs `f` `repeat` times; its mean wall and thread CPU time per call, in ms, each divided by
+/// `per_call` (simulations a call makes).
+fn timed(
+    repeat: usize,
+    per_call: usize,
+    mut f: impl FnMut(usize) -> anyhow::Result<()>,
+) -> anyhow::Result<(f64, Option<f64>)> {
+    let sims = (repeat * per_call) as f64;
+    let cpu_start = thread_cpu_ns();
+    let start = Instant::now();
+    for i in 0..repeat {
+        f(i)?;
+    }
+    let wall = start.elapsed().as_secs_f64() * 1e3 / sims;
+    let cpu = cpu_start
+        .zip(thread_cpu_ns())
+        .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-6 / sims);
+    Ok((wall, cpu))
+}
+
+fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::Result<Timing> {
     let loaded = load_morphology(spec)?;
     let morphology = &loaded.morphology;
     let settings = SimSettings::paper();
@@ -83,26 +119,38 @@ fn time_morphology(spec: &str, repeat: usize) -> anyhow::Result<Timing> {
             last_progress = Instant::now();
         }
     };
-    let cpu_start = thread_cpu_ns();
-    let start = Instant::now();
-    for i in 0..repeat {
+    let (ms_per_sim, cpu_ms_per_sim) = timed(repeat, 1, |i| {
         std::hint::black_box(simulate(morphology, &phases, &settings)?);
         progress("complete simulations", i + 1);
-    }
-    let ms_per_sim = start.elapsed().as_secs_f64() * 1e3 / repeat as f64;
-    let cpu_ms_per_sim = cpu_start
-        .zip(thread_cpu_ns())
-        .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-6 / repeat as f64);
-    let cpu_start = thread_cpu_ns();
-    let start = Instant::now();
-    for i in 0..repeat {
+        Ok(())
+    })?;
+    let (run_ms_per_sim, run_cpu_ms_per_sim) = timed(repeat, 1, |i| {
         std::hint::black_box(world.run(&phases)?);
         progress("runs on a prepared world", i + 1);
-    }
-    let run_ms_per_sim = start.elapsed().as_secs_f64() * 1e3 / repeat as f64;
-    let run_cpu_ms_per_sim = cpu_start
-        .zip(thread_cpu_ns())
-        .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-6 / repeat as f64);
+        Ok(())
+    })?;
+    let batch = match batch {
+        None => None,
+        Some(lanes) => {
+            let fields: Vec<Vec<f64>> = (0..lanes)
+                .map(|l| phases.iter().map(|p| p + l as f64 * 0.01).collect())
+                .collect();
+            let fields: Vec<&[f64]> = fields.iter().map(Vec::as_slice).collect();
+            let batches = repeat.div_ceil(lanes);
+            let (run_ms_per_sim, run_cpu_ms_per_sim) = timed(batches, lanes, |i| {
+                for outcome in std::hint::black_box(world.run_batch(&fields)) {
+                    outcome?;
+                }
+                progress("batched runs", (i + 1) * lanes);
+                Ok(())
+            })?;
+            Some(BatchTiming {
+                lanes,
+                run_ms_per_sim,
+                run_cpu_ms_per_sim,
+            })
+        }
+    };
     Ok(Timing {
         name: morphology.name.clone(),
         spec: spec.to_owned(),
@@ -114,12 +162,18 @@ fn time_morphology(spec: &str, repeat: usize) -> anyhow::Result<Timing> {
         run_ms_per_sim,
         run_cpu_ms_per_sim,
         prepare_ms,
+        batch,
     })
 }
 
 pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
     if args.repeat == 0 {
         bail!("--repeat 0: at least one simulation per morphology is needed");
+    }
+    if let Some(lanes) = args.batch {
+        if !(1..=MAX_BATCH).contains(&lanes) {
+            bail!("--batch {lanes}: must be in 1..={MAX_BATCH} (phase fields per batch)");
+        }
     }
     let specs = if args.morphology.is_empty() {
         default_specs()
@@ -132,7 +186,7 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
             "bench sim: {spec}: {} simulations (paper profile, one thread)",
             args.repeat
         );
-        timings.push(time_morphology(spec, args.repeat)?);
+        timings.push(time_morphology(spec, args.repeat, args.batch)?);
     }
     match args.format {
         Format::Json => {
@@ -151,6 +205,14 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                         "run_ms_per_sim": t.run_ms_per_sim,
                         "run_cpu_ms_per_sim": t.run_cpu_ms_per_sim,
                         "prepare_ms": t.prepare_ms,
+                        "batch": t.batch.as_ref().map(|b| json!({
+                            "lanes": b.lanes,
+                            "run_ms_per_sim": b.run_ms_per_sim,
+                            "run_cpu_ms_per_sim": b.run_cpu_ms_per_sim,
+                            "speedup_cpu": b.run_cpu_ms_per_sim
+                                .zip(t.run_cpu_ms_per_sim)
+                                .map(|(b, s)| s / b),
+                        })),
                     })
                 })
                 .collect();
@@ -158,6 +220,7 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                 "profile": "paper",
                 "threads": 1,
                 "repeat": args.repeat,
+                "batch_lanes_of_cpu": World::batch_lanes(),
                 "morphologies": rows,
             });
             println!("{report}");
@@ -193,6 +256,30 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                     cpu(t.cpu_ms_per_sim),
                     cpu(t.run_cpu_ms_per_sim)
                 );
+            }
+            if let Some(lanes) = args.batch {
+                println!(
+                    "batch engine, {lanes} fields per batch (this CPU's lanes: {}):",
+                    World::batch_lanes()
+                );
+                println!(
+                    "{:<28} {:>18} {:>22} {:>16}",
+                    "morphology", "batch run ms/sim", "batch run CPU ms/sim", "CPU speed-up"
+                );
+                for t in &timings {
+                    let Some(b) = &t.batch else { continue };
+                    let speedup = b
+                        .run_cpu_ms_per_sim
+                        .zip(t.run_cpu_ms_per_sim)
+                        .map_or("n/a".to_owned(), |(b, s)| format!("{:.2}x", s / b));
+                    println!(
+                        "{:<28} {:>18.3} {:>22} {:>16}",
+                        t.name,
+                        b.run_ms_per_sim,
+                        cpu(b.run_cpu_ms_per_sim),
+                        speedup
+                    );
+                }
             }
         }
     }

@@ -1,18 +1,20 @@
 //! Embedded local workers: tasks of the server's own runtime that lease tasks from the same
 //! scheduler as remote workers — same queue, same leases, same deadlines — and run
-//! [`bha_eval::evaluate_caught`] on the blocking thread pool, one evaluation each at a time.
+//! [`bha_eval::evaluate_grouped`] on the blocking thread pool: each leases up to `batch` tasks
+//! at a time and simulates those of one context together in the batch engine's SIMD lanes.
 
 use std::sync::Arc;
 use std::time::Instant;
 
-use bha_eval::evaluate_caught;
+use bha_eval::evaluate_grouped;
 use tokio::task::JoinHandle;
 
 use super::hub::Hub;
 use super::scheduler::Completion;
 
-/// Starts `count` embedded workers.
-pub(crate) fn start(hub: &Arc<Hub>, count: usize) -> Vec<JoinHandle<()>> {
+/// Starts `count` embedded workers, each holding up to `batch` tasks (at least 1).
+pub(crate) fn start(hub: &Arc<Hub>, count: usize, batch: usize) -> Vec<JoinHandle<()>> {
+    let batch = batch.max(1);
     (0..count)
         .map(|_| {
             let id = hub.with(|st| {
@@ -21,12 +23,12 @@ pub(crate) fn start(hub: &Arc<Hub>, count: usize) -> Vec<JoinHandle<()>> {
                 id
             });
             let hub = Arc::clone(hub);
-            tokio::spawn(async move { run(hub, id).await })
+            tokio::spawn(async move { run(hub, id, batch).await })
         })
         .collect()
 }
 
-async fn run(hub: Arc<Hub>, id: u64) {
+async fn run(hub: Arc<Hub>, id: u64, batch: usize) {
     loop {
         if hub.is_stopping() {
             break;
@@ -34,34 +36,42 @@ async fn run(hub: Arc<Hub>, id: u64) {
         let notified = hub.work_ready.notified();
         tokio::pin!(notified);
         notified.as_mut().enable();
-        let lease = hub.with(|st| st.sched.lease(id, 1, Instant::now()).pop());
-        let Some(lease) = lease else {
+        let leases = hub.with(|st| st.sched.lease(id, batch, Instant::now()));
+        if leases.is_empty() {
             tokio::select! {
                 _ = &mut notified => continue,
                 _ = hub.stopped() => break,
             }
-        };
-        let payload = Arc::clone(&lease.payload);
-        let job =
-            tokio::task::spawn_blocking(move || evaluate_caught(&payload.context, &payload.genome));
-        let outcome = tokio::select! {
+        }
+        let payloads: Vec<_> = leases.iter().map(|l| Arc::clone(&l.payload)).collect();
+        let job = tokio::task::spawn_blocking(move || {
+            let tasks: Vec<_> = payloads.iter().map(|p| (&p.context, &p.genome)).collect();
+            evaluate_grouped(&tasks)
+        });
+        let outcomes = tokio::select! {
             r = job => r,
             _ = hub.stopped() => break,
         };
-        match outcome
-            .map_err(|e| e.to_string())
-            .and_then(|r| r.map_err(|e| e.to_string()))
-        {
-            Ok(outcome) => {
-                let c = hub.with(|st| st.sched.complete(id, lease.task, outcome));
-                if c != Completion::Accepted {
-                    tracing::debug!(task = lease.task, "embedded worker result dropped: {c:?}");
+        let outcomes: Vec<Result<_, String>> = match outcomes {
+            Ok(outcomes) => outcomes
+                .into_iter()
+                .map(|r| r.map_err(|e| e.to_string()))
+                .collect(),
+            Err(join) => leases.iter().map(|_| Err(join.to_string())).collect(),
+        };
+        for (lease, outcome) in leases.iter().zip(outcomes) {
+            match outcome {
+                Ok(outcome) => {
+                    let c = hub.with(|st| st.sched.complete(id, lease.task, outcome));
+                    if c != Completion::Accepted {
+                        tracing::debug!(task = lease.task, "embedded worker result dropped: {c:?}");
+                    }
                 }
-            }
-            Err(err) => {
-                // The evaluation panicked: a bug, reported as this attempt's failure.
-                tracing::error!(task = lease.task, "embedded worker: {err}");
-                hub.with(|st| st.sched.report_error(id, lease.task, &err));
+                Err(err) => {
+                    // The evaluation panicked: a bug, reported as this attempt's failure.
+                    tracing::error!(task = lease.task, "embedded worker: {err}");
+                    hub.with(|st| st.sched.report_error(id, lease.task, &err));
+                }
             }
         }
     }

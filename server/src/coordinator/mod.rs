@@ -128,8 +128,12 @@ pub struct CoordinatorConfig {
     pub token: Option<String>,
     /// Serve TLS with this identity.
     pub tls: Option<TlsIdentity>,
-    /// Embedded local workers (each runs one evaluation at a time).
+    /// Embedded local workers.
     pub local_workers: usize,
+    /// Tasks each embedded worker leases and evaluates at once: those of one context are
+    /// simulated together, one per SIMD lane of the batch engine (1: one at a time). Results are
+    /// the same bits whatever the value.
+    pub local_batch: usize,
     /// Leases, deadlines and the retry limit.
     pub scheduler: SchedulerSettings,
     /// Largest message the server accepts or sends, in bytes.
@@ -148,6 +152,7 @@ impl CoordinatorConfig {
             token: None,
             tls: None,
             local_workers: std::thread::available_parallelism().map_or(1, usize::from),
+            local_batch: bha_sim::World::batch_lanes(),
             scheduler: SchedulerSettings::default(),
             max_message_bytes: 16 << 20,
             limits: WireLimits::default(),
@@ -258,7 +263,7 @@ impl Coordinator {
         }
         let settings = config.scheduler.clone();
         let hub = Arc::new(Hub::new(Scheduler::new(settings.clone())));
-        let mut background = local::start(&hub, config.local_workers);
+        let mut background = local::start(&hub, config.local_workers, config.local_batch);
         background.push(tokio::spawn(expiry_loop(
             Arc::clone(&hub),
             settings.lease_timeout,

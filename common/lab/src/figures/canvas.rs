@@ -75,10 +75,11 @@ impl Scene {
                 let mut rest = match &c.title {
                     Some((title, fonts)) => {
                         let (band, below) = area.split_vertically(fonts.title_px());
+                        let margin = fonts.title_margin() as i32;
                         band.draw(&Text::new(
                             title.clone(),
-                            ((fonts.base * 0.75) as i32, (fonts.base * 0.75) as i32),
-                            fonts.title(),
+                            (margin, margin),
+                            chart::fitted_title(&band, title, *fonts),
                         ))
                         .map_err(draw_err)?;
                         below

@@ -34,10 +34,25 @@ impl Fonts {
 
     /// The title of a whole figure.
     pub fn title(&self) -> TextStyle<'static> {
-        (FAMILY, self.base * 1.5)
+        Fonts::title_sized(self.title_size())
+    }
+
+    /// The title's font size in pixels.
+    fn title_size(&self) -> f64 {
+        self.base * 1.5
+    }
+
+    /// The title's bold face at `size` pixels.
+    fn title_sized(size: f64) -> TextStyle<'static> {
+        (FAMILY, size)
             .into_font()
             .style(FontStyle::Bold)
             .color(&BLACK)
+    }
+
+    /// Pixels between a figure's edge and its title's text.
+    pub fn title_margin(&self) -> f64 {
+        self.base * 0.75
     }
 
     /// Pixels reserved for a figure title.
@@ -65,7 +80,26 @@ pub fn titled<DB: DrawingBackend>(
     title: &str,
     fonts: Fonts,
 ) -> Result<DrawingArea<DB, Shift>, FigureError> {
-    root.titled(title, fonts.title()).map_err(draw_err)
+    root.titled(title, fitted_title(root, title, fonts))
+        .map_err(draw_err)
+}
+
+/// The title style for `title` drawn across `area`: the figure title's font, made smaller when
+/// the text would not fit the width with a margin on both sides (a long title, e.g. one naming
+/// a run's seed, would otherwise be cut off at the edges).
+pub fn fitted_title<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    fonts: Fonts,
+) -> TextStyle<'static> {
+    let room = f64::from(area.dim_in_pixel().0) - 2.0 * fonts.title_margin();
+    let style = fonts.title();
+    match area.estimate_text_size(title, &style) {
+        Ok((width, _)) if f64::from(width) > room && room > 0.0 => {
+            Fonts::title_sized(fonts.title_size() * room / f64::from(width))
+        }
+        _ => style,
+    }
 }
 
 /// Splits a list of optional points into runs of consecutive present values (a missing value

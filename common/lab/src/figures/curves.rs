@@ -184,6 +184,22 @@ impl Panels {
     }
 }
 
+/// How many x labels to ask for between generations `x0` and `x1`: at most one per whole
+/// generation (a short run would otherwise get ticks at fractions of a generation, all printed
+/// as the same integer), and at most ten.
+fn whole_generation_ticks(x0: f64, x1: f64) -> usize {
+    ((x1 - x0).floor() as usize + 1).clamp(2, 10)
+}
+
+/// An x tick's label: the generation when the tick sits on a whole one, else nothing.
+fn whole_generation(x: &f64) -> String {
+    if (x - x.round()).abs() < 1e-9 {
+        format!("{x:.0}")
+    } else {
+        String::new()
+    }
+}
+
 impl Panel {
     fn x_range(&self) -> (f64, f64) {
         let xs = self.series.iter().flat_map(|s| s.line.iter().map(|p| p.0));
@@ -234,7 +250,8 @@ impl Panel {
             .y_desc(FITNESS_AXIS)
             .label_style(fonts.label())
             .axis_desc_style(fonts.axis())
-            .x_label_formatter(&|x| format!("{x:.0}"))
+            .x_labels(whole_generation_ticks(x0, x1))
+            .x_label_formatter(&whole_generation)
             .y_label_formatter(&|y| format!("{y:.3}"))
             .light_line_style(WHITE.mix(0.0))
             .bold_line_style(BLACK.mix(0.12))

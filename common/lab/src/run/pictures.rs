@@ -99,14 +99,18 @@ pub fn write_pictures_with(session: &Session, settings: &PictureSettings) -> any
         let path = best_path(session, name.as_deref());
         let offsets = best_offsets(session, &genome, morphology)?;
         let title = format!(
-            "Best controller of {} (fitness {fitness:.4} voxel lengths{}) on {}",
+            "Best of {}: {fitness:.4} voxel lengths{}{}",
             run_title(session),
             session
                 .checkpoint
                 .best_generation
                 .map(|g| format!(", generation {g}"))
                 .unwrap_or_default(),
-            morphology.name
+            if session.morphologies.len() > 1 {
+                format!("; on {}", morphology.name)
+            } else {
+                String::new()
+            }
         );
         controller_figure(
             morphology,
