@@ -7,6 +7,7 @@ mod common;
 
 use bha_sim::{Morphology, SimOutcome, SimSettings, World};
 use proptest::prelude::*;
+use proptest::test_runner::TestRunner;
 
 /// Every field of an outcome; `{:?}` prints each `f64` in its shortest round-trip form, so equal
 /// text means equal bits.
@@ -29,7 +30,7 @@ fn field(cells: usize, seed: u64) -> Vec<f64> {
         .collect()
 }
 
-/// The three catheters, read once.
+/// The three catheters, read once (for a test gated on their files: the paper's data).
 fn catheters() -> &'static [Morphology; 3] {
     static CATHETERS: std::sync::OnceLock<[Morphology; 3]> = std::sync::OnceLock::new();
     CATHETERS.get_or_init(|| [1, 2, 3].map(common::catheter))
@@ -72,42 +73,81 @@ fn splitting_world(fields: &[Vec<f64>]) -> Option<World> {
         })
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(6))]
+/// Random catheter, random fields (a full batch and a partial one).
+#[test]
+fn every_lane_equals_its_single_run() {
+    let Some(_) = bha_paper_data::test_files([
+        "morphologies/catheter_1.json",
+        "morphologies/catheter_2.json",
+        "morphologies/catheter_3.json",
+    ]) else {
+        return;
+    };
+    let cases = (0usize..3, proptest::collection::vec(any::<u64>(), 1..7));
+    TestRunner::new(ProptestConfig::with_cases(6))
+        .run(&cases, |(catheter, seeds)| {
+            let morphology = &catheters()[catheter];
+            let world = World::new(morphology, &SimSettings::paper()).unwrap();
+            let fields: Vec<Vec<f64>> = seeds
+                .iter()
+                .map(|&s| field(morphology.cell_count(), s))
+                .collect();
+            check_batch(&world, &fields);
+            Ok(())
+        })
+        .unwrap();
+}
 
-    /// Random catheter, random fields (a full batch and a partial one).
-    #[test]
-    fn every_lane_equals_its_single_run(
-        catheter in 0usize..3,
-        seeds in proptest::collection::vec(any::<u64>(), 1..7),
-    ) {
-        let morphology = &catheters()[catheter];
+/// A batch where some lanes diverge and others run to the end (under the strain limit that
+/// splits the fields), on both paths.
+#[test]
+fn a_diverging_lane_does_not_disturb_the_others() {
+    let Some(_) = bha_paper_data::test_files([
+        "morphologies/catheter_1.json",
+        "morphologies/catheter_2.json",
+        "morphologies/catheter_3.json",
+    ]) else {
+        return;
+    };
+    TestRunner::new(ProptestConfig::with_cases(6))
+        .run(&proptest::array::uniform4(any::<u64>()), |seeds| {
+            let cells = catheters()[1].cell_count();
+            // φ = 0 everywhere bends nothing; the random fields bend the catheter.
+            let mut fields = vec![vec![0.0; cells]];
+            fields.extend(seeds.iter().map(|&s| field(cells, s)));
+            let world = splitting_world(&fields);
+            prop_assert!(world.is_some(), "some strain limit splits the fields");
+            let singles = check_batch(&world.unwrap(), &fields);
+            prop_assert!(
+                singles.iter().any(|o| o.diverged) && singles.iter().any(|o| !o.diverged)
+            );
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// Without the paper's data, the same on the built-in morphologies and the project's own
+/// designs: every lane equals its single run, on both paths.
+#[test]
+fn every_lane_equals_its_single_run_on_the_projects_morphologies() {
+    let morphologies = [
+        bha_sim::builtin::builtin("bender").unwrap(),
+        common::project_bha(8),
+    ];
+    for (i, morphology) in morphologies.iter().enumerate() {
         let world = World::new(morphology, &SimSettings::paper()).unwrap();
-        let fields: Vec<Vec<f64>> =
-            seeds.iter().map(|&s| field(morphology.cell_count(), s)).collect();
+        let fields: Vec<Vec<f64>> = (0..5)
+            .map(|s| field(morphology.cell_count(), 100 * i as u64 + s))
+            .collect();
         check_batch(&world, &fields);
-    }
-
-    /// A batch where some lanes diverge and others run to the end (under the strain limit
-    /// that splits the fields), on both paths.
-    #[test]
-    fn a_diverging_lane_does_not_disturb_the_others(seeds in proptest::array::uniform4(any::<u64>())) {
-        let cells = catheters()[1].cell_count();
-        // φ = 0 everywhere bends nothing; the random fields bend the catheter.
-        let mut fields = vec![vec![0.0; cells]];
-        fields.extend(seeds.iter().map(|&s| field(cells, s)));
-        let world = splitting_world(&fields);
-        prop_assert!(world.is_some(), "some strain limit splits the fields");
-        let singles = check_batch(&world.unwrap(), &fields);
-        prop_assert!(singles.iter().any(|o| o.diverged) && singles.iter().any(|o| !o.diverged));
     }
 }
 
 /// A field that fails validation gets its error and the others still run.
 #[test]
 fn a_bad_field_is_an_error_in_its_place() {
-    let morphology = &catheters()[0];
-    let world = World::new(morphology, &SimSettings::paper()).unwrap();
+    let morphology = bha_sim::builtin::builtin("bender").unwrap();
+    let world = World::new(&morphology, &SimSettings::paper()).unwrap();
     let good = field(morphology.cell_count(), 9);
     let short = vec![0.0; 3];
     let out = world.run_batch(&[&good, &short, &good]);
