@@ -251,6 +251,11 @@ pub enum AlgorithmArg {
     Hyperneat,
     /// The standard GA over the offsets themselves.
     Ga,
+    /// CMA-ES (sep-CMA-ES by default) over the phase offsets of the contractile cells.
+    Cmaes,
+    /// NEAT for a share of the evaluation budget (`--neat-share`), then CMA-ES from NEAT's
+    /// fittest phase field.
+    NeatCmaes,
 }
 
 /// `evolve`: the run-defining flags are `Option`s so that `--resume` can tell a flag that was
@@ -281,8 +286,14 @@ pub struct EvolveArgs {
     #[arg(long, conflicts_with = "resume")]
     pub neat_config: Option<PathBuf>,
     /// Population size, at least 2 [default: the paper's 50, or the NEAT config's pop_size].
+    /// Every designer gets `generations × population` evaluations; CMA-ES's own generations
+    /// are smaller (Hansen's λ) and more.
     #[arg(long)]
     pub population: Option<u32>,
+    /// NEAT's share of the evaluation budget with `--algorithm neat-cmaes`, strictly between
+    /// 0 and 1 [default: 0.25].
+    #[arg(long, conflicts_with = "resume")]
+    pub neat_share: Option<f64>,
     /// Seed of the run's random number generator [default: 0].
     #[arg(long)]
     pub seed: Option<u64>,

@@ -241,7 +241,9 @@ async fn evolve(coordinator: &Coordinator, plan: Plan, mut each: impl FnMut(u32)
             }
             fitness_bits.push(expected.to_bits());
         }
-        designer.tell(&evaluations).unwrap();
+        designer
+            .tell(&evaluations, &settings, std::slice::from_ref(&bender), SEED)
+            .unwrap();
         each(generation);
     }
     Evolved {

@@ -37,6 +37,7 @@ fn complete_run(dir: &Path, algorithm: AlgorithmKind, specs: &[&str]) {
         population: Some(6),
         profile: Profile::Paper,
         neat_config: None,
+        neat_share: None,
     };
     let config = plan_run(&params, &specs, &morphologies).unwrap();
     let designer = Designer::new(&config.designer, config.run.seed).unwrap();

@@ -69,6 +69,17 @@ impl Plan {
         if args.generations == Some(0) {
             bail!("--generations 0: a run needs at least 1 generation");
         }
+        if let Some(share) = args.neat_share {
+            if !(share.is_finite() && share > 0.0 && share < 1.0) {
+                bail!(
+                    "--neat-share {share}: NEAT's share of the evaluation budget must lie \
+                     strictly between 0 and 1"
+                );
+            }
+            if args.resume.is_none() && args.algorithm != Some(AlgorithmArg::NeatCmaes) {
+                bail!("--neat-share is a setting of --algorithm neat-cmaes");
+            }
+        }
         let algorithm = args.algorithm.map(algorithm_kind);
         let profile = args.profile.map(profile);
         let start = match &args.resume {
@@ -114,6 +125,7 @@ impl Plan {
                     population: args.population.map(|p| p as usize),
                     profile: profile.unwrap_or(Profile::Paper),
                     neat_config,
+                    neat_share: args.neat_share,
                 };
                 let config = plan_run(&params, &specs, &morphologies)?;
                 let out = args
@@ -151,6 +163,8 @@ fn algorithm_kind(a: AlgorithmArg) -> AlgorithmKind {
         AlgorithmArg::Neat => AlgorithmKind::Neat,
         AlgorithmArg::Hyperneat => AlgorithmKind::HyperNeat,
         AlgorithmArg::Ga => AlgorithmKind::Ga,
+        AlgorithmArg::Cmaes => AlgorithmKind::Cmaes,
+        AlgorithmArg::NeatCmaes => AlgorithmKind::NeatCmaes,
     }
 }
 
@@ -174,7 +188,7 @@ fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
         }
     };
     let progress = Progress::new(
-        session.config.run.generations,
+        session.planned_generations(),
         session.checkpoint.generations_done,
     );
     if session.is_complete() {
@@ -190,7 +204,7 @@ fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
             "resuming {} after generation {} of {}",
             session.dir.root().display(),
             session.checkpoint.generations_done,
-            session.config.run.generations
+            session.planned_generations()
         ));
     }
     let served = Served::start(&plan.workers, &progress)?;

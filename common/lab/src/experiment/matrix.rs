@@ -135,6 +135,7 @@ impl Experiment {
                         population: Some(spec.population),
                         profile: spec.profile,
                         neat_config: algorithm.neat_config.as_ref().map(|c| c.config.clone()),
+                        neat_share: None,
                     };
                     let config = plan_run(&params, &specs, &morphologies).with_context(|| {
                         format!(

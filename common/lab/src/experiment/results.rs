@@ -138,7 +138,8 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
             plan.label
         );
     };
-    let mut best_so_far = Vec::with_capacity(plan.config.run.generations as usize);
+    let mut rows = Vec::with_capacity(session.checkpoint.history.len());
+    let mut evaluations = 0u64;
     for row in &session.checkpoint.history {
         let value = row.best_so_far.with_context(|| {
             format!(
@@ -146,11 +147,28 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
                 plan.label, row.generation
             )
         })?;
-        best_so_far.push(value);
+        evaluations += row.evaluations as u64;
+        rows.push((evaluations, value));
     }
-    if let Some(&last) = best_so_far.last() {
-        best_so_far.resize(plan.config.run.generations as usize, last);
-    }
+    let generations = plan.config.run.generations as usize;
+    let best_so_far = if plan.config.run.algorithm.is_budgeted() {
+        // One point per `population` evaluations (the budget's generations), so that every
+        // designer's curve has the same axis: the best so far after the last generation that
+        // ended within them (CMA-ES's generations are smaller than the population).
+        let step = plan.config.run.population as u64;
+        (1..=generations as u64)
+            .filter_map(|k| {
+                let within = rows.partition_point(|&(e, _)| e <= k * step);
+                rows.get(within.saturating_sub(1)).map(|&(_, v)| v)
+            })
+            .collect()
+    } else {
+        let mut values: Vec<f64> = rows.iter().map(|&(_, v)| v).collect();
+        if let Some(&last) = values.last() {
+            values.resize(generations, last);
+        }
+        values
+    };
     let morphology = &experiment.spec.scenarios[plan.scenario].morphologies[0].morphology;
     let size = controller_size(&session.config.designer, &genome, morphology)
         .with_context(|| format!("trial {}: the size of the fittest controller", plan.label))?;
@@ -182,7 +200,12 @@ pub fn controller_size(
             let c = hyperneat::complexity(cppn, h)?;
             (c.hidden_neurons, c.links)
         }
-        (DesignerSettings::Ga { .. }, TaskGenome::Ga(_)) => return Ok(None),
+        (
+            DesignerSettings::Ga { .. }
+            | DesignerSettings::Cmaes { .. }
+            | DesignerSettings::NeatCmaes { .. },
+            TaskGenome::Ga(_),
+        ) => return Ok(None),
         (d, g) => bail!("a {} genome in a {} run", g.kind(), d.kind()),
     };
     let offsets = designer.phase_offsets(genome, morphology)?;

@@ -200,7 +200,9 @@ impl Spec {
             let kind = algorithm_kind(name).ok_or_else(|| {
                 err(
                     &format!("algorithms[{i}]"),
-                    format!("{name:?} is not an algorithm (ga, neat, hyperneat)"),
+                    format!(
+                        "{name:?} is not an algorithm (ga, neat, hyperneat, cmaes, neat-cmaes)"
+                    ),
                 )
             })?;
             if kinds.contains(&kind) {
@@ -223,10 +225,10 @@ impl Spec {
         for (name, &kind) in raw.algorithms.iter().zip(&kinds) {
             let neat_config = match raw.settings.get(name).and_then(|s| s.neat_config.as_ref()) {
                 None => None,
-                Some(_) if kind == AlgorithmKind::Ga => {
+                Some(_) if matches!(kind, AlgorithmKind::Ga | AlgorithmKind::Cmaes) => {
                     return Err(err(
                         &format!("settings.{name}.neat_config"),
-                        "the GA has no NEAT config".into(),
+                        format!("the {kind} designer has no NEAT config"),
                     ))
                 }
                 Some(file) => {
@@ -364,14 +366,9 @@ impl Spec {
     }
 }
 
-/// `ga`, `neat` or `hyperneat`.
+/// `ga`, `neat`, `hyperneat`, `cmaes` or `neat-cmaes`.
 pub fn algorithm_kind(name: &str) -> Option<AlgorithmKind> {
-    match name {
-        "ga" => Some(AlgorithmKind::Ga),
-        "neat" => Some(AlgorithmKind::Neat),
-        "hyperneat" => Some(AlgorithmKind::HyperNeat),
-        _ => None,
-    }
+    AlgorithmKind::from_name(name)
 }
 
 fn is_dir_name(name: &str) -> bool {

@@ -226,13 +226,19 @@ mod tests {
 
     #[test]
     fn every_designer_round_trips_through_toml_exactly() {
-        let kinds = [
-            AlgorithmKind::Neat,
-            AlgorithmKind::HyperNeat,
-            AlgorithmKind::Ga,
-        ];
-        for kind in kinds {
-            let c = config(kind);
+        for kind in AlgorithmKind::ALL {
+            let mut c = config(kind);
+            let sim = c.simulation.clone();
+            c.designer.set_budget(c.run.generations, &sim).unwrap();
+            if let DesignerSettings::Cmaes { cmaes, .. }
+            | DesignerSettings::NeatCmaes { cmaes, .. } = &mut c.designer
+            {
+                // Derived from a morphology when a run is planned; values that need the
+                // shortest round-trip form, as σ₀ does.
+                cmaes.lattice_cells = 1280;
+                cmaes.cells = vec![3, 70, 1279];
+                cmaes.sigma0_periods = 0.1 + 0.2;
+            }
             let text = c.to_toml().unwrap();
             let back = RunConfig::from_toml(&text, Path::new("config.toml")).unwrap();
             assert_eq!(back, c, "{kind}:\n{text}");

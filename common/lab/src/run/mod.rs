@@ -27,6 +27,7 @@ pub mod config;
 pub mod designer;
 pub mod dir;
 pub mod history;
+pub mod neat_cmaes;
 pub mod pictures;
 pub mod plan;
 pub mod progress;

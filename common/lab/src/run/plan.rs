@@ -27,8 +27,10 @@ pub struct RunParams {
     pub population: Option<usize>,
     /// Simulation profile.
     pub profile: Profile,
-    /// Replaces the paper's NEAT settings (NEAT and HyperNEAT only).
+    /// Replaces the paper's NEAT settings (NEAT, HyperNEAT and NEAT → CMA-ES only).
     pub neat_config: Option<NeatConfig>,
+    /// NEAT's share of the evaluation budget (NEAT → CMA-ES only); `None` keeps the default.
+    pub neat_share: Option<f64>,
 }
 
 /// Resolves and validates the config of a new run over `morphologies`, loaded from `specs`
@@ -59,6 +61,13 @@ pub fn plan_run(
         );
         designer.set_population(p);
     }
+    if let Some(share) = params.neat_share {
+        designer.set_neat_share(share)?;
+    }
+    let simulation = SimSettings::for_profile(params.profile);
+    designer
+        .set_budget(params.generations, &simulation)
+        .context("the algorithm's settings")?;
     designer
         .validate(morphologies)
         .context("the algorithm's settings")?;
@@ -83,7 +92,7 @@ pub fn plan_run(
                 })
             })
             .collect::<anyhow::Result<_>>()?,
-        simulation: SimSettings::for_profile(params.profile),
+        simulation,
         designer,
     })
 }

@@ -141,7 +141,27 @@ impl Session {
             }
             .into());
         }
-        if checkpoint.generations_done > config.run.generations {
+        if let Some(problem) = checkpoint.algorithm.mismatch(&config.designer) {
+            return Err(RunError::Corrupt {
+                path: dir.checkpoint(),
+                problem,
+            }
+            .into());
+        }
+        let budget = config.designer.budget(config.run.generations);
+        if config.run.algorithm.is_budgeted() && checkpoint.evaluations > budget {
+            return Err(RunError::Corrupt {
+                path: dir.checkpoint(),
+                problem: format!(
+                    "{} evaluations done, more than the run's budget of {budget}",
+                    checkpoint.evaluations
+                ),
+            }
+            .into());
+        }
+        if !config.run.algorithm.is_budgeted()
+            && checkpoint.generations_done > config.run.generations
+        {
             return Err(RunError::Corrupt {
                 path: dir.checkpoint(),
                 problem: format!(
@@ -159,10 +179,22 @@ impl Session {
         })
     }
 
-    /// Whether every generation has been evaluated, or the fitness threshold was met.
+    /// Whether every generation has been evaluated (for CMA-ES and NEAT → CMA-ES: the budget
+    /// of evaluations is spent), or the fitness threshold was met.
     pub fn is_complete(&self) -> bool {
         self.checkpoint.reached_threshold
-            || self.checkpoint.generations_done >= self.config.run.generations
+            || self
+                .checkpoint
+                .algorithm
+                .finished(self.checkpoint.generations_done, self.config.run.generations)
+    }
+
+    /// The generations the whole run will have (more than `generations` for CMA-ES, whose
+    /// generations are smaller than the run's population).
+    pub fn planned_generations(&self) -> u32 {
+        self.checkpoint
+            .algorithm
+            .planned_generations(&self.config.designer, self.config.run.generations)
     }
 
     /// Rewrites the files derived from the checkpoint (a run killed between writing the
@@ -184,13 +216,23 @@ impl Session {
         evaluator: &dyn Evaluator,
         progress: &Progress,
     ) -> anyhow::Result<Ending> {
-        let context = Arc::new(EvalContext::simulation(
-            self.morphologies.clone(),
-            self.config.simulation.clone(),
-            self.config.designer.controller_spec(),
-        ));
+        let context_for = |spec| {
+            Arc::new(EvalContext::simulation(
+                self.morphologies.clone(),
+                self.config.simulation.clone(),
+                spec,
+            ))
+        };
+        let mut spec = self.checkpoint.algorithm.controller_spec(&self.config.designer);
+        let mut context = context_for(spec.clone());
         while !self.is_complete() {
             let start = Instant::now();
+            // NEAT → CMA-ES changes its genome kind (CPPNs, then phase fields) once.
+            let now = self.checkpoint.algorithm.controller_spec(&self.config.designer);
+            if now != spec {
+                spec = now;
+                context = context_for(spec.clone());
+            }
             let genomes = self.checkpoint.algorithm.genomes();
             let count = genomes.len();
             let outcomes = match evaluator.evaluate(&context, genomes, &|p| {
@@ -228,7 +270,12 @@ impl Session {
                 ));
             }
             let previous_best = self.checkpoint.algorithm.best_fitness();
-            let told = self.checkpoint.algorithm.tell(&evaluations)?;
+            let told = self.checkpoint.algorithm.tell(
+                &evaluations,
+                &self.config.designer,
+                &self.morphologies,
+                self.config.run.seed,
+            )?;
             let report = told.report;
             let best_now = self.checkpoint.algorithm.best_fitness();
             let improved = match (previous_best, best_now) {
@@ -258,7 +305,7 @@ impl Session {
             }
             progress.generation(&GenerationProgress {
                 row: &row,
-                total_generations: self.config.run.generations,
+                total_generations: self.planned_generations(),
                 evaluations_per_second: count as f64 / seconds.max(1e-9),
                 workers: evaluator.workers(),
             });
