@@ -291,7 +291,7 @@ pub struct EvolveArgs {
     #[arg(long)]
     pub population: Option<u32>,
     /// NEAT's share of the evaluation budget with `--algorithm neat-cmaes`, strictly between
-    /// 0 and 1 [default: 0.25].
+    /// 0 and 1 [default: 0.1].
     #[arg(long, conflicts_with = "resume")]
     pub neat_share: Option<f64>,
     /// Seed of the run's random number generator [default: 0].

@@ -1,7 +1,8 @@
 //! Determinism over the wire: the same short NEAT run gives a bit-identical `generations.csv`
 //! (wall-time column aside) and best genome whether it is evaluated by embedded local workers
 //! only, by one remote `bha-worker`, or by three; and so do HyperNEAT and GA runs, whose
-//! genomes travel in their own wire forms.
+//! genomes travel in their own wire forms, and CMA-ES and NEAT → CMA-ES runs (issue 16), whose
+//! phase fields travel as GA genomes.
 
 use std::path::Path;
 
@@ -98,6 +99,44 @@ fn hyperneat_and_ga_runs_are_bit_identical_with_embedded_and_remote_workers() {
             reference.best_genome.contains(algorithm),
             "{}",
             reference.best_genome
+        );
+        let out = tmp.path().join(format!("{algorithm}-remote"));
+        let remote = remote_run_with(algorithm_run_args(&out, algorithm, 3, 10), &out, 2, 30);
+        assert_same(
+            &reference,
+            &remote,
+            &format!("{algorithm} on 2 remote workers"),
+        );
+    }
+}
+
+#[test]
+fn issue_16_cmaes_runs_are_bit_identical_with_one_and_two_embedded_and_two_remote_workers() {
+    let tmp = tempfile::tempdir().unwrap();
+    for algorithm in ["cmaes", "neat-cmaes"] {
+        let embedded = |name: &str, workers: &str| {
+            let out = tmp.path().join(format!("{algorithm}-{name}"));
+            let mut args = algorithm_run_args(&out, algorithm, 3, 10);
+            args.extend(["--local-workers".into(), workers.into()]);
+            let mut server = Proc::spawn(algorithm, &binary("bha-server"), &args);
+            let s = summary(&server.wait_success(TIMEOUT));
+            assert_eq!(s["algorithm"], algorithm, "{s}");
+            // The budget: 3 generations x 10 genomes, spent exactly.
+            assert_eq!(s["evaluations"], 30, "{s}");
+            assert_eq!(s["failed"], 0, "{s}");
+            assert!(s["best_fitness_voxels"].is_f64(), "{s}");
+            run_result(&out)
+        };
+        let reference = embedded("one", "1");
+        assert!(
+            reference.best_genome.contains(algorithm),
+            "{}",
+            reference.best_genome
+        );
+        assert_same(
+            &reference,
+            &embedded("two", "2"),
+            &format!("{algorithm} on 2 embedded workers"),
         );
         let out = tmp.path().join(format!("{algorithm}-remote"));
         let remote = remote_run_with(algorithm_run_args(&out, algorithm, 3, 10), &out, 2, 30);

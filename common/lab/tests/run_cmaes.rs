@@ -45,7 +45,13 @@ fn new_session(dir: &Path, algorithm: AlgorithmKind) -> Session {
     )
     .unwrap();
     let designer = Designer::new(&config.designer, config.run.seed).unwrap();
-    Session::create(RunDir::create(dir).unwrap(), config, vec![morphology], designer).unwrap()
+    Session::create(
+        RunDir::create(dir).unwrap(),
+        config,
+        vec![morphology],
+        designer,
+    )
+    .unwrap()
 }
 
 fn progress() -> Progress {
@@ -130,7 +136,10 @@ fn cmaes_runs_are_bit_deterministic_and_spend_exactly_their_budget() {
     let n = acting_cells(&morphology).len();
     let lambda = bha_evo::cmaes::default_population(n) as u64;
     let (last, full) = per_generation.split_last().unwrap();
-    assert!(full.iter().all(|&e| e == lambda), "{per_generation:?}, λ {lambda}");
+    assert!(
+        full.iter().all(|&e| e == lambda),
+        "{per_generation:?}, λ {lambda}"
+    );
     assert!(*last <= lambda, "{per_generation:?}");
     assert!(summary.best_fitness_voxels.is_some_and(f64::is_finite));
     // The genome sent and kept is a whole phase field (the GA's wire form).
@@ -177,8 +186,8 @@ fn neat_cmaes_runs_are_bit_deterministic_and_switch_after_neats_share() {
     let budget = u64::from(GENERATIONS) * POPULATION as u64;
     assert_eq!(summary.algorithm, "neat-cmaes");
     assert_eq!(summary.evaluations, budget, "{summary:?}");
-    // The default share 0.25 of 4 generations: 1 NEAT generation of the population, then
-    // CMA-ES generations of λ for the rest.
+    // The default share 0.1 of 4 generations: 1 NEAT generation (at least one) of the
+    // population, then CMA-ES generations of λ for the rest.
     let per_generation = evaluations_column(&a);
     assert_eq!(per_generation[0], POPULATION as u64, "{per_generation:?}");
     assert_eq!(per_generation.iter().sum::<u64>(), budget);
@@ -188,7 +197,10 @@ fn neat_cmaes_runs_are_bit_deterministic_and_switch_after_neats_share() {
         .skip(1)
         .map(|l| l.split(',').nth(5).unwrap().parse().unwrap())
         .collect();
-    assert!(best_so_far.windows(2).all(|w| w[1] >= w[0]), "{best_so_far:?}");
+    assert!(
+        best_so_far.windows(2).all(|w| w[1] >= w[0]),
+        "{best_so_far:?}"
+    );
     // The fittest controller is a phase field whichever phase found it.
     let best = String::from_utf8(file(&a, "best_genome.json")).unwrap();
     assert!(best.contains("\"Ga\""), "{best}");
@@ -212,7 +224,12 @@ fn neat_cmaes_starts_cmaes_from_neats_fittest_phase_field() {
     let evaluations: Vec<_> = outcomes.into_iter().map(|o| o.evaluation).collect();
     assert!(designer.best().is_none(), "nothing told yet");
     designer
-        .tell(&evaluations, &config.designer, &[morphology.clone()], 5)
+        .tell(
+            &evaluations,
+            &config.designer,
+            std::slice::from_ref(&morphology),
+            5,
+        )
         .unwrap();
     // Now in the CMA-ES phase: its best is NEAT's best, decoded, with NEAT's fitness.
     let fittest = evaluations
@@ -225,7 +242,10 @@ fn neat_cmaes_starts_cmaes_from_neats_fittest_phase_field() {
     let (genome, fitness) = designer.best().unwrap();
     assert_eq!(fitness.to_bits(), fittest.to_bits());
     let TaskGenome::Ga(field) = &genome else {
-        panic!("the best after the switch is a phase field, not {}", genome.kind());
+        panic!(
+            "the best after the switch is a phase field, not {}",
+            genome.kind()
+        );
     };
     // Re-simulating that field gives NEAT's fitness bit for bit.
     let ga_context = Arc::new(EvalContext::simulation(
@@ -245,14 +265,24 @@ fn neat_cmaes_starts_cmaes_from_neats_fittest_phase_field() {
     let Designer::NeatCmaes(state) = &designer else {
         panic!("a neat-cmaes designer");
     };
-    let search = state.search().expect("switched after NEAT's one generation");
+    let search = state
+        .search()
+        .expect("switched after NEAT's one generation");
     let acting = acting_cells(&morphology);
     let expected: Vec<u64> = acting.iter().map(|&c| field[c].to_bits()).collect();
-    let mean: Vec<u64> = search.strategy().mean().iter().map(|m| m.to_bits()).collect();
+    let mean: Vec<u64> = search
+        .strategy()
+        .mean()
+        .iter()
+        .map(|m| m.to_bits())
+        .collect();
     assert_eq!(mean, expected);
     // σ₀ is the preset's small step, in periods (the paper profile's unit).
-    assert_eq!(search.strategy().sigma(), 0.05);
-    assert!(designer.genomes().iter().all(|g| matches!(g, TaskGenome::Ga(_))));
+    assert_eq!(search.strategy().sigma(), 0.01);
+    assert!(designer
+        .genomes()
+        .iter()
+        .all(|g| matches!(g, TaskGenome::Ga(_))));
 }
 
 /// Interrupts a run of `algorithm` after `calls` generations, resumes it, and compares it with
@@ -392,10 +422,74 @@ fn the_physical_profile_searches_in_radians() {
         panic!("cmaes settings");
     };
     assert_eq!(cmaes.period, std::f64::consts::TAU);
-    assert_eq!(cmaes.evaluations, u64::from(GENERATIONS) * POPULATION as u64);
+    assert_eq!(
+        cmaes.evaluations,
+        u64::from(GENERATIONS) * POPULATION as u64
+    );
     let designer = Designer::new(&config.designer, 1).unwrap();
     let Designer::Cmaes(search) = &designer else {
         panic!("a cmaes designer");
     };
     assert_eq!(search.strategy().sigma(), 0.25 * std::f64::consts::TAU);
+}
+
+#[test]
+fn both_designers_run_in_an_experiment_with_curves_on_the_budgets_axis() {
+    use bha_lab::experiment::progress::MatrixProgress;
+    use bha_lab::experiment::report::{write_report, RunFacts};
+    use bha_lab::experiment::results::collect;
+    use bha_lab::experiment::runner::{run_trials, MatrixEnding, RunOptions};
+    use bha_lab::experiment::{Experiment, Spec};
+
+    let tmp = tempfile::tempdir().unwrap();
+    let spec_path = tmp.path().join("designers.toml");
+    std::fs::write(
+        &spec_path,
+        "name = \"designers\"\nalgorithms = [\"neat\", \"cmaes\", \"neat-cmaes\"]\ntrials = 2\n\
+         generations = 3\npopulation = 6\nprofile = \"paper\"\nbase_seed = 2\n\
+         robustness = [\"builtin:bender\"]\n\n[[scenarios]]\nname = \"bender\"\n\
+         morphologies = [\"builtin:bender\"]\n",
+    )
+    .unwrap();
+    let spec = Spec::load(&spec_path).unwrap();
+    let dir = tmp.path().join("out");
+    let experiment = Experiment::prepare(spec, &dir, false, &[]).unwrap();
+    let progress = Arc::new(MatrixProgress::new(experiment.selected.len(), 3));
+    let ending = run_trials(
+        &experiment,
+        &InlineEvaluator,
+        &progress,
+        RunOptions::default(),
+    );
+    assert_eq!(ending.unwrap(), MatrixEnding::Complete);
+    let results = collect(&experiment, &InlineEvaluator).unwrap();
+    write_report(&experiment, &results, &RunFacts::default()).unwrap();
+
+    let table2 = std::fs::read_to_string(dir.join("report/table2.csv")).unwrap();
+    for algorithm in ["cmaes", "neat-cmaes"] {
+        assert!(
+            table2
+                .lines()
+                .any(|l| l.starts_with(&format!("bender,{algorithm},2,"))),
+            "{algorithm}: no row of 2 trials in table2.csv:\n{table2}"
+        );
+        for trial in ["trial-00", "trial-01"] {
+            let t = dir
+                .join("trials")
+                .join(algorithm)
+                .join("bender")
+                .join(trial);
+            let summary: Summary = serde_json::from_slice(&file(&t, "summary.json")).unwrap();
+            assert!(summary.evaluations <= 18, "{summary:?}");
+        }
+    }
+    // Every designer's curve has one point per generation of the budget (3 here).
+    let curves = std::fs::read_to_string(dir.join("report/curves.csv")).unwrap();
+    for algorithm in ["neat", "cmaes", "neat-cmaes"] {
+        let points = curves
+            .lines()
+            .filter(|l| l.split(',').next() == Some(algorithm))
+            .count();
+        assert_eq!(points, 3, "{algorithm}:\n{curves}");
+    }
 }

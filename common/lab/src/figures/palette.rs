@@ -58,13 +58,15 @@ pub fn algorithm_colour(name: &str, position: usize) -> RGBColor {
     }
 }
 
-/// The display name of an algorithm (`ga` → "SGA", `neat` → "NEAT", `hyperneat` → "HyperNEAT");
-/// other names are shown as they are.
+/// The display name of an algorithm (`ga` → "SGA", `neat` → "NEAT", `hyperneat` → "HyperNEAT",
+/// `cmaes` → "CMA-ES", `neat-cmaes` → "NEAT → CMA-ES"); other names are shown as they are.
 pub fn algorithm_label(name: &str) -> String {
     match name {
         "ga" => "SGA".into(),
         "neat" => "NEAT".into(),
         "hyperneat" => "HyperNEAT".into(),
+        "cmaes" => "CMA-ES".into(),
+        "neat-cmaes" => "NEAT → CMA-ES".into(),
         other => other.into(),
     }
 }

@@ -23,7 +23,7 @@ use super::neat_cmaes::{NeatCmaes, Switch};
 
 /// The default share of the evaluation budget a NEAT → CMA-ES run gives NEAT (measured:
 /// `docs/results/designers/README.md`).
-pub const DEFAULT_NEAT_SHARE: f64 = 0.25;
+pub const DEFAULT_NEAT_SHARE: f64 = 0.1;
 
 /// Which designer a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -57,7 +57,9 @@ impl AlgorithmKind {
 
     /// The designer named `name` (`ga`, `neat`, `hyperneat`, `cmaes`, `neat-cmaes`).
     pub fn from_name(name: &str) -> Option<AlgorithmKind> {
-        AlgorithmKind::ALL.into_iter().find(|k| k.to_string() == name)
+        AlgorithmKind::ALL
+            .into_iter()
+            .find(|k| k.to_string() == name)
     }
 
     /// Whether the designer is bounded by a budget of evaluations rather than by a number of
@@ -142,12 +144,14 @@ fn cmaes_preset() -> PhaseCmaesSettings {
     PhaseCmaesSettings::default()
 }
 
-/// The CMA-ES settings of the `neat-cmaes` designer's second phase: σ₀ = 0.05 periods,
-/// because the mean is already NEAT's fittest field and a step of a quarter period would
-/// throw that away (measured: `docs/results/designers/README.md`).
+/// The CMA-ES settings of the `neat-cmaes` designer's second phase: σ₀ = 0.01 periods,
+/// because the mean is already NEAT's fittest field: a sample moves every one of the n acting
+/// cells by about σ₀, so the field as a whole by σ₀·√n (0.25 periods for BHA 2's 621 cells),
+/// and a larger σ₀ (0.05: 1.25 periods) first throws the good start away and spends thousands
+/// of evaluations shrinking σ back (measured: `docs/results/designers/README.md`).
 fn neat_cmaes_preset() -> PhaseCmaesSettings {
     PhaseCmaesSettings {
-        sigma0_periods: 0.05,
+        sigma0_periods: 0.01,
         ..PhaseCmaesSettings::default()
     }
 }
@@ -212,16 +216,14 @@ impl DesignerSettings {
                 **neat = config;
                 Ok(())
             }
-            DesignerSettings::Ga { .. } | DesignerSettings::Cmaes { .. } => {
-                Err(EvoError::Config {
-                    field: "--neat-config".into(),
-                    problem: format!(
-                        "the {} designer has no NEAT config (use it with --algorithm neat, \
+            DesignerSettings::Ga { .. } | DesignerSettings::Cmaes { .. } => Err(EvoError::Config {
+                field: "--neat-config".into(),
+                problem: format!(
+                    "the {} designer has no NEAT config (use it with --algorithm neat, \
                          hyperneat or neat-cmaes)",
-                        self.kind()
-                    ),
-                })
-            }
+                    self.kind()
+                ),
+            }),
         }
     }
 
@@ -357,8 +359,7 @@ impl DesignerSettings {
                 if *neat_generations == 0 {
                     return Err(EvoError::Config {
                         field: "neat_generations".into(),
-                        problem: "NEAT needs at least 1 generation (the budget is not set)"
-                            .into(),
+                        problem: "NEAT needs at least 1 generation (the budget is not set)".into(),
                     });
                 }
                 fit_cells(cmaes, morphologies)?;

@@ -137,10 +137,13 @@ fn start_cmaes(neat: &Neat, switch: &Switch<'_>) -> Result<PhaseCmaes, EvoError>
     let Some((genome, fitness)) = neat.best() else {
         return PhaseCmaes::new(switch.cmaes.clone(), None, None, switch.seed);
     };
-    let morphology = switch.morphologies.first().ok_or_else(|| EvoError::Config {
-        field: "--morphology".into(),
-        problem: "a NEAT → CMA-ES run needs a morphology to decode NEAT's best on".into(),
-    })?;
+    let morphology = switch
+        .morphologies
+        .first()
+        .ok_or_else(|| EvoError::Config {
+            field: "--morphology".into(),
+            problem: "a NEAT → CMA-ES run needs a morphology to decode NEAT's best on".into(),
+        })?;
     let field = bha_eval::decode::phase_offsets(
         &ControllerSpec::Neat(switch.controller.clone()),
         &TaskGenome::Neat(genome.clone()),

@@ -183,10 +183,10 @@ impl Session {
     /// of evaluations is spent), or the fitness threshold was met.
     pub fn is_complete(&self) -> bool {
         self.checkpoint.reached_threshold
-            || self
-                .checkpoint
-                .algorithm
-                .finished(self.checkpoint.generations_done, self.config.run.generations)
+            || self.checkpoint.algorithm.finished(
+                self.checkpoint.generations_done,
+                self.config.run.generations,
+            )
     }
 
     /// The generations the whole run will have (more than `generations` for CMA-ES, whose
@@ -223,12 +223,18 @@ impl Session {
                 spec,
             ))
         };
-        let mut spec = self.checkpoint.algorithm.controller_spec(&self.config.designer);
+        let mut spec = self
+            .checkpoint
+            .algorithm
+            .controller_spec(&self.config.designer);
         let mut context = context_for(spec.clone());
         while !self.is_complete() {
             let start = Instant::now();
             // NEAT → CMA-ES changes its genome kind (CPPNs, then phase fields) once.
-            let now = self.checkpoint.algorithm.controller_spec(&self.config.designer);
+            let now = self
+                .checkpoint
+                .algorithm
+                .controller_spec(&self.config.designer);
             if now != spec {
                 spec = now;
                 context = context_for(spec.clone());
