@@ -201,6 +201,16 @@ fn neat_cmaes_runs_are_bit_deterministic_and_switch_after_neats_share() {
         best_so_far.windows(2).all(|w| w[1] >= w[0]),
         "{best_so_far:?}"
     );
+    // One generation index for the whole run: CMA-ES's continue NEAT's.
+    let indices: Vec<u32> = generations_csv(&a)
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(indices, (0..indices.len() as u32).collect::<Vec<_>>());
+    assert!(summary
+        .best_generation
+        .is_some_and(|g| g < summary.generations));
     // The fittest controller is a phase field whichever phase found it.
     let best = String::from_utf8(file(&a, "best_genome.json")).unwrap();
     assert!(best.contains("\"Ga\""), "{best}");

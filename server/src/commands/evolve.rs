@@ -76,7 +76,7 @@ impl Plan {
                      strictly between 0 and 1"
                 );
             }
-            if args.resume.is_none() && args.algorithm != Some(AlgorithmArg::NeatCmaes) {
+            if args.algorithm != Some(AlgorithmArg::NeatCmaes) {
                 bail!("--neat-share is a setting of --algorithm neat-cmaes");
             }
         }

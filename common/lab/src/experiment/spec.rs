@@ -228,7 +228,10 @@ impl Spec {
                 Some(_) if matches!(kind, AlgorithmKind::Ga | AlgorithmKind::Cmaes) => {
                     return Err(err(
                         &format!("settings.{name}.neat_config"),
-                        format!("the {kind} designer has no NEAT config"),
+                        match kind {
+                            AlgorithmKind::Ga => "the GA has no NEAT config".into(),
+                            _ => format!("the {kind} designer has no NEAT config"),
+                        },
                     ))
                 }
                 Some(file) => {

@@ -114,7 +114,15 @@ impl NeatCmaes {
                 }
                 Ok(report)
             }
-            NeatCmaes::Cmaes { search, .. } => search.tell(evaluations),
+            NeatCmaes::Cmaes {
+                neat_generations,
+                search,
+            } => {
+                // The run's generation index continues NEAT's.
+                let mut report = search.tell(evaluations)?;
+                report.generation += *neat_generations;
+                Ok(report)
+            }
         }
     }
 
