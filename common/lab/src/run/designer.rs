@@ -147,8 +147,8 @@ fn cmaes_preset() -> PhaseCmaesSettings {
 /// The CMA-ES settings of the `neat-cmaes` designer's second phase: σ₀ = 0.01 periods,
 /// because the mean is already NEAT's fittest field: a sample moves every one of the n acting
 /// cells by about σ₀, so the field as a whole by σ₀·√n (0.25 periods for BHA 2's 621 cells),
-/// and a larger σ₀ (0.05: 1.25 periods) first throws the good start away and spends thousands
-/// of evaluations shrinking σ back (measured: `docs/results/designers/README.md`).
+/// and a larger σ₀ (0.05: 1.25 periods) first throws the good start away and spends more
+/// than a thousand evaluations shrinking σ back (measured: `docs/results/designers/README.md`).
 fn neat_cmaes_preset() -> PhaseCmaesSettings {
     PhaseCmaesSettings {
         sigma0_periods: 0.01,
