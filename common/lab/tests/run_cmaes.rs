@@ -54,6 +54,18 @@ fn new_session(dir: &Path, algorithm: AlgorithmKind) -> Session {
     .unwrap()
 }
 
+/// The generations the planned run of `algorithm` announces (progress lines, experiment ETA).
+fn planned(algorithm: AlgorithmKind) -> u32 {
+    let morphology = load_morphology(SPEC).unwrap().morphology;
+    let config = plan_run(
+        &params(algorithm, None),
+        &[SPEC.to_string()],
+        std::slice::from_ref(&morphology),
+    )
+    .unwrap();
+    config.designer.planned_generations(config.run.generations)
+}
+
 fn progress() -> Progress {
     Progress::new(GENERATIONS, 0)
 }
@@ -131,6 +143,7 @@ fn cmaes_runs_are_bit_deterministic_and_spend_exactly_their_budget() {
     let per_generation = evaluations_column(&a);
     assert_eq!(per_generation.iter().sum::<u64>(), budget);
     assert_eq!(summary.generations as usize, per_generation.len());
+    assert_eq!(summary.generations, planned(AlgorithmKind::Cmaes));
     // Hansen's λ for the bender's acting cells; only the last generation is cut to fit.
     let morphology = load_morphology(SPEC).unwrap().morphology;
     let n = acting_cells(&morphology).len();
@@ -191,6 +204,7 @@ fn neat_cmaes_runs_are_bit_deterministic_and_switch_after_neats_share() {
     let per_generation = evaluations_column(&a);
     assert_eq!(per_generation[0], POPULATION as u64, "{per_generation:?}");
     assert_eq!(per_generation.iter().sum::<u64>(), budget);
+    assert_eq!(summary.generations, planned(AlgorithmKind::NeatCmaes));
     // The best so far never drops at the switch: CMA-ES starts with NEAT's best as its own.
     let best_so_far: Vec<f64> = generations_csv(&a)
         .lines()

@@ -49,9 +49,17 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     });
     let experiment = Experiment::prepare(spec, &out, args.resume, &only)?;
 
-    let progress = Arc::new(MatrixProgress::new(
+    let generations_total = experiment
+        .selected
+        .iter()
+        .map(|&i| {
+            let config = &experiment.trials[i].config;
+            u64::from(config.designer.planned_generations(config.run.generations))
+        })
+        .sum();
+    let progress = Arc::new(MatrixProgress::with_total(
         experiment.selected.len(),
-        experiment.spec.generations,
+        generations_total,
     ));
     let server_messages = Progress::observed("experiment", Arc::new(|_| {}));
     let served = Served::start(&workers, &server_messages)?;

@@ -40,7 +40,13 @@ pub struct MatrixProgress {
 impl MatrixProgress {
     /// A reporter for `trials` trials of `generations` generations each.
     pub fn new(trials: usize, generations: u32) -> MatrixProgress {
-        let generations_total = trials as u64 * u64::from(generations);
+        MatrixProgress::with_total(trials, trials as u64 * u64::from(generations))
+    }
+
+    /// A reporter for `trials` trials of `generations_total` generations in all (CMA-ES trials
+    /// have more, smaller generations than the others: see
+    /// [`crate::run::designer::DesignerSettings::planned_generations`]).
+    pub fn with_total(trials: usize, generations_total: u64) -> MatrixProgress {
         let bar = terminal_bar(
             generations_total,
             "gen {pos}/{len} [{bar:30}] {elapsed_precise} | {msg}",

@@ -162,7 +162,7 @@ fn run_trial(
 ) -> anyhow::Result<TrialEnd> {
     let mut session = open_or_create(experiment, trial)?;
     if session.is_complete() {
-        progress.trial_skipped(session.config.run.generations);
+        progress.trial_skipped(session.planned_generations());
         return Ok(TrialEnd::Complete);
     }
     progress.trial_started(session.checkpoint.generations_done);
@@ -175,9 +175,7 @@ fn run_trial(
     match ending {
         Ok(Ending::Complete(_)) => {
             let skipped = session
-                .config
-                .run
-                .generations
+                .planned_generations()
                 .saturating_sub(session.checkpoint.generations_done);
             progress.trial_ended(&trial.label, true, skipped);
             Ok(TrialEnd::Complete)

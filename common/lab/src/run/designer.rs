@@ -305,6 +305,25 @@ impl DesignerSettings {
         Ok(())
     }
 
+    /// The generations a run of `generations` generations has: as many for the designers of
+    /// fixed generations; for the budgeted ones as many as their budget allows (CMA-ES's
+    /// generations have λ samples, the last one cut to the budget). For progress lines.
+    pub fn planned_generations(&self, generations: u32) -> u32 {
+        let cmaes_generations = |s: &PhaseCmaesSettings| {
+            let lambda = s.strategy.lambda(s.cells.len()).max(1) as u64;
+            u32::try_from(s.evaluations.div_ceil(lambda)).unwrap_or(u32::MAX)
+        };
+        match self {
+            DesignerSettings::Cmaes { cmaes, .. } => cmaes_generations(cmaes),
+            DesignerSettings::NeatCmaes {
+                neat_generations,
+                cmaes,
+                ..
+            } => neat_generations.saturating_add(cmaes_generations(cmaes)),
+            _ => generations,
+        }
+    }
+
     /// The evaluations a run of `generations` generations may make.
     pub fn budget(&self, generations: u32) -> u64 {
         u64::from(generations) * self.population() as u64
