@@ -118,9 +118,7 @@ fn a_diverging_lane_does_not_disturb_the_others() {
             let world = splitting_world(&fields);
             prop_assert!(world.is_some(), "some strain limit splits the fields");
             let singles = check_batch(&world.unwrap(), &fields);
-            prop_assert!(
-                singles.iter().any(|o| o.diverged) && singles.iter().any(|o| !o.diverged)
-            );
+            prop_assert!(singles.iter().any(|o| o.diverged) && singles.iter().any(|o| !o.diverged));
             Ok(())
         })
         .unwrap();
