@@ -1,0 +1,90 @@
+//! Issue 16 on the command line: `evolve --algorithm cmaes | neat-cmaes` run as the built binary
+//! (the JSON summary within the budget), and `--neat-share` refused outside (0, 1) or for
+//! another designer, with a message naming the flag, a non-zero exit and nothing written.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn bha(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bha-server"))
+        .args(args)
+        .output()
+        .expect("run bha-server")
+}
+
+fn evolve(out: &Path, extra: &[&str]) -> Output {
+    let out = out.display().to_string();
+    let mut args = vec![
+        "evolve",
+        "--generations",
+        "3",
+        "--population",
+        "6",
+        "--local-workers",
+        "1",
+        "--format",
+        "json",
+        "--out",
+        &out,
+    ];
+    args.extend_from_slice(extra);
+    bha(&args)
+}
+
+#[test]
+fn cmaes_designers_run_within_the_budget() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (algorithm, extra) in [
+        ("cmaes", &[][..]),
+        ("neat-cmaes", &["--neat-share", "0.5"][..]),
+    ] {
+        let out = tmp.path().join(algorithm);
+        let mut args = vec!["--algorithm", algorithm];
+        args.extend_from_slice(extra);
+        let output = evolve(&out, &args);
+        assert!(
+            output.status.success(),
+            "{algorithm}: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let s: Value = serde_json::from_slice(&output.stdout).unwrap();
+        assert_eq!(s["algorithm"], algorithm, "{s}");
+        assert_eq!(s["evaluations"], 18, "{s}");
+        assert!(s["best_fitness_voxels"].is_f64(), "{s}");
+        let config = std::fs::read_to_string(out.join("config.toml")).unwrap();
+        assert!(
+            config.contains(&format!("algorithm = \"{algorithm}\"")),
+            "{config}"
+        );
+    }
+    let config = std::fs::read_to_string(tmp.path().join("neat-cmaes/config.toml")).unwrap();
+    assert!(config.contains("neat_share = 0.5"), "{config}");
+}
+
+#[test]
+fn a_bad_neat_share_is_refused_naming_the_flag() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    for (extra, expected) in [
+        (
+            &["--algorithm", "neat-cmaes", "--neat-share", "1.5"][..],
+            "--neat-share 1.5",
+        ),
+        (
+            &["--algorithm", "neat-cmaes", "--neat-share", "0"][..],
+            "--neat-share 0",
+        ),
+        (
+            &["--algorithm", "cmaes", "--neat-share", "0.5"][..],
+            "--neat-share is a setting of --algorithm neat-cmaes",
+        ),
+    ] {
+        let output = evolve(&out, extra);
+        assert!(!output.status.success(), "{extra:?} was accepted");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.contains(expected), "{extra:?}: {stderr}");
+        assert!(!out.exists(), "{extra:?}: the run directory was created");
+    }
+}
