@@ -35,8 +35,9 @@ use prost::Message;
 /// section, element, line/column or value position, or — for a file that contradicts another —
 /// the file. Every parser's errors must do so.
 pub fn locates(message: &str) -> bool {
-    const MARKERS: [&str; 22] = [
+    const MARKERS: [&str; 23] = [
         "line",
+        "element",
         "column",
         "layer",
         "morpholog",

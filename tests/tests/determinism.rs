@@ -8,8 +8,8 @@
 use std::path::Path;
 
 use bha_tests::{
-    algorithm_run_args, binary, run_result, short_run_args, start_server, start_worker,
-    start_worker_with, summary, Proc, RunResult, TIMEOUT,
+    algorithm_run_args, binary, run_result, short_run_args, start_server, start_worker_with,
+    summary, Proc, RunResult, TIMEOUT,
 };
 
 /// Lease timeout of the remote-worker runs: long next to one simulation, so no lease expires
@@ -39,32 +39,25 @@ fn remote_run(out: &Path, workers: usize) -> RunResult {
     remote_run_with(short_run_args(out), out, workers, 100)
 }
 
-/// A run on `workers` remote workers started with the `extra` worker flags.
-fn remote_run_of(out: &Path, workers: usize, extra: &[&str]) -> RunResult {
-    let mut args = short_run_args(out);
+/// A run of `args` (writing to `out`) on `workers` remote workers only, which must make
+/// `evaluations` evaluations.
+fn remote_run_with(args: Vec<String>, out: &Path, workers: usize, evaluations: u64) -> RunResult {
+    remote_run_of(args, out, workers, evaluations, &[])
+}
+
+/// [`remote_run_with`], the workers started with the `extra` worker flags.
+fn remote_run_of(
+    mut args: Vec<String>,
+    out: &Path,
+    workers: usize,
+    evaluations: u64,
+    extra: &[&str],
+) -> RunResult {
     args.extend(["--local-workers".into(), "0".into()]);
     let (mut server, addr) = start_server(&args, LEASE_MS);
     let extra: Vec<String> = extra.iter().map(|a| a.to_string()).collect();
     let _workers: Vec<Proc> = (0..workers)
         .map(|i| start_worker_with(&format!("worker{i}"), &format!("http://{addr}"), 1, &extra))
-        .collect();
-    let s = summary(&server.wait_success(TIMEOUT));
-    assert_eq!(s["evaluations"], 100, "{s}");
-    run_result(out)
-}
-
-/// A run of `args` (writing to `out`) on `workers` remote workers only, which must make
-/// `evaluations` evaluations.
-fn remote_run_with(
-    mut args: Vec<String>,
-    out: &Path,
-    workers: usize,
-    evaluations: u64,
-) -> RunResult {
-    args.extend(["--local-workers".into(), "0".into()]);
-    let (mut server, addr) = start_server(&args, LEASE_MS);
-    let _workers: Vec<Proc> = (0..workers)
-        .map(|i| start_worker(&format!("worker{i}"), addr, 1))
         .collect();
     let s = summary(&server.wait_success(TIMEOUT));
     assert_eq!(s["evaluations"], evaluations, "{s}");
@@ -107,7 +100,8 @@ fn a_run_is_bit_identical_with_embedded_one_and_three_remote_workers() {
     assert_same(&reference, &one, "1 remote worker");
     let three = remote_run(&tmp.path().join("three-remote"), 3);
     assert_same(&reference, &three, "3 remote workers");
-    let unbatched = remote_run_of(&tmp.path().join("unbatched-remote"), 2, &["--batch", "1"]);
+    let out = tmp.path().join("unbatched-remote");
+    let unbatched = remote_run_of(short_run_args(&out), &out, 2, 100, &["--batch", "1"]);
     assert_same(&reference, &unbatched, "2 remote workers with --batch 1");
 }
 

@@ -63,7 +63,7 @@ pub fn check_genome(genome: &TaskGenome, limits: &WireLimits) -> Result<(), Wire
 /// A genome from the wire, validated against `limits`.
 pub fn genome_from_wire(genome: pb::Genome, limits: &WireLimits) -> Result<TaskGenome, WireError> {
     match genome.kind {
-        None => Err(invalid("genome", "no genome kind set")),
+        None => Err(invalid("genome.kind", "missing: no genome kind set")),
         Some(pb::genome::Kind::Ga(ga)) => {
             if ga.offsets.len() > limits.max_offsets {
                 return Err(invalid(

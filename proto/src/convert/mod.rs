@@ -50,7 +50,9 @@ pub enum WireError {
         problem: String,
     },
     /// A context whose content does not hash to its id.
-    #[error("context {claimed}: its content hashes to {actual}")]
+    #[error(
+        "field context_id {claimed:?}: the context's content hashes to {actual}, not to its id"
+    )]
     ContextHash {
         /// The id it came with.
         claimed: String,

@@ -11,9 +11,35 @@ pub(crate) fn parse(text: &str) -> Result<Sections, EvoError> {
         .parse()
         .map_err(|e: toml::de::Error| EvoError::Config {
             field: "TOML".into(),
-            problem: e.to_string(),
+            problem: match e.span() {
+                Some(_) => e.to_string(),
+                // The parser gives no position for nesting beyond its recursion limit: find
+                // the line where the limit is first reached.
+                None => format!(
+                    "{}: tables, arrays or dotted keys nest too deep, on line {}",
+                    e.message().trim(),
+                    line_of_unlocated_error(text)
+                ),
+            },
         })?;
     sections(&table)
+}
+
+/// The 1-based line of `text` on which parsing first fails with an error that has no position
+/// (the parser's recursion limit): the first line whose prefix of the document fails so.
+fn line_of_unlocated_error(text: &str) -> usize {
+    let mut end = 0;
+    let mut lines = 0;
+    for (i, line) in text.split_inclusive('\n').enumerate() {
+        end += line.len();
+        lines = i + 1;
+        if let Err(e) = text[..end].parse::<toml::Table>() {
+            if e.span().is_none() {
+                return lines;
+            }
+        }
+    }
+    lines.max(1)
 }
 
 /// Converts a parsed TOML table (one sub-table per section) into raw sections.
