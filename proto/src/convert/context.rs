@@ -71,7 +71,7 @@ pub fn context_from_wire(
         });
     }
     match body.kind {
-        None => Err(invalid("context.body", "no context kind set")),
+        None => Err(invalid("context.body", "missing: no context kind set")),
         Some(pb::eval_context_body::Kind::Probe(probe)) => match probe.wait_us {
             0 => Ok(EvalContext::Probe),
             wait_us if wait_us > MAX_PROBE_WAIT_US => Err(invalid(

@@ -242,7 +242,7 @@ pub(super) fn controller_from_wire(
     use pb::controller_spec::Kind;
     const F: &str = "context.controller";
     match c.and_then(|c| c.kind) {
-        None => Err(invalid(F, "no controller kind set")),
+        None => Err(invalid(F, "missing: no controller kind set")),
         Some(Kind::Ga(pb::GaController {})) => Ok(ControllerSpec::Ga),
         Some(Kind::Neat(n)) => Ok(ControllerSpec::Neat(ControllerSettings {
             network: network_from_wire(&format!("{F}.neat.network"), n.network)?,

@@ -44,7 +44,7 @@ pub(crate) enum ServiceError {
     #[error("invalid result: {0}")]
     InvalidResult(#[from] WireError),
     /// A result with no outcome.
-    #[error("invalid result: no outcome")]
+    #[error("invalid result: field outcome missing (no outcome)")]
     NoOutcome,
     /// A probe result with another fitness than the probe's.
     #[error("invalid result: probe fitness {got}, expected {expected}")]
