@@ -60,7 +60,28 @@ pub fn locates(message: &str) -> bool {
         ".json",
         ".toml",
     ];
-    !message.trim().is_empty() && MARKERS.iter().any(|m| message.contains(m))
+    !message.trim().is_empty()
+        && (MARKERS.iter().any(|m| message.contains(m)) || names_a_field_path(message))
+}
+
+/// Whether `message` names a field by its dotted path, as the wire's errors do
+/// (`genome.hyperneat.cppn: …`, `result.evaluated: …`): a word of identifier parts joined by
+/// dots (an index such as `offsets[3]` allowed), followed by a colon.
+fn names_a_field_path(message: &str) -> bool {
+    message.split_whitespace().any(|word| {
+        let Some(path) = word.strip_suffix(':') else {
+            return false;
+        };
+        let parts: Vec<&str> = path.split('.').collect();
+        parts.len() >= 2
+            && parts.iter().all(|p| {
+                p.chars()
+                    .next()
+                    .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+                    && p.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "_[]".contains(c))
+            })
+    })
 }
 
 fn assert_locates(target: &str, message: &str) {

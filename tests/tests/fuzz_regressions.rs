@@ -337,6 +337,9 @@ fn errors_that_name_nothing_are_caught() {
     assert!(checks::locates(
         "value 3 (line 1, column 5): \"x\" is not a number"
     ));
+    assert!(checks::locates("genome.hyperneat.cppn: no CPPN genome set"));
+    assert!(checks::locates("genome.ga.offsets[3]: not finite"));
     assert!(!checks::locates("something went wrong"));
+    assert!(!checks::locates("fitness 0.5: too low"));
     assert!(!checks::locates("   "));
 }

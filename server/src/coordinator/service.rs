@@ -404,9 +404,12 @@ pub fn check_result(
                 .map_err(|e| RejectedResult(e.into()))?
         }
         Some(pb::task_result::Outcome::Error(why)) => {
-            return Err(RejectedResult(ServiceError::CouldNotEvaluate(
-                why.chars().take(500).collect::<String>(),
-            )))
+            let why = if why.trim().is_empty() {
+                "the worker gave no reason (field error is empty)".to_string()
+            } else {
+                why.chars().take(500).collect::<String>()
+            };
+            return Err(RejectedResult(ServiceError::CouldNotEvaluate(why)));
         }
         None => return Err(RejectedResult(ServiceError::NoOutcome)),
     };
