@@ -126,8 +126,8 @@ fn a_run_on_several_morphologies_draws_one_best_picture_per_morphology() {
     assert!(dir.join("fitness.png").is_file());
 }
 
-#[test]
-fn figures_stack_into_a_column_under_a_title() {
+/// `builtin:bender` with φ = 0.25 everywhere and 400 × 240 px render options with 10 px text.
+fn small_bender() -> (bha_sim::Morphology, Vec<f64>, RenderOptions) {
     let m = bha_sim::builtin::builtin("bender").unwrap();
     let offsets = vec![0.25; m.cell_count()];
     let small = RenderOptions {
@@ -136,6 +136,12 @@ fn figures_stack_into_a_column_under_a_title() {
         font_px: 10.0,
         ..RenderOptions::default()
     };
+    (m, offsets, small)
+}
+
+#[test]
+fn figures_stack_into_a_column_under_a_title() {
+    let (m, offsets, small) = small_bender();
     let side = RenderOptions {
         view: View::Side,
         ..small.clone()
@@ -186,14 +192,7 @@ fn figures_stack_into_a_column_under_a_title() {
 
 #[test]
 fn a_long_title_is_made_to_fit_the_figure_not_cut_off() {
-    let m = bha_sim::builtin::builtin("bender").unwrap();
-    let offsets = vec![0.25; m.cell_count()];
-    let small = RenderOptions {
-        width_px: 400,
-        height_px: 240,
-        font_px: 10.0,
-        ..RenderOptions::default()
-    };
+    let (m, offsets, small) = small_bender();
     let title = "Best of neat on builtin:bender, seed 18446744073709551615: \
                  0.1234 voxel lengths, generation 199; on builtin:bender";
     let column = Figure::column(
