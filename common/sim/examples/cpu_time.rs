@@ -1,23 +1,29 @@
 //! CPU time per paper-profile simulation of each catheter (thread CPU time, not wall time, so
 //! that a loaded machine does not inflate the figure). Usage:
-//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [--batch] [catheter_N | builtin:NAME ...]`
+//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [--batch[=PATH]] [catheter_N | builtin:NAME | FILE.json ...]`
 //! (all three catheters when none is named; the catheters are the paper's data, found at
 //! `BHA_PAPER_DATA` or `../shared`, see README, The paper's data). With `--batch` the
-//! simulations run `World::batch_lanes()` at a time through `World::run_batch`, each lane with
-//! its own field, and the figure is per simulation (batch time / lanes).
+//! simulations run `World::batch_lanes()` at a time through the widest batch path, with
+//! `--batch=PATH` through the named one (`baseline`, `avx2`, `avx512`), each lane with its own
+//! field, and the figure is per simulation (batch time / lanes).
 
 use bha_sim::formats::paper_json;
-use bha_sim::{builtin, Morphology, SimSettings, World};
+use bha_sim::{builtin, BatchPath, Morphology, SimSettings, World};
 
-/// The morphology called `name`: `builtin:NAME`, or `catheter_N` of the paper's data.
+/// The morphology called `name`: `builtin:NAME`, `catheter_N` of the paper's data, or a paper
+/// JSON file (`PATH.json`).
 fn morphology(name: &str) -> Result<Morphology, String> {
     if let Some(b) = name.strip_prefix(builtin::SPEC_PREFIX) {
         return builtin::builtin(b).map_err(|e| e.to_string());
     }
-    let file = format!("morphologies/{name}.json");
-    let path = bha_paper_data::for_workspace()
-        .and_then(|data| data.path(&file))
-        .map_err(|missing| format!("{missing}; {}", bha_paper_data::SEE))?;
+    let path = if name.ends_with(".json") {
+        std::path::PathBuf::from(name)
+    } else {
+        let file = format!("morphologies/{name}.json");
+        bha_paper_data::for_workspace()
+            .and_then(|data| data.path(&file))
+            .map_err(|missing| format!("{missing}; {}", bha_paper_data::SEE))?
+    };
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     paper_json::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -34,8 +40,26 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(50);
     let mut names: Vec<String> = std::env::args().skip(2).collect();
-    let batch = names.iter().any(|a| a == "--batch");
-    names.retain(|a| a != "--batch");
+    // `--batch` runs the widest path, `--batch=PATH` the named one (baseline, avx2, avx512).
+    let batch = names
+        .iter()
+        .find_map(|a| match a.strip_prefix("--batch") {
+            Some("") => Some(Ok(BatchPath::widest())),
+            Some(name) => Some(
+                BatchPath::ALL
+                    .into_iter()
+                    .find(|p| Some(p.name()) == name.strip_prefix('='))
+                    .filter(|p| p.is_available())
+                    .ok_or(a.clone()),
+            ),
+            None => None,
+        })
+        .transpose()
+        .unwrap_or_else(|a| {
+            eprintln!("{a}: not a batch path this CPU runs (baseline, avx2, avx512)");
+            std::process::exit(2)
+        });
+    names.retain(|a| !a.starts_with("--batch"));
     if names.is_empty() {
         names = (1..=3).map(|n| format!("catheter_{n}")).collect();
     }
@@ -49,7 +73,7 @@ fn main() {
             }
         };
         // One field per lane: the same pattern, shifted by a different prime per lane.
-        let lanes = if batch { World::batch_lanes() } else { 1 };
+        let lanes = batch.map_or(1, BatchPath::lanes);
         let fields: Vec<Vec<f64>> = (0..lanes)
             .map(|l| {
                 (0..morphology.cell_count())
@@ -68,8 +92,8 @@ fn main() {
         let wall = std::time::Instant::now();
         let cpu = thread_cpu_ns();
         for _ in 0..repeats {
-            if batch {
-                let out = world.run_batch(std::hint::black_box(&refs));
+            if let Some(path) = batch {
+                let out = world.run_batch_on(path, std::hint::black_box(&refs));
                 assert!(out.iter().all(Result::is_ok), "runs");
                 std::hint::black_box(out);
             } else {
@@ -77,8 +101,8 @@ fn main() {
             }
         }
         let sims = f64::from(repeats) * lanes as f64;
-        if batch {
-            println!("{name}: batches of {lanes} fields");
+        if let Some(path) = batch {
+            println!("{name}: batches of {lanes} fields ({})", path.name());
         }
         let wall_ms = wall.elapsed().as_secs_f64() * 1e3 / sims;
         match (cpu, thread_cpu_ns()) {

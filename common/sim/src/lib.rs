@@ -19,7 +19,7 @@ pub mod morphology;
 pub mod settings;
 pub mod validate;
 
-pub use engine::{simulate, SimOutcome, StepView, TraceEntry, World};
+pub use engine::{simulate, BatchPath, SimOutcome, StepView, TraceEntry, World};
 pub use error::{FormatError, SimError};
 pub use morphology::{BoundaryRegion, Material, Morphology};
 pub use settings::{

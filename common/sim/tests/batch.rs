@@ -1,11 +1,11 @@
 //! The batch engine (issue 15): every lane of `World::run_batch` gives the bits of `World::run`
-//! on its field alone, on the AVX2 path and on the portable two-lane path, also when one lane
-//! diverges and the others go on. The oracle is the single run, itself checked against the
+//! on its field alone, on every instruction-set path this CPU runs (`BatchPath`: AVX-512F with
+//! eight lanes, AVX2 with four, the portable two-lane path), also when one lane diverges and the others go on. The oracle is the single run, itself checked against the
 //! reference engine in `conformance.rs`.
 
 mod common;
 
-use bha_sim::{Morphology, SimOutcome, SimSettings, World};
+use bha_sim::{BatchPath, Morphology, SimOutcome, SimSettings, World};
 use proptest::prelude::*;
 use proptest::test_runner::TestRunner;
 
@@ -36,14 +36,17 @@ fn catheters() -> &'static [Morphology; 3] {
     CATHETERS.get_or_init(|| [1, 2, 3].map(common::catheter))
 }
 
-/// Both batch paths against single runs of the same fields.
+/// Every batch path this CPU runs (and the default, the widest) against single runs of the
+/// same fields.
 fn check_batch(world: &World, fields: &[Vec<f64>]) -> Vec<SimOutcome> {
     let refs: Vec<&[f64]> = fields.iter().map(Vec::as_slice).collect();
     let singles: Vec<SimOutcome> = fields.iter().map(|f| world.run(f).unwrap()).collect();
-    for (path, batch) in [
-        ("widest", world.run_batch(&refs)),
-        ("baseline", world.run_batch_baseline(&refs)),
-    ] {
+    let paths = BatchPath::available();
+    let runs = paths
+        .iter()
+        .map(|&p| (p.name(), world.run_batch_on(p, &refs)))
+        .chain([("widest", world.run_batch(&refs))]);
+    for (path, batch) in runs {
         assert_eq!(batch.len(), fields.len());
         for (i, (b, single)) in batch.into_iter().zip(&singles).enumerate() {
             assert_eq!(bits(&b.unwrap()), bits(single), "{path} path, field {i}");
@@ -73,7 +76,7 @@ fn splitting_world(fields: &[Vec<f64>]) -> Option<World> {
         })
 }
 
-/// Random catheter, random fields (a full batch and a partial one).
+/// Random catheter, random fields (full batches and partial ones on every path).
 #[test]
 fn every_lane_equals_its_single_run() {
     let Some(_) = bha_paper_data::test_files([
@@ -83,7 +86,7 @@ fn every_lane_equals_its_single_run() {
     ]) else {
         return;
     };
-    let cases = (0usize..3, proptest::collection::vec(any::<u64>(), 1..7));
+    let cases = (0usize..3, proptest::collection::vec(any::<u64>(), 1..12));
     TestRunner::new(ProptestConfig::with_cases(6))
         .run(&cases, |(catheter, seeds)| {
             let morphology = &catheters()[catheter];
@@ -99,7 +102,8 @@ fn every_lane_equals_its_single_run() {
 }
 
 /// A batch where some lanes diverge and others run to the end (under the strain limit that
-/// splits the fields), on both paths.
+/// splits the fields), on every path: nine fields, so the widest path has a full batch and a
+/// partial one.
 #[test]
 fn a_diverging_lane_does_not_disturb_the_others() {
     let Some(_) = bha_paper_data::test_files([
@@ -110,7 +114,7 @@ fn a_diverging_lane_does_not_disturb_the_others() {
         return;
     };
     TestRunner::new(ProptestConfig::with_cases(6))
-        .run(&proptest::array::uniform4(any::<u64>()), |seeds| {
+        .run(&proptest::array::uniform8(any::<u64>()), |seeds| {
             let cells = catheters()[1].cell_count();
             // φ = 0 everywhere bends nothing; the random fields bend the catheter.
             let mut fields = vec![vec![0.0; cells]];
@@ -125,16 +129,27 @@ fn a_diverging_lane_does_not_disturb_the_others() {
 }
 
 /// Without the paper's data, the same on the built-in morphologies and the project's own
-/// designs: every lane equals its single run, on both paths.
+/// designs: every lane equals its single run, on every path.
 #[test]
 fn every_lane_equals_its_single_run_on_the_projects_morphologies() {
+    let lacking: Vec<&str> = BatchPath::ALL
+        .iter()
+        .filter(|p| !p.is_available())
+        .map(|p| p.name())
+        .collect();
+    if !lacking.is_empty() {
+        eprintln!(
+            "this CPU lacks the batch paths {}: their lanes are not checked here",
+            lacking.join(", ")
+        );
+    }
     let morphologies = [
         bha_sim::builtin::builtin("bender").unwrap(),
         common::project_bha(8),
     ];
     for (i, morphology) in morphologies.iter().enumerate() {
         let world = World::new(morphology, &SimSettings::paper()).unwrap();
-        let fields: Vec<Vec<f64>> = (0..5)
+        let fields: Vec<Vec<f64>> = (0..10)
             .map(|s| field(morphology.cell_count(), 100 * i as u64 + s))
             .collect();
         check_batch(&world, &fields);

@@ -1,5 +1,6 @@
 //! The batch engine: several phase fields of one morphology simulated in lock step, one per SIMD
-//! lane ([`Pack`]: four lanes of [`F64x4`] where the CPU has AVX2, two of [`F64x2`] elsewhere).
+//! lane ([`Pack`]: eight lanes of [`F64x8`] where the CPU has AVX-512F, four of [`F64x4`] where it
+//! has AVX2, two of [`F64x2`] elsewhere; [`BatchPath`]).
 //!
 //! Every lane runs the operations of the single run ([`step`](super::step)) in the same order:
 //! the bond kernel and the voxel pass are the same generic source, instantiated for a pack
@@ -16,7 +17,7 @@
 use crate::engine::actuation::Actuation;
 use crate::engine::bond::{self, AngleThresholds, BondCoeffs, BondMemory, BondOutput, End};
 use crate::engine::collision::{ContactRule, Contacts};
-use crate::engine::lanes::{F64x2, F64x4, Pack};
+use crate::engine::lanes::{F64x2, F64x4, F64x8, Pack};
 use crate::engine::math::V3;
 use crate::engine::outcome::{SimOutcome, TraceEntry};
 use crate::engine::step::{
@@ -24,24 +25,97 @@ use crate::engine::step::{
     RunEnd, VoxelPass, VoxelState, REBUILD_ACCUMULATOR_START,
 };
 use crate::engine::topology::Topology;
-use crate::settings::{ContactModel, SimSettings};
+use crate::settings::SimSettings;
 
-/// Lanes of the widest batch this CPU runs: 4 with AVX2 (x86-64), else 2.
-pub fn lanes() -> usize {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        return F64x4::LANES;
+/// An instruction set the batch engine runs on, with its number of lanes. Every path gives the
+/// same bits; they differ only in how many fields share one instruction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BatchPath {
+    /// The target's baseline instruction set: two lanes ([`F64x2`], SSE2 on x86-64).
+    Baseline,
+    /// Four lanes of an AVX register ([`F64x4`], x86-64 with AVX2).
+    Avx2,
+    /// Eight lanes of an AVX-512 register ([`F64x8`], x86-64 with AVX-512F).
+    Avx512,
+}
+
+impl BatchPath {
+    /// Every path, narrowest first.
+    pub const ALL: [BatchPath; 3] = [BatchPath::Baseline, BatchPath::Avx2, BatchPath::Avx512];
+
+    /// Fields simulated at once.
+    pub fn lanes(self) -> usize {
+        match self {
+            BatchPath::Baseline => F64x2::LANES,
+            BatchPath::Avx2 => F64x4::LANES,
+            BatchPath::Avx512 => F64x8::LANES,
+        }
     }
-    F64x2::LANES
+
+    /// The name the bench command and the tests print.
+    pub fn name(self) -> &'static str {
+        match self {
+            BatchPath::Baseline => "baseline",
+            BatchPath::Avx2 => "avx2",
+            BatchPath::Avx512 => "avx512",
+        }
+    }
+
+    /// True if this CPU can run the path.
+    pub fn is_available(self) -> bool {
+        match self {
+            BatchPath::Baseline => true,
+            #[cfg(target_arch = "x86_64")]
+            BatchPath::Avx2 => std::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            BatchPath::Avx512 => std::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The paths this CPU can run, narrowest first.
+    pub fn available() -> Vec<BatchPath> {
+        BatchPath::ALL
+            .into_iter()
+            .filter(|p| p.is_available())
+            .collect()
+    }
+
+    /// The widest path this CPU can run.
+    pub fn widest() -> BatchPath {
+        BatchPath::ALL
+            .into_iter()
+            .rev()
+            .find(|p| p.is_available())
+            .unwrap_or(BatchPath::Baseline)
+    }
+}
+
+/// Lanes of the widest batch this CPU runs: 8 with AVX-512F, 4 with AVX2 (x86-64), else 2.
+pub fn lanes() -> usize {
+    BatchPath::widest().lanes()
 }
 
 /// Simulate every field (each already validated) for `steps` steps, [`lanes`] at a time with
 /// the widest instruction set this CPU offers; outcomes in field order.
 pub fn run(topo: &Topology, s: &SimSettings, steps: u64, fields: &[&[f64]]) -> Vec<SimOutcome> {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        return fields
-            .chunks(F64x4::LANES)
+    run_on(BatchPath::widest(), topo, s, steps, fields)
+}
+
+/// [`run`] on `path`, which must be available on this CPU ([`BatchPath::is_available`]; an
+/// unavailable path runs the baseline, which gives the same bits).
+pub fn run_on(
+    path: BatchPath,
+    topo: &Topology,
+    s: &SimSettings,
+    steps: u64,
+    fields: &[&[f64]],
+) -> Vec<SimOutcome> {
+    let chunks = fields.chunks(path.lanes());
+    match path {
+        #[cfg(target_arch = "x86_64")]
+        BatchPath::Avx2 if path.is_available() => chunks
             // SAFETY: `run_avx2` only requires the CPU to support AVX2, which was just detected.
             .flat_map(|chunk| {
                 #[allow(unsafe_code)]
@@ -49,23 +123,22 @@ pub fn run(topo: &Topology, s: &SimSettings, steps: u64, fields: &[&[f64]]) -> V
                     run_avx2(topo, s, steps, chunk)
                 }
             })
-            .collect();
+            .collect(),
+        #[cfg(target_arch = "x86_64")]
+        BatchPath::Avx512 if path.is_available() => chunks
+            // SAFETY: `run_avx512` only requires AVX-512F, which was just detected.
+            .flat_map(|chunk| {
+                #[allow(unsafe_code)]
+                unsafe {
+                    run_avx512(topo, s, steps, chunk)
+                }
+            })
+            .collect(),
+        _ => fields
+            .chunks(F64x2::LANES)
+            .flat_map(|chunk| run_lanes::<F64x2>(topo, s, steps, chunk))
+            .collect(),
     }
-    run_baseline(topo, s, steps, fields)
-}
-
-/// [`run`] on the target's baseline instruction set, two lanes ([`F64x2`], SSE2 on x86-64) at a
-/// time: the portable path, and the reference that shows the AVX2 path gives the same bits.
-pub fn run_baseline(
-    topo: &Topology,
-    s: &SimSettings,
-    steps: u64,
-    fields: &[&[f64]],
-) -> Vec<SimOutcome> {
-    fields
-        .chunks(F64x2::LANES)
-        .flat_map(|chunk| run_lanes::<F64x2>(topo, s, steps, chunk))
-        .collect()
 }
 
 /// Up to four fields in the lanes of an [`F64x4`], compiled with AVX2 (no FMA: it would round
@@ -74,6 +147,15 @@ pub fn run_baseline(
 #[target_feature(enable = "avx2")]
 fn run_avx2(topo: &Topology, s: &SimSettings, steps: u64, fields: &[&[f64]]) -> Vec<SimOutcome> {
     run_lanes::<F64x4>(topo, s, steps, fields)
+}
+
+/// Up to eight fields in the lanes of an [`F64x8`], compiled with AVX-512F. The compiler does
+/// not contract a multiply and an add into an FMA on its own, so the bits are those of the
+/// other paths.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn run_avx512(topo: &Topology, s: &SimSettings, steps: u64, fields: &[&[f64]]) -> Vec<SimOutcome> {
+    run_lanes::<F64x8>(topo, s, steps, fields)
 }
 
 /// What is kept per lane besides the packed state.
@@ -126,11 +208,7 @@ fn run_lanes<P: Pack>(
     let mut memory = vec![BondMemory::<P>::start(); topo.bonds.len()];
     // One more output than bonds: the zero that empty slots gather (`Topology::gather_slots`).
     let mut forces = vec![BondOutput::<P>::default(); topo.bonds.len() + 1];
-    let rule = ContactRule {
-        model: s.contact_model,
-        horizon: s.collision_horizon,
-        damping_z: s.col_damping_z,
-    };
+    let rule = ContactRule::of(s);
     let dt = topo.dt;
     let mut dt_prev = 0.0;
     let mut t = 0.0f64;
@@ -146,9 +224,8 @@ fn run_lanes<P: Pack>(
             outcome: None,
         })
         .collect();
-    // Scratch copies of one lane's positions, velocities and sizes for its collision pass.
+    // Scratch copies of one lane's positions and sizes for a rebuild of its collision list.
     let mut lane_pos: Vec<V3> = vec![[0.0; 3]; n];
-    let mut lane_vel: Vec<V3> = vec![[0.0; 3]; n];
     let mut lane_scale: Vec<f64> = vec![0.0; n];
     let general = needs_general_voxel_pass(topo, s);
     // Every lane starts from the rest positions.
@@ -166,20 +243,24 @@ fn run_lanes<P: Pack>(
     let mut running: u32 = (1 << live) - 1;
 
     for step in 1..=steps {
-        // 1. Collision list and contact forces, lane by lane. Positions and sizes do not change
-        //    between the rebuild and the force computation, so one copy serves both.
+        // 1. Collision list and contact forces, lane by lane. A rebuild after step 1 reads a
+        //    copy of the lane's positions and sizes; the forces read the lane in place.
         if s.self_collision {
             for (l, ls) in lanes.iter_mut().enumerate() {
                 if running & (1 << l) == 0 {
                     continue;
                 }
-                for v in 0..n {
-                    lane_pos[v] = lane3(st.pos[v], l);
-                    lane_scale[v] = st.scale[v].lane(l);
-                }
                 ls.accumulator += (ls.max_vel * dt_prev / topo.voxel_size).abs();
                 if ls.accumulator > (s.collision_horizon - 1.0) / 2.0 {
-                    ls.contacts.rebuild(topo, rule, &lane_pos, &lane_scale);
+                    if let Some(rest) = Contacts::at_rest(topo, step) {
+                        ls.contacts.clone_from(rest);
+                    } else {
+                        for v in 0..n {
+                            lane_pos[v] = lane3(st.pos[v], l);
+                            lane_scale[v] = st.scale[v].lane(l);
+                        }
+                        ls.contacts.rebuild(topo, rule, &lane_pos, &lane_scale);
+                    }
                     ls.accumulator = 0.0;
                     ls.rebuilds += 1;
                     let len = ls.contacts.pairs.len();
@@ -187,13 +268,12 @@ fn run_lanes<P: Pack>(
                 }
                 // 4. (before the bonds here: contact forces read only positions, velocities
                 //    and sizes, which the bond pass does not change).
-                if s.contact_model == ContactModel::Physical {
-                    for (u, &packed) in lane_vel.iter_mut().zip(&st.vel) {
-                        *u = lane3(packed, l);
-                    }
-                }
-                ls.contacts
-                    .compute_forces(s.contact_model, &lane_pos, &lane_vel, &lane_scale);
+                ls.contacts.compute_forces(
+                    s.contact_model,
+                    |v| lane3(st.pos[v], l),
+                    |v| lane3(st.vel[v], l),
+                    |v| st.scale[v].lane(l),
+                );
             }
         }
         // 3. Permanent bonds, then the divergence check per lane.
@@ -244,14 +324,18 @@ fn run_lanes<P: Pack>(
             forces: &forces,
             dt,
         };
+        // Bit l set where lane l runs and has contact pairs.
+        let touching = lanes.iter().enumerate().fold(0u32, |bits, (l, ls)| {
+            bits | u32::from(running & (1 << l) != 0 && !ls.contacts.pairs.is_empty()) << l
+        });
         let lanes_ref = &lanes;
         let contact = |v: usize, f: &mut V3<P>| {
-            if !s.self_collision {
+            if touching == 0 {
                 return;
             }
             for (l, ls) in lanes_ref.iter().enumerate() {
                 let c = &ls.contacts;
-                if running & (1 << l) != 0 && c.voxel_start[v] != c.voxel_start[v + 1] {
+                if touching & (1 << l) != 0 && c.voxel_start[v] != c.voxel_start[v + 1] {
                     let mut total = lane3(*f, l);
                     c.add_voxel_force(v, &mut total);
                     *f = [0, 1, 2].map(|a| f[a].with_lane(l, total[a]));

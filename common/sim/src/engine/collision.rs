@@ -7,7 +7,7 @@
 
 use crate::engine::math::{length, length2, sub, V3};
 use crate::engine::topology::Topology;
-use crate::settings::ContactModel;
+use crate::settings::{ContactModel, SimSettings};
 
 /// Grid cells are 1/`GRID_REACH` of the filter distance wide, so the candidates of a voxel lie
 /// within `GRID_REACH` cells of its own: (2·2 + 1)³ cells of (filter/2)³ cover 2.3× less volume
@@ -53,7 +53,43 @@ pub struct ContactRule {
     pub damping_z: f64,
 }
 
+impl ContactRule {
+    /// The contact rule of these settings.
+    pub fn of(s: &SimSettings) -> Self {
+        ContactRule {
+            model: s.contact_model,
+            horizon: s.collision_horizon,
+            damping_z: s.col_damping_z,
+        }
+    }
+}
+
 impl Contacts {
+    /// The list to start step `step` with when it is the first: every run starts at rest, so
+    /// its first rebuild gives the world's at-rest list ([`Topology::rest_contacts`], built
+    /// once by the same [`Contacts::rebuild`] from the same positions and sizes).
+    #[inline(always)]
+    pub fn at_rest(topo: &Topology, step: u64) -> Option<&Contacts> {
+        topo.rest_contacts.as_ref().filter(|_| step == 1)
+    }
+
+    /// Rebuild the candidate list for step `step`: the at-rest list copied in step 1
+    /// ([`Contacts::at_rest`]), else [`Contacts::rebuild`].
+    #[inline(always)]
+    pub fn rebuild_at(
+        &mut self,
+        step: u64,
+        topo: &Topology,
+        rule: ContactRule,
+        pos: &[V3],
+        scale: &[f64],
+    ) {
+        match Contacts::at_rest(topo, step) {
+            Some(rest) => self.clone_from(rest),
+            None => self.rebuild(topo, rule, pos, scale),
+        }
+    }
+
     /// Rebuild the candidate list from the current positions and sizes.
     #[inline(always)]
     pub fn rebuild(&mut self, topo: &Topology, rule: ContactRule, pos: &[V3], scale: &[f64]) {
@@ -225,16 +261,23 @@ impl Contacts {
         self.voxel_start.truncate(n + 1);
     }
 
-    /// Contact forces of every pair from the current state.
+    /// Contact forces of every pair from the current state, read voxel by voxel (so that the
+    /// batch engine reads one lane of its packed state without copying it out).
     #[inline(always)]
-    pub fn compute_forces(&mut self, model: ContactModel, pos: &[V3], vel: &[V3], scale: &[f64]) {
+    pub fn compute_forces(
+        &mut self,
+        model: ContactModel,
+        pos: impl Fn(usize) -> V3,
+        vel: impl Fn(usize) -> V3,
+        scale: impl Fn(usize) -> f64,
+    ) {
         for (k, p) in self.pairs.iter().enumerate() {
             let (i, j) = (p.v1 as usize, p.v2 as usize);
-            let pos2 = sub(pos[j], pos[i]);
+            let pos2 = sub(pos(j), pos(i));
             let r = length(pos2);
             self.force2[k] = match model {
                 ContactModel::Reference => {
-                    let nom = (scale[i] + scale[j]) * 0.75;
+                    let nom = (scale(i) + scale(j)) * 0.75;
                     let rel = nom - r;
                     if rel > 0.0 {
                         let inv = 1.0 / r;
@@ -248,11 +291,11 @@ impl Contacts {
                     }
                 }
                 ContactModel::Physical => {
-                    let nom = (scale[i] + scale[j]) * 0.5;
+                    let nom = (scale(i) + scale(j)) * 0.5;
                     let rel = nom - r;
                     if rel > 0.0 && r > 0.0 {
                         let n = [pos2[0] / r, pos2[1] / r, pos2[2] / r];
-                        let dv = sub(vel[j], vel[i]);
+                        let dv = sub(vel(j), vel(i));
                         let vn = dv[0] * n[0] + dv[1] * n[1] + dv[2] * n[2];
                         let magnitude = (p.a1 * rel - p.damping * vn).max(0.0);
                         [n[0] * magnitude, n[1] * magnitude, n[2] * magnitude]

@@ -254,130 +254,174 @@ impl Pack for F64x2 {
     }
 }
 
-/// Four `f64` lanes, written lane by lane so that the compiler packs them into one AVX register
-/// where the function is compiled with AVX2 (and into two SSE2 registers elsewhere). Every
-/// operation is the per-lane IEEE operation, as for [`F64x2`].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[repr(C, align(32))]
-pub struct F64x4([f64; 4]);
-
 /// All bits set: a mask lane that holds.
 const TRUE_BITS: u64 = u64::MAX;
 
-impl F64x4 {
-    #[inline(always)]
-    fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        let a = self.0;
-        F64x4([f(a[0]), f(a[1]), f(a[2]), f(a[3])])
-    }
+/// A pack of `$n` `f64` lanes written lane by lane (an array), so that the compiler packs them
+/// into one vector register where the function that uses it is compiled for a wide enough
+/// instruction set (and into several narrower registers elsewhere). Every operation is the
+/// per-lane IEEE operation, as for [`F64x2`].
+macro_rules! array_pack {
+    ($(#[$doc:meta])* $name:ident, $n:literal, $align:literal, $mask_bits:path) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        #[repr(C, align($align))]
+        pub struct $name([f64; $n]);
 
-    #[inline(always)]
-    fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-        let (a, b) = (self.0, other.0);
-        F64x4([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
-    }
-
-    #[inline(always)]
-    fn bits(self, other: Self, f: impl Fn(u64, u64) -> u64) -> Self {
-        self.zip(other, |a, b| f64::from_bits(f(a.to_bits(), b.to_bits())))
-    }
-
-    #[inline(always)]
-    fn test(self, other: Self, f: impl Fn(f64, f64) -> bool) -> Self {
-        self.zip(other, |a, b| {
-            f64::from_bits(if f(a, b) { TRUE_BITS } else { 0 })
-        })
-    }
-}
-
-macro_rules! f64x4_op {
-    ($trait:ident, $method:ident, $op:tt) => {
-        impl $trait for F64x4 {
-            type Output = F64x4;
+        impl Default for $name {
             #[inline(always)]
-            fn $method(self, rhs: F64x4) -> F64x4 {
+            fn default() -> Self {
+                $name([0.0; $n])
+            }
+        }
+
+        impl $name {
+            #[inline(always)]
+            fn map(self, f: impl Fn(f64) -> f64) -> Self {
+                let mut out = self.0;
+                for x in &mut out {
+                    *x = f(*x);
+                }
+                $name(out)
+            }
+
+            #[inline(always)]
+            fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+                let mut out = self.0;
+                for (x, y) in out.iter_mut().zip(other.0) {
+                    *x = f(*x, y);
+                }
+                $name(out)
+            }
+
+            #[inline(always)]
+            fn bits(self, other: Self, f: impl Fn(u64, u64) -> u64) -> Self {
+                self.zip(other, |a, b| f64::from_bits(f(a.to_bits(), b.to_bits())))
+            }
+
+            #[inline(always)]
+            fn test(self, other: Self, f: impl Fn(f64, f64) -> bool) -> Self {
+                self.zip(other, |a, b| {
+                    f64::from_bits(if f(a, b) { TRUE_BITS } else { 0 })
+                })
+            }
+        }
+
+        array_pack!(@op $name, Add, add, +);
+        array_pack!(@op $name, Sub, sub, -);
+        array_pack!(@op $name, Mul, mul, *);
+        array_pack!(@op $name, Div, div, /);
+
+        impl Lane for $name {
+            /// All bits set in a lane where the mask holds.
+            type Mask = $name;
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                $name([x; $n])
+            }
+            #[inline(always)]
+            fn splat_mask(m: bool) -> Self {
+                $name([f64::from_bits(if m { TRUE_BITS } else { 0 }); $n])
+            }
+            #[inline(always)]
+            fn neg(self) -> Self {
+                self.map(|a| -a)
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                self.map(f64::abs)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                self.map(f64::sqrt)
+            }
+            #[inline(always)]
+            fn acos(self) -> Self {
+                self.map(f64::acos)
+            }
+            compare!(|a, b| lt: a.test(b, |x, y| x < y), gt: a.test(b, |x, y| x > y),
+                le: a.test(b, |x, y| x <= y), ge: a.test(b, |x, y| x >= y),
+                eq: a.test(b, |x, y| x == y));
+            #[inline(always)]
+            fn select(m: $name, t: Self, f: Self) -> Self {
+                let tf = t.bits(f, |t, f| t ^ f); // t ^ f where m holds, 0 elsewhere, then ^ f
+                m.bits(tf, |m, d| m & d).bits(f, |d, f| d ^ f)
+            }
+            #[inline(always)]
+            fn and(a: $name, b: $name) -> $name {
+                a.bits(b, |a, b| a & b)
+            }
+            #[inline(always)]
+            fn or(a: $name, b: $name) -> $name {
+                a.bits(b, |a, b| a | b)
+            }
+            #[inline(always)]
+            fn not(m: $name) -> $name {
+                m.map(|a| f64::from_bits(!a.to_bits()))
+            }
+            #[inline(always)]
+            fn all(m: $name) -> bool {
+                $name::mask_bits(m) == (1 << $n) - 1
+            }
+            #[inline(always)]
+            fn any(m: $name) -> bool {
+                $name::mask_bits(m) != 0
+            }
+        }
+
+        impl Pack for $name {
+            const LANES: usize = $n;
+            #[inline(always)]
+            fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+                let mut out = [0.0; $n];
+                for (i, x) in out.iter_mut().enumerate() {
+                    *x = f(i);
+                }
+                $name(out)
+            }
+            #[inline(always)]
+            fn lane(self, i: usize) -> f64 {
+                self.0[i]
+            }
+            #[inline(always)]
+            fn mask_bits(m: Self) -> u32 {
+                $mask_bits(m.0)
+            }
+        }
+    };
+    (@op $name:ident, $trait:ident, $method:ident, $op:tt) => {
+        impl $trait for $name {
+            type Output = $name;
+            #[inline(always)]
+            fn $method(self, rhs: $name) -> $name {
                 self.zip(rhs, |a, b| a $op b)
             }
         }
     };
 }
-f64x4_op!(Add, add, +);
-f64x4_op!(Sub, sub, -);
-f64x4_op!(Mul, mul, *);
-f64x4_op!(Div, div, /);
 
-impl Lane for F64x4 {
-    /// All bits set in a lane where the mask holds.
-    type Mask = F64x4;
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        F64x4([x; 4])
-    }
-    #[inline(always)]
-    fn splat_mask(m: bool) -> Self {
-        F64x4([f64::from_bits(if m { TRUE_BITS } else { 0 }); 4])
-    }
-    #[inline(always)]
-    fn neg(self) -> Self {
-        self.map(|a| -a)
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        self.map(f64::abs)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        self.map(f64::sqrt)
-    }
-    #[inline(always)]
-    fn acos(self) -> Self {
-        self.map(f64::acos)
-    }
-    compare!(|a, b| lt: a.test(b, |x, y| x < y), gt: a.test(b, |x, y| x > y),
-        le: a.test(b, |x, y| x <= y), ge: a.test(b, |x, y| x >= y), eq: a.test(b, |x, y| x == y));
-    #[inline(always)]
-    fn select(m: F64x4, t: Self, f: Self) -> Self {
-        let tf = t.bits(f, |t, f| t ^ f); // t ^ f where m holds, 0 elsewhere, then ^ f
-        m.bits(tf, |m, d| m & d).bits(f, |d, f| d ^ f)
-    }
-    #[inline(always)]
-    fn and(a: F64x4, b: F64x4) -> F64x4 {
-        a.bits(b, |a, b| a & b)
-    }
-    #[inline(always)]
-    fn or(a: F64x4, b: F64x4) -> F64x4 {
-        a.bits(b, |a, b| a | b)
-    }
-    #[inline(always)]
-    fn not(m: F64x4) -> F64x4 {
-        m.map(|a| f64::from_bits(!a.to_bits()))
-    }
-    #[inline(always)]
-    fn all(m: F64x4) -> bool {
-        F64x4::mask_bits(m) == 0b1111
-    }
-    #[inline(always)]
-    fn any(m: F64x4) -> bool {
-        F64x4::mask_bits(m) != 0
-    }
+/// The sign bits of four lanes (bit i: lane i), by two SSE2 sign-mask instructions: the
+/// compiler does not find them for a lane-by-lane loop.
+#[inline(always)]
+fn sign_bits4(m: [f64; 4]) -> u32 {
+    wide::f64x4::new(m).move_mask() as u32
 }
 
-impl Pack for F64x4 {
-    const LANES: usize = 4;
-    #[inline(always)]
-    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
-        F64x4([f(0), f(1), f(2), f(3)])
-    }
-    #[inline(always)]
-    fn lane(self, i: usize) -> f64 {
-        self.0[i]
-    }
-    #[inline(always)]
-    fn mask_bits(m: Self) -> u32 {
-        let sign = |i: usize| (m.0[i].to_bits() >> 63) as u32;
-        sign(0) | sign(1) << 1 | sign(2) << 2 | sign(3) << 3
-    }
+/// The sign bits of eight lanes (bit i: lane i).
+#[inline(always)]
+fn sign_bits8(m: [f64; 8]) -> u32 {
+    let [a0, a1, a2, a3, b0, b1, b2, b3] = m;
+    sign_bits4([a0, a1, a2, a3]) | sign_bits4([b0, b1, b2, b3]) << 4
 }
+
+array_pack!(
+    /// Four `f64` lanes: one AVX register where compiled with AVX2, two SSE2 registers elsewhere.
+    F64x4, 4, 32, sign_bits4
+);
+array_pack!(
+    /// Eight `f64` lanes: one AVX-512 register where compiled with AVX-512F.
+    F64x8, 8, 64, sign_bits8
+);
 
 #[cfg(test)]
 mod tests {

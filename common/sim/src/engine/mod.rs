@@ -21,6 +21,7 @@ mod outcome;
 mod step;
 mod topology;
 
+pub use batch::BatchPath;
 pub use observe::StepView;
 pub use outcome::{SimOutcome, TraceEntry};
 
@@ -30,7 +31,6 @@ use crate::settings::{Horizon, SimSettings};
 use topology::Topology;
 
 /// A batch engine entry point: topology, settings, steps, fields → one outcome per field.
-type BatchEngine = fn(&Topology, &SimSettings, u64, &[&[f64]]) -> Vec<SimOutcome>;
 
 /// Simulate one morphology with one phase-offset field (one value per lattice cell, x fastest).
 ///
@@ -174,13 +174,21 @@ impl World {
         self.run_batch_with(fields, batch::run)
     }
 
-    /// [`World::run_batch`] on the portable path: two lanes (SSE2 on x86-64) and the target's
-    /// baseline instruction set, never the AVX2 variant. Bit-identical to `run_batch`.
-    pub fn run_batch_baseline(&self, fields: &[&[f64]]) -> Vec<Result<SimOutcome, SimError>> {
-        self.run_batch_with(fields, batch::run_baseline)
+    /// [`World::run_batch`] on a given instruction set ([`BatchPath`]), `path.lanes()` fields at
+    /// a time; bit-identical to `run_batch` on every path. A path this CPU cannot run
+    /// ([`BatchPath::is_available`]) runs the baseline.
+    pub fn run_batch_on(
+        &self,
+        path: BatchPath,
+        fields: &[&[f64]],
+    ) -> Vec<Result<SimOutcome, SimError>> {
+        self.run_batch_with(fields, |topo, s, steps, fields| {
+            batch::run_on(path, topo, s, steps, fields)
+        })
     }
 
-    /// How many fields [`World::run_batch`] simulates at once on this CPU: 4 with AVX2, else 2.
+    /// How many fields [`World::run_batch`] simulates at once on this CPU: 8 with AVX-512F, 4
+    /// with AVX2, else 2.
     pub fn batch_lanes() -> usize {
         batch::lanes()
     }
@@ -188,7 +196,7 @@ impl World {
     fn run_batch_with(
         &self,
         fields: &[&[f64]],
-        engine: BatchEngine,
+        engine: impl Fn(&Topology, &SimSettings, u64, &[&[f64]]) -> Vec<SimOutcome>,
     ) -> Vec<Result<SimOutcome, SimError>> {
         let checked: Vec<Result<(), SimError>> =
             fields.iter().map(|f| self.check_phases(f)).collect();

@@ -158,11 +158,7 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
     // and the scratch output of padding lanes (`Topology::scratch_output`).
     let mut forces = vec![BondOutput::default(); topo.bonds.len() + 2];
     let mut contacts = Contacts::default();
-    let rule = ContactRule {
-        model: s.contact_model,
-        horizon: s.collision_horizon,
-        damping_z: s.col_damping_z,
-    };
+    let rule = ContactRule::of(s);
     let dt = topo.dt;
     let mut dt_prev = 0.0; // the reference's `dt` member is 0 until the first Integrate
     let mut t = 0.0f64;
@@ -184,7 +180,7 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
         if s.self_collision {
             accumulator += (max_vel * dt_prev / topo.voxel_size).abs();
             if accumulator > (s.collision_horizon - 1.0) / 2.0 {
-                contacts.rebuild(topo, rule, &st.pos, &st.scale);
+                contacts.rebuild_at(step, topo, rule, &st.pos, &st.scale);
                 accumulator = 0.0;
                 rebuilds += 1;
                 pairs_min_max[0] = pairs_min_max[0].min(contacts.pairs.len());
@@ -214,7 +210,12 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
         }
         // 4. Contacts.
         if s.self_collision {
-            contacts.compute_forces(s.contact_model, &st.pos, &st.vel, &st.scale);
+            contacts.compute_forces(
+                s.contact_model,
+                |v| st.pos[v],
+                |v| st.vel[v],
+                |v| st.scale[v],
+            );
         }
         // 6. Voxels.
         let pass = VoxelPass {

@@ -4,6 +4,7 @@
 //! Everything here is immutable during a run, so one [`Topology`] serves any number of
 //! phase-offset fields (and threads).
 
+use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::Lane;
 use crate::engine::math::V3;
 use crate::error::SimError;
@@ -183,6 +184,9 @@ pub struct Topology {
     pub fixed_count: usize,
     /// Time step, in s.
     pub dt: f64,
+    /// The contact list of the voxels at rest (nominal positions and sizes), where self-collision
+    /// is on: the list every run starts with ([`Contacts::rebuild_at`]).
+    pub rest_contacts: Option<Contacts>,
 }
 
 impl Topology {
@@ -232,6 +236,7 @@ impl Topology {
             free_end_face: Vec::new(),
             fixed_count: 0,
             dt: 0.0,
+            rest_contacts: None,
         };
         let mut inertia = Vec::with_capacity(n);
         let mut first_moment = Vec::with_capacity(n);
@@ -394,6 +399,16 @@ impl Topology {
         for v in 0..n {
             let c = t.ang_mom_fact[v];
             t.ang_mom_fact[v] = 1.0 - 10.0 * settings.slow_damping_z * t.inertia_inv[v] * c * t.dt;
+        }
+        if settings.self_collision {
+            let mut rest = Contacts::default();
+            rest.rebuild(
+                &t,
+                ContactRule::of(settings),
+                &t.nominal_pos,
+                &t.nominal_size,
+            );
+            t.rest_contacts = Some(rest);
         }
         Ok(t)
     }
