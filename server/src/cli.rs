@@ -358,8 +358,7 @@ pub struct WorkerArgs {
     #[arg(long)]
     pub local_workers: Option<usize>,
     /// Tasks each embedded worker simulates at once, one per SIMD lane of the batch engine
-    /// [default: 4 where the CPU has AVX2, else 2; 1 = one at a time]. Results are the same bits
-    /// whatever the value.
+    /// [default: 4 where the CPU has AVX2, else 2; 1 = one at a time]. Results are the same bits whatever the value.
     #[arg(long)]
     pub batch: Option<usize>,
     /// Accept remote workers on this address (e.g. 0.0.0.0:50051; port 0 picks a free port).
@@ -406,7 +405,8 @@ pub struct BenchSimArgs {
     pub repeat: usize,
     /// Also time the batch engine: `--repeat` simulations as batches of L phase fields run in
     /// lock step on the prepared world (one per SIMD lane), reported per simulation (batch time
-    /// / L). L = 4 fills the AVX2 lanes, 2 the SSE2 ones.
+    /// / L), on the instruction set whose lanes L fills where this CPU has it (8: AVX-512F, 4:
+    /// AVX2, 2: SSE2), else on this CPU's default (AVX2 where it has it, else SSE2).
     #[arg(long, value_name = "L")]
     pub batch: Option<usize>,
     /// Report format.

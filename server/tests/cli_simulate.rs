@@ -528,6 +528,34 @@ fn bench_sim_reports_ms_per_sim_per_morphology() {
 }
 
 #[test]
+fn bench_sim_batch_runs_on_the_path_its_lanes_fill() {
+    // Two lanes are the portable path on every CPU; 3 fills none, so the default runs them.
+    for (lanes, path) in [(2, "baseline".to_owned()), (3, default_path())] {
+        let report = stdout_json(&bha(&[
+            "bench",
+            "sim",
+            "--morphology",
+            "builtin:swell",
+            "--repeat",
+            "3",
+            "--batch",
+            &lanes.to_string(),
+            "--format",
+            "json",
+        ]));
+        let batch = &report["morphologies"][0]["batch"];
+        assert_eq!(batch["lanes"], lanes, "{batch}");
+        assert_eq!(batch["path"], path.as_str(), "{batch}");
+        assert!(batch["run_ms_per_sim"].as_f64().unwrap() > 0.0, "{batch}");
+    }
+}
+
+/// The name of the batch path this CPU runs by default.
+fn default_path() -> String {
+    bha_sim::BatchPath::default_for_cpu().name().to_owned()
+}
+
+#[test]
 fn a_vxa_world_brings_its_settings() {
     let s = Scratch::new();
     let short = bender_vxa(true).replacen(

@@ -3,7 +3,7 @@
 //! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [--batch[=PATH]] [catheter_N | builtin:NAME | FILE.json ...]`
 //! (all three catheters when none is named; the catheters are the paper's data, found at
 //! `BHA_PAPER_DATA` or `../shared`, see README, The paper's data). With `--batch` the
-//! simulations run `World::batch_lanes()` at a time through the widest batch path, with
+//! simulations run `World::batch_lanes()` at a time through this CPU's default batch path, with
 //! `--batch=PATH` through the named one (`baseline`, `avx2`, `avx512`), each lane with its own
 //! field, and the figure is per simulation (batch time / lanes).
 
@@ -40,11 +40,11 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(50);
     let mut names: Vec<String> = std::env::args().skip(2).collect();
-    // `--batch` runs the widest path, `--batch=PATH` the named one (baseline, avx2, avx512).
+    // `--batch` runs the default path, `--batch=PATH` the named one (baseline, avx2, avx512).
     let batch = names
         .iter()
         .find_map(|a| match a.strip_prefix("--batch") {
-            Some("") => Some(Ok(BatchPath::widest())),
+            Some("") => Some(Ok(BatchPath::default_for_cpu())),
             Some(name) => Some(
                 BatchPath::ALL
                     .into_iter()

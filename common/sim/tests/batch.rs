@@ -36,7 +36,7 @@ fn catheters() -> &'static [Morphology; 3] {
     CATHETERS.get_or_init(|| [1, 2, 3].map(common::catheter))
 }
 
-/// Every batch path this CPU runs (and the default, the widest) against single runs of the
+/// Every batch path this CPU runs (and `run_batch`, on the default path) against single runs of the
 /// same fields.
 fn check_batch(world: &World, fields: &[Vec<f64>]) -> Vec<SimOutcome> {
     let refs: Vec<&[f64]> = fields.iter().map(Vec::as_slice).collect();
@@ -45,7 +45,7 @@ fn check_batch(world: &World, fields: &[Vec<f64>]) -> Vec<SimOutcome> {
     let runs = paths
         .iter()
         .map(|&p| (p.name(), world.run_batch_on(p, &refs)))
-        .chain([("widest", world.run_batch(&refs))]);
+        .chain([("default", world.run_batch(&refs))]);
     for (path, batch) in runs {
         assert_eq!(batch.len(), fields.len());
         for (i, (b, single)) in batch.into_iter().zip(&singles).enumerate() {

@@ -17,7 +17,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
-use bha_sim::{simulate, SimSettings, World};
+use bha_sim::{simulate, BatchPath, SimSettings, World};
 use serde_json::json;
 
 use crate::cli::{BenchSimArgs, Format};
@@ -73,6 +73,8 @@ struct Timing {
 struct BatchTiming {
     /// Fields per batch.
     lanes: usize,
+    /// The instruction set the batches ran on.
+    path: BatchPath,
     /// Mean wall time per simulation (batch time / lanes), in ms.
     run_ms_per_sim: f64,
     /// Mean thread CPU time per simulation, in ms (if the OS reports it).
@@ -97,6 +99,15 @@ fn timed(
         .zip(thread_cpu_ns())
         .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-6 / sims);
     Ok((wall, cpu))
+}
+
+/// The instruction set a batch of `lanes` fields runs on: the one it fills where this CPU has it,
+/// else this CPU's default.
+fn batch_path(lanes: usize) -> BatchPath {
+    BatchPath::available()
+        .into_iter()
+        .find(|p| p.lanes() == lanes)
+        .unwrap_or_else(BatchPath::default_for_cpu)
 }
 
 fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::Result<Timing> {
@@ -137,8 +148,9 @@ fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::R
                 .collect();
             let fields: Vec<&[f64]> = fields.iter().map(Vec::as_slice).collect();
             let batches = repeat.div_ceil(lanes);
+            let path = batch_path(lanes);
             let (run_ms_per_sim, run_cpu_ms_per_sim) = timed(batches, lanes, |i| {
-                for outcome in std::hint::black_box(world.run_batch(&fields)) {
+                for outcome in std::hint::black_box(world.run_batch_on(path, &fields)) {
                     outcome?;
                 }
                 progress("batched runs", (i + 1) * lanes);
@@ -146,6 +158,7 @@ fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::R
             })?;
             Some(BatchTiming {
                 lanes,
+                path,
                 run_ms_per_sim,
                 run_cpu_ms_per_sim,
             })
@@ -207,6 +220,7 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                         "prepare_ms": t.prepare_ms,
                         "batch": t.batch.as_ref().map(|b| json!({
                             "lanes": b.lanes,
+                            "path": b.path.name(),
                             "run_ms_per_sim": b.run_ms_per_sim,
                             "run_cpu_ms_per_sim": b.run_cpu_ms_per_sim,
                             "speedup_cpu": b.run_cpu_ms_per_sim
@@ -259,7 +273,8 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
             }
             if let Some(lanes) = args.batch {
                 println!(
-                    "batch engine, {lanes} fields per batch (this CPU's lanes: {}):",
+                    "batch engine, {lanes} fields per batch on the {} path (this CPU's default: {} lanes):",
+                    batch_path(lanes).name(),
                     World::batch_lanes()
                 );
                 println!(

@@ -1,6 +1,6 @@
 //! The batch engine: several phase fields of one morphology simulated in lock step, one per SIMD
-//! lane ([`Pack`]: eight lanes of [`F64x8`] where the CPU has AVX-512F, four of [`F64x4`] where it
-//! has AVX2, two of [`F64x2`] elsewhere; [`BatchPath`]).
+//! lane ([`Pack`]: four lanes of [`F64x4`] where the CPU has AVX2, two of [`F64x2`] elsewhere, and
+//! eight of [`F64x8`] with AVX-512F when asked for; [`BatchPath`]).
 //!
 //! Every lane runs the operations of the single run ([`step`](super::step)) in the same order:
 //! the bond kernel and the voxel pass are the same generic source, instantiated for a pack
@@ -82,25 +82,28 @@ impl BatchPath {
             .collect()
     }
 
-    /// The widest path this CPU can run.
-    pub fn widest() -> BatchPath {
-        BatchPath::ALL
-            .into_iter()
-            .rev()
-            .find(|p| p.is_available())
-            .unwrap_or(BatchPath::Baseline)
+    /// The path [`run`] takes on this CPU: AVX2 where it has it, else the baseline. The AVX-512
+    /// path is there to be chosen ([`run_on`]): on this project's machine its eight lanes were
+    /// no faster per simulation than AVX2's four, and slower where many voxels touch (README,
+    /// "Simulator speed").
+    pub fn default_for_cpu() -> BatchPath {
+        if BatchPath::Avx2.is_available() {
+            BatchPath::Avx2
+        } else {
+            BatchPath::Baseline
+        }
     }
 }
 
-/// Lanes of the widest batch this CPU runs: 8 with AVX-512F, 4 with AVX2 (x86-64), else 2.
+/// Lanes of the batches [`run`] runs on this CPU: 4 with AVX2 (x86-64), else 2.
 pub fn lanes() -> usize {
-    BatchPath::widest().lanes()
+    BatchPath::default_for_cpu().lanes()
 }
 
 /// Simulate every field (each already validated) for `steps` steps, [`lanes`] at a time with
-/// the widest instruction set this CPU offers; outcomes in field order.
+/// this CPU's default path ([`BatchPath::default_for_cpu`]); outcomes in field order.
 pub fn run(topo: &Topology, s: &SimSettings, steps: u64, fields: &[&[f64]]) -> Vec<SimOutcome> {
-    run_on(BatchPath::widest(), topo, s, steps, fields)
+    run_on(BatchPath::default_for_cpu(), topo, s, steps, fields)
 }
 
 /// [`run`] on `path`, which must be available on this CPU ([`BatchPath::is_available`]; an

@@ -187,8 +187,9 @@ impl World {
         })
     }
 
-    /// How many fields [`World::run_batch`] simulates at once on this CPU: 8 with AVX-512F, 4
-    /// with AVX2, else 2.
+    /// How many fields [`World::run_batch`] simulates at once on this CPU: 4 with AVX2, else 2
+    /// ([`BatchPath::default_for_cpu`]; eight lanes of AVX-512F only through
+    /// [`World::run_batch_on`]).
     pub fn batch_lanes() -> usize {
         batch::lanes()
     }
