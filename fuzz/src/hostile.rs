@@ -4,11 +4,31 @@
 //! infinities, sizes at and past the limits, dangling and duplicated keys, wrong counts.
 //!
 //! Each generator returns the encoded message, which goes through the same byte-level check as
-//! the unstructured targets ([`crate::checks`]); a crash found here is committed as those bytes.
+//! the unstructured targets ([`crate::checks`]). A crash found here is committed as the
+//! fuzzer's bytes (`fuzz/regressions/wire_*_structured/`): the ordinary test suite compiles
+//! this file too (`tests/tests/fuzz_regressions.rs`) and replays them through the same
+//! generator.
 
 use arbitrary::{Result, Unstructured};
 use bha_proto::v1 as pb;
 use prost::Message;
+
+/// The `wire_results_structured` target: the fuzzer's bytes made into a hostile but well-formed
+/// worker message ([`worker_message`]), checked by [`crate::checks::wire_results`].
+pub fn wire_results_structured(data: &[u8]) {
+    if let Ok(bytes) = worker_message(&mut Unstructured::new(data)) {
+        crate::checks::wire_results(&bytes);
+    }
+}
+
+/// The `wire_genome_structured` target: the fuzzer's bytes made into a real context with some
+/// hostile settings and a hostile genome ([`context_and_genome`]), checked by
+/// [`crate::checks::wire_context`].
+pub fn wire_genome_structured(data: &[u8]) {
+    if let Ok(bytes) = context_and_genome(&mut Unstructured::new(data)) {
+        crate::checks::wire_context(&bytes);
+    }
+}
 
 /// A float an attacker would pick, or any float.
 fn float(u: &mut Unstructured) -> Result<f64> {

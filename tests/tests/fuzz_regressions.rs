@@ -2,13 +2,16 @@
 //!
 //! * every committed corpus entry (`fuzz/corpus/<target>/`) and every input that once crashed a
 //!   target (`fuzz/regressions/<target>/`, named after what it found) is replayed through the
-//!   target's check ([`checks`], the same file the fuzz targets call);
+//!   target's check ([`checks`], and for the structure-aware targets [`hostile`]: the same files
+//!   the fuzz targets call);
 //! * what the project's own writers produce — the seeds the corpora started from — passes every
 //!   check. With `BHA_FUZZ_SEEDS=DIR` the seeds are also written to `DIR/<target>/`, which is
 //!   how the corpora were started (README, "Development: fuzzing, soak and flood").
 
 #[path = "../../fuzz/src/checks.rs"]
 mod checks;
+#[path = "../../fuzz/src/hostile.rs"]
+mod hostile;
 
 use std::path::{Path, PathBuf};
 
@@ -26,7 +29,7 @@ use prost::Message;
 /// A fuzz target's check of one input.
 type Check = fn(&[u8]);
 
-/// Each target and its check.
+/// Each target that takes the raw input, and its check.
 const TARGETS: [(&str, Check); 10] = [
     ("paper_json", checks::paper_json),
     ("vxa", checks::vxa),
@@ -38,6 +41,13 @@ const TARGETS: [(&str, Check); 10] = [
     ("wire_results", checks::wire_results),
     ("wire_tasks", checks::wire_tasks),
     ("wire_context", checks::wire_context),
+];
+
+/// The structure-aware targets (their input is the fuzzer's bytes, from which `arbitrary` builds
+/// a message, so the project's writers make no seeds for them).
+const STRUCTURED: [(&str, Check); 2] = [
+    ("wire_results_structured", hostile::wire_results_structured),
+    ("wire_genome_structured", hostile::wire_genome_structured),
 ];
 
 fn fuzz_dir() -> PathBuf {
@@ -59,7 +69,7 @@ fn inputs(dir: &Path, target: &str) -> Vec<PathBuf> {
 
 fn replay(kind: &str) -> usize {
     let mut replayed = 0;
-    for (target, check) in TARGETS {
+    for (target, check) in TARGETS.into_iter().chain(STRUCTURED) {
         for file in inputs(&fuzz_dir().join(kind), target) {
             let data = std::fs::read(&file).unwrap();
             let outcome = std::panic::catch_unwind(|| check(&data));
