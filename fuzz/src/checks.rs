@@ -385,9 +385,15 @@ fn check_result_everywhere(result: &pb::TaskResult) {
                     assert!(f.is_finite(), "a non-finite fitness accepted");
                 }
                 let again = wire::outcome_to_wire(result.task_id, &outcome);
-                let back = bha_server::coordinator::check_result(context, genome, n, again)
+                let back = bha_server::coordinator::check_result(context, genome, n, again.clone())
                     .expect("a re-encoded accepted result is accepted");
-                assert_eq!(back, outcome, "a result does not round-trip");
+                // Compared as encoded bytes, which hold every float's bits: a failed outcome may
+                // carry a NaN tip displacement, which `==` never finds equal to itself.
+                assert_eq!(
+                    wire::outcome_to_wire(result.task_id, &back).encode_to_vec(),
+                    again.encode_to_vec(),
+                    "a result does not round-trip: {outcome:?} came back as {back:?}"
+                );
             }
             Err(e) => assert_locates("result", &e.to_string()),
         }

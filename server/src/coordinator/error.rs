@@ -54,8 +54,8 @@ pub(crate) enum ServiceError {
         /// The probe's fitness of the genome.
         expected: f64,
     },
-    /// The worker could not evaluate the task (it says why).
-    #[error("could not evaluate: {0}")]
+    /// The worker could not evaluate the task (it says why, in the result's field `error`).
+    #[error("result.error: could not evaluate: {0}")]
     CouldNotEvaluate(String),
     /// The response stream to the worker closed.
     #[error("the response stream closed")]

@@ -384,6 +384,24 @@ fn is_malformed(status: &Status) -> bool {
     }
 }
 
+/// Most characters of a worker's reason for not evaluating that the server keeps.
+const REASON_CHARS: usize = 500;
+
+/// A worker's reason for not evaluating a task as the server reports it (in its log and as the
+/// task's failure): at most [`REASON_CHARS`] characters, each control character (a newline
+/// would forge a log line) replaced by U+FFFD; a reason with nothing printable is reported as
+/// none.
+fn worker_reason(why: &str) -> String {
+    let why = why.trim();
+    if why.chars().all(|c| c.is_whitespace() || c.is_control()) {
+        return "the worker gave no reason".to_string();
+    }
+    why.chars()
+        .take(REASON_CHARS)
+        .map(|c| if c.is_control() { '\u{FFFD}' } else { c })
+        .collect()
+}
+
 /// A worker's result that the server refuses, with the reason (names the field at fault).
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
@@ -404,12 +422,9 @@ pub fn check_result(
                 .map_err(|e| RejectedResult(e.into()))?
         }
         Some(pb::task_result::Outcome::Error(why)) => {
-            let why = if why.trim().is_empty() {
-                "the worker gave no reason (field error is empty)".to_string()
-            } else {
-                why.chars().take(500).collect::<String>()
-            };
-            return Err(RejectedResult(ServiceError::CouldNotEvaluate(why)));
+            return Err(RejectedResult(ServiceError::CouldNotEvaluate(
+                worker_reason(&why),
+            )));
         }
         None => return Err(RejectedResult(ServiceError::NoOutcome)),
     };
