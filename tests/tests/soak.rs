@@ -96,9 +96,14 @@ impl Schedule {
 /// What the churn did.
 #[derive(Debug, Default)]
 struct Faults {
+    /// Workers started, the first ones included.
     joined: usize,
+    /// Of which started at the beginning (the others joined during the run).
+    initial: usize,
     killed: usize,
     frozen: usize,
+    /// Frozen workers continued (during the run; the others are continued at its end).
+    continued: usize,
     terminated: usize,
     most_alive: usize,
 }
@@ -129,6 +134,7 @@ fn churn(addr: SocketAddr, plan: Plan, stop: Arc<AtomicBool>) -> Faults {
     for _ in 0..plan.max_workers.min(4) {
         join(&mut workers, &mut faults, &mut rng);
     }
+    faults.initial = faults.joined;
     while !stop.load(Ordering::Relaxed) {
         std::thread::sleep(rng.between(plan.pause_ms));
         let now = Instant::now();
@@ -136,6 +142,7 @@ fn churn(addr: SocketAddr, plan: Plan, stop: Arc<AtomicBool>) -> Faults {
             if w.frozen_until.is_some_and(|t| t <= now) {
                 w.proc.signal(Signal::Cont);
                 w.frozen_until = None;
+                faults.continued += 1;
             }
         }
         let running = workers.iter().filter(|w| w.frozen_until.is_none()).count();
@@ -293,28 +300,40 @@ async fn churn_loses_nothing_changes_nothing_and_memory_stays_flat() {
     coordinator.shutdown().await;
 
     let quarter = rss.len() / 4;
-    let warm = *rss[..quarter].iter().max().unwrap();
-    let late = *rss[3 * quarter..].iter().max().unwrap();
+    // The high-water mark of each quarter of the run: the first is the warm-up.
+    let bounds = [0, quarter, 2 * quarter, 3 * quarter, rss.len()];
+    let quarters: Vec<u64> = bounds
+        .windows(2)
+        .map(|w| *rss[w[0]..w[1]].iter().max().unwrap())
+        .collect();
+    let (warm, late) = (quarters[0], quarters[3]);
     let end = *rss.last().unwrap();
+    let identical = soaked == reference;
     eprintln!(
-        "soak: {} generations × {} genomes in {seconds:.1} s; workers started {}, at most {} alive; \
-         faults: {} killed, {} frozen, {} terminated; RSS after warm-up {warm} KiB, last quarter \
-         max {late} KiB, end {end} KiB",
+        "soak: {} generations × {} genomes in {seconds:.1} s, every result exactly once and \
+         right (none lost, none wrong); workers started {} ({} at the start, {} joined later), at \
+         most {} alive; faults: {} killed, {} frozen ({} continued during the run), {} stopped \
+         gracefully; bit-identical to the embedded run: {}; server RSS high-water by quarter \
+         of the run {quarters:?} KiB (after warm-up {warm}, last quarter {late}), end {end} KiB",
         plan.generations,
         plan.population,
         faults.joined,
+        faults.initial,
+        faults.joined - faults.initial,
         faults.most_alive,
         faults.killed,
         faults.frozen,
+        faults.continued,
         faults.terminated,
+        if identical { "yes" } else { "no" },
     );
     assert!(
         faults.killed + faults.frozen + faults.terminated > 0,
         "the schedule injected no fault"
     );
-    assert_eq!(
-        soaked, reference,
-        "the churned run differs from the embedded one"
+    assert!(
+        identical,
+        "the churned run differs from the embedded one: {soaked:?}\nvs {reference:?}"
     );
     // Flat: the last quarter stays within 16 MiB (or 25 %) of the high-water mark after warm-up.
     let allowance = (warm / 4).max(16 * 1024);
