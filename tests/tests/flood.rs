@@ -13,6 +13,11 @@
 //!
 //! What no server can catch without evaluating twice is a plausible lie (a made-up fitness that
 //! is the mean of made-up entries): authorised workers are trusted with that (DESIGN.md).
+//!
+//! The short form (the default, for CI) floods the short run from one connection; `BHA_FLOOD=long`
+//! floods a run four times as long from two connections at once, with streams twice as long.
+//! Both print their figures (streams, messages, volume, leases lost, RSS) on stderr
+//! (`--nocapture`).
 
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -23,7 +28,7 @@ use bha_proto::v1 as pb;
 use bha_proto::v1::coordinator_client::CoordinatorClient;
 use bha_tests::rogue::{channel, evaluated, hello};
 use bha_tests::{
-    binary, run_result, short_run_args, start_server, start_worker, summary, Proc, TIMEOUT, TOKEN,
+    binary, run_args, run_result, start_server, start_worker, summary, Proc, TIMEOUT, TOKEN,
 };
 use bha_worker::client::TokenInterceptor;
 use prost::Message;
@@ -34,11 +39,57 @@ use tokio_stream::wrappers::ReceiverStream;
 const MAX_MESSAGE: usize = 16 << 20;
 /// Lease timeout of the flooded server.
 const LEASE_MS: u64 = 1_500;
-/// How much the server's RSS may grow over its idle size, whatever the volume of the flood: one
-/// message being read and its decoded form (a message of the smallest results decodes to about
-/// seven times its size, and the vector holding them grows by doubling), plus the allocator's
-/// slack.
-const RSS_BOUND_KIB: u64 = (24 * MAX_MESSAGE / 1024) as u64;
+/// How much the server's RSS may grow over its idle size per flooding connection, whatever the
+/// volume of the flood: one message being read and its decoded form (a message of the smallest
+/// results decodes to about seven times its size, and the vector holding them grows by
+/// doubling), plus the allocator's slack.
+const RSS_BOUND_PER_CONNECTION_KIB: u64 = (24 * MAX_MESSAGE / 1024) as u64;
+/// Most lines the server may log per message it receives: the problems of one batch that are
+/// logged one by one (16), the line counting the others, and the end of a stream.
+const LOG_LINES_PER_MESSAGE: u64 = 20;
+/// Lines the server logs whatever the flood (start-up, the run's progress, shutdown).
+const LOG_LINES_OF_THE_RUN: u64 = 1_000;
+
+/// The sizes of one flood.
+#[derive(Clone, Copy, Debug)]
+struct Plan {
+    /// Generations of the run the flood runs beside.
+    generations: u32,
+    /// Genomes per generation.
+    population: u32,
+    /// Flooding connections at once, each opening one stream after another.
+    connections: usize,
+    /// Messages of one stream before the oversize one that ends it.
+    per_stream: u64,
+    /// How long each of the two runs may take.
+    timeout: Duration,
+}
+
+/// The short run ([`bha_tests::short_run_args`]) and one flooding connection.
+const SHORT: Plan = Plan {
+    generations: 5,
+    population: 20,
+    connections: 1,
+    per_stream: 40,
+    timeout: TIMEOUT,
+};
+
+/// Four times the run, from two connections at once: on two cores the flood takes most of the
+/// CPU, so the run takes minutes.
+const LONG: Plan = Plan {
+    generations: 20,
+    population: 20,
+    connections: 2,
+    per_stream: 80,
+    timeout: Duration::from_secs(1_800),
+};
+
+fn plan() -> Plan {
+    match std::env::var("BHA_FLOOD").as_deref() {
+        Ok("long") => LONG,
+        _ => SHORT,
+    }
+}
 
 /// What the flood sent.
 #[derive(Debug, Default)]
@@ -46,7 +97,17 @@ struct Flooded {
     streams: u64,
     messages: u64,
     bytes: u64,
+    /// Tasks leased to the flooder; it returns none of them correctly, so it loses every one.
     leases: u64,
+}
+
+impl Flooded {
+    fn add(&mut self, other: &Flooded) {
+        self.streams += other.streams;
+        self.messages += other.messages;
+        self.bytes += other.bytes;
+        self.leases += other.leases;
+    }
 }
 
 /// A detectably wrong result for `task`, one of six kinds.
@@ -114,11 +175,11 @@ fn largest(tasks: &[u64], round: u64, limit: usize) -> pb::WorkerMessage {
     message
 }
 
-/// Floods the server at `addr` until `stop`. Each stream sends, as fast as the connection
-/// takes them, wrong results for the tasks just leased and largest messages of garbage,
-/// alternately, and after 40 messages one over the limit, which ends the stream; then the next
-/// stream starts.
-async fn flood(addr: SocketAddr, stop: Arc<AtomicBool>) -> Flooded {
+/// Floods the server at `addr` from one connection until `stop`. Each stream sends, as fast as
+/// the connection takes them, wrong results for the tasks just leased and largest messages of
+/// garbage, alternately, and after `per_stream` messages one over the limit, which ends the
+/// stream; then the next stream starts.
+async fn flood(addr: SocketAddr, per_stream: u64, stop: Arc<AtomicBool>) -> Flooded {
     let channel = channel(addr).await;
     let mut sent = Flooded::default();
     let mut round = 0u64;
@@ -136,7 +197,7 @@ async fn flood(addr: SocketAddr, stop: Arc<AtomicBool>) -> Flooded {
         };
         sent.streams += 1;
         let mut inbound = response.into_inner();
-        for n in 0..=40u64 {
+        for n in 0..=per_stream {
             if stop.load(Ordering::Relaxed) {
                 break;
             }
@@ -150,7 +211,7 @@ async fn flood(addr: SocketAddr, stop: Arc<AtomicBool>) -> Flooded {
                 }
             }
             sent.leases += tasks.len() as u64;
-            let message = if n == 40 {
+            let message = if n == per_stream {
                 largest(&tasks, round, MAX_MESSAGE + (1 << 20))
             } else if n % 2 == 0 {
                 results(
@@ -194,34 +255,41 @@ fn rss_kib(pid: u32) -> Option<u64> {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_flooding_worker_loses_only_its_own_leases() {
+    let plan = plan();
     let tmp = tempfile::tempdir().unwrap();
     let reference_dir = tmp.path().join("reference");
     let reference = tokio::task::spawn_blocking(move || {
-        let mut args = short_run_args(&reference_dir);
+        let mut args = run_args(&reference_dir, plan.generations, plan.population);
         args.extend(["--local-workers".into(), "1".into()]);
-        Proc::spawn("reference", &binary("bha-server"), &args).wait_success(TIMEOUT);
+        Proc::spawn("reference", &binary("bha-server"), &args).wait_success(plan.timeout);
         run_result(&reference_dir)
     })
     .await
     .unwrap();
 
     let out = tmp.path().join("flooded");
-    let mut args = short_run_args(&out);
+    let mut args = run_args(&out, plan.generations, plan.population);
     args.extend(["--local-workers".into(), "0".into()]);
     let (server, addr) = start_server(&args, LEASE_MS);
     let pid = server.pid();
     let idle = rss_kib(pid).expect("the server's VmRSS");
     let stop = Arc::new(AtomicBool::new(false));
-    let flooder = tokio::spawn(flood(addr, Arc::clone(&stop)));
+    let flooders: Vec<_> = (0..plan.connections)
+        .map(|_| tokio::spawn(flood(addr, plan.per_stream, Arc::clone(&stop))))
+        .collect();
+    // The server's VmRSS, sampled until it exits: the peak, and the last sample (the end).
     let sampler = {
         let stop = Arc::clone(&stop);
         std::thread::spawn(move || {
-            let mut peak = 0;
+            let (mut peak, mut last) = (idle, idle);
             while !stop.load(Ordering::Relaxed) {
-                peak = rss_kib(pid).map_or(peak, |r| r.max(peak));
+                if let Some(r) = rss_kib(pid) {
+                    peak = peak.max(r);
+                    last = r;
+                }
                 std::thread::sleep(Duration::from_millis(20));
             }
-            peak
+            (peak, last)
         })
     };
     let honest = [
@@ -230,29 +298,45 @@ async fn a_flooding_worker_loses_only_its_own_leases() {
     ];
     let (server, stdout) = tokio::task::spawn_blocking(move || {
         let mut server = server;
-        let stdout = server.wait_success(TIMEOUT);
+        let stdout = server.wait_success(plan.timeout);
         (server, stdout)
     })
     .await
     .unwrap();
     stop.store(true, Ordering::Relaxed);
-    let sent = flooder.await.unwrap();
-    let peak = sampler.join().unwrap();
+    let mut sent = Flooded::default();
+    for flooder in flooders {
+        sent.add(&flooder.await.unwrap());
+    }
+    let (peak, end) = sampler.join().unwrap();
     drop(honest);
+    let bound = plan.connections as u64 * RSS_BOUND_PER_CONNECTION_KIB;
+    let unchanged = run_result(&out) == reference;
+    let log_lines = server.stderr_text().lines().count() as u64;
     eprintln!(
-        "flood: {} streams, {} messages, {:.1} MiB sent, {} leases taken; server RSS idle {idle} \
-         KiB, peak {peak} KiB (+{} KiB)",
+        "flood: {} connections, {} streams, {} messages, {:.2} GiB sent, {} leases taken and \
+         lost by the flooder; {} log lines; server RSS idle {idle} KiB, peak {peak} KiB (+{} \
+         KiB, bound +{bound} KiB), end {end} KiB; run ({} generations × {}) unchanged: {}",
+        plan.connections,
         sent.streams,
         sent.messages,
-        sent.bytes as f64 / f64::from(1 << 20),
+        sent.bytes as f64 / f64::from(1 << 30),
         sent.leases,
-        peak.saturating_sub(idle)
+        log_lines,
+        peak.saturating_sub(idle),
+        plan.generations,
+        plan.population,
+        if unchanged { "yes" } else { "no" },
     );
 
     let s = summary(&stdout);
-    assert_eq!(s["evaluations"], 100, "{s}");
+    assert_eq!(
+        s["evaluations"],
+        u64::from(plan.generations * plan.population),
+        "{s}"
+    );
     assert_eq!(s["failed"], 0, "no task failed because of the flood: {s}");
-    assert_eq!(run_result(&out), reference, "the flood changed the run");
+    assert!(unchanged, "the flood changed the run");
     assert!(sent.leases > 0, "the flooding worker was leased tasks");
     assert!(
         sent.messages > 8,
@@ -260,14 +344,13 @@ async fn a_flooding_worker_loses_only_its_own_leases() {
         sent.messages
     );
     assert!(
-        peak <= idle + RSS_BOUND_KIB,
-        "server memory grew by {} KiB under the flood (bound {RSS_BOUND_KIB} KiB)",
+        peak <= idle + bound,
+        "server memory grew by {} KiB under the flood (bound {bound} KiB)",
         peak - idle
     );
-    let log = server.stderr_text();
     assert!(
-        log.lines().count() < 20_000,
-        "the flood flooded the server's log ({} lines)",
-        log.lines().count()
+        log_lines <= LOG_LINES_PER_MESSAGE * sent.messages + LOG_LINES_OF_THE_RUN,
+        "the flood flooded the server's log ({log_lines} lines for {} messages)",
+        sent.messages
     );
 }
