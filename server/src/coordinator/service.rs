@@ -451,3 +451,43 @@ async fn send(tx: &Outbound, tasks: Vec<pb::Task>) -> Result<(), ServiceError> {
         .await
         .map_err(|_| ServiceError::StreamClosed)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The refusal of a result whose outcome is the worker's `error` text.
+    fn refusal(why: &str) -> String {
+        let result = pb::TaskResult {
+            task_id: 1,
+            outcome: Some(pb::task_result::Outcome::Error(why.into())),
+            timings: None,
+        };
+        check_result(&EvalContext::Probe, &TaskGenome::Ga(vec![0.5]), 0, result)
+            .expect_err("an error outcome is not an outcome")
+            .to_string()
+    }
+
+    #[test]
+    fn a_workers_reason_is_reported_under_its_field_on_one_line() {
+        assert_eq!(
+            refusal("no such context"),
+            "result.error: could not evaluate: no such context"
+        );
+        // A newline would start a forged log line of its own.
+        let forged = refusal("oops\nINFO worker joined");
+        assert!(!forged.contains('\n'), "{forged:?}");
+        assert!(
+            forged.ends_with("oops\u{FFFD}INFO worker joined"),
+            "{forged:?}"
+        );
+        for nothing in ["", "  \t", "\0\u{1a}\0"] {
+            assert_eq!(
+                refusal(nothing),
+                "result.error: could not evaluate: the worker gave no reason"
+            );
+        }
+        let long = refusal(&"x".repeat(10 * REASON_CHARS));
+        assert_eq!(long.matches('x').count(), REASON_CHARS);
+    }
+}
