@@ -384,6 +384,24 @@ fn is_malformed(status: &Status) -> bool {
     }
 }
 
+/// Most characters of a worker's reason for not evaluating that the server keeps.
+const REASON_CHARS: usize = 500;
+
+/// A worker's reason for not evaluating a task as the server reports it (in its log and as the
+/// task's failure): at most [`REASON_CHARS`] characters, each control character (a newline
+/// would forge a log line) replaced by U+FFFD; a reason with nothing printable is reported as
+/// none.
+fn worker_reason(why: &str) -> String {
+    let why = why.trim();
+    if why.chars().all(|c| c.is_whitespace() || c.is_control()) {
+        return "the worker gave no reason".to_string();
+    }
+    why.chars()
+        .take(REASON_CHARS)
+        .map(|c| if c.is_control() { '\u{FFFD}' } else { c })
+        .collect()
+}
+
 /// A worker's result that the server refuses, with the reason (names the field at fault).
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
@@ -404,12 +422,9 @@ pub fn check_result(
                 .map_err(|e| RejectedResult(e.into()))?
         }
         Some(pb::task_result::Outcome::Error(why)) => {
-            let why = if why.trim().is_empty() {
-                "the worker gave no reason (field error is empty)".to_string()
-            } else {
-                why.chars().take(500).collect::<String>()
-            };
-            return Err(RejectedResult(ServiceError::CouldNotEvaluate(why)));
+            return Err(RejectedResult(ServiceError::CouldNotEvaluate(
+                worker_reason(&why),
+            )));
         }
         None => return Err(RejectedResult(ServiceError::NoOutcome)),
     };
@@ -435,4 +450,44 @@ async fn send(tx: &Outbound, tasks: Vec<pb::Task>) -> Result<(), ServiceError> {
     tx.send(Ok(msg))
         .await
         .map_err(|_| ServiceError::StreamClosed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The refusal of a result whose outcome is the worker's `error` text.
+    fn refusal(why: &str) -> String {
+        let result = pb::TaskResult {
+            task_id: 1,
+            outcome: Some(pb::task_result::Outcome::Error(why.into())),
+            timings: None,
+        };
+        check_result(&EvalContext::Probe, &TaskGenome::Ga(vec![0.5]), 0, result)
+            .expect_err("an error outcome is not an outcome")
+            .to_string()
+    }
+
+    #[test]
+    fn a_workers_reason_is_reported_under_its_field_on_one_line() {
+        assert_eq!(
+            refusal("no such context"),
+            "result.error: could not evaluate: no such context"
+        );
+        // A newline would start a forged log line of its own.
+        let forged = refusal("oops\nINFO worker joined");
+        assert!(!forged.contains('\n'), "{forged:?}");
+        assert!(
+            forged.ends_with("oops\u{FFFD}INFO worker joined"),
+            "{forged:?}"
+        );
+        for nothing in ["", "  \t", "\0\u{1a}\0"] {
+            assert_eq!(
+                refusal(nothing),
+                "result.error: could not evaluate: the worker gave no reason"
+            );
+        }
+        let long = refusal(&"x".repeat(10 * REASON_CHARS));
+        assert_eq!(long.matches('x').count(), REASON_CHARS);
+    }
 }
