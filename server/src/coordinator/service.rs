@@ -316,48 +316,55 @@ impl Connection {
         let worker = self.worker;
         let mut problems: Vec<String> = Vec::new();
         let mut more = 0usize;
-        let mut note = |p: String| {
+        // A problem is put into words only when it will be logged: a batch of a million junk
+        // results costs a counter, not a million strings.
+        let mut note = |p: &dyn Fn() -> String| {
             if problems.len() < LOGGED_PROBLEMS {
-                problems.push(p);
+                problems.push(p());
             } else {
                 more += 1;
             }
         };
-        self.hub.with(|st| {
-            // Any message is a sign of life.
-            st.sched.heartbeat(worker, now);
-            for result in batch.results {
-                let task = result.task_id;
-                let Some(payload) = st.sched.payload(task).cloned() else {
-                    // Finished already (a late duplicate) or never existed.
-                    if !st.sched.was_submitted(task) {
-                        note(format!("task {task}: no such task; result dropped"));
-                    }
-                    continue;
-                };
-                let outcome = check_result(
-                    &payload.context,
-                    &payload.genome,
-                    payload.morphologies,
-                    result,
-                );
-                match outcome {
-                    Ok(outcome) => match st.sched.complete(worker, task, outcome) {
-                        Completion::Accepted | Completion::Duplicate => {}
-                        c => note(format!("task {task}: result dropped ({c:?})")),
-                    },
-                    Err(RejectedResult(ServiceError::CouldNotEvaluate(why))) => {
-                        let why = ServiceError::CouldNotEvaluate(why).to_string();
-                        note(format!("task {task}: {why}"));
-                        st.sched.report_error(worker, task, &why);
-                    }
-                    Err(why) => {
-                        note(format!("task {task}: {why}"));
-                        st.sched.release(worker, &[task]);
+        let mut results = batch.results.into_iter().peekable();
+        // Any message is a sign of life.
+        self.hub.with(|st| st.sched.heartbeat(worker, now));
+        // The hub is held for one chunk at a time, so that a huge batch does not stall the
+        // other workers' streams (their leases could expire meanwhile).
+        while results.peek().is_some() {
+            self.hub.with(|st| {
+                for result in results.by_ref().take(RESULTS_PER_LOCK) {
+                    let task = result.task_id;
+                    let Some(payload) = st.sched.payload(task).cloned() else {
+                        // Finished already (a late duplicate) or never existed.
+                        if !st.sched.was_submitted(task) {
+                            note(&|| format!("task {task}: no such task; result dropped"));
+                        }
+                        continue;
+                    };
+                    let outcome = check_result(
+                        &payload.context,
+                        &payload.genome,
+                        payload.morphologies,
+                        result,
+                    );
+                    match outcome {
+                        Ok(outcome) => match st.sched.complete(worker, task, outcome) {
+                            Completion::Accepted | Completion::Duplicate => {}
+                            c => note(&|| format!("task {task}: result dropped ({c:?})")),
+                        },
+                        Err(RejectedResult(ServiceError::CouldNotEvaluate(why))) => {
+                            let why = ServiceError::CouldNotEvaluate(why).to_string();
+                            note(&|| format!("task {task}: {why}"));
+                            st.sched.report_error(worker, task, &why);
+                        }
+                        Err(why) => {
+                            note(&|| format!("task {task}: {why}"));
+                            st.sched.release(worker, &[task]);
+                        }
                     }
                 }
-            }
-        });
+            });
+        }
         for p in problems {
             tracing::warn!(worker, name = %self.name, "{p}");
         }
@@ -366,6 +373,9 @@ impl Connection {
         }
     }
 }
+
+/// Most results of one batch handled while the hub is held.
+const RESULTS_PER_LOCK: usize = 1024;
 
 /// Most problems of one result batch that are logged one by one.
 const LOGGED_PROBLEMS: usize = 16;
