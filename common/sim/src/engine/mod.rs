@@ -30,8 +30,6 @@ use crate::morphology::Morphology;
 use crate::settings::{Horizon, SimSettings};
 use topology::Topology;
 
-/// A batch engine entry point: topology, settings, steps, fields → one outcome per field.
-
 /// Simulate one morphology with one phase-offset field (one value per lattice cell, x fastest).
 ///
 /// A run that diverges returns `Ok` with `diverged = true`; bad input returns `Err`.
