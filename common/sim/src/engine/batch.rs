@@ -115,33 +115,31 @@ pub fn run_on(
     steps: u64,
     fields: &[&[f64]],
 ) -> Vec<SimOutcome> {
-    let chunks = fields.chunks(path.lanes());
-    match path {
+    // One batch of at most `path.lanes()` fields; unsafe to call on a CPU without the path's
+    // instruction set.
+    type Batch = unsafe fn(&Topology, &SimSettings, u64, &[&[f64]]) -> Vec<SimOutcome>;
+    let batch: Batch = match path {
         #[cfg(target_arch = "x86_64")]
-        BatchPath::Avx2 if path.is_available() => chunks
-            // SAFETY: `run_avx2` only requires the CPU to support AVX2, which was just detected.
-            .flat_map(|chunk| {
-                #[allow(unsafe_code)]
-                unsafe {
-                    run_avx2(topo, s, steps, chunk)
-                }
-            })
-            .collect(),
+        BatchPath::Avx2 if path.is_available() => run_avx2,
         #[cfg(target_arch = "x86_64")]
-        BatchPath::Avx512 if path.is_available() => chunks
-            // SAFETY: `run_avx512` only requires AVX-512F, which was just detected.
-            .flat_map(|chunk| {
-                #[allow(unsafe_code)]
-                unsafe {
-                    run_avx512(topo, s, steps, chunk)
-                }
-            })
-            .collect(),
-        _ => fields
-            .chunks(F64x2::LANES)
-            .flat_map(|chunk| run_lanes::<F64x2>(topo, s, steps, chunk))
-            .collect(),
-    }
+        BatchPath::Avx512 if path.is_available() => run_avx512,
+        _ => run_lanes::<F64x2>,
+    };
+    let lanes = if path.is_available() {
+        path.lanes()
+    } else {
+        F64x2::LANES
+    };
+    fields
+        .chunks(lanes)
+        // SAFETY: `batch` needs only the instruction set of `path`, just detected, or none.
+        .flat_map(|chunk| {
+            #[allow(unsafe_code)]
+            unsafe {
+                batch(topo, s, steps, chunk)
+            }
+        })
+        .collect()
 }
 
 /// Up to four fields in the lanes of an [`F64x4`], compiled with AVX2 (no FMA: it would round
