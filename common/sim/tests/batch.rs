@@ -36,17 +36,6 @@ fn catheters() -> &'static [Morphology; 3] {
     CATHETERS.get_or_init(|| [1, 2, 3].map(common::catheter))
 }
 
-/// True if the paper's three catheters are there (else the caller skips, as
-/// `bha_paper_data::test_files` says).
-fn have_catheters() -> bool {
-    bha_paper_data::test_files([
-        "morphologies/catheter_1.json",
-        "morphologies/catheter_2.json",
-        "morphologies/catheter_3.json",
-    ])
-    .is_some()
-}
-
 /// Every batch path this CPU runs (and `run_batch`, on the default path) against single runs of the
 /// same fields.
 fn check_batch(world: &World, fields: &[Vec<f64>]) -> Vec<SimOutcome> {
@@ -90,9 +79,13 @@ fn splitting_world(fields: &[Vec<f64>]) -> Option<World> {
 /// Random catheter, random fields (full batches and partial ones on every path).
 #[test]
 fn every_lane_equals_its_single_run() {
-    if !have_catheters() {
+    let Some(_) = bha_paper_data::test_files([
+        "morphologies/catheter_1.json",
+        "morphologies/catheter_2.json",
+        "morphologies/catheter_3.json",
+    ]) else {
         return;
-    }
+    };
     let cases = (0usize..3, proptest::collection::vec(any::<u64>(), 1..12));
     TestRunner::new(ProptestConfig::with_cases(6))
         .run(&cases, |(catheter, seeds)| {
@@ -113,9 +106,13 @@ fn every_lane_equals_its_single_run() {
 /// partial one.
 #[test]
 fn a_diverging_lane_does_not_disturb_the_others() {
-    if !have_catheters() {
+    let Some(_) = bha_paper_data::test_files([
+        "morphologies/catheter_1.json",
+        "morphologies/catheter_2.json",
+        "morphologies/catheter_3.json",
+    ]) else {
         return;
-    }
+    };
     TestRunner::new(ProptestConfig::with_cases(6))
         .run(&proptest::array::uniform8(any::<u64>()), |seeds| {
             let cells = catheters()[1].cell_count();
