@@ -15,7 +15,7 @@
 //! every lane has.
 
 use crate::engine::actuation::Actuation;
-use crate::engine::bond::{self, AngleThresholds, BondCoeffs, BondMemory, BondOutput, End};
+use crate::engine::bond::{self, BondCoeffs, BondMemory, BondOutput, End};
 use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::{F64x2, F64x4, F64x8, Pack};
 use crate::engine::math::V3;
@@ -180,7 +180,7 @@ fn lane3<P: Pack>(v: V3<P>, l: usize) -> V3 {
 /// 1 to `P::LANES` fields in the lanes of `P`; lanes past the last field repeat it and are
 /// dropped from the result.
 #[inline(always)]
-fn run_lanes<P: Pack>(
+fn run_lanes<P: Pack + 'static>(
     topo: &Topology,
     s: &SimSettings,
     steps: u64,
@@ -192,7 +192,6 @@ fn run_lanes<P: Pack>(
     }
     let n = topo.len();
     let act = Actuation::new(s);
-    let thresholds = AngleThresholds::new();
     let rotations: Vec<Vec<[f64; 2]>> = (0..P::LANES)
         .map(|l| phase_rotations(topo, &act, fields[l.min(live - 1)]))
         .collect();
@@ -208,7 +207,7 @@ fn run_lanes<P: Pack>(
         .collect();
     let mut memory = vec![BondMemory::<P>::start(); topo.bonds.len()];
     // One more output than bonds: the zero that empty slots gather (`Topology::gather_slots`).
-    let mut forces = vec![BondOutput::<P>::default(); topo.bonds.len() + 1];
+    let mut forces = Scratch::<P>::take(topo.bonds.len() + 1);
     let rule = ContactRule::of(s);
     let dt = topo.dt;
     let mut dt_prev = 0.0;
@@ -242,6 +241,9 @@ fn run_lanes<P: Pack>(
     let mut done = 0u64;
     // Bit l set while lane l runs.
     let mut running: u32 = (1 << live) - 1;
+    // Per voxel, bit l set where lane l's collision list has contacts on it (kept with the
+    // lists, so that the voxel pass tests one byte per voxel).
+    let mut touch = vec![0u8; n];
 
     for step in 1..=steps {
         // 1. Collision list and contact forces, lane by lane. A rebuild after step 1 reads a
@@ -264,6 +266,10 @@ fn run_lanes<P: Pack>(
                     }
                     ls.accumulator = 0.0;
                     ls.rebuilds += 1;
+                    let bit = 1u8 << l;
+                    for (t, w) in touch.iter_mut().zip(ls.contacts.voxel_start.windows(2)) {
+                        *t = if w[0] != w[1] { *t | bit } else { *t & !bit };
+                    }
                     let len = ls.contacts.pairs.len();
                     ls.pairs_min_max = [ls.pairs_min_max[0].min(len), ls.pairs_min_max[1].max(len)];
                 }
@@ -279,31 +285,20 @@ fn run_lanes<P: Pack>(
         }
         // 3. Permanent bonds, then the divergence check per lane.
         let damping = dt_prev != 0.0;
-        let mut diverged = P::splat_mask(false);
-        for (a, range) in topo.bond_axis_start.windows(2).enumerate() {
-            let bonds = &topo.bonds[range[0]..range[1]];
-            let (memory, forces) = (&mut memory[range[0]..range[1]], &mut forces[range[0]..]);
-            let end = |v: u32| {
-                let v = v as usize;
-                End {
-                    pos: st.pos[v],
-                    q: st.orient[v].q,
-                    rot: st.orient[v].rot,
-                    scale: st.scale[v],
-                }
-            };
-            for ((b, mem), out) in bonds.iter().zip(memory).zip(forces) {
-                let k = &coeffs[b.kind as usize];
-                let (e1, e2) = (end(b.v1), end(b.v2));
-                let (o, strain) = match a {
-                    0 => bond::update::<P, 0>(k, mem, thresholds, &e1, &e2, damping),
-                    1 => bond::update::<P, 1>(k, mem, thresholds, &e1, &e2, damping),
-                    _ => bond::update::<P, 2>(k, mem, thresholds, &e1, &e2, damping),
-                };
-                diverged = P::or(diverged, bond::diverged_lanes(strain, s.max_strain));
-                *out = o;
-            }
-        }
+        let pass = BondPass {
+            topo,
+            coeffs: &coeffs,
+            st: &st,
+            damping,
+            max_strain: s.max_strain,
+        };
+        let diverged = P::or(
+            P::or(
+                pass.run::<0>(&mut memory, &mut forces),
+                pass.run::<1>(&mut memory, &mut forces),
+            ),
+            pass.run::<2>(&mut memory, &mut forces),
+        );
         let stopped = P::mask_bits(diverged) & running;
         for (l, ls) in lanes.iter_mut().enumerate() {
             if stopped & (1 << l) != 0 {
@@ -325,22 +320,12 @@ fn run_lanes<P: Pack>(
             forces: &forces,
             dt,
         };
-        // Bit l set where lane l runs and has contact pairs.
-        let touching = lanes.iter().enumerate().fold(0u32, |bits, (l, ls)| {
-            bits | u32::from(running & (1 << l) != 0 && !ls.contacts.pairs.is_empty()) << l
-        });
-        let lanes_ref = &lanes;
+        let (lanes_ref, touch) = (&lanes, &touch[..n]);
+        // The test inline, the rare work out of line (so the voxel pass keeps its registers).
         let contact = |v: usize, f: &mut V3<P>| {
-            if touching == 0 {
-                return;
-            }
-            for (l, ls) in lanes_ref.iter().enumerate() {
-                let c = &ls.contacts;
-                if touching & (1 << l) != 0 && c.voxel_start[v] != c.voxel_start[v + 1] {
-                    let mut total = lane3(*f, l);
-                    c.add_voxel_force(v, &mut total);
-                    *f = [0, 1, 2].map(|a| f[a].with_lane(l, total[a]));
-                }
+            let bits = u32::from(touch[v]) & running;
+            if bits != 0 {
+                add_contacts(lanes_ref, bits, v, f);
             }
         };
         let max_vel2 = if general {
@@ -371,14 +356,101 @@ fn run_lanes<P: Pack>(
         }
     }
 
-    lanes
+    let outcomes = lanes
         .iter_mut()
         .enumerate()
         .map(|(l, ls)| match ls.outcome.take() {
             Some(outcome) => outcome,
             None => ends.outcome(ls, l, &st, &memory, (done, t, false)),
         })
-        .collect()
+        .collect();
+    Scratch::give_back(forces);
+    outcomes
+}
+
+thread_local! {
+    /// The last batch's bond outputs on this thread, for the next batch to reuse.
+    static SCRATCH: std::cell::Cell<Option<Box<dyn std::any::Any>>> = const {
+        std::cell::Cell::new(None)
+    };
+}
+
+/// The bond-output buffer of a batch, reused from the thread's previous batch of the same pack
+/// type: a batch writes every bond's output before the voxel pass reads it, so only the last
+/// entry (the zero of empty slots) needs a value, and a buffer of a megabyte is not cleared
+/// for every four simulations.
+struct Scratch<P>(std::marker::PhantomData<P>);
+
+impl<P: Pack + 'static> Scratch<P> {
+    /// A buffer of `len` outputs whose last is zero.
+    fn take(len: usize) -> Vec<BondOutput<P>> {
+        let reused = SCRATCH
+            .take()
+            .and_then(|b| b.downcast::<Vec<BondOutput<P>>>().ok());
+        let mut forces = reused.map(|b| *b).unwrap_or_default();
+        forces.resize(len, BondOutput::default());
+        forces[len - 1] = BondOutput::default();
+        forces
+    }
+
+    /// Keep `forces` for the thread's next batch.
+    fn give_back(forces: Vec<BondOutput<P>>) {
+        SCRATCH.set(Some(Box::new(forces)));
+    }
+}
+
+/// What the bond pass reads: the world, the coefficient packs by bond kind, the voxel state.
+struct BondPass<'a, P: Pack> {
+    topo: &'a Topology,
+    coeffs: &'a [BondCoeffs<P>],
+    st: &'a VoxelState<P>,
+    /// False in step 1 (see [`bond::update`]).
+    damping: bool,
+    max_strain: f64,
+}
+
+impl<P: Pack> BondPass<'_, P> {
+    /// Update the bonds along axis `Axis::ALL[A]` (one loop per axis, so that the axis is a
+    /// constant in it); the lanes where one of them diverged.
+    #[inline(always)]
+    fn run<const A: usize>(&self, memory: &mut [BondMemory<P>], forces: &mut [BondOutput<P>]) -> P {
+        let range = self.topo.bond_axis_start[A]..self.topo.bond_axis_start[A + 1];
+        let bonds = &self.topo.bonds[range.clone()];
+        let (memory, forces) = (&mut memory[range.clone()], &mut forces[range]);
+        // Slices of one length: one bounds check per voxel index.
+        let n = self.topo.len();
+        let (pos, orient, scale) = (&self.st.pos[..n], &self.st.orient[..n], &self.st.scale[..n]);
+        let end = |v: u32| {
+            let v = v as usize;
+            End {
+                pos: pos[v],
+                q: orient[v].q,
+                rot: orient[v].rot,
+                scale: scale[v],
+            }
+        };
+        let mut diverged = P::splat_mask(false);
+        for ((b, mem), out) in bonds.iter().zip(memory).zip(forces) {
+            let k = &self.coeffs[b.kind as usize];
+            let (e1, e2) = (end(b.v1), end(b.v2));
+            let strain = bond::update::<P, A>(k, mem, &e1, &e2, self.damping, out);
+            diverged = P::or(diverged, bond::diverged_lanes(strain, self.max_strain));
+        }
+        diverged
+    }
+}
+
+/// Add to `f` the contact forces on voxel `v` of every lane whose bit is set in `lanes_bits`, in
+/// each lane's pair order.
+#[inline(never)]
+fn add_contacts<P: Pack>(lanes: &[LaneState], lanes_bits: u32, v: usize, f: &mut V3<P>) {
+    for (l, ls) in lanes.iter().enumerate() {
+        if lanes_bits & (1 << l) != 0 {
+            let mut total = lane3(*f, l);
+            ls.contacts.add_voxel_force(v, &mut total);
+            *f = [0, 1, 2].map(|a| f[a].with_lane(l, total[a]));
+        }
+    }
 }
 
 /// What every lane's outcome shares: the world and the start of the run.

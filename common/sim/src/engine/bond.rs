@@ -36,22 +36,6 @@ const SA_BOND_BEND_RAD: f64 = 0.05;
 /// Small-angle test on the extension ratio d̃_x/ℓ₀ (`SA_BOND_EXT_PERC`).
 const SA_BOND_EXT_PERC: f64 = 1.30;
 
-/// Quaternion w thresholds of the small/smallish angle tests, computed once per run.
-#[derive(Clone, Copy, Debug)]
-pub struct AngleThresholds {
-    small_w: f64,
-    smallish_w: f64,
-}
-
-impl AngleThresholds {
-    pub fn new() -> Self {
-        AngleThresholds {
-            small_w: (SMALL_ANGLE_RAD * 0.5).cos(),
-            smallish_w: (HYSTERESIS_FACTOR * SMALL_ANGLE_RAD * 0.5).cos(),
-        }
-    }
-}
-
 /// Per-run coefficients of a bond kind: [`BondConst`] combined with the settings and dt (per
 /// lane when two bonds are computed together).
 #[derive(Clone, Copy, Debug)]
@@ -76,6 +60,51 @@ pub struct BondCoeffs<L: Lane = f64> {
     db2_moment: [L; 2],
     da2: [L; 2],
     db3: [L; 2],
+    /// The mode switch's limits (and ½), carried with the coefficients so that the kernel reads
+    /// them from memory: the AVX2 kernel has no register to spare for them.
+    limits: ModeLimits<L>,
+}
+
+/// The limits of the small-angle mode tests: quaternion w of the small and smallish angle, the
+/// bend ratio and the extension ratio to enter the mode and to stay in it (the latter times
+/// `HYSTERESIS_FACTOR`); and ½ for the nominal bond length.
+#[derive(Clone, Copy, Debug)]
+struct ModeLimits<L> {
+    small_w: L,
+    smallish_w: L,
+    enter_bend: L,
+    stay_bend: L,
+    enter_ext: L,
+    stay_ext: L,
+    half: L,
+}
+
+impl ModeLimits<f64> {
+    fn new() -> Self {
+        ModeLimits {
+            small_w: (SMALL_ANGLE_RAD * 0.5).cos(),
+            smallish_w: (HYSTERESIS_FACTOR * SMALL_ANGLE_RAD * 0.5).cos(),
+            enter_bend: SA_BOND_BEND_RAD,
+            stay_bend: HYSTERESIS_FACTOR * SA_BOND_BEND_RAD,
+            enter_ext: SA_BOND_EXT_PERC,
+            stay_ext: HYSTERESIS_FACTOR * SA_BOND_EXT_PERC,
+            half: 0.5,
+        }
+    }
+
+    /// The limits in every lane.
+    fn splat<L: Lane>(&self) -> ModeLimits<L> {
+        let one = L::splat;
+        ModeLimits {
+            small_w: one(self.small_w),
+            smallish_w: one(self.smallish_w),
+            enter_bend: one(self.enter_bend),
+            stay_bend: one(self.stay_bend),
+            enter_ext: one(self.enter_ext),
+            stay_ext: one(self.stay_ext),
+            half: one(self.half),
+        }
+    }
 }
 
 impl BondCoeffs {
@@ -98,6 +127,7 @@ impl BondCoeffs {
             db2_moment: scaled(c.d_b2_fm, moment),
             da2: scaled(c.d_a2_i, moment),
             db3: scaled(c.d_b3_i, moment),
+            limits: ModeLimits::new(),
         }
     }
 }
@@ -121,6 +151,7 @@ impl BondCoeffs<F64x2> {
             db2_moment: two(a.db2_moment, b.db2_moment),
             da2: two(a.da2, b.da2),
             db3: two(a.db3, b.db3),
+            limits: ModeLimits::new().splat(),
         }
     }
 }
@@ -145,6 +176,7 @@ impl<L: Lane> BondCoeffs<L> {
             db2_moment: two(k.db2_moment),
             da2: two(k.da2),
             db3: two(k.db3),
+            limits: k.limits.splat(),
         }
     }
 }
@@ -383,142 +415,172 @@ fn large_angle<L: Lane>(
     }
 }
 
-/// `t` where `m` holds, else `f`; `all` says that `m` holds in every lane.
-#[inline(always)]
-fn choose3<L: Lane>(all: bool, m: L::Mask, t: V3<L>, f: V3<L>) -> V3<L> {
-    if all {
-        t
-    } else {
-        select3(m, t, f)
-    }
-}
-
-/// Compute one bond (or one per lane) along axis `Axis::ALL[A]`: its output and its strain
-/// Δ_x/L_b (the divergence test reads it). The axis is a constant so that the relabelling
-/// compiles to register moves. `damping` is false in step 1, where the reference's dt is still
-/// 0 and it skips damping.
+/// Compute one bond (or one per lane) along axis `Axis::ALL[A]` into `out`, and return its
+/// strain Δ_x/L_b (the divergence test reads it). The axis is a constant so that the
+/// relabelling compiles to register moves. `damping` is false in step 1, where the reference's
+/// dt is still 0 and it skips damping.
+///
+/// Each mode (every lane small angle, every lane large, or mixed) runs to its own end
+/// ([`finish`]), so that no join has to merge the whole local state.
 #[inline(always)]
 pub fn update<L: Lane, const A: usize>(
     k: &BondCoeffs<L>,
     mem: &mut BondMemory<L>,
-    thresholds: AngleThresholds,
     e1: &End<L>,
     e2: &End<L>,
     damping: bool,
-) -> (BondOutput<L>, L) {
+    out: &mut BondOutput<L>,
+) -> L {
     let axis = Axis::ALL[A];
-    let c = L::splat;
     let d = sub(e2.pos, e1.pos);
     // B = S₁·Pᵀ takes bond-frame vectors to world axes; row i of B is P applied to row i of S₁.
     let s1 = &e1.rot;
     let back: M3<L> = [axis.to_x(s1[0]), axis.to_x(s1[1]), axis.to_x(s1[2])];
     let aligned = mat_t_vec(&back, d);
     let rel = relabel(axis, e1.q.conjugate().mul(e2.q));
-    let nom_distance = (e1.scale + e2.scale) * c(0.5);
+    let lim = &k.limits;
+    let nom_distance = (e1.scale + e2.scale) * lim.half;
 
-    // Mode switch with hysteresis. `!(w > threshold)` is also true for NaN, as in the reference.
+    // Mode switch with hysteresis: a small-angle bond stays unless a test fails (`!(w > t)` is
+    // also true for NaN, as in the reference); a large-angle bond enters if all pass.
     let small_turn = (aligned[2].abs() + aligned[1].abs()) / aligned[0];
     let extend_perc = aligned[0] / nom_distance;
     let was_small = mem.small_angle;
-    let enter = L::and(
-        L::not(was_small),
+    let stay = L::and(
         L::and(
-            L::and(
-                rel.w.gt(c(thresholds.small_w)),
-                small_turn.lt(c(SA_BOND_BEND_RAD)),
-            ),
-            extend_perc.lt(c(SA_BOND_EXT_PERC)),
+            rel.w.gt(lim.smallish_w),
+            L::not(small_turn.gt(lim.stay_bend)),
         ),
+        L::not(extend_perc.gt(lim.stay_ext)),
     );
-    let leave = L::and(
-        was_small,
-        L::or(
-            L::or(
-                L::not(rel.w.gt(c(thresholds.smallish_w))),
-                small_turn.gt(c(HYSTERESIS_FACTOR * SA_BOND_BEND_RAD)),
-            ),
-            extend_perc.gt(c(HYSTERESIS_FACTOR * SA_BOND_EXT_PERC)),
-        ),
+    let enter = L::and(
+        L::and(rel.w.gt(lim.small_w), small_turn.lt(lim.enter_bend)),
+        extend_perc.lt(lim.enter_ext),
     );
-    let small = L::or(L::and(was_small, L::not(leave)), enter);
-    let keep = L::not(L::or(enter, leave));
+    let small = L::select_mask(was_small, stay, enter);
+    // A bond keeps its mode (and so its damping and memory) where `small` equals `was_small`.
+    let keep = L::select_mask(was_small, stay, L::not(enter));
     mem.small_angle = small;
+    let modes = Modes {
+        keep,
+        damp: L::and(keep, L::splat_mask(damping)),
+    };
 
+    if L::all(small) {
+        let local = small_angle(k, aligned, rel, nom_distance, back);
+        finish(k, mem, modes, local, out)
+    } else if !L::any(small) {
+        let local = large_angle(k, aligned, d, rel, nom_distance, back);
+        finish(k, mem, modes, local, out)
+    } else {
+        let local = Local::select(
+            small,
+            small_angle(k, aligned, rel, nom_distance, back),
+            large_angle(k, aligned, d, rel, nom_distance, back),
+        );
+        finish(k, mem, modes, local, out)
+    }
+}
+
+/// Per lane: the bond kept its mode (it updates its memory), and it is damped (it kept its mode
+/// and this is not step 1).
+#[derive(Clone, Copy)]
+struct Modes<M> {
+    keep: M,
+    damp: M,
+}
+
+/// The rest of [`update`] from the local state: damping, memory, and the output in world axes;
+/// returns the strain.
+#[inline(always)]
+fn finish<L: Lane>(
+    k: &BondCoeffs<L>,
+    mem: &mut BondMemory<L>,
+    modes: Modes<L::Mask>,
+    local: Local<L>,
+    out: &mut BondOutput<L>,
+) -> L {
     let Local {
         pos2,
         angle1,
         angle2,
-        mut f1,
-        mut m1,
-        mut m2,
+        f1,
+        m1,
+        m2,
         to_world,
-    } = if L::all(small) {
-        small_angle(k, aligned, rel, nom_distance, back)
-    } else if !L::any(small) {
-        large_angle(k, aligned, d, rel, nom_distance, back)
-    } else {
-        Local::select(
-            small,
-            small_angle(k, aligned, rel, nom_distance, back),
-            large_angle(k, aligned, d, rel, nom_distance, back),
-        )
-    };
+    } = local;
     let strain = pos2[0] * k.inv_length;
-    let mut f2 = neg3(f1);
-
-    // Damping, skipped in the lanes whose bond switched mode; those also keep their memory.
     let all_symmetric = L::all(k.symmetric);
-    let all_keep = L::all(keep);
-    if damping && (all_keep || L::any(keep)) {
-        // Changes over the last step (the reference divides them by dt; BondCoeffs does).
-        let two = c(2.0);
-        let v = sub(pos2, mem.last_pos2);
-        let w1 = sub(angle1, mem.last_angle1);
-        let w2 = sub(angle2, mem.last_angle2);
-        let (wy, wz) = (w1[1] + w2[1], w1[2] + w2[2]);
-        let damped_f1 = [
+
+    // Damping, skipped in the lanes whose bond switched mode and in step 1. Changes over the
+    // last step (the reference divides them by dt; BondCoeffs does).
+    let two = L::splat(2.0);
+    let v = sub(pos2, mem.last_pos2);
+    let w1 = sub(angle1, mem.last_angle1);
+    let w2 = sub(angle2, mem.last_angle2);
+    let (wy, wz) = (w1[1] + w2[1], w1[2] + w2[2]);
+    let damp = modes.damp;
+    let f1d = select3(
+        damp,
+        [
             f1[0] + k.da1[0] * v[0],
             f1[1] + (k.db1[0] * v[1] - k.db2_force[0] * wz),
             f1[2] + (k.db1[0] * v[2] + k.db2_force[0] * wy),
-        ];
-        if !all_symmetric {
-            let damped_f2 = [
+        ],
+        f1,
+    );
+    // F₂ = −F₁ before damping; asymmetric bonds damp it with voxel 2's coefficients.
+    let f2d = if all_symmetric {
+        None
+    } else {
+        let f2 = neg3(f1);
+        Some(select3(
+            damp,
+            [
                 f2[0] - k.da1[1] * v[0],
                 f2[1] + (k.db1[1].neg() * v[1] + k.db2_force[1] * wz),
                 f2[2] + (k.db1[1].neg() * v[2] - k.db2_force[1] * wy),
-            ];
-            f2 = choose3(all_keep, keep, damped_f2, f2);
-        }
-        f1 = choose3(all_keep, keep, damped_f1, f1);
-        let twist = w2[0] - w1[0];
-        let damped_m1 = [
+            ],
+            f2,
+        ))
+    };
+    let twist = w2[0] - w1[0];
+    let m1d = select3(
+        damp,
+        [
             m1[0] - k.da2[0] * twist,
             m1[1] + (k.db2_moment[0] * v[2] + k.db3[0] * (two * w1[1] + w2[1])),
             m1[2] + (k.db2_moment[0].neg() * v[1] + k.db3[0] * (two * w1[2] + w2[2])),
-        ];
-        let damped_m2 = [
+        ],
+        m1,
+    );
+    let m2d = select3(
+        damp,
+        [
             m2[0] + k.da2[1] * twist,
             m2[1] + (k.db2_moment[1] * v[2] + k.db3[1] * (w1[1] + two * w2[1])),
             m2[2] + (k.db2_moment[1].neg() * v[1] + k.db3[1] * (w1[2] + two * w2[2])),
-        ];
-        m1 = choose3(all_keep, keep, damped_m1, m1);
-        m2 = choose3(all_keep, keep, damped_m2, m2);
-    }
-    mem.last_pos2 = choose3(all_keep, keep, pos2, mem.last_pos2);
-    mem.last_angle1 = choose3(all_keep, keep, angle1, mem.last_angle1);
-    mem.last_angle2 = choose3(all_keep, keep, angle2, mem.last_angle2);
+        ],
+        m2,
+    );
+    let keep = modes.keep;
+    mem.last_pos2 = select3(keep, pos2, mem.last_pos2);
+    mem.last_angle1 = select3(keep, angle1, mem.last_angle1);
+    mem.last_angle2 = select3(keep, angle2, mem.last_angle2);
 
-    let f1 = mat_vec(&to_world, f1);
-    let f2 = if all_symmetric {
-        neg3(f1)
-    } else {
-        select3(k.symmetric, neg3(f1), mat_vec(&to_world, f2))
-    };
-    let out = BondOutput {
-        force: [f1, f2],
-        moment: [mat_vec(&to_world, m1), mat_vec(&to_world, m2)],
-    };
-    (out, strain)
+    // To world axes, one row of the matrix at a time (`mat_vec`'s sums, in its order).
+    for (i, row) in to_world.iter().enumerate() {
+        let dot = |v: V3<L>| row[0] * v[0] + row[1] * v[1] + row[2] * v[2];
+        let f1w = dot(f1d);
+        out.force[0][i] = f1w;
+        out.force[1][i] = match f2d {
+            None => f1w.neg(),
+            Some(f2d) => L::select(k.symmetric, f1w.neg(), dot(f2d)),
+        };
+        out.moment[0][i] = dot(m1d);
+        out.moment[1][i] = dot(m2d);
+    }
+    strain
 }
 
 /// True if some lane's strain exceeds `max_strain` or is not finite (divergence).
@@ -666,7 +728,6 @@ mod tests {
     }
 
     fn lane<const A: usize>(cases: [&Case; 2], damping: bool) -> [Vec<u64>; 2] {
-        let th = AngleThresholds::new();
         let p1 = [0.3, 0.1, 0.2];
         let pos: Vec<V3> = cases
             .iter()
@@ -699,7 +760,8 @@ mod tests {
         let k = BondCoeffs::lanes(&coeffs(cases[0].symmetric), &coeffs(cases[1].symmetric));
         let e1 = End::gather(&pos, &orient, &scale, [0, 1]);
         let e2 = End::gather(&pos, &orient, &scale, [2, 3]);
-        let (out, strain) = update::<F64x2, A>(&k, &mut mem, th, &e1, &e2, damping);
+        let mut out = BondOutput::default();
+        let strain = update::<F64x2, A>(&k, &mut mem, &e1, &e2, damping, &mut out);
         std::array::from_fn(|l| {
             let pick = |v: V3<F64x2>| v.map(|c| c.lanes()[l]);
             let one = BondOutput {
@@ -734,8 +796,8 @@ mod tests {
         );
         let mut mem = memory(c);
         let k = coeffs(c.symmetric);
-        let (out, strain) =
-            update::<f64, A>(&k, &mut mem, AngleThresholds::new(), &e1, &e2, damping);
+        let mut out = BondOutput::default();
+        let strain = update::<f64, A>(&k, &mut mem, &e1, &e2, damping, &mut out);
         bits(&out, strain, &mem)
     }
 

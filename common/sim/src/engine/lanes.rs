@@ -37,6 +37,11 @@ pub trait Lane:
     fn eq(self, other: Self) -> Self::Mask;
     /// `t` in the lanes where `m` holds, else `f`.
     fn select(m: Self::Mask, t: Self, f: Self) -> Self;
+    /// `t` in the lanes where `m` holds, else `f`, for masks.
+    #[inline(always)]
+    fn select_mask(m: Self::Mask, t: Self::Mask, f: Self::Mask) -> Self::Mask {
+        Self::or(Self::and(m, t), Self::and(Self::not(m), f))
+    }
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn not(m: Self::Mask) -> Self::Mask;
@@ -348,6 +353,10 @@ macro_rules! array_pack {
                 m.bits(tf, |m, d| m & d).bits(f, |d, f| d ^ f)
             }
             #[inline(always)]
+            fn select_mask(m: $name, t: $name, f: $name) -> $name {
+                Self::select(m, t, f)
+            }
+            #[inline(always)]
             fn and(a: $name, b: $name) -> $name {
                 a.bits(b, |a, b| a & b)
             }
@@ -414,8 +423,14 @@ fn sign_bits8(m: [f64; 8]) -> u32 {
     sign_bits4([a0, a1, a2, a3]) | sign_bits4([b0, b1, b2, b3]) << 4
 }
 
+#[cfg(target_arch = "x86_64")]
+mod avx;
+#[cfg(target_arch = "x86_64")]
+pub use avx::F64x4;
+
+#[cfg(not(target_arch = "x86_64"))]
 array_pack!(
-    /// Four `f64` lanes: one AVX register where compiled with AVX2, two SSE2 registers elsewhere.
+    /// Four `f64` lanes, written lane by lane (x86-64 has its own, in `lanes/avx.rs`).
     F64x4, 4, 32, sign_bits4
 );
 array_pack!(

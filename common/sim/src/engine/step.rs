@@ -2,9 +2,7 @@
 //! forces, contact forces, then a symplectic Euler step of every voxel, then statistics and trace.
 
 use crate::engine::actuation::{Actuation, Clock};
-use crate::engine::bond::{
-    self, AngleThresholds, BondCoeffs, BondMemory, BondOutput, End, Orientation,
-};
+use crate::engine::bond::{self, BondCoeffs, BondMemory, BondOutput, End, Orientation};
 use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::{F64x2, Lane};
 use crate::engine::math::{Quat, V3};
@@ -48,7 +46,6 @@ impl<L: Lane> VoxelState<L> {
 struct BondPass<'a> {
     /// Coefficient packs indexed by [`BondPair::kinds`].
     coeffs: &'a [BondCoeffs<F64x2>],
-    thresholds: AngleThresholds,
     pos: &'a [V3],
     orient: &'a [Orientation],
     scale: &'a [f64],
@@ -69,13 +66,14 @@ impl BondPass<'_> {
         let mut diverged = false;
         for (p, mem) in pairs.iter().zip(memory) {
             let end = |v| End::gather(self.pos, self.orient, self.scale, v);
-            let (o, strain) = bond::update::<F64x2, A>(
+            let mut o = BondOutput::default();
+            let strain = bond::update::<F64x2, A>(
                 &self.coeffs[p.kinds as usize],
                 mem,
-                self.thresholds,
                 &end(p.v1),
                 &end(p.v2),
                 self.damping,
+                &mut o,
             );
             diverged |= bond::diverged(strain, self.max_strain);
             out[p.out[0] as usize] = o.lane(0);
@@ -140,7 +138,6 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
     observe: &mut O,
 ) -> SimOutcome {
     let act = Actuation::new(s);
-    let thresholds = AngleThresholds::new();
     let phase = phase_rotations(topo, &act, phases);
     let prenatal = prenatals(topo, &act);
     let mut st = VoxelState::<f64>::start(topo);
@@ -190,7 +187,6 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
         // 3. Permanent bonds, then the divergence check.
         let pass = BondPass {
             coeffs: &pair_coeffs,
-            thresholds,
             pos: &st.pos,
             orient: &st.orient,
             scale: &st.scale,
@@ -427,11 +423,16 @@ impl<L: Lane> VoxelPass<'_, L> {
                 let sl = c(slow_lin[v]);
                 let mut f = [zs * u[0] * sl, zs * u[1] * sl, zs * u[2] * sl];
                 let mut m = zero;
-                for (slot, &b) in gather_slots[v].iter().enumerate() {
+                let mut add = |b: u32, end: usize| {
                     let out = &self.forces[b as usize];
-                    let (bf, bm) = (out.force[slot & 1], out.moment[slot & 1]);
+                    let (bf, bm) = (&out.force[end], &out.moment[end]);
                     f = [f[0] + bf[0], f[1] + bf[1], f[2] + bf[2]];
                     m = [m[0] - bm[0], m[1] - bm[1], m[2] - bm[2]];
+                };
+                // Slots in order, each pair (+a, −a) with a constant end, read in place.
+                for pair in gather_slots[v].chunks_exact(2) {
+                    add(pair[0], 0);
+                    add(pair[1], 1);
                 }
                 contact(v, &mut f);
                 if GENERAL {
