@@ -128,26 +128,8 @@ impl Lane for F64x4 {
     fn acos(self) -> Self {
         F64x4::from_array(self.to_array().map(f64::acos))
     }
-    #[inline(always)]
-    fn lt(self, other: Self) -> Self {
-        self.cmp::<_CMP_LT_OQ>(other)
-    }
-    #[inline(always)]
-    fn gt(self, other: Self) -> Self {
-        self.cmp::<_CMP_GT_OQ>(other)
-    }
-    #[inline(always)]
-    fn le(self, other: Self) -> Self {
-        self.cmp::<_CMP_LE_OQ>(other)
-    }
-    #[inline(always)]
-    fn ge(self, other: Self) -> Self {
-        self.cmp::<_CMP_GE_OQ>(other)
-    }
-    #[inline(always)]
-    fn eq(self, other: Self) -> Self {
-        self.cmp::<_CMP_EQ_OQ>(other)
-    }
+    compare!(|a, b| lt: a.cmp::<_CMP_LT_OQ>(b), gt: a.cmp::<_CMP_GT_OQ>(b),
+        le: a.cmp::<_CMP_LE_OQ>(b), ge: a.cmp::<_CMP_GE_OQ>(b), eq: a.cmp::<_CMP_EQ_OQ>(b));
     #[inline(always)]
     fn select(m: Self, t: Self, f: Self) -> Self {
         // SAFETY: see the module documentation. A mask lane is all ones or all zeros, so its
