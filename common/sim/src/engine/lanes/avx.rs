@@ -177,3 +177,76 @@ impl Pack for F64x4 {
         m.sign_bits()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every operation of the pack gives, lane by lane, the bits of the scalar operation, on
+    /// special values too (signed zeros, infinities, NaN, subnormals).
+    #[test]
+    fn every_operation_matches_scalar_bits() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("this CPU has no AVX2: the AVX pack is not tested here");
+            return;
+        }
+        let values = [
+            0.3,
+            -0.0,
+            0.0,
+            -1e-310,
+            7.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -2.5,
+            1.0,
+            0.999,
+            -1.0,
+        ];
+        let pack = |i: usize| F64x4::from_fn(|l| values[(i + l) % values.len()]);
+        let bits = |v: F64x4| v.to_array().map(f64::to_bits);
+        let scalar = |v: [f64; 4]| v.map(f64::to_bits);
+        let truth = |b: bool| if b { u64::MAX } else { 0 };
+        for i in 0..values.len() {
+            for j in 0..values.len() {
+                let (a, b) = (pack(i), pack(j));
+                let (x, y) = (a.to_array(), b.to_array());
+                let each = |f: fn(f64, f64) -> f64| scalar(std::array::from_fn(|l| f(x[l], y[l])));
+                assert_eq!(bits(a + b), each(|p, q| p + q));
+                assert_eq!(bits(a - b), each(|p, q| p - q));
+                assert_eq!(bits(a * b), each(|p, q| p * q));
+                assert_eq!(bits(a / b), each(|p, q| p / q));
+                assert_eq!(bits(a.neg()), each(|p, _| -p));
+                assert_eq!(bits(a.abs()), each(|p, _| p.abs()));
+                assert_eq!(bits(a.sqrt()), each(|p, _| p.sqrt()));
+                assert_eq!(bits(a.acos()), each(|p, _| p.acos()));
+                let cmp = |f: fn(f64, f64) -> bool| std::array::from_fn(|l| truth(f(x[l], y[l])));
+                assert_eq!(bits(a.lt(b)), cmp(|p, q| p < q));
+                assert_eq!(bits(a.gt(b)), cmp(|p, q| p > q));
+                assert_eq!(bits(a.le(b)), cmp(|p, q| p <= q));
+                assert_eq!(bits(a.ge(b)), cmp(|p, q| p >= q));
+                assert_eq!(bits(a.eq(b)), cmp(|p, q| p == q));
+                let m = a.lt(b);
+                let picked: [f64; 4] =
+                    std::array::from_fn(|l| if x[l] < y[l] { x[l] } else { y[l] });
+                assert_eq!(bits(F64x4::select(m, a, b)), scalar(picked));
+                let lanes: u32 = (0..4).map(|l| u32::from(x[l] < y[l]) << l).sum();
+                assert_eq!(F64x4::mask_bits(m), lanes);
+                assert_eq!(F64x4::any(m), lanes != 0);
+                assert_eq!(F64x4::all(m), lanes == 0b1111);
+                assert_eq!(bits(F64x4::not(m)), cmp(|p, q| p < q).map(|b| !b));
+                assert_eq!(
+                    bits(F64x4::and(m, a.gt(b))),
+                    [0; 4],
+                    "nothing is both less and greater"
+                );
+                assert_eq!(bits(F64x4::or(m, a.ge(b))), cmp(|p, q| p < q || p >= q));
+                assert_eq!(
+                    (0..4).map(|l| a.lane(l).to_bits()).collect::<Vec<_>>(),
+                    scalar(x)
+                );
+            }
+        }
+    }
+}
