@@ -207,7 +207,7 @@ fn run_lanes<P: Pack + 'static>(
         .collect();
     let mut memory = vec![BondMemory::<P>::start(); topo.bonds.len()];
     // One more output than bonds: the zero that empty slots gather (`Topology::gather_slots`).
-    let mut forces = Scratch::<P>::take(topo.bonds.len() + 1);
+    let mut forces = take_forces::<P>(topo.bonds.len() + 1);
     let rule = ContactRule::of(s);
     let dt = topo.dt;
     let mut dt_prev = 0.0;
@@ -364,7 +364,7 @@ fn run_lanes<P: Pack + 'static>(
             None => ends.outcome(ls, l, &st, &memory, (done, t, false)),
         })
         .collect();
-    Scratch::give_back(forces);
+    give_back_forces(forces);
     outcomes
 }
 
@@ -375,28 +375,23 @@ thread_local! {
     };
 }
 
-/// The bond-output buffer of a batch, reused from the thread's previous batch of the same pack
-/// type: a batch writes every bond's output before the voxel pass reads it, so only the last
-/// entry (the zero of empty slots) needs a value, and a buffer of a megabyte is not cleared
-/// for every four simulations.
-struct Scratch<P>(std::marker::PhantomData<P>);
+/// The bond-output buffer of a batch, of `len` outputs whose last is zero, reused from the
+/// thread's previous batch of the same pack type ([`give_back_forces`]): a batch writes every
+/// bond's output before the voxel pass reads it, so only the last entry (the zero of empty slots)
+/// needs a value, and a buffer of a megabyte is not cleared for every four simulations.
+fn take_forces<P: Pack + 'static>(len: usize) -> Vec<BondOutput<P>> {
+    let reused = SCRATCH
+        .take()
+        .and_then(|b| b.downcast::<Vec<BondOutput<P>>>().ok());
+    let mut forces = reused.map(|b| *b).unwrap_or_default();
+    forces.resize(len, BondOutput::default());
+    forces[len - 1] = BondOutput::default();
+    forces
+}
 
-impl<P: Pack + 'static> Scratch<P> {
-    /// A buffer of `len` outputs whose last is zero.
-    fn take(len: usize) -> Vec<BondOutput<P>> {
-        let reused = SCRATCH
-            .take()
-            .and_then(|b| b.downcast::<Vec<BondOutput<P>>>().ok());
-        let mut forces = reused.map(|b| *b).unwrap_or_default();
-        forces.resize(len, BondOutput::default());
-        forces[len - 1] = BondOutput::default();
-        forces
-    }
-
-    /// Keep `forces` for the thread's next batch.
-    fn give_back(forces: Vec<BondOutput<P>>) {
-        SCRATCH.set(Some(Box::new(forces)));
-    }
+/// Keep `forces` for the thread's next batch ([`take_forces`]).
+fn give_back_forces<P: Pack + 'static>(forces: Vec<BondOutput<P>>) {
+    SCRATCH.set(Some(Box::new(forces)));
 }
 
 /// What the bond pass reads: the world, the coefficient packs by bond kind, the voxel state.

@@ -151,7 +151,8 @@ impl BondCoeffs<F64x2> {
             db2_moment: two(a.db2_moment, b.db2_moment),
             da2: two(a.da2, b.da2),
             db3: two(a.db3, b.db3),
-            limits: ModeLimits::new().splat(),
+            // The same for every kind.
+            limits: a.limits.splat(),
         }
     }
 }
