@@ -1,6 +1,9 @@
-//! The paper profile reproduces `reference/conformance.json` (issue 2, point 1): all six cases
-//! within the file's tolerance, with matching step count, dt, voxel/bond/fixed/surface counts and
-//! collision-pair min/max.
+//! The paper profile reproduces `reference/conformance.json` bit for bit (issues 2 and 25): in
+//! all six cases the tip displacement and every trace entry (time and position) have the
+//! reference engine's `f64` bits, with matching step count, dt, voxel/bond/fixed/surface counts
+//! and collision-pair min/max. The file's tolerance is kept only for the free-end face's mean,
+//! which the file's author computed outside the engine (its summation order is not the
+//! engine's).
 
 use std::path::Path;
 
@@ -38,18 +41,23 @@ fn paper_profile_matches_the_reference_engine() {
         let expected = case["expected_tip_dz_m"].as_f64().unwrap();
         let label = format!("{file} φ={phase}");
         report.push(format!(
-            "{label}: tip dz {:.12} expected {:.12} (diff {:.3e}); pairs {:?}; face {:.9} vs {:.9}",
+            "{label}: tip dz {:e} expected {:e} (bits {}); pairs {:?}; face {:.9} vs {:.9}",
             out.tip_dz_m,
             expected,
-            out.tip_dz_m - expected,
+            if out.tip_dz_m.to_bits() == expected.to_bits() {
+                "equal"
+            } else {
+                "differ"
+            },
             out.collision_pairs_min_max,
             out.free_end_face_mean_dz_m,
             case["free_end_face_mean_dz_m"].as_f64().unwrap_or(f64::NAN),
         ));
         assert!(!out.diverged, "{label} diverged");
         assert_eq!(out.steps, case["steps"].as_u64().unwrap(), "{label} steps");
-        assert!(
-            (out.dt_s - case["dt_s"].as_f64().unwrap()).abs() < 1e-12,
+        assert_eq!(
+            out.dt_s.to_bits(),
+            case["dt_s"].as_f64().unwrap().to_bits(),
             "{label} dt"
         );
         assert_eq!(
@@ -91,11 +99,18 @@ fn paper_profile_matches_the_reference_engine() {
                 theirs["step"].as_u64().unwrap(),
                 "{label} trace step"
             );
+            assert_eq!(
+                mine.t_s.to_bits(),
+                theirs["t"].as_f64().unwrap().to_bits(),
+                "{label} trace step {} t",
+                mine.step
+            );
             for (a, key) in ["x", "y", "z"].iter().enumerate() {
                 let want = theirs[key].as_f64().unwrap();
-                assert!(
-                    (mine.position_m[a] - want).abs() < tolerance,
-                    "{label} trace step {} {key}: {} vs {want}",
+                assert_eq!(
+                    mine.position_m[a].to_bits(),
+                    want.to_bits(),
+                    "{label} trace step {} {key}: {:e} vs {want:e}",
                     mine.step,
                     mine.position_m[a]
                 );
@@ -107,9 +122,10 @@ fn paper_profile_matches_the_reference_engine() {
             "{label} free-end face mean dz {} vs {face}",
             out.free_end_face_mean_dz_m
         );
-        assert!(
-            (out.tip_dz_m - expected).abs() < tolerance,
-            "{label}: tip dz {} expected {expected}\n{}",
+        assert_eq!(
+            out.tip_dz_m.to_bits(),
+            expected.to_bits(),
+            "{label}: tip dz {:e} expected {expected:e}\n{}",
             out.tip_dz_m,
             report.join("\n")
         );

@@ -57,36 +57,24 @@ impl Actuation {
         }
     }
 
-    /// The phase of a voxel as a rotation (sin φ', cos φ'), φ' = 2π·φ (periods) or φ
-    /// (radians): the waveform sin(2π·t/T + φ') is then formed by angle addition, one sine and
-    /// cosine per step instead of one sine per voxel and step. It differs from the reference's
-    /// sin(2π·(t/T + φ)) by rounding only (~1e-16 of the amplitude).
-    pub fn phase_rotation(&self, phase: f64) -> [f64; 2] {
-        let angle = match self.phase_unit {
-            PhaseUnit::Periods => self.two_pi * phase,
-            PhaseUnit::Radians => phase,
-        };
-        [angle.sin(), angle.cos()]
-    }
-
     /// The waveform's state at time `t` (before the step), shared by every voxel.
     pub fn clock(&self, t: f64) -> Clock {
-        let angle = self.two_pi * (t / self.period);
         Clock {
             started: t >= self.start_s,
-            sin: angle.sin(),
-            cos: angle.cos(),
+            periods: t / self.period,
         }
     }
 
-    /// The new size of a voxel (`rotation` from [`Actuation::phase_rotation`]), given its last
-    /// size; per lane in the batch engine (the voxel's constants are shared by the lanes).
+    /// The new size of a voxel with stored phase offset `phase` (`getNewScale`), given its
+    /// last size; per lane in the batch engine (the voxel's constants are shared by the
+    /// lanes). The waveform is the reference's sin(2π·(t/T + φ)) (periods) or sin(2π·t/T + φ)
+    /// (radians), one sine per actuated voxel and step.
     #[inline(always)]
     pub fn new_scale<L: Lane>(
         &self,
         clock: &Clock,
         cte: f64,
-        rotation: [L; 2],
+        phase: L,
         nominal: f64,
         prenatal: f64,
         last: L,
@@ -97,9 +85,13 @@ impl Actuation {
         let ctrl = if this_cte == 0.0 {
             L::splat(0.0)
         } else {
-            let [sin_phase, cos_phase] = rotation;
-            let sine = L::splat(clock.sin) * cos_phase + L::splat(clock.cos) * sin_phase;
-            L::splat(this_cte * self.amplitude) * sine
+            let two_pi = L::splat(self.two_pi);
+            let periods = L::splat(clock.periods);
+            let angle = match self.phase_unit {
+                PhaseUnit::Periods => two_pi * (periods + phase),
+                PhaseUnit::Radians => two_pi * periods + phase,
+            };
+            L::splat(this_cte * self.amplitude) * angle.sin()
         };
         let scale = ctrl * L::splat(nominal) + L::splat((1.0 + prenatal) * nominal);
         let shrink_stop = L::and(scale.lt(last), scale.lt(min_scale));
@@ -109,10 +101,9 @@ impl Actuation {
     }
 }
 
-/// The waveform at one time: whether actuation has started, and sin, cos of 2π·t/T.
+/// The waveform at one time: whether actuation has started, and t/T.
 #[derive(Clone, Copy, Debug)]
 pub struct Clock {
     started: bool,
-    sin: f64,
-    cos: f64,
+    periods: f64,
 }

@@ -21,8 +21,8 @@ use crate::engine::lanes::{F64x2, F64x4, F64x8, Pack};
 use crate::engine::math::V3;
 use crate::engine::outcome::{SimOutcome, TraceEntry};
 use crate::engine::step::{
-    face_mean_z, finish, needs_general_voxel_pass, phase_rotations, prenatals, tip_position,
-    RunEnd, VoxelPass, VoxelState, REBUILD_ACCUMULATOR_START,
+    face_mean_z, finish, needs_general_voxel_pass, prenatals, stored_phases, tip_position, RunEnd,
+    VoxelPass, VoxelState, REBUILD_ACCUMULATOR_START,
 };
 use crate::engine::topology::Topology;
 use crate::settings::SimSettings;
@@ -192,12 +192,10 @@ fn run_lanes<P: Pack + 'static>(
     }
     let n = topo.len();
     let act = Actuation::new(s);
-    let rotations: Vec<Vec<[f64; 2]>> = (0..P::LANES)
-        .map(|l| phase_rotations(topo, &act, fields[l.min(live - 1)]))
+    let stored: Vec<Vec<f64>> = (0..P::LANES)
+        .map(|l| stored_phases(topo, &act, fields[l.min(live - 1)]))
         .collect();
-    let phase: Vec<[P; 2]> = (0..n)
-        .map(|v| [0, 1].map(|k| P::from_fn(|l| rotations[l][v][k])))
-        .collect();
+    let phase: Vec<P> = (0..n).map(|v| P::from_fn(|l| stored[l][v])).collect();
     let prenatal = prenatals(topo, &act);
     let mut st = VoxelState::<P>::start(topo);
     let coeffs: Vec<BondCoeffs<P>> = topo
@@ -419,8 +417,7 @@ impl<P: Pack> BondPass<'_, P> {
             let v = v as usize;
             End {
                 pos: pos[v],
-                q: orient[v].q,
-                rot: orient[v].rot,
+                q: orient[v],
                 scale: scale[v],
             }
         };

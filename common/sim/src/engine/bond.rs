@@ -1,67 +1,69 @@
 //! The permanent (beam) bond: forces and moments from the two voxels' poses and sizes
-//! (`CVXS_BondInternal::CalcLinForce`, design/physics.md sections 3-4).
+//! (`CVXS_BondInternal::CalcLinForce`, `UpdateBondStrain` and `AddDampForces`, design/physics.md
+//! sections 3-4).
 //!
-//! Frames. The reference relabels the axes so that the bond lies along +x (`ToXDirBond`: a
-//! rotation P), rotates d = p₂ − p₁ into voxel 1's frame with the relabelled q₁, and finally
-//! rotates the local forces back with the frame rotation R and un-relabels them. Because P is a
-//! proper rotation, relabelling q₁ is the same as conjugating its matrix by P, so
-//!
-//! * d̃ = P · S₁ᵀ · d, where S₁ is voxel 1's rotation matrix ([`Quat::sandwich_matrix`],
-//!   built once per voxel and step instead of once per bond and use);
-//! * a local vector f goes back to world axes as S₁ · Pᵀ · f (small angle), or
-//!   S₁ · Pᵀ · S_Qᵀ · f with the large-angle alignment Q (large angle).
-//!
-//! The relative rotation q₁*·q₂ is relabelled the same way. These are the reference's
-//! quantities up to rounding; the per-bond work drops from ~400 to ~200 flops.
-//!
-//! Per-run constants ([`BondCoeffs`]) fold the material constants with the damping ratio and
-//! 1/dt, and the stress–strain split of `UpdateBondStrain`, which is linear in the strain, into
-//! one effective axial stiffness.
+//! Every quantity is computed by the reference's operations in the reference's order: the axes
+//! relabelled so that the bond lies along +x (`ToXDirBond`), d = p₂ − p₁ rotated into voxel 1's
+//! frame by two quaternion products (`RotateVec3DInv`), the relative rotation q₁*·q₂, the strain
+//! Δₓ/L_b, the stress of the material model, the local forces, the finite-difference damping,
+//! and the forces rotated back by the frame rotation and un-relabelled (`ToOrigDirBond`). No
+//! product is folded into another and no sum is regrouped, so the `paper` profile gives the
+//! reference engine's bits, not values within rounding of them (conformance test).
 //!
 //! Lanes. [`update`] is written over a [`Lane`] type; the engine runs it on [`F64x2`], two bonds
-//! of the same axis per SSE2 register. The reference's branches (small or large angle, mode
-//! switch, damping skipped, asymmetric F₂) become per-lane selections; each side is computed only
-//! when some lane takes it, so a pair whose bonds agree costs one path. Every lane operation is
-//! the IEEE operation of scalar code, so a bond's bits do not depend on its partner (tested
+//! of the same axis per SSE2 register, and the batch engine on packs of one bond in several
+//! simulations. The reference's branches (small or large angle, mode switch, damping skipped,
+//! asymmetric F₂, the strain split of unequal moduli) become per-lane selections; each side is
+//! computed only when some lane takes it. Every lane operation is the IEEE operation of scalar
+//! code (or the same libm call per lane), so a bond's bits do not depend on its partner (tested
 //! against the `f64` instantiation).
 
 use crate::engine::lanes::{F64x2, Lane};
-use crate::engine::math::{
-    length, mat_t_vec, mat_vec, select3, sub, Quat, HYSTERESIS_FACTOR, M3, SMALL_ANGLE_RAD, V3,
-};
+use crate::engine::math::{length, select3, sub, Quat, HYSTERESIS_FACTOR, SMALL_ANGLE_RAD, V3};
 use crate::engine::topology::{Axis, BondConst};
 
 /// Small-angle test on the bend ratio (|d̃_y| + |d̃_z|)/d̃_x (`SA_BOND_BEND_RAD`, PREC_MED).
 const SA_BOND_BEND_RAD: f64 = 0.05;
 /// Small-angle test on the extension ratio d̃_x/ℓ₀ (`SA_BOND_EXT_PERC`).
 const SA_BOND_EXT_PERC: f64 = 1.30;
+/// `UpdateBondStrain` refines the strain split of unequal moduli until the two stresses differ
+/// by at most this fraction of their sum, at most `STRAIN_SPLIT_ROUNDS` times.
+const STRAIN_SPLIT_TOLERANCE: f64 = 0.0005;
+const STRAIN_SPLIT_ROUNDS: usize = 3;
 
-/// Per-run coefficients of a bond kind: [`BondConst`] combined with the settings and dt (per
+/// Per-run coefficients of a bond kind: [`BondConst`] with the damping settings and dt (per
 /// lane when two bonds are computed together).
 #[derive(Clone, Copy, Debug)]
 pub struct BondCoeffs<L: Lane = f64> {
     /// See [`BondConst::symmetric`].
     pub symmetric: L::Mask,
-    /// 1/L_b, in 1/m (strain = Δ_x/L_b).
-    inv_length: L,
-    /// F₁ₓ per unit Δ_x, σ·(A₁ + A₂)/2/Δ_x, in N/m. σ/ε is the same for every strain (the
-    /// reference's split of the strain between unequal moduli only rescales it), so it is
-    /// computed once from ε = 1.
-    axial: L,
+    /// The two voxels' moduli are equal as `float`s: the stress is E₁·ε (the reference's strain
+    /// split then ends before its first refinement and averages two equal stresses).
+    same_modulus: L::Mask,
+    /// Moduli of voxel 1 and 2 as `float`s, in Pa.
+    e1: L,
+    e2: L,
+    /// Nominal bond length L_b, in m (strain = Δₓ/L_b).
+    length: L,
+    /// `CSArea1 + CSArea2`, in m².
+    cs_area_sum: L,
     a2: L,
     b1: L,
     b2: L,
     b3: L,
-    /// Damping per unit change of Δ or θ over one step, for voxel 1 and 2:
-    /// ½ζ_b·2√(k·M)/dt for forces and ¼ζ_b·2√(k·M)/dt for moments (`AddDampForces`).
-    da1: [L; 2],
-    db1: [L; 2],
-    db2_force: [L; 2],
-    db2_moment: [L; 2],
-    da2: [L; 2],
-    db3: [L; 2],
+    /// The damping factors 2√(k·M) of `AddDampForces`, for voxel 1 and 2.
+    d_a1_m: [L; 2],
+    d_a2_i: [L; 2],
+    d_b1_m: [L; 2],
+    d_b2_fm: [L; 2],
+    d_b3_i: [L; 2],
+    /// `BondZ` = ½·ζ_b, and ½·BondZ for the moments.
+    bond_z: L,
+    half_bond_z: L,
+    /// 1/dt, in 1/s.
+    dt_inv: L,
     /// The mode switch's limits (and ½), carried with the coefficients so that the kernel reads
-    /// them from memory: the AVX2 kernel has no register to spare for them.
+    /// them from memory.
     limits: ModeLimits<L>,
 }
 
@@ -107,26 +109,59 @@ impl ModeLimits<f64> {
     }
 }
 
+/// The fields of [`BondCoeffs`] from per-lane sources: `one` maps a scalar field getter to a
+/// lane value, `mask` a boolean field getter to a lane mask.
+macro_rules! coeffs_from {
+    ($one:expr, $mask:expr, $limits:expr) => {{
+        let one = $one;
+        let two = |f: fn(&BondCoeffs) -> [f64; 2]| [one(&|k| f(k)[0]), one(&|k| f(k)[1])];
+        BondCoeffs {
+            symmetric: $mask(&|k: &BondCoeffs| k.symmetric),
+            same_modulus: $mask(&|k: &BondCoeffs| k.same_modulus),
+            e1: one(&|k| k.e1),
+            e2: one(&|k| k.e2),
+            length: one(&|k| k.length),
+            cs_area_sum: one(&|k| k.cs_area_sum),
+            a2: one(&|k| k.a2),
+            b1: one(&|k| k.b1),
+            b2: one(&|k| k.b2),
+            b3: one(&|k| k.b3),
+            d_a1_m: two(|k| k.d_a1_m),
+            d_a2_i: two(|k| k.d_a2_i),
+            d_b1_m: two(|k| k.d_b1_m),
+            d_b2_fm: two(|k| k.d_b2_fm),
+            d_b3_i: two(|k| k.d_b3_i),
+            bond_z: one(&|k| k.bond_z),
+            half_bond_z: one(&|k| k.half_bond_z),
+            dt_inv: one(&|k| k.dt_inv),
+            limits: $limits,
+        }
+    }};
+}
+
 impl BondCoeffs {
     /// Coefficients for bond damping ratio `bond_damping_z` and time step `dt` (s).
     pub fn new(c: &BondConst, bond_damping_z: f64, dt: f64) -> Self {
-        let force = 0.5 * bond_damping_z / dt;
-        let moment = 0.5 * force;
-        let scaled = |d: [f64; 2], f: f64| [d[0] * f, d[1] * f];
+        let bond_z = 0.5 * bond_damping_z;
         BondCoeffs {
             symmetric: c.symmetric,
-            inv_length: 1.0 / c.length,
-            axial: stress(c, 1.0) * c.cs_area_sum / 2.0 / c.length,
+            same_modulus: c.e1_f32 == c.e2_f32,
+            e1: c.e1_f32,
+            e2: c.e2_f32,
+            length: c.length,
+            cs_area_sum: c.cs_area_sum,
             a2: c.a2,
             b1: c.b1,
             b2: c.b2,
             b3: c.b3,
-            da1: scaled(c.d_a1_m, force),
-            db1: scaled(c.d_b1_m, force),
-            db2_force: scaled(c.d_b2_fm, force),
-            db2_moment: scaled(c.d_b2_fm, moment),
-            da2: scaled(c.d_a2_i, moment),
-            db3: scaled(c.d_b3_i, moment),
+            d_a1_m: c.d_a1_m,
+            d_a2_i: c.d_a2_i,
+            d_b1_m: c.d_b1_m,
+            d_b2_fm: c.d_b2_fm,
+            d_b3_i: c.d_b3_i,
+            bond_z,
+            half_bond_z: 0.5 * bond_z,
+            dt_inv: 1.0 / dt,
             limits: ModeLimits::new(),
         }
     }
@@ -135,25 +170,12 @@ impl BondCoeffs {
 impl BondCoeffs<F64x2> {
     /// The coefficients of bond `a` in lane 0 and of bond `b` in lane 1.
     pub fn lanes(a: &BondCoeffs, b: &BondCoeffs) -> Self {
-        let one = |x: f64, y: f64| F64x2::new([x, y]);
-        let two = |x: [f64; 2], y: [f64; 2]| [one(x[0], y[0]), one(x[1], y[1])];
-        BondCoeffs {
-            symmetric: F64x2::mask([a.symmetric, b.symmetric]),
-            inv_length: one(a.inv_length, b.inv_length),
-            axial: one(a.axial, b.axial),
-            a2: one(a.a2, b.a2),
-            b1: one(a.b1, b.b1),
-            b2: one(a.b2, b.b2),
-            b3: one(a.b3, b.b3),
-            da1: two(a.da1, b.da1),
-            db1: two(a.db1, b.db1),
-            db2_force: two(a.db2_force, b.db2_force),
-            db2_moment: two(a.db2_moment, b.db2_moment),
-            da2: two(a.da2, b.da2),
-            db3: two(a.db3, b.db3),
+        coeffs_from!(
+            |f: &dyn Fn(&BondCoeffs) -> f64| F64x2::new([f(a), f(b)]),
+            |f: &dyn Fn(&BondCoeffs) -> bool| F64x2::mask([f(a), f(b)]),
             // The same for every kind.
-            limits: a.limits.splat(),
-        }
+            a.limits.splat()
+        )
     }
 }
 
@@ -161,24 +183,11 @@ impl<L: Lane> BondCoeffs<L> {
     /// The coefficients of bond kind `k` in every lane (the batch engine: one bond, one
     /// simulation per lane).
     pub fn splat(k: &BondCoeffs) -> Self {
-        let one = L::splat;
-        let two = |x: [f64; 2]| [one(x[0]), one(x[1])];
-        BondCoeffs {
-            symmetric: L::splat_mask(k.symmetric),
-            inv_length: one(k.inv_length),
-            axial: one(k.axial),
-            a2: one(k.a2),
-            b1: one(k.b1),
-            b2: one(k.b2),
-            b3: one(k.b3),
-            da1: two(k.da1),
-            db1: two(k.db1),
-            db2_force: two(k.db2_force),
-            db2_moment: two(k.db2_moment),
-            da2: two(k.da2),
-            db3: two(k.db3),
-            limits: k.limits.splat(),
-        }
+        coeffs_from!(
+            |f: &dyn Fn(&BondCoeffs) -> f64| L::splat(f(k)),
+            |f: &dyn Fn(&BondCoeffs) -> bool| L::splat_mask(f(k)),
+            k.limits.splat()
+        )
     }
 }
 
@@ -226,39 +235,13 @@ impl BondOutput<F64x2> {
     }
 }
 
-/// A voxel's orientation as the bonds read it: the quaternion and its rotation matrix, built
-/// once per voxel and step rather than once per bond end (per lane in the batch engine).
-#[derive(Clone, Copy, Debug)]
-pub struct Orientation<L = f64> {
-    pub q: Quat<L>,
-    /// [`Quat::sandwich_matrix`] of `q`.
-    pub rot: M3<L>,
-}
-
-impl<L: Lane> Orientation<L> {
-    #[inline(always)]
-    pub fn new(q: Quat<L>) -> Self {
-        Orientation {
-            q,
-            rot: q.sandwich_matrix(),
-        }
-    }
-
-    /// No rotation (in every lane).
-    #[inline(always)]
-    pub fn identity() -> Self {
-        Orientation::new(Quat::identity())
-    }
-}
-
 /// One end voxel of a bond (per lane).
 #[derive(Clone, Copy, Debug)]
 pub struct End<L = f64> {
     /// Position, in m.
     pub pos: V3<L>,
-    /// Orientation quaternion and its matrix.
+    /// Orientation quaternion.
     pub q: Quat<L>,
-    pub rot: M3<L>,
     /// Current size, in m.
     pub scale: L,
 }
@@ -266,29 +249,28 @@ pub struct End<L = f64> {
 impl End<F64x2> {
     /// Voxel `v[0]` in lane 0 and voxel `v[1]` in lane 1.
     #[inline(always)]
-    pub fn gather(pos: &[V3], orient: &[Orientation], scale: &[f64], v: [u32; 2]) -> Self {
+    pub fn gather(pos: &[V3], orient: &[Quat], scale: &[f64], v: [u32; 2]) -> Self {
         let (a, b) = (v[0] as usize, v[1] as usize);
         let pair = |x: f64, y: f64| F64x2::new([x, y]);
-        let vec = |x: V3, y: V3| [pair(x[0], y[0]), pair(x[1], y[1]), pair(x[2], y[2])];
         let (oa, ob) = (&orient[a], &orient[b]);
         End {
-            pos: vec(pos[a], pos[b]),
-            q: Quat::new(
-                pair(oa.q.w, ob.q.w),
-                pair(oa.q.x, ob.q.x),
-                pair(oa.q.y, ob.q.y),
-                pair(oa.q.z, ob.q.z),
-            ),
-            rot: [
-                vec(oa.rot[0], ob.rot[0]),
-                vec(oa.rot[1], ob.rot[1]),
-                vec(oa.rot[2], ob.rot[2]),
+            pos: [
+                pair(pos[a][0], pos[b][0]),
+                pair(pos[a][1], pos[b][1]),
+                pair(pos[a][2], pos[b][2]),
             ],
+            q: Quat::new(
+                pair(oa.w, ob.w),
+                pair(oa.x, ob.x),
+                pair(oa.y, ob.y),
+                pair(oa.z, ob.z),
+            ),
             scale: pair(scale[a], scale[b]),
         }
     }
 }
 
+/// `ToXDirBond` of a quaternion's vector part.
 #[inline(always)]
 fn relabel<L: Lane>(axis: Axis, q: Quat<L>) -> Quat<L> {
     let [x, y, z] = axis.to_x([q.x, q.y, q.z]);
@@ -300,17 +282,24 @@ fn neg3<L: Lane>(v: V3<L>) -> V3<L> {
     [v[0].neg(), v[1].neg(), v[2].neg()]
 }
 
-/// A bond in its local frame: Δ, θ₁, θ₂, the undamped local force and moments of voxel 1
-/// (F₂ = −F₁ before damping) and voxel 2, and the matrix from the bond frame to world axes.
+#[inline(always)]
+fn add3<L: Lane>(a: V3<L>, b: V3<L>) -> V3<L> {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+/// `f·v` (the reference's scalar-times-vector).
+#[inline(always)]
+fn scale3<L: Lane>(f: L, v: V3<L>) -> V3<L> {
+    [f * v[0], f * v[1], f * v[2]]
+}
+
+/// A bond in its local frame: Δ (`_Pos2`), θ₁, θ₂, and the frame rotation R (`TotalRot`).
 #[derive(Clone, Copy)]
 struct Local<L> {
     pos2: V3<L>,
     angle1: V3<L>,
     angle2: V3<L>,
-    f1: V3<L>,
-    m1: V3<L>,
-    m2: V3<L>,
-    to_world: M3<L>,
+    total_rot: Quat<L>,
 }
 
 impl<L: Lane> Local<L> {
@@ -320,109 +309,47 @@ impl<L: Lane> Local<L> {
             pos2: select3(m, t.pos2, f.pos2),
             angle1: select3(m, t.angle1, f.angle1),
             angle2: select3(m, t.angle2, f.angle2),
-            f1: select3(m, t.f1, f.f1),
-            m1: select3(m, t.m1, f.m1),
-            m2: select3(m, t.m2, f.m2),
-            to_world: [
-                select3(m, t.to_world[0], f.to_world[0]),
-                select3(m, t.to_world[1], f.to_world[1]),
-                select3(m, t.to_world[2], f.to_world[2]),
-            ],
+            total_rot: Quat::select(m, t.total_rot, f.total_rot),
         }
     }
 }
 
-/// Small angle: θ₁ = 0, θ₂ = rotvec(q₁*·q₂), Δ = d̃ − (ℓ₀, 0, 0), frame R = q₁*. The force
-/// formulas of section 3 with the θ₁ terms dropped.
+/// Small angle: θ₁ = 0, θ₂ = rotvec(q₁*·q₂), Δ = d̃ − (ℓ₀, 0, 0), R = q₁*.
 #[inline(always)]
-fn small_angle<L: Lane>(
-    k: &BondCoeffs<L>,
-    aligned: V3<L>,
-    rel: Quat<L>,
-    nom: L,
-    back: M3<L>,
-) -> Local<L> {
-    let pos2 = [aligned[0] - nom, aligned[1], aligned[2]];
-    let angle2 = rel.to_rotation_vector();
-    let two = L::splat(2.0);
-    let bend_y = k.b2 * pos2[2];
-    let bend_z = k.b2.neg() * pos2[1];
+fn small_angle<L: Lane>(aligned: V3<L>, rel: Quat<L>, nom: L, q1_conj: Quat<L>) -> Local<L> {
     Local {
-        pos2,
+        pos2: [aligned[0] - nom, aligned[1], aligned[2]],
         angle1: [L::splat(0.0); 3],
-        angle2,
-        f1: [
-            k.axial * pos2[0],
-            k.b1 * pos2[1] - k.b2 * angle2[2],
-            k.b1 * pos2[2] + k.b2 * angle2[1],
-        ],
-        m1: [
-            k.a2 * angle2[0].neg(),
-            bend_y + k.b3 * angle2[1],
-            bend_z + k.b3 * angle2[2],
-        ],
-        m2: [
-            k.a2 * angle2[0],
-            bend_y + k.b3 * (two * angle2[1]),
-            bend_z + k.b3 * (two * angle2[2]),
-        ],
-        to_world: back,
+        angle2: rel.to_rotation_vector(),
+        total_rot: q1_conj,
     }
 }
 
-/// Large angle: Q rotates d̃ onto +x, Δ = (|d| − ℓ₀, 0, 0), θ₁ = rotvec(Q), θ₂ = rotvec(Q·q₁*·q₂),
-/// frame R = Q·q₁*. The force formulas of section 3 with the Δ_y, Δ_z terms dropped.
+/// Large angle: Q rotates d̃ onto +x, Δ = (|d| − ℓ₀, 0, 0), θ₁ = rotvec(Q), R = Q·q₁*,
+/// θ₂ = rotvec(R·q₂) (with q₂ and d relabelled).
 #[inline(always)]
 fn large_angle<L: Lane>(
-    k: &BondCoeffs<L>,
     aligned: V3<L>,
     d: V3<L>,
-    rel: Quat<L>,
+    q2: Quat<L>,
     nom: L,
-    back: M3<L>,
+    q1_conj: Quat<L>,
 ) -> Local<L> {
-    // world = B·S_Qᵀ·local, so row i of the matrix is S_Q·(row i of B).
     let to_x = Quat::from_angle_to_pos_x(aligned);
-    let s_q = to_x.sandwich_matrix();
+    let total_rot = to_x.mul(q1_conj);
     let zero = L::splat(0.0);
-    let two = L::splat(2.0);
-    let pos2 = [length(d) - nom, zero, zero];
-    let angle1 = to_x.to_rotation_vector();
-    let angle2 = to_x.mul(rel).to_rotation_vector();
     Local {
-        pos2,
-        angle1,
-        angle2,
-        f1: [
-            k.axial * pos2[0],
-            (k.b2 * (angle1[2] + angle2[2])).neg(),
-            k.b2 * (angle1[1] + angle2[1]),
-        ],
-        m1: [
-            k.a2 * (angle1[0] - angle2[0]),
-            k.b3 * (two * angle1[1] + angle2[1]),
-            k.b3 * (two * angle1[2] + angle2[2]),
-        ],
-        m2: [
-            k.a2 * (angle2[0] - angle1[0]),
-            k.b3 * (angle1[1] + two * angle2[1]),
-            k.b3 * (angle1[2] + two * angle2[2]),
-        ],
-        to_world: [
-            mat_vec(&s_q, back[0]),
-            mat_vec(&s_q, back[1]),
-            mat_vec(&s_q, back[2]),
-        ],
+        pos2: [length(d) - nom, zero, zero],
+        angle1: to_x.to_rotation_vector(),
+        angle2: total_rot.mul(q2).to_rotation_vector(),
+        total_rot,
     }
 }
 
 /// Compute one bond (or one per lane) along axis `Axis::ALL[A]` into `out`, and return its
-/// strain Δ_x/L_b (the divergence test reads it). The axis is a constant so that the
+/// strain Δₓ/L_b (the divergence test reads it). The axis is a constant so that the
 /// relabelling compiles to register moves. `damping` is false in step 1, where the reference's
 /// dt is still 0 and it skips damping.
-///
-/// Each mode (every lane small angle, every lane large, or mixed) runs to its own end
-/// ([`finish`]), so that no join has to merge the whole local state.
 #[inline(always)]
 pub fn update<L: Lane, const A: usize>(
     k: &BondCoeffs<L>,
@@ -433,12 +360,12 @@ pub fn update<L: Lane, const A: usize>(
     out: &mut BondOutput<L>,
 ) -> L {
     let axis = Axis::ALL[A];
-    let d = sub(e2.pos, e1.pos);
-    // B = S₁·Pᵀ takes bond-frame vectors to world axes; row i of B is P applied to row i of S₁.
-    let s1 = &e1.rot;
-    let back: M3<L> = [axis.to_x(s1[0]), axis.to_x(s1[1]), axis.to_x(s1[2])];
-    let aligned = mat_t_vec(&back, d);
-    let rel = relabel(axis, e1.q.conjugate().mul(e2.q));
+    let d = axis.to_x(sub(e2.pos, e1.pos));
+    let q1 = relabel(axis, e1.q);
+    let q2 = relabel(axis, e2.q);
+    let aligned = q1.rotate_inv(d);
+    let q1_conj = q1.conjugate();
+    let rel = q1_conj.mul(q2);
     let lim = &k.limits;
     let nom_distance = (e1.scale + e2.scale) * lim.half;
 
@@ -462,126 +389,171 @@ pub fn update<L: Lane, const A: usize>(
     // A bond keeps its mode (and so its damping and memory) where `small` equals `was_small`.
     let keep = L::select_mask(was_small, stay, L::not(enter));
     mem.small_angle = small;
-    let modes = Modes {
-        keep,
-        damp: L::and(keep, L::splat_mask(damping)),
-    };
 
-    if L::all(small) {
-        let local = small_angle(k, aligned, rel, nom_distance, back);
-        finish(k, mem, modes, local, out)
+    let local = if L::all(small) {
+        small_angle(aligned, rel, nom_distance, q1_conj)
     } else if !L::any(small) {
-        let local = large_angle(k, aligned, d, rel, nom_distance, back);
-        finish(k, mem, modes, local, out)
+        large_angle(aligned, d, q2, nom_distance, q1_conj)
     } else {
-        let local = Local::select(
+        Local::select(
             small,
-            small_angle(k, aligned, rel, nom_distance, back),
-            large_angle(k, aligned, d, rel, nom_distance, back),
-        );
-        finish(k, mem, modes, local, out)
-    }
+            small_angle(aligned, rel, nom_distance, q1_conj),
+            large_angle(aligned, d, q2, nom_distance, q1_conj),
+        )
+    };
+    let damp = L::and(keep, L::splat_mask(damping));
+    finish(k, mem, axis, [keep, damp], local, out)
 }
 
-/// Per lane: the bond kept its mode (it updates its memory), and it is damped (it kept its mode
-/// and this is not step 1).
-#[derive(Clone, Copy)]
-struct Modes<M> {
-    keep: M,
-    damp: M,
-}
-
-/// The rest of [`update`] from the local state: damping, memory, and the output in world axes;
-/// returns the strain.
+/// The rest of [`update`] from the local state: stress, beam forces, damping (in the lanes
+/// `damp`), memory (in the lanes `keep`), and the output in world axes; returns the strain.
 #[inline(always)]
 fn finish<L: Lane>(
     k: &BondCoeffs<L>,
     mem: &mut BondMemory<L>,
-    modes: Modes<L::Mask>,
+    axis: Axis,
+    [keep, damp]: [L::Mask; 2],
     local: Local<L>,
     out: &mut BondOutput<L>,
 ) -> L {
     let Local {
-        pos2,
-        angle1,
-        angle2,
-        f1,
-        m1,
-        m2,
-        to_world,
+        pos2: p,
+        angle1: a1,
+        angle2: a2,
+        total_rot,
     } = local;
-    let strain = pos2[0] * k.inv_length;
+    let strain = p[0] / k.length;
+    let stress = bond_stress(k, strain);
+    let two = L::splat(2.0);
+    let mut f1 = [
+        stress * k.cs_area_sum / two,
+        k.b1 * p[1] - k.b2 * (a1[2] + a2[2]),
+        k.b1 * p[2] + k.b2 * (a1[1] + a2[1]),
+    ];
+    let mut f2 = neg3(f1);
+    let neg_b2 = k.b2.neg();
+    let mut m1 = [
+        k.a2 * (a1[0] - a2[0]),
+        k.b2 * p[2] + k.b3 * (two * a1[1] + a2[1]),
+        neg_b2 * p[1] + k.b3 * (two * a1[2] + a2[2]),
+    ];
+    let mut m2 = [
+        k.a2 * (a2[0] - a1[0]),
+        k.b2 * p[2] + k.b3 * (a1[1] + two * a2[1]),
+        neg_b2 * p[1] + k.b3 * (a1[2] + two * a2[2]),
+    ];
     let all_symmetric = L::all(k.symmetric);
 
-    // Damping, skipped in the lanes whose bond switched mode and in step 1. Changes over the
-    // last step (the reference divides them by dt; BondCoeffs does).
-    let two = L::splat(2.0);
-    let v = sub(pos2, mem.last_pos2);
-    let w1 = sub(angle1, mem.last_angle1);
-    let w2 = sub(angle2, mem.last_angle2);
-    let (wy, wz) = (w1[1] + w2[1], w1[2] + w2[2]);
-    let damp = modes.damp;
-    let f1d = select3(
-        damp,
-        [
-            f1[0] + k.da1[0] * v[0],
-            f1[1] + (k.db1[0] * v[1] - k.db2_force[0] * wz),
-            f1[2] + (k.db1[0] * v[2] + k.db2_force[0] * wy),
-        ],
-        f1,
-    );
-    // F₂ = −F₁ before damping; asymmetric bonds damp it with voxel 2's coefficients.
-    let f2d = if all_symmetric {
-        None
-    } else {
-        let f2 = neg3(f1);
-        Some(select3(
-            damp,
-            [
-                f2[0] - k.da1[1] * v[0],
-                f2[1] + (k.db1[1].neg() * v[1] + k.db2_force[1] * wz),
-                f2[2] + (k.db1[1].neg() * v[2] - k.db2_force[1] * wy),
-            ],
-            f2,
-        ))
-    };
-    let twist = w2[0] - w1[0];
-    let m1d = select3(
-        damp,
-        [
-            m1[0] - k.da2[0] * twist,
-            m1[1] + (k.db2_moment[0] * v[2] + k.db3[0] * (two * w1[1] + w2[1])),
-            m1[2] + (k.db2_moment[0].neg() * v[1] + k.db3[0] * (two * w1[2] + w2[2])),
-        ],
-        m1,
-    );
-    let m2d = select3(
-        damp,
-        [
-            m2[0] + k.da2[1] * twist,
-            m2[1] + (k.db2_moment[1] * v[2] + k.db3[1] * (w1[1] + two * w2[1])),
-            m2[2] + (k.db2_moment[1].neg() * v[1] + k.db3[1] * (w1[2] + two * w2[2])),
-        ],
-        m2,
-    );
-    let keep = modes.keep;
-    mem.last_pos2 = select3(keep, pos2, mem.last_pos2);
-    mem.last_angle1 = select3(keep, angle1, mem.last_angle1);
-    mem.last_angle2 = select3(keep, angle2, mem.last_angle2);
-
-    // To world axes, one row of the matrix at a time (`mat_vec`'s sums, in its order).
-    for (i, row) in to_world.iter().enumerate() {
-        let dot = |v: V3<L>| row[0] * v[0] + row[1] * v[1] + row[2] * v[2];
-        let f1w = dot(f1d);
-        out.force[0][i] = f1w;
-        out.force[1][i] = match f2d {
-            None => f1w.neg(),
-            Some(f2d) => L::select(k.symmetric, f1w.neg(), dot(f2d)),
-        };
-        out.moment[0][i] = dot(m1d);
-        out.moment[1][i] = dot(m2d);
+    // Damping (`AddDampForces`), skipped in the lanes whose bond switched mode and in step 1.
+    if L::any(damp) {
+        let rv = scale3(k.dt_inv, sub(p, mem.last_pos2));
+        let r1 = scale3(k.dt_inv, sub(a1, mem.last_angle1));
+        let r2 = scale3(k.dt_inv, sub(a2, mem.last_angle2));
+        let (wy, wz) = (r1[1] + r2[1], r1[2] + r2[2]);
+        let c = |d: [L; 2], i: usize| d[i];
+        let damped_f1 = add3(
+            f1,
+            scale3(
+                k.bond_z,
+                [
+                    c(k.d_a1_m, 0) * rv[0],
+                    c(k.d_b1_m, 0) * rv[1] - c(k.d_b2_fm, 0) * wz,
+                    c(k.d_b1_m, 0) * rv[2] + c(k.d_b2_fm, 0) * wy,
+                ],
+            ),
+        );
+        if !all_symmetric {
+            let damped_f2 = add3(
+                f2,
+                scale3(
+                    k.bond_z,
+                    [
+                        c(k.d_a1_m, 1).neg() * rv[0],
+                        c(k.d_b1_m, 1).neg() * rv[1] + c(k.d_b2_fm, 1) * wz,
+                        c(k.d_b1_m, 1).neg() * rv[2] - c(k.d_b2_fm, 1) * wy,
+                    ],
+                ),
+            );
+            f2 = select3(damp, damped_f2, f2);
+        }
+        f1 = select3(damp, damped_f1, f1);
+        let twist = r2[0] - r1[0];
+        let damped_m1 = add3(
+            m1,
+            scale3(
+                k.half_bond_z,
+                [
+                    c(k.d_a2_i, 0).neg() * twist,
+                    c(k.d_b2_fm, 0) * rv[2] + c(k.d_b3_i, 0) * (two * r1[1] + r2[1]),
+                    c(k.d_b2_fm, 0).neg() * rv[1] + c(k.d_b3_i, 0) * (two * r1[2] + r2[2]),
+                ],
+            ),
+        );
+        let damped_m2 = add3(
+            m2,
+            scale3(
+                k.half_bond_z,
+                [
+                    c(k.d_a2_i, 1) * twist,
+                    c(k.d_b2_fm, 1) * rv[2] + c(k.d_b3_i, 1) * (r1[1] + two * r2[1]),
+                    c(k.d_b2_fm, 1).neg() * rv[1] + c(k.d_b3_i, 1) * (r1[2] + two * r2[2]),
+                ],
+            ),
+        );
+        m1 = select3(damp, damped_m1, m1);
+        m2 = select3(damp, damped_m2, m2);
     }
+    mem.last_pos2 = select3(keep, p, mem.last_pos2);
+    mem.last_angle1 = select3(keep, a1, mem.last_angle1);
+    mem.last_angle2 = select3(keep, a2, mem.last_angle2);
+
+    // Back to world axes: rotate by R⁻¹, then undo the relabelling. F₂ of a symmetric bond is
+    // −F₁ (the reference's `Force2 = -Force1`).
+    let back = |v: V3<L>| axis.to_orig(total_rot.rotate_inv(v));
+    out.force[0] = back(f1);
+    out.force[1] = if all_symmetric {
+        neg3(out.force[0])
+    } else {
+        select3(k.symmetric, neg3(out.force[0]), back(f2))
+    };
+    out.moment[0] = back(m1);
+    out.moment[1] = back(m2);
     strain
+}
+
+/// The bond stress σ for a strain (`UpdateBondStrain` with the linear material model σ = E·ε,
+/// E as `float`): for unequal moduli the strain is split between the voxels until their
+/// stresses agree (at most three refinements), and the two stresses are averaged.
+#[inline(always)]
+fn bond_stress<L: Lane>(k: &BondCoeffs<L>, strain: L) -> L {
+    let equal = k.e1 * strain;
+    if L::all(k.same_modulus) {
+        return equal;
+    }
+    let two = L::splat(2.0);
+    let tolerance = L::splat(STRAIN_SPLIT_TOLERANCE);
+    let (mut v1, mut v2) = (strain, strain);
+    let (mut s1, mut s2) = (k.e1 * v1, k.e2 * v2);
+    let spread = |s1: L, s2: L| {
+        let diff = L::select(s1.ge(s2), s1 - s2, s2 - s1);
+        let sum = s1 + s2;
+        (diff, L::select(sum.lt(L::splat(0.0)), sum.neg(), sum))
+    };
+    let mut going = L::splat_mask(true);
+    for _ in 0..STRAIN_SPLIT_ROUNDS {
+        let (diff, sum) = spread(s1, s2);
+        going = L::and(going, diff.gt(sum * tolerance));
+        if !L::any(going) {
+            break;
+        }
+        let n1 = two * s2 / (s1 + s2) * v1;
+        let n2 = two * s1 / (s1 + s2) * v2;
+        v1 = L::select(going, n1, v1);
+        v2 = L::select(going, n2, v2);
+        s1 = k.e1 * v1;
+        s2 = k.e2 * v2;
+    }
+    L::select(k.same_modulus, equal, (s1 + s2) / two)
 }
 
 /// True if some lane's strain exceeds `max_strain` or is not finite (divergence).
@@ -597,30 +569,6 @@ pub fn diverged_lanes<L: Lane>(strain: L, max_strain: f64) -> L::Mask {
         strain.gt(L::splat(max_strain)),
         L::not(strain.abs().lt(L::splat(f64::INFINITY))),
     )
-}
-
-/// Bond stress σ for a strain (`UpdateBondStrain`, linear material): for unequal moduli the
-/// strain is split so that both voxels carry the same stress (up to 3 refinements), then averaged.
-fn stress(c: &BondConst, strain: f64) -> f64 {
-    if c.symmetric {
-        return c.e1_f32 * strain;
-    }
-    let (mut s1, mut s2) = (strain, strain);
-    let mut st1 = c.e1_f32 * s1;
-    let mut st2 = c.e2_f32 * s2;
-    let mut diff = if st1 >= st2 { st1 - st2 } else { st2 - st1 };
-    let mut sum = (st1 + st2).abs();
-    let mut count = 0;
-    while diff > sum * 0.0005 && count < 3 {
-        s1 *= 2.0 * st2 / (st1 + st2);
-        s2 *= 2.0 * st1 / (st1 + st2);
-        st1 = c.e1_f32 * s1;
-        st2 = c.e2_f32 * s2;
-        diff = if st1 >= st2 { st1 - st2 } else { st2 - st1 };
-        sum = (st1 + st2).abs();
-        count += 1;
-    }
-    (st1 + st2) / 2.0
 }
 
 #[cfg(test)]
@@ -739,11 +687,11 @@ mod tests {
                     .map(|c| [p1[0] + c.d[0], p1[1] + c.d[1], p1[2] + c.d[2]]),
             )
             .collect();
-        let orient: Vec<Orientation> = cases
+        let orient: Vec<Quat> = cases
             .iter()
             .map(|c| c.turn1)
             .chain(cases.iter().map(|c| c.turn2))
-            .map(|t| Orientation::new(quat(t)))
+            .map(quat)
             .collect();
         let scale: Vec<f64> = cases
             .iter()
@@ -786,7 +734,6 @@ mod tests {
         let end = |p: V3, q: Quat, s: f64| End {
             pos: p,
             q,
-            rot: q.sandwich_matrix(),
             scale: s,
         };
         let e1 = end(p1, q1, c.scale[0]);

@@ -3,7 +3,7 @@
 //! simulations at once, one per lane ([`Pack`]: [`F64x2`], [`F64x4`]).
 //!
 //! Every operation is one IEEE operation per lane (add, sub, mul, div, sqrt, sign flips and
-//! selections), or a per-lane call of the same libm function (acos), so a bond computed in
+//! selections), or a per-lane call of the same libm function (acos, sin, cos), so a bond computed in
 //! either lane of an [`F64x2`] gives bit for bit what it gives as an `f64`. Branches become
 //! selections: both sides are computed and each lane keeps its own.
 
@@ -30,6 +30,8 @@ pub trait Lane:
     fn abs(self) -> Self;
     fn sqrt(self) -> Self;
     fn acos(self) -> Self;
+    fn sin(self) -> Self;
+    fn cos(self) -> Self;
     fn lt(self, other: Self) -> Self::Mask;
     fn gt(self, other: Self) -> Self::Mask;
     fn le(self, other: Self) -> Self::Mask;
@@ -89,6 +91,14 @@ impl Lane for f64 {
     #[inline(always)]
     fn acos(self) -> Self {
         f64::acos(self)
+    }
+    #[inline(always)]
+    fn sin(self) -> Self {
+        f64::sin(self)
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        f64::cos(self)
     }
     compare!(|a, b| lt: a < b, gt: a > b, le: a <= b, ge: a >= b, eq: a == b);
     #[inline(always)]
@@ -196,6 +206,16 @@ impl Lane for F64x2 {
     fn acos(self) -> Self {
         let [a, b] = self.lanes();
         F64x2::new([a.acos(), b.acos()])
+    }
+    #[inline(always)]
+    fn sin(self) -> Self {
+        let [a, b] = self.lanes();
+        F64x2::new([a.sin(), b.sin()])
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        let [a, b] = self.lanes();
+        F64x2::new([a.cos(), b.cos()])
     }
     compare!(|a, b| lt: F64x2(a.0.cmp_lt(b.0)), gt: F64x2(a.0.cmp_gt(b.0)),
         le: F64x2(a.0.cmp_le(b.0)), ge: F64x2(a.0.cmp_ge(b.0)), eq: F64x2(a.0.cmp_eq(b.0)));
@@ -343,6 +363,14 @@ macro_rules! array_pack {
             #[inline(always)]
             fn acos(self) -> Self {
                 self.map(f64::acos)
+            }
+            #[inline(always)]
+            fn sin(self) -> Self {
+                self.map(f64::sin)
+            }
+            #[inline(always)]
+            fn cos(self) -> Self {
+                self.map(f64::cos)
             }
             compare!(|a, b| lt: a.test(b, |x, y| x < y), gt: a.test(b, |x, y| x > y),
                 le: a.test(b, |x, y| x <= y), ge: a.test(b, |x, y| x >= y),

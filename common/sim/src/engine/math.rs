@@ -1,21 +1,18 @@
-//! Vector, matrix and quaternion arithmetic of the engine.
+//! Vector and quaternion arithmetic of the engine.
 //!
-//! Every function computes the same quantity as its namesake in the reference engine
-//! (`Utils/Vec3D.h`, `Utils/Quat3D.h`), including the reference's approximations (the √ shortcut
-//! of `ToRotationVector`, the first-order quaternion of `FromAngleToPosX`), but through an
-//! algebraically equal, cheaper form where one exists: a rotation matrix instead of two
-//! quaternion products per rotated vector, half-angle identities instead of acos/sin/cos. The
-//! results differ from the reference's only by rounding (~1e-16 relative), far inside the 1e-6 m
-//! conformance tolerance; the conformance test checks this on every case.
+//! Every function is its namesake in the reference engine (`Utils/Vec3D.h`), with the same
+//! operations in the same order, including the reference's approximations (the √ shortcut of
+//! `ToRotationVector`, the first-order quaternion of `FromAngleToPosX`) and its way of dividing
+//! (a vector divided by s is multiplied by 1/s). Algebraically equal but cheaper forms (rotation
+//! matrices, half-angle identities) round differently and are not used: the `paper` profile
+//! reproduces the reference bit for bit.
 
 use crate::engine::lanes::Lane;
 
 /// A 3-vector (x, y, z), of numbers or of lane packs.
 pub type V3<L = f64> = [L; 3];
 
-/// The reference's π macro (`PI` in Vec3D.h), used only in the 180° test (see
-/// `ANTIPARALLEL_COS`).
-#[cfg(test)]
+/// The reference's π macro (`PI` in Vec3D.h), used only in `FromAngleToPosX`'s 180° test.
 #[allow(clippy::approx_constant)] // the reference's truncated value, on purpose
 const PI_MACRO: f64 = 3.14159265358979;
 /// The π the reference writes in its time-step rule and waveform (`3.1415926`).
@@ -26,13 +23,8 @@ pub const REFERENCE_PI: f64 = 3.1415926;
 pub const REFERENCE_PI_F32: f32 = 3.1415926;
 /// Angles below this get small-angle approximations (`SMALL_ANGLE_RAD`, PREC_MED), in rad.
 pub const SMALL_ANGLE_RAD: f64 = 1.732e-2;
-/// Anything below this angle counts as zero (`DISCARD_ANGLE_RAD`), in rad.
-#[cfg(test)]
+/// Anything below this angle counts as zero (`DISCARD_ANGLE_RAD`, PREC_MED), in rad.
 const DISCARD_ANGLE_RAD: f64 = 1e-7;
-/// `FromAngleToPosX` treats a vector within `DISCARD_ANGLE_RAD` of −x as exactly antiparallel:
-/// acos(n_x) > π − δ, i.e. n_x < cos(π − δ) = −cos(δ) (with the reference's truncated π,
-/// whose error 3e-15 is far below δ; the test is never met by a sane simulation).
-const ANTIPARALLEL_COS: f64 = -0.999_999_999_999_995;
 /// Quaternion w above which acos(w) is replaced by √(2 − 2w) (`W_THRESH_ACOS2SQRT`).
 const W_THRESH_ACOS2SQRT: f64 = 0.9988;
 /// How far a value must pass a threshold to switch back (`VEC3D_HYSTERESIS_FACTOR`).
@@ -57,29 +49,6 @@ pub fn length2<L: Lane>(v: V3<L>) -> L {
 #[inline(always)]
 pub fn length<L: Lane>(v: V3<L>) -> L {
     length2(v).sqrt()
-}
-
-/// A 3×3 matrix, by rows.
-pub type M3<L = f64> = [[L; 3]; 3];
-
-/// `m · v`.
-#[inline(always)]
-pub fn mat_vec<L: Lane>(m: &M3<L>, v: V3<L>) -> V3<L> {
-    [
-        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
-        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
-        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
-    ]
-}
-
-/// `mᵀ · v`.
-#[inline(always)]
-pub fn mat_t_vec<L: Lane>(m: &M3<L>, v: V3<L>) -> V3<L> {
-    [
-        m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
-        m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
-        m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2],
-    ]
 }
 
 /// Per-lane choice between two vectors.
@@ -110,49 +79,6 @@ impl Quat {
         y: 0.0,
         z: 0.0,
     };
-
-    /// Rotate `f` by the inverse of this quaternion (`RotateVec3DInv`), by two quaternion
-    /// products as the reference does (kept as the test oracle for [`Quat::sandwich_matrix`]).
-    #[cfg(test)]
-    pub fn rotate_inv(self, f: V3) -> V3 {
-        let Quat { w, x, y, z } = self;
-        let tw = x * f[0] + y * f[1] + z * f[2];
-        let tx = w * f[0] - y * f[2] + z * f[1];
-        let ty = w * f[1] + x * f[2] - z * f[0];
-        let tz = w * f[2] - x * f[1] + y * f[0];
-        [
-            tw * x + tx * w + ty * z - tz * y,
-            tw * y - tx * z + ty * w + tz * x,
-            tw * z + tx * y - ty * x + tz * w,
-        ]
-    }
-
-    /// The reference's `FromAngleToPosX` (acos, sin, cos), the test oracle for the fast form.
-    #[cfg(test)]
-    fn from_angle_to_pos_x_reference(v: V3) -> Quat {
-        if v == [0.0; 3] {
-            return Quat::IDENTITY;
-        }
-        let (first_order, q) = Quat::first_order_to_pos_x(v);
-        if first_order {
-            return q;
-        }
-        let l = length(v);
-        let n = [v[0] / l, v[1] / l, v[2] / l];
-        let theta = n[0].acos();
-        if theta > PI_MACRO - DISCARD_ANGLE_RAD {
-            return Quat::new(0.0, 0.0, 1.0, 0.0);
-        }
-        let axis_mag_inv = 1.0 / (n[2] * n[2] + n[1] * n[1]).sqrt();
-        let a = 0.5 * theta;
-        let s = a.sin();
-        Quat {
-            w: a.cos(),
-            x: 0.0,
-            y: n[2] * axis_mag_inv * s,
-            z: -n[1] * axis_mag_inv * s,
-        }
-    }
 
     /// The quaternion of a rotation vector (`FromRotationVector`).
     #[cfg(test)]
@@ -241,110 +167,99 @@ impl<L: Lane> Quat<L> {
         }
     }
 
-    /// The matrix S of the sandwich product v ↦ q·v·q*, in its homogeneous form: a rotation
-    /// for a unit q, and for any q exactly the map the reference's two quaternion products
-    /// compute (a rotation scaled by |q|²). `RotateVec3D(v)` is S·v and `RotateVec3DInv(v)`,
-    /// q*·v·q, is Sᵀ·v. Building S once costs about as much as one quaternion rotation; every
-    /// further vector then costs 9 products instead of 24.
+    /// Rotate `f` by the inverse of this quaternion, q*·f·q (`RotateVec3DInv`): two quaternion
+    /// products.
     #[inline(always)]
-    pub fn sandwich_matrix(self) -> M3<L> {
+    pub fn rotate_inv(self, f: V3<L>) -> V3<L> {
         let Quat { w, x, y, z } = self;
-        let two = L::splat(2.0);
-        let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
-        let (wx, wy, wz) = (w * x, w * y, w * z);
-        let (xy, xz, yz) = (x * y, x * z, y * z);
+        let tw = x * f[0] + y * f[1] + z * f[2];
+        let tx = w * f[0] - y * f[2] + z * f[1];
+        let ty = w * f[1] + x * f[2] - z * f[0];
+        let tz = w * f[2] - x * f[1] + y * f[0];
         [
-            [ww + xx - yy - zz, two * (xy - wz), two * (xz + wy)],
-            [two * (xy + wz), ww - xx + yy - zz, two * (yz - wx)],
-            [two * (xz - wy), two * (yz + wx), ww - xx - yy + zz],
+            tw * x + tx * w + ty * z - tz * y,
+            tw * y - tx * z + ty * w + tz * x,
+            tw * z + tx * y - ty * x + tz * w,
         ]
     }
 
-    /// The rotation vector (axis · angle) of this quaternion (`ToRotationVector`).
-    ///
-    /// The reference scales the vector part by 2·acos(w)/√(1 − w²), and for w > 0.9988 by its
-    /// approximation 2·√((2 − 2w)/(1 − w²)). Since 1 − w² = (1 − w)(1 + w), the latter is
-    /// 2·√(2/(1 + w)): the same value without the cancellation in 1 − w², and no acos (which
-    /// runs only when some lane needs it).
+    /// The rotation vector (axis · angle) of this quaternion (`ToRotationVector`): the vector
+    /// part times 2·acos(w)/√(1 − w²), or for 1 − w² below `SLTHRESH_ACOS2SQRT` times the
+    /// reference's approximation 2·√((2 − 2w)/(1 − w²)); zero when 1 − w² ≤ 0. The acos runs
+    /// only when some lane needs it.
     #[inline(always)]
     pub fn to_rotation_vector(self) -> V3<L> {
-        let (one, two) = (L::splat(1.0), L::splat(2.0));
+        let (zero, one, two) = (L::splat(0.0), L::splat(1.0), L::splat(2.0));
         let square_length = one - self.w * self.w;
-        // square_length > 0 implies |w| < 1, so the reference's clamp of w to 1 never applies.
+        let w = L::select(self.w.gt(one), one, self.w);
+        let doubled = [self.x * two, self.y * two, self.z * two];
         let near = square_length.lt(L::splat(slthresh_acos2sqrt()));
-        let mut f = two * (two / (one + self.w)).sqrt();
+        let root = ((two - two * w) / square_length).sqrt();
+        let mut v = [doubled[0] * root, doubled[1] * root, doubled[2] * root];
         if !L::all(near) {
-            let far = two * self.w.acos() / square_length.sqrt();
-            f = L::select(near, f, far);
+            let angle = w.acos();
+            let inv = one / square_length.sqrt();
+            let far = [
+                inv * (doubled[0] * angle),
+                inv * (doubled[1] * angle),
+                inv * (doubled[2] * angle),
+            ];
+            v = select3(near, v, far);
         }
-        let v = [self.x * f, self.y * f, self.z * f];
-        select3(square_length.le(L::splat(0.0)), [L::splat(0.0); 3], v)
-    }
-
-    /// The reference's first-order `FromAngleToPosX` for a vector within `SMALL_ANGLE_RAD` of
-    /// +x (in y/x and z/x): whether it applies, and the (not quite unit) quaternion
-    /// (1 − (y² + z²)/2, 0, z/2x, −y/2x).
-    #[inline(always)]
-    fn first_order_to_pos_x(v: V3<L>) -> (L::Mask, Quat<L>) {
-        let y_over_x = v[1] / v[0];
-        let z_over_x = v[2] / v[0];
-        let (lo, hi) = (L::splat(-SMALL_ANGLE_RAD), L::splat(SMALL_ANGLE_RAD));
-        let applies = L::and(
-            L::and(y_over_x.lt(hi), y_over_x.gt(lo)),
-            L::and(z_over_x.lt(hi), z_over_x.gt(lo)),
-        );
-        let half = L::splat(0.5);
-        let y = half * z_over_x;
-        let z = L::splat(-0.5) * y_over_x;
-        let q = Quat {
-            w: L::splat(1.0) + half * (y.neg() * y - z * z),
-            x: L::splat(0.0),
-            y,
-            z,
-        };
-        (applies, q)
+        select3(square_length.le(zero), [zero; 3], v)
     }
 
     /// The quaternion that rotates `v` onto +x (`FromAngleToPosX`), identity for a zero vector.
     ///
-    /// Like the reference, a vector within `SMALL_ANGLE_RAD` of +x gets the first-order
-    /// quaternion. Otherwise the reference normalises v, takes θ = acos(n_x) and builds
-    /// (cos θ/2, 0, sin θ/2 · axis); the same unit quaternion is (L + v_x, 0, v_z, −v_y)/√(2L(L +
-    /// v_x)) with L = |v|, which needs one square root instead of acos, sin and cos. L + v_x is
-    /// formed as (v_y² + v_z²)/(L − v_x) when v_x < 0, so a nearly antiparallel vector keeps its
-    /// accuracy.
+    /// A vector within `SMALL_ANGLE_RAD` of +x (in y/x and z/x) gets the reference's
+    /// first-order quaternion (1 − (y² + z²)/2, 0, z/2x, −y/2x); otherwise v is normalised,
+    /// θ = acos(n_x), and the quaternion is (cos θ/2, 0, sin θ/2 · axis), or the 180° turn
+    /// (0, 0, 1, 0) when θ > π − `DISCARD_ANGLE_RAD`. Each case is computed only when some
+    /// lane needs it.
     #[inline(always)]
     pub fn from_angle_to_pos_x(v: V3<L>) -> Quat<L> {
-        let (zero, one) = (L::splat(0.0), L::splat(1.0));
-        let (first_order, first) = Quat::first_order_to_pos_x(v);
-        // Each special case is computed only when some lane needs it.
-        let q = if L::all(first_order) {
-            first
-        } else {
-            let l = length(v);
-            let ahead = v[0].ge(zero);
-            let h = if L::all(ahead) {
-                l + v[0]
-            } else {
-                let lateral2 = v[1] * v[1] + v[2] * v[2];
-                L::select(ahead, l + v[0], lateral2 / (l - v[0]))
-            };
-            let inv = one / (L::splat(2.0) * l * h).sqrt();
-            let mut exact = Quat {
-                w: h * inv,
-                x: zero,
-                y: v[2] * inv,
-                z: v[1].neg() * inv,
-            };
-            let antiparallel = v[0].lt(L::splat(ANTIPARALLEL_COS) * l);
-            if L::any(antiparallel) {
-                exact = Quat::select(antiparallel, Quat::new(zero, zero, one, zero), exact);
-            }
-            Quat::select(first_order, first, exact)
+        let (zero, one, half) = (L::splat(0.0), L::splat(1.0), L::splat(0.5));
+        let y_over_x = v[1] / v[0];
+        let z_over_x = v[2] / v[0];
+        let (lo, hi) = (L::splat(-SMALL_ANGLE_RAD), L::splat(SMALL_ANGLE_RAD));
+        let first_order = L::and(
+            L::and(y_over_x.lt(hi), y_over_x.gt(lo)),
+            L::and(z_over_x.lt(hi), z_over_x.gt(lo)),
+        );
+        let y = half * z_over_x;
+        let z = L::splat(-0.5) * y_over_x;
+        let mut q = Quat {
+            w: one + half * (y.neg() * y - z * z),
+            x: zero,
+            y,
+            z,
         };
+        if !L::all(first_order) {
+            let l = length(v);
+            let li = one / l;
+            let positive = l.gt(zero);
+            let n = [
+                L::select(positive, v[0] * li, v[0]),
+                L::select(positive, v[1] * li, v[1]),
+                L::select(positive, v[2] * li, v[2]),
+            ];
+            let theta = n[0].acos();
+            let axis_mag_inv = one / (n[2] * n[2] + n[1] * n[1]).sqrt();
+            let a = half * theta;
+            let s = a.sin();
+            let turn = Quat {
+                w: a.cos(),
+                x: zero,
+                y: n[2] * axis_mag_inv * s,
+                z: n[1].neg() * axis_mag_inv * s,
+            };
+            let antiparallel = theta.gt(L::splat(PI_MACRO - DISCARD_ANGLE_RAD));
+            let turn = Quat::select(antiparallel, Quat::new(zero, zero, one, zero), turn);
+            q = Quat::select(first_order, q, turn);
+        }
         let is_zero = L::and(L::and(v[0].eq(zero), v[1].eq(zero)), v[2].eq(zero));
         if L::any(is_zero) {
-            Quat::select(is_zero, Quat::new(one, zero, zero, zero), q)
+            Quat::select(is_zero, Quat::identity(), q)
         } else {
             q
         }
@@ -354,27 +269,6 @@ impl<L: Lane> Quat<L> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The reference's `ToRotationVector`, the oracle of the fast form.
-    fn rotation_vector_reference(q: Quat) -> V3 {
-        let square_length = 1.0 - q.w * q.w;
-        if square_length <= 0.0 {
-            return [0.0; 3];
-        }
-        let w = if q.w > 1.0 { 1.0 } else { q.w };
-        if square_length < slthresh_acos2sqrt() {
-            let f = ((2.0 - 2.0 * w) / square_length).sqrt();
-            [q.x * 2.0 * f, q.y * 2.0 * f, q.z * 2.0 * f]
-        } else {
-            let a = w.acos();
-            let inv = 1.0 / square_length.sqrt();
-            [
-                q.x * 2.0 * a * inv,
-                q.y * 2.0 * a * inv,
-                q.z * 2.0 * a * inv,
-            ]
-        }
-    }
 
     fn close(a: V3, b: V3, tol: f64) -> bool {
         let scale = length(a).max(length(b)).max(1e-300);
@@ -399,54 +293,26 @@ mod tests {
     }
 
     #[test]
-    fn sandwich_matrix_matches_quaternion_products() {
-        for q in sample_quats() {
-            let m = q.sandwich_matrix();
+    fn rotating_back_undoes_a_rotation_and_keeps_lengths() {
+        for q in sample_quats().into_iter().take(7) {
             for v in [[1.0, 0.0, 0.0], [0.05, -0.001, 0.002], [-3.0, 7.0, 0.5]] {
+                let r = q.rotate_inv(v);
                 assert!(
-                    close(mat_t_vec(&m, v), q.rotate_inv(v), 1e-15),
+                    (length(r) - length(v)).abs() <= 1e-14 * length(v),
                     "{q:?} {v:?}"
                 );
-                assert!(
-                    close(mat_vec(&m, v), q.conjugate().rotate_inv(v), 1e-15),
-                    "{q:?} {v:?}"
-                );
+                assert!(close(q.conjugate().rotate_inv(r), v, 1e-14), "{q:?} {v:?}");
             }
         }
     }
 
     #[test]
-    fn rotation_vector_matches_the_reference_formula() {
-        for q in sample_quats() {
-            let (fast, slow) = (q.to_rotation_vector(), rotation_vector_reference(q));
-            // The reference's 1 − w² loses digits for tiny angles; the fast form does not.
-            assert!(close(fast, slow, 1e-8), "{q:?}: {fast:?} vs {slow:?}");
+    fn rotation_vectors_of_the_samples_round_trip() {
+        for q in sample_quats().into_iter().take(7) {
+            let back = Quat::from_rotation_vector(q.to_rotation_vector());
+            let d = [back.w - q.w, back.x - q.x, back.y - q.y, back.z - q.z];
+            assert!(d.iter().all(|c| c.abs() < 1e-7), "{q:?} -> {back:?}");
         }
-    }
-
-    #[test]
-    fn to_pos_x_matches_the_reference_formula() {
-        for v in [
-            [1.0, 0.3, -0.4],
-            [0.05, 0.0001, 0.0002],
-            [0.05, 0.003, -0.0001],
-            [0.2, -0.5, 0.1],
-            [-0.3, 0.2, 0.1],
-            [-1.0, 1e-6, 0.0],
-            [0.0, 1.0, 0.0],
-            [-1.0, 0.0, 0.0],
-        ] {
-            let (fast, slow) = (
-                Quat::from_angle_to_pos_x(v),
-                Quat::from_angle_to_pos_x_reference(v),
-            );
-            let d = [fast.w - slow.w, fast.y - slow.y, fast.z - slow.z];
-            assert!(
-                fast.x == 0.0 && length(d) < 1e-9,
-                "{v:?}: {fast:?} vs {slow:?}"
-            );
-        }
-        assert!(ANTIPARALLEL_COS == (PI_MACRO - DISCARD_ANGLE_RAD).cos());
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! forces, contact forces, then a symplectic Euler step of every voxel, then statistics and trace.
 
 use crate::engine::actuation::{Actuation, Clock};
-use crate::engine::bond::{self, BondCoeffs, BondMemory, BondOutput, End, Orientation};
+use crate::engine::bond::{self, BondCoeffs, BondMemory, BondOutput, End};
 use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::{F64x2, Lane};
 use crate::engine::math::{Quat, V3};
@@ -14,13 +14,11 @@ use crate::settings::{SimSettings, TipRule};
 /// The reference initialises its rebuild accumulator to `FLT_MAX`, forcing a rebuild in step 1.
 pub(super) const REBUILD_ACCUMULATOR_START: f64 = f32::MAX as f64;
 
-/// Per-run voxel state, one array per quantity (the orientation keeps the quaternion and its
-/// matrix together because every bond end reads both).
-/// Per lane in the batch engine.
+/// Per-run voxel state, one array per quantity; per lane in the batch engine.
 pub(super) struct VoxelState<L = f64> {
     pub pos: Vec<V3<L>>,
     pub lin_mom: Vec<V3<L>>,
-    pub orient: Vec<Orientation<L>>,
+    pub orient: Vec<Quat<L>>,
     pub ang_mom: Vec<V3<L>>,
     pub vel: Vec<V3<L>>,
     pub scale: Vec<L>,
@@ -34,7 +32,7 @@ impl<L: Lane> VoxelState<L> {
         VoxelState {
             pos: topo.nominal_pos.iter().map(|p| p.map(L::splat)).collect(),
             lin_mom: vec![zero; n],
-            orient: vec![Orientation::identity(); n],
+            orient: vec![Quat::identity(); n],
             ang_mom: vec![zero; n],
             vel: vec![zero; n],
             scale: topo.nominal_size.iter().map(|&l| L::splat(l)).collect(),
@@ -47,7 +45,7 @@ struct BondPass<'a> {
     /// Coefficient packs indexed by [`BondPair::kinds`].
     coeffs: &'a [BondCoeffs<F64x2>],
     pos: &'a [V3],
-    orient: &'a [Orientation],
+    orient: &'a [Quat],
     scale: &'a [f64],
     damping: bool,
     max_strain: f64,
@@ -138,7 +136,7 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
     observe: &mut O,
 ) -> SimOutcome {
     let act = Actuation::new(s);
-    let phase = phase_rotations(topo, &act, phases);
+    let phase = stored_phases(topo, &act, phases);
     let prenatal = prenatals(topo, &act);
     let mut st = VoxelState::<f64>::start(topo);
     let coeffs: Vec<BondCoeffs> = topo
@@ -325,18 +323,10 @@ pub(super) fn finish(topo: &Topology, s: &SimSettings, end: RunEnd<'_>) -> SimOu
     }
 }
 
-/// Per voxel, [`Actuation::phase_rotation`] of its stored phase offset.
-pub(super) fn phase_rotations(topo: &Topology, act: &Actuation, phases: &[f64]) -> Vec<[f64; 2]> {
+/// Per voxel in simulation order, its phase offset as the voxel stores it.
+pub(super) fn stored_phases(topo: &Topology, act: &Actuation, phases: &[f64]) -> Vec<f64> {
     (0..topo.len())
         .map(|v| act.stored_phase(phases[topo.lattice_index[v]]))
-        .zip(&topo.cte)
-        .map(|(phase, &cte)| {
-            if cte == 0.0 {
-                [0.0, 1.0] // never read: a voxel without CTE does not actuate
-            } else {
-                act.phase_rotation(phase)
-            }
-        })
         .collect()
 }
 
@@ -363,8 +353,8 @@ pub(super) struct VoxelPass<'a, L: Lane = f64> {
     pub s: &'a SimSettings,
     pub act: &'a Actuation,
     pub clock: Clock,
-    /// Per voxel, [`Actuation::phase_rotation`] of its phase.
-    pub phase: &'a [[L; 2]],
+    /// Per voxel, its stored phase offset.
+    pub phase: &'a [L],
     pub prenatal: &'a [f64],
     /// Bond outputs by bond index, then the always-zero output of empty slots.
     pub forces: &'a [BondOutput<L>],
@@ -413,7 +403,7 @@ impl<L: Lane> VoxelPass<'_, L> {
                 lin_mom[v] = zero;
                 pos[v] = nominal_pos[v].map(c);
                 ang_mom[v] = zero;
-                orient[v] = Orientation::identity();
+                orient[v] = Quat::identity();
             } else {
                 // Force: slow damping to ground, bonds in slot order, contacts, gravity,
                 // external, drag. Moments enter with a minus sign (`CalcTotalMoment`). An odd
@@ -475,16 +465,16 @@ impl<L: Lane> VoxelPass<'_, L> {
                 ];
                 let ii = c(inertia_inv[v]);
                 let w = [h[0] * ii, h[1] * ii, h[2] * ii];
-                let q = orient[v].q;
+                let q = orient[v];
                 let half = c(0.5);
                 let spin = Quat::new(c(0.0 * 0.5), w[0] * half, w[1] * half, w[2] * half).mul(q);
                 let d = spin.scaled(dt_l);
                 let q = Quat::new(q.w + d.w, q.x + d.x, q.y + d.y, q.z + d.z).normalize_fast();
                 if GENERAL && fixed & 56 == 56 {
-                    orient[v] = Orientation::identity();
+                    orient[v] = Quat::identity();
                     ang_mom[v] = zero;
                 } else {
-                    orient[v] = Orientation::new(q);
+                    orient[v] = q;
                     ang_mom[v] = h;
                 }
             }

@@ -38,6 +38,16 @@ impl Axis {
             Axis::Z => [v[2], v[1], v[0].neg()],
         }
     }
+
+    /// Undo [`Axis::to_x`] (`ToOrigDirBond`).
+    #[inline(always)]
+    pub fn to_orig<L: Lane>(self, v: V3<L>) -> V3<L> {
+        match self {
+            Axis::X => v,
+            Axis::Y => [v[1].neg(), v[0], v[2]],
+            Axis::Z => [v[2].neg(), v[1], v[0]],
+        }
+    }
 }
 
 /// One permanent bond: its two voxels and the index of its constants in
@@ -560,7 +570,8 @@ fn bond_constants(
         e1_f32: t.e_mod[v] as f32 as f64,
         e2_f32: t.e_mod[w] as f32 as f64,
         length: l,
-        cs_area_sum: t.nominal_size[v] * t.nominal_size[v] + t.nominal_size[w] * t.nominal_size[w],
+        // CSArea1 = CSArea2 = L_b² (`CVXS_Bond::UpdateConstants`).
+        cs_area_sum: l * l + l * l,
         a1,
         a2,
         b1: b1y,

@@ -128,6 +128,14 @@ impl Lane for F64x4 {
     fn acos(self) -> Self {
         F64x4::from_array(self.to_array().map(f64::acos))
     }
+    #[inline(always)]
+    fn sin(self) -> Self {
+        F64x4::from_array(self.to_array().map(f64::sin))
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        F64x4::from_array(self.to_array().map(f64::cos))
+    }
     compare!(|a, b| lt: a.cmp::<_CMP_LT_OQ>(b), gt: a.cmp::<_CMP_GT_OQ>(b),
         le: a.cmp::<_CMP_LE_OQ>(b), ge: a.cmp::<_CMP_GE_OQ>(b), eq: a.cmp::<_CMP_EQ_OQ>(b));
     #[inline(always)]
@@ -221,6 +229,8 @@ mod tests {
                 assert_eq!(bits(a.abs()), each(|p, _| p.abs()));
                 assert_eq!(bits(a.sqrt()), each(|p, _| p.sqrt()));
                 assert_eq!(bits(a.acos()), each(|p, _| p.acos()));
+                assert_eq!(bits(a.sin()), each(|p, _| p.sin()));
+                assert_eq!(bits(a.cos()), each(|p, _| p.cos()));
                 let cmp = |f: fn(f64, f64) -> bool| std::array::from_fn(|l| truth(f(x[l], y[l])));
                 assert_eq!(bits(a.lt(b)), cmp(|p, q| p < q));
                 assert_eq!(bits(a.gt(b)), cmp(|p, q| p > q));
