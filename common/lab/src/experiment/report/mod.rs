@@ -1,5 +1,6 @@
 //! `DIR/report/`: Tables 2 and 3 (CSV and Markdown, beside the paper's values), the
-//! robustness and curve data, the statistics, Figures 3 and 4, and `report.md` with all of it.
+//! robustness and curve data, the statistics, every trial's seed, best fitness and fittest
+//! genome (`trials.jsonl`), Figures 3 and 4, and `report.md` with all of it.
 //!
 //! Everything but `report.md` (which also states wall times) is a pure function of the trials'
 //! results, so an interrupted and resumed experiment writes the same bytes as one that ran
@@ -10,6 +11,7 @@
 mod markdown;
 pub mod paper;
 pub mod tables;
+pub mod trials;
 
 use std::path::Path;
 
@@ -109,6 +111,7 @@ pub fn write_report(
     write("robustness.csv", &robustness)?;
     let stats = scenario_stats(experiment, results)?;
     write("stats.json", &stats_json(&stats)?)?;
+    write("trials.jsonl", &trials::trials_jsonl(results)?)?;
     let order: Vec<&str> = spec.scenarios.iter().map(|s| s.name.as_str()).collect();
     let figures = write_figures(&dir, &curves, &robustness, &order)?;
     let md = markdown::report_md(experiment, results, &stats, &figures, facts)?;

@@ -1,0 +1,110 @@
+//! `report/trials.jsonl`: one line per trial of the complete cells — its algorithm, scenario,
+//! number, seed, best fitness (every bit: JSON numbers round-trip) and fittest genome — so that
+//! a published study can be checked without its run directories: decode a genome, simulate it,
+//! and get the published fitness bit for bit.
+
+use std::sync::Arc;
+
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+
+use bha_eval::{EvalContext, TaskGenome};
+use bha_evo::Evaluation;
+
+use crate::evaluator::Evaluator;
+use crate::experiment::matrix::Experiment;
+use crate::experiment::results::Results;
+
+/// One line of `trials.jsonl`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrialLine {
+    pub algorithm: String,
+    pub scenario: String,
+    pub trial: u32,
+    pub seed: u64,
+    /// Best fitness of the run, in voxel lengths.
+    pub best_fitness_voxels: f64,
+    /// The fittest genome, as the wire and `best_genome.json` carry it.
+    pub genome: TaskGenome,
+}
+
+/// The text of `trials.jsonl` (cells in spec order, trials by number).
+pub fn trials_jsonl(results: &Results) -> anyhow::Result<String> {
+    let mut out = String::new();
+    for cell in &results.cells {
+        for t in &cell.trials {
+            let line = TrialLine {
+                algorithm: cell.algorithm.clone(),
+                scenario: cell.scenario.clone(),
+                trial: t.trial,
+                seed: t.seed,
+                best_fitness_voxels: t.best_fitness,
+                genome: t.best_genome.clone(),
+            };
+            out.push_str(&serde_json::to_string(&line)?);
+            out.push('\n');
+        }
+    }
+    Ok(out)
+}
+
+/// The lines of a `trials.jsonl` text; an error names the line and what is wrong.
+pub fn parse_trials_jsonl(text: &str) -> anyhow::Result<Vec<TrialLine>> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| serde_json::from_str(l).map_err(|e| anyhow::anyhow!("line {}: {e}", i + 1)))
+        .collect()
+}
+
+/// The fitness `line`'s genome gets now: decoded and simulated on its scenario's morphologies
+/// with its trial's settings, as planned by `experiment` (the spec that made the line). The
+/// trial must exist in the experiment and have the line's seed.
+pub fn resimulate(
+    experiment: &Experiment,
+    line: &TrialLine,
+    evaluator: &dyn Evaluator,
+) -> anyhow::Result<f64> {
+    let label = format!("{}/{}/trial {}", line.algorithm, line.scenario, line.trial);
+    let plan = experiment
+        .trials
+        .iter()
+        .find(|t| {
+            experiment.algorithm_name(t) == line.algorithm
+                && experiment.scenario_name(t) == line.scenario
+                && t.trial == line.trial
+        })
+        .with_context(|| {
+            format!(
+                "{label}: no such trial in {}",
+                experiment.spec.path.display()
+            )
+        })?;
+    anyhow::ensure!(
+        plan.seed == line.seed,
+        "{label}: seed {} there, {} in {}",
+        line.seed,
+        plan.seed,
+        experiment.spec.path.display()
+    );
+    let morphologies = experiment.spec.scenarios[plan.scenario]
+        .morphologies
+        .iter()
+        .map(|m| m.morphology.clone())
+        .collect();
+    let context = Arc::new(EvalContext::simulation(
+        morphologies,
+        plan.config.simulation.clone(),
+        plan.config.designer.controller_spec(),
+    ));
+    let outcomes = evaluator
+        .evaluate(&context, vec![line.genome.clone()], &|_| {})
+        .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+    match outcomes.first().map(|o| &o.evaluation) {
+        Some(Evaluation::Fitness(f)) => Ok(*f),
+        Some(Evaluation::Failed { reason }) => {
+            anyhow::bail!("{label}: the evaluation failed: {reason}")
+        }
+        None => anyhow::bail!("{label}: no result"),
+    }
+}

@@ -1,0 +1,109 @@
+//! The trials of a study can be checked from `report/trials.jsonl` alone (issue 25): every
+//! line's genome, decoded and simulated with its trial's settings, gets the line's best fitness
+//! bit for bit.
+//!
+//! * The quick experiment (`experiments/quick.toml`, built-in morphologies): run in process,
+//!   every line of its `trials.jsonl` re-simulated.
+//! * The published paper study (`docs/results/paper/trials.jsonl.gz`, made by
+//!   `experiments/paper.toml`): a sample of trials from every cell re-simulated, so that a
+//!   change that alters the published numbers fails here unless the results are made again.
+//!   It needs the paper's data (skipped without it, see the README).
+
+use std::io::Read as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use bha_lab::experiment::progress::MatrixProgress;
+use bha_lab::experiment::report::trials::{parse_trials_jsonl, resimulate, TrialLine};
+use bha_lab::experiment::report::{write_report, RunFacts};
+use bha_lab::experiment::results::collect;
+use bha_lab::experiment::runner::{run_trials, MatrixEnding, RunOptions};
+use bha_lab::experiment::{Experiment, Spec};
+use bha_lab::InlineEvaluator;
+
+fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(path)
+}
+
+/// Re-simulates `lines` under the plan of `spec` and checks each fitness bit for bit.
+fn check(spec: Spec, lines: &[TrialLine]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let experiment = Experiment::prepare(spec, &tmp.path().join("plan"), false, &[]).unwrap();
+    let evaluator = InlineEvaluator::new(4);
+    for line in lines {
+        let now = resimulate(&experiment, line, &evaluator).unwrap();
+        assert_eq!(
+            now.to_bits(),
+            line.best_fitness_voxels.to_bits(),
+            "{}/{}/trial {}: {now:e} now, {:e} published",
+            line.algorithm,
+            line.scenario,
+            line.trial,
+            line.best_fitness_voxels
+        );
+    }
+}
+
+#[test]
+fn every_trial_of_the_quick_experiment_resimulates_to_its_best_fitness() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = Spec::load(&repo("experiments/quick.toml")).unwrap();
+    let experiment = Experiment::prepare(spec, &tmp.path().join("quick"), false, &[]).unwrap();
+    let evaluator = InlineEvaluator::new(2);
+    let progress = Arc::new(MatrixProgress::new(
+        experiment.selected.len(),
+        experiment.spec.generations,
+    ));
+    let ending = run_trials(&experiment, &evaluator, &progress, RunOptions::default()).unwrap();
+    assert_eq!(ending, MatrixEnding::Complete);
+    let results = collect(&experiment, &evaluator).unwrap();
+    write_report(&experiment, &results, &RunFacts::default()).unwrap();
+    let text = std::fs::read_to_string(experiment.report_dir().join("trials.jsonl")).unwrap();
+    let lines = parse_trials_jsonl(&text).unwrap();
+    assert_eq!(lines.len(), experiment.trials.len());
+    for (line, plan) in lines.iter().zip(&experiment.trials) {
+        assert_eq!((line.trial, line.seed), (plan.trial, plan.seed));
+    }
+    check(Spec::load(&repo("experiments/quick.toml")).unwrap(), &lines);
+}
+
+#[test]
+fn a_sample_of_every_cell_of_the_published_study_resimulates_to_its_best_fitness() {
+    let published = repo("docs/results/paper/trials.jsonl.gz");
+    if !published.is_file() {
+        eprintln!(
+            "SKIPPED: {} is not there (the paper study is not published at this commit)",
+            published.display()
+        );
+        return;
+    }
+    let Some(_) = bha_paper_data::test_files([
+        "morphologies/catheter_1.json",
+        "morphologies/catheter_2.json",
+        "morphologies/catheter_3.json",
+    ]) else {
+        return;
+    };
+    let mut text = String::new();
+    flate2::read::GzDecoder::new(std::fs::File::open(&published).unwrap())
+        .read_to_string(&mut text)
+        .unwrap();
+    let lines = parse_trials_jsonl(&text).unwrap();
+    let spec = Spec::load(&repo("experiments/paper.toml")).unwrap();
+    let cells = spec.algorithms.len() * spec.scenarios.len();
+    assert_eq!(
+        lines.len(),
+        cells * spec.trials as usize,
+        "every trial is published"
+    );
+    // Three trials of every cell: the first, the middle and the last.
+    let last = spec.trials - 1;
+    let sample: Vec<TrialLine> = lines
+        .into_iter()
+        .filter(|l| [0, last / 2, last].contains(&l.trial))
+        .collect();
+    assert_eq!(sample.len(), 3 * cells);
+    check(spec, &sample);
+}
