@@ -353,6 +353,7 @@ pub struct ExperimentArgs {
 
 /// Where evaluations run: embedded workers and, with `--listen`, remote `bha-worker`s.
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("token_source").args(["token", "token_file"])))]
 pub struct WorkerArgs {
     /// Embedded local worker threads (default: one per core; 0 = remote workers only).
     #[arg(long)]
@@ -363,11 +364,21 @@ pub struct WorkerArgs {
     pub batch: Option<usize>,
     /// Accept remote workers on this address (e.g. 0.0.0.0:50051; port 0 picks a free port).
     /// The bound address is printed as `listening on ADDR` on stderr.
-    #[arg(long, requires = "token")]
+    #[arg(long, requires = "token_source")]
     pub listen: Option<String>,
-    /// Shared token remote workers must present (required with --listen).
+    /// Shared token remote workers must present (with --listen, this or --token-file is
+    /// required).
     #[arg(long, env = "BHA_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
+    /// File holding the shared token on one line, instead of --token: keeps it off command
+    /// lines and out of the environment (a batch job's way; chmod 600 it).
+    #[arg(
+        long,
+        env = "BHA_TOKEN_FILE",
+        value_name = "FILE",
+        conflicts_with = "token"
+    )]
+    pub token_file: Option<PathBuf>,
     /// PEM certificate chain to serve TLS with (with --tls-key; workers then use https:// and
     /// --tls-ca).
     #[arg(long, requires_all = ["tls_key", "listen"])]

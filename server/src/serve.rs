@@ -47,11 +47,17 @@ impl Workers {
                     })?,
             ),
         };
-        let token = args.token.clone();
+        let token = match &args.token_file {
+            Some(path) => Some(bha_process::read_token_file(path).context("--token-file")?),
+            None => args.token.clone(),
+        };
         if listen.is_some() {
             match &token {
                 None => {
-                    bail!("--listen needs --token (or BHA_TOKEN): remote workers must authenticate")
+                    bail!(
+                        "--listen needs --token or --token-file (or BHA_TOKEN, BHA_TOKEN_FILE): \
+                         remote workers must authenticate"
+                    )
                 }
                 Some(t) if t.trim().is_empty() => bail!("--token: the token is empty"),
                 Some(_) => {}

@@ -18,6 +18,15 @@ struct Args {
     /// The shared token the server expects.
     #[arg(long, env = "BHA_TOKEN", hide_env_values = true)]
     token: Option<String>,
+    /// File holding the shared token on one line, instead of --token: keeps it off command
+    /// lines and out of the environment (a batch job's way; chmod 600 it).
+    #[arg(
+        long,
+        env = "BHA_TOKEN_FILE",
+        value_name = "FILE",
+        conflicts_with = "token"
+    )]
+    token_file: Option<PathBuf>,
     /// Evaluation threads (default: one per core).
     #[arg(long)]
     threads: Option<usize>,
@@ -90,7 +99,10 @@ fn config(args: Args) -> anyhow::Result<WorkerConfig> {
         );
         config.capacity = capacity;
     }
-    config.token = args.token.filter(|t| !t.is_empty());
+    config.token = match &args.token_file {
+        Some(path) => Some(bha_process::read_token_file(path).context("--token-file")?),
+        None => args.token.filter(|t| !t.is_empty()),
+    };
     if let Some(path) = args.tls_ca {
         let pem = std::fs::read(&path)
             .with_context(|| format!("--tls-ca {}: cannot read the file", path.display()))?;

@@ -1,10 +1,13 @@
 //! What both binaries do as processes, in one place: stop gracefully on SIGINT/SIGTERM
-//! ([`shutdown_signal`]) and log to stderr ([`init_logging`]). The only async code under
-//! `common/`: a signal is an event of the process, not of the domain.
+//! ([`shutdown_signal`]), log to stderr ([`init_logging`]) and read the shared token from a
+//! file ([`read_token_file`]). The only async code under `common/`: a signal is an event of the
+//! process, not of the domain.
 
 mod signal;
+mod token;
 
 pub use signal::shutdown_signal;
+pub use token::{read_token_file, TokenFileError};
 
 /// Installs the process's tracing subscriber: events to stderr, filtered by `RUST_LOG` (default
 /// `info`), without ANSI colours when stderr is not a terminal. Calling it twice is harmless
