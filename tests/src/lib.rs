@@ -6,6 +6,7 @@
 //! Every wait is bounded by a timeout (a safety net against hangs, not a speed assertion).
 
 pub mod rogue;
+pub mod study;
 
 use std::ffi::OsStr;
 use std::io::{BufRead, BufReader, Read};
@@ -163,6 +164,21 @@ impl Signal {
     }
 }
 
+/// Sends a signal to a process of this machine with `kill -s` (a [`Proc`] has
+/// [`Proc::signal`]; this is for processes a test did not start itself).
+///
+/// # Panics
+/// If `kill` cannot be run or reports an error.
+pub fn send_signal(pid: u32, signal: Signal) {
+    let status = Command::new("kill")
+        .arg("-s")
+        .arg(signal.name())
+        .arg(pid.to_string())
+        .status()
+        .expect("run kill(1)");
+    assert!(status.success(), "kill -s {} {pid} failed", signal.name());
+}
+
 /// A child process started by a test, killed (and reaped) when dropped.
 pub struct Proc {
     name: String,
@@ -250,18 +266,7 @@ impl Proc {
     /// # Panics
     /// If `kill` cannot be run or reports an error.
     pub fn signal(&self, signal: Signal) {
-        let status = Command::new("kill")
-            .arg("-s")
-            .arg(signal.name())
-            .arg(self.pid().to_string())
-            .status()
-            .expect("run kill(1)");
-        assert!(
-            status.success(),
-            "kill -s {} {} failed",
-            signal.name(),
-            self.name
-        );
+        send_signal(self.pid(), signal);
     }
 
     /// Waits for the process to exit, at most `timeout`, and returns its exit status.
@@ -461,6 +466,48 @@ pub fn drop_column(csv: &str, column: &str) -> String {
         })
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+/// `summary.json` of a finished run directory without what differs between identical runs
+/// (wall time, the directory).
+///
+/// # Panics
+/// If the file is missing or not one JSON object.
+pub fn comparable_summary(dir: &Path) -> serde_json::Value {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut v = summary(&text);
+    for key in ["seconds", "evaluations_per_second", "out"] {
+        v.as_object_mut().unwrap().remove(key);
+    }
+    v
+}
+
+/// Runs a command to its end, at most `timeout` (coreutils `timeout`, which kills it after
+/// that), with `env` added and `BHA_TOKEN` removed, and returns its output.
+///
+/// # Panics
+/// If it cannot be started or is still running after the timeout.
+pub fn run_bounded(
+    program: &str,
+    args: &[&str],
+    env: &[(String, String)],
+    timeout: Duration,
+) -> std::process::Output {
+    let out = Command::new("timeout")
+        .arg("--kill-after=5")
+        .arg(timeout.as_secs().max(1).to_string())
+        .arg(program)
+        .args(args)
+        .envs(env.iter().map(|(k, v)| (k, v)))
+        .env_remove("BHA_TOKEN")
+        .stdin(Stdio::null())
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {program}: {e}"));
+    if out.status.code() == Some(124) {
+        panic!("{program} {args:?} did not finish within {timeout:?}");
+    }
+    out
 }
 
 /// Parses the one JSON object a `--format json` run printed on stdout.

@@ -2,24 +2,10 @@
 //! `kill -9` after some trials and run again into the same directory, and a study over remote
 //! `bha-worker` processes all end in byte-identical tables; the matrix progress is on stderr.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+use bha_tests::study::{assert_same_tables, quick_spec};
 use bha_tests::{binary, start_server, start_worker, Proc, Signal, TIMEOUT};
-
-/// The report files that are pure functions of the trials (report.md adds wall times).
-const TABLES: [&str; 7] = [
-    "table2.csv",
-    "table2.md",
-    "table3.csv",
-    "curves.csv",
-    "robustness.csv",
-    "stats.json",
-    "table3.md",
-];
-
-fn quick_spec() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/quick.toml")
-}
 
 fn args(out: &Path, extra: &[&str]) -> Vec<String> {
     let mut all = vec![
@@ -32,24 +18,6 @@ fn args(out: &Path, extra: &[&str]) -> Vec<String> {
     ];
     all.extend(extra.iter().map(|s| s.to_string()));
     all
-}
-
-fn tables(dir: &Path) -> Vec<(String, String)> {
-    TABLES
-        .iter()
-        .map(|name| {
-            let path = dir.join("report").join(name);
-            let text = std::fs::read_to_string(&path)
-                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            (name.to_string(), text)
-        })
-        .collect()
-}
-
-fn assert_same_tables(a: &Path, b: &Path, what: &str) {
-    for ((name, x), (_, y)) in tables(a).into_iter().zip(tables(b)) {
-        assert_eq!(x, y, "{what}: report/{name} differs");
-    }
 }
 
 #[test]

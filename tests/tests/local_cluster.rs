@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use bha_tests::{bin_dir, binary, run_result, summary, Proc, TIMEOUT};
+use bha_tests::{bin_dir, binary, comparable_summary, run_result, summary, Proc, TIMEOUT};
 
 /// The short run both sides evolve: the default designer and morphology (the README's main
 /// job), smaller.
@@ -25,16 +25,6 @@ fn run_args(out: &Path) -> Vec<String> {
     .map(|s| s.to_string())
     .chain([out.display().to_string()])
     .collect()
-}
-
-/// summary.json without what differs between identical runs (wall time, the directory).
-fn comparable_summary(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let mut v = summary(&text);
-    for key in ["seconds", "evaluations_per_second", "out"] {
-        v.as_object_mut().unwrap().remove(key);
-    }
-    v
 }
 
 #[test]
