@@ -492,3 +492,57 @@ fn both_images_have_the_same_user_volume_port_and_entrypoint() {
     assert!(read("Dockerfile").contains("/usr/local/bin/bha-run-server"));
     assert!(read("build-image.sh").contains("/usr/local/bin/bha-run-server"));
 }
+
+#[test]
+fn the_slurm_batch_script_passes_only_flags_the_binaries_have() {
+    let evolve = help("bha-server", &["evolve"]);
+    let experiment = help("bha-server", &["experiment"]);
+    let worker_help = help("bha-worker", &[]);
+    let script = read("slurm/bha.sbatch");
+    // Its code: no comments (#SBATCH directives among them) and no messages.
+    let code: String = code_lines(&script)
+        .lines()
+        .filter(|l| {
+            !["say ", "die "]
+                .iter()
+                .any(|m| l.trim_start().starts_with(m))
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    // The options of the Slurm commands it runs: the `srun` that starts the worker steps and
+    // the `scancel` that stops them.
+    let slurm = [
+        "--nodes",
+        "--ntasks",
+        "--cpus-per-task",
+        "--nodelist",
+        "--job-name",
+        "--output",
+        "--open-mode",
+        "--signal",
+    ];
+    let passed: Vec<String> = flags_in(&code)
+        .into_iter()
+        .filter(|f| !slurm.contains(&f.as_str()))
+        .collect();
+    for flag in [
+        "--listen",
+        "--local-workers",
+        "--resume",
+        "--server",
+        "--threads",
+    ] {
+        assert!(passed.contains(&flag.to_string()), "{passed:?}");
+    }
+    let server_flags = format!("{evolve}\n{experiment}");
+    let both = format!("{server_flags}\n{worker_help}");
+    assert_flags_exist(&passed, &both, "bha.sbatch");
+    // The token reaches both binaries as a file named in the environment, on no command line.
+    for help in [&evolve, &experiment, &worker_help] {
+        assert!(help.contains("[env: BHA_TOKEN_FILE"), "{help}");
+    }
+    assert!(code.contains("export BHA_TOKEN_FILE"), "{code}");
+    for line in code.lines().filter(|l| l.contains("_bin\" ")) {
+        assert!(!line.contains("--token"), "{line}");
+    }
+}
