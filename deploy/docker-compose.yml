@@ -17,6 +17,7 @@
 #   BHA_LEASE_TIMEOUT_MS re-dispatch after this long without a heartbeat [10000]
 #   BHA_BIND, BHA_PORT   where the host publishes the server's port    [0.0.0.0, 50051]
 #   BHA_SERVER_CPUS, BHA_SERVER_MEMORY, BHA_WORKER_CPUS, BHA_WORKER_MEMORY   limits per container
+#                        [1, 1g, 2, 512m; a CPU limit of 0 is no limit]
 # A change of the run's settings needs a new BHA_RUN_DIR (or `down -v`): a run directory that
 # holds a run is always resumed as it was started.
 
@@ -72,8 +73,10 @@ services:
     image: ${BHA_IMAGE:-bha:latest}
     build: *build
     entrypoint: ["bha-worker"]
-    # Threads default to the cores the container may use (BHA_WORKER_CPUS). After a server
-    # restart the workers re-dial with backoff until it is back.
+    # Threads default to the cores the container may use (BHA_WORKER_CPUS, rounded down, at
+    # least 1); the worker's `starting:` log line says how many it chose and the cgroup CPU
+    # quota it runs under. After a server restart the workers re-dial with backoff until it is
+    # back.
     command: ["--server", "http://server:50051"]
     env_file:
       - ${BHA_ENV_FILE:-bha.env}

@@ -3,8 +3,10 @@
 //! signal them (`kill -9`, `SIGSTOP`), and always clean up: a [`Proc`] kills its process when
 //! dropped, so a failing test leaves nothing running.
 //!
-//! Every wait is bounded by a timeout (a safety net against hangs, not a speed assertion).
+//! Every wait is bounded by a timeout (a safety net against hangs, not a speed assertion); how
+//! a fault test makes its faults land whatever the machine's speed is [`open_ended`].
 
+pub mod open_ended;
 pub mod rogue;
 
 use std::ffi::OsStr;
@@ -99,8 +101,13 @@ impl Lines {
         lines
     }
 
-    /// Waits for a line, from index `from` on, that contains `pattern`.
-    fn wait_for(&self, from: usize, pattern: &str, timeout: Duration) -> Option<(usize, String)> {
+    /// Waits for a line, from index `from` on, that `matches`.
+    fn wait_for(
+        &self,
+        from: usize,
+        matches: impl Fn(&str) -> bool,
+        timeout: Duration,
+    ) -> Option<(usize, String)> {
         let deadline = Instant::now() + timeout;
         let mut st = self.state.lock().unwrap();
         loop {
@@ -109,7 +116,7 @@ impl Lines {
                 .iter()
                 .enumerate()
                 .skip(from)
-                .find(|(_, l)| l.contains(pattern))
+                .find(|(_, l)| matches(l))
             {
                 return Some((i, l.clone()));
             }
@@ -224,11 +231,25 @@ impl Proc {
         pattern: &str,
         timeout: Duration,
     ) -> (usize, String) {
+        self.wait_for_stderr_where(from, &format!("containing {pattern:?}"), timeout, |l| {
+            l.contains(pattern)
+        })
+    }
+
+    /// As [`Proc::wait_for_stderr_from`], for a line that `matches` (`what` describes it in
+    /// the panic message).
+    pub fn wait_for_stderr_where(
+        &self,
+        from: usize,
+        what: &str,
+        timeout: Duration,
+        matches: impl Fn(&str) -> bool,
+    ) -> (usize, String) {
         self.stderr
-            .wait_for(from, pattern, timeout)
+            .wait_for(from, matches, timeout)
             .unwrap_or_else(|| {
                 panic!(
-                    "{} printed no line containing {pattern:?}; its stderr:\n{}",
+                    "{} printed no line {what}; its stderr:\n{}",
                     self.name,
                     self.stderr.text()
                 )

@@ -1,11 +1,26 @@
 //! `deploy/docker-compose.yml` run for real, with the image `deploy/build-image.sh` makes from
 //! the binaries built next to this test (no registry, no pulled image):
 //!
-//! * three worker containers evolve a short run while one worker container is killed, one is
-//!   cut off from the network and reconnected, and the server container is restarted (it
-//!   resumes from its checkpoint): the run ends bit-identical to the embedded one, and the
-//!   server's log names the lost leases and the re-dispatches;
+//! * three worker containers evolve a run while one worker container is killed, one is cut off
+//!   from the network and reconnected, and the server container is restarted (it resumes from
+//!   its checkpoint): the server's log names each fault, and the run is bit-identical to the
+//!   embedded one;
 //! * a worker with a wrong token, in its own container, is refused and the server logs it.
+//!
+//! **How the faults land** (the pattern of `bha_tests::open_ended`; copy it): the run is
+//! open-ended, so it is still going whatever the machine's speed or the containers' CPU limit
+//! (`BHA_WORKER_CPUS` comes from the environment, `0` for none). Each step is set off by a line
+//! of the server's log and waits for the line that shows it took effect:
+//!
+//! 1. `generation 2/…`: `docker kill` a worker, then wait for `worker left`;
+//! 2. `docker network disconnect` another, wait for `lease expired: re-dispatched`, reconnect;
+//! 3. `docker restart` the server, wait for `interrupted after N …` and `resuming … after
+//!    generation N`;
+//! 4. `generation N+1/…` (evaluated after the resume): the test ends the run (`docker stop`),
+//!    and its completed generations are compared with the same generations of the embedded
+//!    run, ended the same way.
+//!
+//! No sleep and no timing: every wait is for a log line, bounded only as a safety net.
 //!
 //! Without a Docker engine (or Compose) each test prints a `SKIPPED` line on stderr (visible
 //! even when the test passes) and returns. Every project has its own name, network and volume,
@@ -18,7 +33,11 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-use bha_tests::{bin_dir, binary, run_result, summary, Proc, TIMEOUT};
+use bha_tests::open_ended::{
+    about_worker, assert_same_prefix, completed_generations, worker_field, Reference,
+    OPEN_ENDED_GENERATIONS,
+};
+use bha_tests::{bin_dir, TIMEOUT};
 
 /// Bound of one docker command.
 const COMMAND_TIMEOUT: Duration = Duration::from_secs(180);
@@ -252,20 +271,69 @@ fn logs(container: &str) -> String {
     )
 }
 
-/// Waits until the container's log holds `pattern`; panics with the log after `timeout`.
-fn wait_log(container: &str, pattern: &str, timeout: Duration) -> String {
+/// Waits until the container's log holds `nth` (from 1) lines that `matches`, and returns that
+/// line; panics with the log after `timeout` (`what` names the line).
+fn wait_for(
+    container: &str,
+    what: &str,
+    nth: usize,
+    timeout: Duration,
+    matches: impl Fn(&str) -> bool,
+) -> String {
     let deadline = Instant::now() + timeout;
     loop {
         let text = logs(container);
-        if text.contains(pattern) {
-            return text;
+        if let Some(line) = text.lines().filter(|l| matches(l)).nth(nth - 1) {
+            return line.to_string();
         }
         assert!(
             Instant::now() < deadline,
-            "no log line containing {pattern:?} within {timeout:?}; the log:\n{text}"
+            "no line {nth} {what} within {timeout:?}; the log:\n{text}"
         );
         std::thread::sleep(POLL);
     }
+}
+
+/// As [`wait_for`], for a line containing `pattern`.
+fn wait_line(container: &str, pattern: &str, nth: usize, timeout: Duration) -> String {
+    wait_for(
+        container,
+        &format!("containing {pattern:?}"),
+        nth,
+        timeout,
+        |l| l.contains(pattern),
+    )
+}
+
+/// The first line of the server's log containing `pattern` about the worker with this id.
+fn worker_line(server: &str, pattern: &str, id: &str) -> String {
+    wait_for(
+        server,
+        &format!("containing {pattern:?} about worker {id}"),
+        1,
+        TIMEOUT,
+        |l| about_worker(l, pattern, id),
+    )
+}
+
+/// The id the server gave the worker in `container`: that of the last `worker joined` line
+/// whose peer address is the container's.
+fn worker_id(server: &str, container: &str) -> String {
+    let ip = docker_ok(&[
+        "inspect",
+        "--format",
+        "{{range .NetworkSettings.Networks}}{{.IPAddress}}{{end}}",
+        container,
+    ]);
+    let peer = format!("peer=Some({}:", ip.trim());
+    let joined = |l: &str| l.contains("worker joined") && l.contains(&peer);
+    wait_for(server, &format!("of a worker joined from {peer}"), 1, TIMEOUT, joined);
+    // Its latest session, should it have joined more than once.
+    let log = logs(server);
+    let line = log.lines().filter(|l| joined(l)).last().unwrap();
+    worker_field(line)
+        .unwrap_or_else(|| panic!("no worker id in {line:?}"))
+        .to_string()
 }
 
 /// Waits until the container's healthcheck (`bha-server health`) reports healthy.
@@ -299,19 +367,32 @@ fn network_of(container: &str) -> String {
     names[0].to_string()
 }
 
-/// summary.json without what differs between identical runs (wall time, the directory).
-fn comparable_summary(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let mut v = summary(&text);
-    for key in ["seconds", "evaluations_per_second", "out"] {
-        v.as_object_mut().unwrap().remove(key);
-    }
-    v
-}
-
-const GENERATIONS: u32 = 40;
+const GENERATIONS: u32 = OPEN_ENDED_GENERATIONS;
 const POPULATION: u32 = 20;
 const SEED: u32 = 5;
+
+/// The number after `marker` in `line` (`resuming … after generation 7 of …` → 7).
+fn number_after(line: &str, marker: &str) -> usize {
+    line.split(marker)
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no number after {marker:?} in {line:?}"))
+}
+
+/// The CPU limit Docker gave a container, as the worker's start-up line says it: `0.25 CPUs`,
+/// or `no limit`.
+fn cpu_limit_of(container: &str) -> String {
+    let nano: u64 = docker_ok(&["inspect", "--format", "{{.HostConfig.NanoCpus}}", container])
+        .trim()
+        .parse()
+        .expect("NanoCpus is a number");
+    if nano == 0 {
+        "no limit".to_string()
+    } else {
+        format!("{} CPUs", nano as f64 / 1e9)
+    }
+}
 
 #[test]
 fn compose_cluster_survives_a_killed_worker_a_partition_and_a_server_restart() {
@@ -320,40 +401,34 @@ fn compose_cluster_survives_a_killed_worker_a_partition_and_a_server_restart() {
     else {
         return;
     };
+    let started = Instant::now();
     let tmp = tempfile::tempdir().unwrap();
-
-    // The embedded reference: the compose server's command with these sizes, local workers.
-    let reference = tmp.path().join("embedded");
-    let reference_run = {
-        let out = reference.clone();
-        std::thread::spawn(move || {
-            let args: Vec<String> = [
-                "evolve",
-                "--algorithm",
-                "neat",
-                "--morphology",
-                "builtin:bender",
-                "--generations",
-                &GENERATIONS.to_string(),
-                "--population",
-                &POPULATION.to_string(),
-                "--seed",
-                &SEED.to_string(),
-                "--local-workers",
-                "1",
-                "--out",
-                &out.display().to_string(),
-            ]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-            Proc::spawn("embedded", &binary("bha-server"), &args).wait_success(TIMEOUT);
-        })
-    };
-
     let generations = GENERATIONS.to_string();
     let population = POPULATION.to_string();
     let seed = SEED.to_string();
+
+    // The embedded reference: the compose server's command, local workers, beside the cluster.
+    let embedded = tmp.path().join("embedded");
+    let reference = Reference::start(
+        &[
+            "evolve",
+            "--algorithm",
+            "neat",
+            "--morphology",
+            "builtin:bender",
+            "--generations",
+            &generations,
+            "--population",
+            &population,
+            "--seed",
+            &seed,
+            "--out",
+            &embedded.display().to_string(),
+        ]
+        .map(String::from),
+        &embedded,
+    );
+
     let project = Project::new(
         docker,
         "compose-e2e-token",
@@ -363,8 +438,6 @@ fn compose_cluster_survives_a_killed_worker_a_partition_and_a_server_restart() {
             ("BHA_SEED", &seed),
             ("BHA_RUN_DIR", "/runs/e2e"),
             ("BHA_LEASE_TIMEOUT_MS", LEASE_MS),
-            // Slow workers, so that the faults land in the middle of the run.
-            ("BHA_WORKER_CPUS", "0.25"),
         ],
     );
     // Compose starts the workers once the server's healthcheck passes.
@@ -376,42 +449,46 @@ fn compose_cluster_survives_a_killed_worker_a_partition_and_a_server_restart() {
     let workers = project.containers("worker");
     assert_eq!(workers.len(), 3, "{workers:?}");
     let network = network_of(&server);
-    let at = |generation: u32| format!("generation {generation}/{GENERATIONS} ");
+    let at = |generation: usize| format!("generation {generation}/{GENERATIONS} ");
 
-    // 1. A worker container dies with its tasks in flight.
-    wait_log(&server, &at(2), TIMEOUT);
+    // Each worker says what its container's CPU limit gave it.
+    let mut seen = Vec::new();
+    for w in &workers {
+        let line = wait_line(w, "starting: ", 1, TIMEOUT);
+        let limit = format!("CPU limit: {}", cpu_limit_of(w));
+        assert!(line.contains(&limit), "{line}\nexpected {limit:?}");
+        seen.push(line);
+    }
+
+    let (killed, cut_off) = (
+        worker_id(&server, &workers[0]),
+        worker_id(&server, &workers[1]),
+    );
+
+    // 1. A worker container dies with the run in full swing.
+    wait_line(&server, &at(2), 1, TIMEOUT);
     docker_ok(&["kill", &workers[0]]);
+    seen.push(worker_line(&server, "worker left", &killed));
 
     // 2. Another is cut off from the network: the server cannot hear it, its leases expire
     //    and are re-dispatched; then it is reconnected.
-    wait_log(&server, &at(4), TIMEOUT);
     docker_ok(&["network", "disconnect", &network, &workers[1]]);
-    wait_log(
-        &server,
-        "lease expired: re-dispatched",
-        Duration::from_secs(60),
-    );
+    seen.push(worker_line(&server, "lease expired: re-dispatched", &cut_off));
     docker_ok(&["network", "connect", &network, &workers[1]]);
 
-    // 3. The server container restarts (SIGTERM, then a new start): it resumes from its
-    //    checkpoint, and the workers re-dial.
-    let log = logs(&server);
-    assert!(
-        !log.contains("run complete in"),
-        "the run ended before the server restart; make it longer:\n{log}"
-    );
+    // 3. The server container restarts (SIGTERM, then a new start): it stops after its
+    //    checkpoint, resumes from it, and the workers re-dial.
     docker_ok(&["restart", "--time", "15", &server]);
-    wait_log(&server, "resuming /runs/e2e after generation", TIMEOUT);
-    let log = wait_log(&server, "run complete in /runs/e2e", TIMEOUT);
+    let interrupted = wait_line(&server, "interrupted after", 1, TIMEOUT);
+    let resumed = wait_line(&server, "resuming /runs/e2e after generation", 1, TIMEOUT);
+    let done = number_after(&interrupted, "interrupted after ");
+    assert_eq!(number_after(&resumed, "after generation "), done, "{resumed}");
+    seen.extend([interrupted, resumed]);
 
-    // The server's log names the lost leases and their re-dispatch.
-    assert!(log.contains("lease expired: re-dispatched"), "{log}");
-    let redispatched = log.lines().filter(|l| l.contains("re-dispatched")).count();
-    assert!(redispatched >= 1, "{log}");
-    assert!(
-        log.contains("interrupted after"),
-        "the restart stopped the run cleanly:\n{log}"
-    );
+    // 4. A generation evaluated after the resume; then the test ends the run.
+    seen.push(wait_line(&server, &at(done + 1), 1, TIMEOUT));
+    docker_ok(&["stop", "--time", "15", &server]);
+    seen.push(wait_line(&server, "interrupted after", 2, TIMEOUT));
 
     let clustered = tmp.path().join("compose");
     docker_ok(&[
@@ -419,11 +496,15 @@ fn compose_cluster_survives_a_killed_worker_a_partition_and_a_server_restart() {
         &format!("{server}:/runs/e2e"),
         &clustered.display().to_string(),
     ]);
-    reference_run.join().expect("the embedded run");
-    assert_eq!(run_result(&clustered), run_result(&reference));
-    assert_eq!(
-        comparable_summary(&clustered),
-        comparable_summary(&reference)
+    let completed = completed_generations(&clustered).len();
+    assert!(completed > done, "{completed} generations, {done} before the restart");
+    let embedded = reference.end_after(completed);
+    let compared = assert_same_prefix(&clustered, &embedded);
+    let _ = writeln!(
+        std::io::stderr(),
+        "compose faults landed ({compared} generations bit-identical to the embedded run, {:.0} s):\n  {}",
+        started.elapsed().as_secs_f64(),
+        seen.join("\n  ")
     );
 }
 
@@ -471,5 +552,5 @@ fn compose_server_refuses_a_worker_with_a_wrong_token() {
         stderr.contains("refused this worker's token"),
         "the intruder's error:\n{stderr}"
     );
-    wait_log(&server, "refused a worker", Duration::from_secs(30));
+    wait_line(&server, "refused a worker", 1, Duration::from_secs(30));
 }

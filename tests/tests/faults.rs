@@ -1,90 +1,111 @@
-//! Faults: a worker killed with `kill -9` in mid-generation, and a worker that stops answering
-//! (SIGSTOP), do not change the run: it finishes, every genome is evaluated exactly once in the
-//! results, and the outcome is bit-identical to the fault-free run.
+//! Faults: a worker killed with `kill -9` in mid-run, a worker that stops answering (SIGSTOP)
+//! and a worker that joins late do not change the run: every generation has all its
+//! evaluations, and the run is bit-identical to the fault-free embedded one.
+//!
+//! The faults land by construction (`bha_tests::open_ended`): the run is open-ended, each fault
+//! is set off by `generation N/…` and confirmed by the server's line about that worker (`worker
+//! left`, `lease expired: re-dispatched`, `worker joined`), the test waits for one more
+//! generation (evaluated after the fault) and then ends the run and compares it with the
+//! embedded run on the generations both completed.
 
 use std::path::Path;
-use std::sync::OnceLock;
 
-use bha_tests::{
-    binary, run_result, short_run_args, start_server, start_worker, summary, Proc, RunResult,
-    Signal, TIMEOUT,
+use bha_tests::open_ended::{
+    about_worker, assert_same_prefix, completed_generations, end_run, worker_field, Reference,
+    OPEN_ENDED_GENERATIONS,
 };
+use bha_lab::run::history::CSV_HEADER;
+use bha_tests::{drop_column, run_args, start_server, start_worker, Proc, Signal, TIMEOUT};
 
 /// A short lease, so the tasks a hung worker holds are given to another worker quickly.
 const LEASE_MS: u64 = 1_500;
 
-/// The fault-free run, computed once per test binary.
-fn reference() -> &'static RunResult {
-    static REFERENCE: OnceLock<RunResult> = OnceLock::new();
-    static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
-    REFERENCE.get_or_init(|| {
-        let dir = DIR.get_or_init(|| tempfile::tempdir().unwrap());
-        let out = dir.path().join("reference");
-        let mut args = short_run_args(&out);
-        args.extend(["--local-workers".into(), "1".into()]);
-        Proc::spawn("reference", &binary("bha-server"), &args).wait_success(TIMEOUT);
-        run_result(&out)
-    })
+/// The open-ended run of these tests, into `out`.
+fn evolve(out: &Path) -> Vec<String> {
+    run_args(out, OPEN_ENDED_GENERATIONS, 20)
 }
 
-/// Runs the short run on two remote workers and applies `fault` to the first one once the
-/// server has finished generation 2 (so generation 3 is being evaluated).
-fn run_with_fault(out: &Path, fault: Signal) -> RunResult {
-    let mut args = short_run_args(out);
+/// The fault-free reference: the same run on embedded workers, started now.
+fn reference(dir: &Path) -> Reference {
+    Reference::start(&evolve(dir), dir)
+}
+
+/// The id the server gave the worker called `name`, from its `worker joined` line.
+fn worker_id(server: &Proc, name: &str) -> String {
+    let line = server.wait_for_stderr(&format!("name={name} "), TIMEOUT);
+    worker_field(&line)
+        .unwrap_or_else(|| panic!("no worker id in {line:?}"))
+        .to_string()
+}
+
+/// Once the server has logged `confirmed` about the worker `id`: waits for a generation
+/// completed after it, ends the run, and checks every generation is complete and the run is
+/// the reference's so far.
+fn finish(mut server: Proc, id: &str, confirmed: &str, out: &Path, reference: Reference) {
+    let (at, _) = server.wait_for_stderr_where(
+        0,
+        &format!("containing {confirmed:?} about worker {id}"),
+        TIMEOUT,
+        |l| about_worker(l, confirmed, id),
+    );
+    server.wait_for_stderr_from(at, "generation ", TIMEOUT);
+    end_run(&mut server);
+    let completed = completed_generations(out);
+    assert_rows_complete(&completed);
+    assert_same_prefix(out, &reference.end_after(completed.len()));
+}
+
+/// Runs the open-ended run on two remote workers and applies `fault` to the first once the
+/// server has finished generation 2; `confirmed` is the server's line that shows it landed.
+fn run_with_fault(fault: Signal, confirmed: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let reference = reference(&tmp.path().join("reference"));
+    let out = tmp.path().join("faulted");
+    let mut args = evolve(&out);
     args.extend(["--local-workers".into(), "0".into()]);
-    let (mut server, addr) = start_server(&args, LEASE_MS);
+    let (server, addr) = start_server(&args, LEASE_MS);
     let victim = start_worker("victim", addr, 1);
     let _survivor = start_worker("survivor", addr, 1);
-    server.wait_for_stderr("generation 2/5", TIMEOUT);
+    let id = worker_id(&server, "victim");
+    server.wait_for_stderr("generation 2/", TIMEOUT);
     victim.signal(fault);
-    let s = summary(&server.wait_success(TIMEOUT));
-    assert_eq!(s["generations"], 5, "{s}");
-    assert_eq!(s["evaluations"], 100, "{s}");
+    finish(server, &id, confirmed, &out, reference);
     // `victim` is killed (and a stopped one continued by SIGKILL) when dropped.
-    drop(victim);
-    run_result(out)
 }
 
-fn assert_rows_complete(result: &RunResult) {
-    // Every generation has exactly 20 evaluations: nothing lost, nothing counted twice.
-    let header: Vec<&str> = result
-        .generations
-        .lines()
-        .next()
-        .unwrap()
-        .split(',')
-        .collect();
-    let col = header.iter().position(|c| *c == "evaluations").unwrap();
-    for row in result.generations.lines().skip(1) {
-        assert_eq!(row.split(',').nth(col), Some("20"), "{row}");
+/// Every completed generation has exactly 20 evaluations, none failed: nothing lost, nothing
+/// counted twice.
+fn assert_rows_complete(rows: &[String]) {
+    // The columns of `completed_generations`: generations.csv's without the wall time.
+    let header = drop_column(CSV_HEADER, "seconds");
+    let col = |name: &str| header.split(',').position(|c| c == name).unwrap();
+    for row in rows {
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(fields[col("evaluations")], "20", "{row}");
+        assert_eq!(fields[col("failed")], "0", "{row}");
     }
 }
 
 #[test]
 fn a_worker_killed_mid_generation_changes_nothing() {
-    let tmp = tempfile::tempdir().unwrap();
-    let result = run_with_fault(&tmp.path().join("killed"), Signal::Kill);
-    assert_rows_complete(&result);
-    assert_eq!(&result, reference());
+    run_with_fault(Signal::Kill, "worker left");
 }
 
 #[test]
 fn a_worker_that_stops_answering_changes_nothing() {
-    let tmp = tempfile::tempdir().unwrap();
-    let result = run_with_fault(&tmp.path().join("stopped"), Signal::Stop);
-    assert_rows_complete(&result);
-    assert_eq!(&result, reference());
+    run_with_fault(Signal::Stop, "lease expired: re-dispatched");
 }
 
 #[test]
 fn a_worker_that_joins_late_changes_nothing() {
     let tmp = tempfile::tempdir().unwrap();
+    let reference = reference(&tmp.path().join("reference"));
     let out = tmp.path().join("late");
-    let mut args = short_run_args(&out);
+    let mut args = evolve(&out);
     args.extend(["--local-workers".into(), "1".into()]);
-    let (mut server, addr) = start_server(&args, LEASE_MS);
-    server.wait_for_stderr("generation 1/5", TIMEOUT);
+    let (server, addr) = start_server(&args, LEASE_MS);
+    server.wait_for_stderr("generation 1/", TIMEOUT);
     let _late = start_worker("late", addr, 1);
-    server.wait_success(TIMEOUT);
-    assert_eq!(&run_result(&out), reference());
+    let id = worker_id(&server, "late");
+    finish(server, &id, "worker joined", &out, reference);
 }

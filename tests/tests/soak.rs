@@ -10,12 +10,17 @@
 //! * the server's memory (VmRSS of this process, which is the server: the coordinator runs in
 //!   it, every worker is a separate process) is flat after warm-up.
 //!
+//! The churn lands by construction (as in `bha_tests::open_ended`), not by wall time: the
+//! schedule is keyed to generations — its events for generation g are applied while g is being
+//! evaluated (its tasks just submitted), and a frozen worker is continued after a number of
+//! generations — so the faults of a run are a function of the seed, the same on a fast machine
+//! and a slow one; only what each one catches in flight depends on timing.
+//!
 //! The short form (the default, for CI) runs 60 generations with at most 8 workers; `BHA_SOAK=long`
 //! runs 400 generations with at most 32 workers and faults twice as often. Both print their
 //! figures (generations, workers started, faults by kind, RSS) on stderr (`--nocapture`).
 
 use std::net::SocketAddr;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -34,11 +39,11 @@ struct Plan {
     max_workers: usize,
     /// The wait of one evaluation, in µs.
     eval_wait_us: u64,
-    /// Range of the pause between two schedule events, in ms.
-    pause_ms: (u64, u64),
-    /// Range of how long a frozen worker stays frozen, in ms (beyond the lease timeout, its
-    /// leases are re-dispatched and its late results are duplicates).
-    frozen_ms: (u64, u64),
+    /// Churn events applied during every generation.
+    events_per_generation: usize,
+    /// Range of how many generations a frozen worker stays frozen (its leases expire and are
+    /// re-dispatched; its late results are duplicates).
+    frozen_generations: (u32, u32),
 }
 
 const SHORT: Plan = Plan {
@@ -46,8 +51,8 @@ const SHORT: Plan = Plan {
     population: 16,
     max_workers: 8,
     eval_wait_us: 500,
-    pause_ms: (20, 120),
-    frozen_ms: (50, 900),
+    events_per_generation: 1,
+    frozen_generations: (1, 3),
 };
 
 const LONG: Plan = Plan {
@@ -55,8 +60,8 @@ const LONG: Plan = Plan {
     population: 24,
     max_workers: 32,
     eval_wait_us: 500,
-    pause_ms: (10, 60),
-    frozen_ms: (50, 900),
+    events_per_generation: 2,
+    frozen_generations: (1, 3),
 };
 
 /// The lease timeout of the soaked coordinator: short, so frozen workers' tasks move on.
@@ -88,8 +93,8 @@ impl Schedule {
         (self.next() % n as u64) as usize
     }
 
-    fn between(&mut self, (lo, hi): (u64, u64)) -> Duration {
-        Duration::from_millis(lo + self.next() % (hi - lo + 1))
+    fn between(&mut self, (lo, hi): (u32, u32)) -> u32 {
+        lo + (self.next() % u64::from(hi - lo + 1)) as u32
     }
 }
 
@@ -108,90 +113,119 @@ struct Faults {
     most_alive: usize,
 }
 
-/// A worker process of the churn, and when a frozen one is continued.
+/// A worker process of the churn, and the generation from which a frozen one is continued.
 struct Churned {
     proc: Proc,
-    frozen_until: Option<Instant>,
+    frozen_until: Option<u32>,
 }
 
-/// Runs the churn schedule against `addr` until `stop` is set; then continues every frozen
-/// worker and kills them all.
-fn churn(addr: SocketAddr, plan: Plan, stop: Arc<AtomicBool>) -> Faults {
-    let url = format!("http://{addr}");
-    let mut rng = Schedule(SEED);
-    let mut faults = Faults::default();
-    let mut workers: Vec<Churned> = Vec::new();
-    let join = |workers: &mut Vec<Churned>, faults: &mut Faults, rng: &mut Schedule| {
-        let capacity = 1 + rng.below(4);
-        let name = format!("soak-{}", faults.joined);
+/// The churn against one coordinator: its worker processes, its schedule and what it did.
+struct Churn {
+    url: String,
+    plan: Plan,
+    rng: Schedule,
+    workers: Vec<Churned>,
+    faults: Faults,
+}
+
+impl Churn {
+    /// Starts the first workers against `addr`.
+    fn start(addr: SocketAddr, plan: Plan) -> Churn {
+        let mut churn = Churn {
+            url: format!("http://{addr}"),
+            plan,
+            rng: Schedule(SEED),
+            workers: Vec::new(),
+            faults: Faults::default(),
+        };
+        for _ in 0..plan.max_workers.min(4) {
+            churn.join();
+        }
+        churn.faults.initial = churn.faults.joined;
+        churn
+    }
+
+    fn join(&mut self) {
+        let capacity = 1 + self.rng.below(4);
+        let name = format!("soak-{}", self.faults.joined);
         let extra = ["--capacity".to_string(), capacity.to_string()];
-        workers.push(Churned {
-            proc: start_worker_with(&name, &url, 1, &extra),
+        self.workers.push(Churned {
+            proc: start_worker_with(&name, &self.url, 1, &extra),
             frozen_until: None,
         });
-        faults.joined += 1;
-    };
-    for _ in 0..plan.max_workers.min(4) {
-        join(&mut workers, &mut faults, &mut rng);
+        self.faults.joined += 1;
     }
-    faults.initial = faults.joined;
-    while !stop.load(Ordering::Relaxed) {
-        std::thread::sleep(rng.between(plan.pause_ms));
-        let now = Instant::now();
-        for w in &mut workers {
-            if w.frozen_until.is_some_and(|t| t <= now) {
+
+    /// The schedule's events of `generation`: continues the frozen workers whose time is up,
+    /// then applies `events_per_generation` events.
+    fn step(&mut self, generation: u32) {
+        for w in &mut self.workers {
+            if w.frozen_until.is_some_and(|g| g <= generation) {
                 w.proc.signal(Signal::Cont);
                 w.frozen_until = None;
-                faults.continued += 1;
+                self.faults.continued += 1;
             }
         }
-        let running = workers.iter().filter(|w| w.frozen_until.is_none()).count();
-        let event = if running < 2 { 0 } else { rng.below(8) };
+        for _ in 0..self.plan.events_per_generation {
+            self.event(generation);
+        }
+        self.faults.most_alive = self.faults.most_alive.max(self.workers.len());
+    }
+
+    fn event(&mut self, generation: u32) {
+        let running = self
+            .workers
+            .iter()
+            .filter(|w| w.frozen_until.is_none())
+            .count();
+        let event = if running < 2 { 0 } else { self.rng.below(8) };
         match event {
             // Join (two chances in eight).
-            0 | 1 if workers.len() < plan.max_workers => {
-                join(&mut workers, &mut faults, &mut rng);
-            }
+            0 | 1 if self.workers.len() < self.plan.max_workers => self.join(),
             2 | 3 => {
-                let i = rng.below(workers.len());
-                let w = workers.swap_remove(i);
+                let i = self.rng.below(self.workers.len());
+                let w = self.workers.swap_remove(i);
                 w.proc.signal(Signal::Kill);
-                faults.killed += 1;
+                self.faults.killed += 1;
             }
             4 | 5 => {
-                let i = rng.below(workers.len());
-                if workers[i].frozen_until.is_none() {
-                    workers[i].proc.signal(Signal::Stop);
-                    workers[i].frozen_until = Some(now + rng.between(plan.frozen_ms));
-                    faults.frozen += 1;
+                let i = self.rng.below(self.workers.len());
+                if self.workers[i].frozen_until.is_none() {
+                    self.workers[i].proc.signal(Signal::Stop);
+                    let frozen = self.rng.between(self.plan.frozen_generations);
+                    self.workers[i].frozen_until = Some(generation + frozen);
+                    self.faults.frozen += 1;
                 }
             }
             6 => {
                 // A graceful disconnect: the worker hands its leases back and leaves; a new one
                 // takes its place at a later join.
-                let i = rng.below(workers.len());
-                if workers[i].frozen_until.is_none() {
-                    let mut w = workers.swap_remove(i);
+                let i = self.rng.below(self.workers.len());
+                if self.workers[i].frozen_until.is_none() {
+                    let mut w = self.workers.swap_remove(i);
                     w.proc.signal(Signal::Term);
                     let _ = w.proc.wait(Duration::from_secs(60));
-                    faults.terminated += 1;
+                    self.faults.terminated += 1;
                 }
             }
             _ => {
-                if workers.len() < plan.max_workers {
-                    join(&mut workers, &mut faults, &mut rng);
+                if self.workers.len() < self.plan.max_workers {
+                    self.join();
                 }
             }
         }
-        faults.most_alive = faults.most_alive.max(workers.len());
     }
-    for w in &workers {
-        if w.frozen_until.is_some() {
-            w.proc.signal(Signal::Cont);
+
+    /// Continues every frozen worker, kills them all, and says what the churn did.
+    fn finish(self) -> Faults {
+        for w in &self.workers {
+            if w.frozen_until.is_some() {
+                w.proc.signal(Signal::Cont);
+            }
         }
+        drop(self.workers);
+        self.faults
     }
-    drop(workers);
-    faults
 }
 
 /// This process's resident set size, in KiB (`VmRSS` of /proc/self/status).
@@ -212,8 +246,14 @@ struct Evolved {
 }
 
 /// Runs the GA for `plan.generations` through `coordinator`, checking every outcome against the
-/// probe, and calls `each` after every generation.
-async fn evolve(coordinator: &Coordinator, plan: Plan, mut each: impl FnMut(u32)) -> Evolved {
+/// probe; calls `during` while each generation is being evaluated (its tasks submitted) and
+/// `after` once it is done.
+async fn evolve(
+    coordinator: &Coordinator,
+    plan: Plan,
+    mut during: impl FnMut(u32),
+    mut after: impl FnMut(u32),
+) -> Evolved {
     let bender = bha_sim::builtin::builtin("bender").unwrap();
     let mut settings = DesignerSettings::paper(AlgorithmKind::Ga);
     settings.set_population(plan.population);
@@ -225,13 +265,18 @@ async fn evolve(coordinator: &Coordinator, plan: Plan, mut each: impl FnMut(u32)
     let mut fitness_bits = Vec::new();
     for generation in 0..plan.generations {
         let genomes = designer.genomes();
-        let outcomes = tokio::time::timeout(
-            Duration::from_secs(300),
-            coordinator.evaluate_generation(Arc::clone(&context), genomes.clone()),
-        )
-        .await
-        .unwrap_or_else(|_| panic!("generation {generation} did not finish"))
-        .unwrap();
+        // The evaluation submits its tasks when first polled, before `during` runs (blocking
+        // this thread only: the coordinator runs on the runtime's worker threads).
+        let (outcomes, ()) = tokio::join!(
+            tokio::time::timeout(
+                Duration::from_secs(300),
+                coordinator.evaluate_generation(Arc::clone(&context), genomes.clone()),
+            ),
+            async { tokio::task::block_in_place(|| during(generation)) },
+        );
+        let outcomes = outcomes
+            .unwrap_or_else(|_| panic!("generation {generation} did not finish"))
+            .unwrap();
         assert_eq!(outcomes.len(), genomes.len(), "generation {generation}");
         let evaluations: Vec<Evaluation> = outcomes.into_iter().map(|o| o.evaluation).collect();
         for (i, (e, g)) in evaluations.iter().zip(&genomes).enumerate() {
@@ -251,7 +296,7 @@ async fn evolve(coordinator: &Coordinator, plan: Plan, mut each: impl FnMut(u32)
         designer
             .tell(&evaluations, &settings, std::slice::from_ref(&bender), SEED)
             .unwrap();
-        each(generation);
+        after(generation);
     }
     Evolved {
         fitness_bits,
@@ -268,7 +313,7 @@ async fn churn_loses_nothing_changes_nothing_and_memory_stays_flat() {
     })
     .await
     .unwrap();
-    let reference = evolve(&embedded, plan, |_| {}).await;
+    let reference = evolve(&embedded, plan, |_| {}, |_| {}).await;
     embedded.shutdown().await;
 
     let coordinator = Coordinator::start(CoordinatorConfig {
@@ -286,17 +331,18 @@ async fn churn_loses_nothing_changes_nothing_and_memory_stays_flat() {
     .await
     .unwrap();
     let addr = coordinator.local_addr().unwrap();
-    let stop = Arc::new(AtomicBool::new(false));
-    let churner = {
-        let stop = Arc::clone(&stop);
-        std::thread::spawn(move || churn(addr, plan, stop))
-    };
+    let mut churn = Churn::start(addr, plan);
     let started = Instant::now();
     let mut rss = Vec::new();
-    let soaked = evolve(&coordinator, plan, |_| rss.push(rss_kib())).await;
+    let soaked = evolve(
+        &coordinator,
+        plan,
+        |generation| churn.step(generation),
+        |_| rss.push(rss_kib()),
+    )
+    .await;
     let seconds = started.elapsed().as_secs_f64();
-    stop.store(true, Ordering::Relaxed);
-    let faults = churner.join().expect("the churn thread");
+    let faults = churn.finish();
     coordinator.shutdown().await;
 
     let quarter = rss.len() / 4;

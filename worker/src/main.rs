@@ -52,7 +52,21 @@ fn main() -> ExitCode {
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
+    let threads_from = if args.threads.is_some() {
+        "--threads"
+    } else {
+        "one per CPU this process may use"
+    };
     let config = config(args)?;
+    // What the CPU limit (a container's `cpus`, a Slurm or Kubernetes allocation) gave this
+    // worker: the default thread count follows it, rounded down, at least 1.
+    let limit = bha_process::cpu_quota().map_or_else(|why| format!("unknown ({why})"), |q| q.to_string());
+    tracing::info!(
+        "starting: evaluation threads {} ({threads_from}), batch {}, capacity {}; CPU limit: {limit}",
+        config.threads,
+        config.batch,
+        config.capacity
+    );
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()

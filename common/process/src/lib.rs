@@ -1,9 +1,12 @@
 //! What both binaries do as processes, in one place: stop gracefully on SIGINT/SIGTERM
-//! ([`shutdown_signal`]) and log to stderr ([`init_logging`]). The only async code under
-//! `common/`: a signal is an event of the process, not of the domain.
+//! ([`shutdown_signal`]), log to stderr ([`init_logging`]) and say what CPU limit they run
+//! under ([`cpu_quota`]). The only async code under `common/`: a signal is an event of the
+//! process, not of the domain.
 
+mod cpus;
 mod signal;
 
+pub use cpus::{cpu_quota, CpuQuota};
 pub use signal::shutdown_signal;
 
 /// Installs the process's tracing subscriber: events to stderr, filtered by `RUST_LOG` (default
