@@ -413,7 +413,8 @@ pub fn start_worker(name: &str, addr: SocketAddr, threads: usize) -> Proc {
 }
 
 /// Starts a `bha-worker` that dials `url` with the shared token, runs `threads` simulations at
-/// once and gets the `extra` arguments too (e.g. `--tls-ca FILE`).
+/// once and gets the `extra` arguments too (e.g. `--tls-ca FILE`). The server's log calls it
+/// `name` (`--name`).
 pub fn start_worker_with(name: &str, url: &str, threads: usize, extra: &[String]) -> Proc {
     let mut args = vec![
         "--server".to_string(),
@@ -422,6 +423,8 @@ pub fn start_worker_with(name: &str, url: &str, threads: usize, extra: &[String]
         TOKEN.into(),
         "--threads".into(),
         threads.to_string(),
+        "--name".into(),
+        name.into(),
     ];
     args.extend_from_slice(extra);
     Proc::spawn(name, &binary("bha-worker"), args)

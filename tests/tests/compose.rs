@@ -327,7 +327,13 @@ fn worker_id(server: &str, container: &str) -> String {
     ]);
     let peer = format!("peer=Some({}:", ip.trim());
     let joined = |l: &str| l.contains("worker joined") && l.contains(&peer);
-    wait_for(server, &format!("of a worker joined from {peer}"), 1, TIMEOUT, joined);
+    wait_for(
+        server,
+        &format!("of a worker joined from {peer}"),
+        1,
+        TIMEOUT,
+        joined,
+    );
     // Its latest session, should it have joined more than once.
     let log = logs(server);
     let line = log.lines().filter(|l| joined(l)).last().unwrap();
@@ -473,7 +479,11 @@ fn compose_cluster_survives_a_killed_worker_a_partition_and_a_server_restart() {
     // 2. Another is cut off from the network: the server cannot hear it, its leases expire
     //    and are re-dispatched; then it is reconnected.
     docker_ok(&["network", "disconnect", &network, &workers[1]]);
-    seen.push(worker_line(&server, "lease expired: re-dispatched", &cut_off));
+    seen.push(worker_line(
+        &server,
+        "lease expired: re-dispatched",
+        &cut_off,
+    ));
     docker_ok(&["network", "connect", &network, &workers[1]]);
 
     // 3. The server container restarts (SIGTERM, then a new start): it stops after its
@@ -482,7 +492,11 @@ fn compose_cluster_survives_a_killed_worker_a_partition_and_a_server_restart() {
     let interrupted = wait_line(&server, "interrupted after", 1, TIMEOUT);
     let resumed = wait_line(&server, "resuming /runs/e2e after generation", 1, TIMEOUT);
     let done = number_after(&interrupted, "interrupted after ");
-    assert_eq!(number_after(&resumed, "after generation "), done, "{resumed}");
+    assert_eq!(
+        number_after(&resumed, "after generation "),
+        done,
+        "{resumed}"
+    );
     seen.extend([interrupted, resumed]);
 
     // 4. A generation evaluated after the resume; then the test ends the run.
@@ -497,7 +511,10 @@ fn compose_cluster_survives_a_killed_worker_a_partition_and_a_server_restart() {
         &clustered.display().to_string(),
     ]);
     let completed = completed_generations(&clustered).len();
-    assert!(completed > done, "{completed} generations, {done} before the restart");
+    assert!(
+        completed > done,
+        "{completed} generations, {done} before the restart"
+    );
     let embedded = reference.end_after(completed);
     let compared = assert_same_prefix(&clustered, &embedded);
     let _ = writeln!(

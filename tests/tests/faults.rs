@@ -10,11 +10,11 @@
 
 use std::path::Path;
 
+use bha_lab::run::history::CSV_HEADER;
 use bha_tests::open_ended::{
     about_worker, assert_same_prefix, completed_generations, end_run, worker_field, Reference,
     OPEN_ENDED_GENERATIONS,
 };
-use bha_lab::run::history::CSV_HEADER;
 use bha_tests::{drop_column, run_args, start_server, start_worker, Proc, Signal, TIMEOUT};
 
 /// A short lease, so the tasks a hung worker holds are given to another worker quickly.
@@ -32,7 +32,11 @@ fn reference(dir: &Path) -> Reference {
 
 /// The id the server gave the worker called `name`, from its `worker joined` line.
 fn worker_id(server: &Proc, name: &str) -> String {
-    let line = server.wait_for_stderr(&format!("name={name} "), TIMEOUT);
+    let field = format!("name={name} ");
+    let (_, line) =
+        server.wait_for_stderr_where(0, &format!("of the worker {name} joining"), TIMEOUT, |l| {
+            l.contains("worker joined") && l.contains(&field)
+        });
     worker_field(&line)
         .unwrap_or_else(|| panic!("no worker id in {line:?}"))
         .to_string()

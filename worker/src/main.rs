@@ -60,7 +60,8 @@ fn run(args: Args) -> anyhow::Result<()> {
     let config = config(args)?;
     // What the CPU limit (a container's `cpus`, a Slurm or Kubernetes allocation) gave this
     // worker: the default thread count follows it, rounded down, at least 1.
-    let limit = bha_process::cpu_quota().map_or_else(|why| format!("unknown ({why})"), |q| q.to_string());
+    let limit =
+        bha_process::cpu_quota().map_or_else(|why| format!("unknown ({why})"), |q| q.to_string());
     tracing::info!(
         "starting: evaluation threads {} ({threads_from}), batch {}, capacity {}; CPU limit: {limit}",
         config.threads,

@@ -43,10 +43,15 @@ impl fmt::Display for CpuQuota {
             1 => write!(
                 f,
                 " (cgroup v1 {dir}: cpu.cfs_quota_us {}, cpu.cfs_period_us {})",
-                self.quota_us.map_or_else(|| "-1".to_string(), |q| q.to_string()),
+                self.quota_us
+                    .map_or_else(|| "-1".to_string(), |q| q.to_string()),
                 self.period_us
             ),
-            _ => write!(f, " (cgroup v2 {dir}: cpu.max \"{quota} {}\")", self.period_us),
+            _ => write!(
+                f,
+                " (cgroup v2 {dir}: cpu.max \"{quota} {}\")",
+                self.period_us
+            ),
         }
     }
 }
@@ -57,12 +62,15 @@ pub fn cpu_quota() -> Result<CpuQuota, String> {
     let read = |path: &str| std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"));
     let cgroups = read("/proc/self/cgroup")?;
     let mountinfo = read("/proc/self/mountinfo")?;
-    let (version, group) = own_cgroup(&cgroups)
-        .ok_or("/proc/self/cgroup names no cgroup with the cpu controller")?;
+    let (version, group) =
+        own_cgroup(&cgroups).ok_or("/proc/self/cgroup names no cgroup with the cpu controller")?;
     let (root, mount) = cgroup_mount(&mountinfo, version)
         .ok_or_else(|| format!("no cgroup v{version} cpu controller is mounted"))?;
     // The cgroup's path is relative to the hierarchy's root; the mount shows `root` of it.
-    let relative = group.strip_prefix(root).unwrap_or("").trim_start_matches('/');
+    let relative = group
+        .strip_prefix(root)
+        .unwrap_or("")
+        .trim_start_matches('/');
     let start = match relative {
         "" => PathBuf::from(mount),
         r => Path::new(mount).join(r),
@@ -193,9 +201,15 @@ mod tests {
 
     #[test]
     fn reads_quotas_and_their_absence() {
-        assert_eq!(parse_v1("25000\n", "100000\n"), Some((Some(25_000), 100_000)));
+        assert_eq!(
+            parse_v1("25000\n", "100000\n"),
+            Some((Some(25_000), 100_000))
+        );
         assert_eq!(parse_v1("-1\n", "100000\n"), Some((None, 100_000)));
-        assert_eq!(parse_cpu_max("150000 100000\n"), Some((Some(150_000), 100_000)));
+        assert_eq!(
+            parse_cpu_max("150000 100000\n"),
+            Some((Some(150_000), 100_000))
+        );
         assert_eq!(parse_cpu_max("max 100000\n"), Some((None, 100_000)));
         assert_eq!(parse_cpu_max("lots\n"), None);
     }
