@@ -336,7 +336,7 @@ fn worker_id(server: &str, container: &str) -> String {
     );
     // Its latest session, should it have joined more than once.
     let log = logs(server);
-    let line = log.lines().filter(|l| joined(l)).last().unwrap();
+    let line = log.lines().rfind(|l| joined(l)).unwrap();
     worker_field(line)
         .unwrap_or_else(|| panic!("no worker id in {line:?}"))
         .to_string()

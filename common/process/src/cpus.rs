@@ -35,23 +35,18 @@ impl fmt::Display for CpuQuota {
             Some(cpus) => write!(f, "{cpus} CPUs")?,
             None => f.write_str("no limit")?,
         }
+        // How each version writes "no limit".
+        let none = if self.version == 1 { "-1" } else { "max" };
         let quota = self
             .quota_us
-            .map_or_else(|| "max".to_string(), |q| q.to_string());
-        let dir = self.dir.display();
+            .map_or_else(|| none.to_string(), |q| q.to_string());
+        let (dir, period) = (self.dir.display(), self.period_us);
         match self.version {
             1 => write!(
                 f,
-                " (cgroup v1 {dir}: cpu.cfs_quota_us {}, cpu.cfs_period_us {})",
-                self.quota_us
-                    .map_or_else(|| "-1".to_string(), |q| q.to_string()),
-                self.period_us
+                " (cgroup v1 {dir}: cpu.cfs_quota_us {quota}, cpu.cfs_period_us {period})"
             ),
-            _ => write!(
-                f,
-                " (cgroup v2 {dir}: cpu.max \"{quota} {}\")",
-                self.period_us
-            ),
+            _ => write!(f, " (cgroup v2 {dir}: cpu.max \"{quota} {period}\")"),
         }
     }
 }
