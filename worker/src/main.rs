@@ -58,8 +58,9 @@ fn run(args: Args) -> anyhow::Result<()> {
         "one per CPU this process may use"
     };
     let config = config(args)?;
-    // What the CPU limit (a container's `cpus`, a Slurm or Kubernetes allocation) gave this
-    // worker: the default thread count follows it, rounded down, at least 1.
+    // What the CPU limit gave this worker: the default thread count follows the cgroup CPU
+    // quota (a container's `cpus`, a Kubernetes limit), rounded down, at least 1, and the CPU
+    // affinity (e.g. a Slurm allocation).
     let limit =
         bha_process::cpu_quota().map_or_else(|why| format!("unknown ({why})"), |q| q.to_string());
     tracing::info!(
