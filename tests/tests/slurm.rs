@@ -25,7 +25,6 @@
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::Output;
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
@@ -206,13 +205,16 @@ impl Cluster {
         self.root.join("work")
     }
 
-    fn run(&self, program: &str, args: &[&str]) -> Output {
-        run_bounded(program, args, &self.env, COMMAND_TIMEOUT)
+    /// Runs a Slurm command on this cluster that must succeed; returns its stdout.
+    fn ok(&self, program: &str, args: &[&str]) -> String {
+        self.ok_with(program, args, &[])
     }
 
-    /// Runs a Slurm command that must succeed; returns its stdout.
-    fn ok(&self, program: &str, args: &[&str]) -> String {
-        let out = self.run(program, args);
+    /// As [`Cluster::ok`], with `env` added to the command's environment.
+    fn ok_with(&self, program: &str, args: &[&str], env: &[(String, String)]) -> String {
+        let mut with = self.env.clone();
+        with.extend_from_slice(env);
+        let out = run_bounded(program, args, &with, COMMAND_TIMEOUT);
         assert!(
             out.status.success(),
             "{program} {args:?} failed ({}):\n{}{}",
@@ -235,16 +237,7 @@ impl Cluster {
         let batch = script("bha.sbatch");
         let mut all = vec!["--parsable", "--nodes=3", "--time=30", &chdir, &batch];
         all.extend(args.iter().map(String::as_str));
-        let mut with = self.env.clone();
-        with.extend_from_slice(env);
-        let out = run_bounded("sbatch", &all, &with, COMMAND_TIMEOUT);
-        assert!(
-            out.status.success(),
-            "sbatch {all:?} failed ({}): {}",
-            out.status,
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let stdout = String::from_utf8_lossy(&out.stdout);
+        let stdout = self.ok_with("sbatch", &all, env);
         let id = stdout.trim().split(';').next().unwrap().to_string();
         assert!(
             id.parse::<u64>().is_ok(),
@@ -265,18 +258,18 @@ impl Cluster {
 
 impl Drop for Cluster {
     fn drop(&mut self) {
-        let out = run_bounded(
-            &script("local-slurm.sh"),
-            &["down", &self.root.display().to_string()],
-            &[],
-            COMMAND_TIMEOUT,
-        );
-        if !out.status.success() {
+        // Bounded like every command, but without a panic (this may run while unwinding).
+        let down = std::process::Command::new("timeout")
+            .args(["--kill-after=5", &COMMAND_TIMEOUT.as_secs().to_string()])
+            .arg(script("local-slurm.sh"))
+            .arg("down")
+            .arg(&self.root)
+            .output();
+        if !down.as_ref().is_ok_and(|o| o.status.success()) {
             let _ = writeln!(
                 std::io::stderr(),
-                "warning: local-slurm.sh down {} failed: {}",
-                self.root.display(),
-                String::from_utf8_lossy(&out.stderr)
+                "warning: local-slurm.sh down {} failed: {down:?}",
+                self.root.display()
             );
         }
         if std::env::var_os("BHA_TEST_KEEP_SLURM").is_some() {
