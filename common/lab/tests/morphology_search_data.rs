@@ -3,12 +3,19 @@
 //! cells from the others and from the paper's BHA 1–3, and simulates without divergence in both
 //! profiles under the uniform-phase controller. Their paper-profile score is checked against
 //! the score the search recorded (`data/morphologies/designs.csv`, the search's own output: a
-//! regression check of the scoring, not an independent oracle).
+//! regression check of the scoring, not an independent oracle). The search ran before the engine
+//! was made bit-exact to the reference engine (issue 25), and that change moved final positions by
+//! about one ulp, so the recorded scores are matched to a relative 1e-9, not bit for bit; the
+//! engine's own bit-exactness is `bha-sim`'s conformance test.
 
 use bha_lab::morphology_search::distinct::difference;
 use bha_lab::morphology_search::Constraints;
 use bha_sim::formats::paper_json;
 use bha_sim::{Morphology, SimSettings, World};
+
+/// How far today's score may be from the one the search recorded with the engine of commit
+/// `8916ed9` (about one ulp per step apart from today's exact engine; seen: 2e-13).
+const RECORDED_SCORE_TOLERANCE: f64 = 1e-9;
 
 const SIX: [&str; 6] = ["bha_4", "bha_5", "bha_6", "bha_7", "bha_8", "bha_9"];
 
@@ -100,10 +107,10 @@ fn the_six_score_what_the_search_recorded() {
         let name = fields[col("name")];
         let recorded: f64 = fields[col("fitness_voxels")].parse().unwrap();
         let (dz, _) = uniform_phase_score(&data(name), &SimSettings::paper());
-        assert_eq!(
-            dz.to_bits(),
-            recorded.to_bits(),
-            "{name}: {dz} vs {recorded}"
+        let relative = (dz - recorded).abs() / recorded.abs();
+        assert!(
+            relative <= RECORDED_SCORE_TOLERANCE,
+            "{name}: {dz} vs recorded {recorded} (relative difference {relative:e})"
         );
         seen += 1;
     }
