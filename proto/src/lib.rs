@@ -9,6 +9,10 @@ pub mod v1 {
 
     /// The protocol revision this build speaks (`Hello.protocol`).
     pub const PROTOCOL: u32 = 1;
+
+    /// The encoded `FileDescriptorSet` of `bha/v1/*.proto` (what gRPC reflection serves).
+    pub const FILE_DESCRIPTOR_SET: &[u8] =
+        include_bytes!(concat!(env!("OUT_DIR"), "/bha_v1_descriptor.bin"));
 }
 
 pub mod convert;

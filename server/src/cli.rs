@@ -303,6 +303,9 @@ pub struct EvolveArgs {
     /// Where evaluations run.
     #[command(flatten)]
     pub workers: WorkerArgs,
+    /// The live dashboard.
+    #[command(flatten)]
+    pub dashboard: DashboardArgs,
     /// Continue the stopped run in this directory from its last checkpoint. Flags that define
     /// the run (algorithm, morphology, profile, sizes, seed) may be left out; given, they must
     /// match the stored run.
@@ -346,9 +349,37 @@ pub struct ExperimentArgs {
     /// Where evaluations run.
     #[command(flatten)]
     pub workers: WorkerArgs,
+    /// The live dashboard.
+    #[command(flatten)]
+    pub dashboard: DashboardArgs,
     /// Report format: `json` prints one summary object on stdout at the end.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
+}
+
+/// The live dashboard of a run: a web page, its JSON API and `/metrics` (off by default).
+#[derive(Debug, Args)]
+pub struct DashboardArgs {
+    /// Serve the dashboard on ADDR while the run goes on: `HOST:PORT`, or a bare port for
+    /// `127.0.0.1:PORT` (port 0 picks a free one; the address is printed). Read-only.
+    #[arg(long, value_name = "ADDR")]
+    pub dashboard: Option<String>,
+    /// The token every dashboard request must carry (`Authorization: Bearer T` or `?token=T`);
+    /// required when ADDR is not a loopback address.
+    #[arg(long, env = "BHA_DASHBOARD_TOKEN", hide_env_values = true)]
+    pub dashboard_token: Option<String>,
+}
+
+impl DashboardArgs {
+    /// The validated settings, if a dashboard is asked for.
+    pub fn settings(&self) -> anyhow::Result<Option<bha_server::dashboard::DashboardSettings>> {
+        self.dashboard
+            .as_deref()
+            .map(|addr| {
+                bha_server::dashboard::DashboardSettings::parse(addr, self.dashboard_token.clone())
+            })
+            .transpose()
+    }
 }
 
 /// Where evaluations run: embedded workers and, with `--listen`, remote `bha-worker`s.
@@ -402,6 +433,35 @@ pub enum BenchCommand {
     Cppn(BenchCppnArgs),
     /// Coordinator throughput with bha-worker processes over loopback gRPC.
     Dispatch(BenchDispatchArgs),
+    /// What dashboard clients cost a run: evals/s with and without them, memory with a client
+    /// that never reads.
+    Dashboard(BenchDashboardArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct BenchDashboardArgs {
+    /// Dashboard clients attached in the with-clients rounds (each reads the event stream and
+    /// fetches the state, the metrics and the pictures every second), plus one that never reads.
+    #[arg(long, default_value_t = 10)]
+    pub clients: usize,
+    /// Rounds of each kind, alternating without and with clients.
+    #[arg(long, default_value_t = 3)]
+    pub rounds: usize,
+    /// Generations of the timed NEAT run.
+    #[arg(long, default_value_t = 40)]
+    pub generations: u32,
+    /// Genomes per generation.
+    #[arg(long, default_value_t = 50)]
+    pub population: usize,
+    /// The morphology.
+    #[arg(long, default_value = "builtin:bender")]
+    pub morphology: String,
+    /// The run's seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Report format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
 }
 
 #[derive(Debug, Args)]

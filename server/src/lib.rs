@@ -4,3 +4,4 @@
 //! reports are `bha-lab`, the evaluation itself `bha-eval`.
 
 pub mod coordinator;
+pub mod dashboard;

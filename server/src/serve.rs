@@ -10,6 +10,7 @@ use anyhow::{bail, Context};
 use bha_lab::run::progress::Progress;
 use bha_process::shutdown_signal;
 use bha_server::coordinator::{Coordinator, CoordinatorConfig, CoordinatorEvaluator, TlsIdentity};
+use bha_server::dashboard::{self, Board, DashboardSettings};
 
 use crate::cli::WorkerArgs;
 
@@ -141,6 +142,25 @@ impl Served {
             coordinator,
             evaluator,
         })
+    }
+
+    /// Serves the dashboard of `board` beside the coordinator (until it stops), and says where.
+    pub fn serve_dashboard(
+        &self,
+        settings: &DashboardSettings,
+        board: Arc<Board>,
+        simulation: bha_sim::SimSettings,
+        progress: &dyn Fn(&str),
+    ) -> anyhow::Result<SocketAddr> {
+        let addr = dashboard::serve(
+            self.runtime.handle(),
+            settings,
+            board,
+            self.coordinator.telemetry(),
+            simulation,
+        )?;
+        progress(&format!("dashboard on http://{addr}/"));
+        Ok(addr)
     }
 
     /// Says goodbye to every worker and stops the server.

@@ -6,6 +6,7 @@
 //! Every wait is bounded by a timeout (a safety net against hangs, not a speed assertion); how
 //! a fault test makes its faults land whatever the machine's speed is [`open_ended`].
 
+pub mod http;
 pub mod open_ended;
 pub mod rogue;
 pub mod study;

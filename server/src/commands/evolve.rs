@@ -13,6 +13,7 @@ use bha_sim::{Morphology, Profile};
 use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
 use crate::serve::{Served, Workers};
 use bha_lab::input::{self, load_neat_config};
+use bha_lab::run::config::profile_name;
 use bha_lab::run::config::{RunConfig, RunFlags};
 use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
@@ -20,6 +21,9 @@ use bha_lab::run::plan::{plan_run, RunParams, PAPER_GENERATIONS};
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{morphology_sha256, Ending, Session};
 use bha_lab::run::summary::Summary;
+use bha_lab::run::watch::{RunWatch, SharedWatch, TrialStart, TrialState};
+use bha_server::dashboard::{Board, DashboardSettings, RunInfo, TrialPlan as BoardTrial};
+use std::sync::Arc;
 
 /// The morphology of a run when no `--morphology` is given.
 pub const DEFAULT_MORPHOLOGY: &str = "builtin:bender";
@@ -50,6 +54,8 @@ pub struct Plan {
     pub workers: Workers,
     /// Report format.
     pub format: Format,
+    /// The live dashboard, if asked for.
+    pub dashboard: Option<DashboardSettings>,
 }
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
@@ -61,6 +67,7 @@ impl Plan {
     /// Validates the arguments: every check that can fail happens here, before acting.
     pub fn from_args(args: EvolveArgs) -> anyhow::Result<Self> {
         let workers = Workers::from_args(&args.workers)?;
+        let dashboard = args.dashboard.settings()?;
         if let Some(p) = args.population {
             if p < 2 {
                 bail!("--population {p}: a population needs at least 2 genomes");
@@ -143,6 +150,7 @@ impl Plan {
             start,
             workers,
             format: args.format,
+            dashboard,
         })
     }
 }
@@ -211,7 +219,32 @@ fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
     // A run killed between its checkpoint and the derived files is made consistent again, now
     // that everything has been checked.
     session.write_derived()?;
+    let watch = match &plan.dashboard {
+        Some(settings) => {
+            let (label, board) = board_of(&session)?;
+            served.serve_dashboard(
+                settings,
+                Arc::clone(&board),
+                session.config.simulation.clone(),
+                &|m| progress.message(m),
+            )?;
+            Some((label, board))
+        }
+        None => None,
+    };
+    let progress = match &watch {
+        Some((label, board)) => progress.watched(label.clone(), Arc::clone(board) as SharedWatch),
+        None => progress,
+    };
     let ending = session.run(&served.evaluator, &progress);
+    if let Some((label, board)) = &watch {
+        let state = match &ending {
+            Ok(Ending::Complete(_)) => TrialState::Complete,
+            Ok(Ending::Interrupted(_)) => TrialState::Stopped,
+            Err(_) => TrialState::Failed,
+        };
+        board.trial_ended(label, state);
+    }
     progress.finish();
     served.shutdown();
     match ending? {
@@ -228,6 +261,51 @@ fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::from(EXIT_INTERRUPTED))
         }
     }
+}
+
+/// The dashboard's board of one run, told where the run stands; and the run's label (its
+/// directory's name).
+fn board_of(session: &Session) -> anyhow::Result<(String, Arc<Board>)> {
+    let config = &session.config;
+    let label = session
+        .dir
+        .root()
+        .file_name()
+        .map_or_else(|| "run".to_string(), |n| n.to_string_lossy().into_owned());
+    let algorithm = config.run.algorithm.to_string();
+    let info = RunInfo {
+        command: "evolve".into(),
+        name: label.clone(),
+        algorithms: vec![algorithm.clone()],
+        morphologies: config.morphologies.iter().map(|m| m.spec.clone()).collect(),
+        profile: profile_name(config.run.profile),
+        seed: config.run.seed,
+        population: config.run.population,
+    };
+    let plan = BoardTrial {
+        label: label.clone(),
+        algorithm,
+        scenario: config
+            .morphologies
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect::<Vec<_>>()
+            .join(" + "),
+        seed: config.run.seed,
+        generations: session.planned_generations(),
+        morphology: Arc::new(session.morphologies[0].clone()),
+    };
+    let board = Arc::new(Board::new(info, vec![plan]));
+    board.trial_started(
+        &label,
+        TrialStart {
+            history: &session.checkpoint.history,
+            total_generations: session.planned_generations(),
+            best: session.best_controller()?,
+            state: TrialState::Running,
+        },
+    );
+    Ok((label, board))
 }
 
 fn report(summary: &Summary, format: Format) -> anyhow::Result<()> {

@@ -14,8 +14,11 @@ use bha_lab::experiment::report::{tables, write_report, RunFacts};
 use bha_lab::experiment::results::{collect, Results};
 use bha_lab::experiment::runner::{run_trials, MatrixEnding, RunOptions};
 use bha_lab::experiment::{Experiment, QuickSizes, Selector, Spec};
+use bha_lab::run::config::profile_name;
 use bha_lab::run::progress::Progress;
 use bha_lab::Evaluator;
+use bha_server::dashboard::{Board, RunInfo, TrialPlan as BoardTrial};
+use bha_sim::Morphology;
 use serde_json::json;
 
 use crate::cli::{ExperimentArgs, Format};
@@ -28,6 +31,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     let workers = Workers::from_args(&args.workers)?;
+    let dashboard = args.dashboard.settings()?;
     if args.trials_in_flight == Some(0) {
         anyhow::bail!("--trials-in-flight 0: at least one trial must run");
     }
@@ -57,12 +61,20 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             u64::from(config.designer.planned_generations(config.run.generations))
         })
         .sum();
-    let progress = Arc::new(MatrixProgress::with_total(
-        experiment.selected.len(),
-        generations_total,
-    ));
+    let mut progress = MatrixProgress::with_total(experiment.selected.len(), generations_total);
     let server_messages = Progress::observed("experiment", Arc::new(|_| {}));
     let served = Served::start(&workers, &server_messages)?;
+    if let Some(settings) = &dashboard {
+        let board = Arc::new(board_of(&experiment));
+        served.serve_dashboard(
+            settings,
+            Arc::clone(&board),
+            experiment.trials[0].config.simulation.clone(),
+            &|m| progress.message(m),
+        )?;
+        progress = progress.watched(board);
+    }
+    let progress = Arc::new(progress);
     progress.message(&format!(
         "experiment {}: {} of {} trials selected, into {}",
         experiment.spec.name,
@@ -129,6 +141,48 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     write_report(&experiment, &results, &facts)?;
     report(&experiment, &results, &facts, args.format)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The dashboard's board of the selected trials.
+fn board_of(experiment: &Experiment) -> Board {
+    let spec = &experiment.spec;
+    let info = RunInfo {
+        command: "experiment".into(),
+        name: spec.name.clone(),
+        algorithms: spec.algorithms.iter().map(|a| a.kind.to_string()).collect(),
+        morphologies: spec
+            .scenarios
+            .iter()
+            .map(|s| format!("{} ({} morphologies)", s.name, s.morphologies.len()))
+            .collect(),
+        profile: profile_name(spec.profile),
+        seed: spec.base_seed,
+        population: spec.population,
+    };
+    let drawn_on: Vec<Arc<Morphology>> = spec
+        .scenarios
+        .iter()
+        .map(|s| Arc::new(s.morphologies[0].morphology.clone()))
+        .collect();
+    let plans = experiment
+        .selected
+        .iter()
+        .map(|&i| {
+            let t = &experiment.trials[i];
+            BoardTrial {
+                label: t.label.clone(),
+                algorithm: t.config.run.algorithm.to_string(),
+                scenario: spec.scenarios[t.scenario].name.clone(),
+                seed: t.seed,
+                generations: t
+                    .config
+                    .designer
+                    .planned_generations(t.config.run.generations),
+                morphology: Arc::clone(&drawn_on[t.scenario]),
+            }
+        })
+        .collect();
+    Board::new(info, plans)
 }
 
 /// Appends an interrupted or failed invocation to the ledger; a failure to do so is logged,

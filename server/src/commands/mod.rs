@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use crate::cli::{BenchCommand, Cli, Command, MorphologyCommand};
 
 mod bench_cppn;
+mod bench_dashboard;
 mod bench_dispatch;
 mod bench_neat_xor;
 mod bench_sim;
@@ -29,6 +30,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(BenchCommand::NeatXor(args)) => bench_neat_xor::run(args),
         Command::Bench(BenchCommand::Cppn(args)) => bench_cppn::run(args),
         Command::Bench(BenchCommand::Dispatch(args)) => bench_dispatch::run(args),
+        Command::Bench(BenchCommand::Dashboard(args)) => bench_dashboard::run(args),
         Command::Morphology(MorphologyCommand::Search(args)) => morphology::run(args),
     }
 }

@@ -5,6 +5,7 @@ use subtle::ConstantTimeEq;
 use tonic::{Request, Status};
 
 use super::error::ServiceError;
+use super::hub::Hub;
 
 /// Compares two byte strings in time that depends on neither their content nor their lengths:
 /// both are hashed to 32 bytes first, and the digests are compared by `subtle`'s constant-time
@@ -19,6 +20,8 @@ pub fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
 #[derive(Clone)]
 pub struct TokenCheck {
     expected: Option<std::sync::Arc<str>>,
+    /// Refusals are also recorded here (the dashboard's event log).
+    hub: Option<std::sync::Arc<Hub>>,
 }
 
 impl TokenCheck {
@@ -26,7 +29,14 @@ impl TokenCheck {
     pub fn new(token: Option<&str>) -> Self {
         TokenCheck {
             expected: token.map(std::sync::Arc::from),
+            hub: None,
         }
+    }
+
+    /// The same check, recording every refusal in the hub's telemetry.
+    pub(crate) fn reporting_to(mut self, hub: std::sync::Arc<Hub>) -> Self {
+        self.hub = Some(hub);
+        self
     }
 
     fn verify(&self, presented: Option<&str>) -> Result<(), &'static str> {
@@ -56,10 +66,12 @@ impl tonic::service::Interceptor for TokenCheck {
         match self.verify(presented) {
             Ok(()) => Ok(request),
             Err(why) => {
-                let peer = request
-                    .remote_addr()
-                    .map_or_else(|| "unknown".to_string(), |a| a.to_string());
+                let addr = request.remote_addr();
+                let peer = addr.map_or_else(|| "unknown".to_string(), |a| a.to_string());
                 tracing::warn!(%peer, "refused a worker: {why}");
+                if let Some(hub) = &self.hub {
+                    hub.lock().telemetry.refused(addr, why);
+                }
                 Err(ServiceError::Unauthenticated(why).into())
             }
         }

@@ -11,6 +11,7 @@ use bha_proto::v1 as pb;
 use tokio::sync::{watch, Notify};
 
 use super::scheduler::{BatchId, BatchProgress, Scheduler, WorkerId};
+use super::telemetry::Telemetry;
 
 /// What one task carries: the genome and the context it is evaluated in.
 #[derive(Debug)]
@@ -53,6 +54,8 @@ pub(crate) struct State {
     watchers: HashMap<BatchId, watch::Sender<BatchProgress>>,
     pub remote: HashMap<WorkerId, RemoteWorker>,
     pub local: Vec<WorkerId>,
+    /// What the dashboard and `/metrics` show.
+    pub telemetry: Telemetry,
 }
 
 /// Unused contexts kept for workers that join late.
@@ -67,6 +70,7 @@ impl State {
             watchers: HashMap::new(),
             remote: HashMap::new(),
             local: Vec::new(),
+            telemetry: Telemetry::new(),
         }
     }
 

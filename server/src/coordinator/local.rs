@@ -11,15 +11,19 @@ use tokio::task::JoinHandle;
 
 use super::hub::Hub;
 use super::scheduler::Completion;
+use super::telemetry::{outcome_failure, outcome_seconds, WorkerKind};
 
 /// Starts `count` embedded workers, each holding up to `batch` tasks (at least 1).
 pub(crate) fn start(hub: &Arc<Hub>, count: usize, batch: usize) -> Vec<JoinHandle<()>> {
     let batch = batch.max(1);
     (0..count)
-        .map(|_| {
+        .map(|k| {
             let id = hub.with(|st| {
                 let id = st.sched.add_worker();
                 st.local.push(id);
+                let name = format!("embedded-{k}");
+                st.telemetry
+                    .joined(id, &name, WorkerKind::Embedded, None, batch);
                 id
             });
             let hub = Arc::clone(hub);
@@ -62,7 +66,15 @@ async fn run(hub: Arc<Hub>, id: u64, batch: usize) {
         for (lease, outcome) in leases.iter().zip(outcomes) {
             match outcome {
                 Ok(outcome) => {
-                    let c = hub.with(|st| st.sched.complete(id, lease.task, outcome));
+                    let failure = outcome_failure(&outcome).map(str::to_string);
+                    let seconds = outcome_seconds(&outcome);
+                    let c = hub.with(|st| {
+                        let c = st.sched.complete(id, lease.task, outcome);
+                        if c == Completion::Accepted {
+                            st.telemetry.completed(id, failure.as_deref(), seconds);
+                        }
+                        c
+                    });
                     if c != Completion::Accepted {
                         tracing::debug!(task = lease.task, "embedded worker result dropped: {c:?}");
                     }
@@ -70,7 +82,10 @@ async fn run(hub: Arc<Hub>, id: u64, batch: usize) {
                 Err(err) => {
                     // The evaluation panicked: a bug, reported as this attempt's failure.
                     tracing::error!(task = lease.task, "embedded worker: {err}");
-                    hub.with(|st| st.sched.report_error(id, lease.task, &err));
+                    hub.with(|st| {
+                        st.telemetry.could_not_evaluate(id, &err);
+                        st.sched.report_error(id, lease.task, &err)
+                    });
                 }
             }
         }
@@ -78,5 +93,6 @@ async fn run(hub: Arc<Hub>, id: u64, batch: usize) {
     hub.with(|st| {
         st.sched.remove_worker(id);
         st.local.retain(|&w| w != id);
+        st.telemetry.left(id, "the coordinator stopped");
     });
 }

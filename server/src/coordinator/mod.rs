@@ -21,7 +21,7 @@
 //! ```
 //!
 //! * [`Coordinator::start`] binds `listen` (if any; port 0 picks a free one, see
-//!   [`Coordinator::local_addr`]), serves `bha.v1.Coordinator` and `grpc.health.v1`, and starts
+//!   [`Coordinator::local_addr`]), serves `bha.v1.Coordinator`, `grpc.health.v1` and gRPC reflection (`grpc.reflection.v1`, no token needed), and starts
 //!   `local_workers` embedded workers (0 = remote workers only).
 //! * [`Coordinator::evaluate_generation`] returns one [`TaskOutcome`] per genome, in genome
 //!   order. Results do not depend on which worker evaluated what: evaluation is pure, and a
@@ -38,6 +38,7 @@ mod hub;
 mod local;
 pub mod scheduler;
 mod service;
+pub mod telemetry;
 
 pub use service::{check_result, RejectedResult};
 
@@ -302,7 +303,16 @@ impl Coordinator {
             })
             .max_decoding_message_size(config.max_message_bytes)
             .max_encoding_message_size(config.max_message_bytes);
-            let svc = InterceptedService::new(svc, auth::TokenCheck::new(config.token.as_deref()));
+            let svc = InterceptedService::new(
+                svc,
+                auth::TokenCheck::new(config.token.as_deref()).reporting_to(Arc::clone(&hub)),
+            );
+            // Reflection answers without the token, like health: it shows only the schema.
+            let reflection = tonic_reflection::server::Builder::configure()
+                .register_encoded_file_descriptor_set(bha_proto::v1::FILE_DESCRIPTOR_SET)
+                .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
+                .build_v1()
+                .map_err(|e| CoordinatorError::Config(format!("gRPC reflection: {e}")))?;
             let (health, health_svc) = tonic_health::server::health_reporter();
             health.set_serving::<Service>().await;
             let builder = match &config.tls {
@@ -317,6 +327,7 @@ impl Coordinator {
             let stop = Arc::clone(&hub);
             let server = builder
                 .add_service(health_svc)
+                .add_service(reflection)
                 .add_service(svc)
                 .serve_with_incoming_shutdown(incoming, async move { stop.stopped().await });
             coordinator.server = Some(tokio::spawn(server));
@@ -345,6 +356,13 @@ impl Coordinator {
         let mut v: Vec<RemoteWorker> = self.hub.lock().remote.values().cloned().collect();
         v.sort_by_key(|w| w.id);
         v
+    }
+
+    /// A read-only view of what the coordinator has seen (workers, events, metrics).
+    pub fn telemetry(&self) -> TelemetryView {
+        TelemetryView {
+            hub: Arc::clone(&self.hub),
+        }
     }
 
     /// Embedded and remote worker counts.
@@ -485,6 +503,43 @@ impl Drop for Coordinator {
     }
 }
 
+/// A read-only view of a coordinator's [`telemetry`], for the dashboard; cheap to clone.
+#[derive(Clone)]
+pub struct TelemetryView {
+    hub: Arc<Hub>,
+}
+
+impl TelemetryView {
+    /// The connected workers, then those that left (newest first).
+    pub fn workers(&self) -> Vec<telemetry::WorkerView> {
+        let mut st = self.hub.lock();
+        let hub::State {
+            sched, telemetry, ..
+        } = &mut *st;
+        telemetry.workers(|id| sched.outstanding(id))
+    }
+
+    /// The events after `after` (a `seq`), oldest first, at most `max`.
+    pub fn events_after(&self, after: u64, max: usize) -> Vec<telemetry::Event> {
+        self.hub.lock().telemetry.events_after(after, max)
+    }
+
+    /// The last event's `seq` (0 before any).
+    pub fn last_event(&self) -> u64 {
+        self.hub.lock().telemetry.last_seq()
+    }
+
+    /// The metrics' handles.
+    pub fn metrics(&self) -> telemetry::Metrics {
+        self.hub.lock().telemetry.metrics.clone()
+    }
+
+    /// Completes once the coordinator is shutting down.
+    pub async fn stopped(&self) {
+        self.hub.stopped().await
+    }
+}
+
 /// Cancels a generation whose future is dropped before it finished.
 struct BatchGuard<'a> {
     hub: &'a Hub,
@@ -518,7 +573,12 @@ async fn expiry_loop(hub: Arc<Hub>, lease_timeout: Duration) {
             for id in st.local.clone() {
                 st.sched.heartbeat(id, now);
             }
-            st.sched.expire(now)
+            let lost = st.sched.expire(now);
+            for l in &lost {
+                let why = "no sign of life before the lease deadline";
+                st.telemetry.lease_lost(l.task, l.worker, l.requeued, why);
+            }
+            lost
         });
         for l in lost {
             tracing::warn!(

@@ -21,6 +21,7 @@ use super::error::ServiceError;
 use super::hub::Payload;
 use super::hub::{Hub, RemoteWorker};
 use super::scheduler::{Completion, Lease, WorkerId};
+use super::telemetry::{outcome_failure, outcome_seconds, WorkerKind};
 
 /// Limits of the service.
 #[derive(Clone, Debug)]
@@ -71,6 +72,11 @@ impl pb::coordinator_server::Coordinator for CoordinatorService {
 }
 
 impl CoordinatorService {
+    /// Records a refused connection in the telemetry.
+    fn refused(&self, peer: Option<SocketAddr>, why: &str) {
+        self.hub.lock().telemetry.refused(peer, why);
+    }
+
     /// Admits a worker's stream: a hello of this protocol with a sane capacity, within the
     /// hello timeout.
     async fn open_stream(
@@ -91,6 +97,7 @@ impl CoordinatorService {
             }) => h,
             _ => {
                 tracing::warn!(?peer, "refused a stream that did not start with a hello");
+                self.refused(peer, "the stream did not start with a hello");
                 return Err(ServiceError::NoHello);
             }
         };
@@ -100,6 +107,14 @@ impl CoordinatorService {
                 protocol = hello.protocol,
                 "refused a worker of another protocol"
             );
+            self.refused(
+                peer,
+                &format!(
+                    "protocol {} (this server speaks {})",
+                    hello.protocol,
+                    pb::PROTOCOL
+                ),
+            );
             return Err(ServiceError::Protocol {
                 server: pb::PROTOCOL,
                 worker: hello.protocol,
@@ -108,6 +123,7 @@ impl CoordinatorService {
         let capacity = hello.capacity as usize;
         if capacity == 0 || capacity > self.limits.max_capacity {
             tracing::warn!(?peer, capacity, "refused a worker with an invalid capacity");
+            self.refused(peer, &format!("invalid capacity {capacity}"));
             return Err(ServiceError::Capacity {
                 capacity,
                 max: self.limits.max_capacity,
@@ -125,6 +141,8 @@ impl CoordinatorService {
                     capacity,
                 },
             );
+            st.telemetry
+                .joined(id, &name, WorkerKind::Remote, peer, capacity);
             id
         });
         tracing::info!(worker, %name, ?peer, capacity, "worker joined");
@@ -215,7 +233,13 @@ impl Connection {
         };
         let lost = self.hub.with(|st| {
             st.remote.remove(&self.worker);
-            st.sched.remove_worker(self.worker)
+            let lost = st.sched.remove_worker(self.worker);
+            for l in &lost {
+                st.telemetry
+                    .lease_lost(l.task, l.worker, l.requeued, "the worker left");
+            }
+            st.telemetry.left(self.worker, &why);
+            lost
         });
         if lost.is_empty() {
             tracing::info!(worker = self.worker, name = %self.name, "worker left: {why}");
@@ -290,7 +314,10 @@ impl Connection {
         match msg.kind {
             Some(pb::worker_message::Kind::Results(batch)) => self.handle_results(batch, now),
             Some(pb::worker_message::Kind::Heartbeat(_)) => {
-                self.hub.with(|st| st.sched.heartbeat(self.worker, now));
+                self.hub.with(|st| {
+                    st.sched.heartbeat(self.worker, now);
+                    st.telemetry.heard(self.worker);
+                });
             }
             Some(pb::worker_message::Kind::Release(r)) => {
                 let n = self
@@ -327,7 +354,10 @@ impl Connection {
         };
         let mut results = batch.results.into_iter().peekable();
         // Any message is a sign of life.
-        self.hub.with(|st| st.sched.heartbeat(worker, now));
+        self.hub.with(|st| {
+            st.sched.heartbeat(worker, now);
+            st.telemetry.heard(worker);
+        });
         // The hub is held for one chunk at a time, so that a huge batch does not stall the
         // other workers' streams (their leases could expire meanwhile).
         while results.peek().is_some() {
@@ -348,13 +378,21 @@ impl Connection {
                         result,
                     );
                     match outcome {
-                        Ok(outcome) => match st.sched.complete(worker, task, outcome) {
-                            Completion::Accepted | Completion::Duplicate => {}
-                            c => note(&|| format!("task {task}: result dropped ({c:?})")),
-                        },
+                        Ok(outcome) => {
+                            let failure = outcome_failure(&outcome).map(str::to_string);
+                            let seconds = outcome_seconds(&outcome);
+                            match st.sched.complete(worker, task, outcome) {
+                                Completion::Accepted => {
+                                    st.telemetry.completed(worker, failure.as_deref(), seconds)
+                                }
+                                Completion::Duplicate => {}
+                                c => note(&|| format!("task {task}: result dropped ({c:?})")),
+                            }
+                        }
                         Err(RejectedResult(ServiceError::CouldNotEvaluate(why))) => {
                             let why = ServiceError::CouldNotEvaluate(why).to_string();
                             note(&|| format!("task {task}: {why}"));
+                            st.telemetry.could_not_evaluate(worker, &why);
                             st.sched.report_error(worker, task, &why);
                         }
                         Err(why) => {

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 use indicatif::ProgressBar;
 
 use crate::run::progress::{clear, print_above, terminal_bar, GenerationProgress};
+use crate::run::watch::SharedWatch;
 
 /// Least time between two plain progress lines while trials run.
 pub const LINE_INTERVAL: Duration = Duration::from_secs(10);
@@ -35,6 +36,7 @@ pub struct MatrixProgress {
     state: Mutex<State>,
     bar: Option<ProgressBar>,
     start: Instant,
+    watch: Option<SharedWatch>,
 }
 
 impl MatrixProgress {
@@ -65,7 +67,19 @@ impl MatrixProgress {
             }),
             bar,
             start: Instant::now(),
+            watch: None,
         }
+    }
+
+    /// The same reporter, with a live view that hears of every trial and generation.
+    pub fn watched(mut self, watch: SharedWatch) -> MatrixProgress {
+        self.watch = Some(watch);
+        self
+    }
+
+    /// The live view, if any.
+    pub fn watch(&self) -> Option<&SharedWatch> {
+        self.watch.as_ref()
     }
 
     fn update(&self, force_line: bool, f: impl FnOnce(&mut State)) {

@@ -19,6 +19,7 @@ use crate::run::designer::Designer;
 use crate::run::dir::RunDir;
 use crate::run::progress::{GenerationObserver, Progress};
 use crate::run::session::{Ending, Session};
+use crate::run::watch::{TrialStart, TrialState};
 
 /// Trials in flight when nothing else is known: one breeds while the other is evaluated.
 pub const MIN_IN_FLIGHT: usize = 2;
@@ -161,32 +162,56 @@ fn run_trial(
     progress: &Arc<MatrixProgress>,
 ) -> anyhow::Result<TrialEnd> {
     let mut session = open_or_create(experiment, trial)?;
-    if session.is_complete() {
+    let watch = progress.watch().cloned();
+    let complete = session.is_complete();
+    if let Some(watch) = &watch {
+        watch.trial_started(
+            &trial.label,
+            TrialStart {
+                history: &session.checkpoint.history,
+                total_generations: session.planned_generations(),
+                best: session.best_controller()?,
+                state: if complete {
+                    TrialState::Complete
+                } else {
+                    TrialState::Running
+                },
+            },
+        );
+    }
+    if complete {
         progress.trial_skipped(session.planned_generations());
         return Ok(TrialEnd::Complete);
     }
     progress.trial_started(session.checkpoint.generations_done);
     let shared = Arc::clone(progress);
     let observer: GenerationObserver = Arc::new(move |p| shared.generation(p));
-    let run_progress = Progress::observed(trial.label.clone(), observer);
+    let mut run_progress = Progress::observed(trial.label.clone(), observer);
+    if let Some(watch) = &watch {
+        run_progress = run_progress.watched(trial.label.clone(), Arc::clone(watch));
+    }
     let ending = session
         .run(evaluator, &run_progress)
         .with_context(|| format!("trial {}", trial.label));
-    match ending {
+    let (state, end) = match ending {
         Ok(Ending::Complete(_)) => {
             let skipped = session
                 .planned_generations()
                 .saturating_sub(session.checkpoint.generations_done);
             progress.trial_ended(&trial.label, true, skipped);
-            Ok(TrialEnd::Complete)
+            (TrialState::Complete, Ok(TrialEnd::Complete))
         }
         Ok(Ending::Interrupted(_)) => {
             progress.trial_ended(&trial.label, false, 0);
-            Ok(TrialEnd::Interrupted)
+            (TrialState::Stopped, Ok(TrialEnd::Interrupted))
         }
         Err(e) => {
             progress.trial_ended(&trial.label, false, 0);
-            Err(e)
+            (TrialState::Failed, Err(e))
         }
+    };
+    if let Some(watch) = &watch {
+        watch.trial_ended(&trial.label, state);
     }
+    end
 }

@@ -61,6 +61,7 @@ pub fn run(
             total_generations: total,
             evaluations_per_second: evaluated as f64 / row.seconds.max(1e-9),
             workers: evaluator.workers(),
+            best: None,
         });
     }
     Ok(())

@@ -33,6 +33,7 @@ pub mod plan;
 pub mod progress;
 pub mod session;
 pub mod summary;
+pub mod watch;
 
 use std::path::PathBuf;
 

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::history::GenerationRow;
+use super::watch::{BestController, SharedWatch};
 
 /// What the progress line shows after a generation.
 #[derive(Clone, Debug)]
@@ -19,6 +20,9 @@ pub struct GenerationProgress<'a> {
     pub evaluations_per_second: f64,
     /// Workers serving the run: embedded local threads plus connected remote workers.
     pub workers: usize,
+    /// The run's fittest controller, when it improved in this generation and the progress is
+    /// watched ([`Progress::watched`]).
+    pub best: Option<&'a BestController>,
 }
 
 /// Receives every finished generation of an observed run ([`Progress::observed`]).
@@ -28,6 +32,8 @@ pub type GenerationObserver = Arc<dyn Fn(&GenerationProgress<'_>) + Send + Sync>
 pub struct Progress {
     bar: Option<ProgressBar>,
     observed: Option<Observed>,
+    /// A live view that hears every generation too, under this label.
+    watch: Option<(SharedWatch, String)>,
 }
 
 /// A run that is one of several (an experiment's trial): its generations go to an observer,
@@ -51,6 +57,7 @@ impl Progress {
         Self {
             bar,
             observed: None,
+            watch: None,
         }
     }
 
@@ -63,11 +70,27 @@ impl Progress {
                 prefix: prefix.into(),
                 observer,
             }),
+            watch: None,
         }
+    }
+
+    /// The same reporter, telling `watch` of every generation as well, as `label`.
+    pub fn watched(mut self, label: impl Into<String>, watch: SharedWatch) -> Self {
+        self.watch = Some((watch, label.into()));
+        self
+    }
+
+    /// Whether a live view listens (the run then hands it its fittest controller when that
+    /// improves).
+    pub fn is_watched(&self) -> bool {
+        self.watch.is_some()
     }
 
     /// Reports a finished generation.
     pub fn generation(&self, p: &GenerationProgress<'_>) {
+        if let Some((watch, label)) = &self.watch {
+            watch.generation(label, p);
+        }
         if let Some(observed) = &self.observed {
             (observed.observer)(p);
             return;
@@ -182,6 +205,7 @@ mod tests {
             total_generations: 5,
             evaluations_per_second: 12.34,
             workers: 3,
+            best: None,
         });
         assert_eq!(
             line,

@@ -17,7 +17,8 @@ use super::dir::RunDir;
 use super::history::{render_csv, GenerationRow};
 use super::progress::{GenerationProgress, Progress};
 use super::summary::Summary;
-use super::{best, RunError};
+use super::watch::BestController;
+use super::{best, pictures, RunError};
 use crate::evaluator::{Evaluator, EvaluatorError};
 use crate::files::write_atomic;
 
@@ -309,11 +310,17 @@ impl Session {
             if improved {
                 best::write_best(self)?;
             }
+            let watched_best = if improved && progress.is_watched() {
+                self.best_controller()?
+            } else {
+                None
+            };
             progress.generation(&GenerationProgress {
                 row: &row,
                 total_generations: self.planned_generations(),
                 evaluations_per_second: count as f64 / seconds.max(1e-9),
                 workers: evaluator.workers(),
+                best: watched_best.as_ref(),
             });
             if told.reached_threshold {
                 progress.message(&format!(
@@ -328,6 +335,21 @@ impl Session {
         write_atomic(&self.dir.summary(), text.as_bytes())?;
         super::pictures::write_pictures(self)?;
         Ok(Ending::Complete(summary))
+    }
+
+    /// The fittest controller so far, with its phase offsets on the first morphology (`None`
+    /// until a genome succeeded).
+    pub fn best_controller(&self) -> anyhow::Result<Option<BestController>> {
+        let Some((genome, fitness)) = self.checkpoint.algorithm.best() else {
+            return Ok(None);
+        };
+        let offsets = pictures::best_offsets(self, &genome, &self.morphologies[0])?;
+        Ok(Some(BestController {
+            genome,
+            fitness,
+            generation: self.checkpoint.best_generation.unwrap_or(0),
+            offsets,
+        }))
     }
 
     /// The summary of the run so far.
