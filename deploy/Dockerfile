@@ -4,7 +4,8 @@
 # image from binaries built on the host (see deploy/README.md).
 # The image holds `bha-server` and `bha-worker`; the entrypoint is chosen per container
 # (see docker-compose.yml and k8s/). The paper's morphologies are not in the image: mount them
-# (e.g. -v "$PWD/../shared/morphologies:/data:ro") or use the built-in morphology.
+# (e.g. -v "$PWD/../shared/morphologies:/data:ro") or use the built-in ones; the project's six of
+# the set of nine are built in (builtin:bha_4 … builtin:bha_9) and in /usr/share/bha/morphologies.
 
 FROM rust:1-bookworm AS build
 WORKDIR /src
@@ -15,6 +16,9 @@ COPY common common
 COPY server server
 COPY worker worker
 COPY tests tests
+# The project's six morphologies of the set of nine: compiled into the binaries as builtin:bha_4
+# … builtin:bha_9, and copied into the image as files too.
+COPY data data
 RUN cargo build --release --locked -p bha-server -p bha-worker \
  && cp target/release/bha-server target/release/bha-worker /usr/local/bin/
 
@@ -24,6 +28,7 @@ RUN groupadd --system --gid 10001 bha \
  && mkdir -p /runs && chown bha /runs
 COPY --from=build /usr/local/bin/bha-server /usr/local/bin/bha-worker /usr/local/bin/
 COPY deploy/run-server.sh /usr/local/bin/bha-run-server
+COPY data/morphologies /usr/share/bha/morphologies
 USER 10001:10001
 WORKDIR /runs
 VOLUME ["/runs"]

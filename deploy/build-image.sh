@@ -5,7 +5,8 @@
 #   cargo build --release -p bha-server -p bha-worker
 #   deploy/build-image.sh [--bin-dir target/release] [--tag bha:latest]
 #
-# The image holds bha-server, bha-worker, run-server.sh (as bha-run-server), /bin/sh and sleep
+# The image holds bha-server, bha-worker, run-server.sh (as bha-run-server), the project's
+# morphologies (data/morphologies/*.json in /usr/share/bha/morphologies), /bin/sh and sleep
 # (for run-server.sh), and exactly the shared libraries that `ldd` names for them, copied from
 # this host: run it on the kind of machine the binaries were built on. User 10001 (bha), volume
 # /runs, port 50051, entrypoint bha-worker: the same as deploy/Dockerfile. Debug information
@@ -65,6 +66,10 @@ for b in bha-server bha-worker; do
 done
 cp "$deploy/run-server.sh" "$rootfs/usr/local/bin/bha-run-server"
 chmod 0755 "$rootfs/usr/local/bin/bha-run-server"
+# The project's six morphologies of the set of nine as files (they are built in as well).
+for f in "$root"/data/morphologies/*.json; do
+  place "$f" "/usr/share/bha/morphologies/$(basename "$f")"
+done
 sh_path=$(command -v dash || readlink -f /bin/sh)
 sleep_path=$(command -v sleep)
 place "$sh_path" /bin/sh

@@ -491,6 +491,9 @@ fn both_images_have_the_same_user_volume_port_and_entrypoint() {
     // Both install run-server.sh under the name the compose file and the manifests run.
     assert!(read("Dockerfile").contains("/usr/local/bin/bha-run-server"));
     assert!(read("build-image.sh").contains("/usr/local/bin/bha-run-server"));
+    // Both carry the project's morphologies of the set of nine as files.
+    assert!(read("Dockerfile").contains("COPY data/morphologies /usr/share/bha/morphologies"));
+    assert!(read("build-image.sh").contains("/usr/share/bha/morphologies/"));
 }
 
 #[test]

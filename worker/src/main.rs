@@ -43,7 +43,8 @@ struct Args {
     /// Name the server's certificate must carry (default: the host of --server).
     #[arg(long)]
     tls_domain: Option<String>,
-    /// Name shown in the server's logs (default: bha-worker-<pid>).
+    /// Name shown in the server's logs and dashboard (default: HOST-PID, the host's name and
+    /// this process's id, so that workers on several hosts, or several on one, tell apart).
     #[arg(long)]
     name: Option<String>,
 }
@@ -127,6 +128,6 @@ fn config(args: Args) -> anyhow::Result<WorkerConfig> {
     config.tls_domain = args.tls_domain;
     config.name = args
         .name
-        .unwrap_or_else(|| format!("bha-worker-{}", std::process::id()));
+        .unwrap_or_else(|| bha_process::default_process_name("bha-worker"));
     Ok(config)
 }

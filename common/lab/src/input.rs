@@ -65,6 +65,19 @@ pub struct LoadedMorphology {
     pub vxa_settings: Option<VxaSettings>,
 }
 
+/// The name a user knows a morphology by, from its spec: `builtin:NAME` as it is, a file by its
+/// file name (`catheter_2.json`). Pictures use it in titles: the authors' files carry internal
+/// names (`"HyperNEAT"`: the algorithm that designed the morphology) that would read as a label of
+/// the controller.
+pub fn spec_label(spec: &str) -> String {
+    if spec.starts_with(builtin::SPEC_PREFIX) {
+        return spec.to_string();
+    }
+    Path::new(spec)
+        .file_name()
+        .map_or_else(|| spec.to_string(), |n| n.to_string_lossy().into_owned())
+}
+
 /// Loads and validates the morphology named by `spec` (see [`MorphologySource::parse`]).
 pub fn load_morphology(spec: &str) -> anyhow::Result<LoadedMorphology> {
     let loaded = |morphology, phase_offsets, vxa_settings| LoadedMorphology {

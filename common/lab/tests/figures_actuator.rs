@@ -253,3 +253,38 @@ fn bad_input_is_refused() {
     ));
     assert!("front".parse::<View>().is_err());
 }
+
+/// Issue 28: the final step's annotation states the fitness every table reports (the run's
+/// `tip_dz_m` in voxel lengths, not the drawn tip's displacement from rest), and names the
+/// other number it shows; the title names the morphology by the label it was given.
+#[test]
+fn the_final_annotation_states_the_reported_fitness() {
+    let m = bender();
+    let offsets = vec![0.185; m.cell_count()];
+    let settings = SimSettings::paper();
+    let world = World::new(&m, &settings).unwrap();
+    let fitness = world.run(&offsets).unwrap().tip_dz_m / m.voxel_size_m;
+    let options = RenderOptions {
+        view: View::Side,
+        pose: Pose::Final,
+        settings: settings.clone(),
+        label: Some("my_file.json".into()),
+        ..RenderOptions::default()
+    };
+    let svg = render(&m, &offsets, &options).unwrap().svg().unwrap();
+    assert!(
+        svg.contains(&format!("fitness {fitness:+.5} voxel lengths")),
+        "no fitness {fitness:+.5} in the annotation"
+    );
+    assert!(svg.contains("last voxel \u{394}z from rest"));
+    assert!(svg.contains("my_file.json (20\u{d7}8\u{d7}8)"));
+    assert!(!svg.contains("builtin:bender (20"));
+    // An intermediate step has no fitness: only the named displacement.
+    let step = RenderOptions {
+        pose: Pose::Step(3),
+        ..options
+    };
+    let svg = render(&m, &offsets, &step).unwrap().svg().unwrap();
+    assert!(!svg.contains("fitness"));
+    assert!(svg.contains("last voxel \u{394}z from rest"));
+}

@@ -1,14 +1,16 @@
 //! What both binaries do as processes, in one place: stop gracefully on SIGINT/SIGTERM
 //! ([`shutdown_signal`]), log to stderr ([`init_logging`]), read the shared token from a file
-//! ([`read_token_file`]) and say what CPU limit they run under ([`cpu_quota`]). The only async
+//! ([`read_token_file`]), name themselves after their host ([`default_process_name`]) and say what CPU limit they run under ([`cpu_quota`]). The only async
 //! code under `common/`: a signal is an event of the
 //! process, not of the domain.
 
 mod cpus;
+mod host;
 mod signal;
 mod token;
 
 pub use cpus::{cpu_quota, CpuQuota};
+pub use host::{default_process_name, host_name};
 pub use signal::shutdown_signal;
 pub use token::{read_token_file, TokenFileError};
 

@@ -11,6 +11,11 @@
 //!   5 mm down.
 //! * `swell` — the same shell with a fully contractile core: symmetric about the mid-planes, so
 //!   uniform actuation swells it without bending (a control for `bender`).
+//! * `bha_4` … `bha_9` — the project's six morphologies of the set of nine, found by the
+//!   morphology search: the files `data/morphologies/bha_N.json`, compiled in, so that the set of
+//!   nine runs without any path (and in the container image). They load the same cells, palette,
+//!   voxel size and boundary as the files; their name is the spec (`builtin:bha_4`), as every
+//!   built-in's is.
 
 use thiserror::Error;
 
@@ -42,7 +47,7 @@ impl Builtin {
 }
 
 /// Every built-in morphology; the first is the default of the commands.
-pub const BUILTINS: [Builtin; 2] = [
+pub const BUILTINS: [Builtin; 8] = [
     Builtin {
         name: "bender",
         description: "20x8x8 passive shell, contractile lower core, passive upper core: bends up",
@@ -54,7 +59,47 @@ pub const BUILTINS: [Builtin; 2] = [
             "20x8x8 passive shell, fully contractile core: symmetric, swells without bending",
         build: swell,
     },
+    Builtin {
+        name: "bha_4",
+        description: "the project's BHA 4 of the set of nine (data/morphologies/bha_4.json)",
+        build: || project_design(include_str!("../../../data/morphologies/bha_4.json")),
+    },
+    Builtin {
+        name: "bha_5",
+        description: "the project's BHA 5 of the set of nine (data/morphologies/bha_5.json)",
+        build: || project_design(include_str!("../../../data/morphologies/bha_5.json")),
+    },
+    Builtin {
+        name: "bha_6",
+        description: "the project's BHA 6 of the set of nine (data/morphologies/bha_6.json)",
+        build: || project_design(include_str!("../../../data/morphologies/bha_6.json")),
+    },
+    Builtin {
+        name: "bha_7",
+        description: "the project's BHA 7 of the set of nine (data/morphologies/bha_7.json)",
+        build: || project_design(include_str!("../../../data/morphologies/bha_7.json")),
+    },
+    Builtin {
+        name: "bha_8",
+        description: "the project's BHA 8 of the set of nine (data/morphologies/bha_8.json)",
+        build: || project_design(include_str!("../../../data/morphologies/bha_8.json")),
+    },
+    Builtin {
+        name: "bha_9",
+        description: "the project's BHA 9 of the set of nine (data/morphologies/bha_9.json)",
+        build: || project_design(include_str!("../../../data/morphologies/bha_9.json")),
+    },
 ];
+
+/// One of the project's designs from its compiled-in paper-format JSON. The files are checked
+/// by this module's tests (and by `bha-lab`'s `morphology_search_data`): a broken file fails the
+/// build's tests, never a user's run.
+fn project_design(json: &str) -> Morphology {
+    let mut m = crate::formats::paper_json::parse(json)
+        .expect("data/morphologies/bha_N.json is a valid paper-format morphology");
+    m.name = format!("{SPEC_PREFIX}{}", m.name);
+    m
+}
 
 /// A `builtin:NAME` that names no built-in morphology.
 #[derive(Clone, Debug, PartialEq, Eq, Error)]
@@ -141,6 +186,25 @@ mod tests {
             let m = b.build();
             m.validate().unwrap();
             assert_eq!(m.name, format!("builtin:{}", b.name));
+        }
+    }
+
+    #[test]
+    fn the_project_designs_load_the_same_bits_as_their_files() {
+        for k in 4..=9 {
+            let path = format!(
+                "{}/../../data/morphologies/bha_{k}.json",
+                env!("CARGO_MANIFEST_DIR")
+            );
+            let text = std::fs::read_to_string(&path).unwrap();
+            let file = crate::formats::paper_json::parse(&text).unwrap();
+            let built = builtin(&format!("bha_{k}")).unwrap();
+            assert_eq!(built.name, format!("builtin:{}", file.name));
+            assert_eq!(built.dims, file.dims);
+            assert_eq!(built.voxel_size_m.to_bits(), file.voxel_size_m.to_bits());
+            assert_eq!(built.cells, file.cells, "bha_{k}");
+            assert_eq!(built.palette, file.palette);
+            assert_eq!(built.boundary, file.boundary);
         }
     }
 

@@ -12,7 +12,7 @@ use bha_sim::{Morphology, Profile};
 
 use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
 use crate::serve::{Served, Workers};
-use bha_lab::input::{self, load_neat_config};
+use bha_lab::input::{self, load_neat_config, spec_label};
 use bha_lab::run::config::profile_name;
 use bha_lab::run::config::{RunConfig, RunFlags};
 use bha_lab::run::designer::{AlgorithmKind, Designer};
@@ -293,7 +293,10 @@ fn board_of(session: &Session) -> anyhow::Result<(String, Arc<Board>)> {
             .join(" + "),
         seed: config.run.seed,
         generations: session.planned_generations(),
-        morphology: Arc::new(session.morphologies[0].clone()),
+        morphology: Arc::new(Morphology {
+            name: spec_label(&config.morphologies[0].spec),
+            ..session.morphologies[0].clone()
+        }),
     };
     let board = Arc::new(Board::new(info, vec![plan]));
     board.trial_started(

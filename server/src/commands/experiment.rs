@@ -14,6 +14,7 @@ use bha_lab::experiment::report::{tables, write_report, RunFacts};
 use bha_lab::experiment::results::{collect, Results};
 use bha_lab::experiment::runner::{run_trials, MatrixEnding, RunOptions};
 use bha_lab::experiment::{Experiment, QuickSizes, Selector, Spec};
+use bha_lab::input::spec_label;
 use bha_lab::run::config::profile_name;
 use bha_lab::run::progress::Progress;
 use bha_lab::Evaluator;
@@ -162,7 +163,12 @@ fn board_of(experiment: &Experiment) -> Board {
     let drawn_on: Vec<Arc<Morphology>> = spec
         .scenarios
         .iter()
-        .map(|s| Arc::new(s.morphologies[0].morphology.clone()))
+        .map(|s| {
+            Arc::new(Morphology {
+                name: spec_label(&s.morphologies[0].spec),
+                ..s.morphologies[0].morphology.clone()
+            })
+        })
         .collect();
     let plans = experiment
         .selected

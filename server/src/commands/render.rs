@@ -15,7 +15,7 @@ use bha_lab::figures::actuator::{
     self, AnimateOptions, Colouring, Pose, RenderOptions, View, MAX_FRAMES,
 };
 use bha_lab::figures::write_atomically;
-use bha_lab::input::load_morphology;
+use bha_lab::input::{load_morphology, spec_label};
 use bha_lab::run::config::RunFlags;
 use bha_lab::run::dir::RunDir;
 use bha_lab::run::pictures::best_offsets;
@@ -127,7 +127,12 @@ impl RenderJob {
                 )
             }
             (None, Some(session)) => match session.morphologies.as_slice() {
-                [only] => (only.name.clone(), only.clone(), None, None),
+                [only] => (
+                    session.config.morphologies[0].spec.clone(),
+                    only.clone(),
+                    None,
+                    None,
+                ),
                 several => bail!(
                     "--run {}: the run has {} morphologies ({}); choose one with --morphology",
                     session.dir.root().display(),
@@ -200,7 +205,8 @@ impl RenderJob {
                 );
             }
         }
-        let options = render_options(&args, view, pose, settings, &output);
+        let mut options = render_options(&args, view, pose, settings, &output);
+        options.label = Some(spec_label(&spec));
         let label = if spec == morphology.name {
             format!("{spec}, {source}")
         } else {
@@ -247,6 +253,7 @@ fn render_options(
         width_px,
         height_px,
         font_px: (base.font_px * scale).max(8.0),
+        label: None,
     }
 }
 

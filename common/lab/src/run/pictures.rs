@@ -21,6 +21,7 @@ use super::history::GenerationRow;
 use super::session::Session;
 use crate::figures::actuator::{self, Colouring, Pose, RenderOptions, View};
 use crate::figures::{self, Figure, FigureError, FitnessPoint, Style};
+use crate::input::spec_label;
 
 /// Sizes and drawing settings of a run's pictures.
 #[derive(Clone, Debug, PartialEq)]
@@ -95,7 +96,8 @@ pub fn write_pictures_with(session: &Session, settings: &PictureSettings) -> any
             .map(|m| m.name.as_str())
             .collect::<Vec<_>>(),
     );
-    for (morphology, name) in session.morphologies.iter().zip(names) {
+    let labels = labels(session);
+    for ((morphology, name), label) in session.morphologies.iter().zip(names).zip(&labels) {
         let path = best_path(session, name.as_deref());
         let offsets = best_offsets(session, &genome, morphology)?;
         let title = format!(
@@ -107,13 +109,14 @@ pub fn write_pictures_with(session: &Session, settings: &PictureSettings) -> any
                 .map(|g| format!(", generation {g}"))
                 .unwrap_or_default(),
             if session.morphologies.len() > 1 {
-                format!("; on {}", morphology.name)
+                format!("; on {label}")
             } else {
                 String::new()
             }
         );
         controller_figure(
             morphology,
+            label,
             &offsets,
             &session.config.simulation,
             &title,
@@ -143,6 +146,7 @@ pub fn best_offsets(
 /// shape after the last step of `simulation` in the side view, the front half cut away.
 pub fn controller_figure(
     morphology: &Morphology,
+    label: &str,
     offsets: &[f64],
     simulation: &SimSettings,
     title: &str,
@@ -159,6 +163,7 @@ pub fn controller_figure(
         width_px: settings.width_px,
         height_px: settings.panel_height_px,
         font_px: settings.font_px,
+        label: Some(label.to_string()),
     };
     let shape = RenderOptions {
         view: View::Side,
@@ -178,11 +183,8 @@ pub fn controller_figure(
 /// The algorithm, the morphologies (their number when more than three) and the seed of the
 /// run, e.g. `neat on builtin:bender, seed 0`.
 fn run_title(session: &Session) -> String {
-    let names: Vec<&str> = session
-        .morphologies
-        .iter()
-        .map(|m| m.name.as_str())
-        .collect();
+    let labels = labels(session);
+    let names: Vec<&str> = labels.iter().map(String::as_str).collect();
     let on = match names.len() {
         1..=3 => names.join(" + "),
         n => format!("{n} morphologies"),
@@ -191,6 +193,16 @@ fn run_title(session: &Session) -> String {
         "{} on {on}, seed {}",
         session.config.run.algorithm, session.config.run.seed
     )
+}
+
+/// The run's morphologies by the names a user knows them by ([`spec_label`]).
+fn labels(session: &Session) -> Vec<String> {
+    session
+        .config
+        .morphologies
+        .iter()
+        .map(|m| spec_label(&m.spec))
+        .collect()
 }
 
 /// The points of the fitness figure, from the run's history (the rows of `generations.csv`).

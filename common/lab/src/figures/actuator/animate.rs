@@ -81,12 +81,12 @@ pub fn animate(
     let bounds = model.bounds(shapes.iter(), ro);
     let mut scenes = Vec::with_capacity(shapes.len() + 1);
     if options.rest_frame {
-        scenes.push(model.scene(None, bounds, last, ro));
+        scenes.push(model.scene(None, bounds, last, None, ro));
     }
     scenes.extend(
         shapes
             .iter()
-            .map(|s| model.scene(Some(s), bounds, last, ro)),
+            .map(|s| model.scene(Some(s), bounds, last, None, ro)),
     );
     encode(&scenes, w as u16, h as u16, options.frame_delay_cs)
 }

@@ -17,7 +17,7 @@ pub use animate::{animate, AnimateOptions, MAX_FRAMES};
 pub use projection::View;
 pub(crate) use scene::Scene;
 
-use bha_sim::{Morphology, PhaseUnit, SimSettings, World};
+use bha_sim::{Morphology, PhaseUnit, SimOutcome, SimSettings, World};
 
 use super::canvas::{Figure, FigureError};
 use model::{Model, Shape};
@@ -68,6 +68,10 @@ pub struct RenderOptions {
     pub height_px: u32,
     /// Base font size in pixels.
     pub font_px: f64,
+    /// The morphology's name in the title, as the user knows it (its file's name or its
+    /// `builtin:` spec); `None`: the name inside the morphology (the authors' files carry
+    /// internal names such as "HyperNEAT", the algorithm that designed them).
+    pub label: Option<String>,
 }
 
 impl Default for RenderOptions {
@@ -84,6 +88,7 @@ impl Default for RenderOptions {
             width_px: 1600,
             height_px: 900,
             font_px: 20.0,
+            label: None,
         }
     }
 }
@@ -111,7 +116,14 @@ pub fn render(
         Pose::Step(n) => Some(simulate_at(&world, offsets, morphology, |s| s == n)?),
         Pose::Final => Some(simulate_at(&world, offsets, morphology, |_| true)?),
     };
-    let shape = match shape {
+    // The fitness belongs to the run's last step only.
+    let fitness = match &shape {
+        Some((Some(s), outcome)) if s.step == world.steps() && !outcome.diverged => {
+            Some(outcome.tip_dz_m / morphology.voxel_size_m)
+        }
+        _ => None,
+    };
+    let shape = match shape.map(|(s, _)| s) {
         Some(Some(shape)) => Some(shape),
         Some(None) => {
             return Err(FigureError::Invalid(
@@ -121,7 +133,7 @@ pub fn render(
         None => None,
     };
     let bounds = model.bounds(shape.iter(), options);
-    let scene = model.scene(shape.as_ref(), bounds, world.steps(), options);
+    let scene = model.scene(shape.as_ref(), bounds, world.steps(), fitness, options);
     Ok(Figure::new(
         options.width_px,
         options.height_px,
@@ -129,13 +141,14 @@ pub fn render(
     ))
 }
 
-/// Runs the simulation and keeps the last shape for which `keep(step)` is true.
+/// Runs the simulation and keeps the last shape for which `keep(step)` is true; returns it with
+/// the run's outcome.
 fn simulate_at(
     world: &World,
     offsets: &[f64],
     morphology: &Morphology,
     keep: impl Fn(u64) -> bool,
-) -> Result<Option<Shape>, FigureError> {
+) -> Result<(Option<Shape>, SimOutcome), FigureError> {
     let l = morphology.voxel_size_m;
     let mut kept = None;
     let outcome = world.run_observed(offsets, &mut |view| {
@@ -143,8 +156,7 @@ fn simulate_at(
             kept = Some(Shape::from_view(view, l));
         }
     })?;
-    let _ = outcome;
-    Ok(kept)
+    Ok((kept, outcome))
 }
 
 fn check_options(options: &RenderOptions) -> Result<(), FigureError> {

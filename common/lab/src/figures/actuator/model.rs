@@ -109,7 +109,7 @@ impl Model {
             t_s: 0.0,
         };
         Ok(Model {
-            name: m.name.clone(),
+            name: options.label.clone().unwrap_or_else(|| m.name.clone()),
             dims: m.dims,
             cells: m.cells.clone(),
             coords,
@@ -283,12 +283,15 @@ impl Model {
         shape.centres[last][2] - self.rest.centres[last][2]
     }
 
-    /// The scene of one shape (`None`: the rest shape) in fixed screen bounds.
+    /// The scene of one shape (`None`: the rest shape) in fixed screen bounds. `fitness` is the
+    /// run's fitness (voxel lengths) when `shape` is its last step: the annotation then states it,
+    /// as every table reports it.
     pub fn scene(
         &self,
         shape: Option<&Shape>,
         bounds: [f64; 4],
         steps: u64,
+        fitness: Option<f64>,
         options: &RenderOptions,
     ) -> Scene {
         let grey = vec![palette::REST_OUTLINE; self.colours.len()];
@@ -307,12 +310,24 @@ impl Model {
                 } else {
                     Vec::new()
                 };
-                let mut text = format!(
-                    "step {} of {steps} (t = {:.4} s), last voxel \u{394}z = {:+.4} voxel lengths",
-                    s.step,
-                    s.t_s,
-                    self.tip_dz(s)
-                );
+                // The fitness measures the tip between the run's first and last trace entries;
+                // the picture's own displacement is from the rest shape, and is named so.
+                let mut text = match fitness {
+                    Some(f) => format!(
+                        "step {} of {steps} (t = {:.4} s): fitness {f:+.5} voxel lengths; last \
+                         voxel \u{394}z from rest {:+.4}",
+                        s.step,
+                        s.t_s,
+                        self.tip_dz(s)
+                    ),
+                    None => format!(
+                        "step {} of {steps} (t = {:.4} s): last voxel \u{394}z from rest {:+.4} \
+                         voxel lengths",
+                        s.step,
+                        s.t_s,
+                        self.tip_dz(s)
+                    ),
+                };
                 if options.exaggeration != 1.0 {
                     text.push_str(&format!(
                         ", displacements drawn \u{d7}{}",
