@@ -9,6 +9,7 @@
 pub mod http;
 pub mod open_ended;
 pub mod rogue;
+pub mod seed_corpus;
 pub mod study;
 
 use std::ffi::OsStr;

@@ -1,7 +1,8 @@
 //! The fuzz targets' properties in the ordinary test suite (stable toolchain, no cargo-fuzz):
 //!
-//! * every committed corpus entry (`fuzz/corpus/<target>/`) and every input that once crashed a
-//!   target (`fuzz/regressions/<target>/`, named after what it found) is replayed through the
+//! * every committed corpus entry (each entry of `fuzz/corpus/<target>_seed_corpus.zip`, the
+//!   packed corpora) and every input that once crashed a target (`fuzz/regressions/<target>/`,
+//!   files named after what they found) is replayed through the
 //!   target's check ([`checks`], and for the structure-aware targets [`hostile`]: the same files
 //!   the fuzz targets call);
 //! * what the project's own writers produce — the seeds the corpora started from — passes every
@@ -67,30 +68,48 @@ fn inputs(dir: &Path, target: &str) -> Vec<PathBuf> {
     files
 }
 
-fn replay(kind: &str) -> usize {
-    let mut replayed = 0;
+/// Replays every input of every target that `inputs(target)` gives; returns how many, per
+/// target.
+fn replay(inputs: impl Fn(&str) -> Vec<(String, Vec<u8>)>) -> Vec<(&'static str, usize)> {
+    let mut counts = Vec::new();
     for (target, check) in TARGETS.into_iter().chain(STRUCTURED) {
-        for file in inputs(&fuzz_dir().join(kind), target) {
-            let data = std::fs::read(&file).unwrap();
+        let mut replayed = 0;
+        for (name, data) in inputs(target) {
             let outcome = std::panic::catch_unwind(|| check(&data));
             assert!(
                 outcome.is_ok(),
-                "{target}: {} fails its check (see the panic above)",
-                file.display()
+                "{target}: {name} fails its check (see the panic above)"
             );
             replayed += 1;
         }
+        counts.push((target, replayed));
     }
-    replayed
+    counts
 }
 
 #[test]
 fn every_committed_input_passes_its_check() {
-    let n = replay("corpus") + replay("regressions");
-    assert!(
-        n > 0,
-        "no committed inputs found under fuzz/corpus/ or fuzz/regressions/"
+    let corpus = replay(|t| bha_tests::seed_corpus::inputs(&fuzz_dir().join("corpus"), t));
+    let regressions = replay(|t| {
+        inputs(&fuzz_dir().join("regressions"), t)
+            .into_iter()
+            .map(|f| (f.display().to_string(), std::fs::read(&f).unwrap()))
+            .collect()
+    });
+    let total = |c: &[(&str, usize)]| c.iter().map(|(_, n)| n).sum::<usize>();
+    eprintln!(
+        "replayed {} corpus inputs and {} regression inputs",
+        total(&corpus),
+        total(&regressions)
     );
+    for (target, n) in &corpus {
+        assert!(
+            *n > 0,
+            "{target}: no corpus inputs (fuzz/corpus/{target}{})",
+            bha_tests::seed_corpus::SUFFIX
+        );
+    }
+    assert!(total(&regressions) > 0, "no inputs under fuzz/regressions/");
 }
 
 /// The three files of a fresh run's directory (one designer of `kind`, the built-in bender),
