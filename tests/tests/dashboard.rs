@@ -35,6 +35,18 @@ fn write_spec(dir: &Path) -> std::path::PathBuf {
     spec
 }
 
+/// Ends an open-ended run with SIGTERM: it must stop cleanly at a checkpoint (exit status 130).
+fn stop(server: &mut Proc) {
+    server.signal(Signal::Term);
+    let status = server.wait(TIMEOUT);
+    assert_eq!(
+        status.code(),
+        Some(EXIT_INTERRUPTED),
+        "{}",
+        server.stderr_text()
+    );
+}
+
 /// The address in the server's `dashboard on http://ADDR/` line.
 fn dashboard_addr(server: &Proc) -> SocketAddr {
     let line = server.wait_for_stderr("dashboard on http://", TIMEOUT);
@@ -304,14 +316,7 @@ fn the_dashboard_reports_an_experiment_live_with_workers_metrics_and_reflection(
     );
     drop(held);
 
-    server.signal(Signal::Term);
-    let status = server.wait(TIMEOUT);
-    assert_eq!(
-        status.code(),
-        Some(EXIT_INTERRUPTED),
-        "{}",
-        server.stderr_text()
-    );
+    stop(&mut server);
 }
 
 /// Chromium from Debian's package, if installed.
@@ -434,12 +439,5 @@ fn a_real_browser_renders_the_live_page() {
         );
         eprintln!("screenshot written to {path}");
     }
-    server.signal(Signal::Term);
-    let status = server.wait(TIMEOUT);
-    assert_eq!(
-        status.code(),
-        Some(EXIT_INTERRUPTED),
-        "{}",
-        server.stderr_text()
-    );
+    stop(&mut server);
 }

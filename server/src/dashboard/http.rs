@@ -13,7 +13,8 @@ use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router};
-use bha_lab::figures::actuator::{self, Colouring, Pose, RenderOptions, View};
+use bha_lab::figures::actuator;
+use bha_lab::run::pictures::phase_field_options;
 use futures_util::stream::{self, Stream};
 use serde::{Deserialize, Serialize};
 
@@ -360,18 +361,12 @@ async fn picture(
                 Ok(cppn_svg(genome, inputs, outputs))
             }
             _ => {
-                let options = RenderOptions {
-                    view: View::Iso,
-                    pose: Pose::Rest,
-                    colouring: Colouring::Phase,
-                    show_rest: false,
-                    cut_front_layers: morphology.dims[1] / 2,
-                    settings: simulation,
-                    width_px: 800,
-                    height_px: 450,
-                    font_px: 14.0,
-                    ..RenderOptions::default()
-                };
+                let options = phase_field_options(
+                    &morphology,
+                    &simulation,
+                    (800, 450, 14.0),
+                    &morphology.name,
+                );
                 actuator::render(&morphology, &c.offsets, &options)
                     .and_then(|f| f.svg())
                     .map_err(|e| e.to_string())

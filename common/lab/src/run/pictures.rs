@@ -142,6 +142,30 @@ pub fn best_offsets(
         .map_err(|e| anyhow::anyhow!("decode the best genome on {}: {e}", morphology.name))
 }
 
+/// How a controller's phase field is drawn (`best.png`'s upper panel, the dashboard): iso view
+/// at rest, phase colouring, the front half of `morphology` cut away, in `width_px` ×
+/// `height_px` with `font_px` text, titled with `label`.
+pub fn phase_field_options(
+    morphology: &Morphology,
+    simulation: &SimSettings,
+    (width_px, height_px, font_px): (u32, u32, f64),
+    label: &str,
+) -> RenderOptions {
+    RenderOptions {
+        view: View::Iso,
+        pose: Pose::Rest,
+        colouring: Colouring::Phase,
+        show_rest: true,
+        cut_front_layers: morphology.dims[1] / 2,
+        exaggeration: 1.0,
+        settings: simulation.clone(),
+        width_px,
+        height_px,
+        font_px,
+        label: Some(label.to_string()),
+    }
+}
+
 /// The picture of `best.png`: `offsets` on `morphology` at rest in the iso view, above the
 /// shape after the last step of `simulation` in the side view, the front half cut away.
 pub fn controller_figure(
@@ -153,17 +177,17 @@ pub fn controller_figure(
     settings: &PictureSettings,
 ) -> Result<Figure, FigureError> {
     let field = RenderOptions {
-        view: View::Iso,
-        pose: Pose::Rest,
-        colouring: Colouring::Phase,
-        show_rest: true,
-        cut_front_layers: morphology.dims[1] / 2,
         exaggeration: settings.exaggeration,
-        settings: simulation.clone(),
-        width_px: settings.width_px,
-        height_px: settings.panel_height_px,
-        font_px: settings.font_px,
-        label: Some(label.to_string()),
+        ..phase_field_options(
+            morphology,
+            simulation,
+            (
+                settings.width_px,
+                settings.panel_height_px,
+                settings.font_px,
+            ),
+            label,
+        )
     };
     let shape = RenderOptions {
         view: View::Side,
