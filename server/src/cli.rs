@@ -308,7 +308,9 @@ pub struct EvolveArgs {
     pub dashboard: DashboardArgs,
     /// Continue the stopped run in this directory from its last checkpoint. Flags that define
     /// the run (algorithm, morphology, profile, sizes, seed) may be left out; given, they must
-    /// match the stored run.
+    /// match the stored run, except `--generations` above the stored number: that extends the
+    /// run (finished or not) to that many, bit-identical to a run started with them (NEAT,
+    /// HyperNEAT, GA; CMA-ES and NEAT → CMA-ES refuse: their budget sets their schedule).
     #[arg(long)]
     pub resume: Option<PathBuf>,
     /// Report format: `json` prints one summary object on stdout at the end.

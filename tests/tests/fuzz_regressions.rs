@@ -129,6 +129,7 @@ fn run_dir_input(kind: AlgorithmKind, reached_threshold: bool) -> Vec<u8> {
             generations: 2,
             population: 4,
             profile: Profile::Paper,
+            extended_from: Vec::new(),
         },
         morphologies: vec![MorphologyRef {
             spec: "builtin:bender".into(),

@@ -36,6 +36,7 @@ fn new_session(dir: &std::path::Path) -> Session {
             generations: GENERATIONS,
             population: POPULATION,
             profile: Profile::Paper,
+            extended_from: Vec::new(),
         },
         morphologies: vec![MorphologyRef {
             spec: spec.into(),

@@ -42,8 +42,14 @@ pub enum Start {
         /// The loaded morphologies.
         morphologies: Vec<Morphology>,
     },
-    /// `--resume`.
-    Resume(Session),
+    /// `--resume`, extended to `extend_to` generations when `--generations` asks for more than
+    /// the run has.
+    Resume {
+        /// The stopped (or finished) run.
+        session: Session,
+        /// The larger number of generations to extend it to.
+        extend_to: Option<u32>,
+    },
 }
 
 /// A validated `evolve` command line.
@@ -105,12 +111,18 @@ impl Plan {
                 let flags = RunFlags {
                     algorithm,
                     profile,
-                    generations: args.generations,
+                    // Checked below: more generations than the run has extends it.
+                    generations: None,
                     population: args.population.map(|p| p as usize),
                     seed: args.seed,
                     morphologies,
                 };
-                Start::Resume(Session::open(RunDir::open(dir)?, &flags)?)
+                let session = Session::open(RunDir::open(dir)?, &flags)?;
+                let extend_to = match args.generations {
+                    Some(n) if session.check_extension(n)? => Some(n),
+                    _ => None,
+                };
+                Start::Resume { session, extend_to }
             }
             None => {
                 let algorithm = algorithm.unwrap_or(AlgorithmKind::Neat);
@@ -185,7 +197,20 @@ fn profile(p: ProfileArg) -> Profile {
 
 fn execute(plan: Plan) -> anyhow::Result<ExitCode> {
     let mut session = match plan.start {
-        Start::Resume(session) => session,
+        Start::Resume {
+            mut session,
+            extend_to,
+        } => {
+            if let Some(n) = extend_to {
+                let from = session.config.run.generations;
+                session.extend(n)?;
+                eprintln!(
+                    "extending {} from {from} to {n} generations",
+                    session.dir.root().display()
+                );
+            }
+            session
+        }
         Start::New {
             dir,
             config,

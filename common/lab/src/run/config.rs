@@ -44,6 +44,10 @@ pub struct RunSection {
     pub population: usize,
     /// Simulation profile (also inside `[simulation]`; repeated here for readers).
     pub profile: Profile,
+    /// The run's `generations` before each extension (`evolve --resume DIR --generations N`),
+    /// oldest first; empty (and absent from the file) for a run never extended.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub extended_from: Vec<u32>,
 }
 
 /// One `[[morphologies]]` entry.
@@ -213,6 +217,7 @@ mod tests {
                 generations: 5,
                 population: designer.population(),
                 profile: Profile::Paper,
+                extended_from: Vec::new(),
             },
             morphologies: vec![MorphologyRef {
                 spec: "builtin:bender".into(),

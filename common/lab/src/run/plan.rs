@@ -80,6 +80,7 @@ pub fn plan_run(
             generations: params.generations,
             population: designer.population(),
             profile: params.profile,
+            extended_from: Vec::new(),
         },
         morphologies: specs
             .iter()

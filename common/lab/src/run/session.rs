@@ -91,7 +91,18 @@ impl Session {
         let config = RunConfig::from_toml(&config_text, &config_path)?;
         config.check_flags(dir.root(), flags)?;
         let checkpoint: Checkpoint<Designer> = Checkpoint::load(&dir.checkpoint())?;
-        if checkpoint.config_sha256 != sha256_hex(config_text.as_bytes()) {
+        // The checkpoint holds the hash of the config the run started with; an extended run's
+        // config is that one with `generations` raised and the old values listed.
+        let started_with = match config.run.extended_from.first() {
+            None => config_text.clone(),
+            Some(&first) => {
+                let mut original = config.clone();
+                original.run.generations = first;
+                original.run.extended_from.clear();
+                original.to_toml()?
+            }
+        };
+        if checkpoint.config_sha256 != sha256_hex(started_with.as_bytes()) {
             return Err(RunError::Corrupt {
                 path: config_path,
                 problem: "changed since the run started (its SHA-256 differs from the \
@@ -373,7 +384,53 @@ impl Session {
             },
             out: self.dir.root().to_path_buf(),
             reached_threshold: c.reached_threshold,
+            extended_from: self.config.run.extended_from.clone(),
         }
+    }
+
+    /// Whether the run can be extended to `generations` (`evolve --resume DIR --generations N`):
+    /// `Ok(false)` when it has that many already (nothing to do), `Ok(true)` when it can, an
+    /// error naming the reason when it cannot. Checks only; [`Session::extend`] writes.
+    pub fn check_extension(&self, generations: u32) -> anyhow::Result<bool> {
+        let stored = self.config.run.generations;
+        let dir = self.dir.root().display();
+        if generations == stored {
+            return Ok(false);
+        }
+        anyhow::ensure!(
+            generations > stored,
+            "--generations {generations}: the run in {dir} has {stored}; a run can be extended, \
+             not shortened"
+        );
+        anyhow::ensure!(
+            !self.config.run.algorithm.is_budgeted(),
+            "--generations {generations}: a {} run cannot be extended: its budget of \
+             evaluations (generations x population) sets its schedule from the start (CMA-ES's \
+             step size and restarts, NEAT -> CMA-ES's switch point), so a larger budget is \
+             another run; start a new one with --generations {generations}",
+            self.config.run.algorithm
+        );
+        anyhow::ensure!(
+            !self.checkpoint.reached_threshold,
+            "--generations {generations}: the run in {dir} stopped at the NEAT config's fitness \
+             threshold; a longer run stops there too"
+        );
+        Ok(true)
+    }
+
+    /// Extends the run to `generations` (after [`Session::check_extension`] said it can):
+    /// `config.toml` records it (`generations`, and the old value in `extended_from`). The
+    /// designer's state after generation k does not depend on how many generations the run
+    /// has, so the extended run is bit-identical to one started with `generations`.
+    pub fn extend(&mut self, generations: u32) -> anyhow::Result<()> {
+        if !self.check_extension(generations)? {
+            return Ok(());
+        }
+        let run = &mut self.config.run;
+        run.extended_from.push(run.generations);
+        run.generations = generations;
+        write_atomic(&self.dir.config(), self.config.to_toml()?.as_bytes())?;
+        Ok(())
     }
 }
 

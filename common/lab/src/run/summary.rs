@@ -36,6 +36,9 @@ pub struct Summary {
     /// The run ended before its last generation because the NEAT fitness threshold was met.
     #[serde(default)]
     pub reached_threshold: bool,
+    /// The run's generations before each extension (`--resume --generations N`), oldest first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub extended_from: Vec<u32>,
 }
 
 impl Summary {
@@ -93,6 +96,7 @@ mod tests {
             evaluations_per_second: 25.0,
             out: "runs/x".into(),
             reached_threshold: false,
+            extended_from: Vec::new(),
         };
         let v: serde_json::Value = serde_json::to_value(&s).unwrap();
         for key in [
