@@ -154,7 +154,10 @@ fn board_of(experiment: &Experiment) -> Board {
         morphologies: spec
             .scenarios
             .iter()
-            .map(|s| format!("{} ({} morphologies)", s.name, s.morphologies.len()))
+            .map(|s| match s.morphologies.as_slice() {
+                [one] => format!("{}: {}", s.name, spec_label(&one.spec)),
+                several => format!("{} ({} morphologies)", s.name, several.len()),
+            })
             .collect(),
         profile: profile_name(spec.profile),
         seed: spec.base_seed,
