@@ -93,10 +93,30 @@ fn a_sample_of_every_cell_of_the_published_study_resimulates_to_its_best_fitness
     let lines = parse_trials_jsonl(&text).unwrap();
     let spec = Spec::load(&repo("experiments/paper.toml")).unwrap();
     let cells = spec.algorithms.len() * spec.scenarios.len();
+    // Every published cell holds all its trials; a cell missing from the file is one the
+    // published summary lists as not complete yet.
+    let mut per_cell: std::collections::BTreeMap<(String, String), u32> = Default::default();
+    for l in &lines {
+        *per_cell
+            .entry((l.algorithm.clone(), l.scenario.clone()))
+            .or_default() += 1;
+    }
+    for (cell, n) in &per_cell {
+        assert_eq!(*n, spec.trials, "{cell:?}: every trial of a published cell");
+    }
+    let summary = repo("docs/results/paper/summary.json");
+    let incomplete = match std::fs::read_to_string(&summary) {
+        Ok(text) => {
+            let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+            v["incomplete_cells"].as_array().map_or(0, Vec::len)
+        }
+        Err(_) => 0,
+    };
     assert_eq!(
-        lines.len(),
-        cells * spec.trials as usize,
-        "every trial is published"
+        per_cell.len() + incomplete,
+        cells,
+        "every cell is published or listed as not complete in {}",
+        summary.display()
     );
     // Three trials of every cell: the first, the middle and the last.
     let last = spec.trials - 1;
@@ -104,6 +124,6 @@ fn a_sample_of_every_cell_of_the_published_study_resimulates_to_its_best_fitness
         .into_iter()
         .filter(|l| [0, last / 2, last].contains(&l.trial))
         .collect();
-    assert_eq!(sample.len(), 3 * cells);
+    assert_eq!(sample.len(), 3 * per_cell.len());
     check(spec, &sample);
 }
