@@ -181,7 +181,7 @@ fn a_refused_resume_writes_nothing() {
         ],
     ));
     assert!(err.contains("--tls-cert"), "{err}");
-    let err = refused(&resume_args(&dir, &["--generations", "9"]));
+    let err = refused(&resume_args(&dir, &["--generations", "3"]));
     assert!(err.contains("--generations"), "{err}");
     assert_eq!(
         snapshot(&dir),
