@@ -3,6 +3,8 @@
 //! `generations × population` evaluations, resumable mid-run (also across the switch from NEAT
 //! to CMA-ES) to the uninterrupted result, and their settings checked with the field named.
 
+mod run_support;
+
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -37,21 +39,7 @@ fn params(algorithm: AlgorithmKind, neat_share: Option<f64>) -> RunParams {
 
 /// A new session of a tiny run of `algorithm` in `dir`.
 fn new_session(dir: &Path, algorithm: AlgorithmKind) -> Session {
-    let morphology = load_morphology(SPEC).unwrap().morphology;
-    let config = plan_run(
-        &params(algorithm, None),
-        &[SPEC.to_string()],
-        std::slice::from_ref(&morphology),
-    )
-    .unwrap();
-    let designer = Designer::new(&config.designer, config.run.seed).unwrap();
-    Session::create(
-        RunDir::create(dir).unwrap(),
-        config,
-        vec![morphology],
-        designer,
-    )
-    .unwrap()
+    run_support::planned_session(dir, SPEC, &params(algorithm, None))
 }
 
 /// The generations the planned run of `algorithm` announces (progress lines, experiment ETA).

@@ -3,11 +3,12 @@
 //! CMA-ES and NEAT → CMA-ES refuse with a reason; a run is never shortened; the config and the
 //! summary record the extension, and the extended run opens again.
 
-use bha_lab::input::load_morphology;
+mod run_support;
+
 use bha_lab::run::config::RunFlags;
-use bha_lab::run::designer::{AlgorithmKind, Designer};
+use bha_lab::run::designer::AlgorithmKind;
 use bha_lab::run::dir::RunDir;
-use bha_lab::run::plan::{plan_run, RunParams};
+use bha_lab::run::plan::RunParams;
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{Ending, Session};
 use bha_lab::InlineEvaluator;
@@ -16,7 +17,6 @@ use bha_sim::Profile;
 const SPEC: &str = "builtin:bender";
 
 fn new_session(dir: &std::path::Path, algorithm: AlgorithmKind, generations: u32) -> Session {
-    let morphology = load_morphology(SPEC).unwrap().morphology;
     let params = RunParams {
         algorithm,
         seed: 5,
@@ -26,20 +26,7 @@ fn new_session(dir: &std::path::Path, algorithm: AlgorithmKind, generations: u32
         neat_config: None,
         neat_share: None,
     };
-    let config = plan_run(
-        &params,
-        &[SPEC.to_string()],
-        std::slice::from_ref(&morphology),
-    )
-    .unwrap();
-    let designer = Designer::new(&config.designer, config.run.seed).unwrap();
-    Session::create(
-        RunDir::create(dir).unwrap(),
-        config,
-        vec![morphology],
-        designer,
-    )
-    .unwrap()
+    run_support::planned_session(dir, SPEC, &params)
 }
 
 fn run(session: &mut Session) {
