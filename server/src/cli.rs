@@ -294,6 +294,10 @@ pub struct EvolveArgs {
     /// 0 and 1 [default: 0.1].
     #[arg(long, conflicts_with = "resume")]
     pub neat_share: Option<f64>,
+    /// CMA-ES's initial step size σ₀, in periods of the actuation, above 0, with `--algorithm
+    /// cmaes` or `neat-cmaes` [default: 0.25 for cmaes, 0.01 for neat-cmaes].
+    #[arg(long, conflicts_with = "resume")]
+    pub sigma0: Option<f64>,
     /// Seed of the run's random number generator [default: 0].
     #[arg(long)]
     pub seed: Option<u64>,

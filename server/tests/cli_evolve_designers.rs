@@ -78,7 +78,7 @@ fn a_bad_neat_share_is_refused_naming_the_flag() {
         ),
         (
             &["--algorithm", "cmaes", "--neat-share", "0.5"][..],
-            "--neat-share is a setting of --algorithm neat-cmaes",
+            "--neat-share is not a setting of the cmaes designer",
         ),
     ] {
         let output = evolve(&out, extra);

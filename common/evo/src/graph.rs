@@ -1,7 +1,13 @@
 //! Graph algorithms on connection keys, as neat-python's `neat/graphs.py` defines them: the
 //! cycle test of add-connection, the nodes required for the outputs, and the feed-forward layers.
+//! The node and connection keys are defined here, beneath the genome that holds them.
 
-use crate::genome::{ConnectionKey, NodeKey};
+/// Key of a node: −1 … −num_inputs are input pins (not genes), 0 … num_outputs−1 outputs, the
+/// rest hidden nodes from the population-wide counter.
+pub type NodeKey = i64;
+
+/// `(source, target)` node keys.
+pub type ConnectionKey = (NodeKey, NodeKey);
 
 /// A set of node keys kept as a sorted list: genomes hold tens of nodes, so bisection beats
 /// hashing. Iterates in ascending key order.

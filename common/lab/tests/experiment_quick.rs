@@ -2,20 +2,22 @@
 //! evaluator: the report's files and their contents, robustness rows that re-simulate to the
 //! stored values, and an experiment stopped (after some trials, and in the middle of trials)
 //! and continued whose tables are byte-identical to an uninterrupted run's, with a different
-//! number of trials in flight.
+//! number of trials in flight; a study grown (trials, an algorithm, a scenario added) that runs
+//! only its new trials and whose tables are byte-identical to the larger study's from scratch.
+
+mod evaluator_support;
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-use bha_eval::{EvalContext, TaskGenome, TaskOutcome};
 use bha_lab::experiment::progress::MatrixProgress;
 use bha_lab::experiment::report::{write_report, RunFacts};
 use bha_lab::experiment::results::collect;
 use bha_lab::experiment::runner::{run_trials, MatrixEnding, RunOptions};
 use bha_lab::experiment::{Experiment, Selector, Spec};
 use bha_lab::run::config::RunConfig;
-use bha_lab::{BatchProgress, Evaluator, EvaluatorError, InlineEvaluator};
+use bha_lab::{Evaluator, InlineEvaluator};
+use evaluator_support::{Counting, StopsAfter};
 
 const TABLES: [&str; 6] = [
     "table2.csv",
@@ -38,7 +40,18 @@ fn run(
     evaluator: &dyn Evaluator,
     in_flight: usize,
 ) -> (Experiment, MatrixEnding) {
-    let spec = quick_spec();
+    run_spec(quick_spec(), dir, only, evaluator, in_flight)
+}
+
+/// [`run`] with another spec; `evaluator` runs the trials, the report's robustness is
+/// simulated inline.
+fn run_spec(
+    spec: Spec,
+    dir: &Path,
+    only: &[&str],
+    evaluator: &dyn Evaluator,
+    in_flight: usize,
+) -> (Experiment, MatrixEnding) {
     let only: Vec<Selector> = only
         .iter()
         .map(|o| Selector::parse(o, &spec).unwrap())
@@ -53,10 +66,16 @@ fn run(
     };
     let ending = run_trials(&experiment, evaluator, &progress, options).unwrap();
     if ending == MatrixEnding::Complete {
-        let results = collect(&experiment, evaluator).unwrap();
+        let results = collect(&experiment, &InlineEvaluator::default()).unwrap();
         write_report(&experiment, &results, &RunFacts::default()).unwrap();
     }
     (experiment, ending)
+}
+
+/// The quick spec with its text changed by `edit` (paths stay relative to experiments/).
+fn edited_spec(edit: impl Fn(String) -> String) -> Spec {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/quick.toml");
+    Spec::parse(&edit(quick_spec().text), &path).unwrap()
 }
 
 fn read(dir: &Path, name: &str) -> String {
@@ -83,32 +102,6 @@ fn num(row: &std::collections::HashMap<String, String>, column: &str) -> f64 {
     row[column]
         .parse()
         .unwrap_or_else(|_| panic!("{column}: {:?}", row[column]))
-}
-
-/// An evaluator that stops the experiment (as SIGINT does) after `batches` generations.
-struct StopAfter {
-    batches: AtomicUsize,
-}
-
-impl Evaluator for StopAfter {
-    fn evaluate(
-        &self,
-        context: &Arc<EvalContext>,
-        genomes: Vec<TaskGenome>,
-        progress: &(dyn Fn(BatchProgress) + Sync),
-    ) -> Result<Vec<TaskOutcome>, EvaluatorError> {
-        let left = self
-            .batches
-            .fetch_update(Ordering::SeqCst, Ordering::SeqCst, |b| b.checked_sub(1));
-        match left {
-            Ok(_) => InlineEvaluator::default().evaluate(context, genomes, progress),
-            Err(_) => Err(EvaluatorError::Interrupted),
-        }
-    }
-
-    fn workers(&self) -> usize {
-        1
-    }
 }
 
 /// Tip displacement of `dir`'s fittest controller on `morphology_spec`, recomputed from the
@@ -250,9 +243,7 @@ fn quick_experiment_writes_the_tables_and_resumes_to_the_same_bytes() {
     let resumed = temp.path().join("resumed");
     let (_, ending) = run(&resumed, &["ga/*"], &InlineEvaluator::default(), 1);
     assert_eq!(ending, MatrixEnding::Complete);
-    let stop = StopAfter {
-        batches: AtomicUsize::new(4),
-    };
+    let stop = StopsAfter::interrupting(4);
     let (_, ending) = run(&resumed, &[], &stop, 2);
     assert_eq!(ending, MatrixEnding::Interrupted);
     let partial = ["bender", "pair"].iter().any(|scenario| {
@@ -282,15 +273,109 @@ fn a_changed_spec_is_refused_with_the_key_that_differs() {
     let dir = temp.path().join("exp");
     let (_, ending) = run(&dir, &["ga/bender"], &InlineEvaluator::default(), 2);
     assert_eq!(ending, MatrixEnding::Complete);
-    let text = quick_spec().text.replace("trials = 2", "trials = 3");
-    let spec_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/quick.toml");
-    let spec = Spec::parse(&text, &spec_path).unwrap();
-    let err = Experiment::prepare(spec, &dir, false, &[])
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("key `trials` is 2 there but 3"), "{err}");
+    let refusals = [
+        // Fewer trials, or an algorithm or a scenario left out, would drop stored trials.
+        (
+            edited_spec(|t| t.replace("trials = 2", "trials = 1")),
+            "key `trials` is 2 there but 1",
+        ),
+        (
+            edited_spec(|t| t.replace("\"ga\", ", "")),
+            "key `algorithms.ga.name` is \"ga\" there but (absent)",
+        ),
+        (
+            edited_spec(|t| {
+                t.split("[[scenarios]]\nname = \"pair\"")
+                    .next()
+                    .unwrap()
+                    .into()
+            }),
+            "key `scenarios.pair.morphologies.len` is 2 there but (absent)",
+        ),
+        // A changed value of a stored trial's config.
+        (
+            edited_spec(|t| t.replace("generations = 3", "generations = 4")),
+            "key `generations` is 3 there but 4",
+        ),
+        (
+            edited_spec(|t| t.replace("base_seed = 1", "base_seed = 2")),
+            "key `base_seed` is 1 there but 2",
+        ),
+    ];
+    for (spec, expected) in refusals {
+        let err = Experiment::prepare(spec, &dir, false, &[])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(expected), "expected {expected:?} in {err}");
+        assert!(err.contains("may grow"), "{err}");
+    }
     let err = Experiment::prepare(quick_spec(), &temp.path().join("none"), true, &[])
         .unwrap_err()
         .to_string();
     assert!(err.contains("experiment.toml is missing"), "{err}");
+}
+
+#[test]
+fn a_grown_study_runs_only_its_new_trials_and_equals_the_larger_study() {
+    let temp = tempfile::tempdir().unwrap();
+    let scratch = temp.path().join("scratch");
+    let whole = Counting::default();
+    let (_, ending) = run(&scratch, &[], &whole, 2);
+    assert_eq!(ending, MatrixEnding::Complete);
+
+    // One algorithm, one scenario, one trial; then more trials and a second algorithm (listed
+    // after the first, unlike the full spec); then the full spec: every algorithm, both
+    // scenarios, in the full spec's order.
+    let grown = temp.path().join("grown");
+    let small = edited_spec(|t| {
+        t.replace("[\"ga\", \"neat\", \"hyperneat\"]", "[\"neat\"]")
+            .replace("trials = 2", "trials = 1")
+            .split("[[scenarios]]\nname = \"pair\"")
+            .next()
+            .unwrap()
+            .into()
+    });
+    let middle = edited_spec(|t| {
+        t.replace("[\"ga\", \"neat\", \"hyperneat\"]", "[\"neat\", \"ga\"]")
+            .split("[[scenarios]]\nname = \"pair\"")
+            .next()
+            .unwrap()
+            .into()
+    });
+    let mut evaluated = 0;
+    for (step, spec) in [small, middle, quick_spec()].into_iter().enumerate() {
+        let counting = Counting::default();
+        let (experiment, ending) = run_spec(spec, &grown, &[], &counting, 2);
+        assert_eq!(ending, MatrixEnding::Complete);
+        assert_eq!(experiment.grown, step > 0, "step {step}");
+        let stored = std::fs::read_to_string(grown.join("experiment.toml")).unwrap();
+        assert_eq!(
+            stored,
+            experiment.resolved.to_toml().unwrap(),
+            "step {step}"
+        );
+        assert_eq!(
+            experiment.trials.len(),
+            [1, 4, 12][step],
+            "step {step}: the matrix"
+        );
+        assert!(counting.genomes() > 0, "step {step}");
+        evaluated += counting.genomes();
+    }
+    // Every trial ran once: the three steps evaluated what the study from scratch did, no
+    // stored trial again.
+    assert_eq!(evaluated, whole.genomes());
+    for name in TABLES {
+        assert_eq!(read(&grown, name), read(&scratch, name), "{name}");
+    }
+    // Back to a smaller spec after growing: refused, the stored spec is the larger one.
+    let err = Experiment::prepare(
+        edited_spec(|t| t.replace("trials = 2", "trials = 1")),
+        &grown,
+        false,
+        &[],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("key `trials` is 2 there but 1"), "{err}");
 }

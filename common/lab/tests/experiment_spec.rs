@@ -21,6 +21,21 @@ name = "a"
 morphologies = ["builtin:bender"]
 "#;
 
+/// GOOD with the two CMA-ES designers.
+const CMAES: &str = r#"
+name = "t"
+algorithms = ["cmaes", "neat-cmaes"]
+trials = 1
+generations = 4
+population = 6
+profile = "paper"
+base_seed = 5
+
+[[scenarios]]
+name = "a"
+morphologies = ["builtin:bender"]
+"#;
+
 fn parse(text: &str) -> anyhow::Result<Spec> {
     Spec::parse(text, Path::new("specs/t.toml"))
 }
@@ -88,7 +103,29 @@ fn bad_specs_name_the_file_and_the_key() {
         ),
         (
             format!("{GOOD}\n[settings.ga]\nneat_config = \"x.ini\"\n"),
-            "settings.ga.neat_config: the GA has no NEAT config",
+            "settings.ga.neat_config: is not a setting of the ga designer",
+        ),
+        (
+            format!("{GOOD}\n[settings.neat]\nsigma0 = 0.1\n"),
+            "settings.neat.sigma0: is not a setting of the neat designer (only of cmaes and \
+             neat-cmaes)",
+        ),
+        (
+            format!("{GOOD}\n[settings.ga]\nneat_share = 0.5\n"),
+            "settings.ga.neat_share: is not a setting of the ga designer (only of neat-cmaes)",
+        ),
+        (
+            format!("{GOOD}\n[settings.ga]\nmutation = 0.5\n"),
+            "unknown field `mutation`",
+        ),
+        (
+            format!("{CMAES}\n[settings.neat-cmaes]\nneat_share = 1.5\n"),
+            "settings.neat-cmaes.neat_share: 1.5: NEAT's share of the evaluation budget must lie \
+             strictly between 0 and 1",
+        ),
+        (
+            format!("{CMAES}\n[settings.cmaes]\nsigma0 = -0.1\n"),
+            "settings.cmaes.sigma0: -0.1: CMA-ES's initial step size must be finite and above 0",
         ),
         (
             format!("{GOOD}\n[settings.hyperneat]\nneat_config = \"x.ini\"\n"),
@@ -179,4 +216,35 @@ fn quick_shrinks_and_only_selects_cells() {
     assert!(err.contains("no scenario \"zzz\""), "{err}");
     let err = Selector::parse("neat", &spec).unwrap_err().to_string();
     assert!(err.contains("expected ALGORITHM/SCENARIO"), "{err}");
+}
+
+#[test]
+fn per_algorithm_settings_reach_every_trial_config_and_the_resolved_spec() {
+    let text = format!(
+        "{CMAES}\n[settings.cmaes]\nsigma0 = 0.125\n\n[settings.neat-cmaes]\nneat_share = 0.5\n\
+         sigma0 = 0.0625\n"
+    );
+    let temp = tempfile::tempdir().unwrap();
+    let e = Experiment::prepare(parse(&text).unwrap(), &temp.path().join("e"), false, &[]).unwrap();
+    for trial in &e.trials {
+        let config = trial.config.to_toml().unwrap();
+        let expected: &[&str] = match e.algorithm_name(trial).as_str() {
+            "cmaes" => &["sigma0_periods = 0.125"],
+            _ => &[
+                "sigma0_periods = 0.0625",
+                "neat_share = 0.5",
+                "neat_generations = 2",
+            ],
+        };
+        for line in expected {
+            assert!(config.contains(line), "{}: {line} in {config}", trial.label);
+        }
+    }
+    let resolved = e.resolved.to_toml().unwrap();
+    assert!(resolved.contains("sigma0 = 0.125"), "{resolved}");
+    assert!(resolved.contains("neat_share = 0.5"), "{resolved}");
+    // Without settings, the presets.
+    let e = Experiment::prepare(parse(CMAES).unwrap(), &temp.path().join("f"), false, &[]).unwrap();
+    let config = e.trials[0].config.to_toml().unwrap();
+    assert!(config.contains("sigma0_periods = 0.25"), "{config}");
 }

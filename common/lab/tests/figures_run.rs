@@ -13,7 +13,7 @@ use bha_lab::input::load_morphology;
 use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
 use bha_lab::run::pictures::PictureSettings;
-use bha_lab::run::plan::{plan_run, RunParams};
+use bha_lab::run::plan::{plan_run, DesignerOptions, RunParams};
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{Ending, Session};
 use bha_lab::InlineEvaluator;
@@ -36,8 +36,7 @@ fn complete_run(dir: &Path, algorithm: AlgorithmKind, specs: &[&str]) {
         generations: GENERATIONS,
         population: Some(6),
         profile: Profile::Paper,
-        neat_config: None,
-        neat_share: None,
+        options: DesignerOptions::default(),
     };
     let config = plan_run(&params, &specs, &morphologies).unwrap();
     let designer = Designer::new(&config.designer, config.run.seed).unwrap();

@@ -4,17 +4,17 @@
 //! checked against the paper's three published BHAs, which share them (when the paper's data is
 //! there); the search runs against one of the project's own designs.
 
-use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Arc;
+mod evaluator_support;
 
-use bha_eval::{EvalContext, TaskGenome, TaskOutcome};
+use std::path::Path;
+
 use bha_lab::morphology_search::constraints::{drop_floating, paper_morphology};
 use bha_lab::morphology_search::distinct::{difference, Reference};
 use bha_lab::morphology_search::files::read_checkpoint;
 use bha_lab::morphology_search::{driver, Constraints, SearchConfig};
-use bha_lab::{BatchProgress, Evaluator, EvaluatorError, InlineEvaluator};
+use bha_lab::{Evaluator, InlineEvaluator};
 use bha_sim::formats::paper_json;
+use evaluator_support::StopsAfter;
 
 fn published(k: usize) -> bha_sim::Morphology {
     let path = bha_paper_data::path(&format!("morphologies/catheter_{k}.json"));
@@ -118,30 +118,6 @@ fn the_same_seed_gives_bit_identical_designs_that_satisfy_the_constraints() {
     assert_ne!(outputs(&c), out_a);
 }
 
-/// Evaluates inline until `batches` batches are done, then reports an interruption.
-struct StopsAfter {
-    batches: usize,
-    done: AtomicUsize,
-}
-
-impl Evaluator for StopsAfter {
-    fn evaluate(
-        &self,
-        context: &Arc<EvalContext>,
-        genomes: Vec<TaskGenome>,
-        progress: &(dyn Fn(BatchProgress) + Sync),
-    ) -> Result<Vec<TaskOutcome>, EvaluatorError> {
-        if self.done.fetch_add(1, Ordering::SeqCst) >= self.batches {
-            return Err(EvaluatorError::Interrupted);
-        }
-        InlineEvaluator::default().evaluate(context, genomes, progress)
-    }
-
-    fn workers(&self) -> usize {
-        1
-    }
-}
-
 #[test]
 fn an_interrupted_search_resumes_bit_for_bit() {
     let tmp = tempfile::tempdir().unwrap();
@@ -150,10 +126,7 @@ fn an_interrupted_search_resumes_bit_for_bit() {
 
     let mut state = driver::start(&stopped, short_config()).unwrap();
     // The references' batch and generation 0, then the interruption.
-    let stopper = StopsAfter {
-        batches: 2,
-        done: AtomicUsize::new(0),
-    };
+    let stopper = StopsAfter::interrupting(2);
     let progress = driver::progress_for(&state);
     let err = driver::run(&stopped, &mut state, &stopper, &progress).unwrap_err();
     assert!(err.to_string().contains("interrupted"), "{err}");

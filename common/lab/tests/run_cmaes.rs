@@ -3,23 +3,24 @@
 //! `generations × population` evaluations, resumable mid-run (also across the switch from NEAT
 //! to CMA-ES) to the uninterrupted result, and their settings checked with the field named.
 
+mod evaluator_support;
 mod run_support;
 
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-use bha_eval::{EvalContext, TaskGenome, TaskOutcome};
+use bha_eval::{EvalContext, TaskGenome};
 use bha_lab::input::load_morphology;
 use bha_lab::run::config::RunFlags;
 use bha_lab::run::designer::{acting_cells, AlgorithmKind, Designer, DesignerSettings};
 use bha_lab::run::dir::RunDir;
-use bha_lab::run::plan::{plan_run, RunParams};
+use bha_lab::run::plan::{plan_run, DesignerOptions, RunParams};
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{Ending, Session};
 use bha_lab::run::summary::Summary;
-use bha_lab::{BatchProgress, Evaluator, EvaluatorError, InlineEvaluator};
+use bha_lab::{Evaluator, InlineEvaluator};
 use bha_sim::Profile;
+use evaluator_support::StopsAfter;
 
 const SPEC: &str = "builtin:bender";
 const GENERATIONS: u32 = 4;
@@ -32,8 +33,10 @@ fn params(algorithm: AlgorithmKind, neat_share: Option<f64>) -> RunParams {
         generations: GENERATIONS,
         population: Some(POPULATION),
         profile: Profile::Paper,
-        neat_config: None,
-        neat_share,
+        options: DesignerOptions {
+            neat_share,
+            ..DesignerOptions::default()
+        },
     }
 }
 
@@ -90,29 +93,6 @@ fn evaluations_column(dir: &Path) -> Vec<u64> {
         .skip(1)
         .map(|l| l.split(',').nth(7).unwrap().parse().unwrap())
         .collect()
-}
-
-/// Evaluates inline for `calls` generations, then reports an interruption.
-struct StopsAfter {
-    calls: usize,
-    made: AtomicUsize,
-}
-
-impl Evaluator for StopsAfter {
-    fn evaluate(
-        &self,
-        context: &Arc<EvalContext>,
-        genomes: Vec<TaskGenome>,
-        progress: &(dyn Fn(BatchProgress) + Sync),
-    ) -> Result<Vec<TaskOutcome>, EvaluatorError> {
-        if self.made.fetch_add(1, Ordering::SeqCst) >= self.calls {
-            return Err(EvaluatorError::Interrupted);
-        }
-        InlineEvaluator::default().evaluate(context, genomes, progress)
-    }
-    fn workers(&self) -> usize {
-        1
-    }
 }
 
 #[test]
@@ -305,10 +285,7 @@ fn resume_matches(algorithm: AlgorithmKind, calls: usize) {
     complete(&whole, algorithm);
 
     let parts = tmp.path().join("parts");
-    let stopping = StopsAfter {
-        calls,
-        made: AtomicUsize::new(0),
-    };
+    let stopping = StopsAfter::interrupting(calls);
     match new_session(&parts, algorithm)
         .run(&stopping, &progress())
         .unwrap()
@@ -362,10 +339,7 @@ fn an_interrupted_neat_cmaes_run_resumes_in_either_phase() {
 fn an_edited_cmaes_state_is_refused_on_resume() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
-    let stopping = StopsAfter {
-        calls: 1,
-        made: AtomicUsize::new(0),
-    };
+    let stopping = StopsAfter::interrupting(1);
     new_session(&dir, AlgorithmKind::Cmaes)
         .run(&stopping, &progress())
         .unwrap();
@@ -397,7 +371,10 @@ fn bad_settings_are_refused_naming_the_field() {
         assert!(err.contains("neat_share"), "{share}: {err}");
     }
     let err = format!("{:#}", plan(&params(AlgorithmKind::Cmaes, Some(0.5))));
-    assert!(err.contains("--neat-share"), "{err}");
+    assert!(
+        err.contains("neat_share is not a setting of the cmaes designer"),
+        "{err}"
+    );
     let mut one = params(AlgorithmKind::NeatCmaes, None);
     one.generations = 1;
     let err = format!("{:#}", plan(&one));

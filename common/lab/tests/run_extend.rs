@@ -8,7 +8,7 @@ mod run_support;
 use bha_lab::run::config::RunFlags;
 use bha_lab::run::designer::AlgorithmKind;
 use bha_lab::run::dir::RunDir;
-use bha_lab::run::plan::RunParams;
+use bha_lab::run::plan::{DesignerOptions, RunParams};
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{Ending, Session};
 use bha_lab::InlineEvaluator;
@@ -23,8 +23,7 @@ fn new_session(dir: &std::path::Path, algorithm: AlgorithmKind, generations: u32
         generations,
         population: Some(6),
         profile: Profile::Paper,
-        neat_config: None,
-        neat_share: None,
+        options: DesignerOptions::default(),
     };
     run_support::planned_session(dir, SPEC, &params)
 }

@@ -2,18 +2,17 @@
 //! fakes — an inline evaluator, one whose every evaluation fails, one that breaks down, one
 //! that is interrupted mid-run (and then resumed) — with no server and no process.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Arc;
+mod evaluator_support;
 
-use bha_eval::{EvalContext, TaskGenome, TaskOutcome};
 use bha_lab::input::load_morphology;
 use bha_lab::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
 use bha_lab::run::designer::{AlgorithmKind, Designer, DesignerSettings};
 use bha_lab::run::dir::RunDir;
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{morphology_sha256, Ending, Session};
-use bha_lab::{BatchProgress, Evaluator, EvaluatorError, InlineEvaluator};
+use bha_lab::InlineEvaluator;
 use bha_sim::{Profile, SimSettings};
+use evaluator_support::{Failing, StopsAfter};
 
 const GENERATIONS: u32 = 3;
 const POPULATION: usize = 6;
@@ -70,55 +69,6 @@ fn generations_csv(dir: &std::path::Path) -> String {
         .join("\n")
 }
 
-/// Fails every evaluation, as workers do for a diverged simulation.
-struct FailingEvaluator;
-
-impl Evaluator for FailingEvaluator {
-    fn evaluate(
-        &self,
-        _: &Arc<EvalContext>,
-        genomes: Vec<TaskGenome>,
-        _: &(dyn Fn(BatchProgress) + Sync),
-    ) -> Result<Vec<TaskOutcome>, EvaluatorError> {
-        Ok(genomes
-            .iter()
-            .map(|_| TaskOutcome::failed("the simulation diverged"))
-            .collect())
-    }
-    fn workers(&self) -> usize {
-        1
-    }
-}
-
-/// Evaluates inline for `generations` generations, then reports an interruption (or, with
-/// `broken`, a breakdown) on every later call.
-struct StopsAfter {
-    generations: usize,
-    calls: AtomicUsize,
-    broken: bool,
-}
-
-impl Evaluator for StopsAfter {
-    fn evaluate(
-        &self,
-        context: &Arc<EvalContext>,
-        genomes: Vec<TaskGenome>,
-        progress: &(dyn Fn(BatchProgress) + Sync),
-    ) -> Result<Vec<TaskOutcome>, EvaluatorError> {
-        if self.calls.fetch_add(1, Ordering::SeqCst) >= self.generations {
-            return Err(if self.broken {
-                EvaluatorError::Failed("every worker is gone".into())
-            } else {
-                EvaluatorError::Interrupted
-            });
-        }
-        InlineEvaluator::default().evaluate(context, genomes, progress)
-    }
-    fn workers(&self) -> usize {
-        1
-    }
-}
-
 #[test]
 fn an_inline_run_completes_and_writes_its_files() {
     let tmp = tempfile::tempdir().unwrap();
@@ -156,7 +106,7 @@ fn failed_evaluations_are_counted_never_turned_into_fitness() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
     let mut session = new_session(&dir);
-    let Ending::Complete(summary) = session.run(&FailingEvaluator, &progress()).unwrap() else {
+    let Ending::Complete(summary) = session.run(&Failing, &progress()).unwrap() else {
         panic!("the run was not interrupted");
     };
     assert_eq!(summary.failed, summary.evaluations);
@@ -171,11 +121,7 @@ fn a_broken_evaluator_stops_the_run_with_its_checkpoint_intact() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
     let mut session = new_session(&dir);
-    let broken = StopsAfter {
-        generations: 1,
-        calls: AtomicUsize::new(0),
-        broken: true,
-    };
+    let broken = StopsAfter::breaking(1);
     let err = session.run(&broken, &progress()).err().expect("an error");
     assert!(
         format!("{err:#}").contains("every worker is gone"),
@@ -194,11 +140,7 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
         .unwrap();
 
     let parts = tmp.path().join("parts");
-    let stopping = StopsAfter {
-        generations: 2,
-        calls: AtomicUsize::new(0),
-        broken: false,
-    };
+    let stopping = StopsAfter::interrupting(2);
     match new_session(&parts).run(&stopping, &progress()).unwrap() {
         Ending::Interrupted(done) => assert_eq!(done, 2),
         Ending::Complete(_) => panic!("the run should have been interrupted"),

@@ -19,7 +19,7 @@ use anyhow::Context;
 use bha_lab::input;
 use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
-use bha_lab::run::plan::{plan_run, RunParams};
+use bha_lab::run::plan::{plan_run, DesignerOptions, RunParams};
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::Session;
 use bha_lab::run::watch::{RunWatch, SharedWatch, TrialStart, TrialState};
@@ -137,8 +137,7 @@ fn one_round(
         generations: args.generations,
         population: Some(args.population),
         profile: Profile::Paper,
-        neat_config: None,
-        neat_share: None,
+        options: DesignerOptions::default(),
     };
     let config = plan_run(
         &params,

@@ -17,7 +17,7 @@ use bha_lab::run::config::profile_name;
 use bha_lab::run::config::{RunConfig, RunFlags};
 use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
-use bha_lab::run::plan::{plan_run, RunParams, PAPER_GENERATIONS};
+use bha_lab::run::plan::{plan_run, DesignerOptions, OptionError, RunParams, PAPER_GENERATIONS};
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{morphology_sha256, Ending, Session};
 use bha_lab::run::summary::Summary;
@@ -64,6 +64,11 @@ pub struct Plan {
     pub dashboard: Option<DashboardSettings>,
 }
 
+/// A designer setting that does not fit, named by its flag (`neat_share` → `--neat-share`).
+fn flag_error(e: OptionError) -> anyhow::Error {
+    anyhow::anyhow!("--{} {}", e.option.replace('_', "-"), e.problem)
+}
+
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let plan = Plan::from_args(args)?;
     execute(plan)
@@ -81,17 +86,6 @@ impl Plan {
         }
         if args.generations == Some(0) {
             bail!("--generations 0: a run needs at least 1 generation");
-        }
-        if let Some(share) = args.neat_share {
-            if !(share.is_finite() && share > 0.0 && share < 1.0) {
-                bail!(
-                    "--neat-share {share}: NEAT's share of the evaluation budget must lie \
-                     strictly between 0 and 1"
-                );
-            }
-            if args.algorithm != Some(AlgorithmArg::NeatCmaes) {
-                bail!("--neat-share is a setting of --algorithm neat-cmaes");
-            }
         }
         let algorithm = args.algorithm.map(algorithm_kind);
         let profile = args.profile.map(profile);
@@ -133,18 +127,23 @@ impl Plan {
                     args.morphology.clone()
                 };
                 let morphologies = load_morphologies(&specs)?;
-                let neat_config = match &args.neat_config {
-                    Some(path) => Some(load_neat_config(path).context("--neat-config")?),
-                    None => None,
+                let mut options = DesignerOptions {
+                    neat_config: None,
+                    neat_share: args.neat_share,
+                    sigma0: args.sigma0,
                 };
+                options.check(algorithm).map_err(flag_error)?;
+                if let Some(path) = &args.neat_config {
+                    options.neat_config = Some(load_neat_config(path).context("--neat-config")?);
+                    options.check(algorithm).map_err(flag_error)?;
+                }
                 let params = RunParams {
                     algorithm,
                     seed,
                     generations: args.generations.unwrap_or(PAPER_GENERATIONS),
                     population: args.population.map(|p| p as usize),
                     profile: profile.unwrap_or(Profile::Paper),
-                    neat_config,
-                    neat_share: args.neat_share,
+                    options,
                 };
                 let config = plan_run(&params, &specs, &morphologies)?;
                 let out = args

@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use bha_eval::TaskGenome;
 use bha_lab::run::history::GenerationRow;
-use bha_lab::run::progress::GenerationProgress;
+use bha_lab::run::watch::GenerationProgress;
 use bha_lab::run::watch::{BestController, RunWatch, TrialStart, TrialState};
 use bha_lab::stats::describe;
 use bha_sim::Morphology;

@@ -298,16 +298,7 @@ impl Algorithm for PhaseCmaes {
     fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
         let ranks = told_ranks(self.population.len(), evaluations)?;
         let report = GenerationReport::from_ranks(self.generation, &ranks, 1);
-        for (genome, &rank) in self.population.iter().zip(&ranks) {
-            if let Some(fitness) = rank {
-                if self.best.as_ref().is_none_or(|b| fitness > b.fitness) {
-                    self.best = Some(Elite {
-                        genome: genome.clone(),
-                        fitness,
-                    });
-                }
-            }
-        }
+        Elite::keep_best(&mut self.best, &self.population, &ranks);
         self.evaluations += ranks.len() as u64;
         self.generation += 1;
         if ranks.len() == self.strategy.lambda() {

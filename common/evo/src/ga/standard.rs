@@ -26,6 +26,23 @@ pub struct Elite {
     pub fitness: f64,
 }
 
+impl Elite {
+    /// Replaces `best` by the fittest of `population` whose fitness (`ranks`, `None` for a
+    /// failed evaluation) beats it; the first of equals wins.
+    pub fn keep_best(best: &mut Option<Elite>, population: &[PhaseGenome], ranks: &[Option<f64>]) {
+        for (genome, &rank) in population.iter().zip(ranks) {
+            if let Some(fitness) = rank {
+                if best.as_ref().is_none_or(|b| fitness > b.fitness) {
+                    *best = Some(Elite {
+                        genome: genome.clone(),
+                        fitness,
+                    });
+                }
+            }
+        }
+    }
+}
+
 /// The standard GA. Its whole state serialises (a checkpoint); deserialising validates it, so a
 /// damaged checkpoint is rejected with a message instead of producing a broken run.
 ///
@@ -202,16 +219,7 @@ impl Algorithm for StandardGa {
     fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
         let ranks = told_ranks(self.population.len(), evaluations)?;
         let report = GenerationReport::from_ranks(self.generation, &ranks, 1);
-        for (genome, &rank) in self.population.iter().zip(&ranks) {
-            if let Some(fitness) = rank {
-                if self.best.as_ref().is_none_or(|b| fitness > b.fitness) {
-                    self.best = Some(Elite {
-                        genome: genome.clone(),
-                        fitness,
-                    });
-                }
-            }
-        }
+        Elite::keep_best(&mut self.best, &self.population, &ranks);
         let mut rng = generation_rng(self.seed, self.generation + 1);
         self.population = self.breed(evaluations, &mut rng)?;
         self.generation += 1;

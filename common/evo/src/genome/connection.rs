@@ -6,11 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use super::attribute::random;
 use super::gene_map::Gene;
-use super::node::NodeKey;
 use crate::config::GenomeConfig;
 
-/// `(source, target)` node keys.
-pub type ConnectionKey = (NodeKey, NodeKey);
+pub use crate::graph::ConnectionKey;
 
 /// A connection gene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -8,9 +8,7 @@ use super::gene_map::Gene;
 use crate::activation::{Activation, Aggregation};
 use crate::config::GenomeConfig;
 
-/// Key of a node: −1 … −num_inputs are input pins (not genes), 0 … num_outputs−1 outputs, the
-/// rest hidden nodes from the population-wide counter.
-pub type NodeKey = i64;
+pub use crate::graph::NodeKey;
 
 /// A node gene: `activation(bias + response · aggregation(inputs))`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 
-use super::resolved::ResolvedSpec;
+use super::resolved::{ResolvedSpec, SpecChange};
 use super::seed::trial_seed;
 use super::spec::{Selector, Spec};
 use crate::files::write_atomic;
@@ -54,6 +54,9 @@ pub struct Experiment {
     pub selected: Vec<usize>,
     /// Whether `root` already held this experiment.
     pub existing: bool,
+    /// Whether `root` held a smaller form of it (fewer trials, algorithms or scenarios):
+    /// [`Experiment::start`] records the larger spec, and only the new trials run.
+    pub grown: bool,
 }
 
 /// `trial-NN`.
@@ -63,7 +66,8 @@ pub fn trial_dir_name(trial: u32) -> String {
 
 impl Experiment {
     /// Plans `spec` in `root`: every trial config is resolved and validated, and `root` is
-    /// checked (empty or new; or holding this very experiment, which is continued). With
+    /// checked (empty or new; or holding this very experiment, which is continued, or a
+    /// smaller form of it, which is grown: see [`ResolvedSpec::change_to`]). With
     /// `resume`, `root` must hold the experiment. `only` restricts the trials run (an empty
     /// list selects all). Writes nothing.
     pub fn prepare(
@@ -75,15 +79,19 @@ impl Experiment {
         let resolved = ResolvedSpec::of(&spec);
         let stored_path = root.join("experiment.toml");
         let existing = stored_path.is_file();
+        let mut grown = false;
         if existing {
             let text = std::fs::read_to_string(&stored_path)
                 .with_context(|| format!("{}", stored_path.display()))?;
             let stored = ResolvedSpec::from_toml(&text, &stored_path)?;
-            if let Some((key, was, now)) = stored.first_difference(&resolved) {
-                bail!(
+            match stored.change_to(&resolved) {
+                SpecChange::Same => {}
+                SpecChange::Grown => grown = true,
+                SpecChange::Differs { key, was, now } => bail!(
                     "{}: the experiment there was started with a different spec: key `{key}` \
-                     is {was} there but {now} in {}{}; use the same spec (and --quick if it \
-                     was used) to continue it, or choose another --out",
+                     is {was} there but {now} in {}{}; a study may grow (more trials, \
+                     algorithms or scenarios added) but not otherwise change: use the same \
+                     spec (and --quick if it was used) to continue it, or choose another --out",
                     root.display(),
                     spec.path.display(),
                     if key.ends_with("sha256") {
@@ -91,7 +99,7 @@ impl Experiment {
                     } else {
                         ""
                     }
-                );
+                ),
             }
         } else if resume {
             bail!(
@@ -134,8 +142,7 @@ impl Experiment {
                         generations: spec.generations,
                         population: Some(spec.population),
                         profile: spec.profile,
-                        neat_config: algorithm.neat_config.as_ref().map(|c| c.config.clone()),
-                        neat_share: None,
+                        options: algorithm.options.clone(),
                     };
                     let config = plan_run(&params, &specs, &morphologies).with_context(|| {
                         format!(
@@ -183,13 +190,14 @@ impl Experiment {
             trials,
             selected,
             existing,
+            grown,
         })
     }
 
-    /// Writes `experiment.toml` and `spec.toml` into a new experiment directory (nothing when
-    /// it already holds the experiment).
+    /// Writes `experiment.toml` and `spec.toml` into a new experiment directory, or over a
+    /// grown one's (nothing when it already holds the experiment).
     pub fn start(&self) -> anyhow::Result<()> {
-        if self.existing {
+        if self.existing && !self.grown {
             return Ok(());
         }
         std::fs::create_dir_all(&self.root)

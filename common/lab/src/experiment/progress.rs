@@ -11,7 +11,8 @@ use std::time::{Duration, Instant};
 
 use indicatif::ProgressBar;
 
-use crate::run::progress::{clear, print_above, terminal_bar, GenerationProgress};
+use crate::run::progress::{clear, print_above, terminal_bar};
+use crate::run::watch::GenerationProgress;
 use crate::run::watch::SharedWatch;
 
 /// Least time between two plain progress lines while trials run.

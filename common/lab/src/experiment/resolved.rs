@@ -1,10 +1,11 @@
 //! The resolved spec, `DIR/experiment.toml`: every value the trials depend on (sizes, seeds,
 //! algorithms and the hashes of their NEAT configs, scenarios and robustness morphologies with
 //! the hashes of what they load). Written before the first trial starts; a later run into the
-//! same directory must resolve to the same values, or it is refused with the first key that
+//! same directory must resolve to the same values or grow the study (more trials, algorithms
+//! or scenarios added: [`ResolvedSpec::change_to`]), or it is refused with the first key that
 //! differs.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -22,7 +23,7 @@ pub struct ResolvedMorphology {
 }
 
 /// One algorithm and its settings.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ResolvedAlgorithm {
     /// `ga`, `neat` or `hyperneat`.
     pub name: String,
@@ -32,6 +33,12 @@ pub struct ResolvedAlgorithm {
     /// SHA-256 of that file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub neat_config_sha256: Option<String>,
+    /// `settings.<algorithm>.neat_share`, if given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neat_share: Option<f64>,
+    /// `settings.<algorithm>.sigma0`, if given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma0: Option<f64>,
 }
 
 /// One scenario.
@@ -44,7 +51,7 @@ pub struct ResolvedScenario {
 }
 
 /// The contents of `experiment.toml`.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ResolvedSpec {
     /// The experiment's name.
     pub name: String,
@@ -93,6 +100,8 @@ impl ResolvedSpec {
                     name: a.kind.to_string(),
                     neat_config: a.neat_config.as_ref().map(|c| c.path.clone()),
                     neat_config_sha256: a.neat_config.as_ref().map(|c| c.sha256.clone()),
+                    neat_share: a.options.neat_share,
+                    sigma0: a.options.sigma0,
                 })
                 .collect(),
             scenarios: spec
@@ -117,30 +126,98 @@ impl ResolvedSpec {
         toml::from_str(text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
     }
 
-    /// The first key (in key order) whose value differs between `self` (stored) and `other`
-    /// (given), with both values; `None` when they are the same.
-    pub fn first_difference(&self, other: &ResolvedSpec) -> Option<(String, String, String)> {
-        let a = flatten(self);
-        let b = flatten(other);
-        let keys: std::collections::BTreeSet<String> = a.keys().chain(b.keys()).cloned().collect();
-        let missing = || "(absent)".to_string();
-        let found = keys.into_iter().find_map(|k| {
-            let (x, y) = (a.get(&k), b.get(&k));
-            (x != y).then(|| {
-                (
-                    k.clone(),
-                    x.cloned().unwrap_or_else(missing),
-                    y.cloned().unwrap_or_else(missing),
-                )
-            })
-        });
-        found
+    /// How the spec `given` relates to `self`, the spec an experiment directory was started
+    /// with: the same, grown (more trials; algorithms or scenarios added or reordered: every
+    /// stored trial is a trial of `given`, with the same config and seed), or changed in a way
+    /// that alters stored trials, with the first key (in key order, algorithms and scenarios
+    /// named by their names) that differs.
+    pub fn change_to(&self, given: &ResolvedSpec) -> SpecChange {
+        let (a, b) = (flatten(self), flatten(given));
+        let stored_entries: BTreeSet<String> = self
+            .algorithms
+            .iter()
+            .map(|x| format!("{ALGORITHMS}.{}.", x.name))
+            .chain(
+                self.scenarios
+                    .iter()
+                    .map(|x| format!("{SCENARIOS}.{}.", x.name)),
+            )
+            .collect();
+        let in_new_entry = |key: &str| {
+            [ALGORITHMS, SCENARIOS]
+                .iter()
+                .any(|group| key.starts_with(&format!("{group}.")))
+                && !stored_entries.iter().any(|entry| key.starts_with(entry))
+        };
+        let keys: BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+        for key in keys {
+            let (was, now) = (a.get(key), b.get(key));
+            let allowed = match (was, now) {
+                (Some(x), Some(y)) => x == y || (key == "trials" && given.trials > self.trials),
+                (None, Some(_)) => in_new_entry(key),
+                _ => false,
+            };
+            if !allowed {
+                let absent = || "(absent)".to_string();
+                return SpecChange::Differs {
+                    key: key.clone(),
+                    was: was.cloned().unwrap_or_else(absent),
+                    now: now.cloned().unwrap_or_else(absent),
+                };
+            }
+        }
+        if self == given {
+            SpecChange::Same
+        } else {
+            SpecChange::Grown
+        }
     }
 }
 
-/// Every leaf of the spec as `key.path[index]` → value text.
+/// How a spec given for an experiment directory relates to the one stored there
+/// ([`ResolvedSpec::change_to`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SpecChange {
+    /// The same study.
+    Same,
+    /// The stored study grown: its trials are kept, the new ones run.
+    Grown,
+    /// A change that would alter stored trials (or drop some): refused.
+    Differs {
+        /// The first key that differs, e.g. `generations`, `algorithms.neat.neat_share`.
+        key: String,
+        /// Its stored value, or `(absent)`.
+        was: String,
+        /// Its given value, or `(absent)`.
+        now: String,
+    },
+}
+
+const ALGORITHMS: &str = "algorithms";
+const SCENARIOS: &str = "scenarios";
+
+/// Every leaf of the spec as `key.path[index]` → value text, with the algorithms and the
+/// scenarios keyed by their names (`algorithms.neat.neat_config`), not their positions.
 fn flatten(spec: &ResolvedSpec) -> BTreeMap<String, String> {
-    let value = toml::Value::try_from(spec).expect("a resolved spec is plain data");
+    let mut value = toml::Value::try_from(spec).expect("a resolved spec is plain data");
+    if let toml::Value::Table(table) = &mut value {
+        for group in [ALGORITHMS, SCENARIOS] {
+            if let Some(toml::Value::Array(items)) = table.remove(group) {
+                let named = items
+                    .into_iter()
+                    .map(|item| {
+                        let name = item
+                            .get("name")
+                            .and_then(toml::Value::as_str)
+                            .unwrap_or_default()
+                            .to_owned();
+                        (name, item)
+                    })
+                    .collect();
+                table.insert(group.to_owned(), toml::Value::Table(named));
+            }
+        }
+    }
     let mut out = BTreeMap::new();
     walk("", &value, &mut out);
     out

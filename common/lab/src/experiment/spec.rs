@@ -12,8 +12,10 @@
 //! base_seed = 0
 //! robustness = ["../morphologies/catheter_1.json", "builtin:bender"]
 //!
-//! [settings.neat]                             # optional, per algorithm
-//! neat_config = "my_neat.ini"                 # neat-python INI or TOML (NEAT, HyperNEAT)
+//! [settings.neat]                             # optional, per algorithm: what `evolve` takes
+//! neat_config = "my_neat.ini"                 # neat-python INI or TOML (neat, hyperneat, neat-cmaes)
+//! # neat_share = 0.2                          # NEAT's share of the budget (neat-cmaes)
+//! # sigma0 = 0.05                             # CMA-ES's σ₀ in periods (cmaes, neat-cmaes)
 //!
 //! [[scenarios]]
 //! name = "bha2"                               # [a-z0-9_-]+, unique
@@ -36,6 +38,7 @@ use serde::Deserialize;
 use crate::input::{load_morphology, load_neat_config, read_text};
 use crate::run::checkpoint::sha256_hex;
 use crate::run::designer::AlgorithmKind;
+use crate::run::plan::{DesignerOptions, OptionError};
 use crate::run::session::morphology_sha256;
 
 /// Most trials per cell: trial directories are numbered with two digits (`trial-00` …).
@@ -63,6 +66,8 @@ struct RawSpec {
 #[serde(deny_unknown_fields)]
 struct RawSettings {
     neat_config: Option<String>,
+    neat_share: Option<f64>,
+    sigma0: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -115,8 +120,11 @@ pub struct NeatConfigInput {
 pub struct AlgorithmSpec {
     /// The designer.
     pub kind: AlgorithmKind,
-    /// `settings.<algorithm>.neat_config`.
+    /// `settings.<algorithm>.neat_config`, as loaded.
     pub neat_config: Option<NeatConfigInput>,
+    /// Every `settings.<algorithm>` value, checked against the designer (`neat_config` the
+    /// loaded file's).
+    pub options: DesignerOptions,
 }
 
 /// One scenario: a named set of morphologies (several: the fitness is their mean).
@@ -223,17 +231,21 @@ impl Spec {
         }
         let mut algorithms = Vec::new();
         for (name, &kind) in raw.algorithms.iter().zip(&kinds) {
-            let neat_config = match raw.settings.get(name).and_then(|s| s.neat_config.as_ref()) {
+            let settings = raw.settings.get(name);
+            let setting_error =
+                |e: OptionError| err(&format!("settings.{name}.{}", e.option), e.problem);
+            let mut options = DesignerOptions {
+                // The paper's config stands in for the file until it is loaded: whether the
+                // designer takes a NEAT config at all is checked before the file is read.
+                neat_config: settings
+                    .and_then(|s| s.neat_config.as_ref())
+                    .map(|_| NeatConfig::paper()),
+                neat_share: settings.and_then(|s| s.neat_share),
+                sigma0: settings.and_then(|s| s.sigma0),
+            };
+            options.check(kind).map_err(setting_error)?;
+            let neat_config = match settings.and_then(|s| s.neat_config.as_ref()) {
                 None => None,
-                Some(_) if matches!(kind, AlgorithmKind::Ga | AlgorithmKind::Cmaes) => {
-                    return Err(err(
-                        &format!("settings.{name}.neat_config"),
-                        match kind {
-                            AlgorithmKind::Ga => "the GA has no NEAT config".into(),
-                            _ => format!("the {kind} designer has no NEAT config"),
-                        },
-                    ))
-                }
                 Some(file) => {
                     let key = format!("settings.{name}.neat_config");
                     let resolved = resolve(base, file);
@@ -248,7 +260,12 @@ impl Spec {
                     })
                 }
             };
-            algorithms.push(AlgorithmSpec { kind, neat_config });
+            options.neat_config = neat_config.as_ref().map(|c| c.config.clone());
+            algorithms.push(AlgorithmSpec {
+                kind,
+                neat_config,
+                options,
+            });
         }
 
         if raw.scenarios.is_empty() {

@@ -1,99 +1,99 @@
-//! [`Figure`]: a drawing that renders to a pixel buffer, PNG bytes, SVG text or a file.
+//! [`Figure`]: a drawing that renders to a pixel buffer, PNG bytes, SVG text or a file. What it
+//! draws is a [`Drawing`], implemented by each figure kind above this layer.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use thiserror::Error;
 
-use super::{actuator, chart, curves, font, violins};
+use super::error::{draw_err, FigureError};
+use super::{chart, font};
 
-/// Something that went wrong while drawing or writing a figure.
-#[derive(Debug, Error)]
-pub enum FigureError {
-    /// The input holds nothing to draw (no rows, no scenario, …).
-    #[error("nothing to draw: {0}")]
-    NoData(String),
-    /// The input is inconsistent (e.g. a phase list of the wrong length).
-    #[error("invalid input: {0}")]
-    Invalid(String),
-    /// The simulation rejected its input (morphology, settings, phase field).
-    #[error(transparent)]
-    Sim(#[from] bha_sim::SimError),
-    /// The embedded font could not be registered.
-    #[error("the embedded font could not be loaded")]
-    Font,
-    /// The drawing backend failed.
-    #[error("drawing failed: {0}")]
-    Draw(String),
-    /// PNG or GIF encoding failed.
-    #[error("encoding failed: {0}")]
-    Encode(String),
-    /// A file could not be written.
-    #[error("cannot write {path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// The output path has an extension other than `.png` or `.svg`.
-    #[error("{0}: the output must end in .png or .svg")]
-    Extension(String),
+/// What a figure draws: each figure kind implements it ([`impl_drawing`]), so the canvas knows
+/// no kind. One method per backend a figure renders to (a trait object cannot take the generic
+/// backend).
+pub(crate) trait Drawing: std::fmt::Debug + Send + Sync {
+    /// Draws on a pixel buffer.
+    fn on_bitmap(&self, area: &DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), FigureError>;
+    /// Draws into an SVG document.
+    fn on_svg(&self, area: &DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), FigureError>;
 }
 
-/// Converts a plotters error into a [`FigureError`].
-pub(crate) fn draw_err<E: std::fmt::Display>(e: E) -> FigureError {
-    FigureError::Draw(e.to_string())
-}
+/// Implements [`Drawing`] for a type with a method
+/// `fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), FigureError>`.
+macro_rules! impl_drawing {
+    ($kind:ty) => {
+        impl $crate::figures::canvas::Drawing for $kind {
+            fn on_bitmap(
+                &self,
+                area: &::plotters::prelude::DrawingArea<
+                    ::plotters::prelude::BitMapBackend<'_>,
+                    ::plotters::coord::Shift,
+                >,
+            ) -> Result<(), $crate::figures::FigureError> {
+                self.draw(area)
+            }
 
-/// What a figure draws (one variant per figure kind).
-#[derive(Clone, Debug)]
-pub(crate) enum Scene {
-    Curves(curves::Panels),
-    Violins(violins::Violins),
-    Actuator(actuator::Scene),
-    /// Figures stacked top to bottom under an optional title.
-    Column(Column),
+            fn on_svg(
+                &self,
+                area: &::plotters::prelude::DrawingArea<
+                    ::plotters::prelude::SVGBackend<'_>,
+                    ::plotters::coord::Shift,
+                >,
+            ) -> Result<(), $crate::figures::FigureError> {
+                self.draw(area)
+            }
+        }
+    };
 }
+pub(crate) use impl_drawing;
 
 /// Figures of one width stacked top to bottom, under a title band when there is a title.
 #[derive(Clone, Debug)]
-pub(crate) struct Column {
+struct Column {
     title: Option<(String, chart::Fonts)>,
     /// Each part's height in pixels and what it draws.
-    parts: Vec<(u32, Scene)>,
+    parts: Vec<(u32, Arc<dyn Drawing>)>,
 }
 
-impl Scene {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
-        match self {
-            Scene::Curves(p) => p.draw(area),
-            Scene::Violins(v) => v.draw(area),
-            Scene::Actuator(a) => a.draw(area),
-            Scene::Column(c) => {
-                let mut rest = match &c.title {
-                    Some((title, fonts)) => {
-                        let (band, below) = area.split_vertically(fonts.title_px());
-                        let margin = fonts.title_margin() as i32;
-                        band.draw(&Text::new(
-                            title.clone(),
-                            (margin, margin),
-                            chart::fitted_title(&band, title, *fonts),
-                        ))
-                        .map_err(draw_err)?;
-                        below
-                    }
-                    None => area.clone(),
-                };
-                for (height, scene) in &c.parts {
-                    let (part, below) = rest.split_vertically(*height);
-                    scene.draw(&part)?;
-                    rest = below;
-                }
-                Ok(())
+impl Column {
+    /// Draws the title band, then each part with `part` (the backend's method of [`Drawing`]).
+    fn draw_with<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        part: impl Fn(&dyn Drawing, &DrawingArea<DB, Shift>) -> Result<(), FigureError>,
+    ) -> Result<(), FigureError> {
+        let mut rest = match &self.title {
+            Some((title, fonts)) => {
+                let (band, below) = area.split_vertically(fonts.title_px());
+                let margin = fonts.title_margin() as i32;
+                band.draw(&Text::new(
+                    title.clone(),
+                    (margin, margin),
+                    chart::fitted_title(&band, title, *fonts),
+                ))
+                .map_err(draw_err)?;
+                below
             }
+            None => area.clone(),
+        };
+        for (height, scene) in &self.parts {
+            let (area, below) = rest.split_vertically(*height);
+            part(scene.as_ref(), &area)?;
+            rest = below;
         }
+        Ok(())
+    }
+}
+
+impl Drawing for Column {
+    fn on_bitmap(&self, area: &DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), FigureError> {
+        self.draw_with(area, |scene, area| scene.on_bitmap(area))
+    }
+
+    fn on_svg(&self, area: &DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), FigureError> {
+        self.draw_with(area, |scene, area| scene.on_svg(area))
     }
 }
 
@@ -102,15 +102,15 @@ impl Scene {
 pub struct Figure {
     width: u32,
     height: u32,
-    scene: Scene,
+    scene: Arc<dyn Drawing>,
 }
 
 impl Figure {
-    pub(crate) fn new(width: u32, height: u32, scene: Scene) -> Figure {
+    pub(crate) fn new(width: u32, height: u32, scene: impl Drawing + 'static) -> Figure {
         Figure {
             width,
             height,
-            scene,
+            scene: Arc::new(scene),
         }
     }
 
@@ -135,11 +135,7 @@ impl Figure {
         let height = title.as_ref().map_or(0, |_| fonts.title_px())
             + parts.iter().map(|p| p.height).sum::<u32>();
         let parts = parts.into_iter().map(|p| (p.height, p.scene)).collect();
-        Ok(Figure::new(
-            width,
-            height,
-            Scene::Column(Column { title, parts }),
-        ))
+        Ok(Figure::new(width, height, Column { title, parts }))
     }
 
     /// Width and height in pixels (of the PNG; the SVG's user units).
@@ -147,12 +143,16 @@ impl Figure {
         (self.width, self.height)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
+    /// Draws the figure on a white `root` with `scene` (the backend's method of [`Drawing`]).
+    fn frame<DB: DrawingBackend>(
+        root: &DrawingArea<DB, Shift>,
+        scene: impl FnOnce(&DrawingArea<DB, Shift>) -> Result<(), FigureError>,
+    ) -> Result<(), FigureError> {
         if !font::ensure() {
             return Err(FigureError::Font);
         }
         root.fill(&WHITE).map_err(draw_err)?;
-        self.scene.draw(root)?;
+        scene(root)?;
         root.present().map_err(draw_err)
     }
 
@@ -162,7 +162,7 @@ impl Figure {
         {
             let root = BitMapBackend::with_buffer(&mut buffer, (self.width, self.height))
                 .into_drawing_area();
-            self.draw(&root)?;
+            Figure::frame(&root, |area| self.scene.on_bitmap(area))?;
         }
         Ok(buffer)
     }
@@ -179,7 +179,7 @@ impl Figure {
         {
             let root =
                 SVGBackend::with_string(&mut out, (self.width, self.height)).into_drawing_area();
-            self.draw(&root)?;
+            Figure::frame(&root, |area| self.scene.on_svg(area))?;
         }
         Ok(out)
     }

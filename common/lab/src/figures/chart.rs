@@ -3,7 +3,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::canvas::{draw_err, FigureError};
+use super::error::{draw_err, FigureError};
 use super::font::FAMILY;
 
 /// Text styles derived from one base size in pixels.

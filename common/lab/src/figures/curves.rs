@@ -3,9 +3,10 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::canvas::{draw_err, Figure, FigureError, Scene};
+use super::canvas::{impl_drawing, Figure};
 use super::chart::{padded, segments, titled, Fonts};
 use super::data::{CurveRow, FitnessPoint};
+use super::error::{draw_err, FigureError};
 use super::palette::{algorithm_colour, algorithm_label, okabe_ito, scenario_label};
 use super::Style;
 
@@ -101,7 +102,7 @@ pub fn figure3(rows: &[CurveRow], style: &Style) -> Result<Figure, FigureError> 
         panels,
     };
     let height = fonts.title_px() + grid_rows * style.panel_height_px;
-    Ok(Figure::new(style.width_px, height, Scene::Curves(scene)))
+    Ok(Figure::new(style.width_px, height, scene))
 }
 
 /// The fitness figure of one run (`fitness.png`): best, mean and best-so-far fitness per
@@ -155,7 +156,7 @@ pub fn fitness(points: &[FitnessPoint], title: &str, style: &Style) -> Result<Fi
         }],
     };
     let height = fonts.title_px() + style.panel_height_px.max(style.width_px / 2);
-    Ok(Figure::new(style.width_px, height, Scene::Curves(scene)))
+    Ok(Figure::new(style.width_px, height, scene))
 }
 
 /// The distinct values of `names` in order of first appearance.
@@ -168,6 +169,8 @@ pub(crate) fn first_appearance<'a>(names: impl Iterator<Item = &'a str>) -> Vec<
     }
     out
 }
+
+impl_drawing!(Panels);
 
 impl Panels {
     pub(crate) fn draw<DB: DrawingBackend>(

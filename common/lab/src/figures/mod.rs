@@ -18,17 +18,19 @@ mod canvas;
 mod chart;
 mod curves;
 pub mod data;
+mod error;
 mod font;
 pub mod kde;
 pub mod palette;
 mod violins;
 
-pub use canvas::{write_atomically, Figure, FigureError};
+pub use canvas::{write_atomically, Figure};
 pub use curves::{figure3, fitness};
 pub use data::{
     parse_curves, parse_generations, parse_robustness, CurveRow, FitnessPoint, ParseError,
     RobustnessRow,
 };
+pub use error::FigureError;
 pub use violins::figure4;
 
 /// Size and text scale of a chart figure.

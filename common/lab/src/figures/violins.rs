@@ -3,10 +3,11 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::canvas::{draw_err, Figure, FigureError, Scene};
+use super::canvas::{impl_drawing, Figure};
 use super::chart::{padded, titled, Fonts};
 use super::curves::{first_appearance, FITNESS_AXIS};
 use super::data::RobustnessRow;
+use super::error::{draw_err, FigureError};
 use super::kde::Kde;
 use super::palette::{algorithm_colour, algorithm_label, scenario_label};
 use super::Style;
@@ -100,7 +101,7 @@ pub fn figure4(rows: &[RobustnessRow], style: &Style) -> Result<Figure, FigureEr
         panels,
     };
     let height = fonts.title_px() + style.panel_height_px + (fonts.base * 2.0) as u32;
-    Ok(Figure::new(style.width_px, height, Scene::Violins(scene)))
+    Ok(Figure::new(style.width_px, height, scene))
 }
 
 /// A violin's outline: (y, half-width in slots), or `None` when the sample has no spread.
@@ -143,6 +144,8 @@ pub(crate) fn median(values: &[f64]) -> f64 {
         (v[n / 2 - 1] + v[n / 2]) / 2.0
     }
 }
+
+impl_drawing!(Violins);
 
 impl Violins {
     pub(crate) fn draw<DB: DrawingBackend>(

@@ -6,7 +6,8 @@ use bha_evo::Algorithm;
 
 use super::files::{check_new_dir, read_checkpoint, write_all};
 use super::{SearchConfig, SearchState};
-use crate::run::progress::{GenerationProgress, Progress};
+use crate::run::progress::Progress;
+use crate::run::watch::GenerationProgress;
 use crate::Evaluator;
 
 /// Creates a search in `dir` (absent or empty; `--out` in messages) and writes its first

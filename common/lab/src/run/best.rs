@@ -10,7 +10,7 @@ use bha_sim::formats::offsets::write_offsets;
 use bha_sim::formats::vxa::{export_vxa, VxaSettings};
 
 use super::designer::AlgorithmKind;
-use super::session::Session;
+use super::state::Session;
 use crate::files::write_atomic;
 
 /// The content of `best_genome.json`.

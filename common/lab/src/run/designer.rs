@@ -207,8 +207,9 @@ impl DesignerSettings {
         }
     }
 
-    /// Replaces the NEAT config of a NEAT or HyperNEAT designer (`--neat-config`).
-    pub fn set_neat_config(&mut self, config: NeatConfig) -> Result<(), EvoError> {
+    /// Replaces the NEAT config of a NEAT, HyperNEAT or NEAT → CMA-ES designer; the error is
+    /// the problem, for the caller to name the option.
+    pub fn set_neat_config(&mut self, config: NeatConfig) -> Result<(), String> {
         match self {
             DesignerSettings::Neat { neat, .. }
             | DesignerSettings::HyperNeat { neat, .. }
@@ -216,14 +217,10 @@ impl DesignerSettings {
                 **neat = config;
                 Ok(())
             }
-            DesignerSettings::Ga { .. } | DesignerSettings::Cmaes { .. } => Err(EvoError::Config {
-                field: "--neat-config".into(),
-                problem: format!(
-                    "the {} designer has no NEAT config (use it with --algorithm neat, \
-                         hyperneat or neat-cmaes)",
-                    self.kind()
-                ),
-            }),
+            DesignerSettings::Ga { .. } | DesignerSettings::Cmaes { .. } => Err(format!(
+                "is not a setting of the {} designer (only of neat, hyperneat and neat-cmaes)",
+                self.kind()
+            )),
         }
     }
 
@@ -238,20 +235,46 @@ impl DesignerSettings {
         }
     }
 
-    /// Sets NEAT's share of the budget of a NEAT → CMA-ES designer (`--neat-share`).
-    pub fn set_neat_share(&mut self, share: f64) -> Result<(), EvoError> {
+    /// Sets NEAT's share of the budget of a NEAT → CMA-ES designer, strictly between 0 and 1;
+    /// the error is the problem, for the caller to name the option.
+    pub fn set_neat_share(&mut self, share: f64) -> Result<(), String> {
         match self {
             DesignerSettings::NeatCmaes { neat_share, .. } => {
+                if !(share.is_finite() && share > 0.0 && share < 1.0) {
+                    return Err(format!(
+                        "{share}: NEAT's share of the evaluation budget must lie strictly \
+                         between 0 and 1"
+                    ));
+                }
                 *neat_share = share;
                 Ok(())
             }
-            _ => Err(EvoError::Config {
-                field: "--neat-share".into(),
-                problem: format!(
-                    "the {} designer has no NEAT share (use it with --algorithm neat-cmaes)",
-                    self.kind()
-                ),
-            }),
+            _ => Err(format!(
+                "is not a setting of the {} designer (only of neat-cmaes)",
+                self.kind()
+            )),
+        }
+    }
+
+    /// Sets CMA-ES's initial step size σ₀ (in periods of the actuation) of a CMA-ES or
+    /// NEAT → CMA-ES designer, finite and above 0; the error is the problem, for the caller to
+    /// name the option.
+    pub fn set_sigma0(&mut self, sigma0: f64) -> Result<(), String> {
+        match self {
+            DesignerSettings::Cmaes { cmaes, .. } | DesignerSettings::NeatCmaes { cmaes, .. } => {
+                if !(sigma0.is_finite() && sigma0 > 0.0) {
+                    return Err(format!(
+                        "{sigma0}: CMA-ES's initial step size must be finite and above 0 \
+                         (in periods)"
+                    ));
+                }
+                cmaes.sigma0_periods = sigma0;
+                Ok(())
+            }
+            _ => Err(format!(
+                "is not a setting of the {} designer (only of cmaes and neat-cmaes)",
+                self.kind()
+            )),
         }
     }
 

@@ -32,6 +32,7 @@ pub mod pictures;
 pub mod plan;
 pub mod progress;
 pub mod session;
+pub mod state;
 pub mod summary;
 pub mod watch;
 

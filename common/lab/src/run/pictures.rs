@@ -18,7 +18,7 @@ use bha_sim::{Morphology, SimSettings};
 use super::best::file_names;
 use super::dir::file_stem;
 use super::history::GenerationRow;
-use super::session::Session;
+use super::state::Session;
 use crate::figures::actuator::{self, Colouring, Pose, RenderOptions, View};
 use crate::figures::{self, Figure, FigureError, FitnessPoint, Style};
 use crate::input::spec_label;

@@ -27,10 +27,58 @@ pub struct RunParams {
     pub population: Option<usize>,
     /// Simulation profile.
     pub profile: Profile,
+    /// Settings that replace the designer's preset.
+    pub options: DesignerOptions,
+}
+
+/// The designer settings a user may set over a designer's preset: `evolve`'s `--neat-config`,
+/// `--neat-share` and `--sigma0`, an experiment spec's `[settings.<algorithm>]`. `None` keeps
+/// the preset's.
+#[derive(Clone, Debug, Default)]
+pub struct DesignerOptions {
     /// Replaces the paper's NEAT settings (NEAT, HyperNEAT and NEAT → CMA-ES only).
     pub neat_config: Option<NeatConfig>,
-    /// NEAT's share of the evaluation budget (NEAT → CMA-ES only); `None` keeps the default.
+    /// NEAT's share of the evaluation budget, in (0, 1) (NEAT → CMA-ES only).
     pub neat_share: Option<f64>,
+    /// CMA-ES's initial step size, in periods, above 0 (CMA-ES and NEAT → CMA-ES only).
+    pub sigma0: Option<f64>,
+}
+
+/// A [`DesignerOptions`] setting that does not fit: which one (`neat_config`, `neat_share`,
+/// `sigma0`) and the problem, for the caller to name it as its user wrote it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OptionError {
+    /// The setting.
+    pub option: &'static str,
+    /// What is wrong with it.
+    pub problem: String,
+}
+
+impl DesignerOptions {
+    /// Sets every given option on `designer`; the first that does not fit is the error.
+    pub fn apply(&self, designer: &mut DesignerSettings) -> Result<(), OptionError> {
+        let named = |option| move |problem| OptionError { option, problem };
+        if let Some(config) = &self.neat_config {
+            designer
+                .set_neat_config(config.clone())
+                .map_err(named("neat_config"))?;
+        }
+        if let Some(share) = self.neat_share {
+            designer
+                .set_neat_share(share)
+                .map_err(named("neat_share"))?;
+        }
+        if let Some(sigma0) = self.sigma0 {
+            designer.set_sigma0(sigma0).map_err(named("sigma0"))?;
+        }
+        Ok(())
+    }
+
+    /// Checks the options against the preset of `kind` (what [`DesignerOptions::apply`] would
+    /// refuse), before anything is loaded or planned.
+    pub fn check(&self, kind: AlgorithmKind) -> Result<(), OptionError> {
+        self.apply(&mut DesignerSettings::paper(kind))
+    }
 }
 
 /// Resolves and validates the config of a new run over `morphologies`, loaded from `specs`
@@ -51,18 +99,16 @@ pub fn plan_run(
         "generations 0: a run needs at least 1 generation"
     );
     let mut designer = DesignerSettings::paper(params.algorithm);
-    if let Some(config) = &params.neat_config {
-        designer.set_neat_config(config.clone())?;
-    }
+    params
+        .options
+        .apply(&mut designer)
+        .map_err(|e| anyhow::anyhow!("{} {}", e.option, e.problem))?;
     if let Some(p) = params.population {
         anyhow::ensure!(
             p >= 2,
             "population {p}: a population needs at least 2 genomes"
         );
         designer.set_population(p);
-    }
-    if let Some(share) = params.neat_share {
-        designer.set_neat_share(share)?;
     }
     let simulation = SimSettings::for_profile(params.profile);
     designer

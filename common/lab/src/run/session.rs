@@ -15,24 +15,13 @@ use super::config::{profile_name, RunConfig, RunFlags};
 use super::designer::Designer;
 use super::dir::RunDir;
 use super::history::{render_csv, GenerationRow};
-use super::progress::{GenerationProgress, Progress};
+use super::progress::Progress;
+pub use super::state::Session;
 use super::summary::Summary;
-use super::watch::BestController;
+use super::watch::{BestController, GenerationProgress};
 use super::{best, pictures, RunError};
 use crate::evaluator::{Evaluator, EvaluatorError};
 use crate::files::write_atomic;
-
-/// A run ready to evaluate its next generation.
-pub struct Session {
-    /// The run directory.
-    pub dir: RunDir,
-    /// The resolved config (as in `config.toml`).
-    pub config: RunConfig,
-    /// The morphologies, in config order.
-    pub morphologies: Vec<Morphology>,
-    /// The state after the last completed generation.
-    pub checkpoint: Checkpoint<Designer>,
-}
 
 /// How a session ended.
 pub enum Ending {

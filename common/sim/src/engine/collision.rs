@@ -6,8 +6,28 @@
 //! the pair list (and its order, which fixes the force summation order) is identical.
 
 use crate::engine::math::{length, length2, sub, V3};
-use crate::engine::topology::Topology;
 use crate::settings::{ContactModel, SimSettings};
+
+/// What the contact search reads of the world of voxels. The topology implements it (and
+/// caches the at-rest list built through it), so collision sits beneath the topology.
+pub trait ContactWorld {
+    /// Number of voxels.
+    fn voxel_count(&self) -> usize;
+    /// Voxel size (lattice pitch), in m.
+    fn voxel_size(&self) -> f64;
+    /// The surface voxels, in index order.
+    fn surface(&self) -> &[u32];
+    /// The nearby list of surface voxel `i` (its index in [`ContactWorld::surface`]).
+    fn nearby_of_surface(&self, i: usize) -> &[u32];
+    /// Lattice coordinates of voxel `v`.
+    fn coords_of(&self, v: usize) -> [i32; 3];
+    /// Mass of voxel `v`, in kg.
+    fn mass_of(&self, v: usize) -> f64;
+    /// Axial stiffness a1 = E·L of a collision bond between voxels `v` and `w`, in N/m.
+    fn contact_a1(&self, v: usize, w: usize) -> f64;
+    /// The contact list of the voxels at rest, where self-collision is on.
+    fn rest_contacts(&self) -> Option<&Contacts>;
+}
 
 /// Grid cells are 1/`GRID_REACH` of the filter distance wide, so the candidates of a voxel lie
 /// within `GRID_REACH` cells of its own: (2·2 + 1)³ cells of (filter/2)³ cover 2.3× less volume
@@ -66,20 +86,20 @@ impl ContactRule {
 
 impl Contacts {
     /// The list to start step `step` with when it is the first: every run starts at rest, so
-    /// its first rebuild gives the world's at-rest list ([`Topology::rest_contacts`], built
+    /// its first rebuild gives the world's at-rest list ([`ContactWorld::rest_contacts`], built
     /// once by the same [`Contacts::rebuild`] from the same positions and sizes).
     #[inline(always)]
-    pub fn at_rest(topo: &Topology, step: u64) -> Option<&Contacts> {
-        topo.rest_contacts.as_ref().filter(|_| step == 1)
+    pub fn at_rest<W: ContactWorld>(topo: &W, step: u64) -> Option<&Contacts> {
+        topo.rest_contacts().filter(|_| step == 1)
     }
 
     /// Rebuild the candidate list for step `step`: the at-rest list copied in step 1
     /// ([`Contacts::at_rest`]), else [`Contacts::rebuild`].
     #[inline(always)]
-    pub fn rebuild_at(
+    pub fn rebuild_at<W: ContactWorld>(
         &mut self,
         step: u64,
-        topo: &Topology,
+        topo: &W,
         rule: ContactRule,
         pos: &[V3],
         scale: &[f64],
@@ -92,10 +112,16 @@ impl Contacts {
 
     /// Rebuild the candidate list from the current positions and sizes.
     #[inline(always)]
-    pub fn rebuild(&mut self, topo: &Topology, rule: ContactRule, pos: &[V3], scale: &[f64]) {
+    pub fn rebuild<W: ContactWorld>(
+        &mut self,
+        topo: &W,
+        rule: ContactRule,
+        pos: &[V3],
+        scale: &[f64],
+    ) {
         self.pairs.clear();
-        let surface = &topo.surface;
-        let filter = rule.horizon * 1.5 * topo.voxel_size;
+        let surface = topo.surface();
+        let filter = rule.horizon * 1.5 * topo.voxel_size();
         let filter2 = filter * filter;
         if !surface.is_empty() {
             self.fill_grid(surface, pos, filter);
@@ -103,7 +129,7 @@ impl Contacts {
         let reference = rule.model == ContactModel::Reference;
         if reference {
             self.near_mark.clear();
-            self.near_mark.resize(topo.len(), 0);
+            self.near_mark.resize(topo.voxel_count(), 0);
         }
         for i in 0..surface.len() {
             let v1 = surface[i];
@@ -131,15 +157,14 @@ impl Contacts {
                         }
                     }
                     ContactModel::Physical => {
-                        let a = topo.coords[v1 as usize];
-                        let b = topo.coords[v2 as usize];
+                        let a = topo.coords_of(v1 as usize);
+                        let b = topo.coords_of(v2 as usize);
                         (0..3).any(|ax| (a[ax] - b[ax]).abs() > 1)
                     }
                 };
                 if keep {
-                    let mix = topo.mix(v1 as usize, v2 as usize);
-                    let a1 = mix.a1();
-                    let (m1, m2) = (topo.mass[v1 as usize], topo.mass[v2 as usize]);
+                    let a1 = topo.contact_a1(v1 as usize, v2 as usize);
+                    let (m1, m2) = (topo.mass_of(v1 as usize), topo.mass_of(v2 as usize));
                     let reduced = m1 * m2 / (m1 + m2);
                     self.pairs.push(ContactPair {
                         v1,
@@ -152,7 +177,7 @@ impl Contacts {
         }
         self.force2.clear();
         self.force2.resize(self.pairs.len(), [0.0; 3]);
-        self.index_by_voxel(topo.len());
+        self.index_by_voxel(topo.voxel_count());
     }
 
     /// Sort the surface voxels into grid cells of width ≥ `filter`.

@@ -4,7 +4,7 @@
 //! Everything here is immutable during a run, so one [`Topology`] serves any number of
 //! phase-offset fields (and threads).
 
-use crate::engine::collision::{ContactRule, Contacts};
+use crate::engine::collision::{ContactRule, ContactWorld, Contacts};
 use crate::engine::lanes::Lane;
 use crate::engine::math::V3;
 use crate::error::SimError;
@@ -522,6 +522,48 @@ impl Topology {
             self.nominal_size[v],
             self.nominal_size[w],
         )
+    }
+}
+
+impl ContactWorld for Topology {
+    #[inline(always)]
+    fn voxel_count(&self) -> usize {
+        self.len()
+    }
+
+    #[inline(always)]
+    fn voxel_size(&self) -> f64 {
+        self.voxel_size
+    }
+
+    #[inline(always)]
+    fn surface(&self) -> &[u32] {
+        &self.surface
+    }
+
+    #[inline(always)]
+    fn nearby_of_surface(&self, i: usize) -> &[u32] {
+        Topology::nearby_of_surface(self, i)
+    }
+
+    #[inline(always)]
+    fn coords_of(&self, v: usize) -> [i32; 3] {
+        self.coords[v]
+    }
+
+    #[inline(always)]
+    fn mass_of(&self, v: usize) -> f64 {
+        self.mass[v]
+    }
+
+    #[inline(always)]
+    fn contact_a1(&self, v: usize, w: usize) -> f64 {
+        self.mix(v, w).a1()
+    }
+
+    #[inline(always)]
+    fn rest_contacts(&self) -> Option<&Contacts> {
+        self.rest_contacts.as_ref()
     }
 }
 

@@ -5,7 +5,8 @@ use bha_sim::{Morphology, World};
 
 use super::model::{Model, Shape};
 use super::{check_options, RenderOptions};
-use crate::figures::canvas::{Figure, FigureError, Scene};
+use crate::figures::canvas::Figure;
+use crate::figures::FigureError;
 
 /// Most frames one animation may hold.
 pub const MAX_FRAMES: usize = 2000;
@@ -99,7 +100,7 @@ fn encode(scenes: &[super::Scene], w: u16, h: u16, delay_cs: u16) -> Result<Vec<
         let mut encoder = gif::Encoder::new(&mut out, w, h, &[]).map_err(err)?;
         encoder.set_repeat(gif::Repeat::Infinite).map_err(err)?;
         for scene in scenes {
-            let figure = Figure::new(u32::from(w), u32::from(h), Scene::Actuator(scene.clone()));
+            let figure = Figure::new(u32::from(w), u32::from(h), scene.clone());
             let rgb = figure.rgb()?;
             let mut frame = gif::Frame::from_rgb_speed(w, h, &rgb, 10);
             frame.delay = delay_cs;

@@ -19,7 +19,8 @@ pub(crate) use scene::Scene;
 
 use bha_sim::{Morphology, PhaseUnit, SimOutcome, SimSettings, World};
 
-use super::canvas::{Figure, FigureError};
+use super::canvas::Figure;
+use super::FigureError;
 use model::{Model, Shape};
 
 /// Which shape to draw.
@@ -134,11 +135,7 @@ pub fn render(
     };
     let bounds = model.bounds(shape.iter(), options);
     let scene = model.scene(shape.as_ref(), bounds, world.steps(), fitness, options);
-    Ok(Figure::new(
-        options.width_px,
-        options.height_px,
-        super::canvas::Scene::Actuator(scene),
-    ))
+    Ok(Figure::new(options.width_px, options.height_px, scene))
 }
 
 /// Runs the simulation and keeps the last shape for which `keep(step)` is true; returns it with

@@ -9,9 +9,9 @@ use plotters::style::RGBColor;
 use super::projection::{face_cells, normal, Camera, Face, V3};
 use super::scene::{Legend, Scene};
 use super::{period, Colouring, RenderOptions};
-use crate::figures::canvas::FigureError;
 use crate::figures::chart::Fonts;
 use crate::figures::palette;
+use crate::figures::FigureError;
 
 /// Where the fixed wall stands: the box x ∈ [−0.6, −0.1] voxel lengths, a little wider and
 /// taller than the lattice.

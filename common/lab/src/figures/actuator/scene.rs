@@ -7,8 +7,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::projection::{Face, View};
 use super::Colouring;
-use crate::figures::canvas::{draw_err, FigureError};
+use crate::figures::canvas::impl_drawing;
 use crate::figures::chart::Fonts;
+use crate::figures::error::{draw_err, FigureError};
 use crate::figures::palette;
 
 /// Share of the width kept for the legend on the right.
@@ -76,6 +77,8 @@ impl Viewport {
         corners.iter().map(|&c| self.px(c)).collect()
     }
 }
+
+impl_drawing!(Scene);
 
 impl Scene {
     pub(crate) fn draw<DB: DrawingBackend>(
