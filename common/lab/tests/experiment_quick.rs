@@ -10,6 +10,7 @@ mod evaluator_support;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use bha_eval::TaskGenome;
 use bha_lab::experiment::progress::MatrixProgress;
 use bha_lab::experiment::report::{write_report, RunFacts};
 use bha_lab::experiment::results::collect;

@@ -46,6 +46,29 @@ impl Builtin {
     }
 }
 
+/// The built-in entry of the project's design `data/morphologies/NAME.json`, compiled in.
+macro_rules! project_design {
+    ($name:literal, $label:literal) => {
+        Builtin {
+            name: $name,
+            description: concat!(
+                "the project's ",
+                $label,
+                " of the set of nine (data/morphologies/",
+                $name,
+                ".json)"
+            ),
+            build: || {
+                project_design(include_str!(concat!(
+                    "../../../data/morphologies/",
+                    $name,
+                    ".json"
+                )))
+            },
+        }
+    };
+}
+
 /// Every built-in morphology; the first is the default of the commands.
 pub const BUILTINS: [Builtin; 8] = [
     Builtin {
@@ -59,36 +82,12 @@ pub const BUILTINS: [Builtin; 8] = [
             "20x8x8 passive shell, fully contractile core: symmetric, swells without bending",
         build: swell,
     },
-    Builtin {
-        name: "bha_4",
-        description: "the project's BHA 4 of the set of nine (data/morphologies/bha_4.json)",
-        build: || project_design(include_str!("../../../data/morphologies/bha_4.json")),
-    },
-    Builtin {
-        name: "bha_5",
-        description: "the project's BHA 5 of the set of nine (data/morphologies/bha_5.json)",
-        build: || project_design(include_str!("../../../data/morphologies/bha_5.json")),
-    },
-    Builtin {
-        name: "bha_6",
-        description: "the project's BHA 6 of the set of nine (data/morphologies/bha_6.json)",
-        build: || project_design(include_str!("../../../data/morphologies/bha_6.json")),
-    },
-    Builtin {
-        name: "bha_7",
-        description: "the project's BHA 7 of the set of nine (data/morphologies/bha_7.json)",
-        build: || project_design(include_str!("../../../data/morphologies/bha_7.json")),
-    },
-    Builtin {
-        name: "bha_8",
-        description: "the project's BHA 8 of the set of nine (data/morphologies/bha_8.json)",
-        build: || project_design(include_str!("../../../data/morphologies/bha_8.json")),
-    },
-    Builtin {
-        name: "bha_9",
-        description: "the project's BHA 9 of the set of nine (data/morphologies/bha_9.json)",
-        build: || project_design(include_str!("../../../data/morphologies/bha_9.json")),
-    },
+    project_design!("bha_4", "BHA 4"),
+    project_design!("bha_5", "BHA 5"),
+    project_design!("bha_6", "BHA 6"),
+    project_design!("bha_7", "BHA 7"),
+    project_design!("bha_8", "BHA 8"),
+    project_design!("bha_9", "BHA 9"),
 ];
 
 /// One of the project's designs from its compiled-in paper-format JSON. The files are checked

@@ -10,8 +10,9 @@ use std::time::Instant;
 use anyhow::Context;
 use bha_lab::experiment::ledger::{self, Invocation, InvocationEnding};
 use bha_lab::experiment::progress::MatrixProgress;
+use bha_lab::experiment::report::content::Content;
 use bha_lab::experiment::report::{tables, write_report, RunFacts};
-use bha_lab::experiment::results::{collect, Results};
+use bha_lab::experiment::results::collect;
 use bha_lab::experiment::runner::{run_trials, MatrixEnding, RunOptions};
 use bha_lab::experiment::{Experiment, QuickSizes, Selector, Spec};
 use bha_lab::input::spec_label;
@@ -139,8 +140,8 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         workers: worker_count,
         invocations: ledger::read(&experiment.root)?,
     };
-    write_report(&experiment, &results, &facts)?;
-    report(&experiment, &results, &facts, args.format)?;
+    let content = write_report(&experiment, &results, &facts)?;
+    report(&experiment, &content, &facts, args.format)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -204,51 +205,49 @@ fn record(experiment: &Experiment, invocation: &Invocation) {
 
 fn report(
     experiment: &Experiment,
-    results: &Results,
+    content: &Content,
     facts: &RunFacts,
     format: Format,
 ) -> anyhow::Result<()> {
     let report_dir = experiment.report_dir();
+    let complete_cells = content.table2.len();
     match format {
         Format::Text => {
             println!(
                 "experiment {}: {} complete cells, report in {}",
                 experiment.spec.name,
-                results.cells.len(),
+                complete_cells,
                 report_dir.display()
             );
-            if !results.incomplete.is_empty() {
-                println!("not complete yet: {}", results.incomplete.join(", "));
+            if !content.incomplete.is_empty() {
+                println!("not complete yet: {}", content.incomplete.join(", "));
             }
-            print!("{}", tables::table2_md(&experiment.spec, results)?);
+            print!("{}", tables::table2_md(content));
         }
         Format::Json => {
-            let mut rows = Vec::new();
-            for cell in tables::by_scenario(&experiment.spec, results) {
-                let s = tables::summarize(&tables::best_fitness(cell))?;
-                rows.push(json!({
-                    "scenario": cell.scenario,
-                    "algorithm": cell.algorithm,
-                    "n": s.n,
-                    "mean": s.mean,
-                    "ci95": [s.ci.0, s.ci.1],
-                    "paper": bha_lab::experiment::report::paper::table2(&cell.scenario, &cell.algorithm),
-                }));
-            }
-            let evaluations: u64 = results
-                .cells
+            let rows: Vec<_> = content
+                .table2
                 .iter()
-                .flat_map(|c| &c.trials)
-                .map(|t| t.evaluations)
-                .sum();
+                .map(|row| {
+                    let s = &row.fitness;
+                    json!({
+                        "scenario": row.scenario,
+                        "algorithm": row.algorithm,
+                        "n": s.n,
+                        "mean": s.mean,
+                        "ci95": [s.ci.0, s.ci.1],
+                        "paper": row.paper,
+                    })
+                })
+                .collect();
             let object = json!({
                 "name": experiment.spec.name,
                 "out": experiment.root,
                 "report": report_dir,
                 "trials": experiment.trials.len(),
-                "complete_cells": results.cells.len(),
-                "incomplete_cells": results.incomplete,
-                "evaluations": evaluations,
+                "complete_cells": complete_cells,
+                "incomplete_cells": content.incomplete,
+                "evaluations": content.evaluations,
                 "wall_seconds": facts.wall_seconds,
                 "wall_seconds_all_invocations": ledger::total_wall_seconds(&facts.invocations),
                 "invocations": facts.invocations.len(),

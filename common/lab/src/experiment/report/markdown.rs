@@ -4,12 +4,11 @@
 
 use std::fmt::Write;
 
-use super::tables::{self, best_fitness, by_scenario, summarize};
-use super::{paper, ScenarioStats, Written};
+use super::content::Content;
+use super::{paper, tables, Written};
 use crate::experiment::ledger::{total_wall_seconds, Invocation};
 use crate::experiment::matrix::Experiment;
 use crate::experiment::progress::duration_text;
-use crate::experiment::results::Results;
 use crate::figures::palette::{algorithm_label, scenario_label};
 use crate::run::config::profile_name;
 
@@ -30,17 +29,14 @@ pub struct RunFacts {
 /// Renders `report.md`.
 pub fn report_md(
     experiment: &Experiment,
-    results: &Results,
-    stats: &[ScenarioStats],
+    content: &Content,
     figures: &Written,
     facts: &RunFacts,
 ) -> anyhow::Result<String> {
     let spec = &experiment.spec;
+    let stats = &content.stats;
     let mut md = String::new();
     writeln!(md, "# Experiment `{}`\n", spec.name)?;
-    let trials: Vec<_> = results.cells.iter().flat_map(|c| &c.trials).collect();
-    let evaluations: u64 = trials.iter().map(|t| t.evaluations).sum();
-    let trial_seconds: f64 = trials.iter().map(|t| t.seconds).sum();
     writeln!(
         md,
         "* bha {} · profile `{}` · {} algorithms × {} scenarios × {} trials × {} generations × {} genomes · base seed {}",
@@ -71,18 +67,19 @@ pub fn report_md(
     )?;
     writeln!(
         md,
-        "* the {} complete trials: {evaluations} evaluations, {:.0} s of trial wall time summed \
+        "* the {} complete trials: {} evaluations, {:.0} s of trial wall time summed \
          over trials (trials run concurrently, so this exceeds the elapsed time)",
-        trials.len(),
-        trial_seconds
+        content.trials,
+        content.evaluations,
+        content.trial_seconds
     )?;
-    if results.incomplete.is_empty() {
+    if content.incomplete.is_empty() {
         writeln!(md, "* every cell of the matrix is complete\n")?;
     } else {
         writeln!(
             md,
             "* **not complete yet** (left out of every table): {}\n",
-            results.incomplete.join(", ")
+            content.incomplete.join(", ")
         )?;
     }
 
@@ -90,7 +87,7 @@ pub fn report_md(
         md,
         "## Table 2: best displacement (voxel lengths), mean over trials\n"
     )?;
-    md.push_str(&tables::table2_md(spec, results)?);
+    md.push_str(&tables::table2_md(content));
     writeln!(
         md,
         "\n## Table 3: size of the fittest controllers\n\nNEAT counts the CPPN (hidden node genes, \
@@ -100,7 +97,7 @@ pub fn report_md(
          phase offset (bit for bit) on every acting voxel of the scenario's first morphology: \
          whatever its size, it computes a constant.\n"
     )?;
-    md.push_str(&tables::table3_md(results)?);
+    md.push_str(&tables::table3_md(content));
 
     writeln!(
         md,
@@ -151,7 +148,7 @@ pub fn report_md(
             names.len(),
             names.join(", ")
         )?;
-        md.push_str(&tables::robustness_md(results)?);
+        md.push_str(&tables::robustness_md(content));
     }
 
     md.push_str("\n## Figures\n\n");
@@ -173,18 +170,18 @@ pub fn report_md(
 
     md.push_str("\n## Differences from the paper\n\n");
     let mut any = false;
-    for cell in by_scenario(spec, results) {
-        let Some(p) = paper::table2(&cell.scenario, &cell.algorithm) else {
+    for row in &content.table2 {
+        let Some(p) = row.paper else {
             continue;
         };
         any = true;
-        let s = summarize(&best_fitness(cell))?;
+        let s = &row.fitness;
         let inside = s.ci.0 <= p && p <= s.ci.1;
         writeln!(
             md,
             "* {} {}: {:.4} vs the paper's {p:.4} ({:+.4}, {:+.1} %); the paper's value is {} our 95 % CI",
-            scenario_label(&cell.scenario),
-            algorithm_label(&cell.algorithm),
+            scenario_label(&row.scenario),
+            algorithm_label(&row.algorithm),
             s.mean,
             s.mean - p,
             100.0 * (s.mean - p) / p,

@@ -8,6 +8,7 @@
 //! spec's last (in the paper's study, the set of 9, as in the paper), `figure4-<scenario>` for
 //! the others.
 
+pub mod content;
 mod markdown;
 pub mod paper;
 pub mod tables;
@@ -19,51 +20,11 @@ use anyhow::Context;
 
 use super::matrix::Experiment;
 use super::results::Results;
-use crate::figures::palette::algorithm_label;
 use crate::figures::{self, parse_curves, parse_robustness, Style};
 use crate::files::write_atomic;
-use crate::stats::report::{Dataset, Group, Report};
+use content::{Content, ScenarioStats};
 
 pub use markdown::RunFacts;
-
-/// The statistics of one scenario: the report of `bha-server stats --paired` on the trials'
-/// best fitness, one group per algorithm (display names, spec order).
-pub struct ScenarioStats {
-    /// The scenario.
-    pub scenario: String,
-    /// The analysis.
-    pub report: Report,
-}
-
-/// The per-scenario statistics of the complete cells.
-pub fn scenario_stats(
-    experiment: &Experiment,
-    results: &Results,
-) -> anyhow::Result<Vec<ScenarioStats>> {
-    let mut out = Vec::new();
-    for s in &experiment.spec.scenarios {
-        let groups: Vec<Group> = experiment
-            .spec
-            .algorithms
-            .iter()
-            .filter_map(|a| results.cell(&a.kind.to_string(), &s.name))
-            .map(|cell| Group {
-                name: algorithm_label(&cell.algorithm),
-                values: tables::best_fitness(cell),
-            })
-            .collect();
-        if groups.is_empty() {
-            continue;
-        }
-        let data = Dataset::new(groups, true)
-            .with_context(|| format!("statistics of scenario {}", s.name))?;
-        out.push(ScenarioStats {
-            scenario: s.name.clone(),
-            report: Report::compute(&data),
-        });
-    }
-    Ok(out)
-}
 
 /// `stats.json`: per scenario (spec order), the stats object (groups in spec order) plus
 /// `"ranking"` (the statement, or null when it cannot be computed). Written as text so that
@@ -90,33 +51,33 @@ pub fn stats_json(stats: &[ScenarioStats]) -> anyhow::Result<String> {
     Ok(out)
 }
 
-/// Writes every file of `DIR/report/` from `results`.
+/// Writes every file of `DIR/report/` from `results`, gathered once ([`Content`]), and
+/// returns that content.
 pub fn write_report(
     experiment: &Experiment,
     results: &Results,
     facts: &RunFacts,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<Content> {
     let dir = experiment.report_dir();
     std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
-    let spec = &experiment.spec;
+    let content = Content::gather(experiment, results)?;
     let write = |name: &str, text: &str| write_atomic(&dir.join(name), text.as_bytes());
-    let table2 = tables::table2_csv(spec, results)?;
-    write("table2.csv", &table2)?;
-    write("table2.md", &tables::table2_md(spec, results)?)?;
-    write("table3.csv", &tables::table3_csv(results)?)?;
-    write("table3.md", &tables::table3_md(results)?)?;
-    let curves = tables::curves_csv(results)?;
+    write("table2.csv", &tables::table2_csv(&content))?;
+    write("table2.md", &tables::table2_md(&content))?;
+    write("table3.csv", &tables::table3_csv(&content))?;
+    write("table3.md", &tables::table3_md(&content))?;
+    let curves = tables::curves_csv(&content);
     write("curves.csv", &curves)?;
-    let robustness = tables::robustness_csv(spec, results)?;
+    let robustness = tables::robustness_csv(&content);
     write("robustness.csv", &robustness)?;
-    let stats = scenario_stats(experiment, results)?;
-    write("stats.json", &stats_json(&stats)?)?;
+    write("stats.json", &stats_json(&content.stats)?)?;
     write("trials.jsonl", &trials::trials_jsonl(results)?)?;
+    let spec = &experiment.spec;
     let order: Vec<&str> = spec.scenarios.iter().map(|s| s.name.as_str()).collect();
     let figures = write_figures(&dir, &curves, &robustness, &order)?;
-    let md = markdown::report_md(experiment, results, &stats, &figures, facts)?;
+    let md = markdown::report_md(experiment, &content, &figures, facts)?;
     write("report.md", &md)?;
-    Ok(())
+    Ok(content)
 }
 
 /// The figures written.
