@@ -1,6 +1,7 @@
 //! Issue 16 on the command line: `evolve --algorithm cmaes | neat-cmaes` run as the built binary
-//! (the JSON summary within the budget), and `--neat-share` refused outside (0, 1) or for
-//! another designer, with a message naming the flag, a non-zero exit and nothing written.
+//! (the JSON summary within the budget, `--neat-share` and `--sigma0` in the config), and
+//! `--neat-share` refused outside (0, 1), `--sigma0` at or below 0, or either for another
+//! designer, with a message naming the flag, a non-zero exit and nothing written.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -37,8 +38,8 @@ fn evolve(out: &Path, extra: &[&str]) -> Output {
 fn cmaes_designers_run_within_the_budget() {
     let tmp = tempfile::tempdir().unwrap();
     for (algorithm, extra) in [
-        ("cmaes", &[][..]),
-        ("neat-cmaes", &["--neat-share", "0.5"][..]),
+        ("cmaes", &["--sigma0", "0.125"][..]),
+        ("neat-cmaes", &["--neat-share", "0.5", "--sigma0", "0.0625"][..]),
     ] {
         let out = tmp.path().join(algorithm);
         let mut args = vec!["--algorithm", algorithm];
@@ -61,6 +62,9 @@ fn cmaes_designers_run_within_the_budget() {
     }
     let config = std::fs::read_to_string(tmp.path().join("neat-cmaes/config.toml")).unwrap();
     assert!(config.contains("neat_share = 0.5"), "{config}");
+    assert!(config.contains("sigma0_periods = 0.0625"), "{config}");
+    let config = std::fs::read_to_string(tmp.path().join("cmaes/config.toml")).unwrap();
+    assert!(config.contains("sigma0_periods = 0.125"), "{config}");
 }
 
 #[test]
@@ -79,6 +83,14 @@ fn a_bad_neat_share_is_refused_naming_the_flag() {
         (
             &["--algorithm", "cmaes", "--neat-share", "0.5"][..],
             "--neat-share is not a setting of the cmaes designer",
+        ),
+        (
+            &["--algorithm", "cmaes", "--sigma0", "0"][..],
+            "--sigma0 0: CMA-ES's initial step size must be finite and above 0",
+        ),
+        (
+            &["--algorithm", "ga", "--sigma0", "0.1"][..],
+            "--sigma0 is not a setting of the ga designer (only of cmaes and neat-cmaes)",
         ),
     ] {
         let output = evolve(&out, extra);
