@@ -39,7 +39,10 @@ fn cmaes_designers_run_within_the_budget() {
     let tmp = tempfile::tempdir().unwrap();
     for (algorithm, extra) in [
         ("cmaes", &["--sigma0", "0.125"][..]),
-        ("neat-cmaes", &["--neat-share", "0.5", "--sigma0", "0.0625"][..]),
+        (
+            "neat-cmaes",
+            &["--neat-share", "0.5", "--sigma0", "0.0625"][..],
+        ),
     ] {
         let out = tmp.path().join(algorithm);
         let mut args = vec!["--algorithm", algorithm];

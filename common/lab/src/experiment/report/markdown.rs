@@ -69,9 +69,7 @@ pub fn report_md(
         md,
         "* the {} complete trials: {} evaluations, {:.0} s of trial wall time summed \
          over trials (trials run concurrently, so this exceeds the elapsed time)",
-        content.trials,
-        content.evaluations,
-        content.trial_seconds
+        content.trials, content.evaluations, content.trial_seconds
     )?;
     if content.incomplete.is_empty() {
         writeln!(md, "* every cell of the matrix is complete\n")?;
