@@ -92,7 +92,7 @@ pub fn parse_svg(text: &str) -> Svg {
         match reader.read_event().expect("well-formed XML") {
             Event::Start(e) | Event::Empty(e) => {
                 svg.elements += 1;
-                let name = String::from_utf8_lossy(e.name().as_ref()).to_string();
+                let name = e.name().as_ref().to_string();
                 if name == "text" {
                     in_text = true;
                 }
@@ -101,8 +101,11 @@ pub fn parse_svg(text: &str) -> Svg {
                 }
                 for a in e.attributes() {
                     let a = a.expect("a well-formed attribute");
-                    let key = String::from_utf8_lossy(a.key.as_ref()).to_string();
-                    let value = a.unescape_value().expect("an attribute value").to_string();
+                    let key = a.key.as_ref().to_string();
+                    let value = a
+                        .normalized_value(quick_xml::XmlVersion::Implicit1_0)
+                        .expect("an attribute value")
+                        .to_string();
                     match (name.as_str(), key.as_str()) {
                         ("svg", "width") => svg.width = value,
                         ("svg", "height") => svg.height = value,
@@ -112,10 +115,9 @@ pub fn parse_svg(text: &str) -> Svg {
                 }
             }
             Event::Text(t) if in_text => {
-                svg.texts
-                    .push(t.unescape().expect("text").trim().to_string());
+                svg.texts.push(t.into_inner().trim().to_string());
             }
-            Event::End(e) if e.name().as_ref() == b"text" => in_text = false,
+            Event::End(e) if e.name().as_ref() == "text" => in_text = false,
             Event::Eof => break,
             _ => {}
         }

@@ -9,7 +9,7 @@
 
 use std::ops::{Add, Div, Mul, Sub};
 
-use wide::{f64x2, CmpEq, CmpGe, CmpGt, CmpLe, CmpLt};
+use wide::f64x2;
 
 /// A number, or a pack of numbers processed in lock step.
 pub trait Lane:
@@ -139,7 +139,7 @@ impl F64x2 {
     /// The pack of two values.
     #[inline(always)]
     pub fn new(lanes: [f64; 2]) -> Self {
-        F64x2(f64x2::new(lanes))
+        F64x2(f64x2::from_array(lanes))
     }
 
     /// The two values.
@@ -158,7 +158,7 @@ impl F64x2 {
     /// The per-lane truth values of a mask.
     #[inline(always)]
     pub fn mask_lanes(self) -> [bool; 2] {
-        let m = self.0.move_mask();
+        let m = self.0.to_bitmask();
         [m & 1 != 0, m & 2 != 0]
     }
 }
@@ -217,11 +217,11 @@ impl Lane for F64x2 {
         let [a, b] = self.lanes();
         F64x2::new([a.cos(), b.cos()])
     }
-    compare!(|a, b| lt: F64x2(a.0.cmp_lt(b.0)), gt: F64x2(a.0.cmp_gt(b.0)),
-        le: F64x2(a.0.cmp_le(b.0)), ge: F64x2(a.0.cmp_ge(b.0)), eq: F64x2(a.0.cmp_eq(b.0)));
+    compare!(|a, b| lt: F64x2(a.0.simd_lt(b.0)), gt: F64x2(a.0.simd_gt(b.0)),
+        le: F64x2(a.0.simd_le(b.0)), ge: F64x2(a.0.simd_ge(b.0)), eq: F64x2(a.0.simd_eq(b.0)));
     #[inline(always)]
     fn select(m: F64x2, t: Self, f: Self) -> Self {
-        F64x2(m.0.blend(t.0, f.0))
+        F64x2(m.0.select(t.0, f.0))
     }
     #[inline(always)]
     fn and(a: F64x2, b: F64x2) -> F64x2 {
@@ -275,7 +275,7 @@ impl Pack for F64x2 {
     }
     #[inline(always)]
     fn mask_bits(m: Self) -> u32 {
-        m.0.move_mask() as u32
+        m.0.to_bitmask() as u32
     }
 }
 
@@ -441,7 +441,7 @@ macro_rules! array_pack {
 /// compiler does not find them for a lane-by-lane loop.
 #[inline(always)]
 fn sign_bits4(m: [f64; 4]) -> u32 {
-    wide::f64x4::new(m).move_mask() as u32
+    wide::f64x4::from_array(m).to_bitmask() as u32
 }
 
 /// The sign bits of eight lanes (bit i: lane i).

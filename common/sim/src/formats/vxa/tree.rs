@@ -1,8 +1,9 @@
 //! A small element tree of a .vxa document, built from quick-xml events, so that the importer can
 //! check every element against the schema and name it (path and line) in errors.
 
+use quick_xml::escape::resolve_predefined_entity;
 use quick_xml::events::Event;
-use quick_xml::Reader;
+use quick_xml::{Reader, XmlVersion};
 
 use super::VxaError;
 
@@ -52,6 +53,9 @@ pub(super) fn parse(text: &str, stop_at: Option<&[&str]>) -> Result<Element, Vxa
     let mut reader = Reader::from_str(text);
     let mut stack: Vec<Element> = Vec::new();
     let mut root: Option<Element> = None;
+    // The character data since the last markup: text runs and the references between them
+    // (quick-xml reports `&amp;` and `&#38;` as events of their own).
+    let mut run = String::new();
     let xml_error = |reader: &Reader<&[u8]>, message: String| VxaError::Xml {
         line: line_of(text, reader.error_position().max(reader.buffer_position())),
         message,
@@ -61,10 +65,14 @@ pub(super) fn parse(text: &str, stop_at: Option<&[&str]>) -> Result<Element, Vxa
         let event = reader
             .read_event()
             .map_err(|e| xml_error(&reader, e.to_string()))?;
+        if !matches!(event, Event::Text(_) | Event::GeneralRef(_)) {
+            append_text(&mut stack, run.trim());
+            run.clear();
+        }
         match event {
             Event::Start(ref start) | Event::Empty(ref start) => {
                 let is_empty = matches!(event, Event::Empty(_));
-                let name = String::from_utf8_lossy(start.name().as_ref()).into_owned();
+                let name = start.name().as_ref().to_owned();
                 if let Some(stop) = stop_at {
                     let depth_matches = stack.len() + 1 == stop.len();
                     if depth_matches
@@ -84,9 +92,9 @@ pub(super) fn parse(text: &str, stop_at: Option<&[&str]>) -> Result<Element, Vxa
                 };
                 for attr in start.attributes() {
                     let attr = attr.map_err(|e| xml_error(&reader, e.to_string()))?;
-                    let key = String::from_utf8_lossy(attr.key.as_ref()).into_owned();
+                    let key = attr.key.as_ref().to_owned();
                     let value = attr
-                        .unescape_value()
+                        .normalized_value(XmlVersion::Implicit1_0)
                         .map_err(|e| xml_error(&reader, e.to_string()))?;
                     element.attrs.push((key, value.into_owned()));
                 }
@@ -102,17 +110,24 @@ pub(super) fn parse(text: &str, stop_at: Option<&[&str]>) -> Result<Element, Vxa
                     .ok_or_else(|| xml_error(&reader, "unexpected end tag".into()))?;
                 close(&mut stack, &mut root, element, &reader, &xml_error)?;
             }
-            Event::Text(t) => {
-                let unescaped = t
-                    .unescape()
-                    .map_err(|e| xml_error(&reader, e.to_string()))?;
-                append_text(&mut stack, unescaped.trim());
+            Event::Text(t) => run.push_str(&t.into_inner()),
+            Event::GeneralRef(r) => {
+                let resolved = if r.is_char_ref() {
+                    r.resolve_char_ref()
+                        .map_err(|e| xml_error(&reader, e.to_string()))?
+                        .map(String::from)
+                } else {
+                    resolve_predefined_entity(&r).map(str::to_owned)
+                };
+                let text = resolved.ok_or_else(|| {
+                    xml_error(
+                        &reader,
+                        format!("unknown entity or character reference &{};", &*r),
+                    )
+                })?;
+                run.push_str(&text);
             }
-            Event::CData(c) => {
-                let raw = c.into_inner();
-                let s = std::str::from_utf8(&raw).map_err(|e| xml_error(&reader, e.to_string()))?;
-                append_text(&mut stack, s.trim());
-            }
+            Event::CData(c) => append_text(&mut stack, c.into_inner().trim()),
             Event::Eof => break,
             Event::Decl(_) | Event::Comment(_) | Event::PI(_) | Event::DocType(_) => {}
         }
