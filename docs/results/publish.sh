@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Publishes a study of experiments/paper.toml into docs/results/: its report files into paper/
+# (the JSON summary, the resolved spec and the ledger beside them, trials.jsonl gzip-packed), then
+# README.md rewritten from them by write_readme.py.
+#
+#   docs/results/publish.sh STUDY_DIR COMMIT HOW.md
+#
+# STUDY_DIR is the study's --out directory, COMMIT the commit its trials ran at, HOW.md the
+# paragraph saying how it was run (machine, nice, resumes, pauses), copied to paper/how.md.
+# Run from the checkout; BHA_SERVER names the binary (default target/release/bha-server),
+# BHA_SPEC the spec (default experiments/paper.toml). It
+# runs `experiment --resume --format json` once more for the summary (a few seconds: the report
+# is rewritten from the finished trials, and the ledger gains that invocation's line).
+set -euo pipefail
+if [ $# -ne 3 ]; then
+  sed -n '2,13p' "$0" >&2
+  exit 2
+fi
+study=$1
+commit=$2
+how=$3
+here=$(cd "$(dirname "$0")" && pwd)
+out="$here/paper"
+server=${BHA_SERVER:-target/release/bha-server}
+spec=${BHA_SPEC:-experiments/paper.toml}
+[ -f "$study/experiment.toml" ] || { echo "$study: no experiment there (experiment.toml is missing)" >&2; exit 1; }
+[ -f "$how" ] || { echo "$how: no such file" >&2; exit 1; }
+summary=$(mktemp)
+trap 'rm -f "$summary"' EXIT
+"$server" experiment "$spec" --out "$study" --resume --format json > "$summary"
+mkdir -p "$out"
+for f in table2.csv table2.md table3.csv table3.md curves.csv robustness.csv stats.json report.md \
+  figure3.png figure3.svg figure4.png figure4.svg; do
+  cp "$study/report/$f" "$out/$f"
+done
+gzip -9n < "$study/report/trials.jsonl" > "$out/trials.jsonl.gz"
+cp "$study/experiment.toml" "$study/invocations.jsonl" "$out/"
+cp "$summary" "$out/summary.json"
+[ "$(cd "$(dirname "$how")" && pwd)/$(basename "$how")" = "$out/how.md" ] || cp "$how" "$out/how.md"
+python3 "$here/write_readme.py" "$out" "$commit" "$out/how.md" > "$here/README.md"
+echo "published $study into $out; README.md rewritten (commit $commit)" >&2
