@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use bha_lab::experiment::progress::MatrixProgress;
 use bha_lab::experiment::{Experiment, QuickSizes, Selector, Spec};
 
 const GOOD: &str = r#"
@@ -247,4 +248,22 @@ fn per_algorithm_settings_reach_every_trial_config_and_the_resolved_spec() {
     let e = Experiment::prepare(parse(CMAES).unwrap(), &temp.path().join("f"), false, &[]).unwrap();
     let config = e.trials[0].config.to_toml().unwrap();
     assert!(config.contains("sigma0_periods = 0.25"), "{config}");
+}
+
+#[test]
+fn the_time_left_is_counted_in_simulations_not_generations() {
+    // Two trials of two algorithms on "a" (one morphology) and on "b" (three): each of their
+    // 3 generations weighs its simulations per genome.
+    let text = format!(
+        "{GOOD}\n[[scenarios]]\nname = \"b\"\nmorphologies = [\"builtin:bender\", \
+         \"builtin:swell\", \"builtin:bha_4\"]\n"
+    );
+    let temp = tempfile::tempdir().unwrap();
+    let e = Experiment::prepare(parse(&text).unwrap(), &temp.path().join("e"), false, &[]).unwrap();
+    let (generations, work) = MatrixProgress::for_experiment(&e).totals();
+    assert_eq!(generations, 2 * 2 * 2 * 3);
+    assert_eq!(work, 2 * 2 * 3 * (1 + 3));
+    let only = [Selector::parse("*/a", &e.spec).unwrap()];
+    let e = Experiment::prepare(e.spec.clone(), &temp.path().join("f"), false, &only).unwrap();
+    assert_eq!(MatrixProgress::for_experiment(&e).totals(), (12, 12));
 }

@@ -55,15 +55,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     });
     let experiment = Experiment::prepare(spec, &out, args.resume, &only)?;
 
-    let generations_total = experiment
-        .selected
-        .iter()
-        .map(|&i| {
-            let config = &experiment.trials[i].config;
-            u64::from(config.designer.planned_generations(config.run.generations))
-        })
-        .sum();
-    let mut progress = MatrixProgress::with_total(experiment.selected.len(), generations_total);
+    let mut progress = MatrixProgress::for_experiment(&experiment);
     let server_messages = Progress::observed("experiment", Arc::new(|_| {}));
     let served = Served::start(&workers, &server_messages)?;
     if let Some(settings) = &dashboard {
@@ -184,10 +176,7 @@ fn board_of(experiment: &Experiment) -> Board {
                 algorithm: t.config.run.algorithm.to_string(),
                 scenario: spec.scenarios[t.scenario].name.clone(),
                 seed: t.seed,
-                generations: t
-                    .config
-                    .designer
-                    .planned_generations(t.config.run.generations),
+                generations: t.planned_generations(),
                 morphology: Arc::clone(&drawn_on[t.scenario]),
             }
         })

@@ -39,6 +39,21 @@ pub struct TrialPlan {
     pub label: String,
 }
 
+impl TrialPlan {
+    /// The generations its run has ([`crate::run::designer::DesignerSettings::planned_generations`]).
+    pub fn planned_generations(&self) -> u32 {
+        self.config
+            .designer
+            .planned_generations(self.config.run.generations)
+    }
+
+    /// Simulations per genome (its scenario's morphologies): the weight of one of its
+    /// generations in the experiment's estimate of the time left.
+    pub fn weight(&self) -> u64 {
+        self.config.morphologies.len() as u64
+    }
+}
+
 /// An experiment ready to run in its directory.
 #[derive(Clone, Debug)]
 pub struct Experiment {

@@ -1,6 +1,8 @@
 //! Progress of a whole experiment on stderr: trials done/running/total, generations,
 //! evaluations per second, workers and the estimated time left — a bar on a terminal, else a
-//! line when a trial ends and at most every [`LINE_INTERVAL`] in between:
+//! line when a trial ends and at most every [`LINE_INTERVAL`] in between. The time left is
+//! extrapolated from this invocation's pace in simulations, not generations (a set-of-nine
+//! generation costs nine single-morphology ones):
 //!
 //! ```text
 //! experiment: trials 3/60 done, 2 running | generations 640/12000 | 95.1 evals/s | 2 workers | eta 1h59m
@@ -11,6 +13,7 @@ use std::time::{Duration, Instant};
 
 use indicatif::ProgressBar;
 
+use super::matrix::Experiment;
 use crate::run::progress::{clear, print_above, terminal_bar};
 use crate::run::watch::GenerationProgress;
 use crate::run::watch::SharedWatch;
@@ -25,8 +28,12 @@ struct State {
     running: usize,
     generations_total: u64,
     generations_done: u64,
-    /// Generations and evaluations made by this invocation (for the rate and the ETA).
-    session_generations: u64,
+    /// The ETA's unit, work: a generation weighs its trial's simulations per genome (the
+    /// morphologies of its scenario: a set-of-nine generation weighs nine).
+    work_total: u64,
+    work_done: u64,
+    /// Work and evaluations done by this invocation (for the ETA and the rate).
+    session_work: u64,
     session_evaluations: u64,
     workers: usize,
     last_line: Option<Instant>,
@@ -41,15 +48,29 @@ pub struct MatrixProgress {
 }
 
 impl MatrixProgress {
-    /// A reporter for `trials` trials of `generations` generations each.
+    /// A reporter for `trials` trials of `generations` generations each, every generation of
+    /// weight 1.
     pub fn new(trials: usize, generations: u32) -> MatrixProgress {
-        MatrixProgress::with_total(trials, trials as u64 * u64::from(generations))
+        let total = trials as u64 * u64::from(generations);
+        MatrixProgress::with_totals(trials, total, total)
     }
 
-    /// A reporter for `trials` trials of `generations_total` generations in all (CMA-ES trials
-    /// have more, smaller generations than the others: see
-    /// [`crate::run::designer::DesignerSettings::planned_generations`]).
-    pub fn with_total(trials: usize, generations_total: u64) -> MatrixProgress {
+    /// A reporter for the selected trials of `experiment`: their planned generations (CMA-ES
+    /// trials have more, smaller generations than the others: see
+    /// [`crate::run::designer::DesignerSettings::planned_generations`]), each weighing its
+    /// trial's simulations per genome in the estimate of the time left.
+    pub fn for_experiment(experiment: &Experiment) -> MatrixProgress {
+        let (mut generations, mut work) = (0u64, 0u64);
+        for &i in &experiment.selected {
+            let trial = &experiment.trials[i];
+            let planned = u64::from(trial.planned_generations());
+            generations += planned;
+            work += planned * trial.weight();
+        }
+        MatrixProgress::with_totals(experiment.selected.len(), generations, work)
+    }
+
+    fn with_totals(trials: usize, generations_total: u64, work_total: u64) -> MatrixProgress {
         let bar = terminal_bar(
             generations_total,
             "gen {pos}/{len} [{bar:30}] {elapsed_precise} | {msg}",
@@ -61,7 +82,9 @@ impl MatrixProgress {
                 running: 0,
                 generations_total,
                 generations_done: 0,
-                session_generations: 0,
+                work_total,
+                work_done: 0,
+                session_work: 0,
                 session_evaluations: 0,
                 workers: 0,
                 last_line: None,
@@ -105,11 +128,11 @@ impl MatrixProgress {
     fn line(&self, s: &State) -> String {
         let elapsed = self.start.elapsed().as_secs_f64();
         let rate = s.session_evaluations as f64 / elapsed.max(1e-9);
-        let eta = if s.session_generations == 0 {
+        let eta = if s.session_work == 0 {
             "-".to_string()
         } else {
-            let left = s.generations_total.saturating_sub(s.generations_done) as f64;
-            duration_text(left * elapsed / s.session_generations as f64)
+            let left = s.work_total.saturating_sub(s.work_done) as f64;
+            duration_text(left * elapsed / s.session_work as f64)
         };
         format!(
             "trials {}/{} done, {} running | generations {}/{} | {rate:.1} evals/s | {} workers | eta {eta}",
@@ -122,35 +145,40 @@ impl MatrixProgress {
         )
     }
 
-    /// A trial found already complete (skipped), with its generations.
-    pub fn trial_skipped(&self, generations: u32) {
+    /// A trial found already complete (skipped), with its generations and their `weight`
+    /// ([`super::matrix::TrialPlan::weight`]).
+    pub fn trial_skipped(&self, generations: u32, weight: u64) {
         self.update(false, |s| {
             s.trials_done += 1;
             s.generations_done += u64::from(generations);
+            s.work_done += u64::from(generations) * weight;
         });
     }
 
-    /// A trial starts or continues after `generations_done` generations.
-    pub fn trial_started(&self, generations_done: u32) {
+    /// A trial of generations of `weight` starts or continues after `generations_done`.
+    pub fn trial_started(&self, generations_done: u32, weight: u64) {
         self.update(false, |s| {
             s.running += 1;
             s.generations_done += u64::from(generations_done);
+            s.work_done += u64::from(generations_done) * weight;
         });
     }
 
-    /// A generation of a running trial is done.
-    pub fn generation(&self, p: &GenerationProgress<'_>) {
+    /// A generation of `weight` of a running trial is done.
+    pub fn generation(&self, p: &GenerationProgress<'_>, weight: u64) {
         self.update(false, |s| {
             s.generations_done += 1;
-            s.session_generations += 1;
+            s.work_done += weight;
+            s.session_work += weight;
             s.session_evaluations += p.row.evaluations as u64;
             s.workers = p.workers;
         });
     }
 
-    /// A running trial ended: complete (`finished`) or interrupted. A run that stopped early
-    /// at the NEAT fitness threshold is complete with `skipped_generations` never evaluated.
-    pub fn trial_ended(&self, label: &str, finished: bool, skipped_generations: u32) {
+    /// A running trial of generations of `weight` ended: complete (`finished`) or interrupted.
+    /// A run that stopped early at the NEAT fitness threshold is complete with
+    /// `skipped_generations` never evaluated.
+    pub fn trial_ended(&self, label: &str, finished: bool, skipped_generations: u32, weight: u64) {
         self.message(&format!(
             "{label}: {}",
             if finished { "complete" } else { "interrupted" }
@@ -160,8 +188,16 @@ impl MatrixProgress {
             if finished {
                 s.trials_done += 1;
                 s.generations_done += u64::from(skipped_generations);
+                s.work_done += u64::from(skipped_generations) * weight;
             }
         });
+    }
+
+    /// The generations and the work (generations weighted by simulations per genome) of the
+    /// trials this reporter counts.
+    pub fn totals(&self) -> (u64, u64) {
+        let s = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        (s.generations_total, s.work_total)
     }
 
     /// Prints a message without disturbing the bar.

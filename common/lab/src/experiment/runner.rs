@@ -162,6 +162,7 @@ fn run_trial(
     progress: &Arc<MatrixProgress>,
 ) -> anyhow::Result<TrialEnd> {
     let mut session = open_or_create(experiment, trial)?;
+    let weight = trial.weight();
     let watch = progress.watch().cloned();
     let complete = session.is_complete();
     if let Some(watch) = &watch {
@@ -180,12 +181,12 @@ fn run_trial(
         );
     }
     if complete {
-        progress.trial_skipped(session.planned_generations());
+        progress.trial_skipped(session.planned_generations(), weight);
         return Ok(TrialEnd::Complete);
     }
-    progress.trial_started(session.checkpoint.generations_done);
+    progress.trial_started(session.checkpoint.generations_done, weight);
     let shared = Arc::clone(progress);
-    let observer: GenerationObserver = Arc::new(move |p| shared.generation(p));
+    let observer: GenerationObserver = Arc::new(move |p| shared.generation(p, weight));
     let mut run_progress = Progress::observed(trial.label.clone(), observer);
     if let Some(watch) = &watch {
         run_progress = run_progress.watched(trial.label.clone(), Arc::clone(watch));
@@ -198,15 +199,15 @@ fn run_trial(
             let skipped = session
                 .planned_generations()
                 .saturating_sub(session.checkpoint.generations_done);
-            progress.trial_ended(&trial.label, true, skipped);
+            progress.trial_ended(&trial.label, true, skipped, weight);
             (TrialState::Complete, Ok(TrialEnd::Complete))
         }
         Ok(Ending::Interrupted(_)) => {
-            progress.trial_ended(&trial.label, false, 0);
+            progress.trial_ended(&trial.label, false, 0, weight);
             (TrialState::Stopped, Ok(TrialEnd::Interrupted))
         }
         Err(e) => {
-            progress.trial_ended(&trial.label, false, 0);
+            progress.trial_ended(&trial.label, false, 0, weight);
             (TrialState::Failed, Err(e))
         }
     };

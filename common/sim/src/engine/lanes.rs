@@ -275,7 +275,7 @@ impl Pack for F64x2 {
     }
     #[inline(always)]
     fn mask_bits(m: Self) -> u32 {
-        m.0.to_bitmask() as u32
+        m.0.to_bitmask()
     }
 }
 
@@ -441,7 +441,7 @@ macro_rules! array_pack {
 /// compiler does not find them for a lane-by-lane loop.
 #[inline(always)]
 fn sign_bits4(m: [f64; 4]) -> u32 {
-    wide::f64x4::from_array(m).to_bitmask() as u32
+    wide::f64x4::from_array(m).to_bitmask()
 }
 
 /// The sign bits of eight lanes (bit i: lane i).
