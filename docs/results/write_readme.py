@@ -68,7 +68,7 @@ def main(paper_dir, commit, how_path):
     w("```sh")
     w(f"git checkout {commit}")
     w("cargo build --release -p bha-server")
-    w("nice -n 10 target/release/bha-server experiment experiments/paper.toml --out /work/study/paper   # stop and re-run at will")
+    w("nice -n 10 target/release/bha-server experiment experiments/paper.toml --out ../study/paper   # outside the checkout; stop and re-run at will")
     w("```\n")
     w(f"**Which code made it.** Every trial ran at commit `{commit}`. {how}\n")
 

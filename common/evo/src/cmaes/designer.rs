@@ -8,7 +8,7 @@ use rand::distr::{Distribution, Uniform};
 use serde::{Deserialize, Serialize};
 
 use crate::algorithm::told_ranks;
-use crate::ga::{Elite, PhaseGenome};
+use crate::ga::{gene_outside, Elite, PhaseGenome};
 use crate::{generation_rng, Algorithm, Evaluation, EvoError, GenerationReport};
 
 use super::phase::within_bound;
@@ -184,7 +184,7 @@ impl TryFrom<PhaseCmaesState> for PhaseCmaes {
         if let Some(e) = &s.best {
             let bound = s.settings.offset_bound;
             if e.genome.len() != s.settings.lattice_cells
-                || e.genome.iter().any(|g| g.is_nan() || g.abs() > bound)
+                || gene_outside(&e.genome, bound).is_some()
                 || !e.fitness.is_finite()
             {
                 return bad("best is not a finite phase field within the bound".into());

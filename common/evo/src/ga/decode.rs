@@ -23,16 +23,23 @@ pub fn phase_offsets(
         )));
     }
     let bound = config.offset_bound;
-    if let Some((i, g)) = genome
-        .iter()
-        .enumerate()
-        .find(|(_, g)| g.is_nan() || g.abs() > bound)
-    {
+    if let Some((i, g)) = gene_outside(genome, bound) {
         return Err(invalid(format!(
             "GA gene {i} is {g}, outside [-{bound}, {bound}]"
         )));
     }
     Ok(genome.to_vec())
+}
+
+/// The first gene of `genome` (its index and value) that is not a phase offset within
+/// [−`bound`, `bound`] (NaN or beyond the bound), if any: the rule every phase-field designer
+/// (the GA, CMA-ES) checks its genomes and restored state by.
+pub fn gene_outside(genome: &[f64], bound: f64) -> Option<(usize, f64)> {
+    genome
+        .iter()
+        .copied()
+        .enumerate()
+        .find(|&(_, g)| g.is_nan() || g.abs() > bound)
 }
 
 #[cfg(test)]
@@ -67,5 +74,18 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("gene 0"), "{e}");
+    }
+
+    #[test]
+    fn the_bound_is_closed_and_nan_is_outside() {
+        assert_eq!(gene_outside(&[-2.0, 0.0, 2.0], 2.0), None);
+        assert_eq!(gene_outside(&[0.0, 2.5, -3.0], 2.0), Some((1, 2.5)));
+        assert_eq!(gene_outside(&[1.0, -2.0000001], 2.0), Some((1, -2.0000001)));
+        let (i, g) = gene_outside(&[0.0, f64::NAN], 2.0).unwrap();
+        assert!(i == 1 && g.is_nan());
+        assert_eq!(
+            gene_outside(&[f64::INFINITY], 2.0),
+            Some((0, f64::INFINITY))
+        );
     }
 }

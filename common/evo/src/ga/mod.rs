@@ -11,7 +11,7 @@ mod standard;
 
 pub use config::GaConfig;
 pub use crossover::two_point;
-pub use decode::phase_offsets;
+pub use decode::{gene_outside, phase_offsets};
 pub use mutation::replace_one_gene;
 pub use selection::{binary_tournament, ranks_above};
 pub use standard::{Elite, PhaseGenome, StandardGa};

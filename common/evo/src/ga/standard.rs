@@ -9,6 +9,7 @@ use crate::algorithm::told_ranks;
 use crate::{generation_rng, Algorithm, Evaluation, EvoError, GenerationReport};
 
 use super::crossover::two_point;
+use super::decode::gene_outside;
 use super::mutation::replace_one_gene;
 use super::selection::binary_tournament;
 use super::GaConfig;
@@ -106,7 +107,7 @@ impl TryFrom<GaState> for StandardGa {
                     ),
                 );
             }
-            if let Some(g) = genome.iter().find(|g| g.is_nan() || g.abs() > bound) {
+            if let Some((_, g)) = gene_outside(genome, bound) {
                 return bad(
                     format!("ga state {name}"),
                     format!("gene {g} is outside [-{bound}, {bound}]"),

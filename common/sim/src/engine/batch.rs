@@ -19,12 +19,10 @@ use crate::engine::bond::{self, BondCoeffs, BondMemory, BondOutput, End};
 use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::{F64x2, F64x4, F64x8, Pack};
 use crate::engine::math::V3;
-use crate::engine::outcome::{SimOutcome, TraceEntry};
-use crate::engine::step::{
-    face_mean_z, finish, needs_general_voxel_pass, prenatals, stored_phases, tip_position, RunEnd,
-    VoxelPass, VoxelState, REBUILD_ACCUMULATOR_START,
-};
+use crate::engine::outcome::{face_mean_z, finish, tip_position, RunEnd, SimOutcome, TraceEntry};
+use crate::engine::time_loop::{time_loop, Phases, Run, Track};
 use crate::engine::topology::Topology;
+use crate::engine::voxels::{stored_phases, VoxelState};
 use crate::settings::SimSettings;
 
 /// An instruction set the batch engine runs on, with its number of lanes. Every path gives the
@@ -161,12 +159,7 @@ fn run_avx512(topo: &Topology, s: &SimSettings, steps: u64, fields: &[&[f64]]) -
 
 /// What is kept per lane besides the packed state.
 struct LaneState {
-    contacts: Contacts,
-    accumulator: f64,
-    max_vel: f64,
-    pairs_min_max: [usize; 2],
-    rebuilds: usize,
-    trace: Vec<TraceEntry>,
+    track: Track,
     /// The outcome once the lane has diverged.
     outcome: Option<SimOutcome>,
 }
@@ -196,174 +189,189 @@ fn run_lanes<P: Pack + 'static>(
         .map(|l| stored_phases(topo, &act, fields[l.min(live - 1)]))
         .collect();
     let phase: Vec<P> = (0..n).map(|v| P::from_fn(|l| stored[l][v])).collect();
-    let prenatal = prenatals(topo, &act);
-    let mut st = VoxelState::<P>::start(topo);
-    let coeffs: Vec<BondCoeffs<P>> = topo
-        .bond_kinds
-        .iter()
-        .map(|c| BondCoeffs::splat(&BondCoeffs::new(c, s.bond_damping_z, topo.dt)))
-        .collect();
-    let mut memory = vec![BondMemory::<P>::start(); topo.bonds.len()];
     // One more output than bonds: the zero that empty slots gather (`Topology::gather_slots`).
-    let mut forces = take_forces::<P>(topo.bonds.len() + 1);
-    let rule = ContactRule::of(s);
-    let dt = topo.dt;
-    let mut dt_prev = 0.0;
-    let mut t = 0.0f64;
-    let entries = (steps as f64 * dt / s.trace_interval_s).ceil() + 1.0;
-    let mut lanes: Vec<LaneState> = (0..live)
-        .map(|_| LaneState {
-            contacts: Contacts::default(),
-            accumulator: REBUILD_ACCUMULATOR_START,
-            max_vel: 0.0,
-            pairs_min_max: [usize::MAX, 0],
-            rebuilds: 0,
-            trace: Vec::with_capacity(entries.min(steps as f64) as usize),
-            outcome: None,
-        })
-        .collect();
-    // Scratch copies of one lane's positions and sizes for a rebuild of its collision list.
-    let mut lane_pos: Vec<V3> = vec![[0.0; 3]; n];
-    let mut lane_scale: Vec<f64> = vec![0.0; n];
-    let general = needs_general_voxel_pass(topo, s);
-    // Every lane starts from the rest positions.
-    let ends = Ends {
+    let mut run = Run::new(topo, s, &act, phase, take_forces::<P>(topo.bonds.len() + 1));
+    let mut batch = Batch {
         topo,
         s,
-        start: (
-            tip_position(topo, s.tip, |v| topo.nominal_pos[v]),
-            face_mean_z(topo, &topo.nominal_pos),
-        ),
-    };
-    let mut last_trace_t: Option<f64> = None;
-    let mut done = 0u64;
-    // Bit l set while lane l runs.
-    let mut running: u32 = (1 << live) - 1;
-    // Per voxel, bit l set where lane l's collision list has contacts on it (kept with the
-    // lists, so that the voxel pass tests one byte per voxel).
-    let mut touch = vec![0u8; n];
-
-    for step in 1..=steps {
-        // 1. Collision list and contact forces, lane by lane. A rebuild after step 1 reads a
-        //    copy of the lane's positions and sizes; the forces read the lane in place.
-        if s.self_collision {
-            for (l, ls) in lanes.iter_mut().enumerate() {
-                if running & (1 << l) == 0 {
-                    continue;
-                }
-                ls.accumulator += (ls.max_vel * dt_prev / topo.voxel_size).abs();
-                if ls.accumulator > (s.collision_horizon - 1.0) / 2.0 {
-                    if let Some(rest) = Contacts::at_rest(topo, step) {
-                        ls.contacts.clone_from(rest);
-                    } else {
-                        for v in 0..n {
-                            lane_pos[v] = lane3(st.pos[v], l);
-                            lane_scale[v] = st.scale[v].lane(l);
-                        }
-                        ls.contacts.rebuild(topo, rule, &lane_pos, &lane_scale);
-                    }
-                    ls.accumulator = 0.0;
-                    ls.rebuilds += 1;
-                    let bit = 1u8 << l;
-                    for (t, w) in touch.iter_mut().zip(ls.contacts.voxel_start.windows(2)) {
-                        *t = if w[0] != w[1] { *t | bit } else { *t & !bit };
-                    }
-                    let len = ls.contacts.pairs.len();
-                    ls.pairs_min_max = [ls.pairs_min_max[0].min(len), ls.pairs_min_max[1].max(len)];
-                }
-                // 4. (before the bonds here: contact forces read only positions, velocities
-                //    and sizes, which the bond pass does not change).
-                ls.contacts.compute_forces(
-                    s.contact_model,
-                    |v| lane3(st.pos[v], l),
-                    |v| lane3(st.vel[v], l),
-                    |v| st.scale[v].lane(l),
-                );
-            }
-        }
-        // 3. Permanent bonds, then the divergence check per lane.
-        let damping = dt_prev != 0.0;
-        let pass = BondPass {
-            topo,
-            coeffs: &coeffs,
-            st: &st,
-            damping,
-            max_strain: s.max_strain,
-        };
-        let diverged = P::or(
-            P::or(
-                pass.run::<0>(&mut memory, &mut forces),
-                pass.run::<1>(&mut memory, &mut forces),
-            ),
-            pass.run::<2>(&mut memory, &mut forces),
-        );
-        let stopped = P::mask_bits(diverged) & running;
-        for (l, ls) in lanes.iter_mut().enumerate() {
-            if stopped & (1 << l) != 0 {
-                ls.outcome = Some(ends.outcome(ls, l, &st, &memory, (done, t, true)));
-            }
-        }
-        running &= !stopped;
-        if running == 0 {
-            break;
-        }
-        // 6. Voxels.
-        let pass = VoxelPass {
+        coeffs: topo
+            .bond_kinds
+            .iter()
+            .map(|c| BondCoeffs::splat(&BondCoeffs::new(c, s.bond_damping_z, topo.dt)))
+            .collect(),
+        memory: vec![BondMemory::<P>::start(); topo.bonds.len()],
+        rule: ContactRule::of(s),
+        lanes: (0..live)
+            .map(|_| LaneState {
+                track: Track::new(topo, s, steps),
+                outcome: None,
+            })
+            .collect(),
+        lane_pos: vec![[0.0; 3]; n],
+        lane_scale: vec![0.0; n],
+        // Every lane starts from the rest positions.
+        ends: Ends {
             topo,
             s,
-            act: &act,
-            clock: act.clock(t),
-            phase: &phase,
-            prenatal: &prenatal,
-            forces: &forces,
-            dt,
-        };
-        let (lanes_ref, touch) = (&lanes, &touch[..n]);
-        // The test inline, the rare work out of line (so the voxel pass keeps its registers).
-        let contact = |v: usize, f: &mut V3<P>| {
-            let bits = u32::from(touch[v]) & running;
-            if bits != 0 {
-                add_contacts(lanes_ref, bits, v, f);
-            }
-        };
-        let max_vel2 = if general {
-            pass.run::<true>(&mut st, contact)
-        } else {
-            pass.run::<false>(&mut st, contact)
-        };
-        // 7-8. Time, statistics, trace.
-        t += dt;
-        dt_prev = dt;
-        done = step;
-        let record = t > 0.0 && last_trace_t.is_none_or(|last| last + s.trace_interval_s <= t);
-        if record {
-            last_trace_t = Some(t);
-        }
-        for (l, ls) in lanes.iter_mut().enumerate() {
-            if running & (1 << l) == 0 {
-                continue;
-            }
-            ls.max_vel = max_vel2.lane(l).sqrt();
-            if record {
-                ls.trace.push(TraceEntry {
-                    step,
-                    t_s: t,
-                    position_m: tip_position(topo, s.tip, |v| lane3(st.pos[v], l)),
-                });
-            }
-        }
-    }
-
+            start: (
+                tip_position(topo, s.tip, |v| topo.nominal_pos[v]),
+                face_mean_z(topo, &topo.nominal_pos),
+            ),
+        },
+        last_trace_t: None,
+        running: (1 << live) - 1,
+        touch: vec![0u8; n],
+    };
+    let (done, t) = time_loop(&mut run, &mut batch, steps);
+    let Batch {
+        mut lanes,
+        ends,
+        memory,
+        ..
+    } = batch;
     let outcomes = lanes
         .iter_mut()
         .enumerate()
         .map(|(l, ls)| match ls.outcome.take() {
             Some(outcome) => outcome,
-            None => ends.outcome(ls, l, &st, &memory, (done, t, false)),
+            None => ends.outcome(ls, l, &run.st, &memory, (done, t, false)),
         })
         .collect();
-    give_back_forces(forces);
+    give_back_forces(run.forces);
     outcomes
+}
+
+/// The batch's own phases: its bonds one field per lane, a collision list and a trace per
+/// lane, and the lanes that still run.
+struct Batch<'a, P: Pack> {
+    topo: &'a Topology,
+    s: &'a SimSettings,
+    /// Coefficient packs by bond kind.
+    coeffs: Vec<BondCoeffs<P>>,
+    /// Per bond.
+    memory: Vec<BondMemory<P>>,
+    rule: ContactRule,
+    lanes: Vec<LaneState>,
+    /// Scratch copies of one lane's positions and sizes for a rebuild of its collision list.
+    lane_pos: Vec<V3>,
+    lane_scale: Vec<f64>,
+    ends: Ends<'a>,
+    last_trace_t: Option<f64>,
+    /// Bit l set while lane l runs.
+    running: u32,
+    /// Per voxel, bit l set where lane l's collision list has contacts on it (kept with the
+    /// lists, so that the voxel pass tests one byte per voxel).
+    touch: Vec<u8>,
+}
+
+impl<P: Pack> Phases<P> for Batch<'_, P> {
+    /// Lane by lane. A rebuild after step 1 reads a copy of the lane's positions and sizes; the
+    /// forces read the lane in place.
+    #[inline(always)]
+    fn contacts(&mut self, step: u64, dt_prev: f64, st: &VoxelState<P>) {
+        let (topo, s) = (self.topo, self.s);
+        if !s.self_collision {
+            return;
+        }
+        for (l, ls) in self.lanes.iter_mut().enumerate() {
+            if self.running & (1 << l) == 0 {
+                continue;
+            }
+            let track = &mut ls.track;
+            if track.rebuild_due(topo, s, dt_prev) {
+                if let Some(rest) = Contacts::at_rest(topo, step) {
+                    track.contacts.clone_from(rest);
+                } else {
+                    for v in 0..topo.len() {
+                        self.lane_pos[v] = lane3(st.pos[v], l);
+                        self.lane_scale[v] = st.scale[v].lane(l);
+                    }
+                    track
+                        .contacts
+                        .rebuild(topo, self.rule, &self.lane_pos, &self.lane_scale);
+                }
+                track.rebuilt();
+                let bit = 1u8 << l;
+                let starts = track.contacts.voxel_start.windows(2);
+                for (t, w) in self.touch.iter_mut().zip(starts) {
+                    *t = if w[0] != w[1] { *t | bit } else { *t & !bit };
+                }
+            }
+            track.contacts.compute_forces(
+                s.contact_model,
+                |v| lane3(st.pos[v], l),
+                |v| lane3(st.vel[v], l),
+                |v| st.scale[v].lane(l),
+            );
+        }
+    }
+
+    /// The divergence check per lane: a lane that diverged gets its outcome here.
+    #[inline(always)]
+    fn bonds(
+        &mut self,
+        st: &VoxelState<P>,
+        forces: &mut [BondOutput<P>],
+        damping: bool,
+        (done, t): (u64, f64),
+    ) -> bool {
+        let pass = BondPass {
+            topo: self.topo,
+            coeffs: &self.coeffs,
+            st,
+            damping,
+            max_strain: self.s.max_strain,
+        };
+        let diverged = P::or(
+            P::or(
+                pass.run::<0>(&mut self.memory, forces),
+                pass.run::<1>(&mut self.memory, forces),
+            ),
+            pass.run::<2>(&mut self.memory, forces),
+        );
+        let stopped = P::mask_bits(diverged) & self.running;
+        for (l, ls) in self.lanes.iter_mut().enumerate() {
+            if stopped & (1 << l) != 0 {
+                ls.outcome = Some(self.ends.outcome(ls, l, st, &self.memory, (done, t, true)));
+            }
+        }
+        self.running &= !stopped;
+        self.running == 0
+    }
+
+    /// The test inline, the rare work out of line (so the voxel pass keeps its registers).
+    #[inline(always)]
+    fn add_contacts(&self, v: usize, f: &mut V3<P>) {
+        let bits = u32::from(self.touch[v]) & self.running;
+        if bits != 0 {
+            add_contacts(&self.lanes, bits, v, f);
+        }
+    }
+
+    #[inline(always)]
+    fn stepped(&mut self, step: u64, t: f64, st: &VoxelState<P>, max_vel2: P) {
+        let s = self.s;
+        let record = t > 0.0
+            && self
+                .last_trace_t
+                .is_none_or(|last| last + s.trace_interval_s <= t);
+        if record {
+            self.last_trace_t = Some(t);
+        }
+        for (l, ls) in self.lanes.iter_mut().enumerate() {
+            if self.running & (1 << l) == 0 {
+                continue;
+            }
+            ls.track.max_vel = max_vel2.lane(l).sqrt();
+            if record {
+                ls.track.trace.push(TraceEntry {
+                    step,
+                    t_s: t,
+                    position_m: tip_position(self.topo, s.tip, |v| lane3(st.pos[v], l)),
+                });
+            }
+        }
+    }
 }
 
 thread_local! {
@@ -439,7 +447,7 @@ fn add_contacts<P: Pack>(lanes: &[LaneState], lanes_bits: u32, v: usize, f: &mut
     for (l, ls) in lanes.iter().enumerate() {
         if lanes_bits & (1 << l) != 0 {
             let mut total = lane3(*f, l);
-            ls.contacts.add_voxel_force(v, &mut total);
+            ls.track.contacts.add_voxel_force(v, &mut total);
             *f = [0, 1, 2].map(|a| f[a].with_lane(l, total[a]));
         }
     }
@@ -472,12 +480,12 @@ impl Ends<'_> {
             self.topo,
             self.s,
             RunEnd {
-                trace: std::mem::take(&mut ls.trace),
+                trace: std::mem::take(&mut ls.track.trace),
                 pos: &pos,
                 start: self.start,
                 steps,
                 t_end,
-                collision: (ls.rebuilds, ls.pairs_min_max),
+                collision: ls.track.collision(),
                 large_angle_bonds,
                 diverged,
             },

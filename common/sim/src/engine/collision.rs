@@ -29,6 +29,9 @@ pub trait ContactWorld {
     fn rest_contacts(&self) -> Option<&Contacts>;
 }
 
+/// The reference initialises its rebuild accumulator to `FLT_MAX`, forcing a rebuild in step 1.
+pub const REBUILD_ACCUMULATOR_START: f64 = f32::MAX as f64;
+
 /// Grid cells are 1/`GRID_REACH` of the filter distance wide, so the candidates of a voxel lie
 /// within `GRID_REACH` cells of its own: (2·2 + 1)³ cells of (filter/2)³ cover 2.3× less volume
 /// than 3³ cells of filter³.

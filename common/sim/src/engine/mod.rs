@@ -19,7 +19,9 @@ mod math;
 mod observe;
 mod outcome;
 mod step;
+mod time_loop;
 mod topology;
+mod voxels;
 
 pub use batch::BatchPath;
 pub use observe::StepView;

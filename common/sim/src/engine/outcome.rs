@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::settings::Profile;
+use crate::engine::math::V3;
+use crate::engine::topology::Topology;
+use crate::settings::{Profile, SimSettings, TipRule};
 
 /// One entry of the tip trace.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -59,4 +61,75 @@ pub struct SimOutcome {
     pub diverged: bool,
     /// The profile the settings came from.
     pub profile: Profile,
+}
+
+/// What a run leaves for its outcome (per simulation; the batch engine fills one per lane).
+pub(super) struct RunEnd<'a> {
+    pub trace: Vec<TraceEntry>,
+    /// Voxel positions at the end, in simulation order.
+    pub pos: &'a [V3],
+    /// The tip position and the free-end face's mean z before the first step.
+    pub start: (V3, f64),
+    pub steps: u64,
+    pub t_end: f64,
+    /// Collision list rebuilds, and the smallest and largest list length seen.
+    pub collision: (usize, [usize; 2]),
+    pub large_angle_bonds: usize,
+    pub diverged: bool,
+}
+
+/// The outcome of a run from its end state.
+pub(super) fn finish(topo: &Topology, s: &SimSettings, end: RunEnd<'_>) -> SimOutcome {
+    let (tip_before, face_before) = end.start;
+    let (tip_start, tip_final) = match s.tip {
+        TipRule::LastVoxel => match (end.trace.first(), end.trace.last()) {
+            (Some(a), Some(b)) => (a.position_m, b.position_m),
+            _ => (tip_before, tip_before),
+        },
+        TipRule::FreeEndFaceMean => (tip_before, tip_position(topo, s.tip, |v| end.pos[v])),
+    };
+    let face_dz = face_mean_z(topo, end.pos) - face_before;
+    let tip_dz = tip_final[2] - tip_start[2];
+    let (rebuilds, pairs_min_max) = end.collision;
+    SimOutcome {
+        tip_dz_m: tip_dz,
+        tip_dz_voxels: tip_dz / topo.voxel_size,
+        tip_start,
+        tip_final,
+        free_end_face_mean_dz_m: face_dz,
+        trace: end.trace,
+        steps: end.steps,
+        dt_s: topo.dt,
+        t_end_s: end.t_end,
+        voxels: topo.len(),
+        bonds: topo.bonds.len(),
+        fixed_voxels: topo.fixed_count,
+        surface_voxels: topo.surface.len(),
+        collision_pairs_min_max: if rebuilds == 0 { [0, 0] } else { pairs_min_max },
+        collision_rebuilds: rebuilds,
+        large_angle_bonds: end.large_angle_bonds,
+        diverged: end.diverged,
+        profile: s.profile,
+    }
+}
+
+/// The tip's position under `rule`, from voxel positions by voxel index.
+pub(super) fn tip_position(topo: &Topology, rule: TipRule, pos: impl Fn(usize) -> V3) -> V3 {
+    match rule {
+        TipRule::LastVoxel => pos(topo.len() - 1),
+        TipRule::FreeEndFaceMean => {
+            let mut sum = [0.0; 3];
+            for &v in &topo.free_end_face {
+                let p = pos(v as usize);
+                sum = [sum[0] + p[0], sum[1] + p[1], sum[2] + p[2]];
+            }
+            let k = topo.free_end_face.len() as f64;
+            [sum[0] / k, sum[1] / k, sum[2] / k]
+        }
+    }
+}
+
+pub(super) fn face_mean_z(topo: &Topology, pos: &[V3]) -> f64 {
+    let sum: f64 = topo.free_end_face.iter().map(|&v| pos[v as usize][2]).sum();
+    sum / topo.free_end_face.len() as f64
 }
