@@ -176,6 +176,7 @@ fn one_round(
             scenario: morphology.name.clone(),
             seed: args.seed,
             generations: args.generations,
+            simulations_per_genome: 1,
             morphology: Arc::new(morphology),
         }],
     ));

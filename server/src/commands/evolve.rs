@@ -317,6 +317,7 @@ fn board_of(session: &Session) -> anyhow::Result<(String, Arc<Board>)> {
             .join(" + "),
         seed: config.run.seed,
         generations: session.planned_generations(),
+        simulations_per_genome: session.morphologies.len() as u64,
         morphology: Arc::new(Morphology {
             name: spec_label(&config.morphologies[0].spec),
             ..session.morphologies[0].clone()

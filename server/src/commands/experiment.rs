@@ -177,6 +177,7 @@ fn board_of(experiment: &Experiment) -> Board {
                 scenario: spec.scenarios[t.scenario].name.clone(),
                 seed: t.seed,
                 generations: t.planned_generations(),
+                simulations_per_genome: t.weight(),
                 morphology: Arc::clone(&drawn_on[t.scenario]),
             }
         })

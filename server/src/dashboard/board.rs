@@ -50,6 +50,9 @@ pub struct TrialPlan {
     pub seed: u64,
     /// Generations it will have.
     pub generations: u32,
+    /// Simulations per genome (its morphologies): the weight of one of its generations in the
+    /// estimate of the time left (a set-of-nine generation costs nine single-morphology ones).
+    pub simulations_per_genome: u64,
     /// The morphology its controller is drawn on (its first).
     pub morphology: Arc<Morphology>,
 }
@@ -114,7 +117,8 @@ struct State {
     /// last few, for the rate).
     recent: std::collections::VecDeque<(Instant, u64)>,
     evaluations: u64,
-    session_generations: u64,
+    /// Work of this invocation's generations: each weighs its trial's simulations per genome.
+    session_work: u64,
     /// The trial whose fittest controller is the best of all.
     leader: Option<usize>,
     next_version: u64,
@@ -149,7 +153,8 @@ pub struct Snapshot {
     pub evaluations: u64,
     /// Over the last generations.
     pub evaluations_per_second: f64,
-    /// Estimated seconds left (`None` until a generation finished).
+    /// Estimated seconds left, from this invocation's pace in simulations (`None` until a
+    /// generation finished).
     pub eta_s: Option<f64>,
     /// Trials complete, running, in all.
     pub trials_done: usize,
@@ -255,7 +260,7 @@ impl Board {
                 points: Vec::new(),
                 recent: Default::default(),
                 evaluations: 0,
-                session_generations: 0,
+                session_work: 0,
                 leader: None,
                 next_version: 1,
             }),
@@ -272,13 +277,17 @@ impl Board {
     pub fn snapshot(&self) -> Snapshot {
         let st = self.lock();
         let generations_done: u64 = st.trials.iter().map(|t| t.curve.len() as u64).sum();
-        let generations_total: u64 = st
+        // A complete trial may have stopped early (the NEAT threshold).
+        let planned = |t: &Trial| match t.state {
+            Some(TrialState::Complete) => t.curve.len() as u64,
+            _ => u64::from(t.plan.generations),
+        };
+        let generations_total: u64 = st.trials.iter().map(planned).sum();
+        let work_left: u64 = st
             .trials
             .iter()
-            .map(|t| match t.state {
-                // A complete trial may have stopped early (the NEAT threshold).
-                Some(TrialState::Complete) => t.curve.len() as u64,
-                _ => u64::from(t.plan.generations),
+            .map(|t| {
+                planned(t).saturating_sub(t.curve.len() as u64) * t.plan.simulations_per_genome
             })
             .sum();
         let elapsed_s = self.started.elapsed().as_secs_f64();
@@ -288,10 +297,9 @@ impl Board {
             }
             _ => 0.0,
         };
-        let eta_s = (st.session_generations > 0).then(|| {
-            let per_generation = elapsed_s / st.session_generations as f64;
-            generations_total.saturating_sub(generations_done) as f64 * per_generation
-        });
+        // Extrapolated from this invocation's pace in simulations, not generations.
+        let eta_s =
+            (st.session_work > 0).then(|| work_left as f64 * elapsed_s / st.session_work as f64);
         let trials: Vec<TrialSummary> = st
             .trials
             .iter()
@@ -475,7 +483,7 @@ impl RunWatch for Board {
             st.trials[i].curve.push(point);
             st.points.push(TrialPoint { trial: i, point });
             st.evaluations += p.row.evaluations as u64;
-            st.session_generations += 1;
+            st.session_work += st.trials[i].plan.simulations_per_genome;
             let evaluations = st.evaluations;
             if st.recent.len() == RATE_GENERATIONS {
                 st.recent.pop_front();
@@ -504,6 +512,7 @@ mod tests {
             scenario: "bha2".into(),
             seed: 1,
             generations: 3,
+            simulations_per_genome: 1,
             morphology: Arc::new(bha_sim::builtin::builtin("bender").unwrap()),
         }
     }
@@ -598,5 +607,33 @@ mod tests {
         assert!((cell.mean.unwrap() - 0.2).abs() < 1e-15);
         let (lo, hi) = cell.ci95.unwrap();
         assert!(lo < 0.2 && 0.2 < hi);
+    }
+
+    #[test]
+    fn the_time_left_weighs_each_generation_by_its_simulations() {
+        let info = RunInfo {
+            command: "experiment".into(),
+            name: "t".into(),
+            algorithms: vec!["ga".into()],
+            morphologies: vec![],
+            profile: "paper".into(),
+            seed: 0,
+            population: 10,
+        };
+        let set9 = TrialPlan {
+            simulations_per_genome: 9,
+            ..plan("ga/set9/trial-00", "ga")
+        };
+        let board = Board::new(info, vec![plan("ga/bha2/trial-00", "ga"), set9]);
+        assert_eq!(board.snapshot().eta_s, None);
+        let r = row(0, 0.1);
+        board.generation("ga/bha2/trial-00", &progress(&r, None));
+        let s = board.snapshot();
+        // Left: 2 generations of weight 1 and 3 of weight 9, at the pace of one of weight 1.
+        let ratio = s.eta_s.unwrap() / s.elapsed_s;
+        assert!(
+            (ratio - 29.0).abs() < 1e-9 * 29.0,
+            "eta / elapsed = {ratio}"
+        );
     }
 }
