@@ -10,8 +10,10 @@ records. The paper's values are the `paper` columns the tool wrote.
         > docs/results/README.md
 """
 import csv
+import gzip
 import json
 import sys
+import tomllib
 
 SCEN = {"bha1": "BHA 1", "bha2": "BHA 2", "bha3": "BHA 3", "set9": "set of 9"}
 ALG = {"ga": "SGA", "neat": "NEAT", "hyperneat": "HyperNEAT"}
@@ -37,6 +39,7 @@ def main(paper_dir, commit, how_path):
     ledger = [json.loads(l) for l in open(f"{paper_dir}/invocations.jsonl") if l.strip()]
     report = open(f"{paper_dir}/report.md").read()
     how = open(how_path).read().strip()
+    trials = [json.loads(l) for l in gzip.open(f"{paper_dir}/trials.jsonl.gz", "rt") if l.strip()]
     missing = summary.get("incomplete_cells", [])
     out = []
     w = out.append
@@ -174,6 +177,20 @@ def main(paper_dir, commit, how_path):
         else:
             holds = rk.startswith(PAPER_RANKING)
             w(f"* {SCEN[s]}: the paper's ranking {'holds' if holds else 'does not hold'}: {rk}.")
+    # Rank tests see only the order of the trials: scenarios whose trials fall in the same order
+    # of algorithms get the same Kruskal–Wallis and Dunn statistics, which reads like a copy.
+    def order(s):
+        rows = sorted((t["best_fitness_voxels"], t["algorithm"]) for t in trials if t["scenario"] == s)
+        return "".join({"ga": "S", "neat": "N", "hyperneat": "H"}[a] for _, a in rows)
+    done = [s for s in SCENARIOS if s in stats and len(stats[s]["groups"]) == 3]
+    for i, a in enumerate(done):
+        for b in done[i + 1:]:
+            if order(a) == order(b) and stats[a]["kruskal"]["H"] == stats[b]["kruskal"]["H"]:
+                w(
+                    f"* {SCEN[a]} and {SCEN[b]} have the same Kruskal–Wallis and Dunn statistics because their\n"
+                    f"  60 trials fall in the same order of algorithms, lowest first (S = SGA, N = NEAT, H = HyperNEAT):\n"
+                    f"  `{order(a)}` (`paper/trials.jsonl.gz`); rank tests see only that order."
+                )
     w("")
 
     # Figures, robustness
@@ -203,6 +220,16 @@ def main(paper_dir, commit, how_path):
     w("")
 
     # Wall time
+    def sims_text(total):
+        # Simulations, where every trial ran its whole budget (no NEAT threshold stop).
+        spec = tomllib.load(open(f"{paper_dir}/experiment.toml", "rb"))
+        per_trial = spec["generations"] * spec["population"]
+        algorithms = len(spec["algorithms"])
+        if ev != per_trial * spec["trials"] * algorithms * len(spec["scenarios"]):
+            return ""
+        sims = sum(per_trial * spec["trials"] * algorithms * len(c["morphologies"]) for c in spec["scenarios"])
+        return f": {sims} simulations, {sims / total:.0f} simulations/s"
+
     total = sum(i["wall_seconds"] for i in ledger)
     ev = summary["evaluations"]
     h, rem = divmod(round(total), 3600)
@@ -211,7 +238,9 @@ def main(paper_dir, commit, how_path):
     w(
         f"* The whole study: **{round(total)} s ({h} h {m} min {sec} s)** of wall time, the sum of the "
         f"ledger's {len(ledger)} invocation(s), on {ledger[-1]['workers']} embedded workers (2 cores); "
-        f"{ev} evaluations ({ev / total:.0f} evaluations/s; a set-of-nine evaluation is 9 simulations)."
+        f"{ev} evaluations ({ev / total:.0f} evaluations/s; a set-of-nine evaluation is 9 simulations)"
+        + sims_text(total)
+        + "."
     )
     for i in ledger:
         w(f"  * {i['ending']}: {i['wall_seconds']:.0f} s, {i['workers']} workers, `{i['command']}`")
