@@ -517,6 +517,18 @@ mod tests {
         }
     }
 
+    fn info() -> RunInfo {
+        RunInfo {
+            command: "experiment".into(),
+            name: "t".into(),
+            algorithms: vec!["ga".into()],
+            morphologies: vec![],
+            profile: "paper".into(),
+            seed: 0,
+            population: 10,
+        }
+    }
+
     fn row(generation: u32, best: f64) -> GenerationRow {
         GenerationRow {
             generation,
@@ -557,15 +569,7 @@ mod tests {
     #[test]
     fn generations_grow_the_curves_and_the_best_leads() {
         let board = Board::new(
-            RunInfo {
-                command: "experiment".into(),
-                name: "t".into(),
-                algorithms: vec!["ga".into()],
-                morphologies: vec![],
-                profile: "paper".into(),
-                seed: 0,
-                population: 10,
-            },
+            info(),
             vec![
                 plan("ga/bha2/trial-00", "ga"),
                 plan("ga/bha2/trial-01", "ga"),
@@ -611,20 +615,11 @@ mod tests {
 
     #[test]
     fn the_time_left_weighs_each_generation_by_its_simulations() {
-        let info = RunInfo {
-            command: "experiment".into(),
-            name: "t".into(),
-            algorithms: vec!["ga".into()],
-            morphologies: vec![],
-            profile: "paper".into(),
-            seed: 0,
-            population: 10,
-        };
         let set9 = TrialPlan {
             simulations_per_genome: 9,
             ..plan("ga/set9/trial-00", "ga")
         };
-        let board = Board::new(info, vec![plan("ga/bha2/trial-00", "ga"), set9]);
+        let board = Board::new(info(), vec![plan("ga/bha2/trial-00", "ga"), set9]);
         assert_eq!(board.snapshot().eta_s, None);
         let r = row(0, 0.1);
         board.generation("ga/bha2/trial-00", &progress(&r, None));
