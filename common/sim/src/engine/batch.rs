@@ -19,7 +19,7 @@ use crate::engine::bond::{self, BondCoeffs, BondMemory, BondOutput, End};
 use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::{F64x2, F64x4, F64x8, Pack};
 use crate::engine::math::V3;
-use crate::engine::outcome::{face_mean_z, finish, tip_position, RunEnd, SimOutcome, TraceEntry};
+use crate::engine::outcome::{face_mean_z, finish, tip_position, RunEnd, SimOutcome};
 use crate::engine::time_loop::{time_loop, Phases, Run, Track};
 use crate::engine::topology::Topology;
 use crate::engine::voxels::{stored_phases, VoxelState};
@@ -218,7 +218,6 @@ fn run_lanes<P: Pack + 'static>(
                 face_mean_z(topo, &topo.nominal_pos),
             ),
         },
-        last_trace_t: None,
         running: (1 << live) - 1,
         touch: vec![0u8; n],
     };
@@ -256,7 +255,6 @@ struct Batch<'a, P: Pack> {
     lane_pos: Vec<V3>,
     lane_scale: Vec<f64>,
     ends: Ends<'a>,
-    last_trace_t: Option<f64>,
     /// Bit l set while lane l runs.
     running: u32,
     /// Per voxel, bit l set where lane l's collision list has contacts on it (kept with the
@@ -349,26 +347,15 @@ impl<P: Pack> Phases<P> for Batch<'_, P> {
     }
 
     #[inline(always)]
-    fn stepped(&mut self, step: u64, t: f64, st: &VoxelState<P>, max_vel2: P) {
-        let s = self.s;
-        let record = t > 0.0
-            && self
-                .last_trace_t
-                .is_none_or(|last| last + s.trace_interval_s <= t);
-        if record {
-            self.last_trace_t = Some(t);
-        }
+    fn stepped(&mut self, step: u64, t: f64, trace: bool, st: &VoxelState<P>, max_vel2: P) {
         for (l, ls) in self.lanes.iter_mut().enumerate() {
             if self.running & (1 << l) == 0 {
                 continue;
             }
             ls.track.max_vel = max_vel2.lane(l).sqrt();
-            if record {
-                ls.track.trace.push(TraceEntry {
-                    step,
-                    t_s: t,
-                    position_m: tip_position(self.topo, s.tip, |v| lane3(st.pos[v], l)),
-                });
+            if trace {
+                let tip = tip_position(self.topo, self.s.tip, |v| lane3(st.pos[v], l));
+                ls.track.trace_tip(step, t, tip);
             }
         }
     }

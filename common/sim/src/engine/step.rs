@@ -8,7 +8,7 @@ use crate::engine::collision::ContactRule;
 use crate::engine::lanes::F64x2;
 use crate::engine::math::{Quat, V3};
 use crate::engine::observe::StepView;
-use crate::engine::outcome::{face_mean_z, finish, tip_position, RunEnd, SimOutcome, TraceEntry};
+use crate::engine::outcome::{face_mean_z, finish, tip_position, RunEnd, SimOutcome};
 use crate::engine::time_loop::{time_loop, Phases, Run, Track};
 use crate::engine::topology::{BondPair, Topology};
 use crate::engine::voxels::{stored_phases, VoxelState};
@@ -223,20 +223,11 @@ impl<O: FnMut(&StepView<'_>)> Phases<f64> for Single<'_, O> {
     }
 
     #[inline(always)]
-    fn stepped(&mut self, step: u64, t: f64, st: &VoxelState, max_vel2: f64) {
+    fn stepped(&mut self, step: u64, t: f64, trace: bool, st: &VoxelState, max_vel2: f64) {
         self.track.max_vel = max_vel2.sqrt();
-        if t > 0.0
-            && self
-                .track
-                .trace
-                .last()
-                .is_none_or(|last| last.t_s + self.s.trace_interval_s <= t)
-        {
-            self.track.trace.push(TraceEntry {
-                step,
-                t_s: t,
-                position_m: tip_position(self.topo, self.s.tip, |v| st.pos[v]),
-            });
+        if trace {
+            let tip = tip_position(self.topo, self.s.tip, |v| st.pos[v]);
+            self.track.trace_tip(step, t, tip);
         }
         (self.observe)(&StepView {
             step,

@@ -100,6 +100,15 @@ impl Track {
         ];
     }
 
+    /// Adds the tip position after step `step` (time `t`) to the trace.
+    pub fn trace_tip(&mut self, step: u64, t: f64, position_m: V3) {
+        self.trace.push(TraceEntry {
+            step,
+            t_s: t,
+            position_m,
+        });
+    }
+
     /// Collision list rebuilds, and the smallest and largest list length seen
     /// ([`super::outcome::RunEnd::collision`]).
     pub fn collision(&self) -> (usize, [usize; 2]) {
@@ -128,9 +137,10 @@ pub(super) trait Phases<L: Lane> {
     /// Adds the contact forces on voxel `v` to `f`, in pair order (during the voxel pass).
     fn add_contacts(&self, v: usize, f: &mut V3<L>);
 
-    /// 7–8: statistics and trace after step `step`, which ended at time `t`; `max_vel2` is the
-    /// largest squared voxel speed.
-    fn stepped(&mut self, step: u64, t: f64, st: &VoxelState<L>, max_vel2: L);
+    /// 7–8: statistics after step `step`, which ended at time `t`, and a trace entry where
+    /// `trace` says (the trace's schedule, one clock for every lane); `max_vel2` is the largest
+    /// squared voxel speed.
+    fn stepped(&mut self, step: u64, t: f64, trace: bool, st: &VoxelState<L>, max_vel2: L);
 }
 
 /// Run up to `steps` steps; the last step completed and the time after it.
@@ -144,6 +154,7 @@ pub(super) fn time_loop<L: Lane, P: Phases<L>>(
     let mut dt_prev = 0.0; // the reference's `dt` member is 0 until the first Integrate
     let mut t = 0.0f64;
     let mut done = 0u64;
+    let mut last_trace_t: Option<f64> = None;
     for step in 1..=steps {
         phases.contacts(step, dt_prev, &run.st);
         // dt_prev is 0 only in step 1, and then dt_prev = dt: the coefficients use dt.
@@ -172,7 +183,11 @@ pub(super) fn time_loop<L: Lane, P: Phases<L>>(
         t += dt;
         dt_prev = dt;
         done = step;
-        phases.stepped(step, t, &run.st, max_vel2);
+        let trace = t > 0.0 && last_trace_t.is_none_or(|last| last + run.s.trace_interval_s <= t);
+        if trace {
+            last_trace_t = Some(t);
+        }
+        phases.stepped(step, t, trace, &run.st, max_vel2);
     }
     (done, t)
 }
