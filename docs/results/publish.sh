@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
-# Publishes a study of experiments/paper.toml into docs/results/: its report files into paper/
-# (the JSON summary, the resolved spec and the ledger beside them, trials.jsonl gzip-packed), then
-# README.md rewritten from them by write_readme.py.
+# Publishes a study into docs/results/: its report files into NAME/ (the JSON summary, the
+# resolved spec and the ledger beside them, trials.jsonl gzip-packed); for the paper's study
+# (NAME = paper, the default) README.md is then rewritten from them by write_readme.py.
 #
 #   docs/results/publish.sh STUDY_DIR COMMIT HOW.md
 #
 # STUDY_DIR is the study's --out directory, COMMIT the commit its trials ran at, HOW.md the
 # paragraph saying how it was run (machine, nice, resumes, pauses), copied to paper/how.md.
 # Run from the checkout; BHA_SERVER names the binary (default target/release/bha-server),
-# BHA_SPEC the spec (default experiments/paper.toml). It
+# BHA_SPEC the spec (default experiments/NAME.toml), BHA_PUBLISH_NAME the folder (default paper). It
 # runs `experiment --resume --format json` once more for the summary (a few seconds: the report
 # is rewritten from the finished trials, and the ledger gains that invocation's line).
 set -euo pipefail
@@ -20,9 +20,10 @@ study=$1
 commit=$2
 how=$3
 here=$(cd "$(dirname "$0")" && pwd)
-out="$here/paper"
+name=${BHA_PUBLISH_NAME:-paper}
+out="$here/$name"
 server=${BHA_SERVER:-target/release/bha-server}
-spec=${BHA_SPEC:-experiments/paper.toml}
+spec=${BHA_SPEC:-experiments/$name.toml}
 [ -f "$study/experiment.toml" ] || { echo "$study: no experiment there (experiment.toml is missing)" >&2; exit 1; }
 [ -f "$how" ] || { echo "$how: no such file" >&2; exit 1; }
 summary=$(mktemp)
@@ -37,5 +38,10 @@ gzip -9n < "$study/report/trials.jsonl" > "$out/trials.jsonl.gz"
 cp "$study/experiment.toml" "$study/invocations.jsonl" "$out/"
 cp "$summary" "$out/summary.json"
 [ "$(cd "$(dirname "$how")" && pwd)/$(basename "$how")" = "$out/how.md" ] || cp "$how" "$out/how.md"
-python3 "$here/write_readme.py" "$out" "$commit" "$out/how.md" > "$here/README.md"
-echo "published $study into $out; README.md rewritten (commit $commit)" >&2
+if [ "$name" = paper ]; then
+  python3 "$here/write_readme.py" "$out" "$commit" "$out/how.md" > "$here/README.md"
+  echo "published $study into $out; README.md rewritten (commit $commit)" >&2
+else
+  echo "$commit" > "$out/commit.txt"
+  echo "published $study into $out (commit $commit)" >&2
+fi

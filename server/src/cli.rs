@@ -298,6 +298,11 @@ pub struct EvolveArgs {
     /// cmaes` or `neat-cmaes` [default: 0.25 for cmaes, 0.01 for neat-cmaes].
     #[arg(long, conflicts_with = "resume")]
     pub sigma0: Option<f64>,
+    /// How `--algorithm ga` breeds: `standard` (the project's GA) or `authors` (the paper's
+    /// authors' script: overlapping crossover pairs, one pair of points per child, an elite
+    /// only above a fitness of 0) [default: standard].
+    #[arg(long, conflicts_with = "resume")]
+    pub ga_variant: Option<bha_evo::ga::GaVariant>,
     /// Seed of the run's random number generator [default: 0].
     #[arg(long)]
     pub seed: Option<u64>,

@@ -27,6 +27,57 @@ pub struct GaConfig {
     /// Elitism 1: the best individual seen so far is copied unchanged into every new
     /// generation. Paper: true.
     pub keep_best: bool,
+    /// How a generation is bred: the project's standard GA, or the paper's authors' script
+    /// (`client/ga`, see [`GaVariant::Authors`]). Default: standard. Written to a file only when
+    /// it is not the default, so the standard GA's configs and checkpoints keep their bytes.
+    #[serde(skip_serializing_if = "GaVariant::is_standard")]
+    pub variant: GaVariant,
+}
+
+/// The breeding rules of the GA.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GaVariant {
+    /// The project's standard GA: the mating pool shuffled into disjoint pairs, each pair's two
+    /// children from one shared pair of crossover points, and the best individual seen so far
+    /// (any finite fitness) copied into slot 0.
+    #[default]
+    Standard,
+    /// The GA exactly as the paper's authors ran it (their `client/ga/Population.py`):
+    /// - pairs overlap: for k = 0..n/2 the parents are `perm[k]` and `perm[k + 1]` of a random
+    ///   permutation of the mating pool, so only `perm[0..=n/2]` (26 of 50) ever become parents;
+    /// - each child draws its own two crossover points (the first child is the first parent with
+    ///   the second's inclusive segment, the second child the reverse, with other points);
+    /// - the elite is tracked with a strict `>` starting from a fitness of 0.0, so a fitness
+    ///   ≤ 0 is never kept. Until a positive fitness has been seen the authors' script puts an
+    ///   empty genotype (a default `Individual`) into slot 0; bha cannot evaluate an empty
+    ///   phase field, so it leaves the bred child in slot 0 until then (tested).
+    ///
+    /// The tournament (genome i against `perm[i]`, i survives a tie) and the mutation are the
+    /// same in both variants.
+    Authors,
+}
+
+impl std::str::FromStr for GaVariant {
+    type Err = String;
+
+    /// `standard` or `authors`, the names specs and checkpoints use.
+    fn from_str(name: &str) -> Result<Self, String> {
+        match name {
+            "standard" => Ok(GaVariant::Standard),
+            "authors" => Ok(GaVariant::Authors),
+            other => Err(format!(
+                "unknown GA variant {other:?} (expected \"standard\" or \"authors\")"
+            )),
+        }
+    }
+}
+
+impl GaVariant {
+    /// Whether this is the default, standard GA.
+    pub fn is_standard(&self) -> bool {
+        *self == GaVariant::Standard
+    }
 }
 
 impl GaConfig {
@@ -39,6 +90,17 @@ impl GaConfig {
             crossover_probability: 0.9,
             mutation_probability: 0.1,
             keep_best: true,
+            variant: GaVariant::Standard,
+        }
+    }
+
+    /// The paper's settings bred the way the authors' script breeds ([`GaVariant::Authors`]).
+    /// The generation count is the run's: the authors' `Main.py` evaluates 16 populations (the
+    /// initial one and 15 bred ones), the paper states 200.
+    pub fn authors() -> Self {
+        GaConfig {
+            variant: GaVariant::Authors,
+            ..GaConfig::paper()
         }
     }
 
@@ -104,6 +166,18 @@ mod tests {
         assert_eq!(c.crossover_probability, 0.9);
         assert_eq!(c.mutation_probability, 0.1);
         assert!(c.keep_best);
+        assert_eq!(c.variant, GaVariant::Standard);
+    }
+
+    #[test]
+    fn the_variant_is_written_only_when_it_is_not_standard() {
+        let standard = toml::to_string(&GaConfig::paper()).unwrap();
+        assert!(!standard.contains("variant"), "{standard}");
+        let authors = toml::to_string(&GaConfig::authors()).unwrap();
+        assert!(authors.contains("variant = \"authors\""), "{authors}");
+        assert_eq!(toml::from_str::<GaConfig>(&authors).unwrap(), GaConfig::authors());
+        let err = toml::from_str::<GaConfig>("variant = \"author\"").unwrap_err();
+        assert!(err.to_string().contains("author"), "{err}");
     }
 
     #[test]

@@ -11,13 +11,19 @@ pub fn two_point<R: Rng + ?Sized>(first: &mut [f64], second: &mut [f64], rng: &m
     if len < 2 || second.len() != len {
         return;
     }
+    let (a, b) = crossover_points(len, rng);
+    first[a..=b].swap_with_slice(&mut second[a..=b]);
+}
+
+/// Two distinct crossover points `a < b` in `0..len`, uniformly (`len` ≥ 2): the inclusive
+/// segment `a..=b` is what crosses over.
+pub fn crossover_points<R: Rng + ?Sized>(len: usize, rng: &mut R) -> (usize, usize) {
     let p = rng.random_range(0..len);
     let mut q = rng.random_range(0..len - 1);
     if q >= p {
         q += 1;
     }
-    let (a, b) = (p.min(q), p.max(q));
-    first[a..=b].swap_with_slice(&mut second[a..=b]);
+    (p.min(q), p.max(q))
 }
 
 #[cfg(test)]

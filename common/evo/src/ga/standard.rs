@@ -8,11 +8,12 @@ use serde::{Deserialize, Serialize};
 use crate::algorithm::told_ranks;
 use crate::{generation_rng, Algorithm, Evaluation, EvoError, GenerationReport};
 
+use super::authors;
 use super::crossover::two_point;
 use super::decode::gene_outside;
 use super::mutation::replace_one_gene;
 use super::selection::binary_tournament;
-use super::GaConfig;
+use super::{GaConfig, GaVariant};
 
 /// A genome of the standard GA: the phase offsets themselves, one per lattice cell in lattice
 /// order, in radians.
@@ -31,8 +32,19 @@ impl Elite {
     /// Replaces `best` by the fittest of `population` whose fitness (`ranks`, `None` for a
     /// failed evaluation) beats it; the first of equals wins.
     pub fn keep_best(best: &mut Option<Elite>, population: &[PhaseGenome], ranks: &[Option<f64>]) {
+        Elite::keep_best_above(best, population, ranks, f64::NEG_INFINITY);
+    }
+
+    /// [`Elite::keep_best`] for fitnesses strictly above `floor` only: the authors' script
+    /// tracks its best with a strict `>` starting from 0.0, so it never keeps a fitness ≤ 0.
+    pub fn keep_best_above(
+        best: &mut Option<Elite>,
+        population: &[PhaseGenome],
+        ranks: &[Option<f64>],
+        floor: f64,
+    ) {
         for (genome, &rank) in population.iter().zip(ranks) {
-            if let Some(fitness) = rank {
+            if let Some(fitness) = rank.filter(|&f| f > floor) {
                 if best.as_ref().is_none_or(|b| fitness > b.fitness) {
                     *best = Some(Elite {
                         genome: genome.clone(),
@@ -173,20 +185,34 @@ impl StandardGa {
         rng: &mut R,
     ) -> Result<Vec<PhaseGenome>, EvoError> {
         let mut pool = binary_tournament(evaluations, rng);
-        pool.shuffle(rng);
-        let mut next: Vec<PhaseGenome> = pool.iter().map(|&i| self.population[i].clone()).collect();
-        for pair in next.chunks_exact_mut(2) {
-            if rng.random_bool(self.config.crossover_probability) {
-                let (first, second) = pair.split_at_mut(1);
-                two_point(&mut first[0], &mut second[0], rng);
-            }
-        }
         let values = gene_values(&self.config)?;
-        for child in &mut next {
-            if rng.random_bool(self.config.mutation_probability) {
-                replace_one_gene(child, &values, rng);
+        let (crossover, mutation) = (
+            self.config.crossover_probability,
+            self.config.mutation_probability,
+        );
+        let mut next = match self.config.variant {
+            GaVariant::Standard => {
+                pool.shuffle(rng);
+                let mut next: Vec<PhaseGenome> =
+                    pool.iter().map(|&i| self.population[i].clone()).collect();
+                for pair in next.chunks_exact_mut(2) {
+                    if rng.random_bool(crossover) {
+                        let (first, second) = pair.split_at_mut(1);
+                        two_point(&mut first[0], &mut second[0], rng);
+                    }
+                }
+                for child in &mut next {
+                    if rng.random_bool(mutation) {
+                        replace_one_gene(child, &values, rng);
+                    }
+                }
+                next
             }
-        }
+            GaVariant::Authors => {
+                let pool: Vec<&PhaseGenome> = pool.iter().map(|&i| &self.population[i]).collect();
+                authors::breed(&pool, crossover, mutation, &values, rng)
+            }
+        };
         if self.config.keep_best {
             if let Some(elite) = &self.best {
                 next[0].clone_from(&elite.genome);
@@ -220,7 +246,12 @@ impl Algorithm for StandardGa {
     fn tell(&mut self, evaluations: &[Evaluation]) -> Result<GenerationReport, EvoError> {
         let ranks = told_ranks(self.population.len(), evaluations)?;
         let report = GenerationReport::from_ranks(self.generation, &ranks, 1);
-        Elite::keep_best(&mut self.best, &self.population, &ranks);
+        match self.config.variant {
+            GaVariant::Standard => Elite::keep_best(&mut self.best, &self.population, &ranks),
+            GaVariant::Authors => {
+                Elite::keep_best_above(&mut self.best, &self.population, &ranks, 0.0)
+            }
+        }
         let mut rng = generation_rng(self.seed, self.generation + 1);
         self.population = self.breed(evaluations, &mut rng)?;
         self.generation += 1;

@@ -39,6 +39,9 @@ pub struct ResolvedAlgorithm {
     /// `settings.<algorithm>.sigma0`, if given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sigma0: Option<f64>,
+    /// `settings.<algorithm>.ga_variant`, if given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ga_variant: Option<bha_evo::ga::GaVariant>,
 }
 
 /// One scenario.
@@ -102,6 +105,7 @@ impl ResolvedSpec {
                     neat_config_sha256: a.neat_config.as_ref().map(|c| c.sha256.clone()),
                     neat_share: a.options.neat_share,
                     sigma0: a.options.sigma0,
+                    ga_variant: a.options.ga_variant,
                 })
                 .collect(),
             scenarios: spec

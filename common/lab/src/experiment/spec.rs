@@ -16,6 +16,7 @@
 //! neat_config = "my_neat.ini"                 # neat-python INI or TOML (neat, hyperneat, neat-cmaes)
 //! # neat_share = 0.2                          # NEAT's share of the budget (neat-cmaes)
 //! # sigma0 = 0.05                             # CMA-ES's σ₀ in periods (cmaes, neat-cmaes)
+//! # ga_variant = "authors"                    # the GA as the paper's authors ran it (ga)
 //!
 //! [[scenarios]]
 //! name = "bha2"                               # [a-z0-9_-]+, unique
@@ -68,6 +69,7 @@ struct RawSettings {
     neat_config: Option<String>,
     neat_share: Option<f64>,
     sigma0: Option<f64>,
+    ga_variant: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -242,6 +244,14 @@ impl Spec {
                     .map(|_| NeatConfig::paper()),
                 neat_share: settings.and_then(|s| s.neat_share),
                 sigma0: settings.and_then(|s| s.sigma0),
+                ga_variant: match settings.and_then(|s| s.ga_variant.as_deref()) {
+                    None => None,
+                    Some(variant) => Some(
+                        variant
+                            .parse()
+                            .map_err(|problem| err(&format!("settings.{name}.ga_variant"), problem))?,
+                    ),
+                },
             };
             options.check(kind).map_err(setting_error)?;
             let neat_config = match settings.and_then(|s| s.neat_config.as_ref()) {

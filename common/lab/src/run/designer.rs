@@ -11,7 +11,7 @@ use std::fmt;
 
 use bha_eval::{substrate_id, ControllerSpec, EvalError, TaskGenome};
 use bha_evo::cmaes::{PhaseCmaes, PhaseCmaesSettings};
-use bha_evo::ga::{GaConfig, StandardGa};
+use bha_evo::ga::{GaConfig, GaVariant, StandardGa};
 use bha_evo::hyperneat::{self, HyperNeatSettings};
 use bha_evo::{
     Algorithm, ControllerSettings, Evaluation, EvoError, GenerationReport, Neat, NeatConfig,
@@ -273,6 +273,21 @@ impl DesignerSettings {
             }
             _ => Err(format!(
                 "is not a setting of the {} designer (only of cmaes and neat-cmaes)",
+                self.kind()
+            )),
+        }
+    }
+
+    /// Sets how the GA breeds (the standard GA or the authors' script); the error is the
+    /// problem, for the caller to name the option.
+    pub fn set_ga_variant(&mut self, variant: GaVariant) -> Result<(), String> {
+        match self {
+            DesignerSettings::Ga { ga } => {
+                ga.variant = variant;
+                Ok(())
+            }
+            _ => Err(format!(
+                "is not a setting of the {} designer (only of ga)",
                 self.kind()
             )),
         }

@@ -3,6 +3,7 @@
 //! evolve` plans its run from flags, an experiment plans every trial from its spec.
 
 use anyhow::Context;
+use bha_evo::ga::GaVariant;
 use bha_evo::NeatConfig;
 use bha_sim::{Morphology, Profile, SimSettings};
 
@@ -32,7 +33,7 @@ pub struct RunParams {
 }
 
 /// The designer settings a user may set over a designer's preset: `evolve`'s `--neat-config`,
-/// `--neat-share` and `--sigma0`, an experiment spec's `[settings.<algorithm>]`. `None` keeps
+/// `--neat-share`, `--sigma0` and `--ga-variant`, an experiment spec's `[settings.<algorithm>]`. `None` keeps
 /// the preset's.
 #[derive(Clone, Debug, Default)]
 pub struct DesignerOptions {
@@ -42,6 +43,8 @@ pub struct DesignerOptions {
     pub neat_share: Option<f64>,
     /// CMA-ES's initial step size, in periods, above 0 (CMA-ES and NEAT → CMA-ES only).
     pub sigma0: Option<f64>,
+    /// How the GA breeds: the standard GA or the paper's authors' script (GA only).
+    pub ga_variant: Option<GaVariant>,
 }
 
 /// A [`DesignerOptions`] setting that does not fit: which one (`neat_config`, `neat_share`,
@@ -70,6 +73,11 @@ impl DesignerOptions {
         }
         if let Some(sigma0) = self.sigma0 {
             designer.set_sigma0(sigma0).map_err(named("sigma0"))?;
+        }
+        if let Some(variant) = self.ga_variant {
+            designer
+                .set_ga_variant(variant)
+                .map_err(named("ga_variant"))?;
         }
         Ok(())
     }
