@@ -29,7 +29,8 @@ fn distinct(population: &[Vec<f64>]) -> usize {
 /// fitness[adversary]` is false on a tie, so i survives), so the mating pool is the population.
 /// Without crossover or mutation the authors' pairs `(perm[k], perm[k+1])`, k = 0..24, copy only
 /// `perm[0..=25]`: at most 26 distinct genomes (27 with the elite in slot 0), where the
-/// standard GA's disjoint pairs copy all 50.
+/// standard GA's disjoint pairs copy all 50 (49 when the elite in slot 0 displaces a genome and
+/// duplicates its own copy elsewhere).
 #[test]
 fn only_26_of_50_genomes_become_parents_and_a_tie_keeps_the_slots_own_genome() {
     let tied = vec![Evaluation::Fitness(1.0); 50];
@@ -38,13 +39,18 @@ fn only_26_of_50_genomes_become_parents_and_a_tie_keeps_the_slots_own_genome() {
         let before = authors.population().to_vec();
         authors.tell(&tied).unwrap();
         let after = authors.population();
-        assert!(distinct(after) <= 27, "seed {seed}: {} distinct", distinct(after));
+        assert!(
+            distinct(after) <= 27,
+            "seed {seed}: {} distinct",
+            distinct(after)
+        );
         assert!(after.iter().all(|g| before.contains(g)));
         // The first of equal fitnesses is the elite (strict `>` while scanning).
         assert_eq!(after[0], before[0]);
         let mut standard = StandardGa::new(config(GaVariant::Standard, 0.0, 0.0), seed).unwrap();
         standard.tell(&tied).unwrap();
-        assert_eq!(distinct(standard.population()), 50, "seed {seed}");
+        let copied = distinct(standard.population());
+        assert!(copied >= 49, "seed {seed}: {copied} distinct");
     }
 }
 
@@ -101,5 +107,7 @@ fn the_authors_variant_is_deterministic_and_survives_a_checkpoint() {
     }
     assert_eq!(a, b);
     let standard = StandardGa::new(config(GaVariant::Standard, 0.9, 0.1), 11).unwrap();
-    assert!(!serde_json::to_string(&standard).unwrap().contains("variant"));
+    assert!(!serde_json::to_string(&standard)
+        .unwrap()
+        .contains("variant"));
 }

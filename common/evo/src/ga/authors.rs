@@ -13,7 +13,9 @@ use super::standard::PhaseGenome;
 /// The parent pairs of the authors' crossover, as slots of the mating pool: for k = 0..n/2 the
 /// pair `(perm[k], perm[k + 1])`. The pairs overlap, so only `perm[0..=n/2]` are ever parents.
 pub fn overlapping_pairs(perm: &[usize]) -> Vec<(usize, usize)> {
-    (0..perm.len() / 2).map(|k| (perm[k], perm[k + 1])).collect()
+    (0..perm.len() / 2)
+        .map(|k| (perm[k], perm[k + 1]))
+        .collect()
 }
 
 /// A child of the authors' crossover: `receiver` with the inclusive segment between two distinct
@@ -86,7 +88,10 @@ mod tests {
         assert_eq!(parents, (24..50).collect::<Vec<_>>());
         // Every parent but the two ends of the chain mates twice.
         for slot in 25..49 {
-            let times = pairs.iter().filter(|&&(a, b)| a == slot || b == slot).count();
+            let times = pairs
+                .iter()
+                .filter(|&&(a, b)| a == slot || b == slot)
+                .count();
             assert_eq!(times, 2, "slot {slot}");
         }
     }
@@ -106,7 +111,10 @@ mod tests {
             let child = segment_child(&receiver, &donor, &mut generation_rng(5, generation));
             let from_donor: Vec<usize> = (0..12).filter(|&i| child[i] >= 100.0).collect();
             assert!(from_donor.len() >= 2, "{from_donor:?}");
-            assert_eq!(from_donor.last().unwrap() - from_donor[0] + 1, from_donor.len());
+            assert_eq!(
+                from_donor.last().unwrap() - from_donor[0] + 1,
+                from_donor.len()
+            );
             for i in 0..12 {
                 assert!(child[i] == receiver[i] || child[i] == donor[i]);
             }
@@ -122,12 +130,22 @@ mod tests {
         let values = Uniform::new_inclusive(-1.0, 1.0).unwrap();
         let mut differ = 0;
         for generation in 0..50 {
-            let next = breed(&[&a, &b], 1.0, 0.0, &values, &mut generation_rng(9, generation));
+            let next = breed(
+                &[&a, &b],
+                1.0,
+                0.0,
+                &values,
+                &mut generation_rng(9, generation),
+            );
             let (first, second) = (&next[0], &next[1]);
             let complementary = (0..40).all(|i| first[i] + second[i] == 1.0);
             differ += usize::from(!complementary);
         }
-        assert!(differ > 40, "children complementary in {} of 50 pairs", 50 - differ);
+        assert!(
+            differ > 40,
+            "children complementary in {} of 50 pairs",
+            50 - differ
+        );
     }
 
     #[test]

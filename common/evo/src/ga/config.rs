@@ -175,7 +175,10 @@ mod tests {
         assert!(!standard.contains("variant"), "{standard}");
         let authors = toml::to_string(&GaConfig::authors()).unwrap();
         assert!(authors.contains("variant = \"authors\""), "{authors}");
-        assert_eq!(toml::from_str::<GaConfig>(&authors).unwrap(), GaConfig::authors());
+        assert_eq!(
+            toml::from_str::<GaConfig>(&authors).unwrap(),
+            GaConfig::authors()
+        );
         let err = toml::from_str::<GaConfig>("variant = \"author\"").unwrap_err();
         assert!(err.to_string().contains("author"), "{err}");
     }

@@ -10,8 +10,8 @@ mod mutation;
 mod selection;
 mod standard;
 
-pub use config::{GaConfig, GaVariant};
 pub use authors::{overlapping_pairs, segment_child};
+pub use config::{GaConfig, GaVariant};
 pub use crossover::{crossover_points, two_point};
 pub use decode::{gene_outside, phase_offsets};
 pub use mutation::replace_one_gene;

@@ -236,23 +236,22 @@ impl Spec {
             let settings = raw.settings.get(name);
             let setting_error =
                 |e: OptionError| err(&format!("settings.{name}.{}", e.option), e.problem);
-            let mut options = DesignerOptions {
-                // The paper's config stands in for the file until it is loaded: whether the
-                // designer takes a NEAT config at all is checked before the file is read.
-                neat_config: settings
-                    .and_then(|s| s.neat_config.as_ref())
-                    .map(|_| NeatConfig::paper()),
-                neat_share: settings.and_then(|s| s.neat_share),
-                sigma0: settings.and_then(|s| s.sigma0),
-                ga_variant: match settings.and_then(|s| s.ga_variant.as_deref()) {
-                    None => None,
-                    Some(variant) => Some(
-                        variant
-                            .parse()
-                            .map_err(|problem| err(&format!("settings.{name}.ga_variant"), problem))?,
-                    ),
-                },
-            };
+            let mut options =
+                DesignerOptions {
+                    // The paper's config stands in for the file until it is loaded: whether the
+                    // designer takes a NEAT config at all is checked before the file is read.
+                    neat_config: settings
+                        .and_then(|s| s.neat_config.as_ref())
+                        .map(|_| NeatConfig::paper()),
+                    neat_share: settings.and_then(|s| s.neat_share),
+                    sigma0: settings.and_then(|s| s.sigma0),
+                    ga_variant: match settings.and_then(|s| s.ga_variant.as_deref()) {
+                        None => None,
+                        Some(variant) => Some(variant.parse().map_err(|problem| {
+                            err(&format!("settings.{name}.ga_variant"), problem)
+                        })?),
+                    },
+                };
             options.check(kind).map_err(setting_error)?;
             let neat_config = match settings.and_then(|s| s.neat_config.as_ref()) {
                 None => None,
