@@ -40,6 +40,6 @@ def test_paper_json_and_vxa_load(data):
     m = bha.load_morphology(str(data / "morphologies" / "catheter_2.json"))
     assert m.shape == (20, 8, 8)
     assert m.cell_count == 1280
-    vxa = bha.load_morphology(str(data / "reference" / "base_controller.vxa"))
-    assert vxa.cell_count == int(np.prod(vxa.shape))
-    assert vxa.phase_offsets is None or vxa.phase_offsets.shape == (vxa.cell_count,)
+    # The reference's .vxa is a settings template without voxels: refused with the CLI's reason.
+    with pytest.raises(ValueError, match="no structure: .* a settings template"):
+        bha.load_morphology(str(data / "reference" / "base_controller.vxa"))
