@@ -35,10 +35,10 @@ use crate::simulate::{morphology_of, profile_of};
 
 /// The genome of a run's `best_genome.json` and the run's designer settings.
 fn best_of(run_dir: &Path) -> anyhow::Result<(TaskGenome, DesignerSettings)> {
-    let dir = RunDir::open(run_dir)?;
-    let config_path = dir.config();
+    // Only the two files are needed: a published run directory keeps no checkpoint.
+    let config_path = run_dir.join("config.toml");
     let config = RunConfig::from_toml(&read_text(&config_path)?, &config_path)?;
-    let genome_path = dir.best_genome();
+    let genome_path = run_dir.join("best_genome.json");
     let text = read_text(&genome_path)?;
     let genome = genome_from_json(&text, config.designer.kind(), &config.designer)
         .with_context(|| genome_path.display().to_string())?;
