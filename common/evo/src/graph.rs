@@ -1,72 +1,7 @@
 //! Graph algorithms on connection keys, as neat-python's `neat/graphs.py` defines them: the
 //! cycle test of add-connection, the nodes required for the outputs, and the feed-forward layers.
-//! The node and connection keys are defined here, beneath the genome that holds them.
 
-/// Key of a node: −1 … −num_inputs are input pins (not genes), 0 … num_outputs−1 outputs, the
-/// rest hidden nodes from the population-wide counter.
-pub type NodeKey = i64;
-
-/// `(source, target)` node keys.
-pub type ConnectionKey = (NodeKey, NodeKey);
-
-/// A set of node keys kept as a sorted list: genomes hold tens of nodes, so bisection beats
-/// hashing. Iterates in ascending key order.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct NodeSet(Vec<NodeKey>);
-
-impl NodeSet {
-    /// The empty set.
-    pub fn new() -> NodeSet {
-        NodeSet(Vec::new())
-    }
-
-    /// Whether `key` is in the set.
-    pub fn contains(&self, key: &NodeKey) -> bool {
-        self.0.binary_search(key).is_ok()
-    }
-
-    /// Adds `key`; false if it was there already.
-    pub fn insert(&mut self, key: NodeKey) -> bool {
-        match self.0.binary_search(&key) {
-            Ok(_) => false,
-            Err(i) => {
-                self.0.insert(i, key);
-                true
-            }
-        }
-    }
-
-    /// The keys, ascending.
-    pub fn iter(&self) -> std::slice::Iter<'_, NodeKey> {
-        self.0.iter()
-    }
-
-    /// Number of keys.
-    pub fn len(&self) -> usize {
-        self.0.len()
-    }
-
-    /// Whether the set is empty.
-    pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
-    }
-}
-
-impl Extend<NodeKey> for NodeSet {
-    fn extend<I: IntoIterator<Item = NodeKey>>(&mut self, keys: I) {
-        self.0.extend(keys);
-        self.0.sort_unstable();
-        self.0.dedup();
-    }
-}
-
-impl FromIterator<NodeKey> for NodeSet {
-    fn from_iter<I: IntoIterator<Item = NodeKey>>(keys: I) -> NodeSet {
-        let mut set = NodeSet::new();
-        set.extend(keys);
-        set
-    }
-}
+pub use crate::gene_key::{ConnectionKey, NodeKey, NodeSet};
 
 /// Whether adding `test` to `connections` would close a cycle (a self-loop counts). The
 /// visited set is a small list: genomes hold tens of nodes, so a scan beats hashing.

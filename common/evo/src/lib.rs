@@ -13,6 +13,7 @@ pub mod config;
 pub mod controller;
 pub mod error;
 pub mod ga;
+pub mod gene_key;
 pub mod genome;
 pub mod graph;
 pub mod hyperneat;

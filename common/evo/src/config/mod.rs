@@ -2,18 +2,33 @@
 //! example) uses, validated, with the paper's values and the standard XOR values as presets.
 //!
 //! Sources: [`NeatConfig::from_neat_python_ini`] reads a neat-python INI file, and
-//! [`NeatConfig::from_toml`] the same sections and keys written as TOML. Both go through one key
-//! table ([`keys`]), so they accept exactly the same keys, apply the same defaults as neat-python
-//! 0.93, and name the section and key in every error.
+//! [`NeatConfig::from_toml`] the same sections and keys written as TOML. Both go through the one
+//! key table (`table.rs`: each key declared once, the readers, validator, writers and
+//! [`keys_markdown`] generated from it), so they accept exactly the same keys, apply the same
+//! defaults as neat-python 0.93, and name the section and key in every error.
 
 mod ini;
 pub(crate) mod keys;
+mod rule;
+mod table;
 mod toml_format;
+pub(crate) mod values;
 
 use serde::{Deserialize, Serialize};
 
-use crate::activation::{Activation, Aggregation};
+use crate::activation::Activation;
 use crate::error::EvoError;
+
+pub use table::{
+    BoolAttributeConfig, ChoiceAttributeConfig, FloatAttributeConfig, GenomeConfig, NeatConfig,
+    ReproductionConfig, SpeciesSetConfig, StagnationConfig,
+};
+
+/// The key table as Markdown: section, key, value form, neat-python default, paper value, check
+/// and meaning of every key (the text of `docs/guide/neat-config-keys.md`).
+pub fn keys_markdown() -> String {
+    keys::markdown()
+}
 
 /// How a float attribute's initial value is drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -23,27 +38,6 @@ pub enum InitType {
     Gaussian,
     /// Uniform on `[max(min, mean − 2·stdev), min(max, mean + 2·stdev)]`.
     Uniform,
-}
-
-/// A float gene attribute (bias, response, weight): initial distribution, bounds and mutation.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FloatAttributeConfig {
-    /// Mean of the initial value.
-    pub init_mean: f64,
-    /// Standard deviation of the initial value (≥ 0).
-    pub init_stdev: f64,
-    /// Distribution of the initial value.
-    pub init_type: InitType,
-    /// Lower bound; every value is clamped to `[min_value, max_value]`.
-    pub min_value: f64,
-    /// Upper bound.
-    pub max_value: f64,
-    /// Probability per mutation call of perturbing by `gauss(0, mutate_power)`.
-    pub mutate_rate: f64,
-    /// Standard deviation of a perturbation.
-    pub mutate_power: f64,
-    /// Probability per mutation call of replacing by a fresh initial value.
-    pub replace_rate: f64,
 }
 
 /// The default of a boolean attribute.
@@ -56,31 +50,6 @@ pub enum BoolDefault {
     False,
     /// A coin flip.
     Random,
-}
-
-/// A boolean gene attribute (a connection's `enabled`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct BoolAttributeConfig {
-    /// Initial value.
-    pub default: BoolDefault,
-    /// Probability per mutation call of re-drawing the value as a coin flip (so the effective
-    /// flip rate is half of it, as in neat-python).
-    pub mutate_rate: f64,
-    /// Added to `mutate_rate` when the value is false.
-    pub rate_to_true_add: f64,
-    /// Added to `mutate_rate` when the value is true.
-    pub rate_to_false_add: f64,
-}
-
-/// A gene attribute chosen from a list (activation, aggregation).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ChoiceAttributeConfig<T> {
-    /// Initial value; `None` means a uniform choice from `options` (neat-python's `random`).
-    pub default: Option<T>,
-    /// The values a mutation (or a random default) draws from, uniformly.
-    pub options: Vec<T>,
-    /// Probability per mutation call of re-drawing from `options` (possibly the same value).
-    pub mutate_rate: f64,
 }
 
 /// How a new genome is connected.
@@ -115,49 +84,6 @@ pub enum StructuralMutationSurer {
     True,
     /// No fallback.
     False,
-}
-
-/// The genome section (neat-python's `[DefaultGenome]`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct GenomeConfig {
-    /// Input pins (keys −1 … −num_inputs).
-    pub num_inputs: usize,
-    /// Output nodes (keys 0 … num_outputs−1).
-    pub num_outputs: usize,
-    /// Hidden nodes of a new genome.
-    pub num_hidden: usize,
-    /// Forbid cycles (no self-loops at start, add-connection never closes a cycle).
-    pub feed_forward: bool,
-    /// How new genomes are connected.
-    pub initial_connection: InitialConnection,
-    /// Distance weight of a disjoint or excess gene.
-    pub compatibility_disjoint_coefficient: f64,
-    /// Distance weight of attribute differences of homologous genes.
-    pub compatibility_weight_coefficient: f64,
-    /// Probability per child of the add-connection mutation.
-    pub conn_add_prob: f64,
-    /// Probability per child of the delete-connection mutation.
-    pub conn_delete_prob: f64,
-    /// Probability per child of the add-node mutation.
-    pub node_add_prob: f64,
-    /// Probability per child of the delete-node mutation.
-    pub node_delete_prob: f64,
-    /// At most one structural mutation per child (otherwise four independent trials).
-    pub single_structural_mutation: bool,
-    /// Fallbacks of impossible structural mutations.
-    pub structural_mutation_surer: StructuralMutationSurer,
-    /// Node bias.
-    pub bias: FloatAttributeConfig,
-    /// Node response (multiplies the aggregated input).
-    pub response: FloatAttributeConfig,
-    /// Connection weight.
-    pub weight: FloatAttributeConfig,
-    /// Connection enabled flag.
-    pub enabled: BoolAttributeConfig,
-    /// Node activation function.
-    pub activation: ChoiceAttributeConfig<Activation>,
-    /// Node aggregation function.
-    pub aggregation: ChoiceAttributeConfig<Aggregation>,
 }
 
 impl GenomeConfig {
@@ -217,58 +143,6 @@ pub enum SpeciesFitnessFunction {
     Median,
 }
 
-/// neat-python's `[DefaultSpeciesSet]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SpeciesSetConfig {
-    /// A genome joins a species when its distance to the representative is strictly below this.
-    pub compatibility_threshold: f64,
-}
-
-/// neat-python's `[DefaultStagnation]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct StagnationConfig {
-    /// Species fitness used to detect improvement.
-    pub species_fitness_func: SpeciesFitnessFunction,
-    /// Generations without improvement after which a species is stagnant.
-    pub max_stagnation: u32,
-    /// The best this many species are never stagnant.
-    pub species_elitism: usize,
-}
-
-/// neat-python's `[DefaultReproduction]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ReproductionConfig {
-    /// Best members of each species copied unchanged into the next generation.
-    pub elitism: usize,
-    /// Fraction of each species (best first) allowed to be parents.
-    pub survival_threshold: f64,
-    /// Smallest number of offspring a species is allotted (at least `elitism`).
-    pub min_species_size: usize,
-}
-
-/// A whole NEAT configuration (neat-python's config file).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct NeatConfig {
-    /// Genomes per generation; kept exact every generation (see `reproduction`).
-    pub pop_size: usize,
-    /// Statistic compared with `fitness_threshold`.
-    pub fitness_criterion: FitnessCriterion,
-    /// A run is solved when the criterion reaches this value.
-    pub fitness_threshold: f64,
-    /// Ignore the threshold (run for the configured number of generations).
-    pub no_fitness_termination: bool,
-    /// On complete extinction start a fresh population instead of failing.
-    pub reset_on_extinction: bool,
-    /// Genome structure, attributes and mutation rates.
-    pub genome: GenomeConfig,
-    /// Speciation.
-    pub species_set: SpeciesSetConfig,
-    /// Stagnation.
-    pub stagnation: StagnationConfig,
-    /// Reproduction.
-    pub reproduction: ReproductionConfig,
-}
-
 impl NeatConfig {
     /// The paper's NEAT controller configuration (Table 1 and `paper_controller_NEAT.cfg`), with
     /// one deliberate correction (design/evolution.md §14): `feed_forward = true`, so no genome
@@ -276,87 +150,7 @@ impl NeatConfig {
     /// own file says `feed_forward = False`; loading it with
     /// [`NeatConfig::from_neat_python_ini`] keeps that value.
     pub fn paper() -> NeatConfig {
-        NeatConfig {
-            pop_size: 50,
-            fitness_criterion: FitnessCriterion::Max,
-            fitness_threshold: 0.5,
-            no_fitness_termination: false,
-            reset_on_extinction: false,
-            genome: GenomeConfig {
-                num_inputs: 4,
-                num_outputs: 1,
-                num_hidden: 0,
-                feed_forward: true,
-                initial_connection: InitialConnection::FullNoDirect,
-                compatibility_disjoint_coefficient: 1.0,
-                compatibility_weight_coefficient: 0.5,
-                conn_add_prob: 0.2,
-                conn_delete_prob: 0.1,
-                node_add_prob: 0.2,
-                node_delete_prob: 0.1,
-                single_structural_mutation: false,
-                structural_mutation_surer: StructuralMutationSurer::Default,
-                bias: FloatAttributeConfig {
-                    init_mean: 0.0,
-                    init_stdev: 1.0,
-                    init_type: InitType::Gaussian,
-                    min_value: -30.0,
-                    max_value: 30.0,
-                    mutate_rate: 0.3,
-                    mutate_power: 0.5,
-                    replace_rate: 0.3,
-                },
-                response: FloatAttributeConfig {
-                    init_mean: 1.0,
-                    init_stdev: 0.0,
-                    init_type: InitType::Gaussian,
-                    min_value: -3.0,
-                    max_value: 3.0,
-                    mutate_rate: 0.0,
-                    mutate_power: 0.0,
-                    replace_rate: 0.0,
-                },
-                weight: FloatAttributeConfig {
-                    init_mean: 0.0,
-                    init_stdev: 1.0,
-                    init_type: InitType::Gaussian,
-                    min_value: -30.0,
-                    max_value: 30.0,
-                    mutate_rate: 0.8,
-                    mutate_power: 0.5,
-                    replace_rate: 0.1,
-                },
-                enabled: BoolAttributeConfig {
-                    default: BoolDefault::True,
-                    mutate_rate: 0.5,
-                    rate_to_true_add: 0.0,
-                    rate_to_false_add: 0.0,
-                },
-                activation: ChoiceAttributeConfig {
-                    default: None,
-                    options: Activation::ALL.to_vec(),
-                    mutate_rate: 0.4,
-                },
-                aggregation: ChoiceAttributeConfig {
-                    default: Some(Aggregation::Sum),
-                    options: vec![Aggregation::Sum],
-                    mutate_rate: 0.0,
-                },
-            },
-            species_set: SpeciesSetConfig {
-                compatibility_threshold: 3.0,
-            },
-            stagnation: StagnationConfig {
-                species_fitness_func: SpeciesFitnessFunction::Max,
-                max_stagnation: 25,
-                species_elitism: 2,
-            },
-            reproduction: ReproductionConfig {
-                elitism: 1,
-                survival_threshold: 0.2,
-                min_species_size: 1,
-            },
-        }
+        NeatConfig::paper_values()
     }
 
     /// neat-python's standard XOR settings (`examples/xor/config-feedforward`, the same values as

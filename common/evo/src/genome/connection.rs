@@ -8,7 +8,7 @@ use super::attribute::random;
 use super::gene_map::Gene;
 use crate::config::GenomeConfig;
 
-pub use crate::graph::ConnectionKey;
+pub use crate::gene_key::ConnectionKey;
 
 /// A connection gene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -8,7 +8,7 @@ use super::gene_map::Gene;
 use crate::activation::{Activation, Aggregation};
 use crate::config::GenomeConfig;
 
-pub use crate::graph::NodeKey;
+pub use crate::gene_key::NodeKey;
 
 /// A node gene: `activation(bias + response · aggregation(inputs))`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
