@@ -296,3 +296,57 @@ async fn a_dropped_generation_is_cancelled_and_the_next_one_works() {
     workers.stop().await;
     c.shutdown().await;
 }
+
+/// The services a `grpc.reflection.v1alpha` client (the version grpcio's Python reflection
+/// client and older grpcurl releases speak) lists on `addr`, without a token.
+async fn services_listed_by_v1alpha_reflection(addr: SocketAddr) -> Vec<String> {
+    use tonic_reflection::pb::v1alpha::server_reflection_client::ServerReflectionClient;
+    use tonic_reflection::pb::v1alpha::server_reflection_request::MessageRequest;
+    use tonic_reflection::pb::v1alpha::server_reflection_response::MessageResponse;
+    use tonic_reflection::pb::v1alpha::ServerReflectionRequest;
+    let channel = tonic::transport::Endpoint::from_shared(format!("http://{addr}"))
+        .unwrap()
+        .connect()
+        .await
+        .expect("connect the reflection client");
+    let request = ServerReflectionRequest {
+        host: String::new(),
+        message_request: Some(MessageRequest::ListServices(String::new())),
+    };
+    let mut responses = ServerReflectionClient::new(channel)
+        .server_reflection_info(tokio_stream::iter([request]))
+        .await
+        .expect("the v1alpha reflection call is served")
+        .into_inner();
+    let response = responses
+        .message()
+        .await
+        .expect("a reflection response")
+        .expect("a reflection response");
+    match response.message_response {
+        Some(MessageResponse::ListServicesResponse(list)) => {
+            list.service.into_iter().map(|s| s.name).collect()
+        }
+        other => panic!("unexpected reflection answer {other:?}"),
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_v1alpha_reflection_client_lists_the_services() {
+    let c = Coordinator::start(loopback(0, Some("k"))).await.unwrap();
+    let addr = c.local_addr().unwrap();
+    let mut services = tokio::time::timeout(HANG, services_listed_by_v1alpha_reflection(addr))
+        .await
+        .expect("the reflection answer comes");
+    services.sort();
+    assert_eq!(
+        services,
+        [
+            "bha.v1.Coordinator",
+            "grpc.health.v1.Health",
+            "grpc.reflection.v1.ServerReflection",
+            "grpc.reflection.v1alpha.ServerReflection",
+        ]
+    );
+    c.shutdown().await;
+}

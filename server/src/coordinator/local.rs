@@ -76,12 +76,12 @@ async fn run(hub: Arc<Hub>, id: u64, batch: usize) {
                         c
                     });
                     if c != Completion::Accepted {
-                        tracing::debug!(task = lease.task, "embedded worker result dropped: {c:?}");
+                        tracing::debug!(task = %lease.task, "embedded worker result dropped: {c:?}");
                     }
                 }
                 Err(err) => {
                     // The evaluation panicked: a bug, reported as this attempt's failure.
-                    tracing::error!(task = lease.task, "embedded worker: {err}");
+                    tracing::error!(task = %lease.task, "embedded worker: {err}");
                     hub.with(|st| {
                         st.telemetry.could_not_evaluate(id, &err);
                         st.sched.report_error(id, lease.task, &err)

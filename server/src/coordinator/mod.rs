@@ -21,8 +21,9 @@
 //! ```
 //!
 //! * [`Coordinator::start`] binds `listen` (if any; port 0 picks a free one, see
-//!   [`Coordinator::local_addr`]), serves `bha.v1.Coordinator`, `grpc.health.v1` and gRPC reflection (`grpc.reflection.v1`, no token needed), and starts
-//!   `local_workers` embedded workers (0 = remote workers only).
+//!   [`Coordinator::local_addr`]), serves `bha.v1.Coordinator`, `grpc.health.v1` and gRPC
+//!   reflection (`grpc.reflection.v1` and `grpc.reflection.v1alpha`, no token needed), and
+//!   starts `local_workers` embedded workers (0 = remote workers only).
 //! * [`Coordinator::evaluate_generation`] returns one [`TaskOutcome`] per genome, in genome
 //!   order. Results do not depend on which worker evaluated what: evaluation is pure, and a
 //!   task's first result wins. It waits for workers if none is connected.
@@ -35,6 +36,7 @@ pub mod auth;
 mod error;
 mod evaluator;
 mod hub;
+mod ids;
 mod local;
 pub mod scheduler;
 mod service;
@@ -308,11 +310,18 @@ impl Coordinator {
                 auth::TokenCheck::new(config.token.as_deref()).reporting_to(Arc::clone(&hub)),
             );
             // Reflection answers without the token, like health: it shows only the schema.
-            let reflection = tonic_reflection::server::Builder::configure()
-                .register_encoded_file_descriptor_set(bha_proto::v1::FILE_DESCRIPTOR_SET)
-                .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
-                .build_v1()
-                .map_err(|e| CoordinatorError::Config(format!("gRPC reflection: {e}")))?;
+            // Both versions: grpcio's Python client and older grpcurl releases speak only
+            // v1alpha.
+            let reflection = || {
+                tonic_reflection::server::Builder::configure()
+                    .register_encoded_file_descriptor_set(bha_proto::v1::FILE_DESCRIPTOR_SET)
+                    .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
+            };
+            let reflection_error = |e: tonic_reflection::server::Error| {
+                CoordinatorError::Config(format!("gRPC reflection: {e}"))
+            };
+            let reflection_v1 = reflection().build_v1().map_err(reflection_error)?;
+            let reflection_v1alpha = reflection().build_v1alpha().map_err(reflection_error)?;
             let (health, health_svc) = tonic_health::server::health_reporter();
             health.set_serving::<Service>().await;
             let builder = match &config.tls {
@@ -327,7 +336,8 @@ impl Coordinator {
             let stop = Arc::clone(&hub);
             let server = builder
                 .add_service(health_svc)
-                .add_service(reflection)
+                .add_service(reflection_v1)
+                .add_service(reflection_v1alpha)
                 .add_service(svc)
                 .serve_with_incoming_shutdown(incoming, async move { stop.stopped().await });
             coordinator.server = Some(tokio::spawn(server));
@@ -582,8 +592,8 @@ async fn expiry_loop(hub: Arc<Hub>, lease_timeout: Duration) {
         });
         for l in lost {
             tracing::warn!(
-                task = l.task,
-                worker = l.worker,
+                task = %l.task,
+                worker = %l.worker,
                 "lease expired: {}",
                 if l.requeued {
                     "re-dispatched"

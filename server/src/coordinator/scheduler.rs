@@ -16,12 +16,7 @@
 use std::collections::{BTreeSet, HashMap, VecDeque};
 use std::time::{Duration, Instant};
 
-/// Identifies a task, unique over the scheduler's lifetime.
-pub type TaskId = u64;
-/// Identifies a worker (one connection, or one embedded worker).
-pub type WorkerId = u64;
-/// Identifies a batch of tasks (one generation).
-pub type BatchId = u64;
+pub use super::ids::{BatchId, TaskId, WorkerId};
 
 /// The scheduler's settings.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -182,9 +177,9 @@ impl<P: Clone, R> Scheduler<P, R> {
     pub fn new(settings: SchedulerSettings) -> Self {
         Scheduler {
             settings,
-            next_task: 1,
-            next_batch: 1,
-            next_worker: 1,
+            next_task: TaskId::FIRST,
+            next_batch: BatchId::FIRST,
+            next_worker: WorkerId::FIRST,
             tasks: HashMap::new(),
             queue: VecDeque::new(),
             batches: HashMap::new(),
@@ -201,7 +196,7 @@ impl<P: Clone, R> Scheduler<P, R> {
     /// Registers a worker; it can lease tasks at once.
     pub fn add_worker(&mut self) -> WorkerId {
         let id = self.next_worker;
-        self.next_worker += 1;
+        self.next_worker = self.next_worker.next();
         self.workers.insert(id, Worker::default());
         id
     }
@@ -214,11 +209,11 @@ impl<P: Clone, R> Scheduler<P, R> {
     /// Queues one task per payload, in order, as a new batch. An empty batch is finished at once.
     pub fn submit(&mut self, payloads: Vec<P>) -> BatchId {
         let batch = self.next_batch;
-        self.next_batch += 1;
+        self.next_batch = self.next_batch.next();
         let total = payloads.len();
         for (index, payload) in payloads.into_iter().enumerate() {
             let id = self.next_task;
-            self.next_task += 1;
+            self.next_task = self.next_task.next();
             self.tasks.insert(
                 id,
                 Task {
@@ -256,7 +251,7 @@ impl<P: Clone, R> Scheduler<P, R> {
 
     /// Whether `task` is an id this scheduler handed out (finished, cancelled or live).
     pub fn was_submitted(&self, task: TaskId) -> bool {
-        task >= 1 && task < self.next_task
+        task >= TaskId::FIRST && task < self.next_task
     }
 
     /// Leases held by `worker`.
@@ -622,7 +617,10 @@ mod tests {
         assert_eq!(s.complete(w2, l.task, 99), Completion::NotLeasedToWorker);
         assert_eq!(s.complete(w1, l.task, eval(1)), Completion::Accepted);
         assert_eq!(s.complete(w1, l.task, eval(1)), Completion::Duplicate);
-        assert_eq!(s.complete(w1, 12345, 0), Completion::UnknownTask);
+        assert_eq!(
+            s.complete(w1, TaskId::from_wire(12345), 0),
+            Completion::UnknownTask
+        );
         assert_eq!(s.take_results(b).unwrap(), vec![TaskResult::Done(eval(1))]);
     }
 

@@ -20,7 +20,7 @@ use tonic::{Request, Response, Status, Streaming};
 use super::error::ServiceError;
 use super::hub::Payload;
 use super::hub::{Hub, RemoteWorker};
-use super::scheduler::{Completion, Lease, WorkerId};
+use super::scheduler::{Completion, Lease, TaskId, WorkerId};
 use super::telemetry::{outcome_failure, outcome_seconds, WorkerKind};
 
 /// Limits of the service.
@@ -145,11 +145,11 @@ impl CoordinatorService {
                 .joined(id, &name, WorkerKind::Remote, peer, capacity);
             id
         });
-        tracing::info!(worker, %name, ?peer, capacity, "worker joined");
+        tracing::info!(%worker, %name, ?peer, capacity, "worker joined");
         let (tx, rx) = mpsc::channel(16);
         let welcome = pb::ServerMessage {
             kind: Some(pb::server_message::Kind::Welcome(pb::Welcome {
-                worker_id: worker,
+                worker_id: worker.to_wire(),
                 heartbeat_interval_ms: millis(self.limits.heartbeat_interval),
                 lease_timeout_ms: millis(self.limits.lease_timeout),
                 server_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -168,6 +168,11 @@ impl CoordinatorService {
         tokio::spawn(conn.serve(inbound, tx));
         Ok(Response::new(ReceiverStream::new(rx)))
     }
+}
+
+/// Task ids from the wire.
+fn task_ids(ids: &[u64]) -> Vec<TaskId> {
+    ids.iter().copied().map(TaskId::from_wire).collect()
 }
 
 fn millis(d: Duration) -> u32 {
@@ -242,10 +247,10 @@ impl Connection {
             lost
         });
         if lost.is_empty() {
-            tracing::info!(worker = self.worker, name = %self.name, "worker left: {why}");
+            tracing::info!(worker = %self.worker, name = %self.name, "worker left: {why}");
         } else {
             tracing::warn!(
-                worker = self.worker,
+                worker = %self.worker,
                 name = %self.name,
                 peer = ?self.peer,
                 "worker left with {} unfinished leases (re-dispatched): {why}",
@@ -269,7 +274,7 @@ impl Connection {
         for lease in leases {
             let until = lease.deadline.saturating_duration_since(now_instant);
             let task = pb::Task {
-                task_id: lease.task,
+                task_id: lease.task.to_wire(),
                 context_id: lease.payload.context_id.to_string(),
                 genome: Some(wire::genome_to_wire(&lease.payload.genome)),
                 lease_deadline_unix_ms: u64::try_from((now_unix + until).as_millis())
@@ -300,7 +305,7 @@ impl Connection {
         });
         if n > 0 {
             tracing::warn!(
-                worker = self.worker,
+                worker = %self.worker,
                 name = %self.name,
                 peer = ?self.peer,
                 "worker sent a malformed message: its {n} unfinished leases (re-dispatched) \
@@ -322,12 +327,12 @@ impl Connection {
             Some(pb::worker_message::Kind::Release(r)) => {
                 let n = self
                     .hub
-                    .with(|st| st.sched.release(self.worker, &r.task_ids));
-                tracing::info!(worker = self.worker, "worker handed back {n} leases");
+                    .with(|st| st.sched.release(self.worker, &task_ids(&r.task_ids)));
+                tracing::info!(worker = %self.worker, "worker handed back {n} leases");
             }
             Some(pb::worker_message::Kind::Hello(_)) | None => {
                 tracing::warn!(
-                    worker = self.worker,
+                    worker = %self.worker,
                     "ignored an unexpected message from a worker"
                 );
             }
@@ -363,7 +368,7 @@ impl Connection {
         while results.peek().is_some() {
             self.hub.with(|st| {
                 for result in results.by_ref().take(RESULTS_PER_LOCK) {
-                    let task = result.task_id;
+                    let task = TaskId::from_wire(result.task_id);
                     let Some(payload) = st.sched.payload(task).cloned() else {
                         // Finished already (a late duplicate) or never existed.
                         if !st.sched.was_submitted(task) {
@@ -404,10 +409,10 @@ impl Connection {
             });
         }
         for p in problems {
-            tracing::warn!(worker, name = %self.name, "{p}");
+            tracing::warn!(%worker, name = %self.name, "{p}");
         }
         if more > 0 {
-            tracing::warn!(worker, name = %self.name, "… and {more} more problems in that batch");
+            tracing::warn!(%worker, name = %self.name, "… and {more} more problems in that batch");
         }
     }
 }

@@ -21,7 +21,7 @@ use prometheus_client::metrics::histogram::{exponential_buckets, Histogram};
 use prometheus_client::registry::Registry;
 use serde::Serialize;
 
-use super::scheduler::WorkerId;
+use super::scheduler::{TaskId, WorkerId};
 
 /// Events kept in the log (older ones are dropped).
 pub const EVENTS_KEPT: usize = 500;
@@ -336,7 +336,7 @@ impl Telemetry {
     ) {
         let now = unix_ms();
         let view = WorkerView {
-            id,
+            id: id.to_wire(),
             name: name.to_string(),
             kind,
             address: peer.map(|p| p.to_string()),
@@ -438,7 +438,7 @@ impl Telemetry {
 
     /// A lease of `worker` ended without a result (`why`); `requeued` tells whether the task was
     /// queued again or failed for good.
-    pub fn lease_lost(&mut self, task: u64, worker: WorkerId, requeued: bool, why: &str) {
+    pub fn lease_lost(&mut self, task: TaskId, worker: WorkerId, requeued: bool, why: &str) {
         self.metrics.leases_lost.inc();
         if let Some(r) = self.workers.get_mut(&worker) {
             r.view.failures += 1;
