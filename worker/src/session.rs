@@ -1,0 +1,816 @@
+//! A worker's bookkeeping as a state machine with no I/O: what it keeps across connections
+//! ([`WorkerState`]: the epoch, the context cache, the counters, the redial delay) and what one
+//! connection holds ([`Session`]: the tasks received and not yet answered). The async loop in
+//! `crate::client` reads the network and the evaluation threads, feeds each event to these
+//! types and does what they answer: run a job, fetch a context, send a result, hand leases back.
+//! Every decision is here, so the tests drive it through any order of events without a server.
+
+use std::collections::HashSet;
+use std::sync::Arc;
+use std::time::Duration;
+
+use bha_eval::{EvalContext, TaskGenome};
+use bha_proto::convert as wire;
+use bha_proto::v1 as pb;
+use bha_proto::WireLimits;
+use tonic::{Code, Status};
+
+use crate::contexts::ContextCache;
+use crate::error::WorkerError;
+use crate::pool::{Done, Job};
+
+/// Contexts a worker keeps (the most recently used).
+const CACHED_CONTEXTS: usize = 8;
+
+/// The shortest heartbeat interval a worker accepts from a server.
+const MIN_HEARTBEAT: Duration = Duration::from_millis(10);
+
+/// What a worker did, returned when it stops.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WorkerSummary {
+    /// Results sent.
+    pub results_sent: u64,
+    /// Connections made.
+    pub sessions: u64,
+    /// Leases handed back unfinished.
+    pub released: u64,
+}
+
+/// How a session ended, when the worker goes on.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) enum SessionEnd {
+    /// Told to stop.
+    Shutdown,
+    /// The connection was lost or the server said goodbye: dial again.
+    Reconnect(String),
+}
+
+impl SessionEnd {
+    /// The request stream can no longer be written to.
+    pub fn stream_closed() -> SessionEnd {
+        SessionEnd::Reconnect("the request stream closed".into())
+    }
+}
+
+/// Delays between connection attempts: from `initial`, doubling up to `max`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Backoff {
+    initial: Duration,
+    max: Duration,
+    next: Duration,
+}
+
+impl Backoff {
+    /// Starts at `initial`.
+    pub fn new(initial: Duration, max: Duration) -> Self {
+        Backoff {
+            initial,
+            max,
+            next: initial,
+        }
+    }
+
+    /// The delay before the next attempt; the one after is twice as long (up to the maximum).
+    pub fn delay(&mut self) -> Duration {
+        let delay = self.next;
+        self.next = (self.next * 2).min(self.max);
+        delay
+    }
+
+    /// Starts again from the first delay.
+    pub fn reset(&mut self) {
+        self.next = self.initial;
+    }
+}
+
+/// What a worker keeps across its sessions.
+#[derive(Debug)]
+pub(crate) struct WorkerState {
+    /// The epoch of the latest session, or one past it once that session ended.
+    epoch: u64,
+    contexts: ContextCache,
+    limits: WireLimits,
+    summary: WorkerSummary,
+    backoff: Backoff,
+    /// Whether the last session that ended sent a result.
+    last_did_work: bool,
+}
+
+impl WorkerState {
+    /// A worker that has not connected yet.
+    pub fn new(limits: WireLimits, backoff: Backoff) -> Self {
+        WorkerState {
+            epoch: 0,
+            contexts: ContextCache::new(CACHED_CONTEXTS),
+            limits,
+            summary: WorkerSummary::default(),
+            backoff,
+            last_did_work: false,
+        }
+    }
+
+    /// What the worker did so far.
+    pub fn summary(&self) -> WorkerSummary {
+        self.summary
+    }
+
+    /// A connection is up: a new session, with a new epoch (results of older jobs are stale).
+    pub fn begin(&mut self) -> Session {
+        self.summary.sessions += 1;
+        self.epoch += 1;
+        Session {
+            epoch: self.epoch,
+            held: HashSet::new(),
+            results_sent: 0,
+        }
+    }
+
+    /// The session is over: its counters join the summary, and the epoch moves on, so the
+    /// evaluation threads skip its queued jobs. Returns the new epoch.
+    pub fn end(&mut self, session: &Session) -> u64 {
+        self.summary.results_sent += session.results_sent;
+        self.last_did_work = session.results_sent > 0;
+        self.epoch += 1;
+        self.epoch
+    }
+
+    /// `n` leases were handed back.
+    pub fn released(&mut self, n: u64) {
+        self.summary.released += n;
+    }
+
+    /// The server could not be reached: how long to wait before the next attempt.
+    pub fn unreachable(&mut self) -> Duration {
+        self.backoff.delay()
+    }
+
+    /// How long to wait before dialling again after a session that lasted `lasted`. A session
+    /// that did work (or lasted) was healthy: reconnect at once. One that failed straight away
+    /// (e.g. plaintext against a TLS server) backs off, so a misconfigured worker does not
+    /// hammer the server.
+    pub fn redial_after(&mut self, lasted: Duration) -> Duration {
+        if self.last_did_work || lasted >= self.backoff.max {
+            self.backoff.reset();
+        }
+        self.backoff.delay()
+    }
+
+    /// A task the server sent: see [`Admission`].
+    pub fn admit(&mut self, session: &mut Session, task: pb::Task) -> Admission {
+        let task_id = task.task_id;
+        if !session.held.insert(task_id) {
+            return Admission::Duplicate;
+        }
+        let genome = task
+            .genome
+            .ok_or_else(|| "task without a genome".to_string())
+            .and_then(|g| wire::genome_from_wire(g, &self.limits).map_err(|e| e.to_string()));
+        let genome = match genome {
+            Ok(genome) => genome,
+            Err(why) => return Admission::Ready(session.reject(task_id, why)),
+        };
+        match self.contexts.get(&task.context_id) {
+            Some(context) => Admission::Ready(Prepared::Run(session.job(task_id, context, genome))),
+            None => Admission::NeedsContext(Pending {
+                task_id,
+                context_id: task.context_id,
+                genome,
+            }),
+        }
+    }
+
+    /// The server's answer to the context request of `pending`: the job, with the context
+    /// cached for the next tasks, or the reason it cannot be evaluated.
+    pub fn context_fetched(
+        &mut self,
+        session: &mut Session,
+        pending: Pending,
+        reply: Result<pb::EvalContext, Status>,
+    ) -> Prepared {
+        let id = &pending.context_id;
+        let context = reply
+            .map_err(|s| format!("fetching context {id}: {}", s.message()))
+            .and_then(|c| {
+                wire::context_from_wire(c, &self.limits).map_err(|e| format!("context {id}: {e}"))
+            });
+        match context {
+            Ok(context) => {
+                let context = Arc::new(context);
+                tracing::debug!(context_id = %id, "fetched a context");
+                self.contexts
+                    .insert(pending.context_id, Arc::clone(&context));
+                Prepared::Run(session.job(pending.task_id, context, pending.genome))
+            }
+            Err(why) => session.reject(pending.task_id, why),
+        }
+    }
+}
+
+/// One connection's tasks: those received and not yet answered, and the results sent.
+#[derive(Debug)]
+pub(crate) struct Session {
+    epoch: u64,
+    held: HashSet<u64>,
+    results_sent: u64,
+}
+
+/// What to do with a task the server sent.
+#[derive(Debug)]
+pub(crate) enum Admission {
+    /// The task is already held (sent twice): nothing to do.
+    Duplicate,
+    /// Its context is not cached: ask the server for [`Pending::context_id`], then hand the
+    /// answer to [`WorkerState::context_fetched`].
+    NeedsContext(Pending),
+    /// Ready to run, or to be answered as unusable.
+    Ready(Prepared),
+}
+
+/// A task waiting for its context.
+#[derive(Debug)]
+pub(crate) struct Pending {
+    task_id: u64,
+    context_id: String,
+    genome: TaskGenome,
+}
+
+impl Pending {
+    /// The context to ask the server for.
+    pub fn context_id(&self) -> &str {
+        &self.context_id
+    }
+}
+
+/// A task with everything it needs, or the reason it cannot be evaluated.
+#[derive(Debug)]
+pub(crate) enum Prepared {
+    /// Hand it to the evaluation threads.
+    Run(Job),
+    /// Answer at once with this error result (the task is no longer held).
+    Reject {
+        /// The task.
+        task_id: u64,
+        /// Why it cannot be evaluated.
+        why: String,
+    },
+}
+
+impl Session {
+    /// The epoch of this session's jobs.
+    pub fn epoch(&self) -> u64 {
+        self.epoch
+    }
+
+    /// Tasks received and not yet answered.
+    pub fn held(&self) -> usize {
+        self.held.len()
+    }
+
+    fn job(&self, task_id: u64, context: Arc<EvalContext>, genome: TaskGenome) -> Job {
+        Job {
+            epoch: self.epoch,
+            task_id,
+            context,
+            genome,
+        }
+    }
+
+    fn reject(&mut self, task_id: u64, why: String) -> Prepared {
+        self.held.remove(&task_id);
+        Prepared::Reject { task_id, why }
+    }
+
+    /// A job finished: its result if it is one of this session's held tasks (else it is stale
+    /// or answered already, and dropped). The task is no longer held.
+    pub fn finished(&mut self, done: Done) -> Option<pb::TaskResult> {
+        (done.epoch == self.epoch && self.held.remove(&done.result.task_id)).then_some(done.result)
+    }
+
+    /// `n` results went out.
+    pub fn sent(&mut self, n: usize) {
+        self.results_sent += n as u64;
+    }
+
+    /// Every task still held, in id order, to hand back; none is held afterwards.
+    pub fn release(&mut self) -> Vec<u64> {
+        let mut task_ids: Vec<u64> = self.held.drain().collect();
+        task_ids.sort_unstable();
+        task_ids
+    }
+}
+
+/// The first message of a connection.
+pub(crate) fn hello(name: &str, capacity: usize) -> pb::WorkerMessage {
+    pb::WorkerMessage {
+        kind: Some(pb::worker_message::Kind::Hello(pb::Hello {
+            protocol: pb::PROTOCOL,
+            worker_name: name.to_string(),
+            capacity: u32::try_from(capacity).unwrap_or(u32::MAX),
+        })),
+    }
+}
+
+/// Results for the server.
+pub(crate) fn results_message(results: Vec<pb::TaskResult>) -> pb::WorkerMessage {
+    pb::WorkerMessage {
+        kind: Some(pb::worker_message::Kind::Results(pb::ResultBatch {
+            results,
+        })),
+    }
+}
+
+/// The result of a task that cannot be evaluated.
+pub(crate) fn rejection_message(task_id: u64, why: String) -> pb::WorkerMessage {
+    results_message(vec![pb::TaskResult {
+        task_id,
+        outcome: Some(pb::task_result::Outcome::Error(why)),
+        timings: None,
+    }])
+}
+
+/// A sign of life, which renews the worker's leases.
+pub(crate) fn heartbeat_message() -> pb::WorkerMessage {
+    pb::WorkerMessage {
+        kind: Some(pb::worker_message::Kind::Heartbeat(pb::Heartbeat {})),
+    }
+}
+
+/// Leases handed back.
+pub(crate) fn release_message(task_ids: Vec<u64>) -> pb::WorkerMessage {
+    pb::WorkerMessage {
+        kind: Some(pb::worker_message::Kind::Release(pb::Release { task_ids })),
+    }
+}
+
+/// How often to send heartbeats, as the server asked (at least [`MIN_HEARTBEAT`]).
+pub(crate) fn heartbeat_interval(welcome: &pb::Welcome) -> Duration {
+    Duration::from_millis(u64::from(welcome.heartbeat_interval_ms)).max(MIN_HEARTBEAT)
+}
+
+/// The error that ends the worker for good, if `status` is one: a refused token, or a refusal
+/// of this worker.
+pub(crate) fn fatal_status(status: &Status) -> Option<WorkerError> {
+    match status.code() {
+        Code::Unauthenticated | Code::PermissionDenied => {
+            Some(WorkerError::Unauthenticated(status.message().to_string()))
+        }
+        Code::FailedPrecondition => Some(WorkerError::Refused(status.message().to_string())),
+        _ => None,
+    }
+}
+
+/// A call failed while `doing` something: fatal, or a reason to dial again.
+pub(crate) fn failed(doing: &str, status: &Status) -> Result<SessionEnd, WorkerError> {
+    match fatal_status(status) {
+        Some(err) => Err(err),
+        None => Ok(SessionEnd::Reconnect(format!("{doing}: {status}"))),
+    }
+}
+
+/// The server's first message, which must be a welcome.
+pub(crate) fn join(
+    first: Result<Option<pb::ServerMessage>, Status>,
+) -> Result<Result<pb::Welcome, SessionEnd>, WorkerError> {
+    match first {
+        Ok(Some(pb::ServerMessage {
+            kind: Some(pb::server_message::Kind::Welcome(w)),
+        })) => Ok(Ok(w)),
+        Ok(other) => Ok(Err(SessionEnd::Reconnect(format!(
+            "expected a welcome, got {other:?}"
+        )))),
+        Err(status) => failed("joining", &status).map(Err),
+    }
+}
+
+/// A message from the server, once joined.
+#[derive(Debug)]
+pub(crate) enum Received {
+    /// Tasks to admit, in order.
+    Tasks(Vec<pb::Task>),
+    /// Not a message a worker acts on: logged and ignored.
+    Ignored(pb::ServerMessage),
+    /// The session is over.
+    Ended(SessionEnd),
+}
+
+/// What the next inbound message means.
+pub(crate) fn receive(
+    message: Result<Option<pb::ServerMessage>, Status>,
+) -> Result<Received, WorkerError> {
+    use pb::server_message::Kind;
+    match message {
+        Ok(Some(pb::ServerMessage {
+            kind: Some(Kind::Tasks(batch)),
+        })) => Ok(Received::Tasks(batch.tasks)),
+        Ok(Some(pb::ServerMessage {
+            kind: Some(Kind::Goodbye(g)),
+        })) => Ok(Received::Ended(SessionEnd::Reconnect(format!(
+            "the server said goodbye: {}",
+            g.reason
+        )))),
+        Ok(Some(other)) => Ok(Received::Ignored(other)),
+        Ok(None) => Ok(Received::Ended(SessionEnd::Reconnect(
+            "the server closed the stream".into(),
+        ))),
+        Err(status) => failed("stream error", &status).map(Received::Ended),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn state() -> WorkerState {
+        WorkerState::new(
+            WireLimits::default(),
+            Backoff::new(Duration::from_millis(100), Duration::from_millis(1000)),
+        )
+    }
+
+    fn probe_context() -> pb::EvalContext {
+        wire::context_to_wire(&EvalContext::Probe)
+    }
+
+    fn task(task_id: u64) -> pb::Task {
+        pb::Task {
+            task_id,
+            context_id: probe_context().context_id,
+            genome: Some(wire::genome_to_wire(&TaskGenome::Ga(vec![
+                task_id as f64,
+                0.5,
+            ]))),
+            ..pb::Task::default()
+        }
+    }
+
+    /// Admits `task`, answering a context request with the probe context.
+    fn admit_fetching(state: &mut WorkerState, session: &mut Session, task: pb::Task) -> Prepared {
+        match state.admit(session, task) {
+            Admission::Ready(prepared) => prepared,
+            Admission::NeedsContext(pending) => {
+                state.context_fetched(session, pending, Ok(probe_context()))
+            }
+            Admission::Duplicate => panic!("not a duplicate"),
+        }
+    }
+
+    fn run(prepared: Prepared) -> Job {
+        match prepared {
+            Prepared::Run(job) => job,
+            Prepared::Reject { why, .. } => panic!("rejected: {why}"),
+        }
+    }
+
+    fn done(job: &Job) -> Done {
+        Done {
+            epoch: job.epoch,
+            result: pb::TaskResult {
+                task_id: job.task_id,
+                ..pb::TaskResult::default()
+            },
+        }
+    }
+
+    #[test]
+    fn a_context_is_asked_for_once_then_cached() {
+        let mut state = state();
+        let mut session = state.begin();
+        let pending = match state.admit(&mut session, task(1)) {
+            Admission::NeedsContext(pending) => pending,
+            other => panic!("expected a context request, got {other:?}"),
+        };
+        assert_eq!(pending.context_id(), probe_context().context_id);
+        let job = run(state.context_fetched(&mut session, pending, Ok(probe_context())));
+        assert_eq!((job.task_id, job.epoch), (1, session.epoch()));
+        assert_eq!(*job.context, EvalContext::Probe);
+        assert_eq!(job.genome, TaskGenome::Ga(vec![1.0, 0.5]));
+        // The next task of the same context runs at once, in this session and the next.
+        assert!(matches!(
+            state.admit(&mut session, task(2)),
+            Admission::Ready(Prepared::Run(_))
+        ));
+        state.end(&session);
+        let mut next = state.begin();
+        assert!(matches!(
+            state.admit(&mut next, task(3)),
+            Admission::Ready(Prepared::Run(_))
+        ));
+    }
+
+    #[test]
+    fn a_task_sent_twice_is_held_once() {
+        let mut state = state();
+        let mut session = state.begin();
+        run(admit_fetching(&mut state, &mut session, task(7)));
+        assert!(matches!(
+            state.admit(&mut session, task(7)),
+            Admission::Duplicate
+        ));
+        assert_eq!(session.held(), 1);
+    }
+
+    #[test]
+    fn unusable_tasks_are_answered_and_no_longer_held() {
+        let mut state = state();
+        let mut session = state.begin();
+        let no_genome = pb::Task {
+            genome: None,
+            ..task(1)
+        };
+        match state.admit(&mut session, no_genome) {
+            Admission::Ready(Prepared::Reject { task_id: 1, why }) => {
+                assert_eq!(why, "task without a genome");
+            }
+            other => panic!("expected a rejection, got {other:?}"),
+        }
+        let pending = match state.admit(&mut session, task(2)) {
+            Admission::NeedsContext(pending) => pending,
+            other => panic!("expected a context request, got {other:?}"),
+        };
+        let refused = Status::not_found("no such context");
+        match state.context_fetched(&mut session, pending, Err(refused)) {
+            Prepared::Reject { task_id: 2, why } => {
+                assert!(why.starts_with("fetching context "), "{why}");
+                assert!(why.ends_with(": no such context"), "{why}");
+            }
+            other => panic!("expected a rejection, got {other:?}"),
+        }
+        assert_eq!(session.held(), 0);
+        assert!(session.release().is_empty(), "nothing to hand back");
+        // Nothing was cached: the next task asks again.
+        assert!(matches!(
+            state.admit(&mut session, task(3)),
+            Admission::NeedsContext(_)
+        ));
+    }
+
+    #[test]
+    fn a_context_whose_id_does_not_match_its_content_is_refused() {
+        let mut state = state();
+        let mut session = state.begin();
+        let Admission::NeedsContext(pending) = state.admit(&mut session, task(1)) else {
+            panic!("expected a context request");
+        };
+        let forged = pb::EvalContext {
+            context_id: "0".repeat(64),
+            ..probe_context()
+        };
+        let mut forged_pending = pending;
+        forged_pending.context_id = forged.context_id.clone();
+        assert!(matches!(
+            state.context_fetched(&mut session, forged_pending, Ok(forged)),
+            Prepared::Reject { task_id: 1, .. }
+        ));
+    }
+
+    #[test]
+    fn only_results_of_held_tasks_of_this_session_go_out() {
+        let mut state = state();
+        let mut old = state.begin();
+        let stale = run(admit_fetching(&mut state, &mut old, task(1)));
+        state.end(&old);
+        let mut session = state.begin();
+        assert_ne!(session.epoch(), stale.epoch);
+        let job = run(admit_fetching(&mut state, &mut session, task(1)));
+        assert!(
+            session.finished(done(&stale)).is_none(),
+            "an older session's"
+        );
+        assert_eq!(session.finished(done(&job)).map(|r| r.task_id), Some(1));
+        assert!(session.finished(done(&job)).is_none(), "answered already");
+        let stranger = Done {
+            epoch: session.epoch(),
+            result: pb::TaskResult {
+                task_id: 99,
+                ..pb::TaskResult::default()
+            },
+        };
+        assert!(session.finished(stranger).is_none(), "never held");
+    }
+
+    #[test]
+    fn ending_a_session_counts_its_work_and_hands_back_the_rest_in_order() {
+        let mut state = state();
+        let mut session = state.begin();
+        for id in [5, 3, 9] {
+            run(admit_fetching(&mut state, &mut session, task(id)));
+        }
+        session.sent(2);
+        let epoch = session.epoch();
+        assert_eq!(state.end(&session), epoch + 1, "queued jobs become stale");
+        assert_eq!(session.release(), [3, 5, 9]);
+        assert!(session.release().is_empty());
+        state.released(3);
+        let second = state.begin();
+        assert!(second.epoch() > epoch + 1);
+        assert_eq!(
+            state.summary(),
+            WorkerSummary {
+                results_sent: 2,
+                sessions: 2,
+                released: 3,
+            }
+        );
+    }
+
+    #[test]
+    fn redial_delays_double_and_start_again_after_a_healthy_session() {
+        let mut state = state();
+        let ms = Duration::from_millis;
+        let delays: Vec<_> = (0..6).map(|_| state.unreachable()).collect();
+        assert_eq!(
+            delays,
+            [ms(100), ms(200), ms(400), ms(800), ms(1000), ms(1000)]
+        );
+        // A session that failed at once keeps backing off.
+        let session = state.begin();
+        state.end(&session);
+        assert_eq!(state.redial_after(ms(5)), ms(1000));
+        // One that did work starts again from the first delay...
+        let mut session = state.begin();
+        session.sent(1);
+        state.end(&session);
+        assert_eq!(state.redial_after(ms(5)), ms(100));
+        // ...and so does one that lasted at least the longest delay.
+        let session = state.begin();
+        state.end(&session);
+        assert_eq!(state.redial_after(ms(5)), ms(200));
+        let session = state.begin();
+        state.end(&session);
+        assert_eq!(state.redial_after(ms(1000)), ms(100));
+    }
+
+    #[test]
+    fn a_refused_token_or_worker_is_fatal_and_anything_else_redials() {
+        assert!(matches!(
+            failed("joining", &Status::unauthenticated("bad token")),
+            Err(WorkerError::Unauthenticated(m)) if m == "bad token"
+        ));
+        assert!(matches!(
+            failed("joining", &Status::permission_denied("no")),
+            Err(WorkerError::Unauthenticated(_))
+        ));
+        assert!(matches!(
+            failed("joining", &Status::failed_precondition("protocol 2")),
+            Err(WorkerError::Refused(m)) if m == "protocol 2"
+        ));
+        match failed("opening the stream", &Status::unavailable("down")) {
+            Ok(SessionEnd::Reconnect(why)) => assert!(why.starts_with("opening the stream: ")),
+            other => panic!("expected a reconnect, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_first_message_must_be_a_welcome() {
+        let welcome = pb::Welcome {
+            worker_id: 4,
+            heartbeat_interval_ms: 3,
+            ..pb::Welcome::default()
+        };
+        let message = pb::ServerMessage {
+            kind: Some(pb::server_message::Kind::Welcome(welcome.clone())),
+        };
+        let joined = join(Ok(Some(message))).unwrap().unwrap();
+        assert_eq!(joined, welcome);
+        assert_eq!(
+            heartbeat_interval(&joined),
+            MIN_HEARTBEAT,
+            "raised to the floor"
+        );
+        assert!(matches!(
+            join(Ok(None)),
+            Ok(Err(SessionEnd::Reconnect(why))) if why.starts_with("expected a welcome")
+        ));
+        assert!(join(Err(Status::unauthenticated("no"))).is_err());
+    }
+
+    #[test]
+    fn inbound_messages_are_tasks_an_end_or_ignored() {
+        use pb::server_message::Kind;
+        let tasks = pb::ServerMessage {
+            kind: Some(Kind::Tasks(pb::TaskBatch {
+                tasks: vec![task(1), task(2)],
+            })),
+        };
+        assert!(matches!(receive(Ok(Some(tasks))), Ok(Received::Tasks(t)) if t.len() == 2));
+        let goodbye = pb::ServerMessage {
+            kind: Some(Kind::Goodbye(pb::Goodbye {
+                reason: "shutting down".into(),
+            })),
+        };
+        assert!(matches!(
+            receive(Ok(Some(goodbye))),
+            Ok(Received::Ended(SessionEnd::Reconnect(why))) if why.ends_with("shutting down")
+        ));
+        assert!(matches!(
+            receive(Ok(Some(pb::ServerMessage { kind: None }))),
+            Ok(Received::Ignored(_))
+        ));
+        assert!(matches!(receive(Ok(None)), Ok(Received::Ended(_))));
+        assert!(matches!(
+            receive(Err(Status::internal("reset"))),
+            Ok(Received::Ended(SessionEnd::Reconnect(_)))
+        ));
+        assert!(receive(Err(Status::permission_denied("no"))).is_err());
+    }
+
+    #[test]
+    fn hello_announces_the_protocol_name_and_capacity() {
+        match hello("w", usize::MAX).kind {
+            Some(pb::worker_message::Kind::Hello(h)) => {
+                assert_eq!((h.protocol, h.worker_name.as_str()), (pb::PROTOCOL, "w"));
+                assert_eq!(h.capacity, u32::MAX, "saturated");
+            }
+            other => panic!("expected a hello, got {other:?}"),
+        }
+    }
+
+    /// One event of a random session.
+    #[derive(Clone, Debug)]
+    enum Event {
+        /// The server sends task `id` (possibly again).
+        Task { id: u64, genome: bool },
+        /// The `nth` job handed to the threads finishes (possibly again).
+        Finish { nth: usize },
+        /// The connection ends and a new session begins.
+        Reconnect,
+    }
+
+    fn event() -> impl Strategy<Value = Event> {
+        prop_oneof![
+            4 => (0u64..12, prop::bool::weighted(0.9)).prop_map(|(id, genome)| Event::Task { id, genome }),
+            4 => (0usize..64).prop_map(|nth| Event::Finish { nth }),
+            1 => Just(Event::Reconnect),
+        ]
+    }
+
+    proptest! {
+        /// Whatever the order of tasks, duplicates, results and reconnections, each task a
+        /// session takes is answered exactly once, by a result, an error or a release; a task
+        /// sent twice runs once; and the counters add up.
+        #[test]
+        fn every_task_taken_is_answered_exactly_once(events in prop::collection::vec(event(), 1..80)) {
+            let mut state = state();
+            let mut session = state.begin();
+            let mut jobs: Vec<Job> = Vec::new();
+            // The model, per session: the tasks taken (once per admission), those held, and
+            // how each was answered (by a result, an error or a release).
+            let mut taken: Vec<u64> = Vec::new();
+            let mut held: HashSet<u64> = HashSet::new();
+            let mut answered: Vec<u64> = Vec::new();
+            let (mut sent, mut released, mut sessions) = (0u64, 0u64, 1u64);
+            let mut events = events;
+            events.push(Event::Reconnect);
+            for event in events {
+                match event {
+                    Event::Task { id, genome } => {
+                        let t = pb::Task { genome: if genome { task(id).genome } else { None }, ..task(id) };
+                        let admission = state.admit(&mut session, t);
+                        prop_assert_eq!(held.contains(&id), matches!(admission, Admission::Duplicate));
+                        let prepared = match admission {
+                            Admission::Duplicate => continue,
+                            Admission::Ready(p) => p,
+                            Admission::NeedsContext(p) => state.context_fetched(&mut session, p, Ok(probe_context())),
+                        };
+                        taken.push(id);
+                        match prepared {
+                            Prepared::Run(job) => {
+                                held.insert(id);
+                                jobs.push(job);
+                            }
+                            Prepared::Reject { task_id, .. } => answered.push(task_id),
+                        }
+                    }
+                    Event::Finish { nth } => if !jobs.is_empty() {
+                        let job = &jobs[nth % jobs.len()];
+                        if let Some(result) = session.finished(done(job)) {
+                            prop_assert_eq!(job.epoch, session.epoch());
+                            prop_assert!(held.remove(&result.task_id));
+                            answered.push(result.task_id);
+                            session.sent(1);
+                            sent += 1;
+                        }
+                    },
+                    Event::Reconnect => {
+                        state.end(&session);
+                        let handed_back = session.release();
+                        prop_assert_eq!(handed_back.len(), held.len());
+                        released += handed_back.len() as u64;
+                        answered.extend(handed_back);
+                        answered.sort_unstable();
+                        taken.sort_unstable();
+                        prop_assert_eq!(&answered, &taken);
+                        answered.clear();
+                        taken.clear();
+                        held.clear();
+                        session = state.begin();
+                        sessions += 1;
+                    }
+                }
+            }
+            state.released(released);
+            prop_assert_eq!(state.summary(), WorkerSummary { results_sent: sent, sessions, released });
+        }
+    }
+}
