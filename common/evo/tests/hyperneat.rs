@@ -291,13 +291,13 @@ proptest! {
 }
 
 #[test]
-fn the_readme_settings_example_parses() {
-    let readme = include_str!("../../../README.md");
-    let start = readme
+fn the_guide_settings_example_parses() {
+    let guide = include_str!("../../../docs/guide/neat.md");
+    let start = guide
         .find("offset_bound = 6.283185307179586")
-        .expect("README has the HyperNEAT settings example");
-    let end = start + readme[start..].find("```").unwrap();
-    let settings: HyperNeatSettings = toml::from_str(&readme[start..end]).unwrap();
+        .expect("the guide's configuration chapter has the HyperNEAT settings example");
+    let end = start + guide[start..].find("```").unwrap();
+    let settings: HyperNeatSettings = toml::from_str(&guide[start..end]).unwrap();
     settings.validate(&NeatConfig::paper().genome).unwrap();
     assert_eq!(settings.substrate.input_channels(), &[0, 3]);
     assert_eq!(settings.substrate.candidate_link_count(), 2);
