@@ -186,8 +186,9 @@ fn strip_links(heading: &str) -> String {
 /// `base/relative` with `.` and `..` resolved, relative to the repository root; `None` when it
 /// leaves the repository.
 fn resolve(base: &Path, relative: &str) -> Option<PathBuf> {
+    let joined = base.join(relative);
     let mut parts: Vec<Component> = Vec::new();
-    for component in base.join(relative).components() {
+    for component in joined.components() {
         match component {
             Component::CurDir => {}
             Component::ParentDir => {
