@@ -228,7 +228,10 @@ fn the_readme_is_a_landing_page() {
         "docs/guide/",
         "ARCHITECTURE.md",
     ] {
-        assert!(readme.contains(needed), "README.md does not mention {needed}");
+        assert!(
+            readme.contains(needed),
+            "README.md does not mention {needed}"
+        );
     }
 }
 
@@ -322,7 +325,10 @@ fn every_guide_chapter_is_reachable_from_its_index() {
     }
     for generated in GENERATED {
         let name = generated.strip_prefix("docs/guide/").unwrap();
-        assert!(linked.contains(name), "docs/guide/index.md does not link {name}");
+        assert!(
+            linked.contains(name),
+            "docs/guide/index.md does not link {name}"
+        );
     }
 }
 

@@ -7,7 +7,7 @@
 //!   the fuzz targets call);
 //! * what the project's own writers produce — the seeds the corpora started from — passes every
 //!   check. With `BHA_FUZZ_SEEDS=DIR` the seeds are also written to `DIR/<target>/`, which is
-//!   how the corpora were started (README, "Development: fuzzing, soak and flood").
+//!   how the corpora were started (docs/guide/development.md, "Fuzzing").
 
 #[path = "../../fuzz/src/checks.rs"]
 mod checks;

@@ -1,6 +1,6 @@
 //! The `bha-server stats` data model: reading CSV/JSON tables, the report's JSON shape and
-//! values (against scipy / scikit-posthocs for the README's study-shaped example), the text
-//! table and the ranking statement.
+//! values (against scipy / scikit-posthocs for the study-shaped example of docs/guide/stats.md),
+//! the text table and the ranking statement.
 
 mod stats_support;
 
