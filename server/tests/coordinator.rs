@@ -339,12 +339,13 @@ async fn a_v1alpha_reflection_client_lists_the_services() {
         .await
         .expect("the reflection answer comes");
     services.sort();
+    // Each reflection service names itself (tonic-reflection's v1alpha lists v1alpha), beside
+    // the coordinator and health services.
     assert_eq!(
         services,
         [
             "bha.v1.Coordinator",
             "grpc.health.v1.Health",
-            "grpc.reflection.v1.ServerReflection",
             "grpc.reflection.v1alpha.ServerReflection",
         ]
     );

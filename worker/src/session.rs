@@ -262,6 +262,7 @@ impl Session {
     }
 
     /// Tasks received and not yet answered.
+    #[cfg(test)]
     pub fn held(&self) -> usize {
         self.held.len()
     }

@@ -38,7 +38,7 @@ struct ContextEntry {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RemoteWorker {
     /// The server-assigned id (also in the logs).
-    pub id: u64,
+    pub id: WorkerId,
     /// The name the worker gave.
     pub name: String,
     /// Its address.

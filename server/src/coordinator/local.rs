@@ -10,7 +10,7 @@ use bha_eval::evaluate_grouped;
 use tokio::task::JoinHandle;
 
 use super::hub::Hub;
-use super::scheduler::Completion;
+use super::scheduler::{Completion, WorkerId};
 use super::telemetry::{outcome_failure, outcome_seconds, WorkerKind};
 
 /// Starts `count` embedded workers, each holding up to `batch` tasks (at least 1).
@@ -32,7 +32,7 @@ pub(crate) fn start(hub: &Arc<Hub>, count: usize, batch: usize) -> Vec<JoinHandl
         .collect()
 }
 
-async fn run(hub: Arc<Hub>, id: u64, batch: usize) {
+async fn run(hub: Arc<Hub>, id: WorkerId, batch: usize) {
     loop {
         if hub.is_stopping() {
             break;

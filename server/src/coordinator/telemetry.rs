@@ -464,7 +464,7 @@ impl Telemetry {
     fn name(&self, id: WorkerId) -> String {
         self.workers
             .get(&id)
-            .or_else(|| self.departed.iter().rev().find(|r| r.view.id == id))
+            .or_else(|| self.departed.iter().rev().find(|r| r.view.id == id.to_wire()))
             .map_or_else(|| "?".to_string(), |r| r.view.name.clone())
     }
 
@@ -518,13 +518,14 @@ mod tests {
     #[test]
     fn workers_are_listed_connected_first_and_departed_ones_are_bounded() {
         let mut t = Telemetry::new();
-        for id in 0..DEPARTED_KEPT as u64 + 5 {
+        for id in (0..DEPARTED_KEPT as u64 + 5).map(WorkerId::from_wire) {
             t.joined(id, &format!("w{id}"), WorkerKind::Remote, None, 4);
             t.left(id, "gone");
         }
-        t.joined(100, "alive", WorkerKind::Remote, None, 4);
-        t.completed(100, None, 0.01);
-        t.completed(100, Some("diverged"), 0.02);
+        let alive = WorkerId::from_wire(100);
+        t.joined(alive, "alive", WorkerKind::Remote, None, 4);
+        t.completed(alive, None, 0.01);
+        t.completed(alive, Some("diverged"), 0.02);
         let list = t.workers(|_| 3);
         assert_eq!(list.len(), 1 + DEPARTED_KEPT);
         assert_eq!(list[0].name, "alive");
