@@ -1,6 +1,7 @@
 //! `bha-sim`: the voxel soft-body simulator of biohybrid actuators.
 //!
 //! * [`morphology`] — the world as plain data: lattice, material palette, boundary conditions.
+//! * [`dof`] — the degrees of freedom a boundary condition fixes ([`Dof`]).
 //! * [`validate`] — the checks every morphology passes before it is simulated.
 //! * [`builtin`] — the project's own morphologies (`builtin:NAME`).
 //! * [`settings`] — every numeric setting of a simulation in one typed struct, with the `paper`
@@ -12,6 +13,7 @@
 //! The domain crates do no I/O: parsers take `&str`, writers return `String`.
 
 pub mod builtin;
+pub mod dof;
 pub mod engine;
 pub mod error;
 pub mod formats;
@@ -19,6 +21,7 @@ pub mod morphology;
 pub mod settings;
 pub mod validate;
 
+pub use dof::Dof;
 pub use engine::{simulate, BatchPath, SimOutcome, StepView, TraceEntry, World};
 pub use error::{FormatError, SimError};
 pub use morphology::{BoundaryRegion, Material, Morphology};

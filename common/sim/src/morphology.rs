@@ -4,6 +4,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::dof::Dof;
+
 /// A voxel material (one palette entry of a .vxa file).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Material {
@@ -66,7 +68,7 @@ pub struct BoundaryRegion {
     /// Size of the box, as a fraction of the workspace size (x, y, z).
     pub size: [f64; 3],
     /// Fixed degrees of freedom, bit mask: bits 0-2 translation x/y/z, bits 3-5 rotation x/y/z
-    /// (63 = fully fixed).
+    /// (63 = fully fixed; see [`Dof`]).
     pub dof_fixed: u8,
     /// Total external force on the region, in N, shared equally by the voxels it touches (as
     /// VoxCAD does with an FRegion's force).
@@ -82,7 +84,7 @@ impl BoundaryRegion {
         BoundaryRegion {
             corner: [0.0, 0.0, 0.0],
             size: [0.01, 1.0, 1.0],
-            dof_fixed: 63,
+            dof_fixed: Dof::ALL.bits(),
             force_n: [0.0; 3],
             torque_nm: [0.0; 3],
         }
@@ -103,7 +105,7 @@ impl BoundaryRegion {
 
     /// True if all 6 degrees of freedom are fixed.
     pub fn fixes_all(&self) -> bool {
-        self.dof_fixed & 63 == 63
+        Dof::from_bits_truncate(self.dof_fixed).is_all()
     }
 }
 

@@ -6,6 +6,7 @@
 
 use thiserror::Error;
 
+use crate::dof::Dof;
 use crate::morphology::Morphology;
 
 /// Why a morphology (or a phase-offset field for it) cannot be simulated.
@@ -130,9 +131,6 @@ const MATERIAL_RULES: [FieldRule; 6] = [
     },
 ];
 
-/// Bit mask of [`crate::BoundaryRegion::dof_fixed`] that fixes all six degrees of freedom.
-const DOF_ALL: u8 = 0b11_1111;
-
 impl Morphology {
     /// Checks that the morphology can be simulated: a non-empty lattice with one cell value per
     /// cell, a positive finite voxel size, at least one voxel, a palette entry (with finite,
@@ -218,8 +216,10 @@ impl Morphology {
             .boundary
             .iter()
             .filter(|region| region.touches(self.dims, self.voxel_size_m, cell))
-            .fold(0, |mask, region| mask | region.dof_fixed);
-        mask & DOF_ALL == DOF_ALL
+            .fold(Dof::NONE, |mask, region| {
+                mask | Dof::from_bits_truncate(region.dof_fixed)
+            });
+        mask.is_all()
     }
 
     fn validate_palette(&self) -> Result<(), MorphologyError> {
@@ -267,7 +267,7 @@ impl Morphology {
                     });
                 }
             }
-            if bc.dof_fixed > DOF_ALL {
+            if Dof::from_bits(bc.dof_fixed).is_none() {
                 return Err(MorphologyError::DofMask {
                     region,
                     mask: bc.dof_fixed,

@@ -189,17 +189,24 @@ fn run_lanes<P: Pack + 'static>(
         .map(|l| stored_phases(topo, &act, fields[l.min(live - 1)]))
         .collect();
     let phase: Vec<P> = (0..n).map(|v| P::from_fn(|l| stored[l][v])).collect();
-    // One more output than bonds: the zero that empty slots gather (`Topology::gather_slots`).
-    let mut run = Run::new(topo, s, &act, phase, take_forces::<P>(topo.bonds.len() + 1));
+    // One more output than bonds: the zero that empty slots gather (`Bonds::gather_slots`).
+    let mut run = Run::new(
+        topo,
+        s,
+        &act,
+        phase,
+        take_forces::<P>(topo.bonds().len() + 1),
+    );
     let mut batch = Batch {
         topo,
         s,
         coeffs: topo
-            .bond_kinds
+            .bonds()
+            .kinds()
             .iter()
-            .map(|c| BondCoeffs::splat(&BondCoeffs::new(c, s.bond_damping_z, topo.dt)))
+            .map(|c| BondCoeffs::splat(&BondCoeffs::new(c, s.bond_damping_z, topo.dt())))
             .collect(),
-        memory: vec![BondMemory::<P>::start(); topo.bonds.len()],
+        memory: vec![BondMemory::<P>::start(); topo.bonds().len()],
         rule: ContactRule::of(s),
         lanes: (0..live)
             .map(|_| LaneState {
@@ -214,8 +221,8 @@ fn run_lanes<P: Pack + 'static>(
             topo,
             s,
             start: (
-                tip_position(topo, s.tip, |v| topo.nominal_pos[v]),
-                face_mean_z(topo, &topo.nominal_pos),
+                tip_position(topo, s.tip, |v| topo.voxels().nominal_pos()[v]),
+                face_mean_z(topo, topo.voxels().nominal_pos()),
             ),
         },
         running: (1 << live) - 1,
@@ -402,8 +409,8 @@ impl<P: Pack> BondPass<'_, P> {
     /// constant in it); the lanes where one of them diverged.
     #[inline(always)]
     fn run<const A: usize>(&self, memory: &mut [BondMemory<P>], forces: &mut [BondOutput<P>]) -> P {
-        let range = self.topo.bond_axis_start[A]..self.topo.bond_axis_start[A + 1];
-        let bonds = &self.topo.bonds[range.clone()];
+        let range = self.topo.bonds().axis_range(A);
+        let bonds = &self.topo.bonds().list()[range.clone()];
         let (memory, forces) = (&mut memory[range.clone()], &mut forces[range]);
         // Slices of one length: one bounds check per voxel index.
         let n = self.topo.len();

@@ -64,7 +64,7 @@ impl World {
             .validate()
             .map_err(|e| SimError::invalid_morphology(&morphology.name, e))?;
         let topology = Topology::new(morphology, settings)?;
-        let steps = step_count(settings, topology.dt);
+        let steps = step_count(settings, topology.dt());
         if steps > settings.max_steps {
             return Err(SimError::TooManySteps {
                 needed: steps,
@@ -92,12 +92,12 @@ impl World {
 
     /// Number of permanent bonds.
     pub fn bonds(&self) -> usize {
-        self.topology.bonds.len()
+        self.topology.bonds().len()
     }
 
     /// The time step, in s.
     pub fn dt_s(&self) -> f64 {
-        self.topology.dt
+        self.topology.dt()
     }
 
     /// Number of steps a run takes (unless it diverges).
@@ -143,12 +143,12 @@ impl World {
     /// The lattice index of each voxel, in simulation order (the order of a [`StepView`]'s
     /// slices).
     pub fn voxel_cells(&self) -> &[usize] {
-        &self.topology.lattice_index
+        self.topology.voxels().lattice_index()
     }
 
     /// Each voxel's centre at rest, in m, in simulation order.
     pub fn rest_positions_m(&self) -> &[[f64; 3]] {
-        &self.topology.nominal_pos
+        self.topology.voxels().nominal_pos()
     }
 
     /// [`World::run`] on the target's baseline instruction set (SSE2 on x86-64), never the

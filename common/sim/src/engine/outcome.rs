@@ -93,18 +93,18 @@ pub(super) fn finish(topo: &Topology, s: &SimSettings, end: RunEnd<'_>) -> SimOu
     let (rebuilds, pairs_min_max) = end.collision;
     SimOutcome {
         tip_dz_m: tip_dz,
-        tip_dz_voxels: tip_dz / topo.voxel_size,
+        tip_dz_voxels: tip_dz / topo.voxel_size(),
         tip_start,
         tip_final,
         free_end_face_mean_dz_m: face_dz,
         trace: end.trace,
         steps: end.steps,
-        dt_s: topo.dt,
+        dt_s: topo.dt(),
         t_end_s: end.t_end,
         voxels: topo.len(),
-        bonds: topo.bonds.len(),
-        fixed_voxels: topo.fixed_count,
-        surface_voxels: topo.surface.len(),
+        bonds: topo.bonds().len(),
+        fixed_voxels: topo.voxels().fully_fixed_count(),
+        surface_voxels: topo.surface_lists().surface().len(),
         collision_pairs_min_max: if rebuilds == 0 { [0, 0] } else { pairs_min_max },
         collision_rebuilds: rebuilds,
         large_angle_bonds: end.large_angle_bonds,
@@ -119,17 +119,18 @@ pub(super) fn tip_position(topo: &Topology, rule: TipRule, pos: impl Fn(usize) -
         TipRule::LastVoxel => pos(topo.len() - 1),
         TipRule::FreeEndFaceMean => {
             let mut sum = [0.0; 3];
-            for &v in &topo.free_end_face {
+            for &v in topo.free_end_face() {
                 let p = pos(v as usize);
                 sum = [sum[0] + p[0], sum[1] + p[1], sum[2] + p[2]];
             }
-            let k = topo.free_end_face.len() as f64;
+            let k = topo.free_end_face().len() as f64;
             [sum[0] / k, sum[1] / k, sum[2] / k]
         }
     }
 }
 
 pub(super) fn face_mean_z(topo: &Topology, pos: &[V3]) -> f64 {
-    let sum: f64 = topo.free_end_face.iter().map(|&v| pos[v as usize][2]).sum();
-    sum / topo.free_end_face.len() as f64
+    let face = topo.free_end_face();
+    let sum: f64 = face.iter().map(|&v| pos[v as usize][2]).sum();
+    sum / face.len() as f64
 }

@@ -110,14 +110,15 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
     observe: &mut O,
 ) -> SimOutcome {
     let act = Actuation::new(s);
-    // Two more outputs than bonds: the zero that empty slots gather (`Topology::gather_slots`)
-    // and the scratch output of padding lanes (`Topology::scratch_output`).
-    let forces = vec![BondOutput::default(); topo.bonds.len() + 2];
+    // Two more outputs than bonds: the zero that empty slots gather (`Bonds::gather_slots`)
+    // and the scratch output of padding lanes (`Bonds::scratch_output`).
+    let forces = vec![BondOutput::default(); topo.bonds().len() + 2];
     let mut run = Run::new(topo, s, &act, stored_phases(topo, &act, phases), forces);
     let coeffs: Vec<BondCoeffs> = topo
-        .bond_kinds
+        .bonds()
+        .kinds()
         .iter()
-        .map(|c| BondCoeffs::new(c, s.bond_damping_z, topo.dt))
+        .map(|c| BondCoeffs::new(c, s.bond_damping_z, topo.dt()))
         .collect();
     let mut single = Single {
         topo,
@@ -126,7 +127,7 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
             .iter()
             .flat_map(|a| coeffs.iter().map(|b| BondCoeffs::lanes(a, b)))
             .collect(),
-        memory: vec![BondMemory::start(); topo.bond_pairs.len()],
+        memory: vec![BondMemory::start(); topo.bonds().pairs().len()],
         rule: ContactRule::of(s),
         track: Track::new(topo, s, steps),
         diverged: false,
@@ -158,7 +159,7 @@ struct Single<'a, O> {
     s: &'a SimSettings,
     /// Coefficient packs indexed by [`BondPair::kinds`].
     pair_coeffs: Vec<BondCoeffs<F64x2>>,
-    /// Per bond pair (`Topology::bond_pairs`).
+    /// Per bond pair (`Bonds::pairs`).
     memory: Vec<BondMemory<F64x2>>,
     rule: ContactRule,
     track: Track,
@@ -204,8 +205,8 @@ impl<O: FnMut(&StepView<'_>)> Phases<f64> for Single<'_, O> {
             damping,
             max_strain: self.s.max_strain,
         };
-        let [x0, y0, z0, end] = self.topo.pair_axis_start;
-        let pairs = &self.topo.bond_pairs;
+        let [x0, y0, z0, end] = self.topo.bonds().pair_axis_start();
+        let pairs = self.topo.bonds().pairs();
         let (mem_x, rest) = self.memory.split_at_mut(y0 - x0);
         let (mem_y, mem_z) = rest.split_at_mut(z0 - y0);
         let mut diverged = pass.run::<0>(&pairs[x0..y0], mem_x, forces);
@@ -242,7 +243,7 @@ impl<O: FnMut(&StepView<'_>)> Phases<f64> for Single<'_, O> {
 fn large_angle_bonds(topo: &Topology, memory: &[BondMemory<F64x2>]) -> usize {
     let scratch = topo.scratch_output();
     let mut count = 0;
-    for (p, m) in topo.bond_pairs.iter().zip(memory) {
+    for (p, m) in topo.bonds().pairs().iter().zip(memory) {
         let small = m.small_angle.mask_lanes();
         count += usize::from(!small[0]);
         count += usize::from(!small[1] && p.out[1] != scratch);

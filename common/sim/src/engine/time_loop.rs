@@ -70,7 +70,7 @@ pub(super) struct Track {
 impl Track {
     /// Before the first of `steps` steps, with room for every trace entry (no step allocates).
     pub fn new(topo: &Topology, s: &SimSettings, steps: u64) -> Track {
-        let entries = (steps as f64 * topo.dt / s.trace_interval_s).ceil() + 1.0;
+        let entries = (steps as f64 * topo.dt() / s.trace_interval_s).ceil() + 1.0;
         Track {
             contacts: Contacts::default(),
             accumulator: REBUILD_ACCUMULATOR_START,
@@ -85,7 +85,7 @@ impl Track {
     /// accumulator; true if the collision list is due for a rebuild.
     #[inline(always)]
     pub fn rebuild_due(&mut self, topo: &Topology, s: &SimSettings, dt_prev: f64) -> bool {
-        self.accumulator += (self.max_vel * dt_prev / topo.voxel_size).abs();
+        self.accumulator += (self.max_vel * dt_prev / topo.voxel_size()).abs();
         self.accumulator > (s.collision_horizon - 1.0) / 2.0
     }
 
@@ -150,7 +150,7 @@ pub(super) fn time_loop<L: Lane, P: Phases<L>>(
     phases: &mut P,
     steps: u64,
 ) -> (u64, f64) {
-    let dt = run.topo.dt;
+    let dt = run.topo.dt();
     let mut dt_prev = 0.0; // the reference's `dt` member is 0 until the first Integrate
     let mut t = 0.0f64;
     let mut done = 0u64;

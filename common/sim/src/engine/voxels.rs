@@ -2,6 +2,7 @@
 //! and the pass that sums each voxel's forces and moves it by a symplectic Euler step. The same
 //! source serves the single run (on numbers) and the batch (on packs of lanes).
 
+use crate::dof::Dof;
 use crate::engine::actuation::{Actuation, Clock};
 use crate::engine::bond::BondOutput;
 use crate::engine::lanes::Lane;
@@ -25,38 +26,57 @@ impl<L: Lane> VoxelState<L> {
         let n = topo.len();
         let zero = [L::splat(0.0); 3];
         VoxelState {
-            pos: topo.nominal_pos.iter().map(|p| p.map(L::splat)).collect(),
+            pos: topo
+                .voxels()
+                .nominal_pos()
+                .iter()
+                .map(|p| p.map(L::splat))
+                .collect(),
             lin_mom: vec![zero; n],
             orient: vec![Quat::identity(); n],
             ang_mom: vec![zero; n],
             vel: vec![zero; n],
-            scale: topo.nominal_size.iter().map(|&l| L::splat(l)).collect(),
+            scale: topo
+                .voxels()
+                .nominal_size()
+                .iter()
+                .map(|&l| L::splat(l))
+                .collect(),
         }
     }
 }
 
 /// Per voxel in simulation order, its phase offset as the voxel stores it.
 pub(super) fn stored_phases(topo: &Topology, act: &Actuation, phases: &[f64]) -> Vec<f64> {
-    (0..topo.len())
-        .map(|v| act.stored_phase(phases[topo.lattice_index[v]]))
+    let lattice_index = topo.voxels().lattice_index();
+    lattice_index
+        .iter()
+        .map(|&index| act.stored_phase(phases[index]))
         .collect()
 }
 
 /// Per voxel, [`Actuation::prenatal`] of its nominal size.
 pub(super) fn prenatals(topo: &Topology, act: &Actuation) -> Vec<f64> {
-    topo.nominal_size.iter().map(|&l| act.prenatal(l)).collect()
+    topo.voxels()
+        .nominal_size()
+        .iter()
+        .map(|&l| act.prenatal(l))
+        .collect()
 }
 
 /// True if some voxel needs more than the paper's voxel step: gravity, drag, a floor, external
 /// loads, or a partly fixed voxel.
 pub(super) fn needs_general_voxel_pass(topo: &Topology, s: &SimSettings) -> bool {
-    let zero = [0.0; 3];
+    let (voxels, zero) = (topo.voxels(), [0.0; 3]);
     s.gravity
         || s.fluid_drag_n_s_m > 0.0
         || s.floor
-        || topo.ext_force.iter().any(|f| *f != zero)
-        || topo.ext_torque.iter().any(|m| *m != zero)
-        || topo.dof_fixed.iter().any(|&d| d != 0 && d != 63)
+        || voxels.ext_force().iter().any(|f| *f != zero)
+        || voxels.ext_torque().iter().any(|m| *m != zero)
+        || voxels
+            .dof_fixed()
+            .iter()
+            .any(|d| !d.is_empty() && !d.is_all())
 }
 
 /// What the voxel pass reads besides the voxel state (per lane in the batch engine).
@@ -96,14 +116,15 @@ impl<L: Lane> VoxelPass<'_, L> {
         let ang_mom = &mut st.ang_mom[..n];
         let vel = &mut st.vel[..n];
         let scale = &mut st.scale[..n];
-        let dof_fixed = &topo.dof_fixed[..n];
-        let nominal_pos = &topo.nominal_pos[..n];
-        let slow_lin = &topo.slow_lin[..n];
-        let gather_slots = &topo.gather_slots[..n];
-        let mass_inv = &topo.mass_inv[..n];
-        let inertia_inv = &topo.inertia_inv[..n];
-        let ang_mom_fact = &topo.ang_mom_fact[..n];
-        let (cte, nominal_size) = (&topo.cte[..n], &topo.nominal_size[..n]);
+        let voxels = topo.voxels();
+        let dof_fixed = &voxels.dof_fixed()[..n];
+        let nominal_pos = &voxels.nominal_pos()[..n];
+        let slow_lin = &voxels.slow_lin()[..n];
+        let gather_slots = &topo.bonds().gather_slots()[..n];
+        let mass_inv = &voxels.mass_inv()[..n];
+        let inertia_inv = &voxels.inertia_inv()[..n];
+        let ang_mom_fact = &voxels.ang_mom_fact()[..n];
+        let (cte, nominal_size) = (&voxels.cte()[..n], &voxels.nominal_size()[..n]);
         let (phase, prenatal) = (&self.phase[..n], &self.prenatal[..n]);
         let zs = c(-s.slow_damping_z);
         let zero = [c(0.0); 3];
@@ -111,7 +132,7 @@ impl<L: Lane> VoxelPass<'_, L> {
         let mut max_vel2 = c(0.0);
         for v in 0..n {
             let fixed = dof_fixed[v];
-            if fixed == 63 {
+            if fixed.is_all() {
                 lin_mom[v] = zero;
                 pos[v] = nominal_pos[v].map(c);
                 ang_mom[v] = zero;
@@ -149,7 +170,7 @@ impl<L: Lane> VoxelPass<'_, L> {
                 let mut x = [x[0] + p[0] * k, x[1] + p[1] * k, x[2] + p[2] * k];
                 if GENERAL {
                     for a in 0..3 {
-                        if fixed & (1 << a) != 0 {
+                        if fixed.intersects(Dof::translation(a)) {
                             x[a] = c(nominal_pos[v][a]);
                             p[a] = c(0.0);
                         }
@@ -160,10 +181,10 @@ impl<L: Lane> VoxelPass<'_, L> {
 
                 // Rotation.
                 if GENERAL {
-                    let torque = topo.ext_torque[v].map(c);
+                    let torque = voxels.ext_torque()[v].map(c);
                     m = [m[0] + torque[0], m[1] + torque[1], m[2] + torque[2]];
                     for (a, component) in m.iter_mut().enumerate() {
-                        if fixed & (8 << a) != 0 {
+                        if fixed.intersects(Dof::rotation(a)) {
                             *component = c(0.0);
                         }
                     }
@@ -182,7 +203,7 @@ impl<L: Lane> VoxelPass<'_, L> {
                 let spin = Quat::new(c(0.0 * 0.5), w[0] * half, w[1] * half, w[2] * half).mul(q);
                 let d = spin.scaled(dt_l);
                 let q = Quat::new(q.w + d.w, q.x + d.x, q.y + d.y, q.z + d.z).normalize_fast();
-                if GENERAL && fixed & 56 == 56 {
+                if GENERAL && fixed.contains(Dof::ROTATION) {
                     orient[v] = Quat::identity();
                     ang_mom[v] = zero;
                 } else {
@@ -212,12 +233,12 @@ impl<L: Lane> VoxelPass<'_, L> {
     /// `scale`, position `pos`).
     #[inline(always)]
     fn general_forces(&self, v: usize, u: V3<L>, scale: L, pos: V3<L>, f: &mut V3<L>) {
-        let (topo, s) = (self.topo, self.s);
+        let (voxels, s) = (self.topo.voxels(), self.s);
         let c = L::splat;
         if s.gravity {
-            f[2] = f[2] + c(topo.mass[v] * s.grav_acc_m_s2);
+            f[2] = f[2] + c(voxels.mass()[v] * s.grav_acc_m_s2);
         }
-        let ext = topo.ext_force[v].map(c);
+        let ext = voxels.ext_force()[v].map(c);
         *f = [f[0] + ext[0], f[1] + ext[1], f[2] + ext[2]];
         if s.fluid_drag_n_s_m > 0.0 {
             let d = c(s.fluid_drag_n_s_m);
@@ -225,9 +246,9 @@ impl<L: Lane> VoxelPass<'_, L> {
         }
         if s.floor {
             let penetration = c(0.5) * scale - pos[2];
-            let stiffness = c(2.0 * topo.e_mod[v] * topo.nominal_size[v]);
+            let stiffness = c(2.0 * voxels.e_mod()[v] * voxels.nominal_size()[v]);
             let pushed = f[2] + stiffness * penetration;
-            let damped = pushed - c(s.col_damping_z * topo.slow_lin[v]) * u[2];
+            let damped = pushed - c(s.col_damping_z * voxels.slow_lin()[v]) * u[2];
             f[2] = L::select(penetration.gt(c(0.0)), damped, f[2]);
         }
     }
