@@ -1,6 +1,6 @@
 //! CPU time per paper-profile simulation of each catheter (thread CPU time, not wall time, so
 //! that a loaded machine does not inflate the figure). Usage:
-//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [--batch[=PATH]] [catheter_N | builtin:NAME | FILE.json ...]`
+//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [--batch[=PATH]] [--physical] [catheter_N | builtin:NAME | FILE.json ...]`
 //! (all three catheters when none is named; the catheters are the paper's data, found at
 //! `BHA_PAPER_DATA` or `../shared`, see README, The paper's data). With `--batch` the
 //! simulations run `World::batch_lanes()` at a time through this CPU's default batch path, with
@@ -60,10 +60,17 @@ fn main() {
             std::process::exit(2)
         });
     names.retain(|a| !a.starts_with("--batch"));
+    // `--physical` runs the physical profile instead of the paper's.
+    let physical = names.iter().any(|a| a == "--physical");
+    names.retain(|a| a != "--physical");
     if names.is_empty() {
         names = (1..=3).map(|n| format!("catheter_{n}")).collect();
     }
-    let settings = SimSettings::paper();
+    let settings = if physical {
+        SimSettings::physical()
+    } else {
+        SimSettings::paper()
+    };
     for name in &names {
         let morphology = match morphology(name) {
             Ok(m) => m,
