@@ -48,6 +48,15 @@ impl Actuation {
         }
     }
 
+    /// An upper bound on the size (m) a voxel of nominal size `nominal` and expansion
+    /// coefficient `cte` reaches: the waveform's crest `(1 + δ + |cte·amplitude|)·nominal` (the
+    /// size starts at `nominal` and a step never grows it past the waveform's value), a
+    /// millionth above it for rounding.
+    pub fn max_size(&self, cte: f64, nominal: f64) -> f64 {
+        let crest = 1.0 + self.prenatal(nominal).abs() + (cte * self.amplitude).abs();
+        crest * nominal * (1.0 + 1e-6)
+    }
+
     /// The "prenatal" growth δ = float(L)/L − 1 of the reference (0 without its rounding).
     pub fn prenatal(&self, nominal: f64) -> f64 {
         if self.reference_rounding {

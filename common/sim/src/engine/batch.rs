@@ -20,7 +20,7 @@ use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::{F64x2, F64x4, F64x8, Pack};
 use crate::engine::math::V3;
 use crate::engine::outcome::{face_mean_z, finish, tip_position, RunEnd, SimOutcome};
-use crate::engine::time_loop::{time_loop, Phases, Run, Track};
+use crate::engine::time_loop::{contact_rule, max_sizes, time_loop, Phases, Run, Track};
 use crate::engine::topology::Topology;
 use crate::engine::voxels::{stored_phases, VoxelState};
 use crate::settings::SimSettings;
@@ -191,6 +191,8 @@ fn run_lanes<P: Pack + 'static>(
     let phase: Vec<P> = (0..n).map(|v| P::from_fn(|l| stored[l][v])).collect();
     // One more output than bonds: the zero that empty slots gather (`Topology::gather_slots`).
     let mut run = Run::new(topo, s, &act, phase, take_forces::<P>(topo.bonds.len() + 1));
+    let max_size = max_sizes(topo, &act);
+    let rule = contact_rule(topo, s, &max_size);
     let mut batch = Batch {
         topo,
         s,
@@ -200,7 +202,8 @@ fn run_lanes<P: Pack + 'static>(
             .map(|c| BondCoeffs::splat(&BondCoeffs::new(c, s.bond_damping_z, topo.dt)))
             .collect(),
         memory: vec![BondMemory::<P>::start(); topo.bonds.len()],
-        rule: ContactRule::of(s),
+        rule,
+        rest: Contacts::rest_list(topo, rule, &topo.nominal_pos),
         lanes: (0..live)
             .map(|_| LaneState {
                 track: Track::new(topo, s, steps),
@@ -249,7 +252,9 @@ struct Batch<'a, P: Pack> {
     coeffs: Vec<BondCoeffs<P>>,
     /// Per bond.
     memory: Vec<BondMemory<P>>,
-    rule: ContactRule,
+    rule: ContactRule<'a>,
+    /// The list every lane starts from ([`Contacts::rest_list`]).
+    rest: Option<std::borrow::Cow<'a, Contacts>>,
     lanes: Vec<LaneState>,
     /// Scratch copies of one lane's positions and sizes for a rebuild of its collision list.
     lane_pos: Vec<V3>,
@@ -277,7 +282,7 @@ impl<P: Pack> Phases<P> for Batch<'_, P> {
             }
             let track = &mut ls.track;
             if track.rebuild_due(topo, s, dt_prev) {
-                if let Some(rest) = Contacts::at_rest(topo, step) {
+                if let Some(rest) = self.rest.as_deref().filter(|_| step == 1) {
                     track.contacts.clone_from(rest);
                 } else {
                     for v in 0..topo.len() {
@@ -295,6 +300,7 @@ impl<P: Pack> Phases<P> for Batch<'_, P> {
                     *t = if w[0] != w[1] { *t | bit } else { *t & !bit };
                 }
             }
+            track.count_pairs();
             track.contacts.compute_forces(
                 s.contact_model,
                 |v| lane3(st.pos[v], l),
@@ -473,6 +479,7 @@ impl Ends<'_> {
                 steps,
                 t_end,
                 collision: ls.track.collision(),
+                pair_steps: ls.track.pair_steps(),
                 large_angle_bonds,
                 diverged,
             },

@@ -51,7 +51,11 @@ pub struct ContactPair {
 /// The contact list with its scratch buffers (reused across rebuilds: no allocation once warm).
 #[derive(Clone, Debug, Default)]
 pub struct Contacts {
+    /// The pairs whose forces are computed, in the reference's order.
     pub pairs: Vec<ContactPair>,
+    /// The candidates the contact rule lists (the statistics' list length): `pairs.len()`, plus
+    /// the pairs left out as out of reach ([`ContactRule::reach`]).
+    listed: usize,
     /// Force on voxel 2 of each pair (voxel 1 gets the negation).
     pub force2: Vec<V3>,
     /// Per-voxel CSR list of `pair << 1 | (voxel is v2)`, in pair order.
@@ -68,46 +72,99 @@ pub struct Contacts {
 
 /// Parameters of the contact rule.
 #[derive(Clone, Copy, Debug)]
-pub struct ContactRule {
+pub struct ContactRule<'a> {
     pub model: ContactModel,
     /// Collision horizon H, in voxel lengths.
     pub horizon: f64,
     /// Damping ratio of the physical model.
     pub damping_z: f64,
+    /// The physical model's reach: of the candidates a rebuild lists, it keeps only the pairs
+    /// that can touch before the next rebuild ([`ContactRule::with_reach`]). `None` keeps every
+    /// candidate.
+    pub reach: Option<Reach<'a>>,
 }
 
-impl ContactRule {
-    /// The contact rule of these settings.
+/// How far apart two voxels can be at a rebuild and still touch before the next one.
+#[derive(Clone, Copy, Debug)]
+pub struct Reach<'a> {
+    /// Per voxel, the largest size it reaches in the run, in m.
+    pub max_size: &'a [f64],
+    /// By how much the distance of two voxels can shrink while a list is in use, in m.
+    pub motion: f64,
+}
+
+impl Reach<'_> {
+    /// The squared distance below which voxels `v` and `w` are kept, in m²: the mean of their
+    /// largest sizes plus the motion, a millionth above it for rounding.
+    #[inline(always)]
+    pub(super) fn reach2(&self, v: usize, w: usize) -> f64 {
+        let r = ((self.max_size[v] + self.max_size[w]) * 0.5 + self.motion) * (1.0 + 1e-6);
+        r * r
+    }
+}
+
+impl<'a> ContactRule<'a> {
+    /// The contact rule of these settings, keeping every candidate.
     pub fn of(s: &SimSettings) -> Self {
         ContactRule {
             model: s.contact_model,
             horizon: s.collision_horizon,
             damping_z: s.col_damping_z,
+            reach: None,
+        }
+    }
+
+    /// [`ContactRule::of`] with the physical model's reach for voxels no larger than
+    /// `max_size` (m, per voxel: the largest size each reaches in the run) on a lattice of pitch
+    /// `voxel_size` (m). Two voxels touch when their distance is below the mean of their sizes;
+    /// a list is used until some voxel has moved (H − 1)/2 voxel lengths since its rebuild, so
+    /// the distance of a pair shrinks by at most (H − 1) voxel lengths meanwhile. A pair
+    /// farther apart at the rebuild than the mean of its largest sizes plus that gets exactly
+    /// zero force for the list's life, and leaving it out changes no bit (a voxel's force sum
+    /// then lacks a `+0.0`, which its momentum, starting at `+0.0`, never tells apart). The
+    /// reference model keeps every candidate.
+    pub fn with_reach(s: &SimSettings, max_size: &'a [f64], voxel_size: f64) -> Self {
+        let rule = ContactRule::of(s);
+        let motion = (rule.horizon - 1.0) * voxel_size;
+        ContactRule {
+            reach: (rule.model == ContactModel::Physical && motion.is_finite())
+                .then_some(Reach { max_size, motion }),
+            ..rule
         }
     }
 }
 
 impl Contacts {
-    /// The list to start step `step` with when it is the first: every run starts at rest, so
-    /// its first rebuild gives the world's at-rest list ([`ContactWorld::rest_contacts`], built
-    /// once by the same [`Contacts::rebuild`] from the same positions and sizes).
-    #[inline(always)]
-    pub fn at_rest<W: ContactWorld>(topo: &W, step: u64) -> Option<&Contacts> {
-        topo.rest_contacts().filter(|_| step == 1)
+    /// The at-rest list a run with `rule` starts from: the world's
+    /// ([`ContactWorld::rest_contacts`], built by the same [`Contacts::rebuild`] from the same
+    /// positions and sizes as a run's first rebuild), left as it is without a reach, else
+    /// narrowed to it ([`Contacts::within_reach`] at the rest positions `rest_pos`).
+    pub fn rest_list<'w, W: ContactWorld>(
+        topo: &'w W,
+        rule: ContactRule<'_>,
+        rest_pos: &[V3],
+    ) -> Option<std::borrow::Cow<'w, Contacts>> {
+        let rest = topo.rest_contacts()?;
+        Some(match rule.reach {
+            None => std::borrow::Cow::Borrowed(rest),
+            Some(_) => std::borrow::Cow::Owned(rest.within_reach(topo, rule, rest_pos)),
+        })
     }
 
-    /// Rebuild the candidate list for step `step`: the at-rest list copied in step 1
-    /// ([`Contacts::at_rest`]), else [`Contacts::rebuild`].
+    /// Rebuild the candidate list for step `step`: every run starts at rest, so its first
+    /// rebuild copies `rest` ([`Contacts::rest_list`]) where there is one; else
+    /// [`Contacts::rebuild`].
     #[inline(always)]
     pub fn rebuild_at<W: ContactWorld>(
         &mut self,
         step: u64,
+        rest: Option<&Contacts>,
         topo: &W,
-        rule: ContactRule,
+        rule: ContactRule<'_>,
         pos: &[V3],
         scale: &[f64],
     ) {
-        match Contacts::at_rest(topo, step) {
+        match rest.filter(|_| step == 1) {
             Some(rest) => self.clone_from(rest),
             None => self.rebuild(topo, rule, pos, scale),
         }
@@ -118,11 +175,12 @@ impl Contacts {
     pub fn rebuild<W: ContactWorld>(
         &mut self,
         topo: &W,
-        rule: ContactRule,
+        rule: ContactRule<'_>,
         pos: &[V3],
         scale: &[f64],
     ) {
         self.pairs.clear();
+        self.listed = 0;
         let surface = topo.surface();
         let filter = rule.horizon * 1.5 * topo.voxel_size();
         let filter2 = filter * filter;
@@ -165,7 +223,11 @@ impl Contacts {
                         (0..3).any(|ax| (a[ax] - b[ax]).abs() > 1)
                     }
                 };
-                if keep {
+                self.listed += usize::from(keep);
+                let within = rule
+                    .reach
+                    .is_none_or(|r| d2 < r.reach2(v1 as usize, v2 as usize));
+                if keep && within {
                     let a1 = topo.contact_a1(v1 as usize, v2 as usize);
                     let (m1, m2) = (topo.mass_of(v1 as usize), topo.mass_of(v2 as usize));
                     let reduced = m1 * m2 / (m1 + m2);
@@ -181,6 +243,36 @@ impl Contacts {
         self.force2.clear();
         self.force2.resize(self.pairs.len(), [0.0; 3]);
         self.index_by_voxel(topo.voxel_count());
+    }
+
+    /// The number of candidates the contact rule listed at the last rebuild, pairs out of reach
+    /// included.
+    pub fn listed(&self) -> usize {
+        self.listed
+    }
+
+    /// This list with the pairs out of `rule`'s reach left out, for positions `pos` (those of
+    /// the list's rebuild): the world's at-rest list ([`ContactWorld::rest_contacts`], which
+    /// keeps every candidate) as a run with a reach uses it.
+    pub fn within_reach<W: ContactWorld>(
+        &self,
+        topo: &W,
+        rule: ContactRule<'_>,
+        pos: &[V3],
+    ) -> Self {
+        let mut out = Contacts::default();
+        let Some(reach) = rule.reach else {
+            out.clone_from(self);
+            return out;
+        };
+        out.pairs.extend(self.pairs.iter().filter(|p| {
+            let (v, w) = (p.v1 as usize, p.v2 as usize);
+            length2(sub(pos[v], pos[w])) < reach.reach2(v, w)
+        }));
+        out.listed = self.listed;
+        out.force2.resize(out.pairs.len(), [0.0; 3]);
+        out.index_by_voxel(topo.voxel_count());
+        out
     }
 
     /// Sort the surface voxels into grid cells of width ≥ `filter`.

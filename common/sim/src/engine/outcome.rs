@@ -54,6 +54,14 @@ pub struct SimOutcome {
     pub collision_pairs_min_max: [usize; 2],
     /// Number of collision-list rebuilds.
     pub collision_rebuilds: usize,
+    /// The collision list's length (the candidates the contact rule lists) summed over the
+    /// steps: divided by `steps`, the pairs per step.
+    #[serde(default)]
+    pub collision_pair_steps: u64,
+    /// The pairs whose contact forces were computed, summed over the steps: the listed pairs
+    /// less those a list leaves out as out of reach (physical contact model).
+    #[serde(default)]
+    pub contact_pair_steps: u64,
     /// Bonds in large-angle mode at the end.
     pub large_angle_bonds: usize,
     /// True if a bond strain exceeded `max_strain` (or became non-finite): the run stopped there
@@ -74,6 +82,9 @@ pub(super) struct RunEnd<'a> {
     pub t_end: f64,
     /// Collision list rebuilds, and the smallest and largest list length seen.
     pub collision: (usize, [usize; 2]),
+    /// Listed and computed contact pairs summed over the steps ([`SimOutcome::collision_pair_steps`],
+    /// [`SimOutcome::contact_pair_steps`]).
+    pub pair_steps: [u64; 2],
     pub large_angle_bonds: usize,
     pub diverged: bool,
 }
@@ -107,6 +118,8 @@ pub(super) fn finish(topo: &Topology, s: &SimSettings, end: RunEnd<'_>) -> SimOu
         surface_voxels: topo.surface.len(),
         collision_pairs_min_max: if rebuilds == 0 { [0, 0] } else { pairs_min_max },
         collision_rebuilds: rebuilds,
+        collision_pair_steps: end.pair_steps[0],
+        contact_pair_steps: end.pair_steps[1],
         large_angle_bonds: end.large_angle_bonds,
         diverged: end.diverged,
         profile: s.profile,

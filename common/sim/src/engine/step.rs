@@ -4,12 +4,12 @@
 
 use crate::engine::actuation::Actuation;
 use crate::engine::bond::{self, BondCoeffs, BondMemory, BondOutput, End};
-use crate::engine::collision::ContactRule;
+use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::F64x2;
 use crate::engine::math::{Quat, V3};
 use crate::engine::observe::StepView;
 use crate::engine::outcome::{face_mean_z, finish, tip_position, RunEnd, SimOutcome};
-use crate::engine::time_loop::{time_loop, Phases, Run, Track};
+use crate::engine::time_loop::{contact_rule, max_sizes, time_loop, Phases, Run, Track};
 use crate::engine::topology::{BondPair, Topology};
 use crate::engine::voxels::{stored_phases, VoxelState};
 use crate::settings::SimSettings;
@@ -119,6 +119,8 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
         .iter()
         .map(|c| BondCoeffs::new(c, s.bond_damping_z, topo.dt))
         .collect();
+    let max_size = max_sizes(topo, &act);
+    let rule = contact_rule(topo, s, &max_size);
     let mut single = Single {
         topo,
         s,
@@ -127,7 +129,8 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
             .flat_map(|a| coeffs.iter().map(|b| BondCoeffs::lanes(a, b)))
             .collect(),
         memory: vec![BondMemory::start(); topo.bond_pairs.len()],
-        rule: ContactRule::of(s),
+        rule,
+        rest: Contacts::rest_list(topo, rule, &topo.nominal_pos),
         track: Track::new(topo, s, steps),
         diverged: false,
         observe,
@@ -140,6 +143,7 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
         s,
         RunEnd {
             collision: single.track.collision(),
+            pair_steps: single.track.pair_steps(),
             trace: single.track.trace,
             pos: &run.st.pos,
             start: (tip_before, face_before),
@@ -160,7 +164,9 @@ struct Single<'a, O> {
     pair_coeffs: Vec<BondCoeffs<F64x2>>,
     /// Per bond pair (`Topology::bond_pairs`).
     memory: Vec<BondMemory<F64x2>>,
-    rule: ContactRule,
+    rule: ContactRule<'a>,
+    /// The list a run starts from ([`Contacts::rest_list`]).
+    rest: Option<std::borrow::Cow<'a, Contacts>>,
     track: Track,
     diverged: bool,
     observe: &'a mut O,
@@ -175,11 +181,17 @@ impl<O: FnMut(&StepView<'_>)> Phases<f64> for Single<'_, O> {
         }
         let track = &mut self.track;
         if track.rebuild_due(topo, s, dt_prev) {
-            track
-                .contacts
-                .rebuild_at(step, topo, self.rule, &st.pos, &st.scale);
+            track.contacts.rebuild_at(
+                step,
+                self.rest.as_deref(),
+                topo,
+                self.rule,
+                &st.pos,
+                &st.scale,
+            );
             track.rebuilt();
         }
+        track.count_pairs();
         track.contacts.compute_forces(
             s.contact_model,
             |v| st.pos[v],

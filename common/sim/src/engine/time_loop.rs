@@ -7,7 +7,7 @@
 
 use crate::engine::actuation::Actuation;
 use crate::engine::bond::BondOutput;
-use crate::engine::collision::{Contacts, REBUILD_ACCUMULATOR_START};
+use crate::engine::collision::{ContactRule, Contacts, REBUILD_ACCUMULATOR_START};
 use crate::engine::lanes::Lane;
 use crate::engine::math::V3;
 use crate::engine::outcome::TraceEntry;
@@ -54,6 +54,24 @@ impl<'a, L: Lane> Run<'a, L> {
     }
 }
 
+/// Per voxel, the largest size it reaches in a run ([`Actuation::max_size`]), for the contact
+/// rule's reach ([`contact_rule`]).
+pub(super) fn max_sizes(topo: &Topology, act: &Actuation) -> Vec<f64> {
+    (topo.cte.iter().zip(&topo.nominal_size))
+        .map(|(&cte, &nominal)| act.max_size(cte, nominal))
+        .collect()
+}
+
+/// The contact rule of a run on `topo`: the settings' rule with the physical model's reach for
+/// voxels of sizes up to `max_size` ([`max_sizes`], [`ContactRule::with_reach`]).
+pub(super) fn contact_rule<'a>(
+    topo: &Topology,
+    s: &SimSettings,
+    max_size: &'a [f64],
+) -> ContactRule<'a> {
+    ContactRule::with_reach(s, max_size, topo.voxel_size)
+}
+
 /// What one simulation keeps besides its voxel state (per lane in the batch engine): its
 /// collision list with the rebuild rule's accumulator and statistics, and its tip trace.
 pub(super) struct Track {
@@ -64,6 +82,8 @@ pub(super) struct Track {
     /// The smallest and largest collision list length seen.
     pairs_min_max: [usize; 2],
     rebuilds: usize,
+    /// Listed and computed contact pairs summed over the steps.
+    pair_steps: [u64; 2],
     pub trace: Vec<TraceEntry>,
 }
 
@@ -77,6 +97,7 @@ impl Track {
             max_vel: 0.0,
             pairs_min_max: [usize::MAX, 0],
             rebuilds: 0,
+            pair_steps: [0; 2],
             trace: Vec::with_capacity(entries.min(steps as f64) as usize),
         }
     }
@@ -93,11 +114,24 @@ impl Track {
     pub fn rebuilt(&mut self) {
         self.accumulator = 0.0;
         self.rebuilds += 1;
-        let len = self.contacts.pairs.len();
+        let len = self.contacts.listed();
         self.pairs_min_max = [
             self.pairs_min_max[0].min(len),
             self.pairs_min_max[1].max(len),
         ];
+    }
+
+    /// Counts the pairs of the list a step computes the contact forces of.
+    #[inline(always)]
+    pub fn count_pairs(&mut self) {
+        self.pair_steps[0] += self.contacts.listed() as u64;
+        self.pair_steps[1] += self.contacts.pairs.len() as u64;
+    }
+
+    /// Listed and computed contact pairs summed over the steps so far
+    /// ([`super::outcome::RunEnd::pair_steps`]).
+    pub fn pair_steps(&self) -> [u64; 2] {
+        self.pair_steps
     }
 
     /// Adds the tip position after step `step` (time `t`) to the trace.
