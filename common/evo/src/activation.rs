@@ -1,5 +1,37 @@
 //! The activation and aggregation functions of CPPN nodes, with neat-python's exact formulas and
-//! clamps (`neat/activations.py`, `neat/aggregations.py`) plus the paper's five custom functions.
+//! clamps (`neat/activations.py`, `neat/aggregations.py`) plus the paper's five custom functions,
+//! and two periodic functions the paper names as future work, `cos` and `tan`
+//! ([`Activation::PERIODIC`]; neat-python has neither).
+//!
+//! # Periodic activations: `cos` and `tan`
+//!
+//! The paper closes with "adding periodic activation functions, such as tangent and cosine, could
+//! induce other patterns of more efficient upward bending movements". bha has both as CPPN node
+//! functions, for NEAT's controllers and HyperNEAT's CPPNs alike. They are chosen the way every
+//! other function is: name them in the NEAT config's `activation_options`, as neat-python
+//! spells that key (space-separated names in an INI file; a string or an array of names in TOML),
+//! for example `activation_options = sin cos tan sigmoid`, and point an experiment spec's
+//! `[settings.neat]` or `[settings.hyperneat]` `neat_config` at the file.
+//! `experiments/neat-periodic.ini` is the paper's NEAT config with `cos tan` appended. A config
+//! that does not name them behaves bit for bit as before: nodes only ever draw their function
+//! from `activation_options`, never from the whole set.
+//!
+//! Since neat-python has no `cos` or `tan`, their scaling is bha's choice, made to match
+//! neat-python's `sin`, which steepens its argument five-fold and clamps it:
+//! `sin(max(-60, min(60, 5z)))`.
+//! - `cos` is `cos(clamp(5z, ±60))`: exactly `sin`'s scale and clamp, so `sin` and `cos` nodes
+//!   fed the same input are a quarter-period apart (period 2π/5 in `z`), and a non-finite input
+//!   gives what `sin` gives for it (NaN and +∞ act as +60, −∞ as −60, as in Python).
+//! - `tan` is `clamp(tan(clamp(5z, ±60)), ±60)`: the same ×5 scale, so its poles sit where the
+//!   `cos` node crosses zero (`z = π/10 + kπ/5`) and, below the output bound, it is `sin/cos` of
+//!   those nodes (to rounding). Two clamps make it total. The input clamp maps ±∞ and NaN to finite arguments (`tan(±∞)` is
+//!   NaN). The output clamp bounds the pole: no double is exactly an odd multiple of π/2, so
+//!   `tan` of a finite double is always finite, but near a pole it reaches about 10¹⁶, and there
+//!   its digits depend on the last bit of the argument and on the platform's libm. Clamping to
+//!   ±60 keeps every output in a fixed interval and makes the near-pole value the same
+//!   everywhere. 60 is the bound neat-python itself puts on the (steepened) arguments of its
+//!   saturating functions (`sigmoid`, `tanh`, `sin`, `softplus`, `exp`): magnitudes it already
+//!   treats as "saturated", reached by `tan` within 0.0033 of a pole in `z`.
 //!
 //! Clamps use Python's `max(lo, min(hi, z))` semantics, so a NaN argument behaves as it does in
 //! neat-python (for example `min(60.0, nan)` is `60.0`). Where Python raises (`square`, `cube` on
@@ -43,6 +75,10 @@ const LELU_LEAK: f64 = 0.005;
 const NEG_SIN_GUARD: f64 = 1.137_771_610_352_3e307;
 /// Beyond this magnitude the paper's `neg_square` returns `-z` instead of `-z²`.
 const NEG_SQUARE_GUARD: f64 = 5e20;
+/// `cos` and `tan` clamp their steepened argument `5z` to ±this, as neat-python's `sin` does.
+const PERIODIC_ARG_BOUND: f64 = 60.0;
+/// `tan` clamps its output to ±this (module docs: why 60).
+const TAN_OUTPUT_BOUND: f64 = 60.0;
 
 /// A node activation function. The names (serde and [`Activation::name`]) are neat-python's.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -94,10 +130,17 @@ pub enum Activation {
     SqrtAbs,
     /// Paper: `-sqrt(|z|)`.
     NegSqrtAbs,
+    /// bha (the paper's future work): `cos(clamp(5z, ±60))`, `sin`'s scale and clamp.
+    Cos,
+    /// bha (the paper's future work): `clamp(tan(clamp(5z, ±60)), ±60)`. The input clamp maps
+    /// non-finite inputs to finite arguments; the output clamp bounds the poles, where `tan` of a
+    /// double reaches about 10¹⁶ with libm-dependent digits (module docs).
+    Tan,
 }
 
 impl Activation {
-    /// All 23 functions, in the order of the paper's `activation_options`.
+    /// The 23 functions of neat-python and the paper, in the order of the paper's
+    /// `activation_options` (which is this list). [`Activation::PERIODIC`] holds the two more.
     pub const ALL: [Activation; 23] = [
         Activation::Sin,
         Activation::NegSin,
@@ -123,6 +166,15 @@ impl Activation {
         Activation::Tanh,
         Activation::Softplus,
     ];
+
+    /// The periodic functions the paper names as future work, beyond neat-python's set: `cos`
+    /// and `tan`. Not in [`Activation::ALL`], so the paper's configuration is unchanged.
+    pub const PERIODIC: [Activation; 2] = [Activation::Cos, Activation::Tan];
+
+    /// Every function bha knows: [`Activation::ALL`] then [`Activation::PERIODIC`].
+    pub fn every() -> impl Iterator<Item = Activation> {
+        Activation::ALL.into_iter().chain(Activation::PERIODIC)
+    }
 
     /// Evaluates the function at `z`.
     #[inline(always)]
@@ -197,6 +249,12 @@ impl Activation {
             }
             Activation::SqrtAbs => z.abs().sqrt(),
             Activation::NegSqrtAbs => -z.abs().sqrt(),
+            Activation::Cos => py_clamp(-PERIODIC_ARG_BOUND, PERIODIC_ARG_BOUND, 5.0 * z).cos(),
+            Activation::Tan => py_clamp(
+                -TAN_OUTPUT_BOUND,
+                TAN_OUTPUT_BOUND,
+                py_clamp(-PERIODIC_ARG_BOUND, PERIODIC_ARG_BOUND, 5.0 * z).tan(),
+            ),
         }
     }
 
@@ -217,7 +275,7 @@ impl Activation {
         }
         each!(
             Sigmoid Tanh Sin Gauss Relu Elu Lelu Selu Softplus Identity Clamped Inv Log Exp Abs
-            Hat Square Cube NegSin NegAbs NegSquare SqrtAbs NegSqrtAbs
+            Hat Square Cube NegSin NegAbs NegSquare SqrtAbs NegSqrtAbs Cos Tan
         );
     }
 
@@ -247,12 +305,14 @@ impl Activation {
             Activation::NegSquare => "neg_square",
             Activation::SqrtAbs => "sqrt_abs",
             Activation::NegSqrtAbs => "neg_sqrt_abs",
+            Activation::Cos => "cos",
+            Activation::Tan => "tan",
         }
     }
 
-    /// The function called `name` in neat-python (or the paper's custom set).
+    /// The function called `name` in neat-python (or the paper's custom set, or `cos`, `tan`).
     pub fn from_name(name: &str) -> Option<Activation> {
-        Activation::ALL.into_iter().find(|a| a.name() == name)
+        Activation::every().find(|a| a.name() == name)
     }
 }
 
