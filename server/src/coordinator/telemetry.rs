@@ -464,7 +464,12 @@ impl Telemetry {
     fn name(&self, id: WorkerId) -> String {
         self.workers
             .get(&id)
-            .or_else(|| self.departed.iter().rev().find(|r| r.view.id == id.to_wire()))
+            .or_else(|| {
+                self.departed
+                    .iter()
+                    .rev()
+                    .find(|r| r.view.id == id.to_wire())
+            })
             .map_or_else(|| "?".to_string(), |r| r.view.name.clone())
     }
 
