@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use bha_sim::{Profile, SimSettings};
 
 use super::designer::{AlgorithmKind, DesignerSettings};
-use super::{RunError, RunSetting};
+use super::RunError;
 
 /// Version of the config layout; another version is refused on resume.
 pub const CONFIG_FORMAT: u32 = 1;
@@ -61,8 +61,8 @@ pub struct MorphologyRef {
     pub sha256: String,
 }
 
-/// The run-defining settings given to continue a run (a command line's flags, an experiment's
-/// spec), each `None` when it was not given; each given one must match the stored config.
+/// The run-defining flags of a command line, each `None` when it was not given. With
+/// `--resume` each given flag must match the stored config.
 #[derive(Clone, Debug, Default)]
 pub struct RunFlags {
     /// `--algorithm`.
@@ -121,18 +121,18 @@ impl RunConfig {
         Ok(config)
     }
 
-    /// Checks that every setting given to continue the run agrees with this stored config.
+    /// Checks that every flag given with `--resume` agrees with this stored config.
     pub fn check_flags(&self, dir: &Path, flags: &RunFlags) -> Result<(), RunError> {
         fn check<T: PartialEq + Display>(
             dir: &Path,
-            setting: RunSetting,
+            field: &str,
             stored: &T,
             given: Option<&T>,
         ) -> Result<(), RunError> {
             match given {
                 Some(g) if g != stored => Err(RunError::Mismatch {
                     dir: dir.into(),
-                    setting,
+                    field: field.into(),
                     stored: stored.to_string(),
                     given: g.to_string(),
                 }),
@@ -140,26 +140,26 @@ impl RunConfig {
             }
         }
         let r = &self.run;
+        check(dir, "--algorithm", &r.algorithm, flags.algorithm.as_ref())?;
         check(
             dir,
-            RunSetting::Algorithm,
-            &r.algorithm,
-            flags.algorithm.as_ref(),
+            "--profile",
+            &profile_name(r.profile),
+            flags.profile.map(profile_name).as_ref(),
         )?;
-        check(dir, RunSetting::Profile, &r.profile, flags.profile.as_ref())?;
         check(
             dir,
-            RunSetting::Generations,
+            "--generations",
             &r.generations,
             flags.generations.as_ref(),
         )?;
         check(
             dir,
-            RunSetting::Population,
+            "--population",
             &r.population,
             flags.population.as_ref(),
         )?;
-        check(dir, RunSetting::Seed, &r.seed, flags.seed.as_ref())?;
+        check(dir, "--seed", &r.seed, flags.seed.as_ref())?;
         if let Some(given) = &flags.morphologies {
             let stored_specs = self.specs();
             let given_specs = given
@@ -175,7 +175,7 @@ impl RunConfig {
             if !same {
                 return Err(RunError::Mismatch {
                     dir: dir.into(),
-                    setting: RunSetting::Morphologies,
+                    field: "--morphology".into(),
                     stored: stored_specs,
                     given: format!("{given_specs} (different contents)"),
                 });
@@ -196,23 +196,18 @@ impl RunConfig {
 
 /// `paper` or `physical`.
 pub fn profile_name(p: Profile) -> String {
-    p.name().into()
+    match p {
+        Profile::Paper => "paper".into(),
+        Profile::Physical => "physical".into(),
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::run::designer::{Budget, DesignerPreset};
 
     fn config(kind: AlgorithmKind) -> RunConfig {
-        let bender = bha_sim::builtin::builtin("bender").unwrap();
-        let designer = DesignerPreset::paper(kind)
-            .plan(&Budget {
-                generations: 5,
-                simulation: &SimSettings::for_profile(Profile::Paper),
-                morphologies: &[bender],
-            })
-            .unwrap();
+        let designer = DesignerSettings::paper(kind);
         RunConfig {
             run: RunSection {
                 format: CONFIG_FORMAT,
@@ -236,14 +231,13 @@ mod tests {
 
     #[test]
     fn every_designer_round_trips_through_toml_exactly() {
-        for &kind in AlgorithmKind::ALL {
+        for kind in AlgorithmKind::ALL {
             let mut c = config(kind);
-            let cmaes = match &mut c.designer {
-                DesignerSettings::Cmaes(s) => Some(&mut s.cmaes),
-                DesignerSettings::NeatCmaes(s) => Some(&mut s.cmaes),
-                _ => None,
-            };
-            if let Some(cmaes) = cmaes {
+            let sim = c.simulation.clone();
+            c.designer.set_budget(c.run.generations, &sim).unwrap();
+            if let DesignerSettings::Cmaes { cmaes, .. }
+            | DesignerSettings::NeatCmaes { cmaes, .. } = &mut c.designer
+            {
                 // Derived from a morphology when a run is planned; values that need the
                 // shortest round-trip form, as σ₀ does.
                 cmaes.lattice_cells = 1280;
@@ -295,7 +289,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            err.contains("population 3 does not match the run's population 50"),
+            err.contains("--population 3 does not match the run's --population 50"),
             "{err}"
         );
         let err = c
@@ -308,7 +302,7 @@ mod tests {
             )
             .unwrap_err()
             .to_string();
-        assert!(err.contains("profile physical"), "{err}");
+        assert!(err.contains("--profile physical"), "{err}");
         let err = c
             .check_flags(
                 dir,
@@ -319,7 +313,7 @@ mod tests {
             )
             .unwrap_err()
             .to_string();
-        assert!(err.contains("morphologies other.json"), "{err}");
+        assert!(err.contains("--morphology other.json"), "{err}");
         let ok = RunFlags {
             morphologies: Some(vec![("./bender.vxa".into(), "ab".repeat(32))]),
             ..RunFlags::default()

@@ -8,7 +8,7 @@ use bha_evo::NeatConfig;
 use bha_sim::{Morphology, Profile, SimSettings};
 
 use super::config::{MorphologyRef, RunConfig, RunSection, CONFIG_FORMAT};
-use super::designer::{AlgorithmKind, Budget, DesignerError, DesignerPreset};
+use super::designer::{AlgorithmKind, DesignerSettings};
 use super::session::morphology_sha256;
 
 /// The paper's number of generations, when none is given.
@@ -59,13 +59,8 @@ pub struct OptionError {
 
 impl DesignerOptions {
     /// Sets every given option on `designer`; the first that does not fit is the error.
-    pub fn apply(&self, designer: &mut DesignerPreset) -> Result<(), OptionError> {
-        let named = |option| {
-            move |e: DesignerError| OptionError {
-                option,
-                problem: e.problem(),
-            }
-        };
+    pub fn apply(&self, designer: &mut DesignerSettings) -> Result<(), OptionError> {
+        let named = |option| move |problem| OptionError { option, problem };
         if let Some(config) = &self.neat_config {
             designer
                 .set_neat_config(config.clone())
@@ -90,7 +85,7 @@ impl DesignerOptions {
     /// Checks the options against the preset of `kind` (what [`DesignerOptions::apply`] would
     /// refuse), before anything is loaded or planned.
     pub fn check(&self, kind: AlgorithmKind) -> Result<(), OptionError> {
-        self.apply(&mut DesignerPreset::paper(kind))
+        self.apply(&mut DesignerSettings::paper(kind))
     }
 }
 
@@ -111,25 +106,24 @@ pub fn plan_run(
         params.generations > 0,
         "generations 0: a run needs at least 1 generation"
     );
-    let mut preset = DesignerPreset::paper(params.algorithm);
+    let mut designer = DesignerSettings::paper(params.algorithm);
     params
         .options
-        .apply(&mut preset)
+        .apply(&mut designer)
         .map_err(|e| anyhow::anyhow!("{} {}", e.option, e.problem))?;
     if let Some(p) = params.population {
         anyhow::ensure!(
             p >= 2,
             "population {p}: a population needs at least 2 genomes"
         );
-        preset.set_population(p);
+        designer.set_population(p);
     }
     let simulation = SimSettings::for_profile(params.profile);
-    let designer = preset
-        .plan(&Budget {
-            generations: params.generations,
-            simulation: &simulation,
-            morphologies,
-        })
+    designer
+        .set_budget(params.generations, &simulation)
+        .context("the algorithm's settings")?;
+    designer
+        .validate(morphologies)
         .context("the algorithm's settings")?;
     Ok(RunConfig {
         run: RunSection {
