@@ -16,7 +16,6 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use bha_lab::experiment::CellId;
 use bha_lab::input;
 use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
@@ -165,15 +164,16 @@ fn one_round(
         RunInfo {
             command: "evolve".into(),
             name: label.clone(),
-            algorithms: vec![AlgorithmKind::Neat],
+            algorithms: vec!["neat".into()],
             morphologies: vec![spec.clone()],
-            profile: Profile::Paper,
+            profile: "paper".into(),
             seed: args.seed,
             population: args.population,
         },
         vec![TrialPlan {
             label: label.clone(),
-            cell: CellId::new(AlgorithmKind::Neat, morphology.name.as_str()),
+            algorithm: "neat".into(),
+            scenario: morphology.name.clone(),
             seed: args.seed,
             generations: args.generations,
             simulations_per_genome: 1,

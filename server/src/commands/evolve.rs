@@ -12,8 +12,8 @@ use bha_sim::{Morphology, Profile};
 
 use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
 use crate::serve::{Served, Workers};
-use bha_lab::experiment::CellId;
 use bha_lab::input::{self, load_neat_config, spec_label};
+use bha_lab::run::config::profile_name;
 use bha_lab::run::config::{RunConfig, RunFlags};
 use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
@@ -297,27 +297,25 @@ fn board_of(session: &Session) -> anyhow::Result<(String, Arc<Board>)> {
         .root()
         .file_name()
         .map_or_else(|| "run".to_string(), |n| n.to_string_lossy().into_owned());
-    let algorithm = config.run.algorithm;
+    let algorithm = config.run.algorithm.to_string();
     let info = RunInfo {
         command: "evolve".into(),
         name: label.clone(),
-        algorithms: vec![algorithm],
+        algorithms: vec![algorithm.clone()],
         morphologies: config.morphologies.iter().map(|m| m.spec.clone()).collect(),
-        profile: config.run.profile,
+        profile: profile_name(config.run.profile),
         seed: config.run.seed,
         population: config.run.population,
     };
     let plan = BoardTrial {
         label: label.clone(),
-        cell: CellId::new(
-            algorithm,
-            config
-                .morphologies
-                .iter()
-                .map(|m| m.name.as_str())
-                .collect::<Vec<_>>()
-                .join(" + "),
-        ),
+        algorithm,
+        scenario: config
+            .morphologies
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect::<Vec<_>>()
+            .join(" + "),
         seed: config.run.seed,
         generations: session.planned_generations(),
         simulations_per_genome: session.morphologies.len() as u64,

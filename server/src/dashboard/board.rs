@@ -9,13 +9,11 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
 
 use bha_eval::TaskGenome;
-use bha_lab::experiment::CellId;
-use bha_lab::figures::FitnessPoint;
-use bha_lab::run::designer::AlgorithmKind;
+use bha_lab::run::history::GenerationRow;
 use bha_lab::run::watch::GenerationProgress;
 use bha_lab::run::watch::{BestController, RunWatch, TrialStart, TrialState};
 use bha_lab::stats::describe;
-use bha_sim::{Morphology, Profile};
+use bha_sim::Morphology;
 use serde::Serialize;
 
 use crate::coordinator::telemetry::unix_ms;
@@ -28,11 +26,11 @@ pub struct RunInfo {
     /// The run directory's or the experiment's name.
     pub name: String,
     /// The algorithms (one for `evolve`).
-    pub algorithms: Vec<AlgorithmKind>,
+    pub algorithms: Vec<String>,
     /// The morphologies, by the names a user gave them (files or `builtin:` names).
     pub morphologies: Vec<String>,
     /// The simulation profile.
-    pub profile: Profile,
+    pub profile: String,
     /// The seed (`evolve`) or the base seed of the trial seeds (`experiment`).
     pub seed: u64,
     /// Genomes per generation.
@@ -44,8 +42,10 @@ pub struct RunInfo {
 pub struct TrialPlan {
     /// `ALGORITHM/SCENARIO/trial-NN`, or the run's name.
     pub label: String,
-    /// Its algorithm and scenario (the run's morphology names for `evolve`).
-    pub cell: CellId,
+    /// Its algorithm.
+    pub algorithm: String,
+    /// Its scenario (the run's morphology names for `evolve`).
+    pub scenario: String,
     /// Its seed.
     pub seed: u64,
     /// Generations it will have.
@@ -55,6 +55,30 @@ pub struct TrialPlan {
     pub simulations_per_genome: u64,
     /// The morphology its controller is drawn on (its first).
     pub morphology: Arc<Morphology>,
+}
+
+/// One generation of a trial's curve.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct CurvePoint {
+    /// From 0.
+    pub generation: u32,
+    /// The generation's best fitness.
+    pub best: Option<f64>,
+    /// The best fitness so far.
+    pub best_so_far: Option<f64>,
+    /// The generation's mean fitness.
+    pub mean: Option<f64>,
+}
+
+impl CurvePoint {
+    fn of(row: &GenerationRow) -> CurvePoint {
+        CurvePoint {
+            generation: row.generation,
+            best: row.best,
+            best_so_far: row.best_so_far,
+            mean: row.mean,
+        }
+    }
 }
 
 /// A trial's fittest controller so far.
@@ -70,7 +94,7 @@ struct Trial {
     plan: TrialPlan,
     /// `None`: not started in this invocation.
     state: Option<TrialState>,
-    curve: Vec<FitnessPoint>,
+    curve: Vec<CurvePoint>,
     best: Option<Best>,
 }
 
@@ -81,7 +105,7 @@ pub struct TrialPoint {
     pub trial: usize,
     /// The point.
     #[serde(flatten)]
-    pub point: FitnessPoint,
+    pub point: CurvePoint,
 }
 
 struct State {
@@ -141,7 +165,7 @@ pub struct Snapshot {
     /// Every trial.
     pub trials: Vec<TrialSummary>,
     /// Algorithm × scenario.
-    pub cells: Vec<CellProgress>,
+    pub cells: Vec<Cell>,
     /// The best controller of all trials.
     pub best: Option<BestSummary>,
     /// Curve points so far (the event stream's cursor).
@@ -153,9 +177,10 @@ pub struct Snapshot {
 pub struct TrialSummary {
     /// Its label.
     pub label: String,
-    /// Its algorithm and scenario.
-    #[serde(flatten)]
-    pub cell: CellId,
+    /// Its algorithm.
+    pub algorithm: String,
+    /// Its scenario.
+    pub scenario: String,
     /// Its seed.
     pub seed: u64,
     /// `queued`, `running`, `complete`, `stopped`, `failed`.
@@ -170,12 +195,13 @@ pub struct TrialSummary {
     pub best_version: Option<u64>,
 }
 
-/// The progress of one algorithm × scenario cell.
+/// One algorithm × scenario cell.
 #[derive(Clone, Debug, Serialize)]
-pub struct CellProgress {
-    /// The cell.
-    #[serde(flatten)]
-    pub cell: CellId,
+pub struct Cell {
+    /// The algorithm.
+    pub algorithm: String,
+    /// The scenario.
+    pub scenario: String,
     /// Trials in the cell.
     pub trials: usize,
     /// Of which complete.
@@ -194,7 +220,7 @@ pub struct BestSummary {
     /// Its trial.
     pub trial: String,
     /// Its algorithm.
-    pub algorithm: AlgorithmKind,
+    pub algorithm: String,
     /// Its fitness, voxel lengths.
     pub fitness: f64,
     /// The generation it was evaluated in (from 0).
@@ -279,7 +305,8 @@ impl Board {
             .iter()
             .map(|t| TrialSummary {
                 label: t.plan.label.clone(),
-                cell: t.plan.cell.clone(),
+                algorithm: t.plan.algorithm.clone(),
+                scenario: t.plan.scenario.clone(),
                 seed: t.plan.seed,
                 state: state_name(t.state),
                 generations_done: t.curve.len() as u32,
@@ -292,7 +319,7 @@ impl Board {
             let t = &st.trials[i];
             t.best.as_ref().map(|b| BestSummary {
                 trial: t.plan.label.clone(),
-                algorithm: t.plan.cell.algorithm,
+                algorithm: t.plan.algorithm.clone(),
                 fitness: b.controller.fitness,
                 generation: b.controller.generation,
                 version: b.version,
@@ -319,7 +346,7 @@ impl Board {
     }
 
     /// The curve of one trial.
-    pub fn curve(&self, label: &str) -> Option<Vec<FitnessPoint>> {
+    pub fn curve(&self, label: &str) -> Option<Vec<CurvePoint>> {
         let st = self.lock();
         st.by_label.get(label).map(|&i| st.trials[i].curve.clone())
     }
@@ -362,25 +389,28 @@ fn count(trials: &[Trial], state: TrialState) -> usize {
 }
 
 /// The cells in the order their first trial appears.
-fn cells(trials: &[Trial]) -> Vec<CellProgress> {
-    let mut order: Vec<&CellId> = Vec::new();
+fn cells(trials: &[Trial]) -> Vec<Cell> {
+    let mut order: Vec<(String, String)> = Vec::new();
     for t in trials {
-        if !order.contains(&&t.plan.cell) {
-            order.push(&t.plan.cell);
+        let key = (t.plan.algorithm.clone(), t.plan.scenario.clone());
+        if !order.contains(&key) {
+            order.push(key);
         }
     }
     order
         .into_iter()
-        .map(|cell| {
-            let of: Vec<&Trial> = trials.iter().filter(|t| t.plan.cell == *cell).collect();
+        .map(|(algorithm, scenario)| {
+            let of: Vec<&Trial> = trials
+                .iter()
+                .filter(|t| t.plan.algorithm == algorithm && t.plan.scenario == scenario)
+                .collect();
             let finals: Vec<f64> = of
                 .iter()
                 .filter(|t| t.state == Some(TrialState::Complete))
                 .filter_map(|t| t.curve.last().and_then(|p| p.best_so_far))
                 .collect();
             let described = describe(&finals).ok();
-            CellProgress {
-                cell: cell.clone(),
+            Cell {
                 done: of
                     .iter()
                     .filter(|t| t.state == Some(TrialState::Complete))
@@ -395,6 +425,8 @@ fn cells(trials: &[Trial]) -> Vec<CellProgress> {
                     .map(|d| d.mean)
                     .or_else(|| finals.first().copied()),
                 ci95: described.map(|d| d.ci95),
+                algorithm,
+                scenario,
             }
         })
         .collect()
@@ -432,7 +464,7 @@ impl State {
 impl RunWatch for Board {
     fn trial_started(&self, label: &str, start: TrialStart<'_>) {
         self.with_trial(label, |st, i| {
-            let curve: Vec<FitnessPoint> = start.history.iter().map(FitnessPoint::from).collect();
+            let curve: Vec<CurvePoint> = start.history.iter().map(CurvePoint::of).collect();
             st.points
                 .extend(curve.iter().map(|&point| TrialPoint { trial: i, point }));
             let t = &mut st.trials[i];
@@ -447,7 +479,7 @@ impl RunWatch for Board {
 
     fn generation(&self, label: &str, p: &GenerationProgress<'_>) {
         self.with_trial(label, |st, i| {
-            let point = FitnessPoint::from(p.row);
+            let point = CurvePoint::of(p.row);
             st.trials[i].curve.push(point);
             st.points.push(TrialPoint { trial: i, point });
             st.evaluations += p.row.evaluations as u64;
@@ -473,10 +505,11 @@ mod tests {
     use super::*;
     use bha_lab::run::history::GenerationRow;
 
-    fn plan(label: &str, algorithm: AlgorithmKind) -> TrialPlan {
+    fn plan(label: &str, algorithm: &str) -> TrialPlan {
         TrialPlan {
             label: label.into(),
-            cell: CellId::new(algorithm, "bha2"),
+            algorithm: algorithm.into(),
+            scenario: "bha2".into(),
             seed: 1,
             generations: 3,
             simulations_per_genome: 1,
@@ -488,9 +521,9 @@ mod tests {
         RunInfo {
             command: "experiment".into(),
             name: "t".into(),
-            algorithms: vec![AlgorithmKind::Ga],
+            algorithms: vec!["ga".into()],
             morphologies: vec![],
-            profile: Profile::Paper,
+            profile: "paper".into(),
             seed: 0,
             population: 10,
         }
@@ -538,8 +571,8 @@ mod tests {
         let board = Board::new(
             info(),
             vec![
-                plan("ga/bha2/trial-00", AlgorithmKind::Ga),
-                plan("ga/bha2/trial-01", AlgorithmKind::Ga),
+                plan("ga/bha2/trial-00", "ga"),
+                plan("ga/bha2/trial-01", "ga"),
             ],
         );
         let start = |label: &str| {
@@ -584,12 +617,9 @@ mod tests {
     fn the_time_left_weighs_each_generation_by_its_simulations() {
         let set9 = TrialPlan {
             simulations_per_genome: 9,
-            ..plan("ga/set9/trial-00", AlgorithmKind::Ga)
+            ..plan("ga/set9/trial-00", "ga")
         };
-        let board = Board::new(
-            info(),
-            vec![plan("ga/bha2/trial-00", AlgorithmKind::Ga), set9],
-        );
+        let board = Board::new(info(), vec![plan("ga/bha2/trial-00", "ga"), set9]);
         assert_eq!(board.snapshot().eta_s, None);
         let r = row(0, 0.1);
         board.generation("ga/bha2/trial-00", &progress(&r, None));

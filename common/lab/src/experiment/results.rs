@@ -11,10 +11,9 @@ use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::{hyperneat, Complexity, Evaluation};
 use bha_sim::Morphology;
 
-use super::cell::CellId;
 use super::matrix::{Experiment, TrialPlan};
 use crate::evaluator::Evaluator;
-use crate::run::designer::{AlgorithmKind, DesignerSettings};
+use crate::run::designer::DesignerSettings;
 use crate::run::dir::RunDir;
 use crate::run::session::Session;
 
@@ -60,8 +59,10 @@ pub struct TrialResult {
 /// One algorithm × scenario with all its trials complete.
 #[derive(Clone, Debug)]
 pub struct Cell {
-    /// Which cell.
-    pub id: CellId,
+    /// Algorithm name.
+    pub algorithm: String,
+    /// Scenario name.
+    pub scenario: String,
     /// Its trials, by number.
     pub trials: Vec<TrialResult>,
 }
@@ -71,16 +72,16 @@ pub struct Cell {
 pub struct Results {
     /// Cells whose every trial is complete.
     pub cells: Vec<Cell>,
-    /// The cells with a trial missing or unfinished.
-    pub incomplete: Vec<CellId>,
+    /// `algorithm/scenario` of the cells with a trial missing or unfinished.
+    pub incomplete: Vec<String>,
 }
 
 impl Results {
     /// The cell of `algorithm` on `scenario`, if complete.
-    pub fn cell(&self, algorithm: AlgorithmKind, scenario: &str) -> Option<&Cell> {
+    pub fn cell(&self, algorithm: &str, scenario: &str) -> Option<&Cell> {
         self.cells
             .iter()
-            .find(|c| c.id.algorithm == algorithm && c.id.scenario == *scenario)
+            .find(|c| c.algorithm == algorithm && c.scenario == scenario)
     }
 }
 
@@ -97,7 +98,8 @@ pub fn collect(experiment: &Experiment, evaluator: &dyn Evaluator) -> anyhow::Re
                 .iter()
                 .filter(|t| t.algorithm == a && t.scenario == s)
                 .collect();
-            let id = CellId::new(spec.algorithms[a].kind, spec.scenarios[s].name.as_str());
+            let algorithm = spec.algorithms[a].kind.to_string();
+            let scenario = spec.scenarios[s].name.clone();
             let mut trials = Vec::new();
             for plan in &plans {
                 match read_trial(experiment, plan)? {
@@ -106,11 +108,15 @@ pub fn collect(experiment: &Experiment, evaluator: &dyn Evaluator) -> anyhow::Re
                 }
             }
             if trials.len() < plans.len() {
-                incomplete.push(id);
+                incomplete.push(format!("{algorithm}/{scenario}"));
                 continue;
             }
             robustness(experiment, plans[0], &mut trials, evaluator)?;
-            cells.push(Cell { id, trials });
+            cells.push(Cell {
+                algorithm,
+                scenario,
+                trials,
+            });
         }
     }
     Ok(Results { cells, incomplete })
@@ -122,14 +128,14 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
         return Ok(None);
     }
     let session = Session::open(RunDir::open(&plan.dir)?, &experiment.flags(plan))
-        .with_context(|| format!("trial {}", plan.id))?;
+        .with_context(|| format!("trial {}", plan.label))?;
     if !session.is_complete() {
         return Ok(None);
     }
     let Some((genome, fitness)) = session.checkpoint.algorithm.best() else {
         bail!(
             "trial {}: every evaluation of the run failed; it has no fittest controller",
-            plan.id
+            plan.label
         );
     };
     let mut rows = Vec::with_capacity(session.checkpoint.history.len());
@@ -138,7 +144,7 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
         let value = row.best_so_far.with_context(|| {
             format!(
                 "trial {}: generation {} has no successful evaluation yet",
-                plan.id, row.generation
+                plan.label, row.generation
             )
         })?;
         evaluations += row.evaluations as u64;
@@ -165,9 +171,9 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
     };
     let morphology = &experiment.spec.scenarios[plan.scenario].morphologies[0].morphology;
     let size = controller_size(&session.config.designer, &genome, morphology)
-        .with_context(|| format!("trial {}: the size of the fittest controller", plan.id))?;
+        .with_context(|| format!("trial {}: the size of the fittest controller", plan.label))?;
     Ok(Some(TrialResult {
-        trial: plan.id.trial,
+        trial: plan.trial,
         seed: plan.seed,
         best_fitness: fitness,
         best_genome: genome,
@@ -247,7 +253,7 @@ fn robustness(
     let genomes = trials.iter().map(|t| t.best_genome.clone()).collect();
     let outcomes = evaluator
         .evaluate(&context, genomes, &|_| {})
-        .map_err(|e| anyhow::anyhow!("robustness of {}: {e}", first.id))?;
+        .map_err(|e| anyhow::anyhow!("robustness of {}: {e}", first.label))?;
     anyhow::ensure!(
         outcomes.len() == trials.len(),
         "robustness: {} results for {} controllers",
@@ -259,7 +265,7 @@ fn robustness(
             bail!(
                 "robustness of the fittest controller of trial {} ({}): {reason}",
                 trial.trial,
-                first.id
+                first.label
             );
         }
         anyhow::ensure!(

@@ -4,26 +4,23 @@ use std::path::Path;
 
 use bha_evo::Algorithm;
 
-use super::files::{check_new_dir, read_checkpoint, write_all, SearchDirError};
+use super::files::{check_new_dir, read_checkpoint, write_all};
 use super::{SearchConfig, SearchState};
 use crate::run::progress::Progress;
 use crate::run::watch::GenerationProgress;
 use crate::Evaluator;
 
-/// Creates a search in `dir` (absent or empty) and writes its first checkpoint. Nothing is
-/// written when the config or the directory is refused.
-pub fn start(dir: &Path, config: SearchConfig) -> Result<SearchState, SearchDirError> {
-    check_new_dir(dir)?;
-    let state = SearchState::new(config).map_err(|problem| SearchDirError::Config {
-        path: None,
-        problem,
-    })?;
+/// Creates a search in `dir` (absent or empty; `--out` in messages) and writes its first
+/// checkpoint. Nothing is written when the config or the directory is refused.
+pub fn start(dir: &Path, config: SearchConfig) -> anyhow::Result<SearchState> {
+    check_new_dir(dir, "--out")?;
+    let state = SearchState::new(config).map_err(anyhow::Error::msg)?;
     write_all(dir, &state)?;
     Ok(state)
 }
 
 /// The stopped search in `dir`, from its checkpoint.
-pub fn resume(dir: &Path) -> Result<SearchState, SearchDirError> {
+pub fn resume(dir: &Path) -> anyhow::Result<SearchState> {
     read_checkpoint(dir)
 }
 
@@ -40,7 +37,7 @@ pub fn run(
     state: &mut SearchState,
     evaluator: &dyn Evaluator,
     progress: &Progress,
-) -> Result<(), SearchDirError> {
+) -> anyhow::Result<()> {
     let total = state.config.generations;
     let tasks = |p: crate::BatchProgress| progress.tasks(p.finished, p.total, p.workers);
     if state.reference_scores.is_none() {

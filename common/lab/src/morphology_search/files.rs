@@ -14,123 +14,62 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use anyhow::{bail, Context};
 use bha_sim::builtin::{ACTIVE_ID, PASSIVE_ID};
 use bha_sim::formats::paper_json;
-use bha_sim::formats::vxa::{export_vxa, VxaError, VxaSettings};
-use thiserror::Error;
+use bha_sim::formats::vxa::{export_vxa, VxaSettings};
 
-use super::search::{SearchError, SearchState};
-use crate::files::{write_atomic, FileError};
+use super::search::SearchState;
+use crate::files::write_atomic;
 use crate::run::history::render_csv;
-
-/// A search directory that cannot be started, continued or written, or a search that stopped.
-/// Errors name the directory or file, never a command-line flag.
-#[derive(Debug, Error)]
-pub enum SearchDirError {
-    /// A file cannot be read or written.
-    #[error(transparent)]
-    File(#[from] FileError),
-    /// A new search's directory is not empty.
-    #[error(
-        "{}: the directory is not empty (a stopped search there is continued by resuming it)",
-        dir.display()
-    )]
-    NotEmpty {
-        /// The directory.
-        dir: PathBuf,
-    },
-    /// A search to continue is not there.
-    #[error("{}: no morphology search here ({} is missing)", dir.display(), checkpoint.display())]
-    Missing {
-        /// The directory.
-        dir: PathBuf,
-        /// The checkpoint it lacks.
-        checkpoint: PathBuf,
-    },
-    /// A checkpoint that does not parse.
-    #[error("{}: not a morphology-search checkpoint", path.display())]
-    Checkpoint {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        #[source]
-        source: serde_json::Error,
-    },
-    /// A search config that is not valid (in a checkpoint, or for a new search).
-    #[error("{}{problem}", path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())]
-    Config {
-        /// The checkpoint it was read from (`None`: a new search's config).
-        path: Option<PathBuf>,
-        /// The setting at fault and what is wrong.
-        problem: String,
-    },
-    /// A kept design that cannot be written as .vxa.
-    #[error("{name}: cannot be written as .vxa")]
-    Vxa {
-        /// The design.
-        name: String,
-        /// Why.
-        #[source]
-        source: VxaError,
-    },
-    /// The search stopped.
-    #[error(transparent)]
-    Search(#[from] SearchError),
-}
 
 /// The checkpoint file of a search directory.
 pub fn checkpoint_path(dir: &Path) -> PathBuf {
     dir.join("checkpoint.json")
 }
 
-/// Checks that `dir` can hold a new search (absent or empty).
-pub fn check_new_dir(dir: &Path) -> Result<(), SearchDirError> {
+/// Checks that `dir` can hold a new search (absent or empty); `flag` names it in errors.
+pub fn check_new_dir(dir: &Path, flag: &str) -> anyhow::Result<()> {
     if dir.exists() {
-        let mut entries =
-            std::fs::read_dir(dir).map_err(FileError::at(dir, "cannot read the directory"))?;
+        let mut entries = std::fs::read_dir(dir)
+            .with_context(|| format!("{flag} {}: cannot read the directory", dir.display()))?;
         if entries.next().is_some() {
-            return Err(SearchDirError::NotEmpty {
-                dir: dir.to_path_buf(),
-            });
+            bail!(
+                "{flag} {}: the directory is not empty (continue a stopped search with --resume {})",
+                dir.display(),
+                dir.display()
+            );
         }
     }
     Ok(())
 }
 
 /// Reads the state of the search in `dir`.
-pub fn read_checkpoint(dir: &Path) -> Result<SearchState, SearchDirError> {
+pub fn read_checkpoint(dir: &Path) -> anyhow::Result<SearchState> {
     let path = checkpoint_path(dir);
     if !path.is_file() {
-        return Err(SearchDirError::Missing {
-            dir: dir.to_path_buf(),
-            checkpoint: path,
-        });
+        bail!(
+            "--resume {}: no morphology search here ({} is missing)",
+            dir.display(),
+            path.display()
+        );
     }
-    let text = std::fs::read_to_string(&path).map_err(FileError::at(&path, "cannot read"))?;
-    let state: SearchState =
-        serde_json::from_str(&text).map_err(|source| SearchDirError::Checkpoint {
-            path: path.clone(),
-            source,
-        })?;
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let state: SearchState = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a morphology-search checkpoint", path.display()))?;
     state
         .config
         .validate()
-        .map_err(|problem| SearchDirError::Config {
-            path: Some(path),
-            problem,
-        })?;
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     Ok(state)
 }
 
 /// Writes the checkpoint, then every derived file.
-pub fn write_all(dir: &Path, state: &SearchState) -> Result<(), SearchDirError> {
+pub fn write_all(dir: &Path, state: &SearchState) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir.join("designs"))
-        .map_err(FileError::at(dir, "cannot create the directory"))?;
-    let checkpoint = serde_json::to_string(state).map_err(|e| {
-        SearchDirError::Search(SearchError::Internal(format!(
-            "the search state does not serialise: {e}"
-        )))
-    })?;
+        .with_context(|| format!("{}: cannot create the directory", dir.display()))?;
+    let checkpoint = serde_json::to_string(state).context("the search state does not serialise")?;
     write_atomic(&checkpoint_path(dir), checkpoint.as_bytes())?;
     write_atomic(
         &dir.join("generations.csv"),
@@ -140,11 +79,10 @@ pub fn write_all(dir: &Path, state: &SearchState) -> Result<(), SearchDirError> 
     write_atomic(
         &dir.join("references.csv"),
         references_csv(state).as_bytes(),
-    )?;
-    Ok(())
+    )
 }
 
-fn write_designs(dir: &Path, state: &SearchState) -> Result<(), SearchDirError> {
+fn write_designs(dir: &Path, state: &SearchState) -> anyhow::Result<()> {
     let vxa_settings = VxaSettings::from_sim(&state.config.settings);
     let mut csv = String::from(
         "rank,name,fitness_voxels,generation,genome_key,voxels,passive,contractile,\
@@ -153,12 +91,8 @@ fn write_designs(dir: &Path, state: &SearchState) -> Result<(), SearchDirError> 
     for (rank, design) in state.archive.designs.iter().enumerate() {
         let m = state.design_morphology(rank);
         let offsets = vec![state.config.phase; m.cell_count()];
-        let vxa = export_vxa(&m, Some(&offsets), &vxa_settings).map_err(|source| {
-            SearchDirError::Vxa {
-                name: m.name.clone(),
-                source,
-            }
-        })?;
+        let vxa = export_vxa(&m, Some(&offsets), &vxa_settings)
+            .with_context(|| format!("{}: cannot be written as .vxa", m.name))?;
         let designs = dir.join("designs");
         write_atomic(
             &designs.join(format!("{}.json", m.name)),
@@ -180,8 +114,7 @@ fn write_designs(dir: &Path, state: &SearchState) -> Result<(), SearchDirError> 
             state.archive.nearest(rank, &state.config.references)
         );
     }
-    write_atomic(&dir.join("designs.csv"), csv.as_bytes())?;
-    Ok(())
+    write_atomic(&dir.join("designs.csv"), csv.as_bytes())
 }
 
 fn references_csv(state: &SearchState) -> String {

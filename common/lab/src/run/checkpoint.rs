@@ -49,7 +49,7 @@ impl<S: Serialize> Checkpoint<S> {
         let text = serde_json::to_string(self).map_err(|e| {
             anyhow::anyhow!("{}: cannot serialise the checkpoint: {e}", path.display())
         })?;
-        Ok(write_atomic(path, text.as_bytes())?)
+        write_atomic(path, text.as_bytes())
     }
 }
 

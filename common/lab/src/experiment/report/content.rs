@@ -6,11 +6,9 @@
 use anyhow::Context;
 
 use super::paper;
-use crate::experiment::cell::{CellId, ScenarioName, TrialId};
 use crate::experiment::matrix::Experiment;
 use crate::experiment::results::{Cell, Results};
 use crate::figures::palette::algorithm_label;
-use crate::figures::CurvePoint;
 use crate::stats::describe;
 use crate::stats::report::{Dataset, Group, Report};
 
@@ -61,8 +59,10 @@ pub fn summarize(values: &[f64]) -> anyhow::Result<Summary> {
 /// One row of Table 2: a cell's best fitness over its trials, beside the paper's value.
 #[derive(Clone, Debug)]
 pub struct Table2Row {
-    /// The cell.
-    pub cell: CellId,
+    /// Scenario name.
+    pub scenario: String,
+    /// Algorithm name.
+    pub algorithm: String,
     /// The trials' best fitness, in voxel lengths.
     pub fitness: Summary,
     /// The paper's Table 2 value, where it has one.
@@ -72,8 +72,10 @@ pub struct Table2Row {
 /// One row of Table 3: the size of a cell's fittest controllers (NEAT and HyperNEAT cells).
 #[derive(Clone, Debug)]
 pub struct Table3Row {
-    /// The cell.
-    pub cell: CellId,
+    /// Algorithm name.
+    pub algorithm: String,
+    /// Scenario name.
+    pub scenario: String,
     /// Hidden nodes.
     pub hidden: Summary,
     /// Connections.
@@ -84,11 +86,28 @@ pub struct Table3Row {
     pub uniform_fields: usize,
 }
 
+/// One point of a cell's curve: the trials' best-so-far fitness after a generation.
+#[derive(Clone, Debug)]
+pub struct CurvePoint {
+    /// Algorithm name.
+    pub algorithm: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// The generation, from 0.
+    pub generation: usize,
+    /// Best-so-far fitness over the trials.
+    pub best_so_far: Summary,
+}
+
 /// One trial's fittest controller on the robustness set.
 #[derive(Clone, Debug)]
 pub struct TrialRobustness {
-    /// The trial.
-    pub trial: TrialId,
+    /// Algorithm name.
+    pub algorithm: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// Trial number.
+    pub trial: u32,
     /// Its seed.
     pub seed: u64,
     /// Tip displacement on each robustness morphology, in voxel lengths, in spec order.
@@ -100,8 +119,10 @@ pub struct TrialRobustness {
 /// A cell's aptitudes over its trials.
 #[derive(Clone, Debug)]
 pub struct AptitudeRow {
-    /// The cell.
-    pub cell: CellId,
+    /// Algorithm name.
+    pub algorithm: String,
+    /// Scenario name.
+    pub scenario: String,
     /// The trials' aptitudes.
     pub aptitude: Summary,
 }
@@ -110,7 +131,7 @@ pub struct AptitudeRow {
 /// best fitness, one group per algorithm (display names, spec order).
 pub struct ScenarioStats {
     /// The scenario.
-    pub scenario: ScenarioName,
+    pub scenario: String,
     /// The analysis.
     pub report: Report,
 }
@@ -121,8 +142,7 @@ pub struct Content {
     pub table2: Vec<Table2Row>,
     /// Table 3, algorithm-major (spec order).
     pub table3: Vec<Table3Row>,
-    /// The curves, per cell (algorithm-major) and generation: the mean best-so-far fitness
-    /// over the trials and its 95 % CI.
+    /// The curves, per cell (algorithm-major) and generation.
     pub curves: Vec<CurvePoint>,
     /// Labels of the robustness morphologies, in spec order.
     pub robustness_labels: Vec<String>,
@@ -138,8 +158,8 @@ pub struct Content {
     pub evaluations: u64,
     /// Their wall time, summed over trials, in s.
     pub trial_seconds: f64,
-    /// The cells not complete.
-    pub incomplete: Vec<CellId>,
+    /// `algorithm/scenario` of the cells not complete.
+    pub incomplete: Vec<String>,
 }
 
 impl Content {
@@ -150,12 +170,14 @@ impl Content {
         let mut table2 = Vec::new();
         for s in &spec.scenarios {
             for a in &spec.algorithms {
-                if let Some(cell) = results.cell(a.kind, &s.name) {
+                if let Some(cell) = results.cell(&a.kind.to_string(), &s.name) {
                     table2.push(Table2Row {
-                        cell: cell.id.clone(),
-                        fitness: summarize(&best_fitness(cell))
-                            .with_context(|| format!("table 2: {}", cell.id))?,
-                        paper: paper::table2(&cell.id),
+                        scenario: cell.scenario.clone(),
+                        algorithm: cell.algorithm.clone(),
+                        fitness: summarize(&best_fitness(cell)).with_context(|| {
+                            format!("table 2: {}/{}", cell.algorithm, cell.scenario)
+                        })?,
+                        paper: paper::table2(&cell.scenario, &cell.algorithm),
                     });
                 }
             }
@@ -181,15 +203,18 @@ impl Content {
 
     /// The Table 3 row, the curve, the robustness and the aptitudes of one cell.
     fn add_cell(&mut self, cell: &Cell) -> anyhow::Result<()> {
+        let names = || (cell.algorithm.clone(), cell.scenario.clone());
         let sizes: Option<Vec<_>> = cell.trials.iter().map(|t| t.size).collect();
         if let Some(sizes) = sizes {
             let hidden: Vec<f64> = sizes.iter().map(|s| s.hidden as f64).collect();
             let connections: Vec<f64> = sizes.iter().map(|s| s.connections as f64).collect();
+            let (algorithm, scenario) = names();
             self.table3.push(Table3Row {
-                cell: cell.id.clone(),
+                algorithm,
+                scenario,
                 hidden: summarize(&hidden)?,
                 connections: summarize(&connections)?,
-                paper: paper::table3(cell.id.algorithm),
+                paper: paper::table3(&cell.algorithm),
                 uniform_fields: sizes.iter().filter(|s| s.distinct_phases == 1).count(),
             });
         }
@@ -200,30 +225,33 @@ impl Content {
                 .iter()
                 .map(|t| t.best_so_far[generation])
                 .collect();
-            let best_so_far = summarize(&values)?;
+            let (algorithm, scenario) = names();
             self.curves.push(CurvePoint {
-                cell: cell.id.clone(),
-                generation: generation as u32,
-                n: best_so_far.n as u32,
-                mean: best_so_far.mean,
-                ci_low: best_so_far.ci.0,
-                ci_high: best_so_far.ci.1,
+                algorithm,
+                scenario,
+                generation,
+                best_so_far: summarize(&values)?,
             });
         }
         let mut aptitudes = Vec::new();
         for t in cell.trials.iter().filter(|t| !t.robustness.is_empty()) {
             let aptitude = t.robustness.iter().sum::<f64>() / t.robustness.len() as f64;
             aptitudes.push(aptitude);
+            let (algorithm, scenario) = names();
             self.robustness.push(TrialRobustness {
-                trial: cell.id.trial(t.trial),
+                algorithm,
+                scenario,
+                trial: t.trial,
                 seed: t.seed,
                 tip_dz: t.robustness.clone(),
                 aptitude,
             });
         }
         if !aptitudes.is_empty() {
+            let (algorithm, scenario) = names();
             self.aptitudes.push(AptitudeRow {
-                cell: cell.id.clone(),
+                algorithm,
+                scenario,
                 aptitude: summarize(&aptitudes)?,
             });
         }
@@ -247,9 +275,9 @@ fn scenario_stats(
             .spec
             .algorithms
             .iter()
-            .filter_map(|a| results.cell(a.kind, &s.name))
+            .filter_map(|a| results.cell(&a.kind.to_string(), &s.name))
             .map(|cell| Group {
-                name: algorithm_label(cell.id.algorithm).to_string(),
+                name: algorithm_label(&cell.algorithm),
                 values: best_fitness(cell),
             })
             .collect();
@@ -259,7 +287,7 @@ fn scenario_stats(
         let data = Dataset::new(groups, true)
             .with_context(|| format!("statistics of scenario {}", s.name))?;
         out.push(ScenarioStats {
-            scenario: s.name.as_str().into(),
+            scenario: s.name.clone(),
             report: Report::compute(&data),
         });
     }

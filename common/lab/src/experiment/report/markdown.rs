@@ -10,6 +10,7 @@ use crate::experiment::ledger::{total_wall_seconds, Invocation};
 use crate::experiment::matrix::Experiment;
 use crate::experiment::progress::duration_text;
 use crate::figures::palette::{algorithm_label, scenario_label};
+use crate::run::config::profile_name;
 
 /// Facts about the invocation that wrote the report (not part of the results).
 #[derive(Clone, Debug, Default)]
@@ -40,7 +41,7 @@ pub fn report_md(
         md,
         "* bha {} · profile `{}` · {} algorithms × {} scenarios × {} trials × {} generations × {} genomes · base seed {}",
         env!("CARGO_PKG_VERSION"),
-        spec.profile.name(),
+        profile_name(spec.profile),
         spec.algorithms.len(),
         spec.scenarios.len(),
         spec.trials,
@@ -76,12 +77,7 @@ pub fn report_md(
         writeln!(
             md,
             "* **not complete yet** (left out of every table): {}\n",
-            content
-                .incomplete
-                .iter()
-                .map(ToString::to_string)
-                .collect::<Vec<_>>()
-                .join(", ")
+            content.incomplete.join(", ")
         )?;
     }
 
@@ -131,7 +127,7 @@ pub fn report_md(
         writeln!(
             md,
             "| {} | {ranking} | {kruskal} | {} |",
-            scenario_label(s.scenario.as_str()),
+            scenario_label(&s.scenario),
             if wilcoxon.is_empty() {
                 "–".into()
             } else {
@@ -182,8 +178,8 @@ pub fn report_md(
         writeln!(
             md,
             "* {} {}: {:.4} vs the paper's {p:.4} ({:+.4}, {:+.1} %); the paper's value is {} our 95 % CI",
-            scenario_label(row.cell.scenario.as_str()),
-            algorithm_label(row.cell.algorithm),
+            scenario_label(&row.scenario),
+            algorithm_label(&row.algorithm),
             s.mean,
             s.mean - p,
             100.0 * (s.mean - p) / p,
@@ -200,7 +196,7 @@ pub fn report_md(
                 writeln!(
                     md,
                     "* {}: our order by mean rank is {ours} ({}), the paper's {}",
-                    scenario_label(s.scenario.as_str()),
+                    scenario_label(&s.scenario),
                     r.statement,
                     paper::RANKING
                 )?;
