@@ -226,13 +226,16 @@ fn voxel_constants_follow_the_material() {
 
 #[test]
 fn the_time_step_is_a_fraction_of_the_fastest_axial_period() {
-    // Two voxels of one material: a1 = E·L, ω² = a1/m, dt = dt_frac / (2π·ω).
+    // Two voxels of one material: a1 = E·L, ω² = a1/m, dt = dt_frac / (2π·ω), with the
+    // reference engine's π (3.1415926) in the paper profile.
     let s = SimSettings::paper();
+    assert!(s.reference_rounding);
+    let pi = crate::engine::math::REFERENCE_PI;
     let t = topology(&lattice([2, 1, 1], &[1, 1]));
     let mat = Material::paper_passive();
     let mass = mat.density_kg_m3 * L * L * L;
     let omega = (mat.youngs_modulus_pa * L / mass).sqrt();
-    close(t.dt(), s.dt_frac / (2.0 * std::f64::consts::PI * omega));
+    close(t.dt(), s.dt_frac / (2.0 * pi * omega));
     // Angular decay per step: 1 − 10·ζ_s·2√(I·E·L³)/I·dt, I = m·L²/6.
     let i = mass * L * L / 6.0;
     let decay = 1.0
@@ -244,7 +247,7 @@ fn the_time_step_is_a_fraction_of_the_fastest_axial_period() {
     let lone = topology(&lattice([1, 1, 1], &[1]));
     assert!(lone.bonds().is_empty());
     let omega = (mat.youngs_modulus_pa / mass).sqrt();
-    close(lone.dt(), s.dt_frac / (2.0 * std::f64::consts::PI * omega));
+    close(lone.dt(), s.dt_frac / (2.0 * pi * omega));
 }
 
 #[test]
