@@ -161,6 +161,7 @@ def evolve(
     neat_config: Optional[Path] = None,
     neat_share: Optional[float] = None,
     sigma0: Optional[float] = None,
+    ga_variant: Optional[Literal["standard", "authors"]] = None,
     threads: Optional[int] = None,
     callback: Optional[Callable[[dict[str, Any]], None]] = None,
 ) -> dict[str, Any]: ...

@@ -10,6 +10,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use bha_eval::TaskGenome;
+use bha_evo::ga::GaVariant;
 use bha_lab::experiment::ledger::{self, Invocation, InvocationEnding};
 use bha_lab::experiment::progress::MatrixProgress;
 use bha_lab::experiment::report::{write_report, RunFacts};
@@ -113,6 +114,7 @@ struct EvolveSettings {
     neat_config: Option<PathBuf>,
     neat_share: Option<f64>,
     sigma0: Option<f64>,
+    ga_variant: Option<GaVariant>,
 }
 
 /// The session `bha-server evolve` would run with these flags (its `Plan::from_args`, minus
@@ -171,6 +173,7 @@ fn session_of(s: EvolveSettings) -> anyhow::Result<Session> {
         neat_config: None,
         neat_share: s.neat_share,
         sigma0: s.sigma0,
+        ga_variant: s.ga_variant,
     };
     options.check(algorithm).map_err(flag)?;
     if let Some(path) = &s.neat_config {
@@ -230,7 +233,7 @@ fn json_to_py<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
 #[pyfunction]
 #[pyo3(signature = (morphology = None, algorithm = None, generations = None, population = None,
     seed = None, profile = None, out = None, resume = None, neat_config = None, neat_share = None,
-    sigma0 = None, threads = None, callback = None))]
+    sigma0 = None, ga_variant = None, threads = None, callback = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn evolve<'py>(
     py: Python<'py>,
@@ -245,6 +248,7 @@ pub fn evolve<'py>(
     neat_config: Option<PathBuf>,
     neat_share: Option<f64>,
     sigma0: Option<f64>,
+    ga_variant: Option<&str>,
     threads: Option<usize>,
     callback: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -269,6 +273,9 @@ pub fn evolve<'py>(
         neat_config,
         neat_share,
         sigma0,
+        ga_variant: ga_variant
+            .map(|v| v.parse::<GaVariant>().map_err(value_error))
+            .transpose()?,
     };
     let threads = thread_count(threads)?;
     let mut session = py.detach(|| guarded(|| session_of(settings).map_err(input_error)))?;
