@@ -127,3 +127,37 @@ fn a_sample_of_every_cell_of_the_published_study_resimulates_to_its_best_fitness
     assert_eq!(sample.len(), 3 * per_cell.len());
     check(spec, &sample);
 }
+
+/// A sample of every cell of the authors'-GA studies (issue 39, `docs/results/sga-authors*/`,
+/// made by `experiments/sga-authors*.toml`) resimulates to its published best fitness.
+#[test]
+fn a_sample_of_every_cell_of_the_authors_ga_studies_resimulates_to_its_best_fitness() {
+    let Some(_) = bha_paper_data::test_files([
+        "morphologies/catheter_1.json",
+        "morphologies/catheter_2.json",
+        "morphologies/catheter_3.json",
+    ]) else {
+        return;
+    };
+    for study in ["sga-authors", "sga-authors-15"] {
+        let published = repo(&format!("docs/results/{study}/trials.jsonl.gz"));
+        let mut text = String::new();
+        flate2::read::GzDecoder::new(std::fs::File::open(&published).unwrap())
+            .read_to_string(&mut text)
+            .unwrap();
+        let lines = parse_trials_jsonl(&text).unwrap();
+        let spec = Spec::load(&repo(&format!("experiments/{study}.toml"))).unwrap();
+        assert_eq!(
+            lines.len() as u32,
+            spec.trials * spec.scenarios.len() as u32,
+            "{study}: every trial of every cell is published"
+        );
+        let last = spec.trials - 1;
+        let sample: Vec<TrialLine> = lines
+            .into_iter()
+            .filter(|l| [0, last].contains(&l.trial))
+            .collect();
+        assert_eq!(sample.len(), 2 * spec.scenarios.len(), "{study}");
+        check(spec, &sample);
+    }
+}
