@@ -134,7 +134,7 @@ pub enum Format {
     Json,
 }
 
-/// Simulation profile (see `design/physics.md`).
+/// Simulation profile (see `docs/design/physics.md`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
 pub enum ProfileArg {
     /// The paper's reference engine, artefacts included.

@@ -1,7 +1,7 @@
 //! The NEAT controller: a CPPN queried once per lattice cell with the paper's raw inputs
 //! `(x, y, z, material)`, its output clamped to a phase offset in `[−2π, 2π]`.
 //!
-//! By default the CPPN is a correct feed-forward network (design/evolution.md §14); a recurrent
+//! By default the CPPN is a correct feed-forward network (docs/design/evolution.md §14); a recurrent
 //! network with a fixed number of ticks per query and the paper's dead-output feed-forward
 //! evaluation are options.
 
@@ -33,7 +33,7 @@ pub enum NetworkKind {
         ticks: u32,
     },
     /// neat-python 0.93's `FeedForwardNetwork` on possibly cyclic genomes, as the paper ran it:
-    /// a blocked output is a constant 0 (design/evolution.md §9.1). For measuring the paper's
+    /// a blocked output is a constant 0 (docs/design/evolution.md §9.1). For measuring the paper's
     /// defect only.
     PaperFeedForward,
 }

@@ -2,7 +2,7 @@
 //! time through an ask/tell interface ([`Algorithm`]), and the decoders that turn a genome into
 //! the phase offsets of a lattice ([`Lattice`]).
 //!
-//! NEAT follows neat-python 0.93 with the paper's settings (design/evolution.md), except where
+//! NEAT follows neat-python 0.93 with the paper's settings (docs/design/evolution.md), except where
 //! the paper's code is wrong: controllers are correct feed-forward CPPNs by default.
 
 pub mod activation;

@@ -1,7 +1,7 @@
 //! The NEAT algorithm driven by ask/tell: [`Neat`] holds the population, species, counters and
 //! best genome; [`Algorithm::tell`] records a generation's evaluations and breeds the next one
 //! (stagnation, adjusted fitness, exact spawn allocation, elitism, crossover + mutation,
-//! speciation), as neat-python 0.93's `Population.run` loop does (design/evolution.md §7).
+//! speciation), as neat-python 0.93's `Population.run` loop does (docs/design/evolution.md §7).
 //!
 //! Randomness: the initial population uses stream 0 of the run's seed, the reproduction after
 //! generation `g` uses [`generation_rng`]`(seed, g)`; nothing else draws. So the whole state

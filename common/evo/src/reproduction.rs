@@ -1,4 +1,4 @@
-//! Spawn allocation (neat-python's `compute_spawn`, design/evolution.md §6.2) made exact: 0.93's
+//! Spawn allocation (neat-python's `compute_spawn`, docs/design/evolution.md §6.2) made exact: 0.93's
 //! total drifts around `pop_size`; like neat-python 2.0's `_adjust_spawn_exact`, shortfalls go to
 //! the smallest species first and surpluses come from the largest first, never below the
 //! minimum species size. Only if `species × min_size` exceeds the population does a species get

@@ -1,4 +1,4 @@
-//! Species and speciation (neat-python's `DefaultSpeciesSet.speciate`, design/evolution.md §4),
+//! Species and speciation (neat-python's `DefaultSpeciesSet.speciate`, docs/design/evolution.md §4),
 //! iterating in ascending key order as neat-python 2.0 does so the result is deterministic.
 //! Every existing species keeps its closest genome as the new representative with no threshold
 //! test; species end only through stagnation.

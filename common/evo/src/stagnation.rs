@@ -1,4 +1,4 @@
-//! Stagnation (neat-python's `DefaultStagnation.update`, design/evolution.md §5): a species whose
+//! Stagnation (neat-python's `DefaultStagnation.update`, docs/design/evolution.md §5): a species whose
 //! fitness has not improved for `max_stagnation` generations is dropped, except the best
 //! `species_elitism` species.
 

@@ -2,7 +2,7 @@
 //!
 //! [`SimSettings::paper`] holds the values of `reference/base_controller.vxa` read the way the
 //! reference engine reads them; [`SimSettings::physical`] switches off the reference artefacts
-//! (design/physics.md, section 11). The worker receives these settings over the wire, so the struct
+//! (docs/design/physics.md, section 11). The worker receives these settings over the wire, so the struct
 //! is serde (de)serialisable and [`SimSettings::validate`] rejects anything non-finite or out of
 //! range with the field's name.
 
@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
 
-/// Which model a simulation follows (see `design/physics.md`).
+/// Which model a simulation follows (see `docs/design/physics.md`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Profile {
@@ -183,7 +183,7 @@ impl Default for SimSettings {
 
 impl SimSettings {
     /// The reference engine with the settings of `reference/base_controller.vxa`
-    /// (design/physics.md, sections 0-10). Reproduces `reference/conformance.json`.
+    /// (docs/design/physics.md, sections 0-10). Reproduces `reference/conformance.json`.
     pub fn paper() -> Self {
         SimSettings {
             profile: Profile::Paper,
@@ -215,7 +215,7 @@ impl SimSettings {
         }
     }
 
-    /// The same engine without the reference artefacts (design/physics.md, section 11): phase in
+    /// The same engine without the reference artefacts (docs/design/physics.md, section 11): phase in
     /// radians, amplitude `TempAmp` as written, the physical contact model, a horizon of two
     /// actuation periods, the free-end-face tip, no f32 rounding. Gravity and drag stay off.
     pub fn physical() -> Self {

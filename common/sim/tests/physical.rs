@@ -1,4 +1,4 @@
-//! Sanity of the `physical` profile (issue 2, point 3; design/physics.md section 11).
+//! Sanity of the `physical` profile (issue 2, point 3; docs/design/physics.md section 11).
 
 mod common;
 

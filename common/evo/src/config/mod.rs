@@ -145,7 +145,7 @@ pub enum SpeciesFitnessFunction {
 
 impl NeatConfig {
     /// The paper's NEAT controller configuration (Table 1 and `paper_controller_NEAT.cfg`), with
-    /// one deliberate correction (design/evolution.md §14): `feed_forward = true`, so no genome
+    /// one deliberate correction (docs/design/evolution.md §14): `feed_forward = true`, so no genome
     /// has a cycle or a self-loop and no controller silently outputs a constant 0. The paper's
     /// own file says `feed_forward = False`; loading it with
     /// [`NeatConfig::from_neat_python_ini`] keeps that value.

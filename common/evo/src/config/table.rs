@@ -73,7 +73,7 @@ config_structs! {
         /// Hidden nodes of a new genome.
         num_hidden: usize = 0 => key(required, unchecked()),
         /// Forbid cycles (no self-loops at start, add-connection never closes a cycle). The
-        /// paper's own file says False; the preset corrects it (design/evolution.md §14).
+        /// paper's own file says False; the preset corrects it (docs/design/evolution.md §14).
         feed_forward: bool = true => key(required, unchecked()),
         /// How new genomes are connected.
         initial_connection: InitialConnection = InitialConnection::FullNoDirect

@@ -1,5 +1,5 @@
 //! Initialisation and mutation of gene attributes, with neat-python 0.93's exact probability
-//! semantics (design/evolution.md §8.3), including the RNG draws it makes even when a rate is 0.
+//! semantics (docs/design/evolution.md §8.3), including the RNG draws it makes even when a rate is 0.
 
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;

@@ -1,4 +1,4 @@
-//! `configure_crossover` of neat-python 0.93 (design/evolution.md §6.4).
+//! `configure_crossover` of neat-python 0.93 (docs/design/evolution.md §6.4).
 
 use rand::Rng;
 

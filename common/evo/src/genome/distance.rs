@@ -1,4 +1,4 @@
-//! Genome distance of neat-python 0.93 (design/evolution.md §3): per part (nodes, connections),
+//! Genome distance of neat-python 0.93 (docs/design/evolution.md §3): per part (nodes, connections),
 //! homologous differences times the weight coefficient plus disjoint/excess genes times the
 //! disjoint coefficient, normalised by the larger gene count.
 

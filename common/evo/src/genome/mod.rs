@@ -1,4 +1,4 @@
-//! NEAT genomes as neat-python 0.93 defines them (design/evolution.md §0, §2): node genes and
+//! NEAT genomes as neat-python 0.93 defines them (docs/design/evolution.md §0, §2): node genes and
 //! connection genes keyed by `(in, out)`, in insertion order, plus the population-wide node-key
 //! counter. Mutation, crossover and distance live in their own modules.
 

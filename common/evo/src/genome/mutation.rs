@@ -1,4 +1,4 @@
-//! `DefaultGenome.mutate` of neat-python 0.93 (design/evolution.md §8): the structural mutations
+//! `DefaultGenome.mutate` of neat-python 0.93 (docs/design/evolution.md §8): the structural mutations
 //! (independent trials, or one of them with `single_structural_mutation`), then attribute
 //! mutation of every gene, the new ones included.
 

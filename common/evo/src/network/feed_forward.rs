@@ -15,7 +15,7 @@ pub enum FeedForwardMode {
     Correct,
     /// neat-python 0.93 exactly, as the paper ran it: nodes on a cycle (self-loops included),
     /// nodes without enabled inputs and everything downstream of them are never computed and
-    /// read 0.0, so a blocked output is a constant 0 (design/evolution.md §9.1).
+    /// read 0.0, so a blocked output is a constant 0 (docs/design/evolution.md §9.1).
     PaperCompat,
 }
 

@@ -1,5 +1,5 @@
 //! Actuation: each voxel's size is set directly from a sinusoid at the end of its Euler step,
-//! using the time before the step (`CVXS_Voxel::getNewScale`, design/physics.md section 2).
+//! using the time before the step (`CVXS_Voxel::getNewScale`, docs/design/physics.md section 2).
 
 use crate::engine::lanes::Lane;
 use crate::engine::math::REFERENCE_PI_F32;

@@ -82,8 +82,8 @@ impl BatchPath {
 
     /// The path [`run`] takes on this CPU: AVX2 where it has it, else the baseline. The AVX-512
     /// path is there to be chosen ([`run_on`]): on this project's machine its eight lanes were
-    /// no faster per simulation than AVX2's four, and slower where many voxels touch (README,
-    /// "Simulator speed").
+    /// no faster per simulation than AVX2's four, and slower where many voxels touch
+    /// (BENCHMARKS.md).
     pub fn default_for_cpu() -> BatchPath {
         if BatchPath::Avx2.is_available() {
             BatchPath::Avx2

@@ -1,5 +1,5 @@
 //! The permanent (beam) bond: forces and moments from the two voxels' poses and sizes
-//! (`CVXS_BondInternal::CalcLinForce`, `UpdateBondStrain` and `AddDampForces`, design/physics.md
+//! (`CVXS_BondInternal::CalcLinForce`, `UpdateBondStrain` and `AddDampForces`, docs/design/physics.md
 //! sections 3-4).
 //!
 //! Every quantity is computed by the reference's operations in the reference's order: the axes

@@ -1,5 +1,5 @@
 //! Self-collision: the candidate pair list (rebuilt on the reference's displacement rule) and the
-//! contact forces of the two contact models (design/physics.md section 5 and section 11).
+//! contact forces of the two contact models (docs/design/physics.md section 5 and section 11).
 //!
 //! The reference tests all pairs of surface voxels; here a uniform grid with cells half a filter
 //! distance wide enumerates only neighbouring cells, and each voxel's candidates are sorted, so
