@@ -389,6 +389,16 @@ fn fatal_status(status: &Status) -> Option<WorkerError> {
     }
 }
 
+/// The engine version the hello announces: [`bha_sim::ENGINE_VERSION`], or the value of the
+/// hidden `BHA_TEST_ANNOUNCE_ENGINE_VERSION` (the tests use it to play a worker of another
+/// engine; it changes nothing but the announcement).
+fn announced_engine_version() -> u32 {
+    std::env::var("BHA_TEST_ANNOUNCE_ENGINE_VERSION")
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(bha_sim::ENGINE_VERSION)
+}
+
 /// One connection's life.
 #[allow(clippy::too_many_arguments)]
 async fn session(
@@ -407,6 +417,8 @@ async fn session(
             protocol: pb::PROTOCOL,
             worker_name: config.name.clone(),
             capacity: u32::try_from(config.capacity).unwrap_or(u32::MAX),
+            engine_version: announced_engine_version(),
+            build: bha_build_info::BUILD.commit_label(),
         })),
     };
     // The receiver is alive: it is moved into the request below.
@@ -442,6 +454,8 @@ async fn session(
     tracing::info!(
         worker_id = welcome.worker_id,
         server = %config.server,
+        server_build = %welcome.server_build,
+        engine_version = welcome.engine_version,
         threads = config.threads,
         capacity = config.capacity,
         "joined the server"

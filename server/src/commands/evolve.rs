@@ -110,6 +110,7 @@ impl Plan {
                     population: args.population.map(|p| p as usize),
                     seed: args.seed,
                     morphologies,
+                    allow_engine_change: args.allow_engine_change,
                 };
                 let session = Session::open(RunDir::open(dir)?, &flags)?;
                 let extend_to = match args.generations {

@@ -149,5 +149,6 @@ pub fn plan_run(
             .collect::<anyhow::Result<_>>()?,
         simulation,
         designer,
+        provenance: Some(crate::provenance::current()),
     })
 }
