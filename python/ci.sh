@@ -23,9 +23,12 @@ fi
 # One command installs the package (maturin is fetched by pip as the build backend).
 "$venv/bin/python" -m pip install --quiet "$here" pytest numpy pandas cma
 
-cd "$here"
+# From the tests' folder with the venv's pytest script (not `python -m pytest`, which would put
+# the working directory on sys.path): `import bha` must find the installed package, never the
+# source folder python/bha without its compiled extension.
+cd "$here/tests"
 set +e
-"$venv/bin/python" -m pytest tests -ra "$@"
+"$venv/bin/pytest" . -ra "$@"
 status=$?
 set -e
 if [[ $status -eq 5 ]]; then
