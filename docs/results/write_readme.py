@@ -113,7 +113,9 @@ def main(paper_dir, commit, how_path):
     w(
         "* **SGA** is stronger than the paper's on the three BHAs "
         f"({sga_text} on BHA 1–3): our standard GA runs all 200 generations with non-overlapping\n"
-        "  crossover pairs, where the paper's script ran 15 (DESIGN, evolution §14).\n"
+        "  crossover pairs, where the paper's script ran 15 (DESIGN, evolution §14). The authors' own\n"
+        "  GA run with the same protocol puts the paper's value inside our 95 % CI on BHA 1 and 3 at\n"
+        "  200 generations, and falls below it at 15: [sga-authors/](sga-authors/README.md).\n"
         "* **NEAT and HyperNEAT** agree with the paper to a few tenths of a per cent where the paper's\n"
         "  value is outside our CI: the paper gives 4 decimals and our CIs are a few 1e−4 wide or less\n"
         "  (HyperNEAT's are ~1e−7 wide on BHA 1–3: every trial finds the same uniform field, below).\n"
@@ -250,7 +252,9 @@ def main(paper_dir, commit, how_path):
     w("## What the study does not confirm\n")
     w(
         f"* **SGA**: ours is stronger than the paper's on BHA 1–3 ({sga_text}): the paper's SGA numbers\n"
-        "  are those of its shorter GA, not of a standard GA at the same budget."
+        "  are those of the authors' GA (overlapping pairs, per-child crossover points, an elite above 0)\n"
+        "  run for 200 generations, not of a standard GA at the same budget\n"
+        "  ([sga-authors/](sga-authors/README.md))."
     )
     hyper = [(s, t3.get((s, "hyperneat"))) for s in SCENARIOS if t3.get((s, "hyperneat"))]
     if hyper:
