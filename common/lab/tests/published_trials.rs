@@ -27,6 +27,15 @@ fn repo(path: &str) -> PathBuf {
         .join(path)
 }
 
+/// The lines of a published, gzip-packed `trials.jsonl`.
+fn published_lines(path: &Path) -> Vec<TrialLine> {
+    let mut text = String::new();
+    flate2::read::GzDecoder::new(std::fs::File::open(path).unwrap())
+        .read_to_string(&mut text)
+        .unwrap();
+    parse_trials_jsonl(&text).unwrap()
+}
+
 /// Re-simulates `lines` under the plan of `spec` and checks each fitness bit for bit.
 fn check(spec: Spec, lines: &[TrialLine]) {
     let tmp = tempfile::tempdir().unwrap();
@@ -86,11 +95,7 @@ fn a_sample_of_every_cell_of_the_published_study_resimulates_to_its_best_fitness
     ]) else {
         return;
     };
-    let mut text = String::new();
-    flate2::read::GzDecoder::new(std::fs::File::open(&published).unwrap())
-        .read_to_string(&mut text)
-        .unwrap();
-    let lines = parse_trials_jsonl(&text).unwrap();
+    let lines = published_lines(&published);
     let spec = Spec::load(&repo("experiments/paper.toml")).unwrap();
     let cells = spec.algorithms.len() * spec.scenarios.len();
     // Every published cell holds all its trials; a cell missing from the file is one the
@@ -141,11 +146,7 @@ fn a_sample_of_every_cell_of_the_authors_ga_studies_resimulates_to_its_best_fitn
     };
     for study in ["sga-authors", "sga-authors-15"] {
         let published = repo(&format!("docs/results/{study}/trials.jsonl.gz"));
-        let mut text = String::new();
-        flate2::read::GzDecoder::new(std::fs::File::open(&published).unwrap())
-            .read_to_string(&mut text)
-            .unwrap();
-        let lines = parse_trials_jsonl(&text).unwrap();
+        let lines = published_lines(&published);
         let spec = Spec::load(&repo(&format!("experiments/{study}.toml"))).unwrap();
         assert_eq!(
             lines.len() as u32,
