@@ -21,7 +21,7 @@ use bha_eval::{EvalContext, TaskGenome};
 use bha_lab::experiment::spec::Spec;
 use bha_lab::run::checkpoint::Checkpoint;
 use bha_lab::run::config::{RunConfig, RunFlags};
-use bha_lab::run::designer::Designer;
+use bha_lab::run::designer::DesignerState;
 use bha_lab::run::dir::RunDir;
 use bha_lab::run::session::Session;
 use bha_proto::convert as wire;
@@ -317,9 +317,9 @@ pub fn resume(data: &[u8]) {
         Err(e) => assert_locates("config.toml", &e.to_string()),
     }
     let checkpoint_path = Path::new("run/checkpoint.json");
-    match Checkpoint::<Designer>::parse(checkpoint_text, checkpoint_path) {
+    match Checkpoint::<DesignerState>::parse(checkpoint_text, checkpoint_path) {
         Ok(c) => {
-            let _ = c.algorithm.genomes();
+            let _ = c.designer.genomes();
         }
         Err(e) => assert_locates("checkpoint.json", &e.to_string()),
     }
@@ -339,7 +339,7 @@ pub fn resume(data: &[u8]) {
     match Session::open(run_dir, &RunFlags::default()) {
         Ok(session) => {
             let _ = session.is_complete();
-            let _ = session.checkpoint.algorithm.genomes();
+            let _ = session.checkpoint.designer.genomes();
             let _ = session.summary();
         }
         Err(e) => assert_locates("resume", &format!("{e:#}")),

@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use bha_lab::run::designer::AlgorithmKind;
+use bha_sim::Profile;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// Evolve controllers for biohybrid actuators, simulate them, and benchmark the pieces.
@@ -82,7 +84,7 @@ pub struct MorphologySearchArgs {
     pub population: Option<u32>,
     /// Simulation profile of the score [default: paper].
     #[arg(long, value_enum)]
-    pub profile: Option<ProfileArg>,
+    pub profile: Option<Profile>,
     /// The phase offset of every voxel while a design is scored, in the profile's unit
     /// [default: 0].
     #[arg(long, allow_hyphen_values = true)]
@@ -134,16 +136,6 @@ pub enum Format {
     Json,
 }
 
-/// Simulation profile (see `docs/design/physics.md`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum ProfileArg {
-    /// The paper's reference engine, artefacts included.
-    #[default]
-    Paper,
-    /// Real bending: radians, no rest-state contacts, whole actuation periods.
-    Physical,
-}
-
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// Morphology: the paper's JSON, a .vxa file, or `builtin:NAME` (`builtin:bender`: passive
@@ -159,8 +151,8 @@ pub struct SimulateArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub phase: Option<f64>,
     /// Simulation profile.
-    #[arg(long, value_enum, default_value_t)]
-    pub profile: ProfileArg,
+    #[arg(long, value_enum, default_value_t = Profile::Paper)]
+    pub profile: Profile,
     /// Write the tip trace as CSV.
     #[arg(long)]
     pub trace: Option<PathBuf>,
@@ -196,7 +188,7 @@ pub struct RenderArgs {
     pub run: Option<PathBuf>,
     /// Simulation profile [default: paper, or the run's with --run].
     #[arg(long, value_enum)]
-    pub profile: Option<ProfileArg>,
+    pub profile: Option<Profile>,
     /// Camera: `iso` (front, above and free end), `side` (front: x right, z up) or `top`.
     #[arg(long, default_value = "iso")]
     pub view: String,
@@ -241,23 +233,6 @@ pub enum ColourArg {
     Material,
 }
 
-/// Controller designer.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum AlgorithmArg {
-    /// NEAT: a CPPN maps (x, y, z, material) to the phase offset.
-    #[default]
-    Neat,
-    /// HyperNEAT: a CPPN paints the weights of a 4-13-1 substrate network.
-    Hyperneat,
-    /// The standard GA over the offsets themselves.
-    Ga,
-    /// CMA-ES (sep-CMA-ES by default) over the phase offsets of the contractile cells.
-    Cmaes,
-    /// NEAT for a share of the evaluation budget (`--neat-share`), then CMA-ES from NEAT's
-    /// fittest phase field.
-    NeatCmaes,
-}
-
 /// `evolve`: the run-defining flags are `Option`s so that `--resume` can tell a flag that was
 /// given (and must match the stored run) from one that was left out.
 #[derive(Debug, Args)]
@@ -269,14 +244,14 @@ pub enum AlgorithmArg {
 pub struct EvolveArgs {
     /// Controller designer [default: neat].
     #[arg(long, value_enum)]
-    pub algorithm: Option<AlgorithmArg>,
+    pub algorithm: Option<AlgorithmKind>,
     /// Morphologies (paper JSON, .vxa or `builtin:NAME`); several make the fitness their mean
     /// [default: the built-in morphology].
     #[arg(long, num_args = 1..)]
     pub morphology: Vec<String>,
     /// Simulation profile [default: paper].
     #[arg(long, value_enum)]
-    pub profile: Option<ProfileArg>,
+    pub profile: Option<Profile>,
     /// Number of generations [default: the paper's 200].
     #[arg(long)]
     pub generations: Option<u32>,

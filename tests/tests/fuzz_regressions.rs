@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use bha_eval::{ControllerSpec, EvalContext, MorphologyContext, TaskGenome};
 use bha_lab::run::checkpoint::{sha256_hex, Checkpoint, CHECKPOINT_FORMAT};
 use bha_lab::run::config::{MorphologyRef, RunConfig, RunSection, CONFIG_FORMAT};
-use bha_lab::run::designer::{AlgorithmKind, Designer, DesignerSettings};
+use bha_lab::run::designer::{AlgorithmKind, Budget, Designer, DesignerPreset};
 use bha_lab::run::session::morphology_sha256;
 use bha_proto::convert as wire;
 use bha_proto::v1 as pb;
@@ -117,9 +117,15 @@ fn every_committed_input_passes_its_check() {
 /// checkpoint's flag of that name.
 fn run_dir_input(kind: AlgorithmKind, reached_threshold: bool) -> Vec<u8> {
     let bender = bha_sim::builtin::builtin("bender").unwrap();
-    let mut designer = DesignerSettings::paper(kind);
-    designer.set_population(4);
-    designer.validate(std::slice::from_ref(&bender)).unwrap();
+    let mut preset = DesignerPreset::paper(kind);
+    preset.set_population(4);
+    let designer = preset
+        .plan(&Budget {
+            generations: 2,
+            simulation: &SimSettings::paper(),
+            morphologies: std::slice::from_ref(&bender),
+        })
+        .unwrap();
     let config = RunConfig {
         run: RunSection {
             format: CONFIG_FORMAT,
@@ -150,7 +156,7 @@ fn run_dir_input(kind: AlgorithmKind, reached_threshold: bool) -> Vec<u8> {
         failed: 0,
         seconds: 0.0,
         reached_threshold,
-        algorithm: Designer::new(&designer, 3).unwrap(),
+        designer: Designer::new(&designer, 3).unwrap(),
     };
     let mut input = config_text.into_bytes();
     input.push(0);
@@ -245,8 +251,16 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
 
     // The wire: what a worker sends, what a server sends.
     let neat = {
-        let mut s = DesignerSettings::paper(AlgorithmKind::Neat);
+        let mut s = DesignerPreset::paper(AlgorithmKind::Neat);
         s.set_population(2);
+        let bender = bha_sim::builtin::builtin("bender").unwrap();
+        let s = s
+            .plan(&Budget {
+                generations: 1,
+                simulation: &SimSettings::paper(),
+                morphologies: std::slice::from_ref(&bender),
+            })
+            .unwrap();
         Designer::new(&s, 1).unwrap().genomes()
     };
     let ga = TaskGenome::Ga(ramp.clone());

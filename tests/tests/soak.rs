@@ -26,7 +26,7 @@ use std::time::{Duration, Instant};
 
 use bha_eval::{probe_fitness, EvalContext};
 use bha_evo::Evaluation;
-use bha_lab::run::designer::{AlgorithmKind, Designer, DesignerSettings};
+use bha_lab::run::designer::{AlgorithmKind, Budget, Designer, DesignerPreset};
 use bha_server::coordinator::{Coordinator, CoordinatorConfig, SchedulerSettings};
 use bha_tests::{start_worker_with, Proc, Signal, TOKEN};
 
@@ -255,9 +255,15 @@ async fn evolve(
     mut after: impl FnMut(u32),
 ) -> Evolved {
     let bender = bha_sim::builtin::builtin("bender").unwrap();
-    let mut settings = DesignerSettings::paper(AlgorithmKind::Ga);
-    settings.set_population(plan.population);
-    settings.validate(std::slice::from_ref(&bender)).unwrap();
+    let mut preset = DesignerPreset::paper(AlgorithmKind::Ga);
+    preset.set_population(plan.population);
+    let settings = preset
+        .plan(&Budget {
+            generations: 1,
+            simulation: &bha_sim::SimSettings::paper(),
+            morphologies: std::slice::from_ref(&bender),
+        })
+        .unwrap();
     let mut designer = Designer::new(&settings, SEED).unwrap();
     let context = Arc::new(EvalContext::TimedProbe {
         wait_us: plan.eval_wait_us,

@@ -12,7 +12,9 @@ use std::sync::Arc;
 use bha_eval::{EvalContext, TaskGenome};
 use bha_lab::input::load_morphology;
 use bha_lab::run::config::RunFlags;
-use bha_lab::run::designer::{acting_cells, AlgorithmKind, Designer, DesignerSettings};
+use bha_lab::run::designer::{
+    acting_cells, AlgorithmKind, Budget, Designer, DesignerPreset, DesignerSettings,
+};
 use bha_lab::run::dir::RunDir;
 use bha_lab::run::plan::{plan_run, DesignerOptions, RunParams};
 use bha_lab::run::progress::Progress;
@@ -208,7 +210,7 @@ fn neat_cmaes_starts_cmaes_from_neats_fittest_phase_field() {
     let context = Arc::new(EvalContext::simulation(
         vec![morphology.clone()],
         config.simulation.clone(),
-        designer.controller_spec(&config.designer),
+        designer.controller_spec(),
     ));
     let outcomes = InlineEvaluator::default()
         .evaluate(&context, designer.genomes(), &|_| {})
@@ -216,12 +218,7 @@ fn neat_cmaes_starts_cmaes_from_neats_fittest_phase_field() {
     let evaluations: Vec<_> = outcomes.into_iter().map(|o| o.evaluation).collect();
     assert!(designer.best().is_none(), "nothing told yet");
     designer
-        .tell(
-            &evaluations,
-            &config.designer,
-            std::slice::from_ref(&morphology),
-            5,
-        )
+        .tell(&evaluations, std::slice::from_ref(&morphology), 5)
         .unwrap();
     // Now in the CMA-ES phase: its best is NEAT's best, decoded, with NEAT's fitness.
     let fittest = evaluations
@@ -243,7 +240,7 @@ fn neat_cmaes_starts_cmaes_from_neats_fittest_phase_field() {
     let ga_context = Arc::new(EvalContext::simulation(
         vec![morphology.clone()],
         config.simulation.clone(),
-        designer.controller_spec(&config.designer),
+        designer.controller_spec(),
     ));
     let again = InlineEvaluator::default()
         .evaluate(&ga_context, vec![genome.clone()], &|_| {})
@@ -258,6 +255,7 @@ fn neat_cmaes_starts_cmaes_from_neats_fittest_phase_field() {
         panic!("a neat-cmaes designer");
     };
     let search = state
+        .state()
         .search()
         .expect("switched after NEAT's one generation");
     let acting = acting_cells(&morphology);
@@ -381,26 +379,23 @@ fn bad_settings_are_refused_naming_the_field() {
     assert!(err.contains("generations"), "{err}");
 
     // Values of config.toml's [designer] table.
-    let mut settings = DesignerSettings::paper(AlgorithmKind::Cmaes);
     let sim = bha_sim::SimSettings::for_profile(Profile::Paper);
-    settings.set_budget(GENERATIONS, &sim).unwrap();
-    if let DesignerSettings::Cmaes { cmaes, .. } = &mut settings {
-        cmaes.sigma0_periods = -1.0;
+    let budget = Budget {
+        generations: GENERATIONS,
+        simulation: &sim,
+        morphologies: std::slice::from_ref(&morphology),
+    };
+    let mut preset = DesignerPreset::paper(AlgorithmKind::Cmaes);
+    if let DesignerPreset::Cmaes(p) = &mut preset {
+        p.cmaes.sigma0_periods = -1.0;
     }
-    let err = settings
-        .validate(std::slice::from_ref(&morphology))
-        .unwrap_err()
-        .to_string();
+    let err = preset.plan(&budget).unwrap_err().to_string();
     assert!(err.contains("cmaes.sigma0_periods"), "{err}");
-    let mut settings = DesignerSettings::paper(AlgorithmKind::NeatCmaes);
-    settings.set_budget(GENERATIONS, &sim).unwrap();
-    if let DesignerSettings::NeatCmaes { cmaes, .. } = &mut settings {
-        cmaes.strategy.population_size = Some(1);
+    let mut preset = DesignerPreset::paper(AlgorithmKind::NeatCmaes);
+    if let DesignerPreset::NeatCmaes(p) = &mut preset {
+        p.cmaes.strategy.population_size = Some(1);
     }
-    let err = settings
-        .validate(std::slice::from_ref(&morphology))
-        .unwrap_err()
-        .to_string();
+    let err = preset.plan(&budget).unwrap_err().to_string();
     assert!(err.contains("cmaes.strategy.population_size"), "{err}");
 }
 
@@ -410,9 +405,10 @@ fn the_physical_profile_searches_in_radians() {
     let mut p = params(AlgorithmKind::Cmaes, None);
     p.profile = Profile::Physical;
     let config = plan_run(&p, &[SPEC.into()], std::slice::from_ref(&morphology)).unwrap();
-    let DesignerSettings::Cmaes { cmaes, .. } = &config.designer else {
+    let DesignerSettings::Cmaes(settings) = &config.designer else {
         panic!("cmaes settings");
     };
+    let cmaes = &settings.cmaes;
     assert_eq!(cmaes.period, std::f64::consts::TAU);
     assert_eq!(
         cmaes.evaluations,
@@ -422,7 +418,10 @@ fn the_physical_profile_searches_in_radians() {
     let Designer::Cmaes(search) = &designer else {
         panic!("a cmaes designer");
     };
-    assert_eq!(search.strategy().sigma(), 0.25 * std::f64::consts::TAU);
+    assert_eq!(
+        search.state().strategy().sigma(),
+        0.25 * std::f64::consts::TAU
+    );
 }
 
 #[test]

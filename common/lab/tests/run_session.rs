@@ -6,7 +6,7 @@ mod evaluator_support;
 
 use bha_lab::input::load_morphology;
 use bha_lab::run::config::{MorphologyRef, RunConfig, RunFlags, RunSection, CONFIG_FORMAT};
-use bha_lab::run::designer::{AlgorithmKind, Designer, DesignerSettings};
+use bha_lab::run::designer::{AlgorithmKind, Budget, Designer, DesignerPreset};
 use bha_lab::run::dir::RunDir;
 use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{morphology_sha256, Ending, Session};
@@ -21,10 +21,14 @@ const POPULATION: usize = 6;
 fn new_session(dir: &std::path::Path) -> Session {
     let spec = "builtin:bender";
     let morphology = load_morphology(spec).unwrap().morphology;
-    let mut designer = DesignerSettings::paper(AlgorithmKind::Neat);
-    designer.set_population(POPULATION);
-    designer
-        .validate(std::slice::from_ref(&morphology))
+    let mut preset = DesignerPreset::paper(AlgorithmKind::Neat);
+    preset.set_population(POPULATION);
+    let designer = preset
+        .plan(&Budget {
+            generations: GENERATIONS,
+            simulation: &SimSettings::for_profile(Profile::Paper),
+            morphologies: std::slice::from_ref(&morphology),
+        })
         .unwrap();
     let config = RunConfig {
         run: RunSection {

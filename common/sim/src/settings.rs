@@ -21,6 +21,19 @@ pub enum Profile {
 }
 
 impl Profile {
+    /// Every profile.
+    pub const ALL: &'static [Profile] = &[Profile::Paper, Profile::Physical];
+
+    /// One line on the profile.
+    pub fn summary(self) -> &'static str {
+        match self {
+            Profile::Paper => "The paper's reference engine, artefacts included.",
+            Profile::Physical => {
+                "Real bending: radians, no rest-state contacts, whole actuation periods."
+            }
+        }
+    }
+
     /// The lower-case name used on the command line and in result metadata.
     pub fn name(self) -> &'static str {
         match self {
@@ -39,14 +52,25 @@ impl std::fmt::Display for Profile {
 impl std::str::FromStr for Profile {
     type Err = SimError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "paper" => Ok(Profile::Paper),
-            "physical" => Ok(Profile::Physical),
-            other => Err(SimError::InvalidSettings {
+        match Profile::ALL.iter().find(|p| p.name() == s) {
+            Some(&p) => Ok(p),
+            None => Err(SimError::InvalidSettings {
                 field: "profile",
-                problem: format!("unknown profile {other:?} (expected \"paper\" or \"physical\")"),
+                problem: format!("unknown profile {s:?} (expected \"paper\" or \"physical\")"),
             }),
         }
+    }
+}
+
+/// The command line's `--profile` values: [`Profile::name`], [`Profile::summary`] as help.
+#[cfg(feature = "clap")]
+impl clap::ValueEnum for Profile {
+    fn value_variants<'a>() -> &'a [Self] {
+        Profile::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()).help(self.summary()))
     }
 }
 

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context};
 use bha_sim::{Morphology, Profile};
 
-use crate::cli::{AlgorithmArg, EvolveArgs, Format, ProfileArg};
+use crate::cli::{EvolveArgs, Format};
 use crate::serve::{Served, Workers};
 use bha_lab::input::{self, load_neat_config, spec_label};
 use bha_lab::run::config::profile_name;
@@ -19,9 +19,11 @@ use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
 use bha_lab::run::plan::{plan_run, DesignerOptions, OptionError, RunParams, PAPER_GENERATIONS};
 use bha_lab::run::progress::Progress;
-use bha_lab::run::session::{morphology_sha256, Ending, Session};
+use bha_lab::run::session::{morphology_sha256, Ending, ExtendError, Session};
 use bha_lab::run::summary::Summary;
 use bha_lab::run::watch::{RunWatch, SharedWatch, TrialStart, TrialState};
+use bha_lab::run::RunError;
+use bha_lab::run::RunSetting;
 use bha_server::dashboard::{Board, DashboardSettings, RunInfo, TrialPlan as BoardTrial};
 use std::sync::Arc;
 
@@ -87,8 +89,8 @@ impl Plan {
         if args.generations == Some(0) {
             bail!("--generations 0: a run needs at least 1 generation");
         }
-        let algorithm = args.algorithm.map(algorithm_kind);
-        let profile = args.profile.map(profile);
+        let algorithm = args.algorithm;
+        let profile = args.profile;
         let start = match &args.resume {
             Some(dir) => {
                 let morphologies = if args.morphology.is_empty() {
@@ -111,9 +113,9 @@ impl Plan {
                     seed: args.seed,
                     morphologies,
                 };
-                let session = Session::open(RunDir::open(dir)?, &flags)?;
+                let session = Session::open(RunDir::open(dir)?, &flags).map_err(resume_error)?;
                 let extend_to = match args.generations {
-                    Some(n) if session.check_extension(n)? => Some(n),
+                    Some(n) if session.check_extension(n).map_err(extend_error)? => Some(n),
                     _ => None,
                 };
                 Start::Resume { session, extend_to }
@@ -178,21 +180,41 @@ fn load_morphologies(specs: &[String]) -> anyhow::Result<Vec<Morphology>> {
         .collect()
 }
 
-fn algorithm_kind(a: AlgorithmArg) -> AlgorithmKind {
-    match a {
-        AlgorithmArg::Neat => AlgorithmKind::Neat,
-        AlgorithmArg::Hyperneat => AlgorithmKind::HyperNeat,
-        AlgorithmArg::Ga => AlgorithmKind::Ga,
-        AlgorithmArg::Cmaes => AlgorithmKind::Cmaes,
-        AlgorithmArg::NeatCmaes => AlgorithmKind::NeatCmaes,
+/// The flag that sets a run-defining setting.
+fn flag_of(setting: RunSetting) -> &'static str {
+    match setting {
+        RunSetting::Algorithm => "--algorithm",
+        RunSetting::Profile => "--profile",
+        RunSetting::Generations => "--generations",
+        RunSetting::Population => "--population",
+        RunSetting::Seed => "--seed",
+        RunSetting::Morphologies => "--morphology",
     }
 }
 
-fn profile(p: ProfileArg) -> Profile {
-    match p {
-        ProfileArg::Paper => Profile::Paper,
-        ProfileArg::Physical => Profile::Physical,
+/// A `--resume` whose flags contradict the run, in the flags' names.
+fn resume_error(e: anyhow::Error) -> anyhow::Error {
+    match e.downcast_ref::<RunError>() {
+        Some(RunError::Mismatch {
+            dir,
+            setting,
+            stored,
+            given,
+        }) => {
+            let flag = flag_of(*setting);
+            anyhow::anyhow!(
+                "--resume {}: {flag} {given} does not match the run's {flag} {stored} \
+                 (config.toml); drop the flag to continue the run, or start a new run with --out",
+                dir.display()
+            )
+        }
+        _ => e,
     }
+}
+
+/// A `--generations` that cannot extend the run, in the flag's name.
+fn extend_error(e: ExtendError) -> anyhow::Error {
+    anyhow::anyhow!("--generations {}: {}", e.generations, e.reason)
 }
 
 fn execute(plan: Plan) -> anyhow::Result<ExitCode> {

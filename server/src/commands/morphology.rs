@@ -13,10 +13,10 @@ use bha_lab::morphology_search::distinct::Reference;
 use bha_lab::morphology_search::{driver, SearchConfig, SearchError, SearchState};
 use bha_lab::EvaluatorError;
 use bha_sim::formats::paper_json::PAPER_DIMS;
-use bha_sim::{Profile, SimSettings};
+use bha_sim::SimSettings;
 use serde_json::json;
 
-use crate::cli::{Format, MorphologySearchArgs, ProfileArg};
+use crate::cli::{Format, MorphologySearchArgs};
 use crate::serve::{Served, Workers};
 
 /// Exit code of a search stopped by SIGINT/SIGTERM (128 + SIGINT), resumable.
@@ -114,10 +114,7 @@ fn config_from_args(args: &MorphologySearchArgs) -> anyhow::Result<SearchConfig>
         config.neat = design_neat(p as usize);
     }
     if let Some(profile) = args.profile {
-        config.settings = SimSettings::for_profile(match profile {
-            ProfileArg::Paper => Profile::Paper,
-            ProfileArg::Physical => Profile::Physical,
-        });
+        config.settings = SimSettings::for_profile(profile);
     }
     if let Some(phase) = args.phase {
         if !phase.is_finite() {

@@ -22,7 +22,7 @@ use bha_lab::run::pictures::best_offsets;
 use bha_lab::run::session::Session;
 use bha_sim::{Morphology, SimSettings, World};
 
-use super::simulate::{check_output_dir, phases_of, profile_of, settings_of};
+use super::simulate::{check_output_dir, phases_of, settings_of};
 use crate::cli::{ColourArg, RenderArgs};
 
 /// What to write.
@@ -150,11 +150,11 @@ impl RenderJob {
         let (offsets, settings, source) = match &run {
             Some(session) => {
                 let dir = session.dir.root().display();
-                let Some((genome, fitness)) = session.checkpoint.algorithm.best() else {
+                let Some((genome, fitness)) = session.checkpoint.designer.best() else {
                     bail!("--run {dir}: every evaluation of the run failed; it has no best controller");
                 };
                 let stored = session.config.run.profile;
-                if let Some(given) = args.profile.map(profile_of) {
+                if let Some(given) = args.profile {
                     if given != stored {
                         bail!(
                             "--profile {}: the run {dir} used the {} profile; its controller is \
@@ -182,7 +182,7 @@ impl RenderJob {
                 )?;
                 let settings = settings_of(
                     &spec,
-                    profile_of(args.profile.unwrap_or_default()),
+                    args.profile.unwrap_or(bha_sim::Profile::Paper),
                     vxa_settings.as_ref(),
                 )?;
                 (offsets, settings, format!("phases from {source}"))

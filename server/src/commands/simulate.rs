@@ -14,7 +14,7 @@ use bha_sim::formats::vxa::{export_vxa, VxaSettings};
 use bha_sim::{Morphology, PhaseUnit, Profile, SimOutcome, SimSettings, World};
 use serde_json::json;
 
-use crate::cli::{Format, ProfileArg, SimulateArgs};
+use crate::cli::{Format, SimulateArgs};
 use bha_lab::files::write_atomic;
 use bha_lab::input::{load_morphology, load_offsets};
 
@@ -48,14 +48,6 @@ struct SimulateJob {
     format: Format,
 }
 
-/// The profile of a command-line choice.
-pub fn profile_of(arg: ProfileArg) -> Profile {
-    match arg {
-        ProfileArg::Paper => Profile::Paper,
-        ProfileArg::Physical => Profile::Physical,
-    }
-}
-
 impl SimulateJob {
     fn resolve(args: SimulateArgs) -> anyhow::Result<Self> {
         let loaded = load_morphology(&args.morphology)?;
@@ -66,11 +58,7 @@ impl SimulateJob {
             args.offsets.as_deref(),
             args.phase,
         )?;
-        let settings = settings_of(
-            &args.morphology,
-            profile_of(args.profile),
-            loaded.vxa_settings.as_ref(),
-        )?;
+        let settings = settings_of(&args.morphology, args.profile, loaded.vxa_settings.as_ref())?;
         for (flag, path) in [("--trace", &args.trace), ("--export-vxa", &args.export_vxa)] {
             if let Some(path) = path {
                 check_output_dir(flag, path)?;

@@ -132,7 +132,7 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
     if !session.is_complete() {
         return Ok(None);
     }
-    let Some((genome, fitness)) = session.checkpoint.algorithm.best() else {
+    let Some((genome, fitness)) = session.checkpoint.designer.best() else {
         bail!(
             "trial {}: every evaluation of the run failed; it has no fittest controller",
             plan.label
@@ -192,18 +192,16 @@ pub fn controller_size(
     morphology: &Morphology,
 ) -> anyhow::Result<Option<ControllerSize>> {
     let (hidden, connections) = match (designer, genome) {
-        (DesignerSettings::Neat { neat, .. }, TaskGenome::Neat(g)) => {
-            let c = Complexity::of(g, neat.genome.num_outputs);
+        (DesignerSettings::Neat(d), TaskGenome::Neat(g)) => {
+            let c = Complexity::of(g, d.neat.genome.num_outputs);
             (c.hidden_nodes, c.enabled_connections)
         }
-        (DesignerSettings::HyperNeat { hyperneat: h, .. }, TaskGenome::HyperNeat { cppn, .. }) => {
-            let c = hyperneat::complexity(cppn, h)?;
+        (DesignerSettings::HyperNeat(d), TaskGenome::HyperNeat { cppn, .. }) => {
+            let c = hyperneat::complexity(cppn, &d.hyperneat)?;
             (c.hidden_neurons, c.links)
         }
         (
-            DesignerSettings::Ga { .. }
-            | DesignerSettings::Cmaes { .. }
-            | DesignerSettings::NeatCmaes { .. },
+            DesignerSettings::Ga(_) | DesignerSettings::Cmaes(_) | DesignerSettings::NeatCmaes(_),
             TaskGenome::Ga(_),
         ) => return Ok(None),
         (d, g) => bail!("a {} genome in a {} run", g.kind(), d.kind()),

@@ -50,14 +50,14 @@ pub const MAX_TRIALS: u32 = 100;
 #[serde(deny_unknown_fields)]
 struct RawSpec {
     name: String,
-    algorithms: Vec<String>,
+    algorithms: Vec<AlgorithmKind>,
     #[serde(default)]
     settings: BTreeMap<String, RawSettings>,
     scenarios: Vec<RawScenario>,
     trials: u32,
     generations: u32,
     population: u32,
-    profile: String,
+    profile: Profile,
     base_seed: u64,
     #[serde(default)]
     robustness: Vec<String>,
@@ -205,26 +205,16 @@ impl Spec {
         if raw.algorithms.is_empty() {
             return Err(err("algorithms", "lists no algorithm".into()));
         }
-        let mut kinds = Vec::new();
-        for (i, name) in raw.algorithms.iter().enumerate() {
-            let kind = algorithm_kind(name).ok_or_else(|| {
-                err(
-                    &format!("algorithms[{i}]"),
-                    format!(
-                        "{name:?} is not an algorithm (ga, neat, hyperneat, cmaes, neat-cmaes)"
-                    ),
-                )
-            })?;
-            if kinds.contains(&kind) {
+        for (i, kind) in raw.algorithms.iter().enumerate() {
+            if raw.algorithms[..i].contains(kind) {
                 return Err(err(
                     &format!("algorithms[{i}]"),
-                    format!("{name:?} is listed twice"),
+                    format!("{:?} is listed twice", kind.name()),
                 ));
             }
-            kinds.push(kind);
         }
         for key in raw.settings.keys() {
-            if !raw.algorithms.contains(key) {
+            if !raw.algorithms.iter().any(|k| k.name() == key) {
                 return Err(err(
                     &format!("settings.{key}"),
                     "names an algorithm that is not in `algorithms`".into(),
@@ -232,7 +222,8 @@ impl Spec {
             }
         }
         let mut algorithms = Vec::new();
-        for (name, &kind) in raw.algorithms.iter().zip(&kinds) {
+        for &kind in &raw.algorithms {
+            let name = kind.name();
             let settings = raw.settings.get(name);
             let setting_error =
                 |e: OptionError| err(&format!("settings.{name}.{}", e.option), e.problem);
@@ -330,16 +321,7 @@ impl Spec {
                 format!("{}: a population needs at least 2 genomes", raw.population),
             ));
         }
-        let profile = match raw.profile.as_str() {
-            "paper" => Profile::Paper,
-            "physical" => Profile::Physical,
-            other => {
-                return Err(err(
-                    "profile",
-                    format!("{other:?} is not a profile (paper, physical)"),
-                ))
-            }
-        };
+        let profile = raw.profile;
         let robustness =
             load_all(base, &raw.robustness, "robustness").with_context(|| format!("{at}"))?;
         if let Some((i, _)) = robustness
@@ -393,11 +375,6 @@ impl Spec {
     pub fn scenario(&self, name: &str) -> Option<&Scenario> {
         self.scenarios.iter().find(|s| s.name == name)
     }
-}
-
-/// `ga`, `neat`, `hyperneat`, `cmaes` or `neat-cmaes`.
-pub fn algorithm_kind(name: &str) -> Option<AlgorithmKind> {
-    AlgorithmKind::from_name(name)
 }
 
 fn is_dir_name(name: &str) -> bool {
@@ -454,8 +431,8 @@ impl Selector {
         let algorithm = (a != "*").then(|| a.to_owned());
         let scenario = (s != "*").then(|| s.to_owned());
         if let Some(a) = &algorithm {
-            let known =
-                algorithm_kind(a).is_some_and(|k| spec.algorithms.iter().any(|x| x.kind == k));
+            let known = AlgorithmKind::from_name(a)
+                .is_some_and(|k| spec.algorithms.iter().any(|x| x.kind == k));
             if !known {
                 bail!("--only {text}: the spec has no algorithm {a:?}");
             }

@@ -10,7 +10,7 @@ use bha_sim::formats::offsets::write_offsets;
 use bha_sim::formats::vxa::{export_vxa, VxaSettings};
 
 use super::designer::AlgorithmKind;
-use super::state::Session;
+use super::session::Session;
 use crate::files::write_atomic;
 
 /// The content of `best_genome.json`.
@@ -28,7 +28,7 @@ struct BestGenome<'a> {
 
 /// Writes the best genome files of the session's current best, if any genome succeeded.
 pub fn write_best(session: &Session) -> anyhow::Result<()> {
-    let Some((genome, fitness)) = session.checkpoint.algorithm.best() else {
+    let Some((genome, fitness)) = session.checkpoint.designer.best() else {
         return Ok(());
     };
     let record = BestGenome {

@@ -1,4 +1,4 @@
-//! The checkpoint written after every generation: the serialised algorithm (its population,
+//! The checkpoint written after every generation: the serialised designer (its population,
 //! species, innovation counters, best genome, seed) plus the run's history, which is all a
 //! resumed run needs to continue exactly as the uninterrupted one would have.
 
@@ -16,7 +16,7 @@ use crate::files::write_atomic;
 /// rand 0.10 (every random stream changed, so a version-1 run cannot be continued identically).
 pub const CHECKPOINT_FORMAT: u32 = 2;
 
-/// The state of a run after its last completed generation. `S` is the algorithm's state.
+/// The state of a run after its last completed generation. `S` is the designer's state.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Checkpoint<S> {
     /// [`CHECKPOINT_FORMAT`] of the writer.
@@ -39,8 +39,28 @@ pub struct Checkpoint<S> {
     /// algorithm still holds that generation (nothing was bred after it).
     #[serde(default)]
     pub reached_threshold: bool,
-    /// The algorithm's whole state, ready to breed the next generation.
-    pub algorithm: S,
+    /// The designer's whole state, ready to breed the next generation (`algorithm` in the
+    /// file, as checkpoints have always called it).
+    #[serde(rename = "algorithm")]
+    pub designer: S,
+}
+
+impl<S> Checkpoint<S> {
+    /// The same checkpoint around another form of the designer's state (`f` converts it).
+    pub fn try_map<T, E>(self, f: impl FnOnce(S) -> Result<T, E>) -> Result<Checkpoint<T>, E> {
+        Ok(Checkpoint {
+            format: self.format,
+            config_sha256: self.config_sha256,
+            generations_done: self.generations_done,
+            history: self.history,
+            best_generation: self.best_generation,
+            evaluations: self.evaluations,
+            failed: self.failed,
+            seconds: self.seconds,
+            reached_threshold: self.reached_threshold,
+            designer: f(self.designer)?,
+        })
+    }
 }
 
 impl<S: Serialize> Checkpoint<S> {
@@ -110,7 +130,7 @@ mod tests {
             seconds: 0.5,
             reached_threshold: false,
             // Values whose shortest decimal form is long: they must come back bit for bit.
-            algorithm: vec![0.1 + 0.2, std::f64::consts::PI, 1e-310, -2.0 / 3.0],
+            designer: vec![0.1 + 0.2, std::f64::consts::PI, 1e-310, -2.0 / 3.0],
         }
     }
 
@@ -122,7 +142,7 @@ mod tests {
         c.save(&path).unwrap();
         let back: Checkpoint<Vec<f64>> = Checkpoint::load(&path).unwrap();
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&back.algorithm), bits(&c.algorithm));
+        assert_eq!(bits(&back.designer), bits(&c.designer));
         assert_eq!(back.config_sha256, c.config_sha256);
     }
 

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use bha_sim::{Profile, SimSettings};
 
 use super::designer::{AlgorithmKind, DesignerSettings};
-use super::RunError;
+use super::{RunError, RunSetting};
 
 /// Version of the config layout; another version is refused on resume.
 pub const CONFIG_FORMAT: u32 = 1;
@@ -61,8 +61,8 @@ pub struct MorphologyRef {
     pub sha256: String,
 }
 
-/// The run-defining flags of a command line, each `None` when it was not given. With
-/// `--resume` each given flag must match the stored config.
+/// The run-defining settings given to continue a run (a command line's flags, an experiment's
+/// spec), each `None` when it was not given; each given one must match the stored config.
 #[derive(Clone, Debug, Default)]
 pub struct RunFlags {
     /// `--algorithm`.
@@ -121,18 +121,18 @@ impl RunConfig {
         Ok(config)
     }
 
-    /// Checks that every flag given with `--resume` agrees with this stored config.
+    /// Checks that every setting given to continue the run agrees with this stored config.
     pub fn check_flags(&self, dir: &Path, flags: &RunFlags) -> Result<(), RunError> {
         fn check<T: PartialEq + Display>(
             dir: &Path,
-            field: &str,
+            setting: RunSetting,
             stored: &T,
             given: Option<&T>,
         ) -> Result<(), RunError> {
             match given {
                 Some(g) if g != stored => Err(RunError::Mismatch {
                     dir: dir.into(),
-                    field: field.into(),
+                    setting,
                     stored: stored.to_string(),
                     given: g.to_string(),
                 }),
@@ -140,26 +140,26 @@ impl RunConfig {
             }
         }
         let r = &self.run;
-        check(dir, "--algorithm", &r.algorithm, flags.algorithm.as_ref())?;
         check(
             dir,
-            "--profile",
-            &profile_name(r.profile),
-            flags.profile.map(profile_name).as_ref(),
+            RunSetting::Algorithm,
+            &r.algorithm,
+            flags.algorithm.as_ref(),
         )?;
+        check(dir, RunSetting::Profile, &r.profile, flags.profile.as_ref())?;
         check(
             dir,
-            "--generations",
+            RunSetting::Generations,
             &r.generations,
             flags.generations.as_ref(),
         )?;
         check(
             dir,
-            "--population",
+            RunSetting::Population,
             &r.population,
             flags.population.as_ref(),
         )?;
-        check(dir, "--seed", &r.seed, flags.seed.as_ref())?;
+        check(dir, RunSetting::Seed, &r.seed, flags.seed.as_ref())?;
         if let Some(given) = &flags.morphologies {
             let stored_specs = self.specs();
             let given_specs = given
@@ -175,7 +175,7 @@ impl RunConfig {
             if !same {
                 return Err(RunError::Mismatch {
                     dir: dir.into(),
-                    field: "--morphology".into(),
+                    setting: RunSetting::Morphologies,
                     stored: stored_specs,
                     given: format!("{given_specs} (different contents)"),
                 });
@@ -196,18 +196,23 @@ impl RunConfig {
 
 /// `paper` or `physical`.
 pub fn profile_name(p: Profile) -> String {
-    match p {
-        Profile::Paper => "paper".into(),
-        Profile::Physical => "physical".into(),
-    }
+    p.name().into()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::run::designer::{Budget, DesignerPreset};
 
     fn config(kind: AlgorithmKind) -> RunConfig {
-        let designer = DesignerSettings::paper(kind);
+        let bender = bha_sim::builtin::builtin("bender").unwrap();
+        let designer = DesignerPreset::paper(kind)
+            .plan(&Budget {
+                generations: 5,
+                simulation: &SimSettings::for_profile(Profile::Paper),
+                morphologies: &[bender],
+            })
+            .unwrap();
         RunConfig {
             run: RunSection {
                 format: CONFIG_FORMAT,
@@ -231,13 +236,14 @@ mod tests {
 
     #[test]
     fn every_designer_round_trips_through_toml_exactly() {
-        for kind in AlgorithmKind::ALL {
+        for &kind in AlgorithmKind::ALL {
             let mut c = config(kind);
-            let sim = c.simulation.clone();
-            c.designer.set_budget(c.run.generations, &sim).unwrap();
-            if let DesignerSettings::Cmaes { cmaes, .. }
-            | DesignerSettings::NeatCmaes { cmaes, .. } = &mut c.designer
-            {
+            let cmaes = match &mut c.designer {
+                DesignerSettings::Cmaes(s) => Some(&mut s.cmaes),
+                DesignerSettings::NeatCmaes(s) => Some(&mut s.cmaes),
+                _ => None,
+            };
+            if let Some(cmaes) = cmaes {
                 // Derived from a morphology when a run is planned; values that need the
                 // shortest round-trip form, as σ₀ does.
                 cmaes.lattice_cells = 1280;
@@ -289,7 +295,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            err.contains("--population 3 does not match the run's --population 50"),
+            err.contains("population 3 does not match the run's population 50"),
             "{err}"
         );
         let err = c
@@ -302,7 +308,7 @@ mod tests {
             )
             .unwrap_err()
             .to_string();
-        assert!(err.contains("--profile physical"), "{err}");
+        assert!(err.contains("profile physical"), "{err}");
         let err = c
             .check_flags(
                 dir,
@@ -313,7 +319,7 @@ mod tests {
             )
             .unwrap_err()
             .to_string();
-        assert!(err.contains("--morphology other.json"), "{err}");
+        assert!(err.contains("morphologies other.json"), "{err}");
         let ok = RunFlags {
             morphologies: Some(vec![("./bender.vxa".into(), "ab".repeat(32))]),
             ..RunFlags::default()

@@ -27,16 +27,51 @@ pub mod config;
 pub mod designer;
 pub mod dir;
 pub mod history;
-pub mod neat_cmaes;
 pub mod pictures;
 pub mod plan;
 pub mod progress;
 pub mod session;
-pub mod state;
 pub mod summary;
 pub mod watch;
 
 use std::path::PathBuf;
+
+/// A run-defining setting of `config.toml`'s `[run]` and `[[morphologies]]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunSetting {
+    /// The designer.
+    Algorithm,
+    /// The simulation profile.
+    Profile,
+    /// The generations.
+    Generations,
+    /// The genomes per generation.
+    Population,
+    /// The seed.
+    Seed,
+    /// The morphologies.
+    Morphologies,
+}
+
+impl RunSetting {
+    /// Its name in `config.toml`.
+    pub fn name(self) -> &'static str {
+        match self {
+            RunSetting::Algorithm => "algorithm",
+            RunSetting::Profile => "profile",
+            RunSetting::Generations => "generations",
+            RunSetting::Population => "population",
+            RunSetting::Seed => "seed",
+            RunSetting::Morphologies => "morphologies",
+        }
+    }
+}
+
+impl std::fmt::Display for RunSetting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// What can go wrong with a run directory. Messages name the file or the field at fault.
 #[derive(Debug, thiserror::Error)]
@@ -73,20 +108,19 @@ pub enum RunError {
         /// What is wrong.
         problem: String,
     },
-    /// A flag given with `--resume` contradicts the stored run config.
+    /// A setting given to continue a run contradicts the stored run config.
     #[error(
-        "--resume {}: {field} {given} does not match the run's {field} {stored} \
-         (config.toml); drop the flag to continue the run, or start a new run with --out",
+        "{}: {setting} {given} does not match the run's {setting} {stored} (config.toml)",
         dir.display()
     )]
     Mismatch {
         /// The run directory.
         dir: PathBuf,
-        /// The flag, e.g. `--seed`.
-        field: String,
+        /// The setting.
+        setting: RunSetting,
         /// The value stored in the run config.
         stored: String,
-        /// The value given on the command line.
+        /// The value given.
         given: String,
     },
 }

@@ -18,7 +18,7 @@ use bha_sim::{Morphology, SimSettings};
 use super::best::file_names;
 use super::dir::file_stem;
 use super::history::GenerationRow;
-use super::state::Session;
+use super::session::Session;
 use crate::figures::actuator::{self, Colouring, Pose, RenderOptions, View};
 use crate::figures::{self, Figure, FigureError, FitnessPoint, Style};
 use crate::input::spec_label;
@@ -86,7 +86,7 @@ pub fn write_pictures_with(session: &Session, settings: &PictureSettings) -> any
             .and_then(|f| f.write_png(&path))
             .with_context(|| format!("draw {}", path.display()))?;
     }
-    let Some((genome, fitness)) = session.checkpoint.algorithm.best() else {
+    let Some((genome, fitness)) = session.checkpoint.designer.best() else {
         return Ok(());
     };
     let names = file_names(

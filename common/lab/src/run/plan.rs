@@ -8,7 +8,7 @@ use bha_evo::NeatConfig;
 use bha_sim::{Morphology, Profile, SimSettings};
 
 use super::config::{MorphologyRef, RunConfig, RunSection, CONFIG_FORMAT};
-use super::designer::{AlgorithmKind, DesignerSettings};
+use super::designer::{AlgorithmKind, Budget, DesignerError, DesignerPreset};
 use super::session::morphology_sha256;
 
 /// The paper's number of generations, when none is given.
@@ -59,8 +59,13 @@ pub struct OptionError {
 
 impl DesignerOptions {
     /// Sets every given option on `designer`; the first that does not fit is the error.
-    pub fn apply(&self, designer: &mut DesignerSettings) -> Result<(), OptionError> {
-        let named = |option| move |problem| OptionError { option, problem };
+    pub fn apply(&self, designer: &mut DesignerPreset) -> Result<(), OptionError> {
+        let named = |option| {
+            move |e: DesignerError| OptionError {
+                option,
+                problem: e.problem(),
+            }
+        };
         if let Some(config) = &self.neat_config {
             designer
                 .set_neat_config(config.clone())
@@ -85,7 +90,7 @@ impl DesignerOptions {
     /// Checks the options against the preset of `kind` (what [`DesignerOptions::apply`] would
     /// refuse), before anything is loaded or planned.
     pub fn check(&self, kind: AlgorithmKind) -> Result<(), OptionError> {
-        self.apply(&mut DesignerSettings::paper(kind))
+        self.apply(&mut DesignerPreset::paper(kind))
     }
 }
 
@@ -106,24 +111,25 @@ pub fn plan_run(
         params.generations > 0,
         "generations 0: a run needs at least 1 generation"
     );
-    let mut designer = DesignerSettings::paper(params.algorithm);
+    let mut preset = DesignerPreset::paper(params.algorithm);
     params
         .options
-        .apply(&mut designer)
+        .apply(&mut preset)
         .map_err(|e| anyhow::anyhow!("{} {}", e.option, e.problem))?;
     if let Some(p) = params.population {
         anyhow::ensure!(
             p >= 2,
             "population {p}: a population needs at least 2 genomes"
         );
-        designer.set_population(p);
+        preset.set_population(p);
     }
     let simulation = SimSettings::for_profile(params.profile);
-    designer
-        .set_budget(params.generations, &simulation)
-        .context("the algorithm's settings")?;
-    designer
-        .validate(morphologies)
+    let designer = preset
+        .plan(&Budget {
+            generations: params.generations,
+            simulation: &simulation,
+            morphologies,
+        })
         .context("the algorithm's settings")?;
     Ok(RunConfig {
         run: RunSection {

@@ -6,7 +6,24 @@ use std::sync::Arc;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use super::watch::{GenerationProgress, SharedWatch};
+use super::history::GenerationRow;
+use super::watch::{BestController, SharedWatch};
+
+/// What a finished generation reports: to the progress line, to an observer, to a watch.
+#[derive(Clone, Debug)]
+pub struct GenerationProgress<'a> {
+    /// The generation's statistics.
+    pub row: &'a GenerationRow,
+    /// Number of generations the run will have in total.
+    pub total_generations: u32,
+    /// Evaluations per second of this generation (wall time).
+    pub evaluations_per_second: f64,
+    /// Workers serving the run: embedded local threads plus connected remote workers.
+    pub workers: usize,
+    /// The run's fittest controller, when it improved in this generation and the progress is
+    /// watched ([`Progress::watched`]).
+    pub best: Option<&'a BestController>,
+}
 
 /// Receives every finished generation of an observed run ([`Progress::observed`]).
 pub type GenerationObserver = Arc<dyn Fn(&GenerationProgress<'_>) + Send + Sync>;

@@ -12,16 +12,38 @@ use bha_sim::Morphology;
 
 use super::checkpoint::{sha256_hex, Checkpoint, CHECKPOINT_FORMAT};
 use super::config::{profile_name, RunConfig, RunFlags};
-use super::designer::Designer;
+use super::designer::{Designer, DesignerState};
 use super::dir::RunDir;
 use super::history::{render_csv, GenerationRow};
-use super::progress::Progress;
-pub use super::state::Session;
+use super::progress::{GenerationProgress, Progress};
 use super::summary::Summary;
-use super::watch::{BestController, GenerationProgress};
+use super::watch::BestController;
 use super::{best, pictures, RunError};
 use crate::evaluator::{Evaluator, EvaluatorError};
 use crate::files::write_atomic;
+
+/// A run ready to evaluate its next generation: its directory, resolved config, morphologies
+/// and last checkpoint, whose designer runs with the config's designer settings.
+pub struct Session {
+    /// The run directory.
+    pub dir: RunDir,
+    /// The resolved config (as in `config.toml`).
+    pub config: RunConfig,
+    /// The morphologies, in config order.
+    pub morphologies: Vec<Morphology>,
+    /// The state after the last completed generation.
+    pub checkpoint: Checkpoint<Designer>,
+}
+
+/// Why a run cannot be extended to `generations`.
+#[derive(Debug, thiserror::Error)]
+#[error("generations {generations}: {reason}")]
+pub struct ExtendError {
+    /// The generations asked for.
+    pub generations: u32,
+    /// Why not.
+    pub reason: String,
+}
 
 /// How a session ended.
 pub enum Ending {
@@ -54,7 +76,7 @@ impl Session {
             failed: 0,
             seconds: 0.0,
             reached_threshold: false,
-            algorithm: designer,
+            designer,
         };
         checkpoint.save(&dir.checkpoint())?;
         write_atomic(&dir.generations_csv(), render_csv(&[]).as_bytes())?;
@@ -79,7 +101,7 @@ impl Session {
         })?;
         let config = RunConfig::from_toml(&config_text, &config_path)?;
         config.check_flags(dir.root(), flags)?;
-        let checkpoint: Checkpoint<Designer> = Checkpoint::load(&dir.checkpoint())?;
+        let stored: Checkpoint<DesignerState> = Checkpoint::load(&dir.checkpoint())?;
         // The checkpoint holds the hash of the config the run started with; an extended run's
         // config is that one with `generations` raised and the old values listed.
         let started_with = match config.run.extended_from.first() {
@@ -91,7 +113,7 @@ impl Session {
                 original.to_toml()?
             }
         };
-        if checkpoint.config_sha256 != sha256_hex(started_with.as_bytes()) {
+        if stored.config_sha256 != sha256_hex(started_with.as_bytes()) {
             return Err(RunError::Corrupt {
                 path: config_path,
                 problem: "changed since the run started (its SHA-256 differs from the \
@@ -124,31 +146,30 @@ impl Session {
         }
         // A run that stopped at the fitness threshold holds its last generation, unbred (and
         // has completed one at least: a checkpoint that says otherwise is corrupt).
-        let bred = checkpoint
+        let bred = stored
             .generations_done
-            .checked_sub(u32::from(checkpoint.reached_threshold));
-        if checkpoint.algorithm.kind() != config.run.algorithm
-            || bred != Some(checkpoint.algorithm.generation())
+            .checked_sub(u32::from(stored.reached_threshold));
+        if stored.designer.kind() != config.run.algorithm
+            || bred != Some(stored.designer.generation())
         {
             return Err(RunError::Corrupt {
                 path: dir.checkpoint(),
                 problem: format!(
                     "holds a {} designer at generation {} after {} completed generations of a {} run",
-                    checkpoint.algorithm.kind(),
-                    checkpoint.algorithm.generation(),
-                    checkpoint.generations_done,
+                    stored.designer.kind(),
+                    stored.designer.generation(),
+                    stored.generations_done,
                     config.run.algorithm
                 ),
             }
             .into());
         }
-        if let Some(problem) = checkpoint.algorithm.mismatch(&config.designer) {
-            return Err(RunError::Corrupt {
+        let checkpoint = stored
+            .try_map(|state| config.designer.resume(state))
+            .map_err(|problem| RunError::Corrupt {
                 path: dir.checkpoint(),
                 problem,
-            }
-            .into());
-        }
+            })?;
         let budget = config.designer.budget(config.run.generations);
         if config.run.algorithm.is_budgeted() && checkpoint.evaluations > budget {
             return Err(RunError::Corrupt {
@@ -184,7 +205,7 @@ impl Session {
     /// of evaluations is spent), or the fitness threshold was met.
     pub fn is_complete(&self) -> bool {
         self.checkpoint.reached_threshold
-            || self.checkpoint.algorithm.finished(
+            || self.checkpoint.designer.finished(
                 self.checkpoint.generations_done,
                 self.config.run.generations,
             )
@@ -194,8 +215,8 @@ impl Session {
     /// generations are smaller than the run's population).
     pub fn planned_generations(&self) -> u32 {
         self.checkpoint
-            .algorithm
-            .planned_generations(&self.config.designer, self.config.run.generations)
+            .designer
+            .planned_generations(self.config.run.generations)
     }
 
     /// Rewrites the files derived from the checkpoint (a run killed between writing the
@@ -224,23 +245,17 @@ impl Session {
                 spec,
             ))
         };
-        let mut spec = self
-            .checkpoint
-            .algorithm
-            .controller_spec(&self.config.designer);
+        let mut spec = self.checkpoint.designer.controller_spec();
         let mut context = context_for(spec.clone());
         while !self.is_complete() {
             let start = Instant::now();
             // NEAT → CMA-ES changes its genome kind (CPPNs, then phase fields) once.
-            let now = self
-                .checkpoint
-                .algorithm
-                .controller_spec(&self.config.designer);
+            let now = self.checkpoint.designer.controller_spec();
             if now != spec {
                 spec = now;
                 context = context_for(spec.clone());
             }
-            let genomes = self.checkpoint.algorithm.genomes();
+            let genomes = self.checkpoint.designer.genomes();
             let count = genomes.len();
             let outcomes = match evaluator.evaluate(&context, genomes, &|p| {
                 progress.tasks(p.finished, p.total, p.workers)
@@ -276,15 +291,14 @@ impl Session {
                     1 + failures.count()
                 ));
             }
-            let previous_best = self.checkpoint.algorithm.best_fitness();
-            let told = self.checkpoint.algorithm.tell(
+            let previous_best = self.checkpoint.designer.best_fitness();
+            let told = self.checkpoint.designer.tell(
                 &evaluations,
-                &self.config.designer,
                 &self.morphologies,
                 self.config.run.seed,
             )?;
             let report = told.report;
-            let best_now = self.checkpoint.algorithm.best_fitness();
+            let best_now = self.checkpoint.designer.best_fitness();
             let improved = match (previous_best, best_now) {
                 (None, Some(_)) => true,
                 (Some(p), Some(b)) => b > p,
@@ -340,7 +354,7 @@ impl Session {
     /// The fittest controller so far, with its phase offsets on the first morphology (`None`
     /// until a genome succeeded).
     pub fn best_controller(&self) -> anyhow::Result<Option<BestController>> {
-        let Some((genome, fitness)) = self.checkpoint.algorithm.best() else {
+        let Some((genome, fitness)) = self.checkpoint.designer.best() else {
             return Ok(None);
         };
         let offsets = pictures::best_offsets(self, &genome, &self.morphologies[0])?;
@@ -359,7 +373,7 @@ impl Session {
             algorithm: self.config.run.algorithm.to_string(),
             profile: profile_name(self.config.run.profile),
             seed: self.config.run.seed,
-            best_fitness_voxels: c.algorithm.best_fitness(),
+            best_fitness_voxels: c.designer.best_fitness(),
             best_generation: c.best_generation,
             generations: c.generations_done,
             population: self.config.run.population,
@@ -380,30 +394,38 @@ impl Session {
     /// Whether the run can be extended to `generations` (`evolve --resume DIR --generations N`):
     /// `Ok(false)` when it has that many already (nothing to do), `Ok(true)` when it can, an
     /// error naming the reason when it cannot. Checks only; [`Session::extend`] writes.
-    pub fn check_extension(&self, generations: u32) -> anyhow::Result<bool> {
+    pub fn check_extension(&self, generations: u32) -> Result<bool, ExtendError> {
         let stored = self.config.run.generations;
         let dir = self.dir.root().display();
+        let refuse = |reason: String| {
+            Err(ExtendError {
+                generations,
+                reason,
+            })
+        };
         if generations == stored {
             return Ok(false);
         }
-        anyhow::ensure!(
-            generations > stored,
-            "--generations {generations}: the run in {dir} has {stored}; a run can be extended, \
-             not shortened"
-        );
-        anyhow::ensure!(
-            !self.config.run.algorithm.is_budgeted(),
-            "--generations {generations}: a {} run cannot be extended: its budget of \
-             evaluations (generations x population) sets its schedule from the start (CMA-ES's \
-             step size and restarts, NEAT -> CMA-ES's switch point), so a larger budget is \
-             another run; start a new one with --generations {generations}",
-            self.config.run.algorithm
-        );
-        anyhow::ensure!(
-            !self.checkpoint.reached_threshold,
-            "--generations {generations}: the run in {dir} stopped at the NEAT config's fitness \
-             threshold; a longer run stops there too"
-        );
+        if generations < stored {
+            return refuse(format!(
+                "the run in {dir} has {stored}; a run can be extended, not shortened"
+            ));
+        }
+        if self.config.run.algorithm.is_budgeted() {
+            return refuse(format!(
+                "a {} run cannot be extended: its budget of evaluations (generations x \
+                 population) sets its schedule from the start (CMA-ES's step size and \
+                 restarts, NEAT -> CMA-ES's switch point), so a larger budget is another run; \
+                 start a new one with {generations} generations",
+                self.config.run.algorithm
+            ));
+        }
+        if self.checkpoint.reached_threshold {
+            return refuse(format!(
+                "the run in {dir} stopped at the NEAT config's fitness threshold; a longer run \
+                 stops there too"
+            ));
+        }
         Ok(true)
     }
 

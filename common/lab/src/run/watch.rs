@@ -9,6 +9,8 @@ use std::sync::Arc;
 use bha_eval::TaskGenome;
 
 use super::history::GenerationRow;
+/// The progress of a generation, as a watcher hears it (it lives with the progress line).
+pub use super::progress::GenerationProgress;
 
 /// The fittest controller of a run, when it has just improved.
 #[derive(Clone, Debug)]
@@ -21,22 +23,6 @@ pub struct BestController {
     pub generation: u32,
     /// Its phase offsets on the run's first morphology, one per lattice cell (z, y, x order).
     pub offsets: Vec<f64>,
-}
-
-/// What a finished generation reports: to the progress line, to an observer, to a watch.
-#[derive(Clone, Debug)]
-pub struct GenerationProgress<'a> {
-    /// The generation's statistics.
-    pub row: &'a GenerationRow,
-    /// Number of generations the run will have in total.
-    pub total_generations: u32,
-    /// Evaluations per second of this generation (wall time).
-    pub evaluations_per_second: f64,
-    /// Workers serving the run: embedded local threads plus connected remote workers.
-    pub workers: usize,
-    /// The run's fittest controller, when it improved in this generation and the progress is
-    /// watched ([`super::progress::Progress::watched`]).
-    pub best: Option<&'a BestController>,
 }
 
 /// How a trial (or the one run of `evolve`) stands.
