@@ -7,8 +7,10 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use bha_lab::experiment::CellId;
 use bha_lab::figures::actuator::{self, AnimateOptions, Colouring, Pose, RenderOptions, View};
-use bha_lab::figures::{self, CurveRow, FitnessPoint, RobustnessRow, Style};
+use bha_lab::figures::{self, CurvePoint, FitnessPoint, RobustnessRow, Style};
+use bha_lab::run::designer::AlgorithmKind;
 use bha_sim::{builtin::builtin, SimSettings};
 
 fn main() -> ExitCode {
@@ -26,7 +28,11 @@ fn main() -> ExitCode {
     }
 }
 
-const ALGORITHMS: [&str; 3] = ["ga", "neat", "hyperneat"];
+const ALGORITHMS: [AlgorithmKind; 3] = [
+    AlgorithmKind::Ga,
+    AlgorithmKind::Neat,
+    AlgorithmKind::HyperNeat,
+];
 const SCENARIOS: [&str; 4] = ["bha1", "bha2", "bha3", "set9"];
 /// The paper's Table 2 means, used as the plateaus of the synthetic curves.
 const PLATEAU: [[f64; 3]; 4] = [
@@ -46,7 +52,7 @@ fn jitter(a: u64, b: u64, c: u64) -> f64 {
     (h % 10_000) as f64 / 10_000.0 - 0.5
 }
 
-fn curves() -> Vec<CurveRow> {
+fn curves() -> Vec<CurvePoint> {
     let mut rows = Vec::new();
     for (s, scenario) in SCENARIOS.iter().enumerate() {
         for (a, algorithm) in ALGORITHMS.iter().enumerate() {
@@ -54,9 +60,8 @@ fn curves() -> Vec<CurveRow> {
                 let rate = [10.0, 5.0, 6.0][a];
                 let mean = PLATEAU[s][a] * (1.0 - 0.6 * (-f64::from(g) / rate).exp());
                 let half = 0.002 + 0.006 * (-f64::from(g) / 15.0).exp();
-                rows.push(CurveRow {
-                    algorithm: (*algorithm).into(),
-                    scenario: (*scenario).into(),
+                rows.push(CurvePoint {
+                    cell: CellId::new(*algorithm, *scenario),
                     generation: g,
                     n: 20,
                     mean,
@@ -82,9 +87,7 @@ fn robustness() -> Vec<RobustnessRow> {
             let aptitude = values.iter().sum::<f64>() / 9.0;
             for (m, v) in values.iter().enumerate() {
                 rows.push(RobustnessRow {
-                    algorithm: (*algorithm).into(),
-                    scenario: "set9".into(),
-                    trial,
+                    trial: CellId::new(*algorithm, "set9").trial(trial),
                     seed: u64::from(trial),
                     morphology: format!("catheter_{}", m + 1),
                     tip_dz_voxels: *v,

@@ -1,13 +1,44 @@
 //! Writing output files atomically: the contents go to a temporary file in the target's
 //! directory, which is then renamed over the target, so a failure never leaves a partial file.
+//! [`FileError`] is the lab's error for a file that cannot be read or written.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use thiserror::Error;
+
+/// A file that cannot be read, written or created: its path, what failed, and the system's
+/// reason (the error's source).
+#[derive(Debug, Error)]
+#[error("{}: {what}", path.display())]
+pub struct FileError {
+    /// The file (or directory).
+    pub path: PathBuf,
+    /// What failed (`cannot read`, `cannot write`, …).
+    pub what: String,
+    /// The system's reason.
+    #[source]
+    pub source: std::io::Error,
+}
+
+impl FileError {
+    /// `path`: `what`, because of `source`.
+    pub fn new(path: &Path, what: impl Into<String>, source: std::io::Error) -> FileError {
+        FileError {
+            path: path.to_path_buf(),
+            what: what.into(),
+            source,
+        }
+    }
+
+    /// A closure for `map_err` on an I/O result about `path`.
+    pub fn at<'a>(path: &'a Path, what: &'a str) -> impl FnOnce(std::io::Error) -> FileError + 'a {
+        move |source| FileError::new(path, what, source)
+    }
+}
 
 /// Writes `contents` to `path` atomically (temporary file in the same directory, then rename).
-pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), FileError> {
     let dir = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent,
         _ => Path::new("."),
@@ -18,22 +49,18 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
     // temporary file's private 0600.
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-    let mut temp = builder.tempfile_in(dir).with_context(|| {
-        format!(
-            "{}: cannot create a temporary file in {}",
-            path.display(),
-            dir.display()
+    let mut temp = builder.tempfile_in(dir).map_err(|e| {
+        FileError::new(
+            path,
+            format!("cannot create a temporary file in {}", dir.display()),
+            e,
         )
     })?;
     temp.write_all(contents)
         .and_then(|()| temp.as_file().sync_all())
-        .with_context(|| format!("{}: cannot write", path.display()))?;
-    temp.persist(path).map_err(|e| e.error).with_context(|| {
-        format!(
-            "{}: cannot rename the finished file into place",
-            path.display()
-        )
-    })?;
+        .map_err(FileError::at(path, "cannot write"))?;
+    temp.persist(path)
+        .map_err(|e| FileError::new(path, "cannot rename the finished file into place", e.error))?;
     Ok(())
 }
 

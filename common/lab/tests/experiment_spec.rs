@@ -180,7 +180,7 @@ fn adding_a_scenario_or_an_algorithm_changes_no_other_trial_seed() {
             Experiment::prepare(parse(text).unwrap(), &temp.path().join("e"), false, &[]).unwrap();
         e.trials
             .iter()
-            .map(|t| (t.label.clone(), t.seed))
+            .map(|t| (t.label(), t.seed))
             .collect::<std::collections::BTreeMap<_, _>>()
     };
     let base = seeds(GOOD);
@@ -207,11 +207,7 @@ fn quick_shrinks_and_only_selects_cells() {
     let temp = tempfile::tempdir().unwrap();
     let only = [Selector::parse("neat/*", &spec).unwrap()];
     let e = Experiment::prepare(spec.clone(), &temp.path().join("e"), false, &only).unwrap();
-    let labels: Vec<&str> = e
-        .selected
-        .iter()
-        .map(|&i| e.trials[i].label.as_str())
-        .collect();
+    let labels: Vec<String> = e.selected.iter().map(|&i| e.trials[i].label()).collect();
     assert_eq!(labels, ["neat/a/trial-00", "neat/a/trial-01"]);
     let err = Selector::parse("neat/zzz", &spec).unwrap_err().to_string();
     assert!(err.contains("no scenario \"zzz\""), "{err}");
@@ -229,7 +225,7 @@ fn per_algorithm_settings_reach_every_trial_config_and_the_resolved_spec() {
     let e = Experiment::prepare(parse(&text).unwrap(), &temp.path().join("e"), false, &[]).unwrap();
     for trial in &e.trials {
         let config = trial.config.to_toml().unwrap();
-        let expected: &[&str] = match e.algorithm_name(trial).as_str() {
+        let expected: &[&str] = match trial.id.cell.algorithm.to_string().as_str() {
             "cmaes" => &["sigma0_periods = 0.125"],
             _ => &[
                 "sigma0_periods = 0.0625",
@@ -238,7 +234,7 @@ fn per_algorithm_settings_reach_every_trial_config_and_the_resolved_spec() {
             ],
         };
         for line in expected {
-            assert!(config.contains(line), "{}: {line} in {config}", trial.label);
+            assert!(config.contains(line), "{}: {line} in {config}", trial.id);
         }
     }
     let resolved = e.resolved.to_toml().unwrap();

@@ -9,6 +9,7 @@ use bha_lab::figures::{
     figure3, figure4, fitness, parse_curves, parse_generations, parse_robustness, FigureError,
     FitnessPoint, Style,
 };
+use bha_lab::run::designer::AlgorithmKind;
 use figures_support::*;
 
 #[test]
@@ -21,7 +22,7 @@ fn figure3_png_has_a_panel_per_scenario_and_every_algorithm_colour() {
     // Four scenarios in two columns: two rows of panels below the title.
     assert!(image.height >= 2 * style.panel_height_px);
     for (i, algorithm) in ALGORITHMS.iter().enumerate() {
-        let colour = algorithm_colour(algorithm, i);
+        let colour = algorithm_colour(*algorithm, i);
         // The lines of each algorithm appear in both columns of panels.
         let half = image.width / 2;
         assert!(image.count(colour, 0, half) > 500, "{algorithm} left");
@@ -60,7 +61,7 @@ fn figure3_svg_names_scenarios_algorithms_and_axes() {
         .any(|t| t == "tip displacement (voxel lengths)"));
     assert!(svg.texts.iter().any(|t| t == "generation"));
     for (i, algorithm) in ALGORITHMS.iter().enumerate() {
-        let colour = hex(algorithm_colour(algorithm, i));
+        let colour = hex(algorithm_colour(*algorithm, i));
         assert!(svg.colours.contains(&colour), "{algorithm} {colour}");
     }
 }
@@ -72,7 +73,7 @@ fn figure3_draws_from_parsed_csv_and_any_number_of_panels() {
     let rows = parse_curves(csv).unwrap();
     let figure = figure3(&rows, &Style::default()).unwrap();
     let image = decode_png(&figure.png().unwrap());
-    assert!(image.count(algorithm_colour("neat", 0), 0, image.width) > 200);
+    assert!(image.count(algorithm_colour(AlgorithmKind::Neat, 0), 0, image.width) > 200);
     assert!(matches!(
         figure3(&[], &Style::default()),
         Err(FigureError::NoData(_))
@@ -148,7 +149,7 @@ fn figure4_png_has_one_violin_per_algorithm_in_order_and_a_close_up() {
         .iter()
         .enumerate()
         .map(|(i, a)| {
-            let colour = algorithm_colour(a, i);
+            let colour = algorithm_colour(*a, i);
             assert!(
                 image.count(colour, 0, split) > 300,
                 "{a} violin in the main panel"
@@ -160,14 +161,14 @@ fn figure4_png_has_one_violin_per_algorithm_in_order_and_a_close_up() {
         xs[0] < xs[1] && xs[1] < xs[2],
         "violins left to right: {xs:?}"
     );
-    let sga = algorithm_colour("ga", 0);
+    let sga = algorithm_colour(AlgorithmKind::Ga, 0);
     assert_eq!(
         image.count(sga, split, image.width),
         0,
         "no SGA in the close-up"
     );
     for (i, a) in ALGORITHMS.iter().enumerate().skip(1) {
-        let colour = algorithm_colour(a, i);
+        let colour = algorithm_colour(*a, i);
         assert!(
             image.count(colour, split, image.width) > 300,
             "{a} in the close-up"
@@ -208,7 +209,7 @@ fn figure4_reads_robustness_csv_and_writes_files() {
     figure.write(&dir.join("violins.png")).unwrap();
     figure.write(&dir.join("violins.svg")).unwrap();
     let image = decode_png(&std::fs::read(dir.join("violins.png")).unwrap());
-    assert!(image.count(algorithm_colour("neat", 0), 0, image.width) > 100);
+    assert!(image.count(algorithm_colour(AlgorithmKind::Neat, 0), 0, image.width) > 100);
     parse_svg(&std::fs::read_to_string(dir.join("violins.svg")).unwrap());
     let err = figure.write(&dir.join("violins.jpg")).unwrap_err();
     assert!(matches!(err, FigureError::Extension(_)), "{err}");

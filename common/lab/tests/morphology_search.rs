@@ -10,7 +10,7 @@ use std::path::Path;
 
 use bha_lab::morphology_search::constraints::{drop_floating, paper_morphology};
 use bha_lab::morphology_search::distinct::{difference, Reference};
-use bha_lab::morphology_search::files::read_checkpoint;
+use bha_lab::morphology_search::files::{read_checkpoint, SearchDirError};
 use bha_lab::morphology_search::{driver, Constraints, SearchConfig};
 use bha_lab::{Evaluator, InlineEvaluator};
 use bha_sim::formats::paper_json;
@@ -148,7 +148,14 @@ fn a_directory_that_is_not_empty_or_holds_no_search_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     std::fs::write(tmp.path().join("notes.txt"), "mine").unwrap();
     let err = driver::start(tmp.path(), short_config()).unwrap_err();
-    assert!(err.to_string().contains("--out"), "{err}");
+    assert!(
+        matches!(err, SearchDirError::NotEmpty { .. }) && err.to_string().contains("not empty"),
+        "{err}"
+    );
+    assert!(
+        !err.to_string().contains("--"),
+        "no flag in a library error: {err}"
+    );
     assert!(!tmp.path().join("checkpoint.json").exists());
     let err = driver::resume(tmp.path()).unwrap_err();
     assert!(

@@ -73,7 +73,7 @@ fn every_trial_of_the_quick_experiment_resimulates_to_its_best_fitness() {
     let lines = parse_trials_jsonl(&text).unwrap();
     assert_eq!(lines.len(), experiment.trials.len());
     for (line, plan) in lines.iter().zip(&experiment.trials) {
-        assert_eq!((line.trial, line.seed), (plan.trial, plan.seed));
+        assert_eq!((line.trial, line.seed), (plan.id.trial, plan.seed));
     }
     check(Spec::load(&repo("experiments/quick.toml")).unwrap(), &lines);
 }
@@ -103,7 +103,7 @@ fn a_sample_of_every_cell_of_the_published_study_resimulates_to_its_best_fitness
     let mut per_cell: std::collections::BTreeMap<(String, String), u32> = Default::default();
     for l in &lines {
         *per_cell
-            .entry((l.algorithm.clone(), l.scenario.clone()))
+            .entry((l.algorithm.to_string(), l.scenario.to_string()))
             .or_default() += 1;
     }
     for (cell, n) in &per_cell {

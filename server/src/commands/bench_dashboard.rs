@@ -16,6 +16,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
+use bha_lab::experiment::CellId;
 use bha_lab::input;
 use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
@@ -164,16 +165,15 @@ fn one_round(
         RunInfo {
             command: "evolve".into(),
             name: label.clone(),
-            algorithms: vec!["neat".into()],
+            algorithms: vec![AlgorithmKind::Neat],
             morphologies: vec![spec.clone()],
-            profile: "paper".into(),
+            profile: Profile::Paper,
             seed: args.seed,
             population: args.population,
         },
         vec![TrialPlan {
             label: label.clone(),
-            algorithm: "neat".into(),
-            scenario: morphology.name.clone(),
+            cell: CellId::new(AlgorithmKind::Neat, morphology.name.as_str()),
             seed: args.seed,
             generations: args.generations,
             simulations_per_genome: 1,

@@ -12,8 +12,8 @@ use bha_sim::{Morphology, Profile};
 
 use crate::cli::{EvolveArgs, Format};
 use crate::serve::{Served, Workers};
+use bha_lab::experiment::CellId;
 use bha_lab::input::{self, load_neat_config, spec_label};
-use bha_lab::run::config::profile_name;
 use bha_lab::run::config::{RunConfig, RunFlags};
 use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
@@ -319,25 +319,27 @@ fn board_of(session: &Session) -> anyhow::Result<(String, Arc<Board>)> {
         .root()
         .file_name()
         .map_or_else(|| "run".to_string(), |n| n.to_string_lossy().into_owned());
-    let algorithm = config.run.algorithm.to_string();
+    let algorithm = config.run.algorithm;
     let info = RunInfo {
         command: "evolve".into(),
         name: label.clone(),
-        algorithms: vec![algorithm.clone()],
+        algorithms: vec![algorithm],
         morphologies: config.morphologies.iter().map(|m| m.spec.clone()).collect(),
-        profile: profile_name(config.run.profile),
+        profile: config.run.profile,
         seed: config.run.seed,
         population: config.run.population,
     };
     let plan = BoardTrial {
         label: label.clone(),
-        algorithm,
-        scenario: config
-            .morphologies
-            .iter()
-            .map(|m| m.name.as_str())
-            .collect::<Vec<_>>()
-            .join(" + "),
+        cell: CellId::new(
+            algorithm,
+            config
+                .morphologies
+                .iter()
+                .map(|m| m.name.as_str())
+                .collect::<Vec<_>>()
+                .join(" + "),
+        ),
         seed: config.run.seed,
         generations: session.planned_generations(),
         simulations_per_genome: session.morphologies.len() as u64,

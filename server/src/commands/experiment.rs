@@ -14,9 +14,8 @@ use bha_lab::experiment::report::content::Content;
 use bha_lab::experiment::report::{tables, write_report, RunFacts};
 use bha_lab::experiment::results::collect;
 use bha_lab::experiment::runner::{run_trials, MatrixEnding, RunOptions};
-use bha_lab::experiment::{Experiment, QuickSizes, Selector, Spec};
+use bha_lab::experiment::{Experiment, ExperimentError, QuickSizes, Selector, Spec};
 use bha_lab::input::spec_label;
-use bha_lab::run::config::profile_name;
 use bha_lab::run::progress::Progress;
 use bha_lab::Evaluator;
 use bha_server::dashboard::{Board, RunInfo, TrialPlan as BoardTrial};
@@ -53,7 +52,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             spec.name.clone()
         })
     });
-    let experiment = Experiment::prepare(spec, &out, args.resume, &only)?;
+    let experiment = Experiment::prepare(spec, &out, args.resume, &only).map_err(with_flags)?;
 
     let mut progress = MatrixProgress::for_experiment(&experiment);
     let server_messages = Progress::observed("experiment", Arc::new(|_| {}));
@@ -137,13 +136,28 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The experiment's error, with the flags a user changes to get past it.
+fn with_flags(err: ExperimentError) -> anyhow::Error {
+    match err {
+        ExperimentError::Differs { .. } => anyhow::anyhow!(
+            "{err}: use the same spec (and --quick if it was used) to continue it, or choose \
+             another --out"
+        ),
+        ExperimentError::Missing { .. } => anyhow::anyhow!("--resume {err}"),
+        ExperimentError::Occupied { .. } => {
+            anyhow::anyhow!("{err}; choose an empty or new --out")
+        }
+        other => other.into(),
+    }
+}
+
 /// The dashboard's board of the selected trials.
 fn board_of(experiment: &Experiment) -> Board {
     let spec = &experiment.spec;
     let info = RunInfo {
         command: "experiment".into(),
         name: spec.name.clone(),
-        algorithms: spec.algorithms.iter().map(|a| a.kind.to_string()).collect(),
+        algorithms: spec.algorithms.iter().map(|a| a.kind).collect(),
         morphologies: spec
             .scenarios
             .iter()
@@ -152,7 +166,7 @@ fn board_of(experiment: &Experiment) -> Board {
                 several => format!("{} ({} morphologies)", s.name, several.len()),
             })
             .collect(),
-        profile: profile_name(spec.profile),
+        profile: spec.profile,
         seed: spec.base_seed,
         population: spec.population,
     };
@@ -172,9 +186,8 @@ fn board_of(experiment: &Experiment) -> Board {
         .map(|&i| {
             let t = &experiment.trials[i];
             BoardTrial {
-                label: t.label.clone(),
-                algorithm: t.config.run.algorithm.to_string(),
-                scenario: spec.scenarios[t.scenario].name.clone(),
+                label: t.label(),
+                cell: t.id.cell.clone(),
                 seed: t.seed,
                 generations: t.planned_generations(),
                 simulations_per_genome: t.weight(),
@@ -210,7 +223,9 @@ fn report(
                 report_dir.display()
             );
             if !content.incomplete.is_empty() {
-                println!("not complete yet: {}", content.incomplete.join(", "));
+                let incomplete: Vec<String> =
+                    content.incomplete.iter().map(ToString::to_string).collect();
+                println!("not complete yet: {}", incomplete.join(", "));
             }
             print!("{}", tables::table2_md(content));
         }
@@ -221,8 +236,8 @@ fn report(
                 .map(|row| {
                     let s = &row.fitness;
                     json!({
-                        "scenario": row.scenario,
-                        "algorithm": row.algorithm,
+                        "scenario": row.cell.scenario,
+                        "algorithm": row.cell.algorithm,
                         "n": s.n,
                         "mean": s.mean,
                         "ci95": [s.ci.0, s.ci.1],
@@ -236,7 +251,11 @@ fn report(
                 "report": report_dir,
                 "trials": experiment.trials.len(),
                 "complete_cells": complete_cells,
-                "incomplete_cells": content.incomplete,
+                "incomplete_cells": content
+                    .incomplete
+                    .iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>(),
                 "evaluations": content.evaluations,
                 "wall_seconds": facts.wall_seconds,
                 "wall_seconds_all_invocations": ledger::total_wall_seconds(&facts.invocations),

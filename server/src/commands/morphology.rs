@@ -10,6 +10,7 @@ use bha_evo::Evaluation;
 use bha_lab::input;
 use bha_lab::morphology_search::config::design_neat;
 use bha_lab::morphology_search::distinct::Reference;
+use bha_lab::morphology_search::files::SearchDirError;
 use bha_lab::morphology_search::{driver, SearchConfig, SearchError, SearchState};
 use bha_lab::EvaluatorError;
 use bha_sim::formats::paper_json::PAPER_DIMS;
@@ -27,7 +28,8 @@ pub fn run(args: MorphologySearchArgs) -> anyhow::Result<ExitCode> {
     let (dir, mut state) = match &args.resume {
         Some(dir) => {
             refuse_settings_on_resume(&args)?;
-            (dir.clone(), driver::resume(dir)?)
+            let state = driver::resume(dir).map_err(|e| with_flag(e, "--resume", dir))?;
+            (dir.clone(), state)
         }
         None => {
             let config = config_from_args(&args)?;
@@ -35,7 +37,7 @@ pub fn run(args: MorphologySearchArgs) -> anyhow::Result<ExitCode> {
                 .out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from(format!("runs/morphology-seed{}", config.seed)));
-            let state = driver::start(&dir, config)?;
+            let state = driver::start(&dir, config).map_err(|e| with_flag(e, "--out", &dir))?;
             (dir, state)
         }
     };
@@ -59,7 +61,9 @@ pub fn run(args: MorphologySearchArgs) -> anyhow::Result<ExitCode> {
         progress.finish();
         served.shutdown();
         if let Err(err) = outcome {
-            if let Some(SearchError::Evaluator(EvaluatorError::Interrupted)) = err.downcast_ref() {
+            if let SearchDirError::Search(SearchError::Evaluator(EvaluatorError::Interrupted)) =
+                &err
+            {
                 eprintln!(
                     "interrupted after {} complete generations; continue with \
                      `bha-server morphology search --resume {}`",
@@ -68,11 +72,23 @@ pub fn run(args: MorphologySearchArgs) -> anyhow::Result<ExitCode> {
                 );
                 return Ok(ExitCode::from(EXIT_INTERRUPTED));
             }
-            return Err(err);
+            return Err(err.into());
         }
     }
     report(&dir, &state, args.format)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The search directory's error, with the flag that named the directory (`--out`, `--resume`).
+fn with_flag(err: SearchDirError, flag: &str, dir: &std::path::Path) -> anyhow::Error {
+    match err {
+        SearchDirError::NotEmpty { .. } => anyhow::anyhow!(
+            "{flag} {err}; continue a stopped search with --resume {}",
+            dir.display()
+        ),
+        SearchDirError::Missing { .. } => anyhow::anyhow!("{flag} {err}"),
+        other => other.into(),
+    }
 }
 
 /// A resumed search keeps its stored settings: a search-defining flag is an error naming it.

@@ -9,11 +9,13 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
 
 use bha_eval::TaskGenome;
-use bha_lab::run::history::GenerationRow;
+use bha_lab::experiment::CellId;
+use bha_lab::figures::FitnessPoint;
+use bha_lab::run::designer::AlgorithmKind;
 use bha_lab::run::watch::GenerationProgress;
 use bha_lab::run::watch::{BestController, RunWatch, TrialStart, TrialState};
 use bha_lab::stats::describe;
-use bha_sim::Morphology;
+use bha_sim::{Morphology, Profile};
 use serde::Serialize;
 
 use crate::coordinator::telemetry::unix_ms;
@@ -26,11 +28,11 @@ pub struct RunInfo {
     /// The run directory's or the experiment's name.
     pub name: String,
     /// The algorithms (one for `evolve`).
-    pub algorithms: Vec<String>,
+    pub algorithms: Vec<AlgorithmKind>,
     /// The morphologies, by the names a user gave them (files or `builtin:` names).
     pub morphologies: Vec<String>,
     /// The simulation profile.
-    pub profile: String,
+    pub profile: Profile,
     /// The seed (`evolve`) or the base seed of the trial seeds (`experiment`).
     pub seed: u64,
     /// Genomes per generation.
@@ -42,10 +44,8 @@ pub struct RunInfo {
 pub struct TrialPlan {
     /// `ALGORITHM/SCENARIO/trial-NN`, or the run's name.
     pub label: String,
-    /// Its algorithm.
-    pub algorithm: String,
-    /// Its scenario (the run's morphology names for `evolve`).
-    pub scenario: String,
+    /// Its algorithm and scenario (the run's morphology names for `evolve`).
+    pub cell: CellId,
     /// Its seed.
     pub seed: u64,
     /// Generations it will have.
@@ -55,30 +55,6 @@ pub struct TrialPlan {
     pub simulations_per_genome: u64,
     /// The morphology its controller is drawn on (its first).
     pub morphology: Arc<Morphology>,
-}
-
-/// One generation of a trial's curve.
-#[derive(Clone, Copy, Debug, Serialize)]
-pub struct CurvePoint {
-    /// From 0.
-    pub generation: u32,
-    /// The generation's best fitness.
-    pub best: Option<f64>,
-    /// The best fitness so far.
-    pub best_so_far: Option<f64>,
-    /// The generation's mean fitness.
-    pub mean: Option<f64>,
-}
-
-impl CurvePoint {
-    fn of(row: &GenerationRow) -> CurvePoint {
-        CurvePoint {
-            generation: row.generation,
-            best: row.best,
-            best_so_far: row.best_so_far,
-            mean: row.mean,
-        }
-    }
 }
 
 /// A trial's fittest controller so far.
@@ -94,7 +70,7 @@ struct Trial {
     plan: TrialPlan,
     /// `None`: not started in this invocation.
     state: Option<TrialState>,
-    curve: Vec<CurvePoint>,
+    curve: Vec<FitnessPoint>,
     best: Option<Best>,
 }
 
@@ -105,7 +81,7 @@ pub struct TrialPoint {
     pub trial: usize,
     /// The point.
     #[serde(flatten)]
-    pub point: CurvePoint,
+    pub point: FitnessPoint,
 }
 
 struct State {
@@ -165,7 +141,7 @@ pub struct Snapshot {
     /// Every trial.
     pub trials: Vec<TrialSummary>,
     /// Algorithm × scenario.
-    pub cells: Vec<Cell>,
+    pub cells: Vec<CellProgress>,
     /// The best controller of all trials.
     pub best: Option<BestSummary>,
     /// Curve points so far (the event stream's cursor).
@@ -177,10 +153,9 @@ pub struct Snapshot {
 pub struct TrialSummary {
     /// Its label.
     pub label: String,
-    /// Its algorithm.
-    pub algorithm: String,
-    /// Its scenario.
-    pub scenario: String,
+    /// Its algorithm and scenario.
+    #[serde(flatten)]
+    pub cell: CellId,
     /// Its seed.
     pub seed: u64,
     /// `queued`, `running`, `complete`, `stopped`, `failed`.
@@ -195,13 +170,12 @@ pub struct TrialSummary {
     pub best_version: Option<u64>,
 }
 
-/// One algorithm × scenario cell.
+/// The progress of one algorithm × scenario cell.
 #[derive(Clone, Debug, Serialize)]
-pub struct Cell {
-    /// The algorithm.
-    pub algorithm: String,
-    /// The scenario.
-    pub scenario: String,
+pub struct CellProgress {
+    /// The cell.
+    #[serde(flatten)]
+    pub cell: CellId,
     /// Trials in the cell.
     pub trials: usize,
     /// Of which complete.
@@ -220,7 +194,7 @@ pub struct BestSummary {
     /// Its trial.
     pub trial: String,
     /// Its algorithm.
-    pub algorithm: String,
+    pub algorithm: AlgorithmKind,
     /// Its fitness, voxel lengths.
     pub fitness: f64,
     /// The generation it was evaluated in (from 0).
@@ -305,8 +279,7 @@ impl Board {
             .iter()
             .map(|t| TrialSummary {
                 label: t.plan.label.clone(),
-                algorithm: t.plan.algorithm.clone(),
-                scenario: t.plan.scenario.clone(),
+                cell: t.plan.cell.clone(),
                 seed: t.plan.seed,
                 state: state_name(t.state),
                 generations_done: t.curve.len() as u32,
@@ -319,7 +292,7 @@ impl Board {
             let t = &st.trials[i];
             t.best.as_ref().map(|b| BestSummary {
                 trial: t.plan.label.clone(),
-                algorithm: t.plan.algorithm.clone(),
+                algorithm: t.plan.cell.algorithm,
                 fitness: b.controller.fitness,
                 generation: b.controller.generation,
                 version: b.version,
@@ -346,7 +319,7 @@ impl Board {
     }
 
     /// The curve of one trial.
-    pub fn curve(&self, label: &str) -> Option<Vec<CurvePoint>> {
+    pub fn curve(&self, label: &str) -> Option<Vec<FitnessPoint>> {
         let st = self.lock();
         st.by_label.get(label).map(|&i| st.trials[i].curve.clone())
     }
@@ -389,28 +362,25 @@ fn count(trials: &[Trial], state: TrialState) -> usize {
 }
 
 /// The cells in the order their first trial appears.
-fn cells(trials: &[Trial]) -> Vec<Cell> {
-    let mut order: Vec<(String, String)> = Vec::new();
+fn cells(trials: &[Trial]) -> Vec<CellProgress> {
+    let mut order: Vec<&CellId> = Vec::new();
     for t in trials {
-        let key = (t.plan.algorithm.clone(), t.plan.scenario.clone());
-        if !order.contains(&key) {
-            order.push(key);
+        if !order.contains(&&t.plan.cell) {
+            order.push(&t.plan.cell);
         }
     }
     order
         .into_iter()
-        .map(|(algorithm, scenario)| {
-            let of: Vec<&Trial> = trials
-                .iter()
-                .filter(|t| t.plan.algorithm == algorithm && t.plan.scenario == scenario)
-                .collect();
+        .map(|cell| {
+            let of: Vec<&Trial> = trials.iter().filter(|t| t.plan.cell == *cell).collect();
             let finals: Vec<f64> = of
                 .iter()
                 .filter(|t| t.state == Some(TrialState::Complete))
                 .filter_map(|t| t.curve.last().and_then(|p| p.best_so_far))
                 .collect();
             let described = describe(&finals).ok();
-            Cell {
+            CellProgress {
+                cell: cell.clone(),
                 done: of
                     .iter()
                     .filter(|t| t.state == Some(TrialState::Complete))
@@ -425,8 +395,6 @@ fn cells(trials: &[Trial]) -> Vec<Cell> {
                     .map(|d| d.mean)
                     .or_else(|| finals.first().copied()),
                 ci95: described.map(|d| d.ci95),
-                algorithm,
-                scenario,
             }
         })
         .collect()
@@ -464,7 +432,7 @@ impl State {
 impl RunWatch for Board {
     fn trial_started(&self, label: &str, start: TrialStart<'_>) {
         self.with_trial(label, |st, i| {
-            let curve: Vec<CurvePoint> = start.history.iter().map(CurvePoint::of).collect();
+            let curve: Vec<FitnessPoint> = start.history.iter().map(FitnessPoint::from).collect();
             st.points
                 .extend(curve.iter().map(|&point| TrialPoint { trial: i, point }));
             let t = &mut st.trials[i];
@@ -479,7 +447,7 @@ impl RunWatch for Board {
 
     fn generation(&self, label: &str, p: &GenerationProgress<'_>) {
         self.with_trial(label, |st, i| {
-            let point = CurvePoint::of(p.row);
+            let point = FitnessPoint::from(p.row);
             st.trials[i].curve.push(point);
             st.points.push(TrialPoint { trial: i, point });
             st.evaluations += p.row.evaluations as u64;
@@ -505,11 +473,10 @@ mod tests {
     use super::*;
     use bha_lab::run::history::GenerationRow;
 
-    fn plan(label: &str, algorithm: &str) -> TrialPlan {
+    fn plan(label: &str, algorithm: AlgorithmKind) -> TrialPlan {
         TrialPlan {
             label: label.into(),
-            algorithm: algorithm.into(),
-            scenario: "bha2".into(),
+            cell: CellId::new(algorithm, "bha2"),
             seed: 1,
             generations: 3,
             simulations_per_genome: 1,
@@ -521,9 +488,9 @@ mod tests {
         RunInfo {
             command: "experiment".into(),
             name: "t".into(),
-            algorithms: vec!["ga".into()],
+            algorithms: vec![AlgorithmKind::Ga],
             morphologies: vec![],
-            profile: "paper".into(),
+            profile: Profile::Paper,
             seed: 0,
             population: 10,
         }
@@ -571,8 +538,8 @@ mod tests {
         let board = Board::new(
             info(),
             vec![
-                plan("ga/bha2/trial-00", "ga"),
-                plan("ga/bha2/trial-01", "ga"),
+                plan("ga/bha2/trial-00", AlgorithmKind::Ga),
+                plan("ga/bha2/trial-01", AlgorithmKind::Ga),
             ],
         );
         let start = |label: &str| {
@@ -617,9 +584,12 @@ mod tests {
     fn the_time_left_weighs_each_generation_by_its_simulations() {
         let set9 = TrialPlan {
             simulations_per_genome: 9,
-            ..plan("ga/set9/trial-00", "ga")
+            ..plan("ga/set9/trial-00", AlgorithmKind::Ga)
         };
-        let board = Board::new(info(), vec![plan("ga/bha2/trial-00", "ga"), set9]);
+        let board = Board::new(
+            info(),
+            vec![plan("ga/bha2/trial-00", AlgorithmKind::Ga), set9],
+        );
         assert_eq!(board.snapshot().eta_s, None);
         let r = row(0, 0.1);
         board.generation("ga/bha2/trial-00", &progress(&r, None));

@@ -10,8 +10,10 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::files::FileError;
 
 /// The file name under the experiment directory.
 pub const FILE: &str = "invocations.jsonl";
@@ -44,6 +46,25 @@ pub struct Invocation {
     pub command: String,
 }
 
+/// A ledger that cannot be read or appended to.
+#[derive(Debug, Error)]
+pub enum LedgerError {
+    /// The file cannot be opened, read or appended to.
+    #[error(transparent)]
+    File(#[from] FileError),
+    /// A line that is not an invocation.
+    #[error("{}: line {line}: not an invocation", path.display())]
+    Line {
+        /// The ledger.
+        path: PathBuf,
+        /// Line number, from 1.
+        line: usize,
+        /// What is wrong.
+        #[source]
+        source: serde_json::Error,
+    },
+}
+
 /// The ledger's path under the experiment directory `root`.
 pub fn path(root: &Path) -> PathBuf {
     root.join(FILE)
@@ -51,33 +72,37 @@ pub fn path(root: &Path) -> PathBuf {
 
 /// Appends `invocation` as one line (the line is written with one `write` call, so a crash
 /// leaves either the whole line or none of it).
-pub fn append(root: &Path, invocation: &Invocation) -> anyhow::Result<()> {
+pub fn append(root: &Path, invocation: &Invocation) -> Result<(), LedgerError> {
     let file = path(root);
-    let mut line = serde_json::to_string(invocation).context("serialise an invocation")?;
+    let mut line = serde_json::to_string(invocation).expect("an invocation serialises to JSON");
     line.push('\n');
     let mut out = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
         .open(&file)
-        .with_context(|| format!("{}: cannot open for appending", file.display()))?;
+        .map_err(FileError::at(&file, "cannot open for appending"))?;
     out.write_all(line.as_bytes())
-        .with_context(|| format!("{}: cannot append", file.display()))
+        .map_err(FileError::at(&file, "cannot append"))?;
+    Ok(())
 }
 
 /// Every invocation recorded under `root`, oldest first (none when the file is absent).
-pub fn read(root: &Path) -> anyhow::Result<Vec<Invocation>> {
+pub fn read(root: &Path) -> Result<Vec<Invocation>, LedgerError> {
     let file = path(root);
     let text = match std::fs::read_to_string(&file) {
         Ok(text) => text,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(e).with_context(|| format!("{}: cannot read", file.display())),
+        Err(e) => return Err(FileError::new(&file, "cannot read", e).into()),
     };
     text.lines()
         .enumerate()
         .filter(|(_, line)| !line.trim().is_empty())
         .map(|(i, line)| {
-            serde_json::from_str(line)
-                .with_context(|| format!("{}: line {}: not an invocation", file.display(), i + 1))
+            serde_json::from_str(line).map_err(|source| LedgerError::Line {
+                path: file.clone(),
+                line: i + 1,
+                source,
+            })
         })
         .collect()
 }

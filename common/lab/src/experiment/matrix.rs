@@ -11,12 +11,12 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context};
-
+use super::cell::{CellId, TrialId};
+use super::error::{Cause, ExperimentError};
 use super::resolved::{ResolvedSpec, SpecChange};
 use super::seed::trial_seed;
 use super::spec::{Selector, Spec};
-use crate::files::write_atomic;
+use crate::files::{write_atomic, FileError};
 use crate::run::config::{RunConfig, RunFlags};
 use crate::run::plan::{plan_run, RunParams};
 
@@ -27,19 +27,22 @@ pub struct TrialPlan {
     pub algorithm: usize,
     /// Index of its scenario in the spec.
     pub scenario: usize,
-    /// Trial number, from 0.
-    pub trial: u32,
+    /// Its cell and number; displayed `algorithm/scenario/trial-NN`, for messages.
+    pub id: TrialId,
     /// Its seed ([`trial_seed`]).
     pub seed: u64,
     /// Its run directory.
     pub dir: PathBuf,
     /// The config its run gets.
     pub config: RunConfig,
-    /// `algorithm/scenario/trial-NN`, for messages.
-    pub label: String,
 }
 
 impl TrialPlan {
+    /// `algorithm/scenario/trial-NN`, for messages.
+    pub fn label(&self) -> String {
+        self.id.to_string()
+    }
+
     /// The generations its run has ([`crate::run::designer::DesignerSettings::planned_generations`]).
     pub fn planned_generations(&self) -> u32 {
         self.config
@@ -90,48 +93,42 @@ impl Experiment {
         root: &Path,
         resume: bool,
         only: &[Selector],
-    ) -> anyhow::Result<Experiment> {
+    ) -> Result<Experiment, ExperimentError> {
         let resolved = ResolvedSpec::of(&spec);
         let stored_path = root.join("experiment.toml");
         let existing = stored_path.is_file();
         let mut grown = false;
         if existing {
             let text = std::fs::read_to_string(&stored_path)
-                .with_context(|| format!("{}", stored_path.display()))?;
+                .map_err(FileError::at(&stored_path, "cannot read"))?;
             let stored = ResolvedSpec::from_toml(&text, &stored_path)?;
             match stored.change_to(&resolved) {
                 SpecChange::Same => {}
                 SpecChange::Grown => grown = true,
-                SpecChange::Differs { key, was, now } => bail!(
-                    "{}: the experiment there was started with a different spec: key `{key}` \
-                     is {was} there but {now} in {}{}; a study may grow (more trials, \
-                     algorithms or scenarios added) but not otherwise change: use the same \
-                     spec (and --quick if it was used) to continue it, or choose another --out",
-                    root.display(),
-                    spec.path.display(),
-                    if key.ends_with("sha256") {
-                        " (a file's contents changed)"
-                    } else {
-                        ""
-                    }
-                ),
+                SpecChange::Differs { key, was, now } => {
+                    return Err(ExperimentError::Differs {
+                        root: root.to_path_buf(),
+                        spec: spec.path.clone(),
+                        key,
+                        was,
+                        now,
+                    })
+                }
             }
         } else if resume {
-            bail!(
-                "--resume {}: no experiment there (experiment.toml is missing)",
-                root.display()
-            );
+            return Err(ExperimentError::Missing {
+                root: root.to_path_buf(),
+            });
         } else if root.exists() {
             let non_empty = !root.is_dir()
                 || std::fs::read_dir(root)
-                    .with_context(|| format!("{}", root.display()))?
+                    .map_err(FileError::at(root, "cannot read the directory"))?
                     .next()
                     .is_some();
             if non_empty {
-                bail!(
-                    "{}: is not empty and holds no experiment; choose an empty or new --out",
-                    root.display()
-                );
+                return Err(ExperimentError::Occupied {
+                    root: root.to_path_buf(),
+                });
             }
         }
 
@@ -148,6 +145,7 @@ impl Experiment {
                     .iter()
                     .map(|m| m.morphology.clone())
                     .collect();
+                let cell = CellId::new(algorithm.kind, scenario.name.as_str());
                 for trial in 0..spec.trials {
                     let name = algorithm.kind.to_string();
                     let seed = trial_seed(spec.base_seed, &name, &scenario.name, trial);
@@ -159,27 +157,26 @@ impl Experiment {
                         profile: spec.profile,
                         options: algorithm.options.clone(),
                     };
-                    let config = plan_run(&params, &specs, &morphologies).with_context(|| {
-                        format!(
-                            "{}: algorithm {name} on scenario {}",
-                            spec.path.display(),
-                            scenario.name
-                        )
-                    })?;
-                    config.to_toml()?;
-                    let dir_name = trial_dir_name(trial);
+                    let refused = |e: Cause| ExperimentError::Plan {
+                        spec: spec.path.clone(),
+                        algorithm: algorithm.kind,
+                        scenario: scenario.name.clone(),
+                        source: e,
+                    };
+                    let config =
+                        plan_run(&params, &specs, &morphologies).map_err(|e| refused(e.into()))?;
+                    config.to_toml().map_err(|e| refused(e.into()))?;
                     trials.push(TrialPlan {
                         algorithm: a,
                         scenario: s,
-                        trial,
+                        id: cell.trial(trial),
                         seed,
                         dir: root
                             .join("trials")
                             .join(&name)
                             .join(&scenario.name)
-                            .join(&dir_name),
+                            .join(trial_dir_name(trial)),
                         config,
-                        label: format!("{name}/{}/{dir_name}", scenario.name),
                     });
                 }
             }
@@ -191,8 +188,8 @@ impl Experiment {
                 only.is_empty()
                     || only.iter().any(|o| {
                         o.matches(
-                            &spec.algorithms[t.algorithm].kind.to_string(),
-                            &spec.scenarios[t.scenario].name,
+                            &t.id.cell.algorithm.to_string(),
+                            t.id.cell.scenario.as_str(),
                         )
                     })
             })
@@ -211,33 +208,23 @@ impl Experiment {
 
     /// Writes `experiment.toml` and `spec.toml` into a new experiment directory, or over a
     /// grown one's (nothing when it already holds the experiment).
-    pub fn start(&self) -> anyhow::Result<()> {
+    pub fn start(&self) -> Result<(), ExperimentError> {
         if self.existing && !self.grown {
             return Ok(());
         }
-        std::fs::create_dir_all(&self.root)
-            .with_context(|| format!("{}: cannot create", self.root.display()))?;
+        std::fs::create_dir_all(&self.root).map_err(FileError::at(&self.root, "cannot create"))?;
         write_atomic(&self.root.join("spec.toml"), self.spec.text.as_bytes())?;
         // experiment.toml goes last: a directory with it is an experiment.
         write_atomic(
             &self.root.join("experiment.toml"),
             self.resolved.to_toml()?.as_bytes(),
-        )
+        )?;
+        Ok(())
     }
 
     /// The report directory.
     pub fn report_dir(&self) -> PathBuf {
         self.root.join("report")
-    }
-
-    /// The algorithm name of a trial.
-    pub fn algorithm_name(&self, trial: &TrialPlan) -> String {
-        self.spec.algorithms[trial.algorithm].kind.to_string()
-    }
-
-    /// The scenario name of a trial.
-    pub fn scenario_name(&self, trial: &TrialPlan) -> &str {
-        &self.spec.scenarios[trial.scenario].name
     }
 
     /// The flags a trial's stored run must agree with when it is continued.

@@ -2,6 +2,7 @@
 //! each trial an ordinary run directory, several in flight through one evaluator, resumable at
 //! any moment, ending in a report with Tables 2 and 3 beside the paper's values.
 //!
+//! * [`cell`] — the identities of a cell (algorithm × scenario) and of a trial.
 //! * [`spec`] — the spec file (TOML), validated, with every input loaded.
 //! * [`seed`] — the documented hash from (base seed, algorithm, scenario, trial) to a seed.
 //! * [`resolved`] — `DIR/experiment.toml`, what a continued experiment must match.
@@ -15,6 +16,8 @@
 //! (nothing is written before), then calls [`runner::run_trials`], [`results::collect`] and
 //! [`report::write_report`].
 
+pub mod cell;
+pub mod error;
 pub mod ledger;
 pub mod matrix;
 pub mod progress;
@@ -25,5 +28,7 @@ pub mod runner;
 pub mod seed;
 pub mod spec;
 
+pub use cell::{CellId, ScenarioName, TrialId};
+pub use error::ExperimentError;
 pub use matrix::{Experiment, TrialPlan};
 pub use spec::{QuickSizes, Selector, Spec};

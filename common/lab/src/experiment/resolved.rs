@@ -10,8 +10,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::error::ExperimentError;
 use super::spec::{MorphologyInput, Spec};
-use crate::run::config::profile_name;
 
 /// One morphology: the spec as written and the hash of what it loads.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -94,7 +94,7 @@ impl ResolvedSpec {
             trials: spec.trials,
             generations: spec.generations,
             population: spec.population,
-            profile: profile_name(spec.profile),
+            profile: spec.profile.name().to_string(),
             base_seed: spec.base_seed,
             algorithms: spec
                 .algorithms
@@ -121,13 +121,16 @@ impl ResolvedSpec {
     }
 
     /// The TOML text of `experiment.toml`.
-    pub fn to_toml(&self) -> anyhow::Result<String> {
-        Ok(toml::to_string(self)?)
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        toml::to_string(self)
     }
 
     /// Parses `experiment.toml` (`path` names it in errors).
-    pub fn from_toml(text: &str, path: &Path) -> anyhow::Result<ResolvedSpec> {
-        toml::from_str(text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+    pub fn from_toml(text: &str, path: &Path) -> Result<ResolvedSpec, ExperimentError> {
+        toml::from_str(text).map_err(|source| ExperimentError::Stored {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 
     /// How the spec `given` relates to `self`, the spec an experiment directory was started

@@ -11,9 +11,10 @@ use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::{hyperneat, Complexity, Evaluation};
 use bha_sim::Morphology;
 
+use super::cell::CellId;
 use super::matrix::{Experiment, TrialPlan};
 use crate::evaluator::Evaluator;
-use crate::run::designer::DesignerSettings;
+use crate::run::designer::{AlgorithmKind, DesignerSettings};
 use crate::run::dir::RunDir;
 use crate::run::session::Session;
 
@@ -59,10 +60,8 @@ pub struct TrialResult {
 /// One algorithm × scenario with all its trials complete.
 #[derive(Clone, Debug)]
 pub struct Cell {
-    /// Algorithm name.
-    pub algorithm: String,
-    /// Scenario name.
-    pub scenario: String,
+    /// Which cell.
+    pub id: CellId,
     /// Its trials, by number.
     pub trials: Vec<TrialResult>,
 }
@@ -72,16 +71,16 @@ pub struct Cell {
 pub struct Results {
     /// Cells whose every trial is complete.
     pub cells: Vec<Cell>,
-    /// `algorithm/scenario` of the cells with a trial missing or unfinished.
-    pub incomplete: Vec<String>,
+    /// The cells with a trial missing or unfinished.
+    pub incomplete: Vec<CellId>,
 }
 
 impl Results {
     /// The cell of `algorithm` on `scenario`, if complete.
-    pub fn cell(&self, algorithm: &str, scenario: &str) -> Option<&Cell> {
+    pub fn cell(&self, algorithm: AlgorithmKind, scenario: &str) -> Option<&Cell> {
         self.cells
             .iter()
-            .find(|c| c.algorithm == algorithm && c.scenario == scenario)
+            .find(|c| c.id.algorithm == algorithm && c.id.scenario == *scenario)
     }
 }
 
@@ -98,8 +97,7 @@ pub fn collect(experiment: &Experiment, evaluator: &dyn Evaluator) -> anyhow::Re
                 .iter()
                 .filter(|t| t.algorithm == a && t.scenario == s)
                 .collect();
-            let algorithm = spec.algorithms[a].kind.to_string();
-            let scenario = spec.scenarios[s].name.clone();
+            let id = CellId::new(spec.algorithms[a].kind, spec.scenarios[s].name.as_str());
             let mut trials = Vec::new();
             for plan in &plans {
                 match read_trial(experiment, plan)? {
@@ -108,15 +106,11 @@ pub fn collect(experiment: &Experiment, evaluator: &dyn Evaluator) -> anyhow::Re
                 }
             }
             if trials.len() < plans.len() {
-                incomplete.push(format!("{algorithm}/{scenario}"));
+                incomplete.push(id);
                 continue;
             }
             robustness(experiment, plans[0], &mut trials, evaluator)?;
-            cells.push(Cell {
-                algorithm,
-                scenario,
-                trials,
-            });
+            cells.push(Cell { id, trials });
         }
     }
     Ok(Results { cells, incomplete })
@@ -128,14 +122,14 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
         return Ok(None);
     }
     let session = Session::open(RunDir::open(&plan.dir)?, &experiment.flags(plan))
-        .with_context(|| format!("trial {}", plan.label))?;
+        .with_context(|| format!("trial {}", plan.id))?;
     if !session.is_complete() {
         return Ok(None);
     }
     let Some((genome, fitness)) = session.checkpoint.designer.best() else {
         bail!(
             "trial {}: every evaluation of the run failed; it has no fittest controller",
-            plan.label
+            plan.id
         );
     };
     let mut rows = Vec::with_capacity(session.checkpoint.history.len());
@@ -144,7 +138,7 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
         let value = row.best_so_far.with_context(|| {
             format!(
                 "trial {}: generation {} has no successful evaluation yet",
-                plan.label, row.generation
+                plan.id, row.generation
             )
         })?;
         evaluations += row.evaluations as u64;
@@ -171,9 +165,9 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
     };
     let morphology = &experiment.spec.scenarios[plan.scenario].morphologies[0].morphology;
     let size = controller_size(&session.config.designer, &genome, morphology)
-        .with_context(|| format!("trial {}: the size of the fittest controller", plan.label))?;
+        .with_context(|| format!("trial {}: the size of the fittest controller", plan.id))?;
     Ok(Some(TrialResult {
-        trial: plan.trial,
+        trial: plan.id.trial,
         seed: plan.seed,
         best_fitness: fitness,
         best_genome: genome,
@@ -251,7 +245,7 @@ fn robustness(
     let genomes = trials.iter().map(|t| t.best_genome.clone()).collect();
     let outcomes = evaluator
         .evaluate(&context, genomes, &|_| {})
-        .map_err(|e| anyhow::anyhow!("robustness of {}: {e}", first.label))?;
+        .map_err(|e| anyhow::anyhow!("robustness of {}: {e}", first.id))?;
     anyhow::ensure!(
         outcomes.len() == trials.len(),
         "robustness: {} results for {} controllers",
@@ -263,7 +257,7 @@ fn robustness(
             bail!(
                 "robustness of the fittest controller of trial {} ({}): {reason}",
                 trial.trial,
-                first.label
+                first.id
             );
         }
         anyhow::ensure!(

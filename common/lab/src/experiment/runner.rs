@@ -133,7 +133,7 @@ pub fn open_or_create(experiment: &Experiment, trial: &TrialPlan) -> anyhow::Res
     if trial.dir.join("config.toml").is_file() {
         let dir = RunDir::open(&trial.dir)?;
         return Session::open(dir, &experiment.flags(trial))
-            .with_context(|| format!("trial {}", trial.label));
+            .with_context(|| format!("trial {}", trial.id));
     }
     if trial.dir.exists() {
         std::fs::remove_dir_all(&trial.dir).with_context(|| {
@@ -152,7 +152,7 @@ pub fn open_or_create(experiment: &Experiment, trial: &TrialPlan) -> anyhow::Res
         morphologies,
         designer,
     )
-    .with_context(|| format!("trial {}", trial.label))
+    .with_context(|| format!("trial {}", trial.id))
 }
 
 fn run_trial(
@@ -167,7 +167,7 @@ fn run_trial(
     let complete = session.is_complete();
     if let Some(watch) = &watch {
         watch.trial_started(
-            &trial.label,
+            &trial.label(),
             TrialStart {
                 history: &session.checkpoint.history,
                 total_generations: session.planned_generations(),
@@ -187,32 +187,32 @@ fn run_trial(
     progress.trial_started(session.checkpoint.generations_done, weight);
     let shared = Arc::clone(progress);
     let observer: GenerationObserver = Arc::new(move |p| shared.generation(p, weight));
-    let mut run_progress = Progress::observed(trial.label.clone(), observer);
+    let mut run_progress = Progress::observed(trial.label(), observer);
     if let Some(watch) = &watch {
-        run_progress = run_progress.watched(trial.label.clone(), Arc::clone(watch));
+        run_progress = run_progress.watched(trial.label(), Arc::clone(watch));
     }
     let ending = session
         .run(evaluator, &run_progress)
-        .with_context(|| format!("trial {}", trial.label));
+        .with_context(|| format!("trial {}", trial.id));
     let (state, end) = match ending {
         Ok(Ending::Complete(_)) => {
             let skipped = session
                 .planned_generations()
                 .saturating_sub(session.checkpoint.generations_done);
-            progress.trial_ended(&trial.label, true, skipped, weight);
+            progress.trial_ended(&trial.label(), true, skipped, weight);
             (TrialState::Complete, Ok(TrialEnd::Complete))
         }
         Ok(Ending::Interrupted(_)) => {
-            progress.trial_ended(&trial.label, false, 0, weight);
+            progress.trial_ended(&trial.label(), false, 0, weight);
             (TrialState::Stopped, Ok(TrialEnd::Interrupted))
         }
         Err(e) => {
-            progress.trial_ended(&trial.label, false, 0, weight);
+            progress.trial_ended(&trial.label(), false, 0, weight);
             (TrialState::Failed, Err(e))
         }
     };
     if let Some(watch) = &watch {
-        watch.trial_ended(&trial.label, state);
+        watch.trial_ended(&trial.label(), state);
     }
     end
 }

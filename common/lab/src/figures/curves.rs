@@ -5,7 +5,7 @@ use plotters::prelude::*;
 
 use super::canvas::{impl_drawing, Figure};
 use super::chart::{padded, segments, titled, Fonts};
-use super::data::{CurveRow, FitnessPoint};
+use super::data::{CurvePoint, FitnessPoint};
 use super::error::{draw_err, FigureError};
 use super::palette::{algorithm_colour, algorithm_label, okabe_ito, scenario_label};
 use super::Style;
@@ -47,9 +47,9 @@ pub(crate) struct Panels {
 /// the mean best-so-far fitness per generation over the trials and its 95 % CI as a shaded band.
 ///
 /// `rows` are those of `report/curves.csv` ([`super::parse_curves`]), in any order.
-pub fn figure3(rows: &[CurveRow], style: &Style) -> Result<Figure, FigureError> {
-    let scenarios = first_appearance(rows.iter().map(|r| r.scenario.as_str()));
-    let algorithms = first_appearance(rows.iter().map(|r| r.algorithm.as_str()));
+pub fn figure3(rows: &[CurvePoint], style: &Style) -> Result<Figure, FigureError> {
+    let scenarios = first_appearance(rows.iter().map(|r| r.cell.scenario.as_str()));
+    let algorithms = first_appearance(rows.iter().map(|r| r.cell.algorithm));
     if scenarios.is_empty() {
         return Err(FigureError::NoData("curves.csv has no rows".into()));
     }
@@ -60,9 +60,9 @@ pub fn figure3(rows: &[CurveRow], style: &Style) -> Result<Figure, FigureError> 
                 .iter()
                 .enumerate()
                 .filter_map(|(i, &algorithm)| {
-                    let mut mine: Vec<&CurveRow> = rows
+                    let mut mine: Vec<&CurvePoint> = rows
                         .iter()
-                        .filter(|r| r.scenario == scenario && r.algorithm == algorithm)
+                        .filter(|r| r.cell.scenario == *scenario && r.cell.algorithm == algorithm)
                         .collect();
                     if mine.is_empty() {
                         return None;
@@ -160,8 +160,8 @@ pub fn fitness(points: &[FitnessPoint], title: &str, style: &Style) -> Result<Fi
 }
 
 /// The distinct values of `names` in order of first appearance.
-pub(crate) fn first_appearance<'a>(names: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
-    let mut out: Vec<&str> = Vec::new();
+pub(crate) fn first_appearance<T: PartialEq>(names: impl Iterator<Item = T>) -> Vec<T> {
+    let mut out: Vec<T> = Vec::new();
     for name in names {
         if !out.contains(&name) {
             out.push(name);

@@ -6,7 +6,12 @@
 
 use std::str::FromStr;
 
+use serde::Serialize;
 use thiserror::Error;
+
+use crate::experiment::cell::{CellId, TrialId};
+use crate::run::designer::AlgorithmKind;
+use crate::run::history::GenerationRow;
 
 /// The header of `report/curves.csv`.
 pub const CURVES_HEADER: &str = "algorithm,scenario,generation,n,mean,ci_low,ci_high";
@@ -17,13 +22,12 @@ pub const ROBUSTNESS_HEADER: &str =
 pub const GENERATIONS_HEADER: &str =
     "generation,best,mean,median,std,best_so_far,species,evaluations,failed,seconds";
 
-/// One row of `report/curves.csv`: one algorithm × scenario × generation of Figure 3.
+/// One point of a cell's curve, a row of `report/curves.csv`: one algorithm × scenario ×
+/// generation of Figure 3, the trials' best-so-far fitness after that generation.
 #[derive(Clone, Debug, PartialEq)]
-pub struct CurveRow {
-    /// Algorithm name (`ga`, `neat`, `hyperneat`).
-    pub algorithm: String,
-    /// Scenario name (`bha1`, …, `set9`).
-    pub scenario: String,
+pub struct CurvePoint {
+    /// The cell (`neat` on `bha1`, …).
+    pub cell: CellId,
     /// Generation, from 0.
     pub generation: u32,
     /// Number of trials averaged.
@@ -39,12 +43,8 @@ pub struct CurveRow {
 /// One row of `report/robustness.csv`: one trial's fittest controller on one morphology.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobustnessRow {
-    /// Algorithm name.
-    pub algorithm: String,
-    /// Scenario the controller was evolved on.
-    pub scenario: String,
-    /// Trial number, from 0.
-    pub trial: u32,
+    /// The trial whose controller it is (its cell's scenario is the one it was evolved on).
+    pub trial: TrialId,
     /// The trial's seed.
     pub seed: u64,
     /// The robustness morphology simulated.
@@ -55,17 +55,30 @@ pub struct RobustnessRow {
     pub aptitude: f64,
 }
 
-/// The part of one `generations.csv` row that the single-run figure draws.
-#[derive(Clone, Debug, PartialEq)]
+/// One point of a trial's curve: the part of one `generations.csv` row that the single-run
+/// figure and the dashboard draw (serialized in this field order, as the dashboard's API
+/// sends it).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FitnessPoint {
     /// Generation, from 0.
     pub generation: u32,
     /// Best fitness of the generation, in voxel lengths (`None`: every evaluation failed).
     pub best: Option<f64>,
-    /// Mean fitness of the generation, in voxel lengths.
-    pub mean: Option<f64>,
     /// Best fitness up to this generation, in voxel lengths.
     pub best_so_far: Option<f64>,
+    /// Mean fitness of the generation, in voxel lengths.
+    pub mean: Option<f64>,
+}
+
+impl From<&GenerationRow> for FitnessPoint {
+    fn from(row: &GenerationRow) -> FitnessPoint {
+        FitnessPoint {
+            generation: row.generation,
+            best: row.best,
+            best_so_far: row.best_so_far,
+            mean: row.mean,
+        }
+    }
 }
 
 /// A CSV file that does not have the agreed form.
@@ -124,6 +137,15 @@ impl<'a> Line<'a> {
             return Err(self.bad(column, value, "a non-empty name"));
         }
         Ok(value)
+    }
+
+    fn algorithm(&self) -> Result<AlgorithmKind, ParseError> {
+        let value = self.text("algorithm")?;
+        AlgorithmKind::from_name(value).ok_or_else(|| self.bad("algorithm", value, "a designer"))
+    }
+
+    fn cell(&self) -> Result<CellId, ParseError> {
+        Ok(CellId::new(self.algorithm()?, self.text("scenario")?))
     }
 
     fn int<T: FromStr>(&self, column: &'static str) -> Result<T, ParseError> {
@@ -208,14 +230,13 @@ fn lines<'a>(
 }
 
 /// Parses `report/curves.csv`.
-pub fn parse_curves(text: &str) -> Result<Vec<CurveRow>, ParseError> {
+pub fn parse_curves(text: &str) -> Result<Vec<CurvePoint>, ParseError> {
     let mut columns = Vec::new();
     lines(text, CURVES_HEADER, &mut columns)?
         .iter()
         .map(|l| {
-            Ok(CurveRow {
-                algorithm: l.text("algorithm")?.to_string(),
-                scenario: l.text("scenario")?.to_string(),
+            Ok(CurvePoint {
+                cell: l.cell()?,
                 generation: l.int("generation")?,
                 n: l.int("n")?,
                 mean: l.real("mean")?,
@@ -233,9 +254,7 @@ pub fn parse_robustness(text: &str) -> Result<Vec<RobustnessRow>, ParseError> {
         .iter()
         .map(|l| {
             Ok(RobustnessRow {
-                algorithm: l.text("algorithm")?.to_string(),
-                scenario: l.text("scenario")?.to_string(),
-                trial: l.int("trial")?,
+                trial: l.cell()?.trial(l.int("trial")?),
                 seed: l.int("seed")?,
                 morphology: l.text("morphology")?.to_string(),
                 tip_dz_voxels: l.real("tip_dz_voxels")?,
@@ -272,9 +291,8 @@ mod tests {
         let rows = parse_curves(&text).unwrap();
         assert_eq!(
             rows,
-            vec![CurveRow {
-                algorithm: "neat".into(),
-                scenario: "bha1".into(),
+            vec![CurvePoint {
+                cell: CellId::new(AlgorithmKind::Neat, "bha1"),
                 generation: 3,
                 n: 20,
                 mean: 0.1,
@@ -298,6 +316,12 @@ mod tests {
         let err = parse_robustness(&text).unwrap_err();
         assert_eq!(err.to_string(), "line 2: 6 fields, expected 7");
         assert!(matches!(parse_curves(""), Err(ParseError::Empty { .. })));
+        let text = format!("{CURVES_HEADER}\nsga,bha1,0,20,0.1,0.09,0.11\n");
+        let err = parse_curves(&text).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "line 2, column \"algorithm\": \"sga\" is not a designer"
+        );
     }
 
     #[test]

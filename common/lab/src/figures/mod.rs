@@ -1,7 +1,7 @@
 //! Figures of a study, of a run and of an actuator, drawn with plotters as PNG and SVG.
 //!
 //! * [`figure3`] — best-so-far fitness per generation, mean over trials with its 95 % CI band,
-//!   one panel per scenario (from `report/curves.csv`, [`CurveRow`]).
+//!   one panel per scenario (from `report/curves.csv`, [`CurvePoint`]).
 //! * [`fitness`] — one run's best and mean fitness per generation (from its `generations.csv`,
 //!   [`FitnessPoint`]).
 //! * [`figure4`] — violins of the robustness data with the NEAT/HyperNEAT close-up (from
@@ -27,7 +27,7 @@ mod violins;
 pub use canvas::{write_atomically, Figure};
 pub use curves::{figure3, fitness};
 pub use data::{
-    parse_curves, parse_generations, parse_robustness, CurveRow, FitnessPoint, ParseError,
+    parse_curves, parse_generations, parse_robustness, CurvePoint, FitnessPoint, ParseError,
     RobustnessRow,
 };
 pub use error::FigureError;

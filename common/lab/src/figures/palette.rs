@@ -3,6 +3,8 @@
 
 use plotters::style::RGBColor;
 
+use crate::run::designer::AlgorithmKind;
+
 /// Okabe & Ito (2008), "Color Universal Design": eight colours distinguishable with every
 /// common colour-vision deficiency.
 pub mod okabe_ito {
@@ -49,25 +51,26 @@ pub const WALL: RGBColor = RGBColor(90, 90, 90);
 
 /// The colour of an algorithm: fixed for the paper's three (SGA, NEAT, HyperNEAT, in the
 /// Okabe–Ito blue, vermillion and bluish green), else by its position among the algorithms.
-pub fn algorithm_colour(name: &str, position: usize) -> RGBColor {
-    match name {
-        "ga" => SERIES[0],
-        "neat" => SERIES[1],
-        "hyperneat" => SERIES[2],
-        _ => SERIES[3 + position % (SERIES.len() - 3)],
+pub fn algorithm_colour(algorithm: AlgorithmKind, position: usize) -> RGBColor {
+    match algorithm {
+        AlgorithmKind::Ga => SERIES[0],
+        AlgorithmKind::Neat => SERIES[1],
+        AlgorithmKind::HyperNeat => SERIES[2],
+        AlgorithmKind::Cmaes | AlgorithmKind::NeatCmaes => {
+            SERIES[3 + position % (SERIES.len() - 3)]
+        }
     }
 }
 
 /// The display name of an algorithm (`ga` → "SGA", `neat` → "NEAT", `hyperneat` → "HyperNEAT",
-/// `cmaes` → "CMA-ES", `neat-cmaes` → "NEAT → CMA-ES"); other names are shown as they are.
-pub fn algorithm_label(name: &str) -> String {
-    match name {
-        "ga" => "SGA".into(),
-        "neat" => "NEAT".into(),
-        "hyperneat" => "HyperNEAT".into(),
-        "cmaes" => "CMA-ES".into(),
-        "neat-cmaes" => "NEAT → CMA-ES".into(),
-        other => other.into(),
+/// `cmaes` → "CMA-ES", `neat-cmaes` → "NEAT → CMA-ES").
+pub fn algorithm_label(algorithm: AlgorithmKind) -> &'static str {
+    match algorithm {
+        AlgorithmKind::Ga => "SGA",
+        AlgorithmKind::Neat => "NEAT",
+        AlgorithmKind::HyperNeat => "HyperNEAT",
+        AlgorithmKind::Cmaes => "CMA-ES",
+        AlgorithmKind::NeatCmaes => "NEAT → CMA-ES",
     }
 }
 
@@ -129,8 +132,8 @@ mod tests {
 
     #[test]
     fn labels_follow_the_formats_note() {
-        assert_eq!(algorithm_label("ga"), "SGA");
-        assert_eq!(algorithm_label("hyperneat"), "HyperNEAT");
+        assert_eq!(algorithm_label(AlgorithmKind::Ga), "SGA");
+        assert_eq!(algorithm_label(AlgorithmKind::HyperNeat), "HyperNEAT");
         assert_eq!(scenario_label("bha2"), "BHA 2");
         assert_eq!(scenario_label("set9"), "set of 9");
         assert_eq!(scenario_label("custom"), "custom");

@@ -11,6 +11,7 @@ use super::error::{draw_err, FigureError};
 use super::kde::Kde;
 use super::palette::{algorithm_colour, algorithm_label, scenario_label};
 use super::Style;
+use crate::run::designer::AlgorithmKind;
 
 /// How far a violin extends past its extreme values, in bandwidths (seaborn's `cut = 2`).
 const CUT_BANDWIDTHS: f64 = 2.0;
@@ -19,7 +20,7 @@ const OUTLINE_POINTS: usize = 160;
 /// Half the widest violin's width, in category slots.
 const HALF_WIDTH: f64 = 0.4;
 /// The algorithms of the paper's close-up panel.
-const CLOSE_UP: [&str; 2] = ["neat", "hyperneat"];
+const CLOSE_UP: [AlgorithmKind; 2] = [AlgorithmKind::Neat, AlgorithmKind::HyperNeat];
 
 /// One violin: an algorithm's sample.
 #[derive(Clone, Debug)]
@@ -54,16 +55,16 @@ pub(crate) struct Violins {
 /// `rows` are those of `report/robustness.csv` ([`super::parse_robustness`]); pass the rows of
 /// one scenario (the title names every scenario present).
 pub fn figure4(rows: &[RobustnessRow], style: &Style) -> Result<Figure, FigureError> {
-    let algorithms = first_appearance(rows.iter().map(|r| r.algorithm.as_str()));
+    let algorithms = first_appearance(rows.iter().map(|r| r.trial.cell.algorithm));
     if algorithms.is_empty() {
         return Err(FigureError::NoData("robustness.csv has no rows".into()));
     }
-    let group = |(i, &algorithm): (usize, &&str)| Group {
-        label: algorithm_label(algorithm),
+    let group = |(i, &algorithm): (usize, &AlgorithmKind)| Group {
+        label: algorithm_label(algorithm).to_string(),
         colour: algorithm_colour(algorithm, i),
         values: rows
             .iter()
-            .filter(|r| r.algorithm == algorithm)
+            .filter(|r| r.trial.cell.algorithm == algorithm)
             .map(|r| r.tip_dz_voxels)
             .collect(),
     };
@@ -84,10 +85,11 @@ pub fn figure4(rows: &[RobustnessRow], style: &Style) -> Result<Figure, FigureEr
             groups: close,
         });
     }
-    let scenarios: Vec<String> = first_appearance(rows.iter().map(|r| r.scenario.as_str()))
-        .into_iter()
-        .map(scenario_label)
-        .collect();
+    let scenarios: Vec<String> =
+        first_appearance(rows.iter().map(|r| r.trial.cell.scenario.as_str()))
+            .into_iter()
+            .map(scenario_label)
+            .collect();
     let morphologies = first_appearance(rows.iter().map(|r| r.morphology.as_str())).len();
     let fonts = Fonts {
         base: style.font_px,

@@ -4,23 +4,26 @@ use std::path::Path;
 
 use bha_evo::Algorithm;
 
-use super::files::{check_new_dir, read_checkpoint, write_all};
+use super::files::{check_new_dir, read_checkpoint, write_all, SearchDirError};
 use super::{SearchConfig, SearchState};
 use crate::run::progress::Progress;
 use crate::run::watch::GenerationProgress;
 use crate::Evaluator;
 
-/// Creates a search in `dir` (absent or empty; `--out` in messages) and writes its first
-/// checkpoint. Nothing is written when the config or the directory is refused.
-pub fn start(dir: &Path, config: SearchConfig) -> anyhow::Result<SearchState> {
-    check_new_dir(dir, "--out")?;
-    let state = SearchState::new(config).map_err(anyhow::Error::msg)?;
+/// Creates a search in `dir` (absent or empty) and writes its first checkpoint. Nothing is
+/// written when the config or the directory is refused.
+pub fn start(dir: &Path, config: SearchConfig) -> Result<SearchState, SearchDirError> {
+    check_new_dir(dir)?;
+    let state = SearchState::new(config).map_err(|problem| SearchDirError::Config {
+        path: None,
+        problem,
+    })?;
     write_all(dir, &state)?;
     Ok(state)
 }
 
 /// The stopped search in `dir`, from its checkpoint.
-pub fn resume(dir: &Path) -> anyhow::Result<SearchState> {
+pub fn resume(dir: &Path) -> Result<SearchState, SearchDirError> {
     read_checkpoint(dir)
 }
 
@@ -37,7 +40,7 @@ pub fn run(
     state: &mut SearchState,
     evaluator: &dyn Evaluator,
     progress: &Progress,
-) -> anyhow::Result<()> {
+) -> Result<(), SearchDirError> {
     let total = state.config.generations;
     let tasks = |p: crate::BatchProgress| progress.tasks(p.finished, p.total, p.workers);
     if state.reference_scores.is_none() {

@@ -69,7 +69,7 @@ impl<S: Serialize> Checkpoint<S> {
         let text = serde_json::to_string(self).map_err(|e| {
             anyhow::anyhow!("{}: cannot serialise the checkpoint: {e}", path.display())
         })?;
-        write_atomic(path, text.as_bytes())
+        Ok(write_atomic(path, text.as_bytes())?)
     }
 }
 

@@ -1,7 +1,9 @@
 //! Helpers of the figure tests: synthetic study data, PNG decoding, SVG parsing, pixel counts.
 #![allow(dead_code)]
 
-use bha_lab::figures::{CurveRow, RobustnessRow};
+use bha_lab::experiment::CellId;
+use bha_lab::figures::{CurvePoint, RobustnessRow};
+use bha_lab::run::designer::AlgorithmKind;
 use plotters::style::RGBColor;
 
 /// A decoded 8-bit RGB(A) image.
@@ -131,11 +133,15 @@ pub fn hex(c: RGBColor) -> String {
     format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
 }
 
-pub const ALGORITHMS: [&str; 3] = ["ga", "neat", "hyperneat"];
+pub const ALGORITHMS: [AlgorithmKind; 3] = [
+    AlgorithmKind::Ga,
+    AlgorithmKind::Neat,
+    AlgorithmKind::HyperNeat,
+];
 pub const SCENARIOS: [&str; 4] = ["bha1", "bha2", "bha3", "set9"];
 
 /// Curves that rise like the paper's (SGA lowest), 30 generations, 20 trials.
-pub fn synthetic_curves() -> Vec<CurveRow> {
+pub fn synthetic_curves() -> Vec<CurvePoint> {
     let mut rows = Vec::new();
     for (s, scenario) in SCENARIOS.iter().enumerate() {
         for (a, algorithm) in ALGORITHMS.iter().enumerate() {
@@ -144,9 +150,8 @@ pub fn synthetic_curves() -> Vec<CurveRow> {
             for g in 0..30u32 {
                 let mean = top * (1.0 - (-(f64::from(g) + 1.0) / (6.0 + a as f64)).exp());
                 let half = 0.004 + 0.003 * (-(f64::from(g)) / 10.0).exp();
-                rows.push(CurveRow {
-                    algorithm: algorithm.to_string(),
-                    scenario: scenario.to_string(),
+                rows.push(CurvePoint {
+                    cell: CellId::new(*algorithm, *scenario),
                     generation: g,
                     n: 20,
                     mean,
@@ -174,9 +179,7 @@ pub fn synthetic_robustness() -> Vec<RobustnessRow> {
             let aptitude = values.iter().sum::<f64>() / values.len() as f64;
             for (m, v) in values.into_iter().enumerate() {
                 rows.push(RobustnessRow {
-                    algorithm: algorithm.to_string(),
-                    scenario: "set9".into(),
-                    trial,
+                    trial: CellId::new(*algorithm, "set9").trial(trial),
                     seed: 1000 + u64::from(trial),
                     morphology: format!("catheter_{}", m + 1),
                     tip_dz_voxels: v,

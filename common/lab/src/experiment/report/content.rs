@@ -6,9 +6,11 @@
 use anyhow::Context;
 
 use super::paper;
+use crate::experiment::cell::{CellId, ScenarioName, TrialId};
 use crate::experiment::matrix::Experiment;
 use crate::experiment::results::{Cell, Results};
 use crate::figures::palette::algorithm_label;
+use crate::figures::CurvePoint;
 use crate::stats::describe;
 use crate::stats::report::{Dataset, Group, Report};
 
@@ -59,10 +61,8 @@ pub fn summarize(values: &[f64]) -> anyhow::Result<Summary> {
 /// One row of Table 2: a cell's best fitness over its trials, beside the paper's value.
 #[derive(Clone, Debug)]
 pub struct Table2Row {
-    /// Scenario name.
-    pub scenario: String,
-    /// Algorithm name.
-    pub algorithm: String,
+    /// The cell.
+    pub cell: CellId,
     /// The trials' best fitness, in voxel lengths.
     pub fitness: Summary,
     /// The paper's Table 2 value, where it has one.
@@ -72,10 +72,8 @@ pub struct Table2Row {
 /// One row of Table 3: the size of a cell's fittest controllers (NEAT and HyperNEAT cells).
 #[derive(Clone, Debug)]
 pub struct Table3Row {
-    /// Algorithm name.
-    pub algorithm: String,
-    /// Scenario name.
-    pub scenario: String,
+    /// The cell.
+    pub cell: CellId,
     /// Hidden nodes.
     pub hidden: Summary,
     /// Connections.
@@ -86,28 +84,11 @@ pub struct Table3Row {
     pub uniform_fields: usize,
 }
 
-/// One point of a cell's curve: the trials' best-so-far fitness after a generation.
-#[derive(Clone, Debug)]
-pub struct CurvePoint {
-    /// Algorithm name.
-    pub algorithm: String,
-    /// Scenario name.
-    pub scenario: String,
-    /// The generation, from 0.
-    pub generation: usize,
-    /// Best-so-far fitness over the trials.
-    pub best_so_far: Summary,
-}
-
 /// One trial's fittest controller on the robustness set.
 #[derive(Clone, Debug)]
 pub struct TrialRobustness {
-    /// Algorithm name.
-    pub algorithm: String,
-    /// Scenario name.
-    pub scenario: String,
-    /// Trial number.
-    pub trial: u32,
+    /// The trial.
+    pub trial: TrialId,
     /// Its seed.
     pub seed: u64,
     /// Tip displacement on each robustness morphology, in voxel lengths, in spec order.
@@ -119,10 +100,8 @@ pub struct TrialRobustness {
 /// A cell's aptitudes over its trials.
 #[derive(Clone, Debug)]
 pub struct AptitudeRow {
-    /// Algorithm name.
-    pub algorithm: String,
-    /// Scenario name.
-    pub scenario: String,
+    /// The cell.
+    pub cell: CellId,
     /// The trials' aptitudes.
     pub aptitude: Summary,
 }
@@ -131,7 +110,7 @@ pub struct AptitudeRow {
 /// best fitness, one group per algorithm (display names, spec order).
 pub struct ScenarioStats {
     /// The scenario.
-    pub scenario: String,
+    pub scenario: ScenarioName,
     /// The analysis.
     pub report: Report,
 }
@@ -142,7 +121,8 @@ pub struct Content {
     pub table2: Vec<Table2Row>,
     /// Table 3, algorithm-major (spec order).
     pub table3: Vec<Table3Row>,
-    /// The curves, per cell (algorithm-major) and generation.
+    /// The curves, per cell (algorithm-major) and generation: the mean best-so-far fitness
+    /// over the trials and its 95 % CI.
     pub curves: Vec<CurvePoint>,
     /// Labels of the robustness morphologies, in spec order.
     pub robustness_labels: Vec<String>,
@@ -158,8 +138,8 @@ pub struct Content {
     pub evaluations: u64,
     /// Their wall time, summed over trials, in s.
     pub trial_seconds: f64,
-    /// `algorithm/scenario` of the cells not complete.
-    pub incomplete: Vec<String>,
+    /// The cells not complete.
+    pub incomplete: Vec<CellId>,
 }
 
 impl Content {
@@ -170,14 +150,12 @@ impl Content {
         let mut table2 = Vec::new();
         for s in &spec.scenarios {
             for a in &spec.algorithms {
-                if let Some(cell) = results.cell(&a.kind.to_string(), &s.name) {
+                if let Some(cell) = results.cell(a.kind, &s.name) {
                     table2.push(Table2Row {
-                        scenario: cell.scenario.clone(),
-                        algorithm: cell.algorithm.clone(),
-                        fitness: summarize(&best_fitness(cell)).with_context(|| {
-                            format!("table 2: {}/{}", cell.algorithm, cell.scenario)
-                        })?,
-                        paper: paper::table2(&cell.scenario, &cell.algorithm),
+                        cell: cell.id.clone(),
+                        fitness: summarize(&best_fitness(cell))
+                            .with_context(|| format!("table 2: {}", cell.id))?,
+                        paper: paper::table2(&cell.id),
                     });
                 }
             }
@@ -203,18 +181,15 @@ impl Content {
 
     /// The Table 3 row, the curve, the robustness and the aptitudes of one cell.
     fn add_cell(&mut self, cell: &Cell) -> anyhow::Result<()> {
-        let names = || (cell.algorithm.clone(), cell.scenario.clone());
         let sizes: Option<Vec<_>> = cell.trials.iter().map(|t| t.size).collect();
         if let Some(sizes) = sizes {
             let hidden: Vec<f64> = sizes.iter().map(|s| s.hidden as f64).collect();
             let connections: Vec<f64> = sizes.iter().map(|s| s.connections as f64).collect();
-            let (algorithm, scenario) = names();
             self.table3.push(Table3Row {
-                algorithm,
-                scenario,
+                cell: cell.id.clone(),
                 hidden: summarize(&hidden)?,
                 connections: summarize(&connections)?,
-                paper: paper::table3(&cell.algorithm),
+                paper: paper::table3(cell.id.algorithm),
                 uniform_fields: sizes.iter().filter(|s| s.distinct_phases == 1).count(),
             });
         }
@@ -225,33 +200,30 @@ impl Content {
                 .iter()
                 .map(|t| t.best_so_far[generation])
                 .collect();
-            let (algorithm, scenario) = names();
+            let best_so_far = summarize(&values)?;
             self.curves.push(CurvePoint {
-                algorithm,
-                scenario,
-                generation,
-                best_so_far: summarize(&values)?,
+                cell: cell.id.clone(),
+                generation: generation as u32,
+                n: best_so_far.n as u32,
+                mean: best_so_far.mean,
+                ci_low: best_so_far.ci.0,
+                ci_high: best_so_far.ci.1,
             });
         }
         let mut aptitudes = Vec::new();
         for t in cell.trials.iter().filter(|t| !t.robustness.is_empty()) {
             let aptitude = t.robustness.iter().sum::<f64>() / t.robustness.len() as f64;
             aptitudes.push(aptitude);
-            let (algorithm, scenario) = names();
             self.robustness.push(TrialRobustness {
-                algorithm,
-                scenario,
-                trial: t.trial,
+                trial: cell.id.trial(t.trial),
                 seed: t.seed,
                 tip_dz: t.robustness.clone(),
                 aptitude,
             });
         }
         if !aptitudes.is_empty() {
-            let (algorithm, scenario) = names();
             self.aptitudes.push(AptitudeRow {
-                algorithm,
-                scenario,
+                cell: cell.id.clone(),
                 aptitude: summarize(&aptitudes)?,
             });
         }
@@ -275,9 +247,9 @@ fn scenario_stats(
             .spec
             .algorithms
             .iter()
-            .filter_map(|a| results.cell(&a.kind.to_string(), &s.name))
+            .filter_map(|a| results.cell(a.kind, &s.name))
             .map(|cell| Group {
-                name: algorithm_label(&cell.algorithm),
+                name: algorithm_label(cell.id.algorithm).to_string(),
                 values: best_fitness(cell),
             })
             .collect();
@@ -287,7 +259,7 @@ fn scenario_stats(
         let data = Dataset::new(groups, true)
             .with_context(|| format!("statistics of scenario {}", s.name))?;
         out.push(ScenarioStats {
-            scenario: s.name.clone(),
+            scenario: s.name.as_str().into(),
             report: Report::compute(&data),
         });
     }

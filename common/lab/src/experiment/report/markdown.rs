@@ -10,7 +10,6 @@ use crate::experiment::ledger::{total_wall_seconds, Invocation};
 use crate::experiment::matrix::Experiment;
 use crate::experiment::progress::duration_text;
 use crate::figures::palette::{algorithm_label, scenario_label};
-use crate::run::config::profile_name;
 
 /// Facts about the invocation that wrote the report (not part of the results).
 #[derive(Clone, Debug, Default)]
@@ -41,7 +40,7 @@ pub fn report_md(
         md,
         "* bha {} · profile `{}` · {} algorithms × {} scenarios × {} trials × {} generations × {} genomes · base seed {}",
         env!("CARGO_PKG_VERSION"),
-        profile_name(spec.profile),
+        spec.profile.name(),
         spec.algorithms.len(),
         spec.scenarios.len(),
         spec.trials,
@@ -77,7 +76,12 @@ pub fn report_md(
         writeln!(
             md,
             "* **not complete yet** (left out of every table): {}\n",
-            content.incomplete.join(", ")
+            content
+                .incomplete
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
         )?;
     }
 
@@ -127,7 +131,7 @@ pub fn report_md(
         writeln!(
             md,
             "| {} | {ranking} | {kruskal} | {} |",
-            scenario_label(&s.scenario),
+            scenario_label(s.scenario.as_str()),
             if wilcoxon.is_empty() {
                 "–".into()
             } else {
@@ -178,8 +182,8 @@ pub fn report_md(
         writeln!(
             md,
             "* {} {}: {:.4} vs the paper's {p:.4} ({:+.4}, {:+.1} %); the paper's value is {} our 95 % CI",
-            scenario_label(&row.scenario),
-            algorithm_label(&row.algorithm),
+            scenario_label(row.cell.scenario.as_str()),
+            algorithm_label(row.cell.algorithm),
             s.mean,
             s.mean - p,
             100.0 * (s.mean - p) / p,
@@ -196,7 +200,7 @@ pub fn report_md(
                 writeln!(
                     md,
                     "* {}: our order by mean rank is {ours} ({}), the paper's {}",
-                    scenario_label(&s.scenario),
+                    scenario_label(s.scenario.as_str()),
                     r.statement,
                     paper::RANKING
                 )?;

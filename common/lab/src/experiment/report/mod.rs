@@ -122,12 +122,12 @@ fn write_figures(
     let with_data: Vec<&str> = scenarios
         .iter()
         .copied()
-        .filter(|s| rows.iter().any(|r| r.scenario == *s))
+        .filter(|s| rows.iter().any(|r| r.trial.cell.scenario == **s))
         .collect();
     for (i, scenario) in with_data.iter().enumerate() {
         let of_scenario: Vec<_> = rows
             .iter()
-            .filter(|r| r.scenario == *scenario)
+            .filter(|r| r.trial.cell.scenario == **scenario)
             .cloned()
             .collect();
         let stem = figure4_stem(scenario, i + 1 == with_data.len());

@@ -57,8 +57,8 @@ fn table2(content: &Content) -> Table {
     for row in &content.table2 {
         let (s, p) = (&row.fitness, row.paper);
         let csv = vec![
-            row.scenario.clone(),
-            row.algorithm.clone(),
+            row.cell.scenario.to_string(),
+            row.cell.algorithm.to_string(),
             s.n.to_string(),
             s.mean.to_string(),
             opt(s.std),
@@ -74,8 +74,8 @@ fn table2(content: &Content) -> Table {
             |p| format!("{:+.4} ({:+.1} %)", s.mean - p, 100.0 * (s.mean - p) / p),
         );
         let md = vec![
-            scenario_label(&row.scenario),
-            algorithm_label(&row.algorithm),
+            scenario_label(row.cell.scenario.as_str()),
+            algorithm_label(row.cell.algorithm).to_string(),
             s.n.to_string(),
             md4(Some(s.mean)),
             md4(s.std),
@@ -111,8 +111,8 @@ fn table3(content: &Content) -> Table {
     for row in &content.table3 {
         let (h, c, p, uniform) = (&row.hidden, &row.connections, row.paper, row.uniform_fields);
         let csv = vec![
-            row.algorithm.clone(),
-            row.scenario.clone(),
+            row.cell.algorithm.to_string(),
+            row.cell.scenario.to_string(),
             h.n.to_string(),
             h.mean.to_string(),
             h.ci.0.to_string(),
@@ -126,8 +126,8 @@ fn table3(content: &Content) -> Table {
         ];
         let with_ci = |s: &Summary| format!("{:.2} [{:.2}, {:.2}]", s.mean, s.ci.0, s.ci.1);
         let md = vec![
-            algorithm_label(&row.algorithm),
-            scenario_label(&row.scenario),
+            algorithm_label(row.cell.algorithm).to_string(),
+            scenario_label(row.cell.scenario.as_str()),
             h.n.to_string(),
             with_ci(h),
             with_ci(c),
@@ -159,10 +159,9 @@ pub fn table3_md(content: &Content) -> String {
 pub fn curves_csv(content: &Content) -> String {
     let mut out = format!("{CURVES_HEADER}\n");
     for p in &content.curves {
-        let s = &p.best_so_far;
         out.push_str(&format!(
             "{},{},{},{},{},{},{}\n",
-            p.algorithm, p.scenario, p.generation, s.n, s.mean, s.ci.0, s.ci.1
+            p.cell.algorithm, p.cell.scenario, p.generation, p.n, p.mean, p.ci_low, p.ci_high
         ));
     }
     out
@@ -175,7 +174,7 @@ pub fn robustness_csv(content: &Content) -> String {
         for (label, dz) in content.robustness_labels.iter().zip(&t.tip_dz) {
             out.push_str(&format!(
                 "{},{},{},{},{label},{dz},{}\n",
-                t.algorithm, t.scenario, t.trial, t.seed, t.aptitude
+                t.trial.cell.algorithm, t.trial.cell.scenario, t.trial.trial, t.seed, t.aptitude
             ));
         }
     }
@@ -192,8 +191,8 @@ pub fn robustness_md(content: &Content) -> String {
         let s = &row.aptitude;
         out.push_str(&format!(
             "| {} | {} | {} | {:.4} [{:.4}, {:.4}] | {:.4} | {:.4} |\n",
-            algorithm_label(&row.algorithm),
-            scenario_label(&row.scenario),
+            algorithm_label(row.cell.algorithm),
+            scenario_label(row.cell.scenario.as_str()),
             s.n,
             s.mean,
             s.ci.0,

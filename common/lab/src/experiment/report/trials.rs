@@ -12,20 +12,33 @@ use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::Evaluation;
 
 use crate::evaluator::Evaluator;
+use crate::experiment::cell::{CellId, ScenarioName, TrialId};
 use crate::experiment::matrix::Experiment;
 use crate::experiment::results::Results;
+use crate::run::designer::AlgorithmKind;
 
 /// One line of `trials.jsonl`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrialLine {
-    pub algorithm: String,
-    pub scenario: String,
+    /// The trial's designer.
+    pub algorithm: AlgorithmKind,
+    /// The trial's scenario.
+    pub scenario: ScenarioName,
+    /// The trial's number, from 0.
     pub trial: u32,
+    /// Its seed.
     pub seed: u64,
     /// Best fitness of the run, in voxel lengths.
     pub best_fitness_voxels: f64,
     /// The fittest genome, as the wire and `best_genome.json` carry it.
     pub genome: TaskGenome,
+}
+
+impl TrialLine {
+    /// The trial the line is of.
+    pub fn id(&self) -> TrialId {
+        CellId::new(self.algorithm, self.scenario.clone()).trial(self.trial)
+    }
 }
 
 /// The text of `trials.jsonl` (cells in spec order, trials by number).
@@ -34,8 +47,8 @@ pub fn trials_jsonl(results: &Results) -> anyhow::Result<String> {
     for cell in &results.cells {
         for t in &cell.trials {
             let line = TrialLine {
-                algorithm: cell.algorithm.clone(),
-                scenario: cell.scenario.clone(),
+                algorithm: cell.id.algorithm,
+                scenario: cell.id.scenario.clone(),
                 trial: t.trial,
                 seed: t.seed,
                 best_fitness_voxels: t.best_fitness,
@@ -66,14 +79,11 @@ pub fn resimulate(
     evaluator: &dyn Evaluator,
 ) -> anyhow::Result<f64> {
     let label = format!("{}/{}/trial {}", line.algorithm, line.scenario, line.trial);
+    let id = line.id();
     let plan = experiment
         .trials
         .iter()
-        .find(|t| {
-            experiment.algorithm_name(t) == line.algorithm
-                && experiment.scenario_name(t) == line.scenario
-                && t.trial == line.trial
-        })
+        .find(|t| t.id == id)
         .with_context(|| {
             format!(
                 "{label}: no such trial in {}",
