@@ -10,8 +10,11 @@ use std::sync::{Arc, Mutex};
 
 use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::{Evaluation, Genome};
-use bha_lab::run::designer::{acting_cells, AlgorithmKind, DesignerSettings};
-use bha_sim::Morphology;
+use bha_lab::run::designer::{
+    acting_cells, AlgorithmKind, Budget, DesignerPreset, DesignerSettings, GaSettings,
+    HyperNeatDesignerSettings, NeatSettings,
+};
+use bha_sim::{Morphology, Profile, SimSettings};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
@@ -56,7 +59,7 @@ pub fn genome_from_json(
         )
     })?;
     match (kind, settings) {
-        (AlgorithmKind::HyperNeat, DesignerSettings::HyperNeat { hyperneat, .. }) => {
+        (AlgorithmKind::HyperNeat, DesignerSettings::HyperNeat(HyperNeatDesignerSettings { hyperneat, .. })) => {
             Ok(TaskGenome::HyperNeat {
                 cppn,
                 substrate: bha_eval::substrate_id(&hyperneat.substrate)?,
@@ -64,6 +67,22 @@ pub fn genome_from_json(
         }
         _ => Ok(TaskGenome::Neat(cppn)),
     }
+}
+
+/// The paper's settings of designer `kind`, planned for `morphologies` in `profile` (the
+/// decoder and the controller spec of a run of that designer; the budget is immaterial).
+pub fn paper_designer(
+    kind: AlgorithmKind,
+    morphologies: &[Morphology],
+    profile: Profile,
+) -> anyhow::Result<DesignerSettings> {
+    let simulation = SimSettings::for_profile(profile);
+    let budget = Budget {
+        generations: 1,
+        simulation: &simulation,
+        morphologies,
+    };
+    Ok(DesignerPreset::paper(kind).plan(&budget)?)
 }
 
 /// The designer of an encoding name.
@@ -219,20 +238,22 @@ impl PyProblem {
         let profile = profile_of(profile)?;
         let threads = thread_count(threads)?;
         let morphologies = morphologies_of(py, morphologies)?;
-        let designer = DesignerSettings::paper(kind);
-        let settings = bha_sim::SimSettings::for_profile(profile);
+        let cell_count = morphologies[0].cell_count();
+        if kind == AlgorithmKind::Ga {
+            if let Some(m) = morphologies.iter().find(|m| m.cell_count() != cell_count) {
+                return Err(value_error(format!(
+                    "the GA evolves one phase field for every morphology, so every \
+                     morphology needs the same lattice; {} has {} cells, the first has \
+                     {cell_count}",
+                    m.name,
+                    m.cell_count()
+                )));
+            }
+        }
+        let designer = paper_designer(kind, &morphologies, profile).map_err(input_error)?;
+        let settings = SimSettings::for_profile(profile);
         let (encoding, lower, upper, x0) = match (&designer, genome) {
-            (DesignerSettings::Ga { ga }, None) => {
-                let cell_count = morphologies[0].cell_count();
-                if let Some(m) = morphologies.iter().find(|m| m.cell_count() != cell_count) {
-                    return Err(value_error(format!(
-                        "the GA evolves one phase field for every morphology, so every \
-                         morphology needs the same lattice; {} has {} cells, the first has \
-                         {cell_count}",
-                        m.name,
-                        m.cell_count()
-                    )));
-                }
+            (DesignerSettings::Ga(GaSettings { ga }), None) => {
                 let cells = acting_only.then(|| {
                     let mut acting: Vec<usize> =
                         morphologies.iter().flat_map(acting_cells).collect();
@@ -248,13 +269,14 @@ impl PyProblem {
                     vec![0.0; n],
                 )
             }
-            (DesignerSettings::Ga { .. }, Some(_)) => {
+            (DesignerSettings::Ga(_), Some(_)) => {
                 return Err(value_error(
                     "encoding \"ga\" takes no genome: its parameters are the phase offsets",
                 ))
             }
             (
-                DesignerSettings::Neat { neat, .. } | DesignerSettings::HyperNeat { neat, .. },
+                DesignerSettings::Neat(NeatSettings { neat, .. })
+                | DesignerSettings::HyperNeat(HyperNeatDesignerSettings { neat, .. }),
                 Some(text),
             ) => {
                 let template = genome_from_json(&text, kind, &designer).map_err(input_error)?;

@@ -31,7 +31,7 @@ use pyo3::types::PyDict;
 
 use crate::errors::{guarded, input_error, value_error, BhaError, InterruptedRun};
 use crate::evaluator::{interruptible, thread_count, LocalEvaluator};
-use crate::problem::{designer_of, genome_from_json};
+use crate::problem::{designer_of, genome_from_json, paper_designer};
 use crate::simulate::{morphology_of, profile_of};
 
 /// The genome of a run's `best_genome.json` and the run's designer settings.
@@ -80,8 +80,9 @@ pub fn decode_genome<'py>(
     let kind = designer_of(encoding)?;
     let morphology = morphology_of(py, morphology)?;
     let m = morphology.get().morphology();
-    let designer = DesignerSettings::paper(kind);
     let values = guarded(|| {
+        let designer = paper_designer(kind, std::slice::from_ref(m), bha_sim::Profile::Paper)
+            .map_err(input_error)?;
         let genome = genome_from_json(&genome, kind, &designer).map_err(input_error)?;
         designer
             .phase_offsets(&genome, m)
@@ -369,7 +370,7 @@ pub fn experiment<'py>(
                 let only = only
                     .unwrap_or_default()
                     .iter()
-                    .map(|o| Selector::parse(o, &loaded))
+                    .map(|o| Selector::parse(o, &loaded).with_context(|| format!("only={o:?}")))
                     .collect::<anyhow::Result<Vec<_>>>()?;
                 let root = out.clone().unwrap_or_else(|| {
                     PathBuf::from("runs").join(if quick {

@@ -37,8 +37,9 @@ impl TokenInterceptor {
         let value = token
             .map(|t| {
                 MetadataValue::try_from(format!("Bearer {t}")).map_err(|_| {
-                    WorkerError::Config(
-                        "--token: must be printable ASCII without control characters".into(),
+                    WorkerError::config(
+                        "token",
+                        "must be printable ASCII without control characters",
                     )
                 })
             })
@@ -289,7 +290,7 @@ impl Worker<'_> {
 
 fn endpoint(config: &WorkerConfig) -> Result<Endpoint, WorkerError> {
     let mut endpoint = Endpoint::from_shared(config.server.clone())
-        .map_err(|e| WorkerError::Config(format!("--server {}: {e}", config.server)))?
+        .map_err(|e| WorkerError::config("server", format!("{}: {e}", config.server)))?
         .connect_timeout(Duration::from_secs(5))
         .tcp_nodelay(true)
         .http2_keep_alive_interval(Duration::from_secs(10))
@@ -304,19 +305,26 @@ fn endpoint(config: &WorkerConfig) -> Result<Endpoint, WorkerError> {
             }
             endpoint = endpoint
                 .tls_config(tls)
-                .map_err(|e| WorkerError::Config(format!("TLS settings: {e}")))?;
+                .map_err(|e| WorkerError::config("tls_ca", format!("the TLS settings: {e}")))?;
         }
         (Some(_), false) => {
-            return Err(WorkerError::Config(format!(
-                "--tls-ca given but --server {} is not an https:// URL",
-                config.server
-            )))
+            return Err(WorkerError::config(
+                "tls_ca",
+                format!(
+                    "given, but the server {} is not an https:// URL",
+                    config.server
+                ),
+            ))
         }
         (None, true) => {
-            return Err(WorkerError::Config(format!(
-                "--server {} is https://: give the server's certificate authority with --tls-ca",
-                config.server
-            )))
+            return Err(WorkerError::config(
+                "tls_ca",
+                format!(
+                    "missing: the server {} is https://, so the server's certificate \
+                     authority is needed",
+                    config.server
+                ),
+            ))
         }
         (None, false) => {}
     }

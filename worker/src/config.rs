@@ -64,16 +64,19 @@ impl WorkerConfig {
     /// Checks the settings that [`crate::run_worker`] needs.
     pub fn validate(&self) -> Result<(), WorkerError> {
         if self.threads == 0 {
-            return Err(WorkerError::Config("--threads: must be at least 1".into()));
+            return Err(WorkerError::config("threads", "must be at least 1"));
         }
         if self.batch == 0 {
-            return Err(WorkerError::Config("--batch: must be at least 1".into()));
+            return Err(WorkerError::config("batch", "must be at least 1"));
         }
         if self.capacity < self.threads {
-            return Err(WorkerError::Config(format!(
-                "capacity {} is below the thread count {}",
-                self.capacity, self.threads
-            )));
+            return Err(WorkerError::config(
+                "capacity",
+                format!(
+                    "{} is below the thread count {}",
+                    self.capacity, self.threads
+                ),
+            ));
         }
         Ok(())
     }

@@ -1,11 +1,27 @@
 //! Why a worker stopped for good.
 
+impl WorkerError {
+    /// A [`WorkerError::Config`] for `setting`.
+    pub fn config(setting: &'static str, problem: impl Into<String>) -> Self {
+        WorkerError::Config {
+            setting,
+            problem: problem.into(),
+        }
+    }
+}
+
 /// Why a worker stopped for good.
 #[derive(Debug, thiserror::Error)]
 pub enum WorkerError {
-    /// A setting is unusable.
-    #[error("{0}")]
-    Config(String),
+    /// A setting of [`crate::WorkerConfig`] is unusable. `setting` is the field's name; the
+    /// binary maps it to its flag.
+    #[error("{setting}: {problem}")]
+    Config {
+        /// The [`crate::WorkerConfig`] field.
+        setting: &'static str,
+        /// What is wrong with its value.
+        problem: String,
+    },
     /// The server refused the token.
     #[error("the server refused this worker's token: {0}")]
     Unauthenticated(String),

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use bha_process::shutdown_signal;
-use bha_worker::{run_worker, WorkerConfig};
+use bha_worker::{run_worker, WorkerConfig, WorkerError};
 use clap::Parser;
 
 /// Serve a bha-server: pull evaluation tasks, simulate them, send the results back.
@@ -84,10 +84,12 @@ fn run(args: Args) -> anyhow::Result<()> {
         .enable_all()
         .build()
         .context("starting the async runtime")?;
-    let summary = runtime.block_on(run_worker(config, async {
-        shutdown_signal().await;
-        tracing::info!("stopping: handing back unfinished leases");
-    }))?;
+    let summary = runtime
+        .block_on(run_worker(config, async {
+            shutdown_signal().await;
+            tracing::info!("stopping: handing back unfinished leases");
+        }))
+        .map_err(flag_error)?;
     tracing::info!(
         results = summary.results_sent,
         sessions = summary.sessions,
@@ -95,6 +97,16 @@ fn run(args: Args) -> anyhow::Result<()> {
         "stopped"
     );
     Ok(())
+}
+
+/// A worker error on the command line: a setting is named by its flag.
+fn flag_error(err: WorkerError) -> anyhow::Error {
+    match err {
+        WorkerError::Config { setting, problem } => {
+            anyhow::anyhow!("--{}: {problem}", setting.replace('_', "-"))
+        }
+        other => other.into(),
+    }
 }
 
 fn config(args: Args) -> anyhow::Result<WorkerConfig> {

@@ -43,7 +43,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     let only = args
         .only
         .iter()
-        .map(|o| Selector::parse(o, &spec))
+        .map(|o| Selector::parse(o, &spec).with_context(|| format!("--only {o}")))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("runs").join(if args.quick {

@@ -413,7 +413,7 @@ fn load_all(base: &Path, specs: &[String], key: &str) -> anyhow::Result<Vec<Morp
         .collect()
 }
 
-/// `--only ALGORITHM/SCENARIO`: one cell of the matrix, or all of a row or column with `*`.
+/// A cell selector `ALGORITHM/SCENARIO` (the command line's `--only`): one cell of the matrix, or all of a row or column with `*`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Selector {
     /// Algorithm name, or `None` for `*`.
@@ -426,7 +426,7 @@ impl Selector {
     /// Parses `ALGORITHM/SCENARIO` (either may be `*`) and checks both against `spec`.
     pub fn parse(text: &str, spec: &Spec) -> anyhow::Result<Selector> {
         let Some((a, s)) = text.split_once('/') else {
-            bail!("--only {text}: expected ALGORITHM/SCENARIO, e.g. neat/bha2 or */bha2");
+            bail!("cell selector {text:?}: expected ALGORITHM/SCENARIO, e.g. neat/bha2 or */bha2");
         };
         let algorithm = (a != "*").then(|| a.to_owned());
         let scenario = (s != "*").then(|| s.to_owned());
@@ -434,12 +434,12 @@ impl Selector {
             let known = AlgorithmKind::from_name(a)
                 .is_some_and(|k| spec.algorithms.iter().any(|x| x.kind == k));
             if !known {
-                bail!("--only {text}: the spec has no algorithm {a:?}");
+                bail!("cell selector {text:?}: the spec has no algorithm {a:?}");
             }
         }
         if let Some(s) = &scenario {
             if spec.scenario(s).is_none() {
-                bail!("--only {text}: the spec has no scenario {s:?}");
+                bail!("cell selector {text:?}: the spec has no scenario {s:?}");
             }
         }
         Ok(Selector {
