@@ -1,5 +1,9 @@
 # Multi-stage build of both bha binaries.
-#   docker build -f deploy/Dockerfile -t bha .
+#   docker build -f deploy/Dockerfile -t bha \
+#     --build-arg BHA_GIT_COMMIT=$(git rev-parse --short=8 HEAD) \
+#     --build-arg BHA_GIT_DIRTY=$(git diff --quiet HEAD && echo false || echo true) .
+# The context has no .git: the commit the binaries record (`--version`, every run directory)
+# comes from these build arguments, "unknown" without them.
 # Without internet (no base image can be pulled) use deploy/build-image.sh instead: the same
 # image from binaries built on the host (see deploy/README.md).
 # The image holds `bha-server` and `bha-worker`; the entrypoint is chosen per container
@@ -19,6 +23,8 @@ COPY tests tests
 # The project's six morphologies of the set of nine: compiled into the binaries as builtin:bha_4
 # … builtin:bha_9, and copied into the image as files too.
 COPY data data
+ARG BHA_GIT_COMMIT=""
+ARG BHA_GIT_DIRTY=""
 RUN cargo build --release --locked -p bha-server -p bha-worker \
  && cp target/release/bha-server target/release/bha-worker /usr/local/bin/
 

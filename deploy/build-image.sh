@@ -93,8 +93,12 @@ echo 'hosts: files dns' > "$rootfs/etc/nsswitch.conf"
 
 cp "$deploy/Dockerfile.local" "$stage/Dockerfile"
 previous=$(docker image inspect --format '{{.Id}}' "$tag" 2>/dev/null || true)
+# The commit the binaries were built from, as they report it (`bha-server -V`: "bha-server
+# 0.1.0 (COMMIT)", "-dirty" appended for a modified tree).
+revision=$("$bin_dir/bha-server" -V | sed -n 's/.*(\(.*\)).*/\1/p')
 docker build --quiet --tag "$tag" \
   --label "org.opencontainers.image.title=bha" \
+  --label "org.opencontainers.image.revision=${revision:-unknown}" \
   --label "org.opencontainers.image.source=deploy/build-image.sh" \
   "$stage"
 # The image this tag named before is left untagged: remove it unless a container still uses it.

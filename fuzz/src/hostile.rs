@@ -122,6 +122,8 @@ pub fn worker_message(u: &mut Unstructured) -> Result<Vec<u8>> {
             protocol: u.arbitrary()?,
             worker_name: u.arbitrary()?,
             capacity: u.arbitrary()?,
+            engine_version: u.arbitrary()?,
+            build: u.arbitrary()?,
         }),
         1 => pb::worker_message::Kind::Release(pb::Release {
             task_ids: u.arbitrary()?,

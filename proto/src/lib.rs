@@ -18,3 +18,6 @@ pub mod v1 {
 pub mod convert;
 
 pub use convert::{WireError, WireLimits};
+
+/// The protocol revision this build speaks: one home for it ([`v1::PROTOCOL`]).
+pub const PROTOCOL_VERSION: u32 = v1::PROTOCOL;

@@ -149,6 +149,7 @@ fn session_of(s: EvolveSettings) -> anyhow::Result<Session> {
             population: s.population,
             seed: s.seed,
             morphologies,
+            allow_engine_change: false,
         };
         let mut session = Session::open(RunDir::open(dir)?, &flags)?;
         if let Some(n) = s.generations {
@@ -398,12 +399,19 @@ pub fn experiment<'py>(
                 max_in_flight: trials_in_flight,
             };
             let fail = |e: anyhow::Error| BhaError::new_err(crate::errors::message(&e));
+            let provenance = bha_lab::provenance::current();
+            let continued_from_commit = bha_lab::experiment::ledger::commit_change(
+                &bha_lab::experiment::ledger::read(&experiment.root).map_err(fail)?,
+                &provenance,
+            );
             let invocation = |ending| Invocation {
                 ending,
                 wall_seconds: started.elapsed().as_secs_f64(),
                 workers: threads,
                 trials_selected: experiment.selected.len(),
                 command: command.clone(),
+                provenance: Some(provenance.clone()),
+                continued_from_commit: continued_from_commit.clone(),
             };
             let ending = run_trials(&experiment, &evaluator, &progress, options);
             progress.finish();

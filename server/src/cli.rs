@@ -297,6 +297,10 @@ pub struct EvolveArgs {
     /// HyperNEAT, GA; CMA-ES and NEAT → CMA-ES refuse: their budget sets their schedule).
     #[arg(long)]
     pub resume: Option<PathBuf>,
+    /// With --resume: continue a run that another simulation engine version started (refused
+    /// otherwise: its results could differ in their bits from a run on one engine).
+    #[arg(long, requires = "resume")]
+    pub allow_engine_change: bool,
     /// Report format: `json` prints one summary object on stdout at the end.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
@@ -324,6 +328,10 @@ pub struct ExperimentArgs {
     /// directory continues it too).
     #[arg(long)]
     pub resume: bool,
+    /// Continue trials that another simulation engine version started (refused otherwise:
+    /// their results could differ in their bits from trials on one engine).
+    #[arg(long)]
+    pub allow_engine_change: bool,
     /// Run only the trials of ALGORITHM/SCENARIO (either may be `*`; repeatable). The report
     /// covers every complete cell.
     #[arg(long, value_name = "ALGORITHM/SCENARIO")]
@@ -530,4 +538,8 @@ pub struct HealthArgs {
     /// Name the server's certificate must carry (default: the host of --addr).
     #[arg(long)]
     pub tls_domain: Option<String>,
+    /// The shared token, if the server has one: with it the probe also prints the server's
+    /// build (commit, engine, machine). Readiness needs no token.
+    #[arg(long, env = "BHA_TOKEN", hide_env_values = true)]
+    pub token: Option<String>,
 }

@@ -26,6 +26,8 @@ pub fn hello(capacity: u32) -> pb::WorkerMessage {
             protocol: pb::PROTOCOL,
             worker_name: "rogue".into(),
             capacity,
+            engine_version: bha_sim::ENGINE_VERSION,
+            build: String::new(),
         })),
     }
 }

@@ -144,6 +144,7 @@ fn run_dir_input(kind: AlgorithmKind, reached_threshold: bool) -> Vec<u8> {
         }],
         simulation: SimSettings::paper(),
         designer: designer.clone(),
+        provenance: None,
     };
     let config_text = config.to_toml().unwrap();
     let checkpoint = Checkpoint {
@@ -281,6 +282,8 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
                 protocol: pb::PROTOCOL,
                 worker_name: "w".into(),
                 capacity: 2,
+                engine_version: bha_sim::ENGINE_VERSION,
+                build: String::new(),
             })),
         },
         pb::WorkerMessage {

@@ -153,6 +153,8 @@ impl Worker<'_> {
         tracing::info!(
             worker_id = welcome.worker_id,
             server = %self.config.server,
+            server_build = %welcome.server_build,
+            engine_version = welcome.engine_version,
             threads = self.config.threads,
             capacity = self.config.capacity,
             "joined the server"

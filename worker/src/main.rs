@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use bha_process::shutdown_signal;
 use bha_worker::{run_worker, WorkerConfig};
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches, Parser};
 
 /// Serve a bha-server: pull evaluation tasks, simulate them, send the results back.
 #[derive(Debug, Parser)]
@@ -50,7 +50,10 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let args = match Args::from_arg_matches(&with_build_version(Args::command()).get_matches()) {
+        Ok(parsed) => parsed,
+        Err(err) => err.exit(),
+    };
     bha_process::init_logging();
     match run(args) {
         Ok(()) => ExitCode::SUCCESS,
@@ -130,4 +133,19 @@ fn config(args: Args) -> anyhow::Result<WorkerConfig> {
         .name
         .unwrap_or_else(|| bha_process::default_process_name("bha-worker"));
     Ok(config)
+}
+
+/// The command with `-V` naming the commit and `--version` the whole build (commit, dirty flag,
+/// compiler, profile, engine version and instruction set, protocol, machine).
+fn with_build_version(command: clap::Command) -> clap::Command {
+    let pkg = env!("CARGO_PKG_VERSION");
+    let long = bha_build_info::version_text(
+        pkg,
+        bha_sim::ENGINE_VERSION,
+        bha_sim::engine_isa(),
+        bha_proto::PROTOCOL_VERSION,
+    );
+    command
+        .version(bha_build_info::short_version(pkg).leak() as &str)
+        .long_version(long.leak() as &str)
 }

@@ -307,8 +307,20 @@ pub(crate) fn hello(name: &str, capacity: usize) -> pb::WorkerMessage {
             protocol: pb::PROTOCOL,
             worker_name: name.to_string(),
             capacity: u32::try_from(capacity).unwrap_or(u32::MAX),
+            engine_version: announced_engine_version(),
+            build: bha_build_info::BUILD.commit_label(),
         })),
     }
+}
+
+/// The engine version the hello announces: [`bha_sim::ENGINE_VERSION`], or the value of the
+/// hidden `BHA_TEST_ANNOUNCE_ENGINE_VERSION` (the tests use it to play a worker of another
+/// engine; it changes nothing but the announcement).
+fn announced_engine_version() -> u32 {
+    std::env::var("BHA_TEST_ANNOUNCE_ENGINE_VERSION")
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(bha_sim::ENGINE_VERSION)
 }
 
 /// Results for the server.

@@ -18,6 +18,7 @@ pub mod figures;
 pub mod files;
 pub mod input;
 pub mod morphology_search;
+pub mod provenance;
 pub mod run;
 pub mod stats;
 

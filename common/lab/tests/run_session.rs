@@ -48,6 +48,7 @@ fn new_session(dir: &std::path::Path) -> Session {
         }],
         simulation: SimSettings::for_profile(Profile::Paper),
         designer,
+        provenance: None,
     };
     let state = Designer::new(&config.designer, config.run.seed).unwrap();
     Session::create(

@@ -29,3 +29,14 @@ pub use settings::{
     AmplitudeRule, ContactModel, Horizon, PhaseUnit, Profile, SimSettings, TipRule,
 };
 pub use validate::MorphologyError;
+
+/// The engine's version: bumped whenever a change could alter the bits of a `paper` profile
+/// result (a new phase order, another rounding, another default). Workers of another engine
+/// version are refused by a server, and a run resumed on another one is refused unless asked.
+pub const ENGINE_VERSION: u32 = 1;
+
+/// The instruction-set path the batch engine takes on this CPU (`baseline`, `avx2`):
+/// the paper profile's bits do not depend on it, the speed does.
+pub fn engine_isa() -> &'static str {
+    BatchPath::default_for_cpu().name()
+}

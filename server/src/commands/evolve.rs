@@ -112,6 +112,7 @@ impl Plan {
                     population: args.population.map(|p| p as usize),
                     seed: args.seed,
                     morphologies,
+                    allow_engine_change: args.allow_engine_change,
                 };
                 let session = Session::open(RunDir::open(dir)?, &flags).map_err(resume_error)?;
                 let extend_to = match args.generations {

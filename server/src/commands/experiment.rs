@@ -52,7 +52,9 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             spec.name.clone()
         })
     });
-    let experiment = Experiment::prepare(spec, &out, args.resume, &only).map_err(with_flags)?;
+    let mut experiment =
+        Experiment::prepare(spec, &out, args.resume, &only).map_err(with_flags)?;
+    experiment.allow_engine_change = args.allow_engine_change;
 
     let mut progress = MatrixProgress::for_experiment(&experiment);
     let server_messages = Progress::observed("experiment", Arc::new(|_| {}));
@@ -75,6 +77,16 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         experiment.trials.len(),
         out.display()
     ));
+    let provenance = bha_lab::provenance::current();
+    let continued_from_commit =
+        ledger::commit_change(&ledger::read(&experiment.root)?, &provenance);
+    if let Some(was) = &continued_from_commit {
+        progress.message(&format!(
+            "the study continues on commit {} (its last invocation ran at {was}); the ledger \
+             records it",
+            provenance.commit_label()
+        ));
+    }
     let options = RunOptions {
         max_in_flight: args.trials_in_flight,
     };
@@ -86,6 +98,8 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         workers,
         trials_selected: experiment.selected.len(),
         command: command.clone(),
+        provenance: Some(provenance.clone()),
+        continued_from_commit: continued_from_commit.clone(),
     };
     let ending = match ending {
         Ok(e) => e,

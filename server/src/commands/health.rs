@@ -12,6 +12,9 @@ use tonic_health::pb::health_check_response::ServingStatus;
 use tonic_health::pb::health_client::HealthClient;
 use tonic_health::pb::HealthCheckRequest;
 
+use bha_proto::v1 as pb;
+use bha_proto::v1::coordinator_client::CoordinatorClient;
+
 use crate::cli::HealthArgs;
 
 /// A validated probe: where to ask, about what, for how long.
@@ -20,6 +23,7 @@ struct Probe {
     url: String,
     service: String,
     timeout: Duration,
+    token: Option<String>,
 }
 
 pub fn run(args: HealthArgs) -> anyhow::Result<ExitCode> {
@@ -31,6 +35,11 @@ pub fn run(args: HealthArgs) -> anyhow::Result<ExitCode> {
     match runtime.block_on(probe.check()) {
         Ok(()) => {
             println!("{}: {} is serving", probe.url, probe.service);
+            // The build is information: a server that does not say it is still ready.
+            match runtime.block_on(probe.info()) {
+                Ok(info) => println!("{}", describe(&info)),
+                Err(why) => println!("server build: not known ({why:#})"),
+            }
             Ok(ExitCode::SUCCESS)
         }
         Err(why) => {
@@ -78,6 +87,7 @@ impl Probe {
             url,
             service: args.service,
             timeout,
+            token: args.token,
         })
     }
 
@@ -103,4 +113,47 @@ impl Probe {
             .await
             .map_err(|_| anyhow::anyhow!("no answer within {} ms", self.timeout.as_millis()))?
     }
+
+    /// The server's build, versions and machine (`bha.v1.Coordinator/Info`), with the token if
+    /// one was given.
+    async fn info(&self) -> anyhow::Result<pb::ServerInfo> {
+        let call = async {
+            let channel = self.endpoint.connect().await.context("cannot connect")?;
+            let mut request = tonic::Request::new(pb::InfoRequest {});
+            if let Some(token) = &self.token {
+                let value: tonic::metadata::MetadataValue<tonic::metadata::Ascii> =
+                    format!("Bearer {token}")
+                    .parse()
+                    .context("the token is not valid metadata")?;
+                request.metadata_mut().insert("authorization", value);
+            }
+            let response = CoordinatorClient::new(channel)
+                .info(request)
+                .await
+                .map_err(|status| anyhow::anyhow!("{}: {}", status.code(), status.message()))?;
+            Ok(response.into_inner())
+        };
+        tokio::time::timeout(self.timeout, call)
+            .await
+            .map_err(|_| anyhow::anyhow!("no answer within {} ms", self.timeout.as_millis()))?
+    }
+}
+
+/// One line naming the server's build: `server: bha-server 0.1.0, commit 763e7215 (dirty:
+/// false), release, engine 1 (avx2), protocol 1, machine MODEL (N cores)`.
+fn describe(info: &pb::ServerInfo) -> String {
+    format!(
+        "server: bha-server {}, commit {} (dirty: {}), {}, {}, engine {} ({}), protocol {}, \
+         machine {} ({} cores)",
+        info.version,
+        info.commit,
+        info.dirty,
+        info.rustc,
+        info.profile,
+        info.engine_version,
+        info.engine_isa,
+        info.protocol,
+        info.cpu_model,
+        info.cores
+    )
 }

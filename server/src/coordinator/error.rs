@@ -23,6 +23,17 @@ pub(crate) enum ServiceError {
         /// The worker's.
         worker: u32,
     },
+    /// The worker runs another simulation engine version: its results could differ in their bits.
+    #[error(
+        "this server runs engine version {server}, the worker {worker}: results of two engines \
+         are not mixed in one run; run a worker built from the server's commit"
+    )]
+    Engine {
+        /// This server's engine version.
+        server: u32,
+        /// The worker's.
+        worker: u32,
+    },
     /// The announced capacity is zero or above the limit.
     #[error("hello.capacity: {capacity} is not in 1..={max}")]
     Capacity {
@@ -73,7 +84,9 @@ impl From<ServiceError> for Status {
             | ServiceError::InvalidResult(_)
             | ServiceError::NoOutcome
             | ServiceError::ProbeMismatch { .. } => Status::invalid_argument(message),
-            ServiceError::Protocol { .. } => Status::failed_precondition(message),
+            ServiceError::Protocol { .. } | ServiceError::Engine { .. } => {
+                Status::failed_precondition(message)
+            }
             ServiceError::UnknownContext(_) => Status::not_found(message),
             ServiceError::Unauthenticated(_) => Status::unauthenticated(message),
             ServiceError::CouldNotEvaluate(_) => Status::aborted(message),

@@ -69,6 +69,31 @@ impl pb::coordinator_server::Coordinator for CoordinatorService {
             None => Err(ServiceError::UnknownContext(id).into()),
         }
     }
+
+    async fn info(
+        &self,
+        _request: Request<pb::InfoRequest>,
+    ) -> Result<Response<pb::ServerInfo>, Status> {
+        Ok(Response::new(server_info()))
+    }
+}
+
+/// This server's build, versions and machine.
+fn server_info() -> pb::ServerInfo {
+    let build = bha_build_info::BUILD;
+    let machine = bha_build_info::Machine::detect();
+    pb::ServerInfo {
+        version: env!("CARGO_PKG_VERSION").into(),
+        commit: build.commit.into(),
+        dirty: build.dirty.into(),
+        rustc: build.rustc.into(),
+        profile: build.profile.into(),
+        engine_version: bha_sim::ENGINE_VERSION,
+        engine_isa: bha_sim::engine_isa().into(),
+        protocol: pb::PROTOCOL,
+        cpu_model: machine.cpu_model,
+        cores: u32::try_from(machine.cores).unwrap_or(u32::MAX),
+    }
 }
 
 impl CoordinatorService {
@@ -120,6 +145,28 @@ impl CoordinatorService {
                 worker: hello.protocol,
             });
         }
+        if hello.engine_version != bha_sim::ENGINE_VERSION {
+            tracing::warn!(
+                ?peer,
+                worker_engine = hello.engine_version,
+                server_engine = bha_sim::ENGINE_VERSION,
+                worker_build = %hello.build,
+                "refused a worker of another engine version"
+            );
+            self.refused(
+                peer,
+                &format!(
+                    "engine version {} (this server's is {}; worker build {})",
+                    hello.engine_version,
+                    bha_sim::ENGINE_VERSION,
+                    hello.build
+                ),
+            );
+            return Err(ServiceError::Engine {
+                server: bha_sim::ENGINE_VERSION,
+                worker: hello.engine_version,
+            });
+        }
         let capacity = hello.capacity as usize;
         if capacity == 0 || capacity > self.limits.max_capacity {
             tracing::warn!(?peer, capacity, "refused a worker with an invalid capacity");
@@ -145,7 +192,7 @@ impl CoordinatorService {
                 .joined(id, &name, WorkerKind::Remote, peer, capacity);
             id
         });
-        tracing::info!(%worker, %name, ?peer, capacity, "worker joined");
+        tracing::info!(%worker, %name, ?peer, capacity, build = %hello.build, "worker joined");
         let (tx, rx) = mpsc::channel(16);
         let welcome = pb::ServerMessage {
             kind: Some(pb::server_message::Kind::Welcome(pb::Welcome {
@@ -153,6 +200,8 @@ impl CoordinatorService {
                 heartbeat_interval_ms: millis(self.limits.heartbeat_interval),
                 lease_timeout_ms: millis(self.limits.lease_timeout),
                 server_version: env!("CARGO_PKG_VERSION").to_string(),
+                engine_version: bha_sim::ENGINE_VERSION,
+                server_build: bha_build_info::BUILD.commit_label(),
             })),
         };
         // A fresh channel of 16 has room.

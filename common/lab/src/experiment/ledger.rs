@@ -44,6 +44,24 @@ pub struct Invocation {
     pub trials_selected: usize,
     /// Its command line.
     pub command: String,
+    /// The code and the machine it ran on; absent in lines written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<crate::provenance::Provenance>,
+    /// The commit (`-dirty` when modified) of the previous invocation that recorded one, when
+    /// this invocation continued the study on other code.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub continued_from_commit: Option<String>,
+}
+
+/// The commit of the last of `earlier` that recorded one, if it differs from `now`'s: what an
+/// invocation that continues a study on other code records in
+/// [`Invocation::continued_from_commit`].
+pub fn commit_change(
+    earlier: &[Invocation],
+    now: &crate::provenance::Provenance,
+) -> Option<String> {
+    let last = earlier.iter().rev().find_map(|i| i.provenance.as_ref())?;
+    (last.commit_label() != now.commit_label()).then(|| last.commit_label())
 }
 
 /// A ledger that cannot be read or appended to.
@@ -123,7 +141,41 @@ mod tests {
             workers: 2,
             trials_selected: 3,
             command: "bha-server experiment \"x y\".toml".into(),
+            provenance: None,
+            continued_from_commit: None,
         }
+    }
+
+    #[test]
+    fn an_invocation_on_another_commit_names_the_previous_one() {
+        let at = |commit: &str, dirty: &str| crate::provenance::Provenance {
+            commit: commit.into(),
+            dirty: dirty.into(),
+            ..crate::provenance::current()
+        };
+        let mut old = invocation(InvocationEnding::Interrupted, 1.0);
+        // Lines written before provenance was recorded are skipped.
+        let unstamped = invocation(InvocationEnding::Interrupted, 1.0);
+        assert_eq!(commit_change(&[unstamped.clone()], &at("b", "false")), None);
+        old.provenance = Some(at("a", "false"));
+        let earlier = [old, unstamped];
+        assert_eq!(commit_change(&earlier, &at("a", "false")), None);
+        assert_eq!(
+            commit_change(&earlier, &at("b", "false")).as_deref(),
+            Some("a")
+        );
+        assert_eq!(
+            commit_change(&earlier, &at("a", "true")).as_deref(),
+            Some("a")
+        );
+    }
+
+    #[test]
+    fn a_line_without_provenance_still_reads() {
+        let line = r#"{"ending":"complete","wall_seconds":1.5,"workers":1,"trials_selected":2,"command":"c"}"#;
+        let i: Invocation = serde_json::from_str(line).unwrap();
+        assert_eq!(i.provenance, None);
+        assert_eq!(i.continued_from_commit, None);
     }
 
     #[test]

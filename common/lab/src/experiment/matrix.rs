@@ -75,6 +75,9 @@ pub struct Experiment {
     /// Whether `root` held a smaller form of it (fewer trials, algorithms or scenarios):
     /// [`Experiment::start`] records the larger spec, and only the new trials run.
     pub grown: bool,
+    /// `--allow-engine-change`: continue trials that another engine version started (false
+    /// unless set after [`Experiment::prepare`]).
+    pub allow_engine_change: bool,
 }
 
 /// `trial-NN`.
@@ -203,6 +206,7 @@ impl Experiment {
             selected,
             existing,
             grown,
+            allow_engine_change: false,
         })
     }
 
@@ -214,10 +218,13 @@ impl Experiment {
         }
         std::fs::create_dir_all(&self.root).map_err(FileError::at(&self.root, "cannot create"))?;
         write_atomic(&self.root.join("spec.toml"), self.spec.text.as_bytes())?;
-        // experiment.toml goes last: a directory with it is an experiment.
+        // experiment.toml goes last: a directory with it is an experiment. It records the
+        // code and machine that started (or grew) the study.
+        let mut resolved = self.resolved.clone();
+        resolved.provenance = Some(crate::provenance::current());
         write_atomic(
             &self.root.join("experiment.toml"),
-            self.resolved.to_toml()?.as_bytes(),
+            resolved.to_toml()?.as_bytes(),
         )?;
         Ok(())
     }
@@ -244,6 +251,7 @@ impl Experiment {
                     .map(|m| (m.spec.clone(), m.sha256.clone()))
                     .collect(),
             ),
+            allow_engine_change: self.allow_engine_change,
         }
     }
 }

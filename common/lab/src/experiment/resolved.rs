@@ -74,6 +74,10 @@ pub struct ResolvedSpec {
     pub scenarios: Vec<ResolvedScenario>,
     /// The robustness set.
     pub robustness: Vec<ResolvedMorphology>,
+    /// The code and the machine that wrote the file (informative: not compared when a study
+    /// is continued); absent in files written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<crate::provenance::Provenance>,
 }
 
 fn morphologies(inputs: &[MorphologyInput]) -> Vec<ResolvedMorphology> {
@@ -117,6 +121,14 @@ impl ResolvedSpec {
                 })
                 .collect(),
             robustness: morphologies(&spec.robustness),
+            provenance: None,
+        }
+    }
+
+    fn without_provenance(&self) -> ResolvedSpec {
+        ResolvedSpec {
+            provenance: None,
+            ..self.clone()
         }
     }
 
@@ -139,7 +151,9 @@ impl ResolvedSpec {
     /// that alters stored trials, with the first key (in key order, algorithms and scenarios
     /// named by their names) that differs.
     pub fn change_to(&self, given: &ResolvedSpec) -> SpecChange {
-        let (a, b) = (flatten(self), flatten(given));
+        // Which code wrote a spec is not part of the study.
+        let (this, given) = (&self.without_provenance(), &given.without_provenance());
+        let (a, b) = (flatten(this), flatten(given));
         let stored_entries: BTreeSet<String> = self
             .algorithms
             .iter()
@@ -173,7 +187,7 @@ impl ResolvedSpec {
                 };
             }
         }
-        if self == given {
+        if this == given {
             SpecChange::Same
         } else {
             SpecChange::Grown

@@ -25,6 +25,10 @@ pub struct RunConfig {
     pub simulation: SimSettings,
     /// The algorithm's settings and how its genomes are decoded into phase offsets.
     pub designer: DesignerSettings,
+    /// The code and the machine that started the run; absent in runs started before it was
+    /// recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<crate::provenance::Provenance>,
 }
 
 /// The `[run]` table.
@@ -77,6 +81,8 @@ pub struct RunFlags {
     pub seed: Option<u64>,
     /// `--morphology` values with the SHA-256 of what they load, when given.
     pub morphologies: Option<Vec<(String, String)>>,
+    /// `--allow-engine-change`: continue a run that another engine version started.
+    pub allow_engine_change: bool,
 }
 
 impl RunConfig {
@@ -231,6 +237,7 @@ mod tests {
             }],
             simulation: SimSettings::for_profile(Profile::Paper),
             designer,
+            provenance: None,
         }
     }
 

@@ -155,5 +155,6 @@ pub fn plan_run(
             .collect::<anyhow::Result<_>>()?,
         simulation,
         designer,
+        provenance: Some(crate::provenance::current()),
     })
 }

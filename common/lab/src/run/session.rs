@@ -101,6 +101,13 @@ impl Session {
         })?;
         let config = RunConfig::from_toml(&config_text, &config_path)?;
         config.check_flags(dir.root(), flags)?;
+        if let Some(stored) = &config.provenance {
+            crate::provenance::check_engine(
+                stored,
+                flags.allow_engine_change,
+                &format!("the run in {}", dir.root().display()),
+            )?;
+        }
         let stored: Checkpoint<DesignerState> = Checkpoint::load(&dir.checkpoint())?;
         // The checkpoint holds the hash of the config the run started with; an extended run's
         // config is that one with `generations` raised and the old values listed.
@@ -388,6 +395,7 @@ impl Session {
             out: self.dir.root().to_path_buf(),
             reached_threshold: c.reached_threshold,
             extended_from: self.config.run.extended_from.clone(),
+            provenance: Some(crate::provenance::current()),
         }
     }
 

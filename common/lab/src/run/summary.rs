@@ -39,6 +39,10 @@ pub struct Summary {
     /// The run's generations before each extension (`--resume --generations N`), oldest first.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub extended_from: Vec<u32>,
+    /// The code and the machine that wrote the summary (that ran the run's last session);
+    /// absent in summaries written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<crate::provenance::Provenance>,
 }
 
 impl Summary {
@@ -97,6 +101,7 @@ mod tests {
             out: "runs/x".into(),
             reached_threshold: false,
             extended_from: Vec::new(),
+            provenance: None,
         };
         let v: serde_json::Value = serde_json::to_value(&s).unwrap();
         for key in [
