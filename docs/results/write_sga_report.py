@@ -10,53 +10,11 @@ the algorithm `ga`, the scenario and the trial, so trial k of every GA study sta
 population): a Wilcoxon signed-rank test, two-sided, normal approximation with the tie
 correction (n = 20 pairs, no zero differences), written here rather than taken from a library.
 """
-import csv
-import gzip
-import json
-import math
-import os
+from study_data import commit as study_commit
+from study_data import table2, trials, wall_seconds, wilcoxon
 
-HERE = os.path.dirname(os.path.abspath(__file__))
 SCEN = {"bha1": "BHA 1", "bha2": "BHA 2", "bha3": "BHA 3"}
 PAPER_NEAT = {"bha1": 0.0999, "bha2": 0.1485, "bha3": 0.1485}
-
-
-def table2(study):
-    with open(f"{HERE}/{study}/table2.csv") as f:
-        return {(r["scenario"], r["algorithm"]): r for r in csv.DictReader(f)}
-
-
-def trials(study):
-    out = {}
-    for line in gzip.open(f"{HERE}/{study}/trials.jsonl.gz", "rt"):
-        if line.strip():
-            t = json.loads(line)
-            out[(t["algorithm"], t["scenario"], t["trial"])] = t
-    return out
-
-
-def wilcoxon(a, b):
-    d = [x - y for x, y in zip(a, b) if x != y]
-    n = len(d)
-    order = sorted(range(n), key=lambda i: abs(d[i]))
-    ranks = [0.0] * n
-    i = 0
-    ties = 0.0
-    while i < n:
-        j = i
-        while j + 1 < n and abs(d[order[j + 1]]) == abs(d[order[i]]):
-            j += 1
-        r = (i + j) / 2 + 1
-        for k in range(i, j + 1):
-            ranks[order[k]] = r
-        t = j - i + 1
-        ties += t ** 3 - t
-        i = j + 1
-    w_plus = sum(r for r, x in zip(ranks, d) if x > 0)
-    mean = n * (n + 1) / 4
-    var = n * (n + 1) * (2 * n + 1) / 24 - ties / 48
-    z = (w_plus - mean) / math.sqrt(var)
-    return w_plus, z, math.erfc(abs(z) / math.sqrt(2))
 
 
 def main():
@@ -64,11 +22,8 @@ def main():
     a200 = table2("sga-authors")
     a16 = table2("sga-authors-15")
     tp, t200, t16 = trials("paper"), trials("sga-authors"), trials("sga-authors-15")
-    commit = open(f"{HERE}/sga-authors/commit.txt").read().strip()
-    walls = {}
-    for s in ("sga-authors", "sga-authors-15"):
-        ledger = [json.loads(l) for l in open(f"{HERE}/{s}/invocations.jsonl") if l.strip()]
-        walls[s] = sum(l.get("wall_seconds", 0) for l in ledger)
+    commit = study_commit("sga-authors")
+    walls = {s: wall_seconds(s) for s in ("sga-authors", "sga-authors-15")}
     w = print
     w("# The paper's SGA as its authors ran it (issue 39)")
     w()

@@ -173,5 +173,6 @@ def experiment(
     only: Optional[Sequence[str]] = None,
     threads: Optional[int] = None,
     trials_in_flight: Optional[int] = None,
+    callback: Optional[Callable[[dict[str, Any]], None]] = None,
 ) -> dict[str, Any]: ...
 def _panic_for_test(message: str) -> None: ...

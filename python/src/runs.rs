@@ -4,7 +4,7 @@
 //! best genome onto any morphology (the run's own decoder, [`DesignerSettings::phase_offsets`]).
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -12,7 +12,7 @@ use anyhow::Context;
 use bha_eval::TaskGenome;
 use bha_evo::ga::GaVariant;
 use bha_lab::experiment::ledger::{self, Invocation, InvocationEnding};
-use bha_lab::experiment::progress::MatrixProgress;
+use bha_lab::experiment::progress::{MatrixProgress, TrialObserver};
 use bha_lab::experiment::report::{write_report, RunFacts};
 use bha_lab::experiment::results::collect;
 use bha_lab::experiment::runner::{run_trials, MatrixEnding, RunOptions};
@@ -22,7 +22,7 @@ use bha_lab::run::config::{RunConfig, RunFlags};
 use bha_lab::run::designer::{AlgorithmKind, Designer, DesignerSettings};
 use bha_lab::run::dir::RunDir;
 use bha_lab::run::plan::{plan_run, DesignerOptions, RunParams, PAPER_GENERATIONS};
-use bha_lab::run::progress::{GenerationObserver, Progress};
+use bha_lab::run::progress::{GenerationObserver, GenerationProgress, Progress};
 use bha_lab::run::session::{morphology_sha256, Ending, Session};
 use bha_sim::Morphology;
 use numpy::{IntoPyArray, PyArray1};
@@ -202,7 +202,7 @@ fn session_of(s: EvolveSettings) -> anyhow::Result<Session> {
 /// A generation as a dict for a Python callback (the columns of `generations.csv`).
 fn generation_dict<'py>(
     py: Python<'py>,
-    p: &bha_lab::run::watch::GenerationProgress<'_>,
+    p: &GenerationProgress<'_>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let r = p.row;
     let d = PyDict::new(py);
@@ -219,6 +219,33 @@ fn generation_dict<'py>(
     d.set_item("seconds", r.seconds)?;
     d.set_item("evaluations_per_second", p.evaluations_per_second)?;
     Ok(d)
+}
+
+/// `callback(generation)` for every finished generation, `generation` the dict of
+/// [`generation_dict`] with the trial's label under "trial" when there is one (an
+/// experiment's). The first exception it raises is kept in `failed` and sets `stop`, so the
+/// run stops at its next checkpoint and the exception is re-raised.
+fn calling(
+    callback: &Py<PyAny>,
+    stop: &Arc<AtomicBool>,
+    failed: &Arc<Mutex<Option<PyErr>>>,
+) -> impl Fn(Option<&str>, &GenerationProgress<'_>) + Send + Sync + 'static {
+    let callback = Python::attach(|py| callback.clone_ref(py));
+    let (stop, failed) = (Arc::clone(stop), Arc::clone(failed));
+    move |trial, p| {
+        Python::attach(|py| {
+            let called = generation_dict(py, p).and_then(|d| {
+                if let Some(label) = trial {
+                    d.set_item("trial", label)?;
+                }
+                callback.call1(py, (d,)).map(drop)
+            });
+            if let Err(e) = called {
+                failed.lock().expect("never poisoned").get_or_insert(e);
+                stop.store(true, Ordering::Relaxed);
+            }
+        })
+    }
 }
 
 fn json_to_py<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -290,19 +317,8 @@ pub fn evolve<'py>(
                     session.checkpoint.generations_done,
                 ),
                 Some(callback) => {
-                    let callback = Python::attach(|py| callback.clone_ref(py));
-                    let stop = Arc::clone(stop);
-                    let failed = Arc::clone(&callback_error);
-                    let observer: GenerationObserver = Arc::new(move |p| {
-                        Python::attach(|py| {
-                            let called = generation_dict(py, p)
-                                .and_then(|d| callback.call1(py, (d,)).map(drop));
-                            if let Err(e) = called {
-                                *failed.lock().expect("never poisoned") = Some(e);
-                                stop.store(true, Ordering::Relaxed);
-                            }
-                        })
-                    });
+                    let call = calling(callback, stop, &callback_error);
+                    let observer: GenerationObserver = Arc::new(move |p| call(None, p));
                     Progress::observed("evolve", observer)
                 }
             };
@@ -341,7 +357,7 @@ pub fn evolve<'py>(
 /// and raises `bha.InterruptedRun`. Returns {"root", "report", "complete_cells", "trials"}.
 #[pyfunction]
 #[pyo3(signature = (spec, out = None, resume = false, quick = false, only = None, threads = None,
-    trials_in_flight = None))]
+    trials_in_flight = None, callback = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn experiment<'py>(
     py: Python<'py>,
@@ -352,6 +368,7 @@ pub fn experiment<'py>(
     only: Option<Vec<String>>,
     threads: Option<usize>,
     trials_in_flight: Option<usize>,
+    callback: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let started = Instant::now();
     let threads = thread_count(threads)?;
@@ -385,9 +402,16 @@ pub fn experiment<'py>(
             prepared().map_err(input_error)
         })
     })?;
+    let callback_error: Arc<Mutex<Option<PyErr>>> = Arc::new(Mutex::new(None));
     let (ending, _) = interruptible(py, |stop| {
         guarded(|| {
-            let progress = Arc::new(MatrixProgress::for_experiment(&experiment));
+            let mut progress = MatrixProgress::for_experiment(&experiment);
+            if let Some(callback) = &callback {
+                let call = calling(callback, stop, &callback_error);
+                let observer: TrialObserver = Arc::new(move |trial, p| call(Some(trial), p));
+                progress = progress.observed(observer);
+            }
+            let progress = Arc::new(progress);
             progress.message(&format!(
                 "experiment {}: {} of {} trials selected, into {}",
                 experiment.spec.name,
@@ -447,6 +471,9 @@ pub fn experiment<'py>(
             Ok(Some(content.table2.len()))
         })
     });
+    if let Some(e) = callback_error.lock().expect("never poisoned").take() {
+        return Err(e);
+    }
     match ending? {
         None => Err(InterruptedRun::new_err(format!(
             "interrupted; every trial keeps its last checkpoint: continue with \

@@ -94,8 +94,33 @@ def test_experiment_quick(repo, tmp_path):
         'population = 4\nprofile = "paper"\nbase_seed = 1\nrobustness = ["builtin:bender"]\n'
         '[[scenarios]]\nname = "bender"\nmorphologies = ["builtin:bender"]\n'
     )
-    result = bha.experiment(spec, out=tmp_path / "study", threads=2)
+    seen = []
+    result = bha.experiment(spec, out=tmp_path / "study", threads=2,
+                            callback=lambda g: seen.append((g["trial"], g["generation"])))
     assert result["trials"] == 4
     study = bha.read_study(tmp_path / "study")
     assert set(study.table2["algorithm"]) == {"ga", "neat"}
     assert len(study.generations) == 4 * 2
+    # One call per generation of every trial, each trial's in order.
+    labels = {f"{a}/bender/trial-{k:02}" for a in ("ga", "neat") for k in range(2)}
+    assert {t for t, _ in seen} == labels
+    for label in labels:
+        assert [g for t, g in seen if t == label] == [0, 1]
+
+
+def test_experiment_callback_error_stops_the_study(tmp_path):
+    spec = tmp_path / "tiny.toml"
+    spec.write_text(
+        'name = "tiny"\nalgorithms = ["ga"]\ntrials = 1\ngenerations = 3\n'
+        'population = 4\nprofile = "paper"\nbase_seed = 1\n'
+        '[[scenarios]]\nname = "bender"\nmorphologies = ["builtin:bender"]\n'
+    )
+
+    def stop(g):
+        raise RuntimeError(f"stop at {g['trial']} generation {g['generation']}")
+
+    with pytest.raises(RuntimeError, match="stop at ga/bender/trial-00 generation 0"):
+        bha.experiment(spec, out=tmp_path / "study", threads=1, callback=stop)
+    # The study stopped at a checkpoint: resuming completes it.
+    result = bha.experiment(spec, out=tmp_path / "study", resume=True, threads=1)
+    assert result["trials"] == 1

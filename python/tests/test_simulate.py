@@ -118,3 +118,29 @@ def test_equals_the_command_line(server, bender, tmp_path):
     assert bits(cli["tip_dz_voxels"]) == bits(out.tip_dz_voxels)
     assert cli["steps"] == out.steps and cli["diverged"] == out.diverged
     assert list(bits(cli["tip_final"])) == list(bits(out.tip_final))
+
+
+def test_a_vxa_written_by_the_command_line_loads(server, tmp_path):
+    """A .vxa with voxels (the one `simulate --export-vxa` writes for VoxCAD) loads as the same
+    lattice, and the offsets it carries simulate to the command line's bits."""
+    m = bha.load_morphology("builtin:bender")
+    rng = np.random.default_rng(5)
+    phases = rng.uniform(0, 1, m.cell_count)
+    offsets = tmp_path / "offsets.txt"
+    offsets.write_text("\n".join(repr(float(p)) for p in phases))
+    vxa = tmp_path / "bender.vxa"
+    run = subprocess.run(
+        [str(server), "simulate", "--morphology", "builtin:bender", "--offsets", str(offsets),
+         "--export-vxa", str(vxa), "--format", "json"],
+        capture_output=True, text=True, check=True,
+    )
+    cli = json.loads(run.stdout)
+    loaded = bha.load_morphology(str(vxa))
+    assert loaded.shape == m.shape and loaded.cell_count == m.cell_count
+    assert loaded.voxel_size_m == m.voxel_size_m
+    assert (loaded.active == m.active).all()
+    assert (loaded.acting_indices == m.acting_indices).all()
+    carried = loaded.phase_offsets
+    assert carried is not None and bits(carried).tolist() == bits(phases).tolist()
+    out = bha.simulate(loaded, carried)
+    assert bits(out.tip_dz_voxels) == bits(cli["tip_dz_voxels"])

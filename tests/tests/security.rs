@@ -380,6 +380,8 @@ async fn undecodable_and_out_of_protocol_streams_are_refused() {
                     protocol: 99,
                     worker_name: "future".into(),
                     capacity: 1,
+                    engine_version: bha_sim::ENGINE_VERSION,
+                    build: String::new(),
                 })),
             }
             .encode_to_vec(),

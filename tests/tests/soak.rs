@@ -300,7 +300,7 @@ async fn evolve(
             fitness_bits.push(expected.to_bits());
         }
         designer
-            .tell(&evaluations, &settings, std::slice::from_ref(&bender), SEED)
+            .tell(&evaluations, std::slice::from_ref(&bender), SEED)
             .unwrap();
         after(generation);
     }

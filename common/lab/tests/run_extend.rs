@@ -37,15 +37,7 @@ fn run(session: &mut Session) {
 }
 
 fn open(dir: &std::path::Path) -> Session {
-    let flags = RunFlags {
-        algorithm: None,
-        profile: None,
-        generations: None,
-        population: None,
-        seed: None,
-        morphologies: None,
-    };
-    Session::open(RunDir::open(dir).unwrap(), &flags).unwrap()
+    Session::open(RunDir::open(dir).unwrap(), &RunFlags::default()).unwrap()
 }
 
 /// `generations.csv` without its wall-time column, and `best_genome.json`.

@@ -8,7 +8,7 @@
 //! experiment: trials 3/60 done, 2 running | generations 640/12000 | 95.1 evals/s | 2 workers | eta 1h59m
 //! ```
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use indicatif::ProgressBar;
@@ -39,12 +39,17 @@ struct State {
     last_line: Option<Instant>,
 }
 
+/// Receives every finished generation of every trial of an observed experiment
+/// ([`MatrixProgress::observed`]), with the trial's label (`neat/bha2/trial-03`).
+pub type TrialObserver = Arc<dyn Fn(&str, &GenerationProgress<'_>) + Send + Sync>;
+
 /// The experiment's progress reporter, shared by every trial thread.
 pub struct MatrixProgress {
     state: Mutex<State>,
     bar: Option<ProgressBar>,
     start: Instant,
     watch: Option<SharedWatch>,
+    observer: Option<TrialObserver>,
 }
 
 impl MatrixProgress {
@@ -92,7 +97,15 @@ impl MatrixProgress {
             bar,
             start: Instant::now(),
             watch: None,
+            observer: None,
         }
+    }
+
+    /// The same reporter, with an observer that hears of every finished generation of every
+    /// trial (Python's `experiment(callback=...)`).
+    pub fn observed(mut self, observer: TrialObserver) -> MatrixProgress {
+        self.observer = Some(observer);
+        self
     }
 
     /// The same reporter, with a live view that hears of every trial and generation.
@@ -164,8 +177,8 @@ impl MatrixProgress {
         });
     }
 
-    /// A generation of `weight` of a running trial is done.
-    pub fn generation(&self, p: &GenerationProgress<'_>, weight: u64) {
+    /// A generation of `weight` of the running trial `trial` (its label) is done.
+    pub fn generation(&self, trial: &str, p: &GenerationProgress<'_>, weight: u64) {
         self.update(false, |s| {
             s.generations_done += 1;
             s.work_done += weight;
@@ -173,6 +186,9 @@ impl MatrixProgress {
             s.session_evaluations += p.row.evaluations as u64;
             s.workers = p.workers;
         });
+        if let Some(observer) = &self.observer {
+            observer(trial, p);
+        }
     }
 
     /// A running trial of generations of `weight` ended: complete (`finished`) or interrupted.

@@ -186,7 +186,8 @@ fn run_trial(
     }
     progress.trial_started(session.checkpoint.generations_done, weight);
     let shared = Arc::clone(progress);
-    let observer: GenerationObserver = Arc::new(move |p| shared.generation(p, weight));
+    let label = trial.label();
+    let observer: GenerationObserver = Arc::new(move |p| shared.generation(&label, p, weight));
     let mut run_progress = Progress::observed(trial.label(), observer);
     if let Some(watch) = &watch {
         run_progress = run_progress.watched(trial.label(), Arc::clone(watch));

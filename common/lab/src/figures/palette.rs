@@ -56,22 +56,14 @@ pub fn algorithm_colour(algorithm: AlgorithmKind, position: usize) -> RGBColor {
         AlgorithmKind::Ga => SERIES[0],
         AlgorithmKind::Neat => SERIES[1],
         AlgorithmKind::HyperNeat => SERIES[2],
-        AlgorithmKind::Cmaes | AlgorithmKind::NeatCmaes => {
-            SERIES[3 + position % (SERIES.len() - 3)]
-        }
+        _ => SERIES[3 + position % (SERIES.len() - 3)],
     }
 }
 
-/// The display name of an algorithm (`ga` → "SGA", `neat` → "NEAT", `hyperneat` → "HyperNEAT",
-/// `cmaes` → "CMA-ES", `neat-cmaes` → "NEAT → CMA-ES").
+/// The display name of an algorithm (`ga` → "SGA", `neat-cmaes` → "NEAT → CMA-ES"): the
+/// designer table's ([`AlgorithmKind::label`]).
 pub fn algorithm_label(algorithm: AlgorithmKind) -> &'static str {
-    match algorithm {
-        AlgorithmKind::Ga => "SGA",
-        AlgorithmKind::Neat => "NEAT",
-        AlgorithmKind::HyperNeat => "HyperNEAT",
-        AlgorithmKind::Cmaes => "CMA-ES",
-        AlgorithmKind::NeatCmaes => "NEAT → CMA-ES",
-    }
+    algorithm.label()
 }
 
 /// The display name of a scenario (`bha1` → "BHA 1", `set9` → "set of 9"); other names as they are.

@@ -35,6 +35,58 @@ pub fn report_md(
     let spec = &experiment.spec;
     let stats = &content.stats;
     let mut md = String::new();
+    header(&mut md, experiment, content, facts)?;
+
+    writeln!(
+        md,
+        "## Table 2: best displacement (voxel lengths), mean over trials\n"
+    )?;
+    md.push_str(&tables::table2_md(content));
+    writeln!(
+        md,
+        "\n## Table 3: size of the fittest controllers\n\nNEAT counts the CPPN (hidden node genes, \
+         enabled connections); HyperNEAT the substrate network the CPPN expresses (hidden neurons \
+         on a path to the output, expressed links). The paper counts every hidden node of the \
+         substrate (always 13). A uniform phase field is a fittest controller that paints one \
+         phase offset (bit for bit) on every acting voxel of the scenario's first morphology: \
+         whatever its size, it computes a constant.\n"
+    )?;
+    md.push_str(&tables::table3_md(content));
+
+    statistics(&mut md, stats)?;
+
+    if !spec.robustness.is_empty() {
+        let names: Vec<String> = spec.robustness.iter().map(|m| m.label()).collect();
+        writeln!(
+            md,
+            "\n## Robustness\n\nEach trial's fittest controller on each of {} morphologies ({}); \
+             the aptitude is the mean. Per trial and morphology: `robustness.csv`.\n",
+            names.len(),
+            names.join(", ")
+        )?;
+        md.push_str(&tables::robustness_md(content));
+    }
+
+    figures_section(&mut md, figures)?;
+    differences(&mut md, content)?;
+
+    writeln!(
+        md,
+        "\n## Spec\n\n`{}`:\n\n```toml\n{}```",
+        spec.path.display(),
+        spec.text
+    )?;
+    Ok(md)
+}
+
+/// The lines on what was run: sizes, command, wall times, completeness.
+fn header(
+    md: &mut String,
+    experiment: &Experiment,
+    content: &Content,
+    facts: &RunFacts,
+) -> std::fmt::Result {
+    let spec = &experiment.spec;
     writeln!(md, "# Experiment `{}`\n", spec.name)?;
     writeln!(
         md,
@@ -84,23 +136,11 @@ pub fn report_md(
                 .join(", ")
         )?;
     }
+    Ok(())
+}
 
-    writeln!(
-        md,
-        "## Table 2: best displacement (voxel lengths), mean over trials\n"
-    )?;
-    md.push_str(&tables::table2_md(content));
-    writeln!(
-        md,
-        "\n## Table 3: size of the fittest controllers\n\nNEAT counts the CPPN (hidden node genes, \
-         enabled connections); HyperNEAT the substrate network the CPPN expresses (hidden neurons \
-         on a path to the output, expressed links). The paper counts every hidden node of the \
-         substrate (always 13). A uniform phase field is a fittest controller that paints one \
-         phase offset (bit for bit) on every acting voxel of the scenario's first morphology: \
-         whatever its size, it computes a constant.\n"
-    )?;
-    md.push_str(&tables::table3_md(content));
-
+/// The statistics section: ranking, Kruskal–Wallis and the paired Wilcoxon tests per scenario.
+fn statistics(md: &mut String, stats: &[super::content::ScenarioStats]) -> std::fmt::Result {
     writeln!(
         md,
         "\n## Statistics (paired by trial, per scenario)\n\nThe paper's ranking: {}.\n",
@@ -140,19 +180,11 @@ pub fn report_md(
         )?;
     }
     md.push_str("\nEvery test with its statistics: `stats.json`.\n");
+    Ok(())
+}
 
-    if !spec.robustness.is_empty() {
-        let names: Vec<String> = spec.robustness.iter().map(|m| m.label()).collect();
-        writeln!(
-            md,
-            "\n## Robustness\n\nEach trial's fittest controller on each of {} morphologies ({}); \
-             the aptitude is the mean. Per trial and morphology: `robustness.csv`.\n",
-            names.len(),
-            names.join(", ")
-        )?;
-        md.push_str(&tables::robustness_md(content));
-    }
-
+/// The figures written beside the report.
+fn figures_section(md: &mut String, figures: &Written) -> std::fmt::Result {
     md.push_str("\n## Figures\n\n");
     if figures.figure3 {
         md.push_str(
@@ -169,7 +201,12 @@ pub fn report_md(
             scenario_label(scenario)
         )?;
     }
+    Ok(())
+}
 
+/// Where Table 2 and the ranking differ from the paper's.
+fn differences(md: &mut String, content: &Content) -> std::fmt::Result {
+    let stats = &content.stats;
     md.push_str("\n## Differences from the paper\n\n");
     let mut any = false;
     for row in &content.table2 {
@@ -207,12 +244,5 @@ pub fn report_md(
             }
         }
     }
-
-    writeln!(
-        md,
-        "\n## Spec\n\n`{}`:\n\n```toml\n{}```",
-        spec.path.display(),
-        spec.text
-    )?;
-    Ok(md)
+    Ok(())
 }

@@ -19,7 +19,8 @@ pub fn table2(cell: &CellId) -> Option<f64> {
         AlgorithmKind::Ga => Some(row[0]),
         AlgorithmKind::Neat => Some(row[1]),
         AlgorithmKind::HyperNeat => Some(row[2]),
-        AlgorithmKind::Cmaes | AlgorithmKind::NeatCmaes => None,
+        // The paper ran only these three.
+        _ => None,
     }
 }
 
@@ -28,7 +29,8 @@ pub fn table3(algorithm: AlgorithmKind) -> Option<(u32, u32)> {
     match algorithm {
         AlgorithmKind::Neat => Some((2, 3)),
         AlgorithmKind::HyperNeat => Some((13, 36)),
-        AlgorithmKind::Ga | AlgorithmKind::Cmaes | AlgorithmKind::NeatCmaes => None,
+        // The paper counts no other designer's controllers.
+        _ => None,
     }
 }
 

@@ -12,8 +12,8 @@
 //! A running designer ([`Running`]) holds its settings beside its state, so it is always told
 //! with its own. The one table at the foot of this file names the designers: the enums the rest
 //! of the crate uses ([`AlgorithmKind`], [`DesignerPreset`], [`DesignerSettings`],
-//! [`DesignerState`], [`Designer`]), their serialised names and their command-line values all
-//! come from it. Adding a designer is one module and one line of the table.
+//! [`DesignerState`], [`Designer`]), their serialised names, command-line values and display
+//! names (`Ga = "ga" ("SGA") => ga::Settings`) all come from it. Adding a designer is one module and one line of the table.
 //!
 //! NEAT, HyperNEAT and the GA run a fixed number of generations of a fixed size. CMA-ES and
 //! NEAT → CMA-ES are bounded by a budget of evaluations instead (`generations × population`,
@@ -279,17 +279,17 @@ fn shared_lattice(
 
 designers! {
     /// The standard GA over the phase offsets themselves.
-    Ga = "ga" => ga::Settings,
+    Ga = "ga" ("SGA") => ga::Settings,
     /// NEAT: a CPPN maps each cell's (x, y, z, material) to its phase offset.
-    Neat = "neat" => neat::Settings,
+    Neat = "neat" ("NEAT") => neat::Settings,
     /// HyperNEAT: a CPPN paints the weights of the 4-13-1 substrate network, which maps the
     /// cells.
-    HyperNeat = "hyperneat" => hyperneat::Settings,
+    HyperNeat = "hyperneat" ("HyperNEAT") => hyperneat::Settings,
     /// CMA-ES (sep-CMA-ES by default) over the phase offsets of the acting cells.
-    Cmaes = "cmaes" => cmaes::Settings,
+    Cmaes = "cmaes" ("CMA-ES") => cmaes::Settings,
     /// NEAT for a share of the evaluation budget, then CMA-ES from NEAT's fittest phase field.
-    NeatCmaes = "neat-cmaes" => neat_cmaes::Settings,
+    NeatCmaes = "neat-cmaes" ("NEAT → CMA-ES") => neat_cmaes::Settings,
     #[cfg(test)]
     /// A test-only designer: the GA's genome, every offset the same, one step per generation.
-    Probe = "probe" => probe::Settings,
+    Probe = "probe" ("probe") => probe::Settings,
 }

@@ -11,7 +11,7 @@ macro_rules! designers {
     ($(
         $(#[cfg($cfg:meta)])?
         $(#[doc = $doc:literal])*
-        $variant:ident = $name:literal => $module:ident :: $settings:ident,
+        $variant:ident = $name:literal ($label:literal) => $module:ident :: $settings:ident,
     )*) => {
         /// Which designer a run uses.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -32,6 +32,13 @@ macro_rules! designers {
             pub fn name(self) -> &'static str {
                 match self {
                     $( $(#[cfg($cfg)])? AlgorithmKind::$variant => $name, )*
+                }
+            }
+
+            /// The designer's display name, in reports and figures (`ga` → "SGA").
+            pub fn label(self) -> &'static str {
+                match self {
+                    $( $(#[cfg($cfg)])? AlgorithmKind::$variant => $label, )*
                 }
             }
 
