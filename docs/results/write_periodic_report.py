@@ -86,7 +86,8 @@ def main():
     w("counterpart there.")
     w()
     w(f"Made at commit `{commit(STUDY)}` by `bha-server experiment experiments/neat-periodic.toml"
-      f" --out runs/neat-periodic`; wall time {wall_seconds(STUDY):.0f} s on a shared 2-core")
+      f" --out runs/neat-periodic`; wall time {wall_seconds(STUDY):.0f} s (the ledger's lines, the")
+    w("run and its report, summed) on a shared 2-core")
     w("machine (`how.md`). Files: [`neat-periodic/`](neat-periodic/) (Table 2, Table 3, curves,")
     w("robustness, statistics, per-trial seeds and genomes, ledger, resolved spec).")
     w()
@@ -138,12 +139,14 @@ def main():
     else:
         w(f"* With cos and tan NEAT's mean displacement on BHA 2 is {direction}, but the paired")
         w(f"  difference is not significant (p = {p:.2g}, r = {r:+.2f}): in the paper's model the")
-        w("  periodic functions do not induce a more efficient bending. NEAT on BHA 2 already")
-        w("  sits at a ceiling of the model (its best fields are nearly uniform, Table 3's last")
-        w("  column in `paper/`), which a richer activation set cannot raise.")
-    w("* For a BHA designer: the periodic set is available (`activation_options` … `cos tan`),")
-    w("  costs nothing in speed, and the paper's suggestion can now be tried in the `physical`")
-    w("  profile, where the horizon spans whole actuation periods and spatial patterns matter more.")
+        w("  periodic functions do not induce a more efficient bending. The new functions are")
+        w(f"  seldom kept ({with_periodic} of {n} fittest CPPNs use one) and the fittest CPPNs are")
+        w("  smaller (Table 3 above). The limit is NEAT's search rather than its activation set:")
+        w("  NEAT followed by CMA-ES on the phase offsets finds 3.2 % more on BHA 2 within the same")
+        w("  10 000 evaluations (5 seeds, [designers/](../designers/README.md)).")
+    w("* For a BHA designer: the periodic set is one line of the NEAT config (`activation_options`")
+    w("  … `cos tan`, `experiments/neat-periodic.ini`), and the same spec with `profile =")
+    w("  \"physical\"` asks the paper's question in the physical model.")
 
 
 if __name__ == "__main__":

@@ -41,6 +41,15 @@ def main(paper_dir, commit, how_path):
     how = open(how_path).read().strip()
     trials = [json.loads(l) for l in gzip.open(f"{paper_dir}/trials.jsonl.gz", "rt") if l.strip()]
     missing = summary.get("incomplete_cells", [])
+    try:
+        prov = json.load(open(f"{paper_dir}/provenance.json"))
+        provenance = (
+            f"the code and machine that made them (`provenance.json`: commit `{prov['commit']}`,\n"
+            f"engine version {prov['engine_version']}, {prov['engine_isa'].upper()} lanes, the "
+            f"{prov['cores']}-core {prov['cpu_model']} machine, and how each was checked), "
+        )
+    except FileNotFoundError:
+        provenance = ""
     out = []
     w = out.append
 
@@ -62,7 +71,9 @@ def main(paper_dir, commit, how_path):
         "(`robustness.csv`), every statistical test (`stats.json`), the figures, the report the tool\n"
         "wrote (`report.md`), the resolved spec (`experiment.toml`, with the SHA-256 of every\n"
         "morphology), the ledger of invocations (`invocations.jsonl`), the JSON summary\n"
-        "(`summary.json`), and per trial its seed, best fitness (all 17 digits) and fittest genome\n"
+        "(`summary.json`), "
+        + provenance
+        + "and per trial its seed, best fitness (all 17 digits) and fittest genome\n"
         "(`trials.jsonl.gz`; `common/lab/tests/published_trials.rs` decodes a sample of 3 trials per\n"
         "cell, simulates them and checks the committed fitness bit for bit). This page is written from\n"
         "those files by `write_readme.py`.\n"
@@ -287,6 +298,13 @@ def main(paper_dir, commit, how_path):
             f"{min(leads):.4f}–{max(leads):.4f} voxel lengths: NEAT's lead over the best uniform field is\n"
             "  the only evidence in Table 2 that a non-uniform phase pattern helps on these morphologies."
         )
+    w("\n## The studies beyond the paper\n")
+    w(
+        "* [designers/](designers/README.md): NEAT → CMA-ES and CMA-ES against the paper's designers.\n"
+        "* [sga-authors/](sga-authors/README.md): the paper's SGA as its authors' script ran it.\n"
+        "* [neat-periodic/](neat-periodic/README.md): NEAT with the periodic activations `cos` and\n"
+        "  `tan` on BHA 2 (the paper's future work)."
+    )
     print("\n".join(out))
 
 

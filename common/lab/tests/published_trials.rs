@@ -133,10 +133,11 @@ fn a_sample_of_every_cell_of_the_published_study_resimulates_to_its_best_fitness
     check(spec, &sample);
 }
 
-/// A sample of every cell of the authors'-GA studies (issue 39, `docs/results/sga-authors*/`,
-/// made by `experiments/sga-authors*.toml`) resimulates to its published best fitness.
+/// A sample of every cell of the studies beyond the paper resimulates to its published best
+/// fitness: the authors'-GA studies (issue 39, `docs/results/sga-authors*/`) and the periodic
+/// activations (issue 36, `docs/results/neat-periodic/`), each made by `experiments/<study>.toml`.
 #[test]
-fn a_sample_of_every_cell_of_the_authors_ga_studies_resimulates_to_its_best_fitness() {
+fn a_sample_of_every_cell_of_the_further_studies_resimulates_to_its_best_fitness() {
     let Some(_) = bha_paper_data::test_files([
         "morphologies/catheter_1.json",
         "morphologies/catheter_2.json",
@@ -144,7 +145,7 @@ fn a_sample_of_every_cell_of_the_authors_ga_studies_resimulates_to_its_best_fitn
     ]) else {
         return;
     };
-    for study in ["sga-authors", "sga-authors-15"] {
+    for study in ["sga-authors", "sga-authors-15", "neat-periodic"] {
         let published = repo(&format!("docs/results/{study}/trials.jsonl.gz"));
         let lines = published_lines(&published);
         let spec = Spec::load(&repo(&format!("experiments/{study}.toml"))).unwrap();

@@ -52,8 +52,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             spec.name.clone()
         })
     });
-    let mut experiment =
-        Experiment::prepare(spec, &out, args.resume, &only).map_err(with_flags)?;
+    let mut experiment = Experiment::prepare(spec, &out, args.resume, &only).map_err(with_flags)?;
     experiment.allow_engine_change = args.allow_engine_change;
 
     let mut progress = MatrixProgress::for_experiment(&experiment);

@@ -123,8 +123,8 @@ impl Probe {
             if let Some(token) = &self.token {
                 let value: tonic::metadata::MetadataValue<tonic::metadata::Ascii> =
                     format!("Bearer {token}")
-                    .parse()
-                    .context("the token is not valid metadata")?;
+                        .parse()
+                        .context("the token is not valid metadata")?;
                 request.metadata_mut().insert("authorization", value);
             }
             let response = CoordinatorClient::new(channel)
