@@ -6,6 +6,8 @@
 //! * [`builtin`] — the project's own morphologies (`builtin:NAME`).
 //! * [`settings`] — every numeric setting of a simulation in one typed struct, with the `paper`
 //!   and `physical` presets.
+//! * [`environment`] — the fluid, wall (with friction) and gravity around the body in the
+//!   `physical` profile ([`Environment`]).
 //! * [`formats`] — readers and writers: the paper's JSON, .vxa import/export, phase-offset files.
 //! * [`engine`] — the Voxelyze model: [`World`] (prepared topology), [`simulate`], [`SimOutcome`].
 //! * [`error`] — typed errors with messages that name the field and the problem.
@@ -15,6 +17,7 @@
 pub mod builtin;
 pub mod dof;
 pub mod engine;
+pub mod environment;
 pub mod error;
 pub mod formats;
 pub mod morphology;
@@ -22,6 +25,7 @@ pub mod settings;
 pub mod validate;
 
 pub use dof::Dof;
+pub use environment::{Environment, Fluid, Wall};
 pub use engine::{simulate, BatchPath, SimOutcome, StepView, TraceEntry, World};
 pub use error::{FormatError, SimError};
 pub use morphology::{BoundaryRegion, Material, Morphology};

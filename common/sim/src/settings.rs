@@ -8,6 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::environment::Environment;
 use crate::error::SimError;
 
 /// Which model a simulation follows (see `docs/design/physics.md`).
@@ -197,6 +198,11 @@ pub struct SimSettings {
     pub tip: TipRule,
     /// Upper bound on the number of steps, so that a bad setting cannot run forever (≥ 1).
     pub max_steps: u64,
+    /// The fluid, wall and gravity around the body ([`Environment`]; none in both presets, and
+    /// only none in the `paper` profile). Left out of the serialised form when none, so settings
+    /// without an environment read and write as they always did.
+    #[serde(default, skip_serializing_if = "Environment::is_none")]
+    pub environment: Environment,
 }
 
 impl Default for SimSettings {
@@ -236,6 +242,7 @@ impl SimSettings {
             fluid_drag_n_s_m: 0.0,
             tip: TipRule::LastVoxel,
             max_steps: 10_000_000,
+            environment: Environment::none(),
         }
     }
 
@@ -269,6 +276,11 @@ impl SimSettings {
             AmplitudeRule::AmpMinusBase => self.temp_amp - self.temp_base,
             AmplitudeRule::AsWritten => self.temp_amp,
         }
+    }
+
+    /// Gravity acts: the `gravity` switch or the environment's.
+    pub fn gravity_on(&self) -> bool {
+        self.gravity || self.environment.gravity
     }
 
     /// Check every field: finite numbers and sensible ranges. The error names the field.
@@ -376,7 +388,7 @@ impl SimSettings {
                 }
             }
         }
-        Ok(())
+        self.environment.validate(self.profile)
     }
 }
 

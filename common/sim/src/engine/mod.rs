@@ -19,6 +19,7 @@ mod math;
 mod observe;
 mod outcome;
 mod step;
+mod surroundings;
 mod time_loop;
 mod topology;
 mod voxels;

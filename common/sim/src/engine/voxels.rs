@@ -7,17 +7,21 @@ use crate::engine::actuation::{Actuation, Clock};
 use crate::engine::bond::BondOutput;
 use crate::engine::lanes::Lane;
 use crate::engine::math::{Quat, V3};
+use crate::engine::surroundings::{Grip, WallForces};
 use crate::engine::topology::Topology;
 use crate::settings::SimSettings;
 
 /// Per-run voxel state, one array per quantity; per lane in the batch engine.
-pub(super) struct VoxelState<L = f64> {
+pub(super) struct VoxelState<L: Lane = f64> {
     pub pos: Vec<V3<L>>,
     pub lin_mom: Vec<V3<L>>,
     pub orient: Vec<Quat<L>>,
     pub ang_mom: Vec<V3<L>>,
     pub vel: Vec<V3<L>>,
     pub scale: Vec<L>,
+    /// Per voxel, held by static friction on the environment's wall (see `surroundings`):
+    /// every voxel starts at rest, so stuck, and loses the flag when out of contact.
+    pub stuck: Vec<L::Mask>,
 }
 
 impl<L: Lane> VoxelState<L> {
@@ -42,6 +46,7 @@ impl<L: Lane> VoxelState<L> {
                 .iter()
                 .map(|&l| L::splat(l))
                 .collect(),
+            stuck: vec![L::splat_mask(true); n],
         }
     }
 }
@@ -64,11 +69,12 @@ pub(super) fn prenatals(topo: &Topology, act: &Actuation) -> Vec<f64> {
         .collect()
 }
 
-/// True if some voxel needs more than the paper's voxel step: gravity, drag, a floor, external
-/// loads, or a partly fixed voxel.
+/// True if some voxel needs more than the paper's voxel step: gravity, drag, a floor, an
+/// environment, external loads, or a partly fixed voxel.
 pub(super) fn needs_general_voxel_pass(topo: &Topology, s: &SimSettings) -> bool {
     let (voxels, zero) = (topo.voxels(), [0.0; 3]);
     s.gravity
+        || !s.environment.is_none()
         || s.fluid_drag_n_s_m > 0.0
         || s.floor
         || voxels.ext_force().iter().any(|f| *f != zero)
@@ -93,7 +99,7 @@ pub(super) struct VoxelPass<'a, L: Lane = f64> {
     pub dt: f64,
 }
 
-impl<L: Lane> VoxelPass<'_, L> {
+impl<'a, L: Lane> VoxelPass<'a, L> {
     /// Every voxel's symplectic Euler step (`CVXS_Voxel::EulerStep`), its new size and velocity;
     /// returns the largest squared speed. `contact(v, f)` adds the contact forces on voxel `v`
     /// to `f` in pair order. `GENERAL` adds gravity, drag, floor, external loads and partly
@@ -116,6 +122,7 @@ impl<L: Lane> VoxelPass<'_, L> {
         let ang_mom = &mut st.ang_mom[..n];
         let vel = &mut st.vel[..n];
         let scale = &mut st.scale[..n];
+        let stuck = &mut st.stuck[..n];
         let voxels = topo.voxels();
         let dof_fixed = &voxels.dof_fixed()[..n];
         let nominal_pos = &voxels.nominal_pos()[..n];
@@ -158,13 +165,18 @@ impl<L: Lane> VoxelPass<'_, L> {
                     add(pair[1], 1);
                 }
                 contact(v, &mut f);
-                if GENERAL {
-                    self.general_forces(v, u, scale[v], pos[v], &mut f);
-                }
+                let grip = if GENERAL {
+                    self.general_forces(v, u, scale[v], pos[v], stuck[v], &mut f)
+                } else {
+                    None
+                };
 
                 // Translation.
                 let p = lin_mom[v];
                 let mut p = [p[0] + f[0] * dt_l, p[1] + f[1] * dt_l, p[2] + f[2] * dt_l];
+                if let (true, Some((wall, grip))) = (GENERAL, &grip) {
+                    (p, stuck[v]) = wall.hold(grip, p);
+                }
                 let k = c(dt * mass_inv[v]);
                 let x = pos[v];
                 let mut x = [x[0] + p[0] * k, x[1] + p[1] * k, x[2] + p[2] * k];
@@ -229,13 +241,22 @@ impl<L: Lane> VoxelPass<'_, L> {
         max_vel2
     }
 
-    /// Gravity, external force, drag and floor contact on free voxel `v` (velocity `u`, size
-    /// `scale`, position `pos`).
+    /// Gravity, external force, drag, floor contact and the environment's forces on free voxel
+    /// `v` (velocity `u`, size `scale`, position `pos`, static-friction flag `stuck`); the
+    /// wall's grip, where there is a wall, for the momentum update ([`WallForces::hold`]).
     #[inline(always)]
-    fn general_forces(&self, v: usize, u: V3<L>, scale: L, pos: V3<L>, f: &mut V3<L>) {
+    fn general_forces(
+        &self,
+        v: usize,
+        u: V3<L>,
+        scale: L,
+        pos: V3<L>,
+        stuck: L::Mask,
+        f: &mut V3<L>,
+    ) -> Option<(&'a WallForces, Grip<L>)> {
         let (voxels, s) = (self.topo.voxels(), self.s);
         let c = L::splat;
-        if s.gravity {
+        if s.gravity_on() {
             f[2] = f[2] + c(voxels.mass()[v] * s.grav_acc_m_s2);
         }
         let ext = voxels.ext_force()[v].map(c);
@@ -251,5 +272,17 @@ impl<L: Lane> VoxelPass<'_, L> {
             let damped = pushed - c(s.col_damping_z * voxels.slow_lin()[v]) * u[2];
             f[2] = L::select(penetration.gt(c(0.0)), damped, f[2]);
         }
+        let surroundings = self.topo.surroundings();
+        let exposed = self.topo.surface_lists().exposed_faces()[v];
+        surroundings.add_fluid(exposed, scale, u, f);
+        // The wall last: static friction balances the tangential part of every other force.
+        surroundings.wall().map(|wall| {
+            let stiffness = 2.0 * voxels.e_mod()[v] * voxels.nominal_size()[v];
+            let damping = s.col_damping_z * voxels.slow_lin()[v];
+            (
+                wall,
+                wall.add_contact(stiffness, damping, scale, pos, u, stuck, f),
+            )
+        })
     }
 }

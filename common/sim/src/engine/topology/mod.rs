@@ -16,6 +16,7 @@ pub use surface::SurfaceLists;
 pub use voxels::Voxels;
 
 use crate::engine::collision::{ContactRule, ContactWorld, Contacts};
+use crate::engine::surroundings::Surroundings;
 use crate::error::SimError;
 use crate::morphology::Morphology;
 use crate::settings::{ContactModel, SimSettings};
@@ -35,6 +36,8 @@ pub struct Topology {
     /// The contact list of the voxels at rest (nominal positions and sizes), where self-collision
     /// is on: the list every run starts with ([`Contacts::rebuild_at`]).
     rest_contacts: Option<Contacts>,
+    /// The environment's constants (fluid coefficients, the wall's unit normal).
+    surroundings: Surroundings,
 }
 
 impl Topology {
@@ -56,6 +59,7 @@ impl Topology {
             surface,
             dt,
             rest_contacts: None,
+            surroundings: Surroundings::of(settings),
         };
         if settings.self_collision {
             t.rest_contacts = Some(rest_contacts(&t, settings));
@@ -91,6 +95,12 @@ impl Topology {
     #[inline(always)]
     pub fn free_end_face(&self) -> &[u32] {
         &self.free_end_face
+    }
+
+    /// The environment's constants.
+    #[inline(always)]
+    pub fn surroundings(&self) -> &Surroundings {
+        &self.surroundings
     }
 
     /// Time step, in s.

@@ -1,4 +1,5 @@
-//! The lists the collision rule reads: the surface voxels, and the voxels near each of them.
+//! The lists the collision rule reads: the surface voxels, and the voxels near each of them; and
+//! each voxel's exposed faces, which the fluid of an environment acts on.
 
 use crate::engine::topology::bonds::{Bonds, NO_BOND};
 
@@ -7,6 +8,9 @@ use crate::engine::topology::bonds::{Bonds, NO_BOND};
 pub struct SurfaceLists {
     /// Voxels with at least one empty bond slot, in index order.
     surface: Vec<u32>,
+    /// Per voxel, its exposed faces (no bond across them): bit i for slot i (+x, −x, +y, −y,
+    /// +z, −z).
+    exposed: Vec<u8>,
     /// Voxels within ⌊1.5·H⌋ bond hops of each surface voxel (itself included), by surface
     /// index: those of `surface[i]` are `nearby[nearby_start[i]..nearby_start[i + 1]]`. Empty
     /// unless the reference contact rule is on.
@@ -23,8 +27,17 @@ impl SurfaceLists {
         let surface: Vec<u32> = (0..slots.len() as u32)
             .filter(|&v| slots[v as usize].contains(&NO_BOND))
             .collect();
+        let exposed = slots
+            .iter()
+            .map(|slot| {
+                (slot.iter().enumerate())
+                    .filter(|(_, &b)| b == NO_BOND)
+                    .fold(0u8, |bits, (i, _)| bits | 1 << i)
+            })
+            .collect();
         let mut lists = SurfaceLists {
             surface,
+            exposed,
             nearby_start: vec![0],
             nearby: Vec::new(),
         };
@@ -71,6 +84,13 @@ impl SurfaceLists {
     #[inline(always)]
     pub fn surface(&self) -> &[u32] {
         &self.surface
+    }
+
+    /// Per voxel, its exposed faces: bit i set where slot i (+x, −x, +y, −y, +z, −z) has no
+    /// bond.
+    #[inline(always)]
+    pub fn exposed_faces(&self) -> &[u8] {
+        &self.exposed
     }
 
     /// The nearby list of surface voxel `surface[i]` (where nearby lists were asked for).
