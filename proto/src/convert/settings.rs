@@ -8,7 +8,8 @@ use bha_evo::hyperneat::{
 };
 use bha_evo::{ControllerSettings, NetworkKind};
 use bha_sim::{
-    AmplitudeRule, ContactModel, Horizon, PhaseUnit, Profile, SimError, SimSettings, TipRule,
+    AmplitudeRule, ContactModel, Environment, Fluid, Horizon, PhaseUnit, Profile, SimError,
+    SimSettings, TipRule, Wall,
 };
 
 use super::{invalid, WireError};
@@ -77,7 +78,58 @@ pub(super) fn sim_settings_to_wire(s: &SimSettings) -> pb::SimSettings {
             TipRule::LastVoxel => ss::TipRule::LastVoxel,
             TipRule::FreeEndFaceMean => ss::TipRule::FreeEndFaceMean,
         } as i32,
+        environment: environment_to_wire(&s.environment),
     }
+}
+
+/// The wire form of an environment: unset for none.
+fn environment_to_wire(e: &Environment) -> Option<pb::Environment> {
+    use pb::environment as env;
+    (!e.is_none()).then(|| pb::Environment {
+        fluid: e.fluid.map(|f| env::Fluid {
+            density_kg_m3: f.density_kg_m3,
+            viscosity_pa_s: f.viscosity_pa_s,
+        }),
+        wall: e.wall.map(|w| env::Wall {
+            point_m: w.point_m.to_vec(),
+            normal: w.normal.to_vec(),
+            mu_static: w.mu_static,
+            mu_kinetic: w.mu_kinetic,
+        }),
+        gravity: e.gravity,
+    })
+}
+
+/// An environment from the wire (unset: none); its values are checked with the settings.
+fn environment_from_wire(field: &str, e: Option<pb::Environment>) -> Result<Environment, WireError> {
+    let Some(e) = e else {
+        return Ok(Environment::none());
+    };
+    let xyz = |name: &str, v: &[f64]| -> Result<[f64; 3], WireError> {
+        <[f64; 3]>::try_from(v).map_err(|_| {
+            invalid(
+                format!("{field}.wall.{name}"),
+                format!("needs 3 values, got {}", v.len()),
+            )
+        })
+    };
+    let wall = match e.wall {
+        None => None,
+        Some(w) => Some(Wall {
+            point_m: xyz("point_m", &w.point_m)?,
+            normal: xyz("normal", &w.normal)?,
+            mu_static: w.mu_static,
+            mu_kinetic: w.mu_kinetic,
+        }),
+    };
+    Ok(Environment {
+        fluid: e.fluid.map(|f| Fluid {
+            density_kg_m3: f.density_kg_m3,
+            viscosity_pa_s: f.viscosity_pa_s,
+        }),
+        wall,
+        gravity: e.gravity,
+    })
 }
 
 /// Decodes a wire enum value, refusing unknown and unspecified values with the field's name.
@@ -136,6 +188,7 @@ pub(super) fn sim_settings_from_wire(s: Option<pb::SimSettings>) -> Result<SimSe
             ss::TipRule::FreeEndFaceMean => Some(TipRule::FreeEndFaceMean),
             ss::TipRule::Unspecified => None,
         })?,
+        environment: environment_from_wire(&field("environment"), s.environment)?,
     };
     settings.validate().map_err(|e| match e {
         SimError::InvalidSettings {
@@ -308,7 +361,20 @@ mod tests {
         periods.horizon = Horizon::Periods { count: 3 };
         periods.gravity = true;
         periods.fluid_drag_n_s_m = 1e-4;
-        for s in [SimSettings::paper(), SimSettings::physical(), periods] {
+        let mut vessel = SimSettings::physical();
+        vessel.environment = Environment::named("blood_vessel").unwrap();
+        let mut tilted = SimSettings::physical();
+        tilted.environment = Environment {
+            fluid: None,
+            wall: Some(Wall {
+                point_m: [0.01, -0.02, 0.5],
+                normal: [0.0, 0.3, 1.0],
+                mu_static: 0.4,
+                mu_kinetic: 0.4,
+            }),
+            gravity: false,
+        };
+        for s in [SimSettings::paper(), SimSettings::physical(), periods, vessel, tilted] {
             let back = sim_settings_from_wire(Some(sim_settings_to_wire(&s))).unwrap();
             assert_eq!(back, s);
         }
@@ -338,6 +404,23 @@ mod tests {
         assert!(err(&|w| w.profile = 0).contains("context.settings.profile"));
         assert!(err(&|w| w.temp_period_s = 0.0).contains("context.settings.temp_period_s"));
         assert!(err(&|w| w.max_strain = f64::INFINITY).contains("context.settings.max_strain"));
+        let vessel = |f: &dyn Fn(&mut pb::Environment)| {
+            let mut s = SimSettings::physical();
+            s.environment = Environment::named("blood_vessel").unwrap();
+            let mut w = sim_settings_to_wire(&s);
+            f(w.environment.as_mut().unwrap());
+            sim_settings_from_wire(Some(w)).unwrap_err().to_string()
+        };
+        let short = vessel(&|e| {
+            e.wall.as_mut().unwrap().normal.pop();
+        });
+        assert!(short.contains("context.settings.environment.wall.normal"), "{short}");
+        let thick = vessel(&|e| e.fluid.as_mut().unwrap().viscosity_pa_s = -1.0);
+        assert!(thick.contains("environment.fluid.viscosity_pa_s"), "{thick}");
+        let paper = err(&|w| {
+            w.environment = environment_to_wire(&Environment::named("water_tank").unwrap())
+        });
+        assert!(paper.contains("environment"), "{paper}");
         let bad_bound = pb::ControllerSpec {
             kind: Some(pb::controller_spec::Kind::Neat(pb::NeatController {
                 network: Some(network_to_wire(NetworkKind::FeedForward)),
