@@ -188,6 +188,7 @@ fn session_of(s: EvolveSettings) -> anyhow::Result<Session> {
         generations: s.generations.unwrap_or(PAPER_GENERATIONS),
         population: s.population,
         profile: s.profile.unwrap_or(bha_sim::Profile::Paper),
+        environment: bha_sim::Environment::none(),
         options,
     };
     let config = plan_run(&params, &specs, &morphologies)?;

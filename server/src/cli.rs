@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use bha_lab::run::designer::AlgorithmKind;
-use bha_sim::Profile;
+use bha_sim::{Environment, Profile, SimError};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// Evolve controllers for biohybrid actuators, simulate them, and benchmark the pieces.
@@ -153,6 +153,10 @@ pub struct SimulateArgs {
     /// Simulation profile.
     #[arg(long, value_enum, default_value_t = Profile::Paper)]
     pub profile: Profile,
+    /// The world around the body, `physical` profile only: vacuum, blood_vessel or water_tank
+    /// (docs/design/physics.md §13; a spec also takes a table) [default: vacuum].
+    #[arg(long, value_parser = environment_preset)]
+    pub environment: Option<Environment>,
     /// Write the tip trace as CSV.
     #[arg(long)]
     pub trace: Option<PathBuf>,
@@ -252,6 +256,10 @@ pub struct EvolveArgs {
     /// Simulation profile [default: paper].
     #[arg(long, value_enum)]
     pub profile: Option<Profile>,
+    /// The world around the body, `physical` profile only: vacuum, blood_vessel or water_tank
+    /// (docs/design/physics.md §13; a spec also takes a table) [default: vacuum].
+    #[arg(long, value_parser = environment_preset, conflicts_with = "resume")]
+    pub environment: Option<Environment>,
     /// Number of generations [default: the paper's 200].
     #[arg(long)]
     pub generations: Option<u32>,
@@ -542,4 +550,9 @@ pub struct HealthArgs {
     /// build (commit, engine, machine). Readiness needs no token.
     #[arg(long, env = "BHA_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
+}
+
+/// An environment preset by name (`--environment`).
+fn environment_preset(name: &str) -> Result<Environment, String> {
+    name.parse().map_err(|e: SimError| e.to_string())
 }

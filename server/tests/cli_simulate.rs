@@ -192,6 +192,48 @@ fn offsets_file_phase_flag_and_profiles_agree() {
     );
     let physical = run(&["--phase", "0", "--profile", "physical"]);
     assert_eq!(physical["profile"], "physical");
+    assert_eq!(physical["environment"], "vacuum");
+    // `--environment vacuum` is today's world to the bit; blood and its wall move the tip.
+    let vacuum = run(&[
+        "--phase",
+        "0",
+        "--profile",
+        "physical",
+        "--environment",
+        "vacuum",
+    ]);
+    assert_eq!(vacuum["tip_final"], physical["tip_final"]);
+    let vessel = run(&[
+        "--phase",
+        "0",
+        "--profile",
+        "physical",
+        "--environment",
+        "blood_vessel",
+    ]);
+    assert_eq!(vessel["environment"], "blood_vessel");
+    assert_eq!(vessel["diverged"], false);
+    assert_ne!(vessel["tip_final"], physical["tip_final"]);
+}
+
+#[test]
+fn an_environment_is_refused_where_it_does_not_fit() {
+    let scratch = Scratch::new();
+    let base = ["--morphology", "builtin:bender", "--phase", "0"];
+    assert_rejected(
+        &scratch,
+        &[&base[..], &["--environment", "blood_vessel"]].concat(),
+        &["--environment blood_vessel", "paper profile"],
+    );
+    assert_rejected(
+        &scratch,
+        &[
+            &base[..],
+            &["--profile", "physical", "--environment", "lake"],
+        ]
+        .concat(),
+        &["--environment", "lake", "vacuum, blood_vessel, water_tank"],
+    );
 }
 
 #[test]

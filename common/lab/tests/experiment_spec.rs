@@ -71,11 +71,11 @@ fn bad_specs_name_the_file_and_the_key() {
         ),
         (
             GOOD.replace("\"ga\", \"neat\"", "\"sga\""),
-            "algorithms[0]: \"sga\"",
+            "unknown variant `sga`, expected one of `ga`, `neat`",
         ),
         (
             GOOD.replace("profile = \"paper\"", "profile = \"fast\""),
-            "profile: \"fast\"",
+            "unknown variant `fast`, expected `paper` or `physical`",
         ),
         (
             format!("{GOOD}\n[[scenarios]]\nname = \"a\"\nmorphologies = [\"builtin:swell\"]\n"),
@@ -135,6 +135,36 @@ fn bad_specs_name_the_file_and_the_key() {
         (
             format!("{GOOD}\n[settings.neat]\nneat_config = \"x.ini\"\n"),
             "settings.neat.neat_config",
+        ),
+        (
+            GOOD.replace(
+                "base_seed = 5",
+                "base_seed = 5\nenvironment = \"blood_vessel\"",
+            ),
+            "environment: the paper profile reproduces the reference engine",
+        ),
+        (
+            GOOD.replace(
+                "profile = \"paper\"",
+                "profile = \"physical\"\nenvironment = \"lake\"",
+            ),
+            "unknown preset \"lake\"",
+        ),
+        (
+            GOOD.replace(
+                "profile = \"paper\"",
+                "profile = \"physical\"\nenvironment = { fluid = { density_kg_m3 = -1.0, \
+                 viscosity_pa_s = 1e-3 } }",
+            ),
+            "environment.fluid.density_kg_m3: must be finite and ≥ 0",
+        ),
+        (
+            GOOD.replace(
+                "profile = \"paper\"",
+                "profile = \"physical\"\nenvironment = { wall = { point_m = [0.0, 0.0, 0.0], \
+                 normal = [0.0, 0.0, 1.0], mu_static = 0.1, mu_kinetic = 0.2 } }",
+            ),
+            "environment.wall.mu_kinetic: must not exceed mu_static",
         ),
     ];
     for (text, expected) in cases {
@@ -244,6 +274,36 @@ fn per_algorithm_settings_reach_every_trial_config_and_the_resolved_spec() {
     let e = Experiment::prepare(parse(CMAES).unwrap(), &temp.path().join("f"), false, &[]).unwrap();
     let config = e.trials[0].config.to_toml().unwrap();
     assert!(config.contains("sigma0_periods = 0.25"), "{config}");
+}
+
+/// A spec's environment reaches every trial's simulation settings, the resolved spec and the
+/// report's header.
+#[test]
+fn the_environment_reaches_every_trial_and_the_resolved_spec() {
+    let text = GOOD
+        .replace("profile = \"paper\"", "profile = \"physical\"")
+        .replace(
+            "base_seed = 5",
+            "base_seed = 5\nenvironment = \"blood_vessel\"",
+        );
+    let spec = parse(&text).unwrap();
+    assert_eq!(
+        spec.environment,
+        bha_sim::Environment::named("blood_vessel").unwrap()
+    );
+    let temp = tempfile::tempdir().unwrap();
+    let e = Experiment::prepare(spec, &temp.path().join("e"), false, &[]).unwrap();
+    for trial in &e.trials {
+        assert_eq!(trial.config.simulation.environment, e.spec.environment);
+    }
+    let resolved = e.resolved.to_toml().unwrap();
+    assert!(
+        resolved.contains("environment = \"blood_vessel\""),
+        "{resolved}"
+    );
+    // Without one, nothing is written: a spec from before environments resolves as it did.
+    let e = Experiment::prepare(parse(GOOD).unwrap(), &temp.path().join("f"), false, &[]).unwrap();
+    assert!(!e.resolved.to_toml().unwrap().contains("environment"));
 }
 
 #[test]

@@ -36,6 +36,7 @@ fn complete_run(dir: &Path, algorithm: AlgorithmKind, specs: &[&str]) {
         generations: GENERATIONS,
         population: Some(6),
         profile: Profile::Paper,
+        environment: bha_sim::Environment::none(),
         options: DesignerOptions::default(),
     };
     let config = plan_run(&params, &specs, &morphologies).unwrap();

@@ -35,6 +35,7 @@ fn params(algorithm: AlgorithmKind, neat_share: Option<f64>) -> RunParams {
         generations: GENERATIONS,
         population: Some(POPULATION),
         profile: Profile::Paper,
+        environment: bha_sim::Environment::none(),
         options: DesignerOptions {
             neat_share,
             ..DesignerOptions::default()

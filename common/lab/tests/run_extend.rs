@@ -23,6 +23,7 @@ fn new_session(dir: &std::path::Path, algorithm: AlgorithmKind, generations: u32
         generations,
         population: Some(6),
         profile: Profile::Paper,
+        environment: bha_sim::Environment::none(),
         options: DesignerOptions::default(),
     };
     run_support::planned_session(dir, SPEC, &params)

@@ -64,7 +64,9 @@ impl Fluid {
 
     /// The name of the preset this fluid is, if it is one.
     pub fn name(&self) -> Option<&'static str> {
-        Fluid::NAMES.into_iter().find(|n| n.parse::<Fluid>().ok() == Some(*self))
+        Fluid::NAMES
+            .into_iter()
+            .find(|n| n.parse::<Fluid>().ok() == Some(*self))
     }
 }
 
@@ -252,7 +254,10 @@ fn non_negative(field: &'static str, value: f64) -> Result<(), SimError> {
 fn unknown_name(field: &'static str, name: &str, names: &[&str]) -> SimError {
     bad(
         field,
-        format!("unknown preset {name:?} (expected one of: {})", names.join(", ")),
+        format!(
+            "unknown preset {name:?} (expected one of: {})",
+            names.join(", ")
+        ),
     )
 }
 
@@ -414,7 +419,10 @@ mod tests {
         let named: Environment = serde_json::from_str(r#"{"fluid": "water"}"#).unwrap();
         assert_eq!(named.fluid, Some(Fluid::water()));
         assert_eq!((named.wall, named.gravity), (None, false));
-        assert_eq!(serde_json::to_string(&named).unwrap(), r#"{"fluid":"water","gravity":false}"#);
+        assert_eq!(
+            serde_json::to_string(&named).unwrap(),
+            r#"{"fluid":"water","gravity":false}"#
+        );
         assert!(serde_json::from_str::<Environment>(r#"{"fluid": "water", "tide": 1}"#).is_err());
     }
 
@@ -425,16 +433,28 @@ mod tests {
             f(&mut env);
             env.validate(Profile::Physical).unwrap_err().to_string()
         };
-        let fluid = |e: &mut Environment| e.fluid.as_mut().unwrap();
-        let wall = |e: &mut Environment| e.wall.as_mut().unwrap();
+        fn fluid(e: &mut Environment) -> &mut Fluid {
+            e.fluid.as_mut().unwrap()
+        }
+        fn wall(e: &mut Environment) -> &mut Wall {
+            e.wall.as_mut().unwrap()
+        }
         let cases: [(&str, &dyn Fn(&mut Environment)); 7] = [
-            ("environment.fluid.viscosity_pa_s", &|e| fluid(e).viscosity_pa_s = -1e-3),
-            ("environment.fluid.density_kg_m3", &|e| fluid(e).density_kg_m3 = -1.0),
-            ("environment.fluid.density_kg_m3", &|e| fluid(e).density_kg_m3 = f64::NAN),
+            ("environment.fluid.viscosity_pa_s", &|e| {
+                fluid(e).viscosity_pa_s = -1e-3
+            }),
+            ("environment.fluid.density_kg_m3", &|e| {
+                fluid(e).density_kg_m3 = -1.0
+            }),
+            ("environment.fluid.density_kg_m3", &|e| {
+                fluid(e).density_kg_m3 = f64::NAN
+            }),
             ("environment.wall.mu_kinetic", &|e| wall(e).mu_kinetic = 0.2),
             ("environment.wall.mu_static", &|e| wall(e).mu_static = -0.1),
             ("environment.wall.normal", &|e| wall(e).normal = [0.0; 3]),
-            ("environment.wall.normal", &|e| wall(e).normal = [f64::INFINITY, 0.0, 0.0]),
+            ("environment.wall.normal", &|e| {
+                wall(e).normal = [f64::INFINITY, 0.0, 0.0]
+            }),
         ];
         for (field, change) in cases {
             let msg = custom(change);
@@ -451,6 +471,9 @@ mod tests {
             .validate(Profile::Paper)
             .unwrap_err()
             .to_string();
-        assert!(msg.contains("`environment`") && msg.contains("paper"), "{msg}");
+        assert!(
+            msg.contains("`environment`") && msg.contains("paper"),
+            "{msg}"
+        );
     }
 }

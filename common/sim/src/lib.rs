@@ -25,8 +25,8 @@ pub mod settings;
 pub mod validate;
 
 pub use dof::Dof;
-pub use environment::{Environment, Fluid, Wall};
 pub use engine::{simulate, BatchPath, SimOutcome, StepView, TraceEntry, World};
+pub use environment::{Environment, Fluid, Wall};
 pub use error::{FormatError, SimError};
 pub use morphology::{BoundaryRegion, Material, Morphology};
 pub use settings::{

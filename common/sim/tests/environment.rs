@@ -105,7 +105,10 @@ fn check_terminal_velocity(density: f64, viscosity: f64, seconds: f64) {
     let q = 0.5 * density * CUBE_DRAG_COEFFICIENT * L * L;
     let expected = terminal_speed(weight, c, q);
     let v = last_velocity(&path, dt);
-    println!("ρ {density}, μ {viscosity}: v_z {:e} m/s, closed form −{expected:e}", v[2]);
+    println!(
+        "ρ {density}, μ {viscosity}: v_z {:e} m/s, closed form −{expected:e}",
+        v[2]
+    );
     assert!(v[0].abs() < 1e-12 && v[1].abs() < 1e-12, "{v:?}");
     let error = (-v[2] - expected).abs() / expected;
     assert!(
@@ -185,7 +188,10 @@ fn a_block_below_the_static_limit_stays_put() {
     let (path, _) = track(&settings(env, 0.5));
     let travel = along(&path, down);
     let worst = travel.iter().fold(0.0f64, |w, s| w.max(s.abs()));
-    println!("largest travel along the slope {worst:e} m over {} steps", path.len() - 1);
+    println!(
+        "largest travel along the slope {worst:e} m over {} steps",
+        path.len() - 1
+    );
     assert!(worst < 1e-12, "the block slid {worst:e} m");
 }
 
@@ -279,7 +285,9 @@ fn a_bounce_on_an_undamped_frictionless_wall_keeps_the_energy() {
         .unwrap();
     // Out of contact again: back above the height where it first touched.
     let touch = wall.point_m[2] + 0.5 * L;
-    let after = (bottom..path.len()).find(|&i| path[i][2] > touch + 1e-3).unwrap();
+    let after = (bottom..path.len())
+        .find(|&i| path[i][2] > touch + 1e-3)
+        .unwrap();
     let error = (energy(after) - start).abs() / (M * G * 0.02);
     println!("bounced at step {bottom}; energy error after it {error:e}");
     assert!(path[bottom][2] < touch, "it never reached the wall");
@@ -425,7 +433,10 @@ fn presets_parse_and_serialise_in_the_settings() {
         if name == "vacuum" {
             assert!(!text.contains("environment"));
         } else {
-            assert!(text.contains(&format!("\"environment\":\"{name}\"")), "{text}");
+            assert!(
+                text.contains(&format!("\"environment\":\"{name}\"")),
+                "{text}"
+            );
         }
         assert_eq!(serde_json::from_str::<SimSettings>(&text).unwrap(), s);
     }
@@ -434,5 +445,8 @@ fn presets_parse_and_serialise_in_the_settings() {
     let msg = serde_json::from_value::<SimSettings>(value)
         .unwrap_err()
         .to_string();
-    assert!(msg.contains("blood_vessel") && msg.contains("water_tank"), "{msg}");
+    assert!(
+        msg.contains("blood_vessel") && msg.contains("water_tank"),
+        "{msg}"
+    );
 }

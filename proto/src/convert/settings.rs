@@ -101,7 +101,10 @@ fn environment_to_wire(e: &Environment) -> Option<pb::Environment> {
 }
 
 /// An environment from the wire (unset: none); its values are checked with the settings.
-fn environment_from_wire(field: &str, e: Option<pb::Environment>) -> Result<Environment, WireError> {
+fn environment_from_wire(
+    field: &str,
+    e: Option<pb::Environment>,
+) -> Result<Environment, WireError> {
     let Some(e) = e else {
         return Ok(Environment::none());
     };
@@ -374,7 +377,13 @@ mod tests {
             }),
             gravity: false,
         };
-        for s in [SimSettings::paper(), SimSettings::physical(), periods, vessel, tilted] {
+        for s in [
+            SimSettings::paper(),
+            SimSettings::physical(),
+            periods,
+            vessel,
+            tilted,
+        ] {
             let back = sim_settings_from_wire(Some(sim_settings_to_wire(&s))).unwrap();
             assert_eq!(back, s);
         }
@@ -414,9 +423,15 @@ mod tests {
         let short = vessel(&|e| {
             e.wall.as_mut().unwrap().normal.pop();
         });
-        assert!(short.contains("context.settings.environment.wall.normal"), "{short}");
+        assert!(
+            short.contains("context.settings.environment.wall.normal"),
+            "{short}"
+        );
         let thick = vessel(&|e| e.fluid.as_mut().unwrap().viscosity_pa_s = -1.0);
-        assert!(thick.contains("environment.fluid.viscosity_pa_s"), "{thick}");
+        assert!(
+            thick.contains("environment.fluid.viscosity_pa_s"),
+            "{thick}"
+        );
         let paper = err(&|w| {
             w.environment = environment_to_wire(&Environment::named("water_tank").unwrap())
         });

@@ -138,6 +138,7 @@ fn one_round(
         generations: args.generations,
         population: Some(args.population),
         profile: Profile::Paper,
+        environment: bha_sim::Environment::none(),
         options: DesignerOptions::default(),
     };
     let config = plan_run(

@@ -141,12 +141,18 @@ impl Plan {
                     options.neat_config = Some(load_neat_config(path).context("--neat-config")?);
                     options.check(algorithm).map_err(flag_error)?;
                 }
+                if let Some(environment) = &args.environment {
+                    environment
+                        .validate(profile.unwrap_or(Profile::Paper))
+                        .with_context(|| format!("--environment {environment}"))?;
+                }
                 let params = RunParams {
                     algorithm,
                     seed,
                     generations: args.generations.unwrap_or(PAPER_GENERATIONS),
                     population: args.population.map(|p| p as usize),
                     profile: profile.unwrap_or(Profile::Paper),
+                    environment: args.environment.unwrap_or_default(),
                     options,
                 };
                 let config = plan_run(&params, &specs, &morphologies)?;

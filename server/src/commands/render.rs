@@ -183,6 +183,7 @@ impl RenderJob {
                 let settings = settings_of(
                     &spec,
                     args.profile.unwrap_or(bha_sim::Profile::Paper),
+                    None,
                     vxa_settings.as_ref(),
                 )?;
                 (offsets, settings, format!("phases from {source}"))

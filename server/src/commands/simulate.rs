@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context};
 use bha_sim::formats::vxa::{export_vxa, VxaSettings};
-use bha_sim::{Morphology, PhaseUnit, Profile, SimOutcome, SimSettings, World};
+use bha_sim::{Environment, Morphology, PhaseUnit, Profile, SimOutcome, SimSettings, World};
 use serde_json::json;
 
 use crate::cli::{Format, SimulateArgs};
@@ -58,7 +58,12 @@ impl SimulateJob {
             args.offsets.as_deref(),
             args.phase,
         )?;
-        let settings = settings_of(&args.morphology, args.profile, loaded.vxa_settings.as_ref())?;
+        let settings = settings_of(
+            &args.morphology,
+            args.profile,
+            args.environment,
+            loaded.vxa_settings.as_ref(),
+        )?;
         for (flag, path) in [("--trace", &args.trace), ("--export-vxa", &args.export_vxa)] {
             if let Some(path) = path {
                 check_output_dir(flag, path)?;
@@ -108,17 +113,25 @@ pub(crate) fn phases_of(
     })
 }
 
-/// The settings of `profile`'s preset with a .vxa's own settings (`vxa`) applied, validated.
+/// The settings of `profile`'s preset with a .vxa's own settings (`vxa`) applied and
+/// `--environment`'s (none if not given), validated.
 pub(crate) fn settings_of(
     spec: &str,
     profile: Profile,
+    environment: Option<Environment>,
     vxa: Option<&VxaSettings>,
 ) -> anyhow::Result<SimSettings> {
+    if let Some(environment) = &environment {
+        environment
+            .validate(profile)
+            .with_context(|| format!("--environment {environment}"))?;
+    }
     let preset = SimSettings::for_profile(profile);
-    let settings = match vxa {
+    let mut settings = match vxa {
         Some(file_settings) => file_settings.apply_to(&preset),
         None => preset,
     };
+    settings.environment = environment.unwrap_or_default();
     settings
         .validate()
         .with_context(|| format!("simulation settings of {spec}"))?;
@@ -187,6 +200,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
                 "spec": job.spec,
                 "phase_source": job.phase_source.to_string(),
                 "profile": outcome.profile.name(),
+                "environment": job.settings.environment.to_string(),
                 "tip_dz_m": outcome.tip_dz_m,
                 "tip_dz_voxels": outcome.tip_dz_voxels,
                 "tip_start": outcome.tip_start,
@@ -212,6 +226,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             }
             println!("phases       {}", job.phase_source);
             println!("profile      {}", outcome.profile);
+            if !job.settings.environment.is_none() {
+                println!("environment  {}", job.settings.environment);
+            }
             println!(
                 "tip dz       {:.9} m = {:.6} voxel lengths",
                 outcome.tip_dz_m, outcome.tip_dz_voxels

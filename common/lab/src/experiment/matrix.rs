@@ -158,6 +158,7 @@ impl Experiment {
                         generations: spec.generations,
                         population: Some(spec.population),
                         profile: spec.profile,
+                        environment: spec.environment,
                         options: algorithm.options.clone(),
                     };
                     let refused = |e: Cause| ExperimentError::Plan {

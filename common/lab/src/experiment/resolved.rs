@@ -66,6 +66,9 @@ pub struct ResolvedSpec {
     pub population: usize,
     /// `paper` or `physical`.
     pub profile: String,
+    /// The world around the body; absent when none (and in files written before it existed).
+    #[serde(default, skip_serializing_if = "bha_sim::Environment::is_none")]
+    pub environment: bha_sim::Environment,
     /// Base seed.
     pub base_seed: u64,
     /// Algorithms in order.
@@ -99,6 +102,7 @@ impl ResolvedSpec {
             generations: spec.generations,
             population: spec.population,
             profile: spec.profile.name().to_string(),
+            environment: spec.environment,
             base_seed: spec.base_seed,
             algorithms: spec
                 .algorithms

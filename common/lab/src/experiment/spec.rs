@@ -9,6 +9,7 @@
 //! generations = 200
 //! population = 50
 //! profile = "paper"                           # or "physical"
+//! # environment = "blood_vessel"               # physical only: a preset or a table (physics §13)
 //! base_seed = 0
 //! robustness = ["../morphologies/catheter_1.json", "builtin:bender"]
 //!
@@ -33,7 +34,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use bha_evo::NeatConfig;
 use bha_sim::builtin::SPEC_PREFIX;
-use bha_sim::{Morphology, Profile};
+use bha_sim::{Environment, Morphology, Profile, SimError};
 use serde::Deserialize;
 
 use crate::input::{load_morphology, load_neat_config, read_text};
@@ -58,6 +59,8 @@ struct RawSpec {
     generations: u32,
     population: u32,
     profile: Profile,
+    #[serde(default)]
+    environment: Environment,
     base_seed: u64,
     #[serde(default)]
     robustness: Vec<String>,
@@ -159,6 +162,8 @@ pub struct Spec {
     pub population: usize,
     /// Simulation profile.
     pub profile: Profile,
+    /// The world around the body (`physical` profile only; none by default).
+    pub environment: Environment,
     /// The seed every trial seed derives from ([`super::seed::trial_seed`]).
     pub base_seed: u64,
     /// The morphologies every trial's fittest controller is simulated on afterwards.
@@ -322,6 +327,10 @@ impl Spec {
             ));
         }
         let profile = raw.profile;
+        raw.environment.validate(profile).map_err(|e| match e {
+            SimError::InvalidSettings { field, problem } => err(field, problem),
+            other => err("environment", other.to_string()),
+        })?;
         let robustness =
             load_all(base, &raw.robustness, "robustness").with_context(|| format!("{at}"))?;
         if let Some((i, _)) = robustness
@@ -358,6 +367,7 @@ impl Spec {
             generations: raw.generations,
             population: raw.population as usize,
             profile,
+            environment: raw.environment,
             base_seed: raw.base_seed,
             robustness,
         })

@@ -5,7 +5,7 @@
 use anyhow::Context;
 use bha_evo::ga::GaVariant;
 use bha_evo::NeatConfig;
-use bha_sim::{Morphology, Profile, SimSettings};
+use bha_sim::{Environment, Morphology, Profile, SimSettings};
 
 use super::config::{MorphologyRef, RunConfig, RunSection, CONFIG_FORMAT};
 use super::designer::{AlgorithmKind, Budget, DesignerError, DesignerPreset};
@@ -28,6 +28,8 @@ pub struct RunParams {
     pub population: Option<usize>,
     /// Simulation profile.
     pub profile: Profile,
+    /// The world around the body (the `physical` profile's; none for `paper`).
+    pub environment: Environment,
     /// Settings that replace the designer's preset.
     pub options: DesignerOptions,
 }
@@ -123,7 +125,11 @@ pub fn plan_run(
         );
         preset.set_population(p);
     }
-    let simulation = SimSettings::for_profile(params.profile);
+    let mut simulation = SimSettings::for_profile(params.profile);
+    simulation.environment = params.environment;
+    simulation
+        .validate()
+        .context("the simulation settings (the profile's with the environment)")?;
     let designer = preset
         .plan(&Budget {
             generations: params.generations,

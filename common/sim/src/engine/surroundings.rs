@@ -186,7 +186,11 @@ impl WallForces {
         let n = self.n.map(c);
         let pn = p[0] * n[0] + p[1] * n[1] + p[2] * n[2];
         let normal_part = [pn * n[0], pn * n[1], pn * n[2]];
-        let p_t = [p[0] - normal_part[0], p[1] - normal_part[1], p[2] - normal_part[2]];
+        let p_t = [
+            p[0] - normal_part[0],
+            p[1] - normal_part[1],
+            p[2] - normal_part[2],
+        ];
         let v = grip.v_t;
         let along = p_t[0] * v[0] + p_t[1] * v[1] + p_t[2] * v[2];
         let stopped = L::and(grip.sliding, along.le(c(0.0)));

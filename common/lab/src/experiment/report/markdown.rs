@@ -100,6 +100,13 @@ fn header(
         spec.population,
         spec.base_seed
     )?;
+    if !spec.environment.is_none() {
+        writeln!(
+            md,
+            "* environment `{}` (docs/design/physics.md §13)",
+            spec.environment
+        )?;
+    }
     writeln!(md, "* command: `{}`", facts.command)?;
     writeln!(
         md,

@@ -140,6 +140,7 @@ mod tests {
             generations: 3,
             population: Some(4),
             profile: Profile::Paper,
+            environment: bha_sim::Environment::none(),
             options: Default::default(),
         };
         let config = plan_run(&params, &[spec.into()], std::slice::from_ref(&morphology)).unwrap();
