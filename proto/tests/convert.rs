@@ -124,6 +124,7 @@ fn invalid_context_content_is_named() {
                     substrate: Some(pb::Substrate {
                         input_channels: vec![7],
                         layers: Vec::new(),
+                        activation: 0,
                     }),
                     mapping: None,
                     offset_bound: 1.0,

@@ -176,6 +176,7 @@ fn session_of(s: EvolveSettings) -> anyhow::Result<Session> {
         neat_share: s.neat_share,
         sigma0: s.sigma0,
         ga_variant: s.ga_variant,
+        substrate: None,
     };
     options.check(algorithm).map_err(flag)?;
     if let Some(path) = &s.neat_config {

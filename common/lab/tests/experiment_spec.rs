@@ -306,6 +306,107 @@ fn the_environment_reaches_every_trial_and_the_resolved_spec() {
     assert!(!e.resolved.to_toml().unwrap().contains("environment"));
 }
 
+/// HyperNEAT on one scenario, with a grid of 2 hidden layouts × 2 activations.
+const GRID: &str = r#"
+name = "t"
+algorithms = ["hyperneat"]
+trials = 2
+generations = 2
+population = 6
+profile = "paper"
+base_seed = 5
+
+[[scenarios]]
+name = "a"
+morphologies = ["builtin:bender"]
+
+[substrate_grid]
+hidden = [[2], [3, 2]]
+activation = ["relu", "tanh"]
+"#;
+
+/// A substrate grid makes one cell per (scenario, hidden layout, activation), each trial of
+/// which has that substrate, with the seeds of the scenario it was crossed from (paired).
+#[test]
+fn a_substrate_grid_makes_one_cell_per_substrate_with_paired_seeds() {
+    let temp = tempfile::tempdir().unwrap();
+    let e = Experiment::prepare(parse(GRID).unwrap(), &temp.path().join("e"), false, &[]).unwrap();
+    let names: Vec<&str> = e.spec.scenarios.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["a-h2-relu", "a-h2-tanh", "a-h3x2-relu", "a-h3x2-tanh"]
+    );
+    assert_eq!(e.trials.len(), 8);
+    let plain = Experiment::prepare(
+        parse(&GRID[..GRID.find("[substrate_grid]").unwrap()]).unwrap(),
+        &temp.path().join("f"),
+        false,
+        &[],
+    )
+    .unwrap();
+    for trial in &e.trials {
+        let config = trial.config.to_toml().unwrap();
+        let scenario = trial.id.cell.scenario.as_str();
+        assert_eq!(
+            config.contains("activation = \"tanh\""),
+            scenario.ends_with("tanh"),
+            "{scenario}: {config}"
+        );
+        // Two hidden layers put the output at y = 2, one at y = 1.
+        let output_y = if scenario.contains("h3x2") {
+            "y = 2.0"
+        } else {
+            "y = 1.0"
+        };
+        assert!(config.contains(output_y), "{scenario}: {config}");
+        let same_trial = &plain.trials[trial.id.trial as usize];
+        assert_eq!(
+            trial.seed, same_trial.seed,
+            "{scenario}: paired with scenario a"
+        );
+    }
+    let resolved = e.resolved.to_toml().unwrap();
+    assert!(resolved.contains("hidden = [3, 2]"), "{resolved}");
+
+    let cases = [
+        (
+            GRID.replace("[\"hyperneat\"]", "[\"hyperneat\", \"ga\"]"),
+            "substrate_grid: only hyperneat paints a substrate",
+        ),
+        (
+            GRID.replace("[[2], [3, 2]]", "[[2], [2]]"),
+            "substrate_grid.hidden[1]: [2] is listed twice",
+        ),
+        (
+            GRID.replace("[[2], [3, 2]]", "[[2], [3, 0]]"),
+            "substrate_grid.hidden[1]",
+        ),
+        (
+            GRID.replace("[[2], [3, 2]]", "[]"),
+            "substrate_grid.hidden: lists no hidden layout",
+        ),
+        (
+            GRID.replace("\"relu\", \"tanh\"", "\"relu\", \"softplus\""),
+            "unknown variant `softplus`",
+        ),
+        (
+            GRID.replace(
+                "[substrate_grid]",
+                "[settings.hyperneat]\nsubstrate = { hidden = [4] }\n\n[substrate_grid]",
+            ),
+            "substrate_grid: settings.hyperneat.substrate sets the substrate too",
+        ),
+        (
+            format!("{GOOD}\n[settings.neat]\nsubstrate = {{ hidden = [4] }}\n"),
+            "settings.neat.substrate: is not a setting of the neat designer (only of hyperneat)",
+        ),
+    ];
+    for (text, expected) in cases {
+        let err = error(&text);
+        assert!(err.contains(expected), "expected {expected:?} in {err}");
+    }
+}
+
 #[test]
 fn the_time_left_is_counted_in_simulations_not_generations() {
     // Two trials of two algorithms on "a" (one morphology) and on "b" (three): each of their

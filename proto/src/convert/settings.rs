@@ -4,7 +4,8 @@
 
 use crate::v1 as pb;
 use bha_evo::hyperneat::{
-    HyperNeatSettings, MappingStyle, Point, Substrate, SubstrateLayer, WeightMapping,
+    HyperNeatSettings, MappingStyle, Point, Substrate, SubstrateActivation, SubstrateLayer,
+    WeightMapping,
 };
 use bha_evo::{ControllerSettings, NetworkKind};
 use bha_sim::{
@@ -244,6 +245,28 @@ fn offset_bound(field: &str, v: f64) -> Result<f64, WireError> {
     }
 }
 
+fn activation_to_wire(a: SubstrateActivation) -> pb::substrate::Activation {
+    use pb::substrate::Activation as W;
+    match a {
+        SubstrateActivation::Relu => W::Relu,
+        SubstrateActivation::Tanh => W::Tanh,
+        SubstrateActivation::Sin => W::Sin,
+        SubstrateActivation::Sigmoid => W::Sigmoid,
+        SubstrateActivation::Identity => W::Identity,
+    }
+}
+
+fn activation_from_wire(a: pb::substrate::Activation) -> SubstrateActivation {
+    use pb::substrate::Activation as W;
+    match a {
+        W::Relu => SubstrateActivation::Relu,
+        W::Tanh => SubstrateActivation::Tanh,
+        W::Sin => SubstrateActivation::Sin,
+        W::Sigmoid => SubstrateActivation::Sigmoid,
+        W::Identity => SubstrateActivation::Identity,
+    }
+}
+
 /// The wire form of a controller decoding.
 pub(super) fn controller_to_wire(c: &ControllerSpec) -> pb::ControllerSpec {
     use pb::controller_spec::Kind;
@@ -275,6 +298,7 @@ pub(super) fn controller_to_wire(c: &ControllerSpec) -> pb::ControllerSpec {
                         sources: l.sources.iter().map(|&s| s as u32).collect(),
                     })
                     .collect(),
+                activation: activation_to_wire(h.substrate.activation()) as i32,
             }),
             mapping: Some(pb::WeightMapping {
                 link_threshold: h.mapping.link_threshold,
@@ -321,6 +345,9 @@ pub(super) fn controller_from_wire(
                     sources: l.sources.into_iter().map(|s| s as usize).collect(),
                 })
                 .collect();
+            let activation = wire_enum(&f("substrate.activation"), substrate.activation, |a| {
+                Some(activation_from_wire(a))
+            })?;
             let substrate = Substrate::new(
                 substrate
                     .input_channels
@@ -329,7 +356,8 @@ pub(super) fn controller_from_wire(
                     .collect(),
                 layers,
             )
-            .map_err(|e| invalid(f("substrate"), e.to_string()))?;
+            .map_err(|e| invalid(f("substrate"), e.to_string()))?
+            .with_activation(activation);
             let m = h.mapping.ok_or_else(|| invalid(f("mapping"), "not set"))?;
             let mapping = WeightMapping {
                 link_threshold: m.link_threshold,
@@ -396,6 +424,10 @@ mod tests {
             }),
             ControllerSpec::HyperNeat(Box::new(HyperNeatSettings::paper())),
             ControllerSpec::HyperNeat(Box::new(HyperNeatSettings::paper_code())),
+            ControllerSpec::HyperNeat(Box::new(HyperNeatSettings {
+                substrate: Substrate::layered(&[8, 8], SubstrateActivation::Sin).unwrap(),
+                ..HyperNeatSettings::paper()
+            })),
         ];
         for c in controllers {
             let back = controller_from_wire(Some(controller_to_wire(&c))).unwrap();

@@ -135,6 +135,7 @@ impl Plan {
                     neat_share: args.neat_share,
                     sigma0: args.sigma0,
                     ga_variant: args.ga_variant,
+                    substrate: None,
                 };
                 options.check(algorithm).map_err(flag_error)?;
                 if let Some(path) = &args.neat_config {

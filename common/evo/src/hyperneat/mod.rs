@@ -20,5 +20,6 @@ pub use decoder::{complexity, phase_offsets, phase_offsets_with, HyperNeatSettin
 pub use mapping::{MappingStyle, WeightMapping};
 pub use network::{SubstrateComplexity, SubstrateNetwork};
 pub use substrate::{
-    Point, Substrate, SubstrateLayer, SubstrateSpec, CONTROLLER_INPUTS, MAX_CANDIDATE_LINKS,
+    Point, Substrate, SubstrateActivation, SubstrateLayer, SubstrateSpec, CONTROLLER_INPUTS,
+    MAX_CANDIDATE_LINKS,
 };

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Cppn, Substrate, WeightMapping, CONTROLLER_INPUTS};
+use super::{Cppn, Substrate, SubstrateActivation, WeightMapping, CONTROLLER_INPUTS};
 
 /// The size of a decoded substrate network, as the paper's Table 3 counts it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -39,6 +39,7 @@ pub struct SubstrateNetwork {
     link_weights: Vec<f64>,
     slots: usize,
     output: usize,
+    activation: SubstrateActivation,
     complexity: SubstrateComplexity,
 }
 
@@ -97,6 +98,7 @@ impl SubstrateNetwork {
             link_weights: Vec::new(),
             slots,
             output,
+            activation: substrate.activation(),
             complexity: SubstrateComplexity {
                 hidden_neurons: needed[inputs..output].iter().filter(|&&n| n).count(),
                 links: link_sources.len(),
@@ -144,7 +146,7 @@ impl SubstrateNetwork {
     }
 
     /// The output neuron's value for one cell's controller inputs `(x, y, z, material)`. Every
-    /// neuron computes `relu((Σ vᵢ·wᵢ) + bias)`, summing its links in order from 0. `values` is
+    /// neuron computes `activation((Σ vᵢ·wᵢ) + bias)` (ReLU in the paper), summing its links in order from 0. `values` is
     /// a buffer from [`SubstrateNetwork::scratch`], reused between calls to avoid allocation.
     pub fn activate(&self, inputs: [f64; CONTROLLER_INPUTS], values: &mut [f64]) -> f64 {
         for (value, &channel) in values.iter_mut().zip(&self.input_channels) {
@@ -155,7 +157,7 @@ impl SubstrateNetwork {
             for (&src, &w) in sources.iter().zip(weights) {
                 sum += values[src as usize] * w;
             }
-            values[neuron.slot as usize] = relu(sum + neuron.bias);
+            values[neuron.slot as usize] = self.activation.apply(sum + neuron.bias);
         }
         values[self.output]
     }
@@ -184,8 +186,9 @@ impl SubstrateNetwork {
                         *s += v * w;
                     }
                 }
+                let activation = self.activation;
                 for s in sum.iter_mut() {
-                    *s = relu(*s + neuron.bias);
+                    *s = activation.apply(*s + neuron.bias);
                 }
             }
             let output = &rows[self.output * BLOCK..self.output * BLOCK + block.len()];
@@ -197,15 +200,6 @@ impl SubstrateNetwork {
 /// Cells evaluated together by [`SubstrateNetwork::activate_all`]: a block's rows for the
 /// paper's substrate (18 neurons × 128 cells × 8 bytes = 18 KiB) fit in the L1 cache.
 pub const BLOCK: usize = 128;
-
-/// The substrate's activation: `z` if `z > 0`, else 0 (so NaN becomes 0).
-fn relu(z: f64) -> f64 {
-    if z > 0.0 {
-        z
-    } else {
-        0.0
-    }
-}
 
 /// Slot and link indices fit in `u32`: [`Substrate::new`] bounds the candidate links.
 fn slot_u32(i: usize) -> u32 {

@@ -1,6 +1,9 @@
 //! The substrate: the fixed network whose link weights and biases a CPPN paints, described as
 //! data (layers of neurons at 2-D positions, and which layers feed which).
 
+use std::fmt;
+use std::str::FromStr;
+
 use serde::{Deserialize, Serialize};
 
 use crate::EvoError;
@@ -12,6 +15,14 @@ pub const CONTROLLER_INPUTS: usize = 4;
 /// The most candidate links a substrate may have: each costs one CPPN query per decoded
 /// controller, so a larger substrate is a configuration mistake.
 pub const MAX_CANDIDATE_LINKS: usize = 1 << 20;
+
+/// The input neurons of the paper's substrate: x, y, z and material at y = −1.
+const PAPER_INPUTS: [Point; 4] = [
+    Point::new(-1.0, -1.0),
+    Point::new(-0.5, -1.0),
+    Point::new(0.5, -1.0),
+    Point::new(1.0, -1.0),
+];
 
 /// A neuron's position in the substrate plane; the CPPN is queried with these coordinates.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -42,14 +53,101 @@ pub struct SubstrateLayer {
     pub sources: Vec<usize>,
 }
 
+/// What every non-input neuron of a substrate computes of the sum of its bias and its weighted
+/// inputs: ReLU in the paper, the others for exploring the substrate (issue 36).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SubstrateActivation {
+    /// max(0, z), the paper's.
+    #[default]
+    Relu,
+    /// tanh z.
+    Tanh,
+    /// sin z.
+    Sin,
+    /// The logistic 1 / (1 + e^−z).
+    Sigmoid,
+    /// z itself (the substrate is then affine in its inputs).
+    Identity,
+}
+
+impl SubstrateActivation {
+    /// Every activation, in the order above.
+    pub const ALL: [SubstrateActivation; 5] = [
+        SubstrateActivation::Relu,
+        SubstrateActivation::Tanh,
+        SubstrateActivation::Sin,
+        SubstrateActivation::Sigmoid,
+        SubstrateActivation::Identity,
+    ];
+
+    /// Its name in specs and files.
+    pub fn name(self) -> &'static str {
+        match self {
+            SubstrateActivation::Relu => "relu",
+            SubstrateActivation::Tanh => "tanh",
+            SubstrateActivation::Sin => "sin",
+            SubstrateActivation::Sigmoid => "sigmoid",
+            SubstrateActivation::Identity => "identity",
+        }
+    }
+
+    /// The paper's (ReLU)?
+    pub fn is_relu(&self) -> bool {
+        *self == SubstrateActivation::Relu
+    }
+
+    /// The activation of `z`.
+    #[inline(always)]
+    pub fn apply(self, z: f64) -> f64 {
+        match self {
+            SubstrateActivation::Relu => {
+                if z > 0.0 {
+                    z
+                } else {
+                    0.0
+                }
+            }
+            SubstrateActivation::Tanh => z.tanh(),
+            SubstrateActivation::Sin => z.sin(),
+            SubstrateActivation::Sigmoid => 1.0 / (1.0 + (-z).exp()),
+            SubstrateActivation::Identity => z,
+        }
+    }
+}
+
+impl fmt::Display for SubstrateActivation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for SubstrateActivation {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        SubstrateActivation::ALL
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = SubstrateActivation::ALL.iter().map(|a| a.name()).collect();
+                format!(
+                    "unknown substrate activation {s:?} (expected one of: {})",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
 /// A validated, layered, feed-forward substrate. Layer 0 holds the input neurons, the last layer
 /// the single output neuron (the phase offset); the layers between are hidden. Every non-input
-/// neuron is a ReLU of the sum of its bias and its weighted inputs.
+/// neuron is its [`SubstrateActivation`] (ReLU unless set) of the sum of its bias and its
+/// weighted inputs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "SubstrateSpec", into = "SubstrateSpec")]
 pub struct Substrate {
     input_channels: Vec<usize>,
     layers: Vec<SubstrateLayer>,
+    activation: SubstrateActivation,
 }
 
 /// The unvalidated (serialised) form of a [`Substrate`].
@@ -60,13 +158,17 @@ pub struct SubstrateSpec {
     pub input_channels: Vec<usize>,
     /// The layers, inputs first and the output last.
     pub layers: Vec<SubstrateLayer>,
+    /// The neurons' activation; left out when ReLU, so the paper's substrate is written (and
+    /// identified, `bha_eval::substrate_id`) as before activations could be chosen.
+    #[serde(default, skip_serializing_if = "SubstrateActivation::is_relu")]
+    pub activation: SubstrateActivation,
 }
 
 impl TryFrom<SubstrateSpec> for Substrate {
     type Error = EvoError;
 
     fn try_from(spec: SubstrateSpec) -> Result<Self, EvoError> {
-        Substrate::new(spec.input_channels, spec.layers)
+        Ok(Substrate::new(spec.input_channels, spec.layers)?.with_activation(spec.activation))
     }
 }
 
@@ -75,6 +177,7 @@ impl From<Substrate> for SubstrateSpec {
         SubstrateSpec {
             input_channels: s.input_channels,
             layers: s.layers,
+            activation: s.activation,
         }
     }
 }
@@ -163,6 +266,7 @@ impl Substrate {
         let substrate = Substrate {
             input_channels,
             layers,
+            activation: SubstrateActivation::Relu,
         };
         let (neurons, links) = (substrate.neuron_count(), substrate.candidate_link_count());
         if neurons.max(links) > MAX_CANDIDATE_LINKS {
@@ -180,15 +284,7 @@ impl Substrate {
     /// hidden layer is fed by the inputs and every lower hidden layer, the output by all of them:
     /// 13 hidden neurons, 124 candidate links.
     pub fn paper() -> Self {
-        Self::paper_layout(
-            vec![0, 1, 2, 3],
-            vec![
-                Point::new(-1.0, -1.0),
-                Point::new(-0.5, -1.0),
-                Point::new(0.5, -1.0),
-                Point::new(1.0, -1.0),
-            ],
-        )
+        Self::paper_layout(vec![0, 1, 2, 3], PAPER_INPUTS.to_vec())
     }
 
     /// The substrate as the paper's code actually builds it (design §12): the fourth input
@@ -203,6 +299,63 @@ impl Substrate {
                 Point::new(0.5, -1.0),
             ],
         )
+    }
+
+    /// This substrate with its neurons computing `activation`.
+    pub fn with_activation(mut self, activation: SubstrateActivation) -> Self {
+        self.activation = activation;
+        self
+    }
+
+    /// A substrate laid out as the paper's with other hidden layers: the paper's four inputs at
+    /// y = −1, hidden layer k (of `hidden[k]` neurons, 1 apart, centred on x = 0) at y = k, the
+    /// output at (0, `hidden.len()`); each hidden layer fed by the inputs and every lower hidden
+    /// layer, the output by all of them. `layered(&[5, 3, 5], Relu)` is [`Substrate::paper`].
+    /// The error names the layer: at least one hidden layer, none empty.
+    pub fn layered(hidden: &[usize], activation: SubstrateActivation) -> Result<Self, EvoError> {
+        if hidden.is_empty() {
+            return Err(invalid(
+                "hidden".into(),
+                "needs at least one hidden layer".into(),
+            ));
+        }
+        if let Some(k) = hidden.iter().position(|&n| n == 0) {
+            return Err(invalid(
+                format!("hidden[{k}]"),
+                "a layer needs at least 1 neuron".into(),
+            ));
+        }
+        let row = |n: usize, y: f64| {
+            let centre = (n as f64 - 1.0) / 2.0;
+            (0..n)
+                .map(|i| Point::new(i as f64 - centre, y))
+                .collect::<Vec<_>>()
+        };
+        let mut layers = vec![SubstrateLayer {
+            neurons: PAPER_INPUTS.to_vec(),
+            sources: vec![],
+        }];
+        for (k, &n) in hidden.iter().chain([&1]).enumerate() {
+            layers.push(SubstrateLayer {
+                neurons: row(n, k as f64),
+                sources: (0..=k).collect(),
+            });
+        }
+        Ok(Substrate::new(vec![0, 1, 2, 3], layers)?.with_activation(activation))
+    }
+
+    /// The sizes of the hidden layers, in order.
+    pub fn hidden_sizes(&self) -> Vec<usize> {
+        let n = self.layers.len();
+        self.layers[1..n - 1]
+            .iter()
+            .map(|l| l.neurons.len())
+            .collect()
+    }
+
+    /// What the non-input neurons compute.
+    pub fn activation(&self) -> SubstrateActivation {
+        self.activation
     }
 
     fn paper_layout(input_channels: Vec<usize>, inputs: Vec<Point>) -> Self {
@@ -300,6 +453,62 @@ mod tests {
         // the paper's count: 15 + 24 + 55 + 16
         assert_eq!(code.candidate_link_count(), 110);
         assert_eq!(code.input_channels(), &[0, 1, 3]);
+    }
+
+    #[test]
+    fn the_layered_substrate_of_the_papers_sizes_is_the_papers() {
+        let paper = Substrate::layered(&[5, 3, 5], SubstrateActivation::Relu).unwrap();
+        assert_eq!(paper, Substrate::paper());
+        assert_eq!(paper.hidden_sizes(), vec![5, 3, 5]);
+        let wide = Substrate::layered(&[4, 4], SubstrateActivation::Tanh).unwrap();
+        assert_eq!(wide.hidden_sizes(), vec![4, 4]);
+        assert_eq!(wide.activation(), SubstrateActivation::Tanh);
+        // Even widths are centred: x = −1.5 … 1.5; the output at (0, 2).
+        let xs: Vec<f64> = wide.layers()[1].neurons.iter().map(|p| p.x).collect();
+        assert_eq!(xs, vec![-1.5, -0.5, 0.5, 1.5]);
+        assert_eq!(wide.layers()[3].neurons, vec![Point::new(0.0, 2.0)]);
+        assert_eq!(wide.layers()[3].sources, vec![0, 1, 2]);
+        // 4·4 + 4·(4+4) + 1·(4+4+4)
+        assert_eq!(wide.candidate_link_count(), 16 + 32 + 12);
+        let err = |hidden: &[usize]| {
+            Substrate::layered(hidden, SubstrateActivation::Relu)
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(err(&[]).contains("substrate.hidden"), "{}", err(&[]));
+        assert!(
+            err(&[3, 0]).contains("substrate.hidden[1]"),
+            "{}",
+            err(&[3, 0])
+        );
+    }
+
+    #[test]
+    fn an_activation_is_written_only_when_not_relu() {
+        let paper = serde_json::to_string(&Substrate::paper()).unwrap();
+        assert!(!paper.contains("activation"), "{paper}");
+        let sin = Substrate::paper().with_activation(SubstrateActivation::Sin);
+        let text = serde_json::to_string(&sin).unwrap();
+        assert!(text.contains("\"activation\":\"sin\""), "{text}");
+        assert_eq!(serde_json::from_str::<Substrate>(&text).unwrap(), sin);
+        assert_eq!(
+            serde_json::from_str::<Substrate>(&paper).unwrap(),
+            Substrate::paper()
+        );
+        for a in SubstrateActivation::ALL {
+            assert_eq!(a.name().parse::<SubstrateActivation>(), Ok(a));
+        }
+        let unknown = "softplus".parse::<SubstrateActivation>().unwrap_err();
+        assert!(
+            unknown.contains("relu, tanh, sin, sigmoid, identity"),
+            "{unknown}"
+        );
+        let values = [-2.0, 0.0, 0.5];
+        let relu: Vec<f64> = values.map(|z| SubstrateActivation::Relu.apply(z)).to_vec();
+        assert_eq!(relu, vec![0.0, 0.0, 0.5]);
+        assert_eq!(SubstrateActivation::Sigmoid.apply(0.0), 0.5);
+        assert_eq!(SubstrateActivation::Tanh.apply(0.5), 0.5f64.tanh());
+        assert_eq!(SubstrateActivation::Identity.apply(-2.0), -2.0);
     }
 
     #[test]

@@ -151,7 +151,11 @@ impl Experiment {
                 let cell = CellId::new(algorithm.kind, scenario.name.as_str());
                 for trial in 0..spec.trials {
                     let name = algorithm.kind.to_string();
-                    let seed = trial_seed(spec.base_seed, &name, &scenario.name, trial);
+                    let seed = trial_seed(spec.base_seed, &name, &scenario.seed_name, trial);
+                    let mut options = algorithm.options.clone();
+                    if let Some(substrate) = &scenario.substrate {
+                        options.substrate = Some(substrate.clone());
+                    }
                     let params = RunParams {
                         algorithm: algorithm.kind,
                         seed,
@@ -159,7 +163,7 @@ impl Experiment {
                         population: Some(spec.population),
                         profile: spec.profile,
                         environment: spec.environment,
-                        options: algorithm.options.clone(),
+                        options,
                     };
                     let refused = |e: Cause| ExperimentError::Plan {
                         spec: spec.path.clone(),

@@ -39,6 +39,9 @@ pub struct ResolvedAlgorithm {
     /// `settings.<algorithm>.sigma0`, if given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sigma0: Option<f64>,
+    /// `settings.<algorithm>.substrate`, if given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub substrate: Option<crate::run::plan::SubstrateChoice>,
     /// `settings.<algorithm>.ga_variant`, if given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ga_variant: Option<bha_evo::ga::GaVariant>,
@@ -51,6 +54,9 @@ pub struct ResolvedScenario {
     pub name: String,
     /// Its morphologies.
     pub morphologies: Vec<ResolvedMorphology>,
+    /// Its substrate, for a scenario of the spec's substrate grid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub substrate: Option<crate::run::plan::SubstrateChoice>,
 }
 
 /// The contents of `experiment.toml`.
@@ -114,6 +120,7 @@ impl ResolvedSpec {
                     neat_share: a.options.neat_share,
                     sigma0: a.options.sigma0,
                     ga_variant: a.options.ga_variant,
+                    substrate: a.options.substrate.clone(),
                 })
                 .collect(),
             scenarios: spec
@@ -122,6 +129,7 @@ impl ResolvedSpec {
                 .map(|s| ResolvedScenario {
                     name: s.name.clone(),
                     morphologies: morphologies(&s.morphologies),
+                    substrate: s.substrate.clone(),
                 })
                 .collect(),
             robustness: morphologies(&spec.robustness),

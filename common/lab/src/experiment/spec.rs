@@ -22,6 +22,12 @@
 //! [[scenarios]]
 //! name = "bha2"                               # [a-z0-9_-]+, unique
 //! morphologies = ["../morphologies/catheter_2.json"]   # several: the fitness is their mean
+//!
+//! # [settings.hyperneat]
+//! # substrate = { hidden = [13], activation = "tanh" }  # one substrate (hyperneat)
+//! # [substrate_grid]                          # or a grid of them (algorithms = ["hyperneat"]):
+//! # hidden = [[5, 3, 5], [13], [8, 8]]        # every scenario × every hidden × every activation
+//! # activation = ["relu", "tanh", "sin"]      # is a cell, scenario `bha2-h13-tanh` and so on
 //! ```
 //!
 //! Relative paths (morphologies, robustness, `neat_config`) are relative to the directory of
@@ -32,6 +38,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
+use bha_evo::hyperneat::SubstrateActivation;
 use bha_evo::NeatConfig;
 use bha_sim::builtin::SPEC_PREFIX;
 use bha_sim::{Environment, Morphology, Profile, SimError};
@@ -40,7 +47,7 @@ use serde::Deserialize;
 use crate::input::{load_morphology, load_neat_config, read_text};
 use crate::run::checkpoint::sha256_hex;
 use crate::run::designer::AlgorithmKind;
-use crate::run::plan::{DesignerOptions, OptionError};
+use crate::run::plan::{DesignerOptions, OptionError, SubstrateChoice};
 use crate::run::session::morphology_sha256;
 
 /// Most trials per cell: trial directories are numbered with two digits (`trial-00` …).
@@ -64,6 +71,20 @@ struct RawSpec {
     base_seed: u64,
     #[serde(default)]
     robustness: Vec<String>,
+    substrate_grid: Option<RawSubstrateGrid>,
+}
+
+/// `[substrate_grid]`: the substrates every scenario is crossed with.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSubstrateGrid {
+    hidden: Vec<Vec<usize>>,
+    #[serde(default = "relu_only")]
+    activation: Vec<SubstrateActivation>,
+}
+
+fn relu_only() -> Vec<SubstrateActivation> {
+    vec![SubstrateActivation::Relu]
 }
 
 #[derive(Debug, Deserialize)]
@@ -73,6 +94,7 @@ struct RawSettings {
     neat_share: Option<f64>,
     sigma0: Option<f64>,
     ga_variant: Option<String>,
+    substrate: Option<SubstrateChoice>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -139,6 +161,14 @@ pub struct Scenario {
     pub name: String,
     /// Its morphologies, in order.
     pub morphologies: Vec<MorphologyInput>,
+    /// The HyperNEAT substrate of its cells, for a scenario of the spec's `substrate_grid`
+    /// (none: the designer's).
+    pub substrate: Option<SubstrateChoice>,
+    /// The scenario name its trial seeds derive from: its own, or for a scenario of the
+    /// substrate grid that of the scenario it was crossed from, so that every substrate starts
+    /// from the same seeds (the comparison is paired, and the paper's substrate repeats the
+    /// trials of a spec without the grid).
+    pub seed_name: String,
 }
 
 /// A validated experiment spec.
@@ -247,6 +277,7 @@ impl Spec {
                             err(&format!("settings.{name}.ga_variant"), problem)
                         })?),
                     },
+                    substrate: settings.and_then(|s| s.substrate.clone()),
                 };
             options.check(kind).map_err(setting_error)?;
             let neat_config = match settings.and_then(|s| s.neat_config.as_ref()) {
@@ -305,7 +336,13 @@ impl Spec {
             scenarios.push(Scenario {
                 name: s.name.clone(),
                 morphologies,
+                substrate: None,
+                seed_name: s.name.clone(),
             });
+        }
+        if let Some(grid) = &raw.substrate_grid {
+            scenarios = cross_with_substrates(scenarios, grid, &algorithms)
+                .map_err(|(key, problem)| err(&key, problem))?;
         }
 
         if raw.trials == 0 || raw.trials > MAX_TRIALS {
@@ -421,6 +458,81 @@ fn load_all(base: &Path, specs: &[String], key: &str) -> anyhow::Result<Vec<Morp
             })
         })
         .collect()
+}
+
+/// Every scenario crossed with every substrate of `grid` (hidden sizes × activations, in that
+/// order), named `<scenario>-<substrate label>`; the error is the key at fault and the problem.
+fn cross_with_substrates(
+    scenarios: Vec<Scenario>,
+    grid: &RawSubstrateGrid,
+    algorithms: &[AlgorithmSpec],
+) -> Result<Vec<Scenario>, (String, String)> {
+    let key = |k: &str| format!("substrate_grid.{k}");
+    if algorithms
+        .iter()
+        .any(|a| a.kind != AlgorithmKind::HyperNeat)
+    {
+        let names: Vec<String> = algorithms.iter().map(|a| a.kind.to_string()).collect();
+        return Err((
+            "substrate_grid".into(),
+            format!(
+                "only hyperneat paints a substrate: `algorithms` must be [\"hyperneat\"], got {names:?}"
+            ),
+        ));
+    }
+    if algorithms.iter().any(|a| a.options.substrate.is_some()) {
+        return Err((
+            "substrate_grid".into(),
+            "settings.hyperneat.substrate sets the substrate too: give one or the other".into(),
+        ));
+    }
+    if grid.hidden.is_empty() {
+        return Err((key("hidden"), "lists no hidden layout".into()));
+    }
+    if grid.activation.is_empty() {
+        return Err((key("activation"), "lists no activation".into()));
+    }
+    for (i, hidden) in grid.hidden.iter().enumerate() {
+        if grid.hidden[..i].contains(hidden) {
+            return Err((
+                key(&format!("hidden[{i}]")),
+                format!("{hidden:?} is listed twice"),
+            ));
+        }
+        let choice = SubstrateChoice {
+            hidden: hidden.clone(),
+            activation: SubstrateActivation::Relu,
+        };
+        choice
+            .substrate()
+            .map_err(|e| (key(&format!("hidden[{i}]")), e.to_string()))?;
+    }
+    for (i, activation) in grid.activation.iter().enumerate() {
+        if grid.activation[..i].contains(activation) {
+            return Err((
+                key(&format!("activation[{i}]")),
+                format!("{activation} is listed twice"),
+            ));
+        }
+    }
+    let mut crossed = Vec::new();
+    for scenario in scenarios {
+        for hidden in &grid.hidden {
+            for &activation in &grid.activation {
+                let choice = SubstrateChoice {
+                    hidden: hidden.clone(),
+                    activation,
+                };
+                crossed.push(Scenario {
+                    name: format!("{}-{}", scenario.name, choice.label()),
+                    morphologies: scenario.morphologies.clone(),
+                    substrate: Some(choice),
+                    seed_name: scenario.seed_name.clone(),
+                });
+            }
+        }
+    }
+    Ok(crossed)
 }
 
 /// A cell selector `ALGORITHM/SCENARIO` (the command line's `--only`): one cell of the matrix, or all of a row or column with `*`.

@@ -4,8 +4,10 @@
 
 use anyhow::Context;
 use bha_evo::ga::GaVariant;
+use bha_evo::hyperneat::{Substrate, SubstrateActivation};
 use bha_evo::NeatConfig;
 use bha_sim::{Environment, Morphology, Profile, SimSettings};
+use serde::{Deserialize, Serialize};
 
 use super::config::{MorphologyRef, RunConfig, RunSection, CONFIG_FORMAT};
 use super::designer::{AlgorithmKind, Budget, DesignerError, DesignerPreset};
@@ -47,6 +49,35 @@ pub struct DesignerOptions {
     pub sigma0: Option<f64>,
     /// How the GA breeds: the standard GA or the paper's authors' script (GA only).
     pub ga_variant: Option<GaVariant>,
+    /// The substrate the CPPNs paint (HyperNEAT only).
+    pub substrate: Option<SubstrateChoice>,
+}
+
+/// A HyperNEAT substrate laid out as the paper's ([`Substrate::layered`]): the sizes of its
+/// hidden layers and its neurons' activation. Written `{ hidden = [5, 3, 5], activation =
+/// "relu" }` (the paper's) in a spec.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SubstrateChoice {
+    /// Neurons per hidden layer, from the inputs up.
+    pub hidden: Vec<usize>,
+    /// What every non-input neuron computes [default: ReLU].
+    #[serde(default)]
+    pub activation: SubstrateActivation,
+}
+
+impl SubstrateChoice {
+    /// The substrate; the error names the bad layer.
+    pub fn substrate(&self) -> Result<Substrate, DesignerError> {
+        Substrate::layered(&self.hidden, self.activation)
+            .map_err(|e| DesignerError::Substrate(e.to_string()))
+    }
+
+    /// A short name, `h5x3x5-relu`: hidden sizes and activation (a directory name).
+    pub fn label(&self) -> String {
+        let sizes: Vec<String> = self.hidden.iter().map(usize::to_string).collect();
+        format!("h{}-{}", sizes.join("x"), self.activation)
+    }
 }
 
 /// A [`DesignerOptions`] setting that does not fit: which one (`neat_config`, `neat_share`,
@@ -85,6 +116,12 @@ impl DesignerOptions {
             designer
                 .set_ga_variant(variant)
                 .map_err(named("ga_variant"))?;
+        }
+        if let Some(choice) = &self.substrate {
+            let substrate = choice.substrate().map_err(named("substrate"))?;
+            designer
+                .set_substrate(substrate)
+                .map_err(named("substrate"))?;
         }
         Ok(())
     }

@@ -2,7 +2,7 @@
 //! cell's (x, y, z, material) to its phase offset.
 
 use bha_eval::{substrate_id, ControllerSpec, TaskGenome};
-use bha_evo::hyperneat::{self, HyperNeatSettings};
+use bha_evo::hyperneat::{self, HyperNeatSettings, Substrate};
 use bha_evo::{Algorithm, Evaluation, Neat, NeatConfig};
 use bha_sim::Morphology;
 use serde::{Deserialize, Serialize};
@@ -46,6 +46,9 @@ impl Preset for Settings {
     }
     fn neat_config_mut(&mut self) -> Option<&mut NeatConfig> {
         Some(&mut self.neat)
+    }
+    fn substrate_mut(&mut self) -> Option<&mut Substrate> {
+        Some(&mut self.hyperneat.substrate)
     }
 }
 

@@ -37,6 +37,7 @@ use std::fmt::{self, Debug};
 use bha_eval::{ControllerSpec, EvalError, TaskGenome};
 use bha_evo::cmaes::PhaseCmaesSettings;
 use bha_evo::ga::GaVariant;
+use bha_evo::hyperneat::Substrate;
 use bha_evo::{Evaluation, GenerationReport, NeatConfig};
 use bha_sim::{Morphology, SimSettings};
 use serde::de::DeserializeOwned;
@@ -89,6 +90,10 @@ pub trait Preset: Clone + Debug + PartialEq {
     }
     /// How the GA breeds (GA).
     fn ga_variant_mut(&mut self) -> Option<&mut GaVariant> {
+        None
+    }
+    /// The substrate the CPPNs paint (HyperNEAT).
+    fn substrate_mut(&mut self) -> Option<&mut Substrate> {
         None
     }
 }

@@ -5,6 +5,7 @@
 use bha_eval::{ControllerSpec, TaskGenome};
 use bha_evo::cmaes::PhaseCmaesSettings;
 use bha_evo::ga::GaVariant;
+use bha_evo::hyperneat::Substrate;
 use bha_evo::{Evaluation, NeatConfig};
 use bha_sim::Morphology;
 
@@ -25,6 +26,8 @@ pub trait PresetAccess {
     fn cmaes(&mut self) -> Option<&mut PhaseCmaesSettings>;
     /// [`Preset::ga_variant_mut`].
     fn ga_variant(&mut self) -> Option<&mut GaVariant>;
+    /// [`Preset::substrate_mut`].
+    fn substrate(&mut self) -> Option<&mut Substrate>;
 }
 
 impl<P: Preset> PresetAccess for P {
@@ -42,6 +45,9 @@ impl<P: Preset> PresetAccess for P {
     }
     fn ga_variant(&mut self) -> Option<&mut GaVariant> {
         self.ga_variant_mut()
+    }
+    fn substrate(&mut self) -> Option<&mut Substrate> {
+        self.substrate_mut()
     }
 }
 
@@ -220,6 +226,17 @@ impl DesignerPreset {
                 Ok(())
             }
             None => Err(self.not_a_setting("ga_variant", |p| p.ga_variant().is_some())),
+        }
+    }
+
+    /// Replaces the substrate the CPPNs paint (HyperNEAT).
+    pub fn set_substrate(&mut self, substrate: Substrate) -> Result<(), DesignerError> {
+        match self.access().substrate() {
+            Some(s) => {
+                *s = substrate;
+                Ok(())
+            }
+            None => Err(self.not_a_setting("substrate", |p| p.substrate().is_some())),
         }
     }
 }
