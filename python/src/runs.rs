@@ -399,7 +399,7 @@ pub fn experiment<'py>(
                         loaded.name.clone()
                     })
                 });
-                Experiment::prepare(loaded, &root, resume, &only)
+                Ok(Experiment::prepare(loaded, &root, resume, &only)?)
             };
             prepared().map_err(input_error)
         })
@@ -425,7 +425,9 @@ pub fn experiment<'py>(
             let options = RunOptions {
                 max_in_flight: trials_in_flight,
             };
-            let fail = |e: anyhow::Error| BhaError::new_err(crate::errors::message(&e));
+            fn fail<E: Into<anyhow::Error>>(e: E) -> PyErr {
+                BhaError::new_err(crate::errors::message(&e.into()))
+            }
             let provenance = bha_lab::provenance::current();
             let continued_from_commit = bha_lab::experiment::ledger::commit_change(
                 &bha_lab::experiment::ledger::read(&experiment.root).map_err(fail)?,
