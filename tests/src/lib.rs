@@ -494,8 +494,26 @@ pub fn drop_column(csv: &str, column: &str) -> String {
         .join("\n")
 }
 
+/// A TOML file's text (`config.toml`, `experiment.toml`) without its `[provenance]` table: the
+/// build and the machine that wrote it (a container may see fewer cores than its host), which
+/// identical runs need not share.
+pub fn without_provenance(toml: &str) -> String {
+    let mut inside = false;
+    toml.lines()
+        .filter(|line| {
+            if line.starts_with('[') {
+                inside = *line == "[provenance]" || line.starts_with("[provenance.");
+            }
+            !inside
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+        .trim_end()
+        .to_owned()
+}
+
 /// `summary.json` of a finished run directory without what differs between identical runs
-/// (wall time, the directory).
+/// (wall time, the directory, the build and machine that wrote it).
 ///
 /// # Panics
 /// If the file is missing or not one JSON object.
@@ -503,7 +521,7 @@ pub fn comparable_summary(dir: &Path) -> serde_json::Value {
     let path = dir.join("summary.json");
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut v = summary(&text);
-    for key in ["seconds", "evaluations_per_second", "out"] {
+    for key in ["seconds", "evaluations_per_second", "out", "provenance"] {
         v.as_object_mut().unwrap().remove(key);
     }
     v

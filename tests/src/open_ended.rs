@@ -90,7 +90,10 @@ pub fn assert_same_prefix(run: &Path, reference: &Path) -> usize {
         std::fs::read_to_string(dir.join(name))
             .unwrap_or_else(|e| panic!("{}/{name}: {e}", dir.display()))
     };
-    assert_eq!(read(run, "config.toml"), read(reference, "config.toml"));
+    assert_eq!(
+        crate::without_provenance(&read(run, "config.toml")),
+        crate::without_provenance(&read(reference, "config.toml"))
+    );
     let ran = completed_generations(run);
     let expected = completed_generations(reference);
     let n = ran.len();

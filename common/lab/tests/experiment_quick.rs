@@ -350,6 +350,8 @@ fn a_grown_study_runs_only_its_new_trials_and_equals_the_larger_study() {
         assert_eq!(ending, MatrixEnding::Complete);
         assert_eq!(experiment.grown, step > 0, "step {step}");
         let stored = std::fs::read_to_string(grown.join("experiment.toml")).unwrap();
+        // The stored file also records the build and machine that wrote it.
+        let stored = stored.split("\n[provenance]\n").next().unwrap();
         assert_eq!(
             stored,
             experiment.resolved.to_toml().unwrap(),
