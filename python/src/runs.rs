@@ -325,7 +325,7 @@ pub fn evolve<'py>(
                 }
             };
             if session.is_complete() {
-                return Ok(Ending::Complete(session.summary()));
+                return Ok(Ending::Complete(Box::new(session.summary())));
             }
             session.write_derived().map_err(input_error)?;
             let evaluator = LocalEvaluator::new(threads, stop);

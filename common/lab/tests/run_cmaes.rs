@@ -69,7 +69,7 @@ fn complete(dir: &Path, algorithm: AlgorithmKind) -> Summary {
         .run(&InlineEvaluator::default(), &progress())
         .unwrap()
     {
-        Ending::Complete(summary) => summary,
+        Ending::Complete(summary) => *summary,
         Ending::Interrupted(_) => panic!("the inline run was interrupted"),
     }
 }

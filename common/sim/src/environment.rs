@@ -426,6 +426,9 @@ mod tests {
         assert!(serde_json::from_str::<Environment>(r#"{"fluid": "water", "tide": 1}"#).is_err());
     }
 
+    /// A change to an environment, for the table of refused settings.
+    type EnvironmentChange = dyn Fn(&mut Environment);
+
     #[test]
     fn bad_environments_are_refused_with_the_field_named() {
         let custom = |f: &dyn Fn(&mut Environment)| {
@@ -439,7 +442,7 @@ mod tests {
         fn wall(e: &mut Environment) -> &mut Wall {
             e.wall.as_mut().unwrap()
         }
-        let cases: [(&str, &dyn Fn(&mut Environment)); 7] = [
+        let cases: [(&str, &EnvironmentChange); 7] = [
             ("environment.fluid.viscosity_pa_s", &|e| {
                 fluid(e).viscosity_pa_s = -1e-3
             }),

@@ -382,6 +382,9 @@ fn refusal(s: &SimSettings) -> String {
     }
 }
 
+/// A change to an environment, for the table of refused settings.
+type EnvironmentChange = dyn Fn(&mut Environment);
+
 #[test]
 fn bad_environments_are_refused_before_anything_runs() {
     let vessel = Environment::named("blood_vessel").unwrap();
@@ -398,7 +401,7 @@ fn bad_environments_are_refused_before_anything_runs() {
             ..SimSettings::physical()
         })
     };
-    let cases: [(&str, &dyn Fn(&mut Environment)); 5] = [
+    let cases: [(&str, &EnvironmentChange); 5] = [
         ("environment.fluid.viscosity_pa_s", &|e| {
             e.fluid.as_mut().unwrap().viscosity_pa_s = -1.0
         }),

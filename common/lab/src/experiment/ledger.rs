@@ -156,7 +156,10 @@ mod tests {
         let mut old = invocation(InvocationEnding::Interrupted, 1.0);
         // Lines written before provenance was recorded are skipped.
         let unstamped = invocation(InvocationEnding::Interrupted, 1.0);
-        assert_eq!(commit_change(&[unstamped.clone()], &at("b", "false")), None);
+        assert_eq!(
+            commit_change(std::slice::from_ref(&unstamped), &at("b", "false")),
+            None
+        );
         old.provenance = Some(at("a", "false"));
         let earlier = [old, unstamped];
         assert_eq!(commit_change(&earlier, &at("a", "false")), None);

@@ -48,7 +48,7 @@ pub struct ExtendError {
 /// How a session ended.
 pub enum Ending {
     /// Every generation is evaluated.
-    Complete(Summary),
+    Complete(Box<Summary>),
     /// Interrupted (SIGINT/SIGTERM) after this many completed generations.
     Interrupted(u32),
 }
@@ -355,7 +355,7 @@ impl Session {
         let text = serde_json::to_string_pretty(&summary).context("serialise the summary")?;
         write_atomic(&self.dir.summary(), text.as_bytes())?;
         super::pictures::write_pictures(self)?;
-        Ok(Ending::Complete(summary))
+        Ok(Ending::Complete(Box::new(summary)))
     }
 
     /// The fittest controller so far, with its phase offsets on the first morphology (`None`
