@@ -31,8 +31,12 @@ trap 'rm -f "$summary"' EXIT
 "$server" experiment "$spec" --out "$study" --resume --format json > "$summary"
 mkdir -p "$out"
 for f in table2.csv table2.md table3.csv table3.md curves.csv robustness.csv stats.json report.md \
-  figure3.png figure3.svg figure4.png figure4.svg; do
+  figure3.png figure3.svg; do
   cp "$study/report/$f" "$out/$f"
+done
+# Figure 4 (robustness) exists only for a spec with a robustness set.
+for f in figure4.png figure4.svg; do
+  if [ -f "$study/report/$f" ]; then cp "$study/report/$f" "$out/$f"; fi
 done
 gzip -9n < "$study/report/trials.jsonl" > "$out/trials.jsonl.gz"
 cp "$study/experiment.toml" "$study/invocations.jsonl" "$out/"

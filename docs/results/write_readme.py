@@ -303,7 +303,9 @@ def main(paper_dir, commit, how_path):
         "* [designers/](designers/README.md): NEAT → CMA-ES and CMA-ES against the paper's designers.\n"
         "* [sga-authors/](sga-authors/README.md): the paper's SGA as its authors' script ran it.\n"
         "* [neat-periodic/](neat-periodic/README.md): NEAT with the periodic activations `cos` and\n"
-        "  `tan` on BHA 2 (the paper's future work)."
+        "  `tan` on BHA 2 (the paper's future work).\n"
+        "* [hyperneat-substrate/](hyperneat-substrate/README.md): HyperNEAT's substrate swept on BHA 2\n"
+        "  (the paper's future work)."
     )
     print("\n".join(out))
 

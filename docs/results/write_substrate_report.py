@@ -104,8 +104,24 @@ def main(server):
     w("## What it means\n")
     means = {s: float(t2[(s, "hyperneat")]["mean"]) for s in cells}
     top = max(cells, key=lambda s: means[s])
-    w(f"* The best substrate here is {label(top)} ({means[top]:.4f}); NEAT's mean is "
-      f"{statistics.mean(neat):.4f}.")
+    uniform = {s: int(t3[("hyperneat", s)]["uniform_fields"]) for s in cells}
+    w(f"* **The activation matters, the layout does not** (in this grid): the best substrate is "
+      f"{label(top)} ({means[top]:.4f}).")
+    w("  With ReLU every fittest controller of both layouts paints one phase on every acting voxel")
+    w(f"  ({', '.join(f'{label(s)}: {uniform[s]}/{n}' for s in cells if s.endswith('relu'))}), the")
+    w("  best uniform field; with tanh most do not")
+    w(f"  ({', '.join(f'{label(s)}: {uniform[s]}/{n}' for s in cells if s.endswith('tanh'))}) and the")
+    w("  paired gain over the paper's substrate is significant (the table's Wilcoxon p), though")
+    w("  small: a few 1e−4 voxel lengths. ReLU's collapse to a constant output fits what the")
+    w("  paper's HyperNEAT showed: the uniform field (docs/results/README.md, Table 3).")
+    w(f"* **Does any beat NEAT?** No: NEAT's mean ({statistics.mean(neat):.4f}, 20 trials of `paper/`)")
+    w("  stays above every substrate's. The ReLU substrates are below NEAT (Dunn, Holm, p < 0.001);")
+    w("  the tanh substrates are not distinguishable from it at this n (Dunn, Holm, p > 0.3).")
+    w(f"* n = {n} per substrate (the issue asks 20 where the machine allows; `how.md`): the spec's")
+    w("  `trials = 20` grows the study, rerunning only the new trials, and a wider grid (more")
+    w("  layouts, `sin`, `sigmoid`) is one line of `[substrate_grid]`.")
+    w("* For a BHA designer: `[settings.hyperneat] substrate = { hidden = [13], activation =")
+    w("  \"tanh\" }` gives HyperNEAT a substrate that can express non-uniform phase fields.")
     print("\n".join(out))
 
 

@@ -135,7 +135,8 @@ fn a_sample_of_every_cell_of_the_published_study_resimulates_to_its_best_fitness
 
 /// A sample of every cell of the studies beyond the paper resimulates to its published best
 /// fitness: the authors'-GA studies (issue 39, `docs/results/sga-authors*/`) and the periodic
-/// activations (issue 36, `docs/results/neat-periodic/`), each made by `experiments/<study>.toml`.
+/// activations and HyperNEAT's substrate (issue 36, `docs/results/neat-periodic/`,
+/// `docs/results/hyperneat-substrate/`), each made by `experiments/<study>.toml`.
 #[test]
 fn a_sample_of_every_cell_of_the_further_studies_resimulates_to_its_best_fitness() {
     let Some(_) = bha_paper_data::test_files([
@@ -145,7 +146,12 @@ fn a_sample_of_every_cell_of_the_further_studies_resimulates_to_its_best_fitness
     ]) else {
         return;
     };
-    for study in ["sga-authors", "sga-authors-15", "neat-periodic"] {
+    for study in [
+        "sga-authors",
+        "sga-authors-15",
+        "neat-periodic",
+        "hyperneat-substrate",
+    ] {
         let published = repo(&format!("docs/results/{study}/trials.jsonl.gz"));
         let lines = published_lines(&published);
         let spec = Spec::load(&repo(&format!("experiments/{study}.toml"))).unwrap();
