@@ -304,46 +304,7 @@ impl Spec {
             });
         }
 
-        if raw.scenarios.is_empty() {
-            return Err(err("scenarios", "lists no scenario".into()));
-        }
-        let mut scenarios: Vec<Scenario> = Vec::new();
-        for (i, s) in raw.scenarios.iter().enumerate() {
-            let key = format!("scenarios[{i}]");
-            if !is_dir_name(&s.name) {
-                return Err(err(
-                    &format!("{key}.name"),
-                    format!(
-                        "{:?} is not a name of lower-case letters, digits, '-' and '_'",
-                        s.name
-                    ),
-                ));
-            }
-            if scenarios.iter().any(|t| t.name == s.name) {
-                return Err(err(
-                    &format!("{key}.name"),
-                    format!("scenario {:?} is defined twice", s.name),
-                ));
-            }
-            if s.morphologies.is_empty() {
-                return Err(err(
-                    &format!("{key}.morphologies"),
-                    "lists no morphology".into(),
-                ));
-            }
-            let morphologies = load_all(base, &s.morphologies, &format!("{key}.morphologies"))
-                .with_context(|| format!("{at}"))?;
-            scenarios.push(Scenario {
-                name: s.name.clone(),
-                morphologies,
-                substrate: None,
-                seed_name: s.name.clone(),
-            });
-        }
-        if let Some(grid) = &raw.substrate_grid {
-            scenarios = cross_with_substrates(scenarios, grid, &algorithms)
-                .map_err(|(key, problem)| err(&key, problem))?;
-        }
+        let scenarios = scenarios(&raw, path, &algorithms)?;
 
         if raw.trials == 0 || raw.trials > MAX_TRIALS {
             return Err(err(
@@ -458,6 +419,58 @@ fn load_all(base: &Path, specs: &[String], key: &str) -> anyhow::Result<Vec<Morp
             })
         })
         .collect()
+}
+
+/// The spec's scenarios, loaded and checked, crossed with its substrate grid if it has one.
+fn scenarios(
+    raw: &RawSpec,
+    path: &Path,
+    algorithms: &[AlgorithmSpec],
+) -> anyhow::Result<Vec<Scenario>> {
+    let at = path.display();
+    let base = path.parent().unwrap_or(Path::new(""));
+    let err = |key: &str, problem: String| anyhow::anyhow!("{at}: {key}: {problem}");
+    if raw.scenarios.is_empty() {
+        return Err(err("scenarios", "lists no scenario".into()));
+    }
+    let mut scenarios: Vec<Scenario> = Vec::new();
+    for (i, s) in raw.scenarios.iter().enumerate() {
+        let key = format!("scenarios[{i}]");
+        if !is_dir_name(&s.name) {
+            return Err(err(
+                &format!("{key}.name"),
+                format!(
+                    "{:?} is not a name of lower-case letters, digits, '-' and '_'",
+                    s.name
+                ),
+            ));
+        }
+        if scenarios.iter().any(|t| t.name == s.name) {
+            return Err(err(
+                &format!("{key}.name"),
+                format!("scenario {:?} is defined twice", s.name),
+            ));
+        }
+        if s.morphologies.is_empty() {
+            return Err(err(
+                &format!("{key}.morphologies"),
+                "lists no morphology".into(),
+            ));
+        }
+        let morphologies = load_all(base, &s.morphologies, &format!("{key}.morphologies"))
+            .with_context(|| format!("{at}"))?;
+        scenarios.push(Scenario {
+            name: s.name.clone(),
+            morphologies,
+            substrate: None,
+            seed_name: s.name.clone(),
+        });
+    }
+    if let Some(grid) = &raw.substrate_grid {
+        scenarios = cross_with_substrates(scenarios, grid, algorithms)
+            .map_err(|(key, problem)| err(&key, problem))?;
+    }
+    Ok(scenarios)
 }
 
 /// Every scenario crossed with every substrate of `grid` (hidden sizes × activations, in that
