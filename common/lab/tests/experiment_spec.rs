@@ -166,6 +166,37 @@ fn bad_specs_name_the_file_and_the_key() {
             ),
             "environment.wall.mu_kinetic: must not exceed mu_static",
         ),
+        (
+            GRID.replace("[\"hyperneat\"]", "[\"hyperneat\", \"ga\"]"),
+            "substrate_grid: only hyperneat paints a substrate",
+        ),
+        (
+            GRID.replace("[[2], [3, 2]]", "[[2], [2]]"),
+            "substrate_grid.hidden[1]: [2] is listed twice",
+        ),
+        (
+            GRID.replace("[[2], [3, 2]]", "[[2], [3, 0]]"),
+            "substrate_grid.hidden[1]",
+        ),
+        (
+            GRID.replace("[[2], [3, 2]]", "[]"),
+            "substrate_grid.hidden: lists no hidden layout",
+        ),
+        (
+            GRID.replace("\"relu\", \"tanh\"", "\"relu\", \"softplus\""),
+            "unknown variant `softplus`",
+        ),
+        (
+            GRID.replace(
+                "[substrate_grid]",
+                "[settings.hyperneat]\nsubstrate = { hidden = [4] }\n\n[substrate_grid]",
+            ),
+            "substrate_grid: settings.hyperneat.substrate sets the substrate too",
+        ),
+        (
+            format!("{GOOD}\n[settings.neat]\nsubstrate = {{ hidden = [4] }}\n"),
+            "settings.neat.substrate: is not a setting of the neat designer (only of hyperneat)",
+        ),
     ];
     for (text, expected) in cases {
         let err = error(&text);
@@ -367,44 +398,6 @@ fn a_substrate_grid_makes_one_cell_per_substrate_with_paired_seeds() {
     }
     let resolved = e.resolved.to_toml().unwrap();
     assert!(resolved.contains("hidden = [3, 2]"), "{resolved}");
-
-    let cases = [
-        (
-            GRID.replace("[\"hyperneat\"]", "[\"hyperneat\", \"ga\"]"),
-            "substrate_grid: only hyperneat paints a substrate",
-        ),
-        (
-            GRID.replace("[[2], [3, 2]]", "[[2], [2]]"),
-            "substrate_grid.hidden[1]: [2] is listed twice",
-        ),
-        (
-            GRID.replace("[[2], [3, 2]]", "[[2], [3, 0]]"),
-            "substrate_grid.hidden[1]",
-        ),
-        (
-            GRID.replace("[[2], [3, 2]]", "[]"),
-            "substrate_grid.hidden: lists no hidden layout",
-        ),
-        (
-            GRID.replace("\"relu\", \"tanh\"", "\"relu\", \"softplus\""),
-            "unknown variant `softplus`",
-        ),
-        (
-            GRID.replace(
-                "[substrate_grid]",
-                "[settings.hyperneat]\nsubstrate = { hidden = [4] }\n\n[substrate_grid]",
-            ),
-            "substrate_grid: settings.hyperneat.substrate sets the substrate too",
-        ),
-        (
-            format!("{GOOD}\n[settings.neat]\nsubstrate = {{ hidden = [4] }}\n"),
-            "settings.neat.substrate: is not a setting of the neat designer (only of hyperneat)",
-        ),
-    ];
-    for (text, expected) in cases {
-        let err = error(&text);
-        assert!(err.contains(expected), "expected {expected:?} in {err}");
-    }
 }
 
 #[test]
