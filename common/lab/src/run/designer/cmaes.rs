@@ -102,21 +102,7 @@ impl Design for Settings {
     }
 }
 
-impl StateView for Box<PhaseCmaes> {
-    fn generation(&self) -> u32 {
-        Algorithm::generation(&**self)
-    }
-    fn genomes(&self) -> Vec<TaskGenome> {
-        self.population()
-            .iter()
-            .cloned()
-            .map(TaskGenome::Ga)
-            .collect()
-    }
-    fn best(&self) -> Option<(TaskGenome, f64)> {
-        Algorithm::best(&**self).map(|(g, f)| (TaskGenome::Ga(g.clone()), f))
-    }
-}
+algorithm_state_view!(Box<PhaseCmaes>, TaskGenome::Ga);
 
 /// The generations of λ samples a search of `settings` has left after `done` evaluations,
 /// the last one cut to the budget.

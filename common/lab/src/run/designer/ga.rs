@@ -6,9 +6,7 @@ use bha_evo::{Algorithm, Evaluation};
 use bha_sim::Morphology;
 use serde::{Deserialize, Serialize};
 
-use super::{
-    shared_lattice, AlgorithmKind, Budget, Design, DesignerError, Preset, StateView, Told,
-};
+use super::{shared_lattice, AlgorithmKind, Budget, Design, DesignerError, Preset, Told};
 
 /// The GA's settings; planning fits the genome to the morphologies' lattice.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -66,18 +64,4 @@ impl Design for Settings {
     }
 }
 
-impl StateView for Box<StandardGa> {
-    fn generation(&self) -> u32 {
-        Algorithm::generation(&**self)
-    }
-    fn genomes(&self) -> Vec<TaskGenome> {
-        self.population()
-            .iter()
-            .cloned()
-            .map(TaskGenome::Ga)
-            .collect()
-    }
-    fn best(&self) -> Option<(TaskGenome, f64)> {
-        Algorithm::best(&**self).map(|(g, f)| (TaskGenome::Ga(g.clone()), f))
-    }
-}
+algorithm_state_view!(Box<StandardGa>, TaskGenome::Ga);

@@ -20,6 +20,28 @@
 //! the same budget the others spend), because CMA-ES's own generation size λ is not the run's
 //! population: they run as many generations as the budget allows, the last one cut to fit.
 
+/// [`StateView`] of a state that is one boxed [`bha_evo::Algorithm`] whose genomes travel as
+/// `$wrap` (a [`TaskGenome`] variant): the GA's, NEAT's and CMA-ES's states.
+macro_rules! algorithm_state_view {
+    ($state:ty, $wrap:path) => {
+        impl super::StateView for $state {
+            fn generation(&self) -> u32 {
+                bha_evo::Algorithm::generation(&**self)
+            }
+            fn genomes(&self) -> Vec<bha_eval::TaskGenome> {
+                bha_evo::Algorithm::population(&**self)
+                    .iter()
+                    .cloned()
+                    .map($wrap)
+                    .collect()
+            }
+            fn best(&self) -> Option<(bha_eval::TaskGenome, f64)> {
+                bha_evo::Algorithm::best(&**self).map(|(g, f)| ($wrap(g.clone()), f))
+            }
+        }
+    };
+}
+
 mod cmaes;
 mod error;
 mod ga;

@@ -5,7 +5,7 @@ use bha_evo::{Algorithm, ControllerSettings, Evaluation, Neat, NeatConfig};
 use bha_sim::Morphology;
 use serde::{Deserialize, Serialize};
 
-use super::{Budget, Design, DesignerError, Preset, StateView, Told};
+use super::{Budget, Design, DesignerError, Preset, Told};
 
 /// NEAT's settings: the same before and after planning.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -66,21 +66,7 @@ impl Design for Settings {
     }
 }
 
-impl StateView for Box<Neat> {
-    fn generation(&self) -> u32 {
-        Algorithm::generation(&**self)
-    }
-    fn genomes(&self) -> Vec<TaskGenome> {
-        self.population()
-            .iter()
-            .cloned()
-            .map(TaskGenome::Neat)
-            .collect()
-    }
-    fn best(&self) -> Option<(TaskGenome, f64)> {
-        Algorithm::best(&**self).map(|(g, f)| (TaskGenome::Neat(g.clone()), f))
-    }
-}
+algorithm_state_view!(Box<Neat>, TaskGenome::Neat);
 
 /// Tells NEAT a generation, stopping as neat-python does when the evaluations meet the
 /// config's fitness threshold: the generation is recorded and nothing is bred.
