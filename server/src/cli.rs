@@ -482,6 +482,14 @@ pub struct BenchSimArgs {
     /// AVX2, 2: SSE2), else on this CPU's default (AVX2 where it has it, else SSE2).
     #[arg(long, value_name = "L")]
     pub batch: Option<usize>,
+    /// Simulation profiles to time, each morphology in each (repeat the flag or separate by
+    /// commas: `--profile paper,physical` gives both side by side, with the cost per step).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "paper")]
+    pub profile: Vec<Profile>,
+    /// The world around the body in the `physical` profile's rows: vacuum, blood_vessel or
+    /// water_tank (docs/design/physics.md §13) [default: vacuum]; the paper's rows have none.
+    #[arg(long, value_parser = environment_preset)]
+    pub environment: Option<Environment>,
     /// Report format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,

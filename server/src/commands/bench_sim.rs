@@ -1,4 +1,5 @@
-//! `bha-server bench sim`: simulations per second of the paper profile on one thread.
+//! `bha-server bench sim`: simulations per second of each profile asked for (the paper's by
+//! default) on one thread, with the cost per step and the contact pairs per step.
 //!
 //! For each morphology the command times `repeat` complete simulations ([`bha_sim::simulate`]:
 //! preparing the world and running it) after one untimed warm-up, and separately the run alone
@@ -17,10 +18,11 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
-use bha_sim::{simulate, BatchPath, SimSettings, World};
+use bha_sim::{simulate, BatchPath, Environment, Profile, World};
 use serde_json::json;
 
 use crate::cli::{BenchSimArgs, Format};
+use crate::commands::simulate::settings_of;
 use crate::serve::MAX_BATCH;
 use bha_lab::input::load_morphology;
 
@@ -48,13 +50,19 @@ fn default_specs() -> Vec<String> {
     specs
 }
 
-/// Timings of one morphology.
+/// Timings of one morphology in one profile.
 struct Timing {
     name: String,
     spec: String,
+    profile: Profile,
     voxels: usize,
     bonds: usize,
     steps: u64,
+    /// Contact pairs per step of the timed field: listed by the contact rule, and those whose
+    /// forces were computed (the physical model leaves out the pairs out of reach).
+    pairs_per_step: [f64; 2],
+    /// Rebuilds of the timed field's collision list per 100 steps.
+    rebuilds_per_100_steps: f64,
     /// Mean wall time of one complete simulation (prepare + run), in ms.
     ms_per_sim: f64,
     /// Mean thread CPU time of one complete simulation, in ms (if the OS reports it).
@@ -110,10 +118,16 @@ fn batch_path(lanes: usize) -> BatchPath {
         .unwrap_or_else(BatchPath::default_for_cpu)
 }
 
-fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::Result<Timing> {
+fn time_morphology(
+    spec: &str,
+    profile: Profile,
+    environment: Option<Environment>,
+    repeat: usize,
+    batch: Option<usize>,
+) -> anyhow::Result<Timing> {
     let loaded = load_morphology(spec)?;
     let morphology = &loaded.morphology;
-    let settings = SimSettings::paper();
+    let settings = settings_of(spec, profile, environment, None)?;
     let phases = loaded
         .phase_offsets
         .clone()
@@ -121,12 +135,18 @@ fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::R
     let prepare_start = Instant::now();
     let world = World::new(morphology, &settings).with_context(|| spec.to_owned())?;
     let prepare_ms = prepare_start.elapsed().as_secs_f64() * 1e3;
-    world.run(&phases).with_context(|| spec.to_owned())?; // warm-up, untimed
+    let warm = world.run(&phases).with_context(|| spec.to_owned())?; // untimed
+    let per_step = |n: u64| n as f64 / warm.steps.max(1) as f64;
+    let pairs_per_step = [
+        per_step(warm.collision_pair_steps),
+        per_step(warm.contact_pair_steps),
+    ];
+    let rebuilds_per_100_steps = 100.0 * per_step(warm.collision_rebuilds as u64);
 
     let mut last_progress = Instant::now();
     let mut progress = |phase: &str, i: usize| {
         if last_progress.elapsed() >= PROGRESS_EVERY {
-            eprintln!("bench sim: {spec}: {phase} {i}/{repeat}");
+            eprintln!("bench sim: {spec} ({profile}): {phase} {i}/{repeat}");
             last_progress = Instant::now();
         }
     };
@@ -167,9 +187,12 @@ fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::R
     Ok(Timing {
         name: morphology.name.clone(),
         spec: spec.to_owned(),
+        profile,
         voxels: world.voxels(),
         bonds: world.bonds(),
         steps: world.steps(),
+        pairs_per_step,
+        rebuilds_per_100_steps,
         ms_per_sim,
         cpu_ms_per_sim,
         run_ms_per_sim,
@@ -177,6 +200,27 @@ fn time_morphology(spec: &str, repeat: usize, batch: Option<usize>) -> anyhow::R
         prepare_ms,
         batch,
     })
+}
+
+impl Timing {
+    /// The CPU time (else wall time) per step of a run on the prepared world, in µs: the batch
+    /// engine's per simulation where it was timed, else the single run's.
+    fn run_us_per_step(&self) -> f64 {
+        let ms = match &self.batch {
+            Some(b) => b.run_cpu_ms_per_sim.unwrap_or(b.run_ms_per_sim),
+            None => self.run_cpu_ms_per_sim.unwrap_or(self.run_ms_per_sim),
+        };
+        ms * 1e3 / self.steps.max(1) as f64
+    }
+
+    /// This row's cost per step over the paper profile's row of the same morphology, if both
+    /// were timed.
+    fn per_step_ratio(&self, all: &[Timing]) -> Option<f64> {
+        let paper = all
+            .iter()
+            .find(|t| t.spec == self.spec && t.profile == Profile::Paper)?;
+        Some(self.run_us_per_step() / paper.run_us_per_step())
+    }
 }
 
 pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
@@ -193,14 +237,30 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
     } else {
         args.morphology.clone()
     };
-    let mut timings = Vec::with_capacity(specs.len());
+    let mut profiles = args.profile.clone();
+    profiles.dedup();
+    let mut timings = Vec::with_capacity(specs.len() * profiles.len());
     for spec in &specs {
-        eprintln!(
-            "bench sim: {spec}: {} simulations (paper profile, one thread)",
-            args.repeat
-        );
-        timings.push(time_morphology(spec, args.repeat, args.batch)?);
+        for &profile in &profiles {
+            eprintln!(
+                "bench sim: {spec}: {} simulations ({profile} profile, one thread)",
+                args.repeat
+            );
+            let environment = args.environment.filter(|_| profile == Profile::Physical);
+            timings.push(time_morphology(
+                spec,
+                profile,
+                environment,
+                args.repeat,
+                args.batch,
+            )?);
+        }
     }
+    let environment = args
+        .environment
+        .as_ref()
+        .filter(|e| !e.is_none() && profiles.contains(&Profile::Physical))
+        .map(|e| e.to_string());
     match args.format {
         Format::Json => {
             let rows: Vec<_> = timings
@@ -209,6 +269,12 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                     json!({
                         "morphology": t.name,
                         "spec": t.spec,
+                        "profile": t.profile.name(),
+                        "listed_pairs_per_step": t.pairs_per_step[0],
+                        "computed_pairs_per_step": t.pairs_per_step[1],
+                        "rebuilds_per_100_steps": t.rebuilds_per_100_steps,
+                        "run_us_per_step": t.run_us_per_step(),
+                        "per_step_vs_paper": t.per_step_ratio(&timings),
                         "voxels": t.voxels,
                         "bonds": t.bonds,
                         "steps": t.steps,
@@ -231,7 +297,8 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                 })
                 .collect();
             let report = json!({
-                "profile": "paper",
+                "profiles": profiles.iter().map(|p| p.name()).collect::<Vec<_>>(),
+                "environment": environment,
                 "threads": 1,
                 "repeat": args.repeat,
                 "batch_lanes_of_cpu": World::batch_lanes(),
@@ -240,13 +307,18 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
             println!("{report}");
         }
         Format::Text => {
+            let names: Vec<&str> = profiles.iter().map(|p| p.name()).collect();
             println!(
-                "paper profile, one thread, {} simulations per morphology",
+                "{} profile{}{}, one thread, {} simulations per morphology",
+                names.join(" and "),
+                if names.len() > 1 { "s" } else { "" },
+                environment.map_or(String::new(), |e| format!(" (physical in {e})")),
                 args.repeat
             );
             println!(
-                "{:<28} {:>6} {:>6} {:>5} {:>10} {:>9} {:>12} {:>10} {:>14}",
+                "{:<28} {:>8} {:>6} {:>6} {:>5} {:>10} {:>9} {:>12} {:>10} {:>14}",
                 "morphology",
+                "profile",
                 "voxels",
                 "bonds",
                 "steps",
@@ -259,8 +331,9 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
             let cpu = |ms: Option<f64>| ms.map_or("n/a".to_owned(), |ms| format!("{ms:.3}"));
             for t in &timings {
                 println!(
-                    "{:<28} {:>6} {:>6} {:>5} {:>10.3} {:>9.1} {:>12.3} {:>10} {:>14}",
+                    "{:<28} {:>8} {:>6} {:>6} {:>5} {:>10.3} {:>9.1} {:>12.3} {:>10} {:>14}",
                     t.name,
+                    t.profile.name(),
                     t.voxels,
                     t.bonds,
                     t.steps,
@@ -278,8 +351,12 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                     World::batch_lanes()
                 );
                 println!(
-                    "{:<28} {:>18} {:>22} {:>16}",
-                    "morphology", "batch run ms/sim", "batch run CPU ms/sim", "CPU speed-up"
+                    "{:<28} {:>8} {:>18} {:>22} {:>16}",
+                    "morphology",
+                    "profile",
+                    "batch run ms/sim",
+                    "batch run CPU ms/sim",
+                    "CPU speed-up"
                 );
                 for t in &timings {
                     let Some(b) = &t.batch else { continue };
@@ -288,13 +365,43 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
                         .zip(t.run_cpu_ms_per_sim)
                         .map_or("n/a".to_owned(), |(b, s)| format!("{:.2}x", s / b));
                     println!(
-                        "{:<28} {:>18.3} {:>22} {:>16}",
+                        "{:<28} {:>8} {:>18.3} {:>22} {:>16}",
                         t.name,
+                        t.profile.name(),
                         b.run_ms_per_sim,
                         cpu(b.run_cpu_ms_per_sim),
                         speedup
                     );
                 }
+            }
+            println!(
+                "per step ({} run, CPU where the OS reports it) and contact pairs per step:",
+                if args.batch.is_some() { "batch" } else { "single" }
+            );
+            println!(
+                "{:<28} {:>8} {:>10} {:>10} {:>14} {:>16} {:>18}",
+                "morphology",
+                "profile",
+                "us/step",
+                "vs paper",
+                "listed pairs",
+                "computed pairs",
+                "rebuilds/100 steps"
+            );
+            for t in &timings {
+                let ratio = t
+                    .per_step_ratio(&timings)
+                    .map_or("n/a".to_owned(), |r| format!("{r:.2}x"));
+                println!(
+                    "{:<28} {:>8} {:>10.2} {:>10} {:>14.1} {:>16.1} {:>18.1}",
+                    t.name,
+                    t.profile.name(),
+                    t.run_us_per_step(),
+                    ratio,
+                    t.pairs_per_step[0],
+                    t.pairs_per_step[1],
+                    t.rebuilds_per_100_steps,
+                );
             }
         }
     }

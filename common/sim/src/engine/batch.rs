@@ -18,7 +18,7 @@ use crate::engine::actuation::Actuation;
 use crate::engine::bond::{self, BondCoeffs, BondMemory, BondOutput, End};
 use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::{F64x2, F64x4, F64x8, Pack};
-use crate::engine::math::V3;
+use crate::engine::math::{Trig, V3};
 use crate::engine::outcome::{face_mean_z, finish, tip_position, RunEnd, SimOutcome};
 use crate::engine::time_loop::{contact_rule, max_sizes, time_loop, Phases, Run, Track};
 use crate::engine::topology::Topology;
@@ -206,7 +206,14 @@ fn run_lanes<P: Pack + 'static>(
             .bonds()
             .kinds()
             .iter()
-            .map(|c| BondCoeffs::splat(&BondCoeffs::new(c, s.bond_damping_z, topo.dt())))
+            .map(|c| {
+                BondCoeffs::splat(&BondCoeffs::new(
+                    c,
+                    s.bond_damping_z,
+                    topo.dt(),
+                    Trig::of(s),
+                ))
+            })
             .collect(),
         memory: vec![BondMemory::<P>::start(); topo.bonds().len()],
         rule,

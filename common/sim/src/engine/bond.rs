@@ -19,7 +19,9 @@
 //! against the `f64` instantiation).
 
 use crate::engine::lanes::{F64x2, Lane};
-use crate::engine::math::{length, select3, sub, Quat, HYSTERESIS_FACTOR, SMALL_ANGLE_RAD, V3};
+use crate::engine::math::{
+    length, select3, sub, Quat, Trig, HYSTERESIS_FACTOR, SMALL_ANGLE_RAD, V3,
+};
 use crate::engine::topology::{Axis, BondConst};
 
 /// Small-angle test on the bend ratio (|d̃_y| + |d̃_z|)/d̃_x (`SA_BOND_BEND_RAD`, PREC_MED).
@@ -69,7 +71,7 @@ pub struct BondCoeffs<L: Lane = f64> {
 
 /// The limits of the small-angle mode tests: quaternion w of the small and smallish angle, the
 /// bend ratio and the extension ratio to enter the mode and to stay in it (the latter times
-/// `HYSTERESIS_FACTOR`); and ½ for the nominal bond length.
+/// `HYSTERESIS_FACTOR`); ½ for the nominal bond length; and the run's trigonometry.
 #[derive(Clone, Copy, Debug)]
 struct ModeLimits<L> {
     small_w: L,
@@ -79,10 +81,11 @@ struct ModeLimits<L> {
     enter_ext: L,
     stay_ext: L,
     half: L,
+    trig: Trig,
 }
 
 impl ModeLimits<f64> {
-    fn new() -> Self {
+    fn new(trig: Trig) -> Self {
         ModeLimits {
             small_w: (SMALL_ANGLE_RAD * 0.5).cos(),
             smallish_w: (HYSTERESIS_FACTOR * SMALL_ANGLE_RAD * 0.5).cos(),
@@ -91,6 +94,7 @@ impl ModeLimits<f64> {
             enter_ext: SA_BOND_EXT_PERC,
             stay_ext: HYSTERESIS_FACTOR * SA_BOND_EXT_PERC,
             half: 0.5,
+            trig,
         }
     }
 
@@ -105,6 +109,7 @@ impl ModeLimits<f64> {
             enter_ext: one(self.enter_ext),
             stay_ext: one(self.stay_ext),
             half: one(self.half),
+            trig: self.trig,
         }
     }
 }
@@ -140,8 +145,9 @@ macro_rules! coeffs_from {
 }
 
 impl BondCoeffs {
-    /// Coefficients for bond damping ratio `bond_damping_z` and time step `dt` (s).
-    pub fn new(c: &BondConst, bond_damping_z: f64, dt: f64) -> Self {
+    /// Coefficients for bond damping ratio `bond_damping_z`, time step `dt` (s) and the run's
+    /// trigonometry.
+    pub fn new(c: &BondConst, bond_damping_z: f64, dt: f64, trig: Trig) -> Self {
         let bond_z = 0.5 * bond_damping_z;
         BondCoeffs {
             symmetric: c.symmetric,
@@ -162,7 +168,7 @@ impl BondCoeffs {
             bond_z,
             half_bond_z: 0.5 * bond_z,
             dt_inv: 1.0 / dt,
-            limits: ModeLimits::new(),
+            limits: ModeLimits::new(trig),
         }
     }
 }
@@ -316,11 +322,17 @@ impl<L: Lane> Local<L> {
 
 /// Small angle: θ₁ = 0, θ₂ = rotvec(q₁*·q₂), Δ = d̃ − (ℓ₀, 0, 0), R = q₁*.
 #[inline(always)]
-fn small_angle<L: Lane>(aligned: V3<L>, rel: Quat<L>, nom: L, q1_conj: Quat<L>) -> Local<L> {
+fn small_angle<L: Lane>(
+    aligned: V3<L>,
+    rel: Quat<L>,
+    nom: L,
+    q1_conj: Quat<L>,
+    trig: Trig,
+) -> Local<L> {
     Local {
         pos2: [aligned[0] - nom, aligned[1], aligned[2]],
         angle1: [L::splat(0.0); 3],
-        angle2: rel.to_rotation_vector(),
+        angle2: rel.to_rotation_vector(trig),
         total_rot: q1_conj,
     }
 }
@@ -334,14 +346,15 @@ fn large_angle<L: Lane>(
     q2: Quat<L>,
     nom: L,
     q1_conj: Quat<L>,
+    trig: Trig,
 ) -> Local<L> {
-    let to_x = Quat::from_angle_to_pos_x(aligned);
+    let to_x = Quat::from_angle_to_pos_x(aligned, trig);
     let total_rot = to_x.mul(q1_conj);
     let zero = L::splat(0.0);
     Local {
         pos2: [length(d) - nom, zero, zero],
-        angle1: to_x.to_rotation_vector(),
-        angle2: total_rot.mul(q2).to_rotation_vector(),
+        angle1: to_x.to_rotation_vector(trig),
+        angle2: total_rot.mul(q2).to_rotation_vector(trig),
         total_rot,
     }
 }
@@ -390,15 +403,16 @@ pub fn update<L: Lane, const A: usize>(
     let keep = L::select_mask(was_small, stay, L::not(enter));
     mem.small_angle = small;
 
+    let trig = lim.trig;
     let local = if L::all(small) {
-        small_angle(aligned, rel, nom_distance, q1_conj)
+        small_angle(aligned, rel, nom_distance, q1_conj, trig)
     } else if !L::any(small) {
-        large_angle(aligned, d, q2, nom_distance, q1_conj)
+        large_angle(aligned, d, q2, nom_distance, q1_conj, trig)
     } else {
         Local::select(
             small,
-            small_angle(aligned, rel, nom_distance, q1_conj),
-            large_angle(aligned, d, q2, nom_distance, q1_conj),
+            small_angle(aligned, rel, nom_distance, q1_conj, trig),
+            large_angle(aligned, d, q2, nom_distance, q1_conj, trig),
         )
     };
     let damp = L::and(keep, L::splat_mask(damping));

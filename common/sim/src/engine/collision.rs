@@ -3,7 +3,9 @@
 //!
 //! The reference tests all pairs of surface voxels; here a uniform grid with cells half a filter
 //! distance wide enumerates only neighbouring cells, and each voxel's candidates are sorted, so
-//! the pair list (and its order, which fixes the force summation order) is identical.
+//! the pair list (and its order, which fixes the force summation order) is identical. The
+//! physical model, whose lists are rebuilt many times in a run, keeps a superset of them (a
+//! Verlet list, [`Skin`]) and rebuilds from it while no voxel has moved far enough to leave it.
 
 use crate::engine::math::{length, length2, sub, V3};
 use crate::settings::{ContactModel, SimSettings};
@@ -37,6 +39,10 @@ pub const REBUILD_ACCUMULATOR_START: f64 = f32::MAX as f64;
 /// than 3³ cells of filter³.
 const GRID_REACH: u32 = 2;
 
+/// The [`Skin`]'s margin beyond the filter distance, in voxel lengths: its superset serves until
+/// some surface voxel has moved half of it from where the superset was built.
+const SKIN_MARGIN_VOXELS: f64 = 1.0;
+
 /// One candidate contact (voxel `v1` < voxel `v2`).
 #[derive(Clone, Copy, Debug)]
 pub struct ContactPair {
@@ -68,6 +74,38 @@ pub struct Contacts {
     /// Per voxel: 1 + the surface index whose nearby list was marked last.
     near_mark: Vec<u32>,
     grid_dims: [u32; 3],
+    /// The physical model's superset of the candidates.
+    skin: Skin,
+}
+
+/// A superset of the physical model's candidates (a Verlet list): per surface voxel i, the
+/// surface voxels j > i, ascending, that the contact rule does not exclude by their lattice
+/// positions and that lay within the filter distance plus a margin m when it was built. While
+/// no surface voxel has moved m/2 since, every pair within the filter distance is in it (a pair's
+/// distance shrinks by at most the sum of its voxels' displacements), so a rebuild tests only
+/// these pairs, in the order the grid search would list them, and lists the same pairs.
+#[derive(Clone, Debug, Default)]
+struct Skin {
+    /// Per surface index, the start of its candidates in `items` (one more entry than surface
+    /// voxels; empty while no superset is held).
+    start: Vec<u32>,
+    /// Surface indices.
+    items: Vec<u32>,
+    /// Positions of the surface voxels (by surface index) when the superset was built.
+    anchor: Vec<V3>,
+    /// The squared displacement, in m², up to which the superset serves.
+    reach2: f64,
+}
+
+impl Skin {
+    /// True if the superset holds every candidate at positions `pos`.
+    #[inline(always)]
+    fn holds(&self, surface: &[u32], pos: &[V3]) -> bool {
+        self.anchor.len() == surface.len()
+            && !surface.is_empty()
+            && (surface.iter().zip(&self.anchor))
+                .all(|(&v, &a)| length2(sub(pos[v as usize], a)) <= self.reach2)
+    }
 }
 
 /// Parameters of the contact rule.
@@ -181,22 +219,38 @@ impl Contacts {
     ) {
         self.pairs.clear();
         self.listed = 0;
-        let surface = topo.surface();
         let filter = rule.horizon * 1.5 * topo.voxel_size();
-        let filter2 = filter * filter;
+        match rule.model {
+            ContactModel::Reference => self.list_reference(topo, rule, pos, scale, filter),
+            ContactModel::Physical => self.list_physical(topo, rule, pos, filter),
+        }
+        self.force2.clear();
+        self.force2.resize(self.pairs.len(), [0.0; 3]);
+        self.index_by_voxel(topo.voxel_count());
+    }
+
+    /// The reference model's pairs: the candidates of the grid search that are not in the
+    /// voxel's nearby list and lie within the horizon of its size.
+    #[inline(always)]
+    fn list_reference<W: ContactWorld>(
+        &mut self,
+        topo: &W,
+        rule: ContactRule<'_>,
+        pos: &[V3],
+        scale: &[f64],
+        filter: f64,
+    ) {
+        let surface = topo.surface();
         if !surface.is_empty() {
             self.fill_grid(surface, pos, filter);
         }
-        let reference = rule.model == ContactModel::Reference;
-        if reference {
-            self.near_mark.clear();
-            self.near_mark.resize(topo.voxel_count(), 0);
-        }
+        self.near_mark.clear();
+        self.near_mark.resize(topo.voxel_count(), 0);
         for i in 0..surface.len() {
             let v1 = surface[i];
             let p1 = pos[v1 as usize];
-            self.collect_candidates(i, surface, pos, p1, filter2);
-            if reference && !self.candidates.is_empty() {
+            self.collect_candidates(i, surface, pos, p1, filter * filter);
+            if !self.candidates.is_empty() {
                 for &u in topo.nearby_of_surface(i) {
                     self.near_mark[u as usize] = i as u32 + 1;
                 }
@@ -206,43 +260,108 @@ impl Contacts {
             self.candidates.sort_unstable();
             for k in 0..self.candidates.len() {
                 let v2 = surface[self.candidates[k] as usize];
-                let d2 = length2(sub(p1, pos[v2 as usize]));
-                let keep = match rule.model {
-                    ContactModel::Reference => {
-                        if self.near_mark[v2 as usize] == i as u32 + 1 {
-                            false
-                        } else {
-                            let s1 = scale[v1 as usize];
-                            let act = rule.horizon * (s1 + s1) * 0.5;
-                            d2 < act * act
-                        }
-                    }
-                    ContactModel::Physical => {
-                        let a = topo.coords_of(v1 as usize);
-                        let b = topo.coords_of(v2 as usize);
-                        (0..3).any(|ax| (a[ax] - b[ax]).abs() > 1)
-                    }
-                };
-                self.listed += usize::from(keep);
-                let within = rule
-                    .reach
-                    .is_none_or(|r| d2 < r.reach2(v1 as usize, v2 as usize));
-                if keep && within {
-                    let a1 = topo.contact_a1(v1 as usize, v2 as usize);
-                    let (m1, m2) = (topo.mass_of(v1 as usize), topo.mass_of(v2 as usize));
-                    let reduced = m1 * m2 / (m1 + m2);
-                    self.pairs.push(ContactPair {
-                        v1,
-                        v2,
-                        a1,
-                        damping: rule.damping_z * 2.0 * (a1 * reduced).sqrt(),
-                    });
+                if self.near_mark[v2 as usize] == i as u32 + 1 {
+                    continue;
+                }
+                let s1 = scale[v1 as usize];
+                let act = rule.horizon * (s1 + s1) * 0.5;
+                if length2(sub(p1, pos[v2 as usize])) < act * act {
+                    self.listed += 1;
+                    self.push_pair(topo, rule, v1, v2);
                 }
             }
         }
-        self.force2.clear();
-        self.force2.resize(self.pairs.len(), [0.0; 3]);
-        self.index_by_voxel(topo.voxel_count());
+    }
+
+    /// The physical model's pairs: the surface voxels within the filter distance that are not
+    /// lattice neighbours (they differ by more than one cell along some axis), kept where in
+    /// reach; tested from the [`Skin`], built anew where it no longer holds.
+    #[inline(always)]
+    fn list_physical<W: ContactWorld>(
+        &mut self,
+        topo: &W,
+        rule: ContactRule<'_>,
+        pos: &[V3],
+        filter: f64,
+    ) {
+        let surface = topo.surface();
+        if !self.skin.holds(surface, pos) {
+            self.build_skin(topo, pos, filter);
+        }
+        let filter2 = filter * filter;
+        let skin = std::mem::take(&mut self.skin);
+        for i in 0..surface.len() {
+            let v1 = surface[i];
+            let p1 = pos[v1 as usize];
+            let (s, e) = (skin.start[i] as usize, skin.start[i + 1] as usize);
+            for &j in &skin.items[s..e] {
+                let v2 = surface[j as usize];
+                let d2 = length2(sub(p1, pos[v2 as usize]));
+                if d2 < filter2 {
+                    self.listed += 1;
+                    let within = rule
+                        .reach
+                        .is_none_or(|r| d2 < r.reach2(v1 as usize, v2 as usize));
+                    if within {
+                        self.push_pair(topo, rule, v1, v2);
+                    }
+                }
+            }
+        }
+        self.skin = skin;
+    }
+
+    /// The [`Skin`] at positions `pos`, by the grid search at the filter distance plus the
+    /// margin.
+    fn build_skin<W: ContactWorld>(&mut self, topo: &W, pos: &[V3], filter: f64) {
+        let surface = topo.surface();
+        let margin = SKIN_MARGIN_VOXELS * topo.voxel_size();
+        let wide = filter + margin;
+        let mut skin = std::mem::take(&mut self.skin);
+        skin.start.clear();
+        skin.items.clear();
+        skin.anchor.clear();
+        if !surface.is_empty() {
+            self.fill_grid(surface, pos, wide);
+        }
+        for i in 0..surface.len() {
+            let v1 = surface[i];
+            let p1 = pos[v1 as usize];
+            skin.start.push(skin.items.len() as u32);
+            skin.anchor.push(p1);
+            self.collect_candidates(i, surface, pos, p1, wide * wide);
+            self.candidates.sort_unstable();
+            let a = topo.coords_of(v1 as usize);
+            skin.items
+                .extend(self.candidates.iter().copied().filter(|&j| {
+                    let b = topo.coords_of(surface[j as usize] as usize);
+                    (0..3).any(|ax| (a[ax] - b[ax]).abs() > 1)
+                }));
+        }
+        skin.start.push(skin.items.len() as u32);
+        // A millionth below half the margin, for the rounding of the distances.
+        let reach = margin * 0.5 * (1.0 - 1e-6);
+        skin.reach2 = if pos.iter().all(|p| p.iter().all(|x| x.is_finite())) {
+            reach * reach
+        } else {
+            // Positions that are not finite: the next rebuild builds it again.
+            f64::NEG_INFINITY
+        };
+        self.skin = skin;
+    }
+
+    /// Append the pair (v1, v2) with its stiffness and damping.
+    #[inline(always)]
+    fn push_pair<W: ContactWorld>(&mut self, topo: &W, rule: ContactRule<'_>, v1: u32, v2: u32) {
+        let a1 = topo.contact_a1(v1 as usize, v2 as usize);
+        let (m1, m2) = (topo.mass_of(v1 as usize), topo.mass_of(v2 as usize));
+        let reduced = m1 * m2 / (m1 + m2);
+        self.pairs.push(ContactPair {
+            v1,
+            v2,
+            a1,
+            damping: rule.damping_z * 2.0 * (a1 * reduced).sqrt(),
+        });
     }
 
     /// The number of candidates the contact rule listed at the last rebuild, pairs out of reach
@@ -270,6 +389,7 @@ impl Contacts {
             length2(sub(pos[v], pos[w])) < reach.reach2(v, w)
         }));
         out.listed = self.listed;
+        out.skin = self.skin.clone();
         out.force2.resize(out.pairs.len(), [0.0; 3]);
         out.index_by_voxel(topo.voxel_count());
         out
@@ -441,6 +561,85 @@ impl Contacts {
                 total[0] += -f[0];
                 total[1] += -f[1];
                 total[2] += -f[2];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::topology::Topology;
+
+    /// The positions of the builtin bender's voxels at rest, each moved by a pseudo-random
+    /// displacement of length up to `amplitude` (m).
+    fn shaken(topo: &Topology, amplitude: f64, seed: u64) -> Vec<V3> {
+        let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let per_axis = amplitude / 3f64.sqrt();
+        topo.voxels()
+            .nominal_pos()
+            .iter()
+            .map(|p| p.map(|x| x + per_axis * next()))
+            .collect()
+    }
+
+    /// The list as the grid search makes it, with a superset built at these very positions.
+    fn fresh(topo: &Topology, rule: ContactRule<'_>, pos: &[V3], scale: &[f64]) -> Contacts {
+        let mut c = Contacts::default();
+        c.rebuild(topo, rule, pos, scale);
+        c
+    }
+
+    fn same(a: &Contacts, b: &Contacts) {
+        assert_eq!(a.listed, b.listed);
+        let key = |c: &Contacts| -> Vec<(u32, u32, u64, u64)> {
+            (c.pairs.iter())
+                .map(|p| (p.v1, p.v2, p.a1.to_bits(), p.damping.to_bits()))
+                .collect()
+        };
+        assert_eq!(key(a), key(b));
+        assert_eq!(
+            (&a.voxel_start, &a.voxel_items),
+            (&b.voxel_start, &b.voxel_items)
+        );
+    }
+
+    /// A superset built at rest gives, at shaken positions, the list the grid search gives
+    /// there: while no voxel has moved half the margin (it serves), and beyond (it is built
+    /// again), with and without the reach.
+    #[test]
+    fn the_skin_lists_what_the_grid_search_lists() {
+        let s = SimSettings::physical();
+        let m = crate::builtin::builtin("bender").unwrap();
+        let topo = Topology::new(&m, &s).unwrap();
+        let size = topo.voxel_size();
+        let scale = topo.voxels().nominal_size().to_vec();
+        let max_size: Vec<f64> = scale.iter().map(|x| x * 1.3).collect();
+        let rules = [
+            ContactRule::of(&s),
+            ContactRule::with_reach(&s, &max_size, size),
+        ];
+        for rule in rules {
+            let rest = fresh(&topo, rule, topo.voxels().nominal_pos(), &scale);
+            for (k, amplitude) in [0.1, 0.45, 0.3, 0.9, 2.0].into_iter().enumerate() {
+                // As a run does: the rest list first, then rebuilds at moved positions.
+                let mut reused = rest.clone();
+                for round in 0..2 {
+                    let pos = shaken(&topo, amplitude * size, (2 * k + round) as u64);
+                    if round == 0 {
+                        let served = reused.skin.holds(topo.surface(), &pos);
+                        assert_eq!(served, amplitude < SKIN_MARGIN_VOXELS / 2.0, "{amplitude}");
+                    }
+                    reused.rebuild(&topo, rule, &pos, &scale);
+                    same(&reused, &fresh(&topo, rule, &pos, &scale));
+                    assert!(reused.listed > 0);
+                }
             }
         }
     }

@@ -4,10 +4,12 @@
 //! operations in the same order, including the reference's approximations (the √ shortcut of
 //! `ToRotationVector`, the first-order quaternion of `FromAngleToPosX`) and its way of dividing
 //! (a vector divided by s is multiplied by 1/s). Algebraically equal but cheaper forms (rotation
-//! matrices, half-angle identities) round differently and are not used: the `paper` profile
-//! reproduces the reference bit for bit.
+//! matrices, half-angle identities) round differently and are not used with [`Trig::Libm`]: the
+//! `paper` profile reproduces the reference bit for bit. [`Trig::Own`] (the `physical` profile)
+//! takes the engine's own arccosine and the half-angle identities ([`super::trig`]).
 
 use crate::engine::lanes::Lane;
+pub use crate::engine::trig::Trig;
 
 /// A 3-vector (x, y, z), of numbers or of lane packs.
 pub type V3<L = f64> = [L; 3];
@@ -185,10 +187,10 @@ impl<L: Lane> Quat<L> {
 
     /// The rotation vector (axis · angle) of this quaternion (`ToRotationVector`): the vector
     /// part times 2·acos(w)/√(1 − w²), or for 1 − w² below `SLTHRESH_ACOS2SQRT` times the
-    /// reference's approximation 2·√((2 − 2w)/(1 − w²)); zero when 1 − w² ≤ 0. The acos runs
-    /// only when some lane needs it.
+    /// reference's approximation 2·√((2 − 2w)/(1 − w²)); zero when 1 − w² ≤ 0. The acos (of
+    /// `trig`) runs only when some lane needs it.
     #[inline(always)]
-    pub fn to_rotation_vector(self) -> V3<L> {
+    pub fn to_rotation_vector(self, trig: Trig) -> V3<L> {
         let (zero, one, two) = (L::splat(0.0), L::splat(1.0), L::splat(2.0));
         let square_length = one - self.w * self.w;
         let w = L::select(self.w.gt(one), one, self.w);
@@ -197,7 +199,7 @@ impl<L: Lane> Quat<L> {
         let root = ((two - two * w) / square_length).sqrt();
         let mut v = [doubled[0] * root, doubled[1] * root, doubled[2] * root];
         if !L::all(near) {
-            let angle = w.acos();
+            let angle = trig.acos(w);
             let inv = one / square_length.sqrt();
             let far = [
                 inv * (doubled[0] * angle),
@@ -215,9 +217,10 @@ impl<L: Lane> Quat<L> {
     /// first-order quaternion (1 − (y² + z²)/2, 0, z/2x, −y/2x); otherwise v is normalised,
     /// θ = acos(n_x), and the quaternion is (cos θ/2, 0, sin θ/2 · axis), or the 180° turn
     /// (0, 0, 1, 0) when θ > π − `DISCARD_ANGLE_RAD`. Each case is computed only when some
-    /// lane needs it.
+    /// lane needs it. With [`Trig::Own`], cos θ/2 = √((1 + n_x)/2) and sin θ/2 = √((1 − n_x)/2),
+    /// and the 180° test is n_x < cos(π − `DISCARD_ANGLE_RAD`).
     #[inline(always)]
-    pub fn from_angle_to_pos_x(v: V3<L>) -> Quat<L> {
+    pub fn from_angle_to_pos_x(v: V3<L>, trig: Trig) -> Quat<L> {
         let (zero, one, half) = (L::splat(0.0), L::splat(1.0), L::splat(0.5));
         let y_over_x = v[1] / v[0];
         let z_over_x = v[2] / v[0];
@@ -243,17 +246,29 @@ impl<L: Lane> Quat<L> {
                 L::select(positive, v[1] * li, v[1]),
                 L::select(positive, v[2] * li, v[2]),
             ];
-            let theta = n[0].acos();
             let axis_mag_inv = one / (n[2] * n[2] + n[1] * n[1]).sqrt();
-            let a = half * theta;
-            let s = a.sin();
+            let (c, s, antiparallel) = match trig {
+                Trig::Libm => {
+                    let theta = n[0].acos();
+                    let a = half * theta;
+                    (
+                        a.cos(),
+                        a.sin(),
+                        theta.gt(L::splat(PI_MACRO - DISCARD_ANGLE_RAD)),
+                    )
+                }
+                Trig::Own => (
+                    ((one + n[0]) * half).sqrt(),
+                    ((one - n[0]) * half).sqrt(),
+                    n[0].lt(L::splat((PI_MACRO - DISCARD_ANGLE_RAD).cos())),
+                ),
+            };
             let turn = Quat {
-                w: a.cos(),
+                w: c,
                 x: zero,
                 y: n[2] * axis_mag_inv * s,
                 z: n[1].neg() * axis_mag_inv * s,
             };
-            let antiparallel = theta.gt(L::splat(PI_MACRO - DISCARD_ANGLE_RAD));
             let turn = Quat::select(antiparallel, Quat::new(zero, zero, one, zero), turn);
             q = Quat::select(first_order, q, turn);
         }
@@ -306,10 +321,12 @@ mod tests {
         }
     }
 
+    const TRIGS: [Trig; 2] = [Trig::Libm, Trig::Own];
+
     #[test]
     fn rotation_vectors_of_the_samples_round_trip() {
-        for q in sample_quats().into_iter().take(7) {
-            let back = Quat::from_rotation_vector(q.to_rotation_vector());
+        for (q, trig) in sample_quats().into_iter().take(7).zip(TRIGS.iter().cycle()) {
+            let back = Quat::from_rotation_vector(q.to_rotation_vector(*trig));
             let d = [back.w - q.w, back.x - q.x, back.y - q.y, back.z - q.z];
             assert!(d.iter().all(|c| c.abs() < 1e-7), "{q:?} -> {back:?}");
         }
@@ -317,19 +334,50 @@ mod tests {
 
     #[test]
     fn rotation_vector_round_trip() {
-        for v in [[0.3, -0.2, 0.1], [1e-4, 2e-4, -3e-5], [0.0, 0.0, 1.2]] {
-            let q = Quat::from_rotation_vector(v);
-            let back = q.to_rotation_vector();
-            for a in 0..3 {
-                assert!((back[a] - v[a]).abs() < 1e-5, "{v:?} -> {back:?}");
+        for trig in TRIGS {
+            for v in [[0.3, -0.2, 0.1], [1e-4, 2e-4, -3e-5], [0.0, 0.0, 1.2]] {
+                let q = Quat::from_rotation_vector(v);
+                let back = q.to_rotation_vector(trig);
+                for a in 0..3 {
+                    assert!((back[a] - v[a]).abs() < 1e-5, "{v:?} -> {back:?}");
+                }
             }
+        }
+    }
+
+    /// The engine's own trigonometry is the reference's to within a few ulp: the rotation
+    /// vectors and the turns onto +x agree to 1e-14 relative.
+    #[test]
+    fn own_trigonometry_agrees_with_libm() {
+        for q in sample_quats() {
+            let (libm, own) = (
+                q.to_rotation_vector(Trig::Libm),
+                q.to_rotation_vector(Trig::Own),
+            );
+            assert!(close(libm, own, 1e-14), "{q:?}: {libm:?} {own:?}");
+        }
+        for v in [
+            [1.0, 0.3, -0.4],
+            [0.2, -0.5, 0.1],
+            [-1.0, 0.2, 0.3],
+            [0.01, 0.9, 0.0],
+        ] {
+            let (a, b) = (
+                Quat::from_angle_to_pos_x(v, Trig::Libm),
+                Quat::from_angle_to_pos_x(v, Trig::Own),
+            );
+            let d = [a.w - b.w, a.x - b.x, a.y - b.y, a.z - b.z];
+            assert!(d.iter().all(|c| c.abs() < 1e-14), "{v:?}: {a:?} {b:?}");
         }
     }
 
     #[test]
     fn to_pos_x_aligns() {
-        for v in [[1.0, 0.3, -0.4], [0.05, 0.0001, 0.0002], [0.2, -0.5, 0.1]] {
-            let q = Quat::from_angle_to_pos_x(v);
+        for (v, trig) in [[1.0, 0.3, -0.4], [0.05, 0.0001, 0.0002], [0.2, -0.5, 0.1]]
+            .into_iter()
+            .flat_map(|v| TRIGS.map(|t| (v, t)))
+        {
+            let q = Quat::from_angle_to_pos_x(v, trig);
             // rotate v by q: q v q*  ==  rotate_inv by q*
             let r = q.conjugate().rotate_inv(v);
             assert!(

@@ -22,6 +22,7 @@ mod step;
 mod surroundings;
 mod time_loop;
 mod topology;
+mod trig;
 mod voxels;
 
 pub use batch::BatchPath;

@@ -6,7 +6,7 @@ use crate::engine::actuation::Actuation;
 use crate::engine::bond::{self, BondCoeffs, BondMemory, BondOutput, End};
 use crate::engine::collision::{ContactRule, Contacts};
 use crate::engine::lanes::F64x2;
-use crate::engine::math::{Quat, V3};
+use crate::engine::math::{Quat, Trig, V3};
 use crate::engine::observe::StepView;
 use crate::engine::outcome::{face_mean_z, finish, tip_position, RunEnd, SimOutcome};
 use crate::engine::time_loop::{contact_rule, max_sizes, time_loop, Phases, Run, Track};
@@ -118,7 +118,7 @@ fn run_steps<O: FnMut(&StepView<'_>)>(
         .bonds()
         .kinds()
         .iter()
-        .map(|c| BondCoeffs::new(c, s.bond_damping_z, topo.dt()))
+        .map(|c| BondCoeffs::new(c, s.bond_damping_z, topo.dt(), Trig::of(s)))
         .collect();
     let max_size = max_sizes(topo, &act);
     let rule = contact_rule(topo, s, &max_size);

@@ -33,7 +33,7 @@ fn coeffs(symmetric: bool) -> BondCoeffs {
         d_b2_fm: [d(b2, m1 * l / 2.0), d(b2, m2 * l / 2.0)],
         d_b3_i: [d(b3, m1 * l * l / 6.0), d(b3, m2 * l * l / 6.0)],
     };
-    BondCoeffs::new(&c, 1.0, 0.0032)
+    BondCoeffs::new(&c, 1.0, 0.0032, Trig::Libm)
 }
 
 fn quat(v: [f64; 3]) -> Quat {
