@@ -176,7 +176,10 @@ pub struct SimSettings {
     pub actuation_start_s: f64,
     /// Reproduce the reference engine's `float` storage: phase offset, amplitude, period and the
     /// initial voxel size are rounded to f32 (the last one gives every voxel a "prenatal" growth
-    /// δ = float(L)/L − 1 ≈ 1.5e-8), and 2π is `2·3.1415926f`.
+    /// δ = float(L)/L − 1 ≈ 1.5e-8), and 2π is `2·3.1415926f`; the rotations use libm's acos,
+    /// sin and cos in the reference's formulas. Off, nothing is rounded and the rotations use the
+    /// engine's own arccosine (within 2 ulp of libm's) and half-angle identities
+    /// (docs/design/physics.md, section 11).
     pub reference_rounding: bool,
     /// Gravity on or off.
     pub gravity: bool,

@@ -376,7 +376,11 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
             }
             println!(
                 "per step ({} run, CPU where the OS reports it) and contact pairs per step:",
-                if args.batch.is_some() { "batch" } else { "single" }
+                if args.batch.is_some() {
+                    "batch"
+                } else {
+                    "single"
+                }
             );
             println!(
                 "{:<28} {:>8} {:>10} {:>10} {:>14} {:>16} {:>18}",

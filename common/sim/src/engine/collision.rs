@@ -40,8 +40,10 @@ pub const REBUILD_ACCUMULATOR_START: f64 = f32::MAX as f64;
 const GRID_REACH: u32 = 2;
 
 /// The [`Skin`]'s margin beyond the filter distance, in voxel lengths: its superset serves until
-/// some surface voxel has moved half of it from where the superset was built.
-const SKIN_MARGIN_VOXELS: f64 = 1.0;
+/// some surface voxel has moved half of it from where the superset was built. Two voxel lengths:
+/// a uniformly actuated BHA 2 in the `physical` profile then rebuilds its lists from the at-rest
+/// superset for its whole horizon (with one, the superset was built anew at nearly every rebuild).
+const SKIN_MARGIN_VOXELS: f64 = 2.0;
 
 /// One candidate contact (voxel `v1` < voxel `v2`).
 #[derive(Clone, Copy, Debug)]
@@ -627,7 +629,7 @@ mod tests {
         ];
         for rule in rules {
             let rest = fresh(&topo, rule, topo.voxels().nominal_pos(), &scale);
-            for (k, amplitude) in [0.1, 0.45, 0.3, 0.9, 2.0].into_iter().enumerate() {
+            for (k, amplitude) in [0.1, 0.45, 0.9, 1.5, 3.0].into_iter().enumerate() {
                 // As a run does: the rest list first, then rebuilds at moved positions.
                 let mut reused = rest.clone();
                 for round in 0..2 {
