@@ -9,11 +9,21 @@ mod commands;
 mod serve;
 
 fn main() -> ExitCode {
-    let cli =
-        match cli::Cli::from_arg_matches(&with_build_version(cli::Cli::command()).get_matches()) {
-            Ok(parsed) => parsed,
-            Err(err) => err.exit(),
-        };
+    // `-V` names the commit, `--version` the whole build (commit, dirty flag, compiler, profile,
+    // engine version and instruction set, protocol, machine).
+    let version = bha_build_info::version_texts(
+        env!("CARGO_PKG_VERSION"),
+        bha_sim::ENGINE_VERSION,
+        bha_sim::engine_isa(),
+        bha_proto::PROTOCOL_VERSION,
+    );
+    let command = cli::Cli::command()
+        .version(version.short)
+        .long_version(version.long);
+    let cli = match cli::Cli::from_arg_matches(&command.get_matches()) {
+        Ok(parsed) => parsed,
+        Err(err) => err.exit(),
+    };
     bha_process::init_logging();
     match commands::run(cli) {
         Ok(code) => code,
@@ -22,19 +32,4 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
-}
-
-/// The command with `-V` naming the commit and `--version` the whole build (commit, dirty flag,
-/// compiler, profile, engine version and instruction set, protocol, machine).
-fn with_build_version(command: clap::Command) -> clap::Command {
-    let pkg = env!("CARGO_PKG_VERSION");
-    let long = bha_build_info::version_text(
-        pkg,
-        bha_sim::ENGINE_VERSION,
-        bha_sim::engine_isa(),
-        bha_proto::PROTOCOL_VERSION,
-    );
-    command
-        .version(bha_build_info::short_version(pkg).leak() as &str)
-        .long_version(long.leak() as &str)
 }

@@ -50,7 +50,17 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = match Args::from_arg_matches(&with_build_version(Args::command()).get_matches()) {
+    // `-V` names the commit, `--version` the whole build (as `bha-server`'s).
+    let version = bha_build_info::version_texts(
+        env!("CARGO_PKG_VERSION"),
+        bha_sim::ENGINE_VERSION,
+        bha_sim::engine_isa(),
+        bha_proto::PROTOCOL_VERSION,
+    );
+    let command = Args::command()
+        .version(version.short)
+        .long_version(version.long);
+    let args = match Args::from_arg_matches(&command.get_matches()) {
         Ok(parsed) => parsed,
         Err(err) => err.exit(),
     };
@@ -145,19 +155,4 @@ fn config(args: Args) -> anyhow::Result<WorkerConfig> {
         .name
         .unwrap_or_else(|| bha_process::default_process_name("bha-worker"));
     Ok(config)
-}
-
-/// The command with `-V` naming the commit and `--version` the whole build (commit, dirty flag,
-/// compiler, profile, engine version and instruction set, protocol, machine).
-fn with_build_version(command: clap::Command) -> clap::Command {
-    let pkg = env!("CARGO_PKG_VERSION");
-    let long = bha_build_info::version_text(
-        pkg,
-        bha_sim::ENGINE_VERSION,
-        bha_sim::engine_isa(),
-        bha_proto::PROTOCOL_VERSION,
-    );
-    command
-        .version(bha_build_info::short_version(pkg).leak() as &str)
-        .long_version(long.leak() as &str)
 }

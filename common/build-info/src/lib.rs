@@ -172,9 +172,59 @@ pub fn version_text(
     )
 }
 
+/// A binary's `-V` text ([`short_version`]) and `--version` text ([`version_text`]), kept for
+/// the life of the process: a command-line parser takes them as `&'static str`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VersionTexts {
+    /// `-V`: the package version and the commit.
+    pub short: &'static str,
+    /// `--version`: the whole build.
+    pub long: &'static str,
+}
+
+/// The version texts of a binary of package version `package_version` that runs engine
+/// `engine_version` on instruction set `engine_isa` and speaks protocol `protocol_version`.
+/// Made once per process (each call leaks the two strings).
+pub fn version_texts(
+    package_version: &str,
+    engine_version: u32,
+    engine_isa: &str,
+    protocol_version: u32,
+) -> VersionTexts {
+    VersionTexts {
+        short: short_version(package_version).leak(),
+        long: version_text(
+            package_version,
+            engine_version,
+            engine_isa,
+            protocol_version,
+        )
+        .leak(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_version_texts_name_the_package_the_commit_and_the_engine() {
+        let texts = version_texts("1.2.3", 7, "avx2", 9);
+        assert_eq!(texts.short, short_version("1.2.3"));
+        assert!(
+            texts.short.contains(&BUILD.commit_label()),
+            "{}",
+            texts.short
+        );
+        assert!(texts.long.starts_with("1.2.3\ncommit: "), "{}", texts.long);
+        assert!(
+            texts
+                .long
+                .contains("engine: version 7, instruction set avx2\nprotocol: version 9"),
+            "{}",
+            texts.long
+        );
+    }
 
     #[test]
     fn the_cpu_model_is_the_first_model_name_line() {
