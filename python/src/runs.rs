@@ -198,7 +198,7 @@ fn session_of(s: EvolveSettings) -> anyhow::Result<Session> {
         .unwrap_or_else(|| PathBuf::from(format!("runs/{algorithm}-seed{seed}")));
     let dir = RunDir::create(&out)?;
     let designer = Designer::new(&config.designer, config.run.seed)?;
-    Session::create(dir, config, morphologies, designer)
+    Ok(Session::create(dir, config, morphologies, designer)?)
 }
 
 /// A generation as a dict for a Python callback (the columns of `generations.csv`).
@@ -327,11 +327,11 @@ pub fn evolve<'py>(
             if session.is_complete() {
                 return Ok(Ending::Complete(Box::new(session.summary())));
             }
-            session.write_derived().map_err(input_error)?;
+            session.write_derived().map_err(|e| input_error(e.into()))?;
             let evaluator = LocalEvaluator::new(threads, stop);
             let ending = session.run(&evaluator, &progress);
             progress.finish();
-            ending.map_err(|e| BhaError::new_err(crate::errors::message(&e)))
+            ending.map_err(|e| BhaError::new_err(crate::errors::message(&e.into())))
         })
     });
     if let Some(e) = callback_error.lock().expect("never poisoned").take() {

@@ -1,6 +1,7 @@
 //! Writing output files atomically: the contents go to a temporary file in the target's
 //! directory, which is then renamed over the target, so a failure never leaves a partial file.
-//! [`FileError`] is the lab's error for a file that cannot be read or written.
+//! [`FileError`] is the lab's error for a file that cannot be read or written, [`SerialiseError`]
+//! for contents that cannot be written as JSON.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -34,6 +35,27 @@ impl FileError {
     /// A closure for `map_err` on an I/O result about `path`.
     pub fn at<'a>(path: &'a Path, what: &'a str) -> impl FnOnce(std::io::Error) -> FileError + 'a {
         move |source| FileError::new(path, what, source)
+    }
+}
+
+/// A value that cannot be written as JSON: what it is, and serde's reason (the error's source).
+#[derive(Debug, Error)]
+#[error("cannot serialise {what}")]
+pub struct SerialiseError {
+    /// What was being serialised (`the summary`, `morphology bender for its hash`, …).
+    pub what: String,
+    /// serde's reason.
+    #[source]
+    pub source: serde_json::Error,
+}
+
+impl SerialiseError {
+    /// A closure for `map_err` on a serde_json result about `what`.
+    pub fn of(what: impl Into<String>) -> impl FnOnce(serde_json::Error) -> SerialiseError {
+        move |source| SerialiseError {
+            what: what.into(),
+            source,
+        }
     }
 }
 

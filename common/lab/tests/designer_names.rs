@@ -46,7 +46,10 @@ fn a_spec_with_an_unknown_name_is_refused_naming_the_key_and_the_names() {
     let path = Path::new("study.toml");
     assert!(Spec::parse(SPEC, path).is_ok());
     let bad = SPEC.replace("[\"ga\", \"neat\"]", "[\"ga\", \"sga\"]");
-    let err = format!("{:#}", Spec::parse(&bad, path).unwrap_err());
+    let err = format!(
+        "{:#}",
+        anyhow::Error::from(Spec::parse(&bad, path).unwrap_err())
+    );
     assert!(
         err.contains("study.toml") && err.contains("algorithms"),
         "{err}"
@@ -56,14 +59,20 @@ fn a_spec_with_an_unknown_name_is_refused_naming_the_key_and_the_names() {
         assert!(err.contains(&format!("`{name}`")), "{name}: {err}");
     }
     let bad = SPEC.replace("profile = \"paper\"", "profile = \"real\"");
-    let err = format!("{:#}", Spec::parse(&bad, path).unwrap_err());
+    let err = format!(
+        "{:#}",
+        anyhow::Error::from(Spec::parse(&bad, path).unwrap_err())
+    );
     assert!(err.contains("profile") && err.contains("real"), "{err}");
     assert!(
         err.contains("`paper`") && err.contains("`physical`"),
         "{err}"
     );
     let twice = SPEC.replace("[\"ga\", \"neat\"]", "[\"neat\", \"neat\"]");
-    let err = format!("{:#}", Spec::parse(&twice, path).unwrap_err());
+    let err = format!(
+        "{:#}",
+        anyhow::Error::from(Spec::parse(&twice, path).unwrap_err())
+    );
     assert!(
         err.contains("algorithms[1]") && err.contains("listed twice"),
         "{err}"

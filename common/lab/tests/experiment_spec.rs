@@ -37,8 +37,9 @@ name = "a"
 morphologies = ["builtin:bender"]
 "#;
 
+/// The spec, or its error with the whole chain as the binaries print it (`{:#}`).
 fn parse(text: &str) -> anyhow::Result<Spec> {
-    Spec::parse(text, Path::new("specs/t.toml"))
+    Ok(Spec::parse(text, Path::new("specs/t.toml"))?)
 }
 
 fn error(text: &str) -> String {
@@ -213,7 +214,10 @@ fn missing_files_resolve_relative_to_the_spec_and_nothing_is_written() {
         "morphologies = [\"builtin:bender\"]",
         "morphologies = [\"m/x.json\"]",
     );
-    let err = format!("{:#}", Spec::parse(&text, &spec_path).unwrap_err());
+    let err = format!(
+        "{:#}",
+        anyhow::Error::from(Spec::parse(&text, &spec_path).unwrap_err())
+    );
     let expected = temp.path().join("sub/m/x.json");
     assert!(err.contains(&expected.display().to_string()), "{err}");
     assert!(!temp.path().join("out").exists());

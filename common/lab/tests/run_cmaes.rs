@@ -363,6 +363,7 @@ fn bad_settings_are_refused_naming_the_field() {
     let plan = |p: &RunParams| {
         plan_run(p, &[SPEC.into()], std::slice::from_ref(&morphology))
             .map(|_| ())
+            .map_err(anyhow::Error::from)
             .unwrap_err()
     };
     for share in [0.0, 1.0, -0.5, f64::NAN] {

@@ -127,7 +127,7 @@ fn a_broken_evaluator_stops_the_run_with_its_checkpoint_intact() {
     let dir = tmp.path().join("run");
     let mut session = new_session(&dir);
     let broken = StopsAfter::breaking(1);
-    let err = session.run(&broken, &progress()).err().expect("an error");
+    let err = anyhow::Error::from(session.run(&broken, &progress()).err().expect("an error"));
     assert!(
         format!("{err:#}").contains("every worker is gone"),
         "{err:#}"

@@ -200,23 +200,25 @@ fn flag_of(setting: RunSetting) -> &'static str {
     }
 }
 
-/// A `--resume` whose flags contradict the run, in the flags' names.
-fn resume_error(e: anyhow::Error) -> anyhow::Error {
-    match e.downcast_ref::<RunError>() {
-        Some(RunError::Mismatch {
+/// A `--resume` whose flags contradict the run, or whose run another engine made, in the flags'
+/// names.
+fn resume_error(e: RunError) -> anyhow::Error {
+    match e {
+        RunError::Mismatch {
             dir,
             setting,
             stored,
             given,
-        }) => {
-            let flag = flag_of(*setting);
+        } => {
+            let flag = flag_of(setting);
             anyhow::anyhow!(
                 "--resume {}: {flag} {given} does not match the run's {flag} {stored} \
                  (config.toml); drop the flag to continue the run, or start a new run with --out",
                 dir.display()
             )
         }
-        _ => e,
+        RunError::EngineChange(e) => super::engine_change_error(e),
+        other => other.into(),
     }
 }
 

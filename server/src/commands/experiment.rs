@@ -17,6 +17,7 @@ use bha_lab::experiment::runner::{run_trials, MatrixEnding, RunOptions};
 use bha_lab::experiment::{Experiment, ExperimentError, QuickSizes, Selector, Spec};
 use bha_lab::input::spec_label;
 use bha_lab::run::progress::Progress;
+use bha_lab::run::RunError;
 use bha_lab::Evaluator;
 use bha_server::dashboard::{Board, RunInfo, TrialPlan as BoardTrial};
 use bha_sim::Morphology;
@@ -106,7 +107,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             let workers = served.evaluator.workers();
             served.shutdown();
             record(&experiment, &invocation(InvocationEnding::Failed, workers));
-            return Err(e);
+            return Err(with_flags(e));
         }
     };
     if ending == MatrixEnding::Interrupted {
@@ -137,7 +138,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         worker_count,
     );
     ledger::append(&experiment.root, &this)?;
-    let results = results?;
+    let results = results.map_err(with_flags)?;
     let facts = RunFacts {
         command,
         wall_seconds: this.wall_seconds,
@@ -160,6 +161,16 @@ fn with_flags(err: ExperimentError) -> anyhow::Error {
         ExperimentError::Occupied { .. } => {
             anyhow::anyhow!("{err}; choose an empty or new --out")
         }
+        ExperimentError::Trial { id, source } => match *source {
+            RunError::EngineChange(e) => {
+                super::engine_change_error(e).context(format!("trial {id}"))
+            }
+            source => ExperimentError::Trial {
+                id,
+                source: Box::new(source),
+            }
+            .into(),
+        },
         other => other.into(),
     }
 }

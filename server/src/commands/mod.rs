@@ -34,3 +34,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Morphology(MorphologyCommand::Search(args)) => morphology::run(args),
     }
 }
+
+/// Work another engine version made, refused, with the flag that continues it on this engine.
+fn engine_change_error(e: bha_lab::provenance::EngineChangeError) -> anyhow::Error {
+    anyhow::anyhow!("{e}, or pass --allow-engine-change to continue on this engine")
+}

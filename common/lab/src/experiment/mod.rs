@@ -29,6 +29,6 @@ pub mod seed;
 pub mod spec;
 
 pub use cell::{CellId, ScenarioName, TrialId};
-pub use error::ExperimentError;
+pub use error::{ExperimentError, SizeError, SpecError};
 pub use matrix::{Experiment, TrialPlan};
 pub use spec::{QuickSizes, Selector, Spec};

@@ -6,12 +6,12 @@
 use std::collections::BTreeSet;
 use std::sync::Arc;
 
-use anyhow::{bail, Context};
 use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::{hyperneat, Complexity, Evaluation};
 use bha_sim::Morphology;
 
 use super::cell::CellId;
+use super::error::{ExperimentError, SizeError};
 use super::matrix::{Experiment, TrialPlan};
 use crate::evaluator::Evaluator;
 use crate::run::designer::{AlgorithmKind, DesignerSettings};
@@ -86,7 +86,10 @@ impl Results {
 
 /// Reads every complete cell of `experiment` and simulates its fittest controllers on the
 /// robustness set with `evaluator`.
-pub fn collect(experiment: &Experiment, evaluator: &dyn Evaluator) -> anyhow::Result<Results> {
+pub fn collect(
+    experiment: &Experiment,
+    evaluator: &dyn Evaluator,
+) -> Result<Results, ExperimentError> {
     let mut cells = Vec::new();
     let mut incomplete = Vec::new();
     let spec = &experiment.spec;
@@ -117,30 +120,34 @@ pub fn collect(experiment: &Experiment, evaluator: &dyn Evaluator) -> anyhow::Re
 }
 
 /// A trial's results, or `None` when it has not run to its end.
-fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Option<TrialResult>> {
+fn read_trial(
+    experiment: &Experiment,
+    plan: &TrialPlan,
+) -> Result<Option<TrialResult>, ExperimentError> {
     if !plan.dir.join("config.toml").is_file() {
         return Ok(None);
     }
-    let session = Session::open(RunDir::open(&plan.dir)?, &experiment.flags(plan))
-        .with_context(|| format!("trial {}", plan.id))?;
+    let session = RunDir::open(&plan.dir)
+        .and_then(|dir| Session::open(dir, &experiment.flags(plan)))
+        .map_err(|source| ExperimentError::Trial {
+            id: plan.id.clone(),
+            source: Box::new(source),
+        })?;
     if !session.is_complete() {
         return Ok(None);
     }
     let Some((genome, fitness)) = session.checkpoint.designer.best() else {
-        bail!(
-            "trial {}: every evaluation of the run failed; it has no fittest controller",
-            plan.id
-        );
+        return Err(ExperimentError::NoFittest(plan.id.clone()));
     };
     let mut rows = Vec::with_capacity(session.checkpoint.history.len());
     let mut evaluations = 0u64;
     for row in &session.checkpoint.history {
-        let value = row.best_so_far.with_context(|| {
-            format!(
-                "trial {}: generation {} has no successful evaluation yet",
-                plan.id, row.generation
-            )
-        })?;
+        let value = row
+            .best_so_far
+            .ok_or_else(|| ExperimentError::NoBestSoFar {
+                id: plan.id.clone(),
+                generation: row.generation,
+            })?;
         evaluations += row.evaluations as u64;
         rows.push((evaluations, value));
     }
@@ -164,8 +171,13 @@ fn read_trial(experiment: &Experiment, plan: &TrialPlan) -> anyhow::Result<Optio
         values
     };
     let morphology = &experiment.spec.scenarios[plan.scenario].morphologies[0].morphology;
-    let size = controller_size(&session.config.designer, &genome, morphology)
-        .with_context(|| format!("trial {}: the size of the fittest controller", plan.id))?;
+    let size =
+        controller_size(&session.config.designer, &genome, morphology).map_err(|source| {
+            ExperimentError::Size {
+                id: plan.id.clone(),
+                source,
+            }
+        })?;
     Ok(Some(TrialResult {
         trial: plan.id.trial,
         seed: plan.seed,
@@ -184,7 +196,7 @@ pub fn controller_size(
     designer: &DesignerSettings,
     genome: &TaskGenome,
     morphology: &Morphology,
-) -> anyhow::Result<Option<ControllerSize>> {
+) -> Result<Option<ControllerSize>, SizeError> {
     let (hidden, connections) = match (designer, genome) {
         (DesignerSettings::Neat(d), TaskGenome::Neat(g)) => {
             let c = Complexity::of(g, d.neat.genome.num_outputs);
@@ -198,7 +210,12 @@ pub fn controller_size(
             DesignerSettings::Ga(_) | DesignerSettings::Cmaes(_) | DesignerSettings::NeatCmaes(_),
             TaskGenome::Ga(_),
         ) => return Ok(None),
-        (d, g) => bail!("a {} genome in a {} run", g.kind(), d.kind()),
+        (d, g) => {
+            return Err(SizeError::Kind {
+                genome: g.kind(),
+                run: d.kind(),
+            })
+        }
     };
     let offsets = designer.phase_offsets(genome, morphology)?;
     Ok(Some(ControllerSize {
@@ -232,7 +249,7 @@ fn robustness(
     first: &TrialPlan,
     trials: &mut [TrialResult],
     evaluator: &dyn Evaluator,
-) -> anyhow::Result<()> {
+) -> Result<(), ExperimentError> {
     let set = &experiment.spec.robustness;
     if set.is_empty() {
         return Ok(());
@@ -245,27 +262,30 @@ fn robustness(
     let genomes = trials.iter().map(|t| t.best_genome.clone()).collect();
     let outcomes = evaluator
         .evaluate(&context, genomes, &|_| {})
-        .map_err(|e| anyhow::anyhow!("robustness of {}: {e}", first.id))?;
-    anyhow::ensure!(
-        outcomes.len() == trials.len(),
-        "robustness: {} results for {} controllers",
-        outcomes.len(),
-        trials.len()
-    );
+        .map_err(|source| ExperimentError::Robustness {
+            first: first.id.clone(),
+            source,
+        })?;
+    if outcomes.len() != trials.len() {
+        return Err(ExperimentError::RobustnessControllers {
+            results: outcomes.len(),
+            controllers: trials.len(),
+        });
+    }
     for (trial, outcome) in trials.iter_mut().zip(outcomes) {
         if let Evaluation::Failed { reason } = &outcome.evaluation {
-            bail!(
-                "robustness of the fittest controller of trial {} ({}): {reason}",
-                trial.trial,
-                first.id
-            );
+            return Err(ExperimentError::RobustnessFailed {
+                trial: trial.trial,
+                first: first.id.clone(),
+                reason: reason.clone(),
+            });
         }
-        anyhow::ensure!(
-            outcome.morphologies.len() == set.len(),
-            "robustness: {} morphology results for {} morphologies",
-            outcome.morphologies.len(),
-            set.len()
-        );
+        if outcome.morphologies.len() != set.len() {
+            return Err(ExperimentError::RobustnessMorphologies {
+                results: outcome.morphologies.len(),
+                morphologies: set.len(),
+            });
+        }
         trial.robustness = outcome
             .morphologies
             .iter()

@@ -10,16 +10,17 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use anyhow::Context;
-
+use super::error::ExperimentError;
 use super::matrix::{Experiment, TrialPlan};
 use super::progress::MatrixProgress;
 use crate::evaluator::Evaluator;
+use crate::files::FileError;
 use crate::run::designer::Designer;
 use crate::run::dir::RunDir;
 use crate::run::progress::{GenerationObserver, Progress};
 use crate::run::session::{Ending, Session};
 use crate::run::watch::{TrialStart, TrialState};
+use crate::run::RunError;
 
 /// Trials in flight when nothing else is known: one breeds while the other is evaluated.
 pub const MIN_IN_FLIGHT: usize = 2;
@@ -60,7 +61,7 @@ pub fn run_trials(
     evaluator: &dyn Evaluator,
     progress: &Arc<MatrixProgress>,
     options: RunOptions,
-) -> anyhow::Result<MatrixEnding> {
+) -> Result<MatrixEnding, ExperimentError> {
     experiment.start()?;
     let queue: Mutex<VecDeque<&TrialPlan>> = Mutex::new(
         experiment
@@ -71,13 +72,14 @@ pub fn run_trials(
     );
     let stop = AtomicBool::new(false);
     let mut interrupted = false;
-    let mut first_error: Option<anyhow::Error> = None;
+    let mut first_error: Option<ExperimentError> = None;
     std::thread::scope(|scope| {
         let mut running = Vec::new();
         loop {
             let mut still = Vec::new();
             for handle in running.drain(..) {
-                let handle: std::thread::ScopedJoinHandle<'_, anyhow::Result<TrialEnd>> = handle;
+                let handle: std::thread::ScopedJoinHandle<'_, Result<TrialEnd, ExperimentError>> =
+                    handle;
                 if !handle.is_finished() {
                     still.push(handle);
                     continue;
@@ -94,7 +96,7 @@ pub fn run_trials(
                     }
                     Err(_) => {
                         stop.store(true, Ordering::SeqCst);
-                        first_error.get_or_insert(anyhow::anyhow!("a trial thread panicked"));
+                        first_error.get_or_insert(ExperimentError::Panicked);
                     }
                 }
             }
@@ -128,31 +130,38 @@ pub fn run_trials(
 /// Opens the trial's run (continuing it) or creates it. A trial directory without
 /// `config.toml` is a run whose creation was cut short (the config is written last); it is
 /// emptied and created again.
-pub fn open_or_create(experiment: &Experiment, trial: &TrialPlan) -> anyhow::Result<Session> {
+pub fn open_or_create(
+    experiment: &Experiment,
+    trial: &TrialPlan,
+) -> Result<Session, ExperimentError> {
     let scenario = &experiment.spec.scenarios[trial.scenario];
+    let of_trial = |source| ExperimentError::Trial {
+        id: trial.id.clone(),
+        source: Box::new(source),
+    };
     if trial.dir.join("config.toml").is_file() {
-        let dir = RunDir::open(&trial.dir)?;
-        return Session::open(dir, &experiment.flags(trial))
-            .with_context(|| format!("trial {}", trial.id));
+        return RunDir::open(&trial.dir)
+            .and_then(|dir| Session::open(dir, &experiment.flags(trial)))
+            .map_err(of_trial);
     }
     if trial.dir.exists() {
-        std::fs::remove_dir_all(&trial.dir).with_context(|| {
-            format!("{}: cannot clear an unfinished trial", trial.dir.display())
-        })?;
+        std::fs::remove_dir_all(&trial.dir).map_err(FileError::at(
+            &trial.dir,
+            "cannot clear an unfinished trial",
+        ))?;
     }
     let morphologies = scenario
         .morphologies
         .iter()
         .map(|m| m.morphology.clone())
         .collect();
-    let designer = Designer::new(&trial.config.designer, trial.config.run.seed)?;
-    Session::create(
-        RunDir::create(&trial.dir)?,
-        trial.config.clone(),
-        morphologies,
-        designer,
-    )
-    .with_context(|| format!("trial {}", trial.id))
+    Designer::new(&trial.config.designer, trial.config.run.seed)
+        .map_err(RunError::from)
+        .and_then(|designer| {
+            let dir = RunDir::create(&trial.dir)?;
+            Session::create(dir, trial.config.clone(), morphologies, designer)
+        })
+        .map_err(of_trial)
 }
 
 fn run_trial(
@@ -160,8 +169,12 @@ fn run_trial(
     trial: &TrialPlan,
     evaluator: &dyn Evaluator,
     progress: &Arc<MatrixProgress>,
-) -> anyhow::Result<TrialEnd> {
+) -> Result<TrialEnd, ExperimentError> {
     let mut session = open_or_create(experiment, trial)?;
+    let of_trial = |source| ExperimentError::Trial {
+        id: trial.id.clone(),
+        source: Box::new(source),
+    };
     let weight = trial.weight();
     let watch = progress.watch().cloned();
     let complete = session.is_complete();
@@ -171,7 +184,7 @@ fn run_trial(
             TrialStart {
                 history: &session.checkpoint.history,
                 total_generations: session.planned_generations(),
-                best: session.best_controller()?,
+                best: session.best_controller().map_err(of_trial)?,
                 state: if complete {
                     TrialState::Complete
                 } else {
@@ -192,9 +205,7 @@ fn run_trial(
     if let Some(watch) = &watch {
         run_progress = run_progress.watched(trial.label(), Arc::clone(watch));
     }
-    let ending = session
-        .run(evaluator, &run_progress)
-        .with_context(|| format!("trial {}", trial.id));
+    let ending = session.run(evaluator, &run_progress).map_err(of_trial);
     let (state, end) = match ending {
         Ok(Ending::Complete(_)) => {
             let skipped = session

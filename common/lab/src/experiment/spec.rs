@@ -37,13 +37,14 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context};
 use bha_evo::hyperneat::SubstrateActivation;
 use bha_evo::NeatConfig;
 use bha_sim::builtin::SPEC_PREFIX;
 use bha_sim::{Environment, Morphology, Profile, SimError};
 use serde::Deserialize;
 
+use super::error::SpecError;
+use crate::files::FileError;
 use crate::input::{load_morphology, load_neat_config, read_text};
 use crate::run::checkpoint::sha256_hex;
 use crate::run::designer::AlgorithmKind;
@@ -222,17 +223,19 @@ impl QuickSizes {
 
 impl Spec {
     /// Reads and validates the spec file at `path`.
-    pub fn load(path: &Path) -> anyhow::Result<Spec> {
+    pub fn load(path: &Path) -> Result<Spec, SpecError> {
         let text = read_text(path)?;
         Spec::parse(&text, path)
     }
 
     /// Validates spec `text`; `path` names the file in errors and anchors relative paths.
-    pub fn parse(text: &str, path: &Path) -> anyhow::Result<Spec> {
-        let at = path.display();
-        let raw: RawSpec = toml::from_str(text).map_err(|e| anyhow::anyhow!("{at}: {e}"))?;
+    pub fn parse(text: &str, path: &Path) -> Result<Spec, SpecError> {
+        let raw: RawSpec = toml::from_str(text).map_err(|source| SpecError::Toml {
+            path: path.to_path_buf(),
+            source,
+        })?;
         let base = path.parent().unwrap_or(Path::new(""));
-        let err = |key: &str, problem: String| anyhow::anyhow!("{at}: {key}: {problem}");
+        let err = key_error(path);
 
         if raw.name.trim().is_empty() {
             return Err(err("name", "is empty".into()));
@@ -283,12 +286,16 @@ impl Spec {
             let neat_config = match settings.and_then(|s| s.neat_config.as_ref()) {
                 None => None,
                 Some(file) => {
-                    let key = format!("settings.{name}.neat_config");
+                    let input = |source| SpecError::Input {
+                        path: path.to_path_buf(),
+                        key: format!("settings.{name}.neat_config"),
+                        source: Box::new(source),
+                    };
                     let resolved = resolve(base, file);
-                    let config = load_neat_config(Path::new(&resolved))
-                        .with_context(|| format!("{at}: {key}"))?;
-                    let bytes = std::fs::read(&resolved)
-                        .with_context(|| format!("{at}: {key}: {resolved}"))?;
+                    let config = load_neat_config(Path::new(&resolved)).map_err(input)?;
+                    let bytes = std::fs::read(&resolved).map_err(|e| {
+                        input(FileError::new(Path::new(&resolved), "cannot read", e).into())
+                    })?;
                     Some(NeatConfigInput {
                         path: file.clone(),
                         sha256: sha256_hex(&bytes),
@@ -327,10 +334,12 @@ impl Spec {
         let profile = raw.profile;
         raw.environment.validate(profile).map_err(|e| match e {
             SimError::InvalidSettings { field, problem } => err(field, problem),
-            other => err("environment", other.to_string()),
+            source => SpecError::Environment {
+                path: path.to_path_buf(),
+                source,
+            },
         })?;
-        let robustness =
-            load_all(base, &raw.robustness, "robustness").with_context(|| format!("{at}"))?;
+        let robustness = load_all(path, &raw.robustness, "robustness")?;
         if let Some((i, _)) = robustness
             .iter()
             .enumerate()
@@ -401,14 +410,29 @@ fn resolve(base: &Path, spec: &str) -> String {
     }
 }
 
-fn load_all(base: &Path, specs: &[String], key: &str) -> anyhow::Result<Vec<MorphologyInput>> {
+/// The closure that makes a [`SpecError::Key`] of the spec file at `path`.
+fn key_error(path: &Path) -> impl Fn(&str, String) -> SpecError + '_ {
+    move |key: &str, problem: String| SpecError::Key {
+        path: path.to_path_buf(),
+        key: key.to_owned(),
+        problem,
+    }
+}
+
+/// The morphologies `specs` of the list `key` of the spec file at `path`, loaded.
+fn load_all(path: &Path, specs: &[String], key: &str) -> Result<Vec<MorphologyInput>, SpecError> {
+    let base = path.parent().unwrap_or(Path::new(""));
     specs
         .iter()
         .enumerate()
         .map(|(i, spec)| {
             let resolved = resolve(base, spec);
             let morphology = load_morphology(&resolved)
-                .with_context(|| format!("{key}[{i}] {spec:?}"))?
+                .map_err(|source| SpecError::Input {
+                    path: path.to_path_buf(),
+                    key: format!("{key}[{i}] {spec:?}"),
+                    source: Box::new(source),
+                })?
                 .morphology;
             let sha256 = morphology_sha256(&morphology)?;
             Ok(MorphologyInput {
@@ -426,10 +450,8 @@ fn scenarios(
     raw: &RawSpec,
     path: &Path,
     algorithms: &[AlgorithmSpec],
-) -> anyhow::Result<Vec<Scenario>> {
-    let at = path.display();
-    let base = path.parent().unwrap_or(Path::new(""));
-    let err = |key: &str, problem: String| anyhow::anyhow!("{at}: {key}: {problem}");
+) -> Result<Vec<Scenario>, SpecError> {
+    let err = key_error(path);
     if raw.scenarios.is_empty() {
         return Err(err("scenarios", "lists no scenario".into()));
     }
@@ -457,8 +479,7 @@ fn scenarios(
                 "lists no morphology".into(),
             ));
         }
-        let morphologies = load_all(base, &s.morphologies, &format!("{key}.morphologies"))
-            .with_context(|| format!("{at}"))?;
+        let morphologies = load_all(path, &s.morphologies, &format!("{key}.morphologies"))?;
         scenarios.push(Scenario {
             name: s.name.clone(),
             morphologies,
@@ -559,9 +580,11 @@ pub struct Selector {
 
 impl Selector {
     /// Parses `ALGORITHM/SCENARIO` (either may be `*`) and checks both against `spec`.
-    pub fn parse(text: &str, spec: &Spec) -> anyhow::Result<Selector> {
+    pub fn parse(text: &str, spec: &Spec) -> Result<Selector, SpecError> {
         let Some((a, s)) = text.split_once('/') else {
-            bail!("cell selector {text:?}: expected ALGORITHM/SCENARIO, e.g. neat/bha2 or */bha2");
+            return Err(SpecError::SelectorForm {
+                selector: text.to_owned(),
+            });
         };
         let algorithm = (a != "*").then(|| a.to_owned());
         let scenario = (s != "*").then(|| s.to_owned());
@@ -569,12 +592,18 @@ impl Selector {
             let known = AlgorithmKind::from_name(a)
                 .is_some_and(|k| spec.algorithms.iter().any(|x| x.kind == k));
             if !known {
-                bail!("cell selector {text:?}: the spec has no algorithm {a:?}");
+                return Err(SpecError::SelectorAlgorithm {
+                    selector: text.to_owned(),
+                    algorithm: a.clone(),
+                });
             }
         }
         if let Some(s) = &scenario {
             if spec.scenario(s).is_none() {
-                bail!("cell selector {text:?}: the spec has no scenario {s:?}");
+                return Err(SpecError::SelectorScenario {
+                    selector: text.to_owned(),
+                    scenario: s.clone(),
+                });
             }
         }
         Ok(Selector {

@@ -2,7 +2,6 @@
 //! offsets on each morphology (`best_offsets*.txt`, readable by `simulate --offsets`), and the
 //! morphology with those offsets as .vxa (`best*.vxa`, for VoxCAD).
 
-use anyhow::Context;
 use serde::Serialize;
 
 use bha_eval::TaskGenome;
@@ -11,7 +10,8 @@ use bha_sim::formats::vxa::{export_vxa, VxaSettings};
 
 use super::designer::AlgorithmKind;
 use super::session::Session;
-use crate::files::write_atomic;
+use super::RunError;
+use crate::files::{write_atomic, SerialiseError};
 
 /// The content of `best_genome.json`.
 #[derive(Serialize)]
@@ -27,7 +27,7 @@ struct BestGenome<'a> {
 }
 
 /// Writes the best genome files of the session's current best, if any genome succeeded.
-pub fn write_best(session: &Session) -> anyhow::Result<()> {
+pub fn write_best(session: &Session) -> Result<(), RunError> {
     let Some((genome, fitness)) = session.checkpoint.designer.best() else {
         return Ok(());
     };
@@ -37,7 +37,8 @@ pub fn write_best(session: &Session) -> anyhow::Result<()> {
         generation: session.checkpoint.best_generation,
         genome: &genome,
     };
-    let text = serde_json::to_string_pretty(&record).context("serialise the best genome")?;
+    let text =
+        serde_json::to_string_pretty(&record).map_err(SerialiseError::of("the best genome"))?;
     write_atomic(&session.dir.best_genome(), text.as_bytes())?;
 
     let vxa_settings = VxaSettings::from_sim(&session.config.simulation);
@@ -49,17 +50,16 @@ pub fn write_best(session: &Session) -> anyhow::Result<()> {
             .collect::<Vec<_>>(),
     );
     for (morphology, name) in session.morphologies.iter().zip(names) {
-        let offsets = session
-            .config
-            .designer
-            .phase_offsets(&genome, morphology)
-            .map_err(|e| anyhow::anyhow!("decode the best genome on {}: {e}", morphology.name))?;
+        let offsets = super::pictures::best_offsets(session, &genome, morphology)?;
         write_atomic(
             &session.dir.best_offsets(name.as_deref()),
             write_offsets(&offsets, morphology.dims).as_bytes(),
         )?;
-        let vxa = export_vxa(morphology, Some(&offsets), &vxa_settings).with_context(|| {
-            format!("export the best controller on {} as .vxa", morphology.name)
+        let vxa = export_vxa(morphology, Some(&offsets), &vxa_settings).map_err(|source| {
+            RunError::Vxa {
+                morphology: morphology.name.clone(),
+                source,
+            }
         })?;
         write_atomic(&session.dir.best_vxa(name.as_deref()), vxa.as_bytes())?;
     }

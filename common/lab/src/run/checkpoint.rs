@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::history::GenerationRow;
 use super::RunError;
-use crate::files::write_atomic;
+use crate::files::{write_atomic, SerialiseError};
 
 /// Version of the checkpoint layout; a checkpoint of another version is refused. Version 2:
 /// rand 0.10 (every random stream changed, so a version-1 run cannot be continued identically).
@@ -65,10 +65,11 @@ impl<S> Checkpoint<S> {
 
 impl<S: Serialize> Checkpoint<S> {
     /// Writes the checkpoint atomically as JSON.
-    pub fn save(&self, path: &Path) -> anyhow::Result<()> {
-        let text = serde_json::to_string(self).map_err(|e| {
-            anyhow::anyhow!("{}: cannot serialise the checkpoint: {e}", path.display())
-        })?;
+    pub fn save(&self, path: &Path) -> Result<(), RunError> {
+        let text = serde_json::to_string(self).map_err(SerialiseError::of(format!(
+            "the checkpoint {}",
+            path.display()
+        )))?;
         Ok(write_atomic(path, text.as_bytes())?)
     }
 }

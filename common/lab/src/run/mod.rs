@@ -26,6 +26,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod designer;
 pub mod dir;
+mod error;
 pub mod history;
 pub mod pictures;
 pub mod plan;
@@ -34,7 +35,7 @@ pub mod session;
 pub mod summary;
 pub mod watch;
 
-use std::path::PathBuf;
+pub use error::RunError;
 
 /// A run-defining setting of `config.toml`'s `[run]` and `[[morphologies]]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,56 +72,4 @@ impl std::fmt::Display for RunSetting {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
     }
-}
-
-/// What can go wrong with a run directory. Messages name the file or the field at fault.
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// `--resume` was given a directory that holds no run.
-    #[error("{}: not a run directory ({problem})", dir.display())]
-    NotARun {
-        /// The directory.
-        dir: PathBuf,
-        /// What is missing.
-        problem: String,
-    },
-    /// A new run was pointed at a directory that is already in use.
-    #[error("{}: {problem}", dir.display())]
-    DirInUse {
-        /// The directory.
-        dir: PathBuf,
-        /// Why it cannot be used.
-        problem: String,
-    },
-    /// A file of the run directory is malformed.
-    #[error("{}: {problem}", path.display())]
-    Corrupt {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        problem: String,
-    },
-    /// A setting given to continue a run contradicts the stored run config.
-    #[error(
-        "{}: {setting} {given} does not match the run's {setting} {stored} (config.toml)",
-        dir.display()
-    )]
-    Mismatch {
-        /// The run directory.
-        dir: PathBuf,
-        /// The setting.
-        setting: RunSetting,
-        /// The value stored in the run config.
-        stored: String,
-        /// The value given.
-        given: String,
-    },
 }

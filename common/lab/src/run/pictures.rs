@@ -11,7 +11,6 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
 use bha_eval::TaskGenome;
 use bha_sim::{Morphology, SimSettings};
 
@@ -19,6 +18,7 @@ use super::best::file_names;
 use super::dir::file_stem;
 use super::history::GenerationRow;
 use super::session::Session;
+use super::RunError;
 use crate::figures::actuator::{self, Colouring, Pose, RenderOptions, View};
 use crate::figures::{self, Figure, FigureError, FitnessPoint, Style};
 use crate::input::spec_label;
@@ -67,12 +67,12 @@ pub fn best_path(session: &Session, name: Option<&str>) -> PathBuf {
 
 /// Draws the run's pictures into its directory (each written atomically). Called once when
 /// the run completes; an error names the file that could not be drawn or written.
-pub fn write_pictures(session: &Session) -> anyhow::Result<()> {
+pub fn write_pictures(session: &Session) -> Result<(), RunError> {
     write_pictures_with(session, &PictureSettings::default())
 }
 
 /// [`write_pictures`] with other sizes.
-pub fn write_pictures_with(session: &Session, settings: &PictureSettings) -> anyhow::Result<()> {
+pub fn write_pictures_with(session: &Session, settings: &PictureSettings) -> Result<(), RunError> {
     let points = fitness_points(&session.checkpoint.history);
     if points.iter().any(|p| p.best.is_some()) {
         let path = fitness_path(session);
@@ -84,7 +84,7 @@ pub fn write_pictures_with(session: &Session, settings: &PictureSettings) -> any
         };
         figures::fitness(&points, &run_title(session), &style)
             .and_then(|f| f.write_png(&path))
-            .with_context(|| format!("draw {}", path.display()))?;
+            .map_err(|source| RunError::Draw { path, source })?;
     }
     let Some((genome, fitness)) = session.checkpoint.designer.best() else {
         return Ok(());
@@ -123,7 +123,7 @@ pub fn write_pictures_with(session: &Session, settings: &PictureSettings) -> any
             settings,
         )
         .and_then(|f| f.write_png(&path))
-        .with_context(|| format!("draw {}", path.display()))?;
+        .map_err(|source| RunError::Draw { path, source })?;
     }
     Ok(())
 }
@@ -134,12 +134,15 @@ pub fn best_offsets(
     session: &Session,
     genome: &TaskGenome,
     morphology: &Morphology,
-) -> anyhow::Result<Vec<f64>> {
+) -> Result<Vec<f64>, RunError> {
     session
         .config
         .designer
         .phase_offsets(genome, morphology)
-        .map_err(|e| anyhow::anyhow!("decode the best genome on {}: {e}", morphology.name))
+        .map_err(|source| RunError::Decode {
+            morphology: morphology.name.clone(),
+            source,
+        })
 }
 
 /// How a controller's phase field is drawn (`best.png`'s upper panel, the dashboard): iso view

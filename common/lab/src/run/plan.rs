@@ -2,16 +2,16 @@
 //! profile and loaded morphologies become a resolved, validated [`RunConfig`]. `bha-server
 //! evolve` plans its run from flags, an experiment plans every trial from its spec.
 
-use anyhow::Context;
 use bha_evo::ga::GaVariant;
 use bha_evo::hyperneat::{Substrate, SubstrateActivation};
 use bha_evo::NeatConfig;
-use bha_sim::{Environment, Morphology, Profile, SimSettings};
+use bha_sim::{Environment, Morphology, Profile, SimError, SimSettings};
 use serde::{Deserialize, Serialize};
 
 use super::config::{MorphologyRef, RunConfig, RunSection, CONFIG_FORMAT};
 use super::designer::{AlgorithmKind, Budget, DesignerError, DesignerPreset};
 use super::session::morphology_sha256;
+use crate::files::SerialiseError;
 
 /// The paper's number of generations, when none is given.
 pub const PAPER_GENERATIONS: u32 = 200;
@@ -82,7 +82,8 @@ impl SubstrateChoice {
 
 /// A [`DesignerOptions`] setting that does not fit: which one (`neat_config`, `neat_share`,
 /// `sigma0`) and the problem, for the caller to name it as its user wrote it.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{option} {problem}")]
 pub struct OptionError {
     /// The setting.
     pub option: &'static str,
@@ -133,47 +134,71 @@ impl DesignerOptions {
     }
 }
 
+/// Why a new run cannot be planned. Messages name the setting, never a command-line flag.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// The specs and the loaded morphologies differ in number, or there are none.
+    #[error("a run needs at least one morphology ({specs} specs, {morphologies} morphologies)")]
+    Morphologies {
+        /// Morphology specs given.
+        specs: usize,
+        /// Morphologies given.
+        morphologies: usize,
+    },
+    /// `generations` is 0.
+    #[error("generations 0: a run needs at least 1 generation")]
+    NoGenerations,
+    /// `population` is below 2.
+    #[error("population {0}: a population needs at least 2 genomes")]
+    Population(usize),
+    /// A designer setting does not fit the designer.
+    #[error(transparent)]
+    Option(#[from] OptionError),
+    /// The profile's simulation settings with the environment do not validate.
+    #[error("the simulation settings (the profile's with the environment)")]
+    Simulation(#[source] SimError),
+    /// The designer cannot be planned for the run.
+    #[error("the algorithm's settings")]
+    Designer(#[source] DesignerError),
+    /// A morphology cannot be hashed.
+    #[error(transparent)]
+    Serialise(#[from] SerialiseError),
+}
+
 /// Resolves and validates the config of a new run over `morphologies`, loaded from `specs`
 /// (the same length, in order; the specs are recorded as given).
 pub fn plan_run(
     params: &RunParams,
     specs: &[String],
     morphologies: &[Morphology],
-) -> anyhow::Result<RunConfig> {
-    anyhow::ensure!(
-        specs.len() == morphologies.len() && !specs.is_empty(),
-        "a run needs at least one morphology ({} specs, {} morphologies)",
-        specs.len(),
-        morphologies.len()
-    );
-    anyhow::ensure!(
-        params.generations > 0,
-        "generations 0: a run needs at least 1 generation"
-    );
+) -> Result<RunConfig, PlanError> {
+    if specs.len() != morphologies.len() || specs.is_empty() {
+        return Err(PlanError::Morphologies {
+            specs: specs.len(),
+            morphologies: morphologies.len(),
+        });
+    }
+    if params.generations == 0 {
+        return Err(PlanError::NoGenerations);
+    }
     let mut preset = DesignerPreset::paper(params.algorithm);
-    params
-        .options
-        .apply(&mut preset)
-        .map_err(|e| anyhow::anyhow!("{} {}", e.option, e.problem))?;
+    params.options.apply(&mut preset)?;
     if let Some(p) = params.population {
-        anyhow::ensure!(
-            p >= 2,
-            "population {p}: a population needs at least 2 genomes"
-        );
+        if p < 2 {
+            return Err(PlanError::Population(p));
+        }
         preset.set_population(p);
     }
     let mut simulation = SimSettings::for_profile(params.profile);
     simulation.environment = params.environment;
-    simulation
-        .validate()
-        .context("the simulation settings (the profile's with the environment)")?;
+    simulation.validate().map_err(PlanError::Simulation)?;
     let designer = preset
         .plan(&Budget {
             generations: params.generations,
             simulation: &simulation,
             morphologies,
         })
-        .context("the algorithm's settings")?;
+        .map_err(PlanError::Designer)?;
     Ok(RunConfig {
         run: RunSection {
             format: CONFIG_FORMAT,
@@ -195,7 +220,7 @@ pub fn plan_run(
                     sha256: morphology_sha256(m)?,
                 })
             })
-            .collect::<anyhow::Result<_>>()?,
+            .collect::<Result<_, PlanError>>()?,
         simulation,
         designer,
         provenance: Some(crate::provenance::current()),

@@ -5,7 +5,6 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::Context;
 use bha_eval::{EvalContext, TaskOutcome};
 use bha_evo::Evaluation;
 use bha_sim::Morphology;
@@ -20,7 +19,7 @@ use super::summary::Summary;
 use super::watch::BestController;
 use super::{best, pictures, RunError};
 use crate::evaluator::{Evaluator, EvaluatorError};
-use crate::files::write_atomic;
+use crate::files::{write_atomic, SerialiseError};
 
 /// A run ready to evaluate its next generation: its directory, resolved config, morphologies
 /// and last checkpoint, whose designer runs with the config's designer settings.
@@ -61,10 +60,10 @@ impl Session {
         config: RunConfig,
         morphologies: Vec<Morphology>,
         designer: Designer,
-    ) -> anyhow::Result<Self> {
+    ) -> Result<Self, RunError> {
         let config_text = config.to_toml()?;
         let morph_text =
-            serde_json::to_string(&morphologies).context("serialise the morphologies")?;
+            serde_json::to_string(&morphologies).map_err(SerialiseError::of("the morphologies"))?;
         write_atomic(&dir.morphologies(), morph_text.as_bytes())?;
         let checkpoint = Checkpoint {
             format: CHECKPOINT_FORMAT,
@@ -93,7 +92,7 @@ impl Session {
     /// Opens a stopped run for `--resume`: reads its config, morphologies and checkpoint, and
     /// refuses an edited config, changed morphologies, or `flags` that contradict the run.
     /// Writes nothing: call [`Session::write_derived`] once every other check has passed.
-    pub fn open(dir: RunDir, flags: &RunFlags) -> anyhow::Result<Self> {
+    pub fn open(dir: RunDir, flags: &RunFlags) -> Result<Self, RunError> {
         let config_path = dir.config();
         let config_text = std::fs::read_to_string(&config_path).map_err(|source| RunError::Io {
             path: config_path.clone(),
@@ -126,8 +125,7 @@ impl Session {
                 problem: "changed since the run started (its SHA-256 differs from the \
                           checkpoint's); restore it or start a new run"
                     .into(),
-            }
-            .into());
+            });
         }
         let morph_path = dir.morphologies();
         let morph_text = std::fs::read_to_string(&morph_path).map_err(|source| RunError::Io {
@@ -148,8 +146,7 @@ impl Session {
             return Err(RunError::Corrupt {
                 path: morph_path,
                 problem: "does not match the [[morphologies]] hashes of config.toml".into(),
-            }
-            .into());
+            });
         }
         // A run that stopped at the fitness threshold holds its last generation, unbred (and
         // has completed one at least: a checkpoint that says otherwise is corrupt).
@@ -168,8 +165,7 @@ impl Session {
                     stored.generations_done,
                     config.run.algorithm
                 ),
-            }
-            .into());
+            });
         }
         let checkpoint = stored
             .try_map(|state| config.designer.resume(state))
@@ -185,8 +181,7 @@ impl Session {
                     "{} evaluations done, more than the run's budget of {budget}",
                     checkpoint.evaluations
                 ),
-            }
-            .into());
+            });
         }
         if !config.run.algorithm.is_budgeted()
             && checkpoint.generations_done > config.run.generations
@@ -197,8 +192,7 @@ impl Session {
                     "{} generations done, more than the run's {}",
                     checkpoint.generations_done, config.run.generations
                 ),
-            }
-            .into());
+            });
         }
         Ok(Self {
             dir,
@@ -228,7 +222,7 @@ impl Session {
 
     /// Rewrites the files derived from the checkpoint (a run killed between writing the
     /// checkpoint and these files is consistent again).
-    pub fn write_derived(&self) -> anyhow::Result<()> {
+    pub fn write_derived(&self) -> Result<(), RunError> {
         write_atomic(
             &self.dir.generations_csv(),
             render_csv(&self.checkpoint.history).as_bytes(),
@@ -244,7 +238,7 @@ impl Session {
         &mut self,
         evaluator: &dyn Evaluator,
         progress: &Progress,
-    ) -> anyhow::Result<Ending> {
+    ) -> Result<Ending, RunError> {
         let context_for = |spec| {
             Arc::new(EvalContext::simulation(
                 self.morphologies.clone(),
@@ -271,13 +265,14 @@ impl Session {
                 Err(EvaluatorError::Interrupted) => {
                     return Ok(Ending::Interrupted(self.checkpoint.generations_done));
                 }
-                Err(e) => return Err(anyhow::Error::new(e).context("evaluate a generation")),
+                Err(e) => return Err(RunError::Evaluate(e)),
             };
-            anyhow::ensure!(
-                outcomes.len() == count,
-                "the coordinator returned {} results for {count} genomes",
-                outcomes.len()
-            );
+            if outcomes.len() != count {
+                return Err(RunError::Outcomes {
+                    outcomes: outcomes.len(),
+                    genomes: count,
+                });
+            }
             let nan_outputs: u64 = outcomes.iter().map(TaskOutcome::nan_outputs).sum();
             if nan_outputs > 0 {
                 progress.message(&format!(
@@ -352,7 +347,8 @@ impl Session {
             }
         }
         let summary = self.summary();
-        let text = serde_json::to_string_pretty(&summary).context("serialise the summary")?;
+        let text =
+            serde_json::to_string_pretty(&summary).map_err(SerialiseError::of("the summary"))?;
         write_atomic(&self.dir.summary(), text.as_bytes())?;
         super::pictures::write_pictures(self)?;
         Ok(Ending::Complete(Box::new(summary)))
@@ -360,7 +356,7 @@ impl Session {
 
     /// The fittest controller so far, with its phase offsets on the first morphology (`None`
     /// until a genome succeeded).
-    pub fn best_controller(&self) -> anyhow::Result<Option<BestController>> {
+    pub fn best_controller(&self) -> Result<Option<BestController>, RunError> {
         let Some((genome, fitness)) = self.checkpoint.designer.best() else {
             return Ok(None);
         };
@@ -441,7 +437,7 @@ impl Session {
     /// `config.toml` records it (`generations`, and the old value in `extended_from`). The
     /// designer's state after generation k does not depend on how many generations the run
     /// has, so the extended run is bit-identical to one started with `generations`.
-    pub fn extend(&mut self, generations: u32) -> anyhow::Result<()> {
+    pub fn extend(&mut self, generations: u32) -> Result<(), RunError> {
         if !self.check_extension(generations)? {
             return Ok(());
         }
@@ -454,8 +450,10 @@ impl Session {
 }
 
 /// SHA-256 of a morphology's JSON form: what `config.toml` records to recognise it.
-pub fn morphology_sha256(morphology: &Morphology) -> anyhow::Result<String> {
-    let json = serde_json::to_string(morphology)
-        .with_context(|| format!("serialise morphology {} for its hash", morphology.name))?;
+pub fn morphology_sha256(morphology: &Morphology) -> Result<String, SerialiseError> {
+    let json = serde_json::to_string(morphology).map_err(SerialiseError::of(format!(
+        "morphology {} for its hash",
+        morphology.name
+    )))?;
     Ok(sha256_hex(json.as_bytes()))
 }

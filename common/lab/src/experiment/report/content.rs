@@ -3,16 +3,14 @@
 //! scenario and the totals. The report's files, `report.md` and the command's summary are
 //! renderings of one [`Content`]; none of them walks the results again.
 
-use anyhow::Context;
-
-use super::paper;
+use super::{paper, ExperimentReportError};
 use crate::experiment::cell::{CellId, ScenarioName, TrialId};
 use crate::experiment::matrix::Experiment;
 use crate::experiment::results::{Cell, Results};
 use crate::figures::palette::algorithm_label;
 use crate::figures::CurvePoint;
-use crate::stats::describe;
 use crate::stats::report::{Dataset, Group, Report};
+use crate::stats::{describe, StatsError};
 
 /// A sample's summary; one value has no standard deviation and a CI of zero width.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,7 +32,7 @@ pub struct Summary {
 }
 
 /// Summarises a non-empty finite sample with [`describe`].
-pub fn summarize(values: &[f64]) -> anyhow::Result<Summary> {
+pub fn summarize(values: &[f64]) -> Result<Summary, StatsError> {
     if let [v] = values {
         return Ok(Summary {
             n: 1,
@@ -144,7 +142,10 @@ pub struct Content {
 
 impl Content {
     /// Gathers the report's content from the complete cells of `experiment`.
-    pub fn gather(experiment: &Experiment, results: &Results) -> anyhow::Result<Content> {
+    pub fn gather(
+        experiment: &Experiment,
+        results: &Results,
+    ) -> Result<Content, ExperimentReportError> {
         let spec = &experiment.spec;
         let trials: Vec<_> = results.cells.iter().flat_map(|c| &c.trials).collect();
         let mut table2 = Vec::new();
@@ -153,8 +154,7 @@ impl Content {
                 if let Some(cell) = results.cell(a.kind, &s.name) {
                     table2.push(Table2Row {
                         cell: cell.id.clone(),
-                        fitness: summarize(&best_fitness(cell))
-                            .with_context(|| format!("table 2: {}", cell.id))?,
+                        fitness: summary(&best_fitness(cell), || format!("table 2: {}", cell.id))?,
                         paper: paper::table2(&cell.id),
                     });
                 }
@@ -180,15 +180,17 @@ impl Content {
     }
 
     /// The Table 3 row, the curve, the robustness and the aptitudes of one cell.
-    fn add_cell(&mut self, cell: &Cell) -> anyhow::Result<()> {
+    fn add_cell(&mut self, cell: &Cell) -> Result<(), ExperimentReportError> {
         let sizes: Option<Vec<_>> = cell.trials.iter().map(|t| t.size).collect();
         if let Some(sizes) = sizes {
             let hidden: Vec<f64> = sizes.iter().map(|s| s.hidden as f64).collect();
             let connections: Vec<f64> = sizes.iter().map(|s| s.connections as f64).collect();
             self.table3.push(Table3Row {
                 cell: cell.id.clone(),
-                hidden: summarize(&hidden)?,
-                connections: summarize(&connections)?,
+                hidden: summary(&hidden, || format!("table 3: {}: hidden", cell.id))?,
+                connections: summary(&connections, || {
+                    format!("table 3: {}: connections", cell.id)
+                })?,
                 paper: paper::table3(cell.id.algorithm),
                 uniform_fields: sizes.iter().filter(|s| s.distinct_phases == 1).count(),
             });
@@ -200,7 +202,9 @@ impl Content {
                 .iter()
                 .map(|t| t.best_so_far[generation])
                 .collect();
-            let best_so_far = summarize(&values)?;
+            let best_so_far = summary(&values, || {
+                format!("curves: {} generation {generation}", cell.id)
+            })?;
             self.curves.push(CurvePoint {
                 cell: cell.id.clone(),
                 generation: generation as u32,
@@ -224,11 +228,22 @@ impl Content {
         if !aptitudes.is_empty() {
             self.aptitudes.push(AptitudeRow {
                 cell: cell.id.clone(),
-                aptitude: summarize(&aptitudes)?,
+                aptitude: summary(&aptitudes, || format!("aptitudes: {}", cell.id))?,
             });
         }
         Ok(())
     }
+}
+
+/// [`summarize`], the error naming the sample with `what`.
+fn summary(
+    values: &[f64],
+    what: impl FnOnce() -> String,
+) -> Result<Summary, ExperimentReportError> {
+    summarize(values).map_err(|source| ExperimentReportError::Summary {
+        what: what(),
+        source,
+    })
 }
 
 /// The best fitness of each trial of a cell.
@@ -240,7 +255,7 @@ fn best_fitness(cell: &Cell) -> Vec<f64> {
 fn scenario_stats(
     experiment: &Experiment,
     results: &Results,
-) -> anyhow::Result<Vec<ScenarioStats>> {
+) -> Result<Vec<ScenarioStats>, ExperimentReportError> {
     let mut out = Vec::new();
     for s in &experiment.spec.scenarios {
         let groups: Vec<Group> = experiment
@@ -256,8 +271,11 @@ fn scenario_stats(
         if groups.is_empty() {
             continue;
         }
-        let data = Dataset::new(groups, true)
-            .with_context(|| format!("statistics of scenario {}", s.name))?;
+        let data =
+            Dataset::new(groups, true).map_err(|source| ExperimentReportError::Statistics {
+                scenario: s.name.clone(),
+                source,
+            })?;
         out.push(ScenarioStats {
             scenario: s.name.as_str().into(),
             report: Report::compute(&data),

@@ -31,7 +31,7 @@ pub fn report_md(
     content: &Content,
     figures: &Written,
     facts: &RunFacts,
-) -> anyhow::Result<String> {
+) -> Result<String, std::fmt::Error> {
     let spec = &experiment.spec;
     let stats = &content.stats;
     let mut md = String::new();

@@ -9,6 +9,7 @@
 //! the others.
 
 pub mod content;
+mod error;
 mod markdown;
 pub mod paper;
 pub mod tables;
@@ -16,35 +17,37 @@ pub mod trials;
 
 use std::path::Path;
 
-use anyhow::Context;
-
 use super::matrix::Experiment;
 use super::results::Results;
-use crate::figures::{self, parse_curves, parse_robustness, Style};
-use crate::files::write_atomic;
+use crate::figures::{self, parse_curves, parse_robustness, Figure, FigureError, Style};
+use crate::files::{write_atomic, FileError, SerialiseError};
 use content::{Content, ScenarioStats};
 
+pub use error::ExperimentReportError;
 pub use markdown::RunFacts;
 
 /// `stats.json`: per scenario (spec order), the stats object (groups in spec order) plus
 /// `"ranking"` (the statement, or null when it cannot be computed). Written as text so that
 /// every map keeps its order.
-pub fn stats_json(stats: &[ScenarioStats]) -> anyhow::Result<String> {
+pub fn stats_json(stats: &[ScenarioStats]) -> Result<String, ExperimentReportError> {
     let mut out = String::from("{");
     for (i, s) in stats.iter().enumerate() {
         let body = s.report.to_json();
         let open = body
             .trim_end()
             .strip_suffix('}')
-            .context("a stats report is a JSON object")?
+            .ok_or_else(|| ExperimentReportError::StatsShape {
+                scenario: s.scenario.to_string(),
+            })?
             .trim_end();
         let ranking = s.report.ranking().map(|r| r.statement);
         let sep = if open.ends_with('{') { "" } else { "," };
+        let of = |what: &str| SerialiseError::of(format!("the {what} of scenario {}", s.scenario));
         out.push_str(&format!(
             "{}\n{}: {open}{sep}\n\"ranking\": {}\n}}",
             if i == 0 { "" } else { "," },
-            serde_json::to_string(&s.scenario)?,
-            serde_json::to_string(&ranking)?
+            serde_json::to_string(&s.scenario).map_err(of("name"))?,
+            serde_json::to_string(&ranking).map_err(of("ranking"))?
         ));
     }
     out.push_str("\n}\n");
@@ -57,9 +60,9 @@ pub fn write_report(
     experiment: &Experiment,
     results: &Results,
     facts: &RunFacts,
-) -> anyhow::Result<Content> {
+) -> Result<Content, ExperimentReportError> {
     let dir = experiment.report_dir();
-    std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(FileError::at(&dir, "cannot create"))?;
     let content = Content::gather(experiment, results)?;
     let write = |name: &str, text: &str| write_atomic(&dir.join(name), text.as_bytes());
     write("table2.csv", &tables::table2_csv(&content))?;
@@ -108,17 +111,16 @@ fn write_figures(
     curves: &str,
     robustness: &str,
     scenarios: &[&str],
-) -> anyhow::Result<Written> {
+) -> Result<Written, ExperimentReportError> {
     let style = Style::default();
     let mut written = Written::default();
-    let curve_rows = parse_curves(curves).context("report/curves.csv")?;
+    let parse = |file| move |source| ExperimentReportError::Parse { file, source };
+    let curve_rows = parse_curves(curves).map_err(parse("report/curves.csv"))?;
     if !curve_rows.is_empty() {
-        let figure = figures::figure3(&curve_rows, &style)?;
-        figure.write(&dir.join("figure3.png"))?;
-        figure.write(&dir.join("figure3.svg"))?;
+        draw(dir, "figure3", || figures::figure3(&curve_rows, &style))?;
         written.figure3 = true;
     }
-    let rows = parse_robustness(robustness).context("report/robustness.csv")?;
+    let rows = parse_robustness(robustness).map_err(parse("report/robustness.csv"))?;
     let with_data: Vec<&str> = scenarios
         .iter()
         .copied()
@@ -131,10 +133,25 @@ fn write_figures(
             .cloned()
             .collect();
         let stem = figure4_stem(scenario, i + 1 == with_data.len());
-        let figure = figures::figure4(&of_scenario, &style)?;
-        figure.write(&dir.join(format!("{stem}.png")))?;
-        figure.write(&dir.join(format!("{stem}.svg")))?;
+        draw(dir, &stem, || figures::figure4(&of_scenario, &style))?;
         written.figure4.push((scenario.to_string(), stem));
     }
     Ok(written)
+}
+
+/// Draws a figure and writes it as `dir/<stem>.png` and `dir/<stem>.svg`.
+fn draw(
+    dir: &Path,
+    stem: &str,
+    figure: impl FnOnce() -> Result<Figure, FigureError>,
+) -> Result<(), ExperimentReportError> {
+    figure()
+        .and_then(|figure| {
+            figure.write(&dir.join(format!("{stem}.png")))?;
+            figure.write(&dir.join(format!("{stem}.svg")))
+        })
+        .map_err(|source| ExperimentReportError::Figure {
+            stem: stem.to_owned(),
+            source,
+        })
 }

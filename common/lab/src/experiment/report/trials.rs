@@ -5,16 +5,17 @@
 
 use std::sync::Arc;
 
-use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
 use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::Evaluation;
 
+use super::ExperimentReportError;
 use crate::evaluator::Evaluator;
 use crate::experiment::cell::{CellId, ScenarioName, TrialId};
 use crate::experiment::matrix::Experiment;
 use crate::experiment::results::Results;
+use crate::files::SerialiseError;
 use crate::run::designer::AlgorithmKind;
 
 /// One line of `trials.jsonl`.
@@ -42,7 +43,7 @@ impl TrialLine {
 }
 
 /// The text of `trials.jsonl` (cells in spec order, trials by number).
-pub fn trials_jsonl(results: &Results) -> anyhow::Result<String> {
+pub fn trials_jsonl(results: &Results) -> Result<String, SerialiseError> {
     let mut out = String::new();
     for cell in &results.cells {
         for t in &cell.trials {
@@ -54,7 +55,11 @@ pub fn trials_jsonl(results: &Results) -> anyhow::Result<String> {
                 best_fitness_voxels: t.best_fitness,
                 genome: t.best_genome.clone(),
             };
-            out.push_str(&serde_json::to_string(&line)?);
+            let text = serde_json::to_string(&line).map_err(SerialiseError::of(format!(
+                "the line of trial {} for trials.jsonl",
+                line.id()
+            )))?;
+            out.push_str(&text);
             out.push('\n');
         }
     }
@@ -62,11 +67,16 @@ pub fn trials_jsonl(results: &Results) -> anyhow::Result<String> {
 }
 
 /// The lines of a `trials.jsonl` text; an error names the line and what is wrong.
-pub fn parse_trials_jsonl(text: &str) -> anyhow::Result<Vec<TrialLine>> {
+pub fn parse_trials_jsonl(text: &str) -> Result<Vec<TrialLine>, ExperimentReportError> {
     text.lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(i, l)| serde_json::from_str(l).map_err(|e| anyhow::anyhow!("line {}: {e}", i + 1)))
+        .map(|(i, l)| {
+            serde_json::from_str(l).map_err(|source| ExperimentReportError::TrialsLine {
+                line: i + 1,
+                source,
+            })
+        })
         .collect()
 }
 
@@ -77,26 +87,26 @@ pub fn resimulate(
     experiment: &Experiment,
     line: &TrialLine,
     evaluator: &dyn Evaluator,
-) -> anyhow::Result<f64> {
+) -> Result<f64, ExperimentReportError> {
     let label = format!("{}/{}/trial {}", line.algorithm, line.scenario, line.trial);
     let id = line.id();
+    let spec = &experiment.spec.path;
     let plan = experiment
         .trials
         .iter()
         .find(|t| t.id == id)
-        .with_context(|| {
-            format!(
-                "{label}: no such trial in {}",
-                experiment.spec.path.display()
-            )
+        .ok_or_else(|| ExperimentReportError::NoTrial {
+            trial: label.clone(),
+            spec: spec.clone(),
         })?;
-    anyhow::ensure!(
-        plan.seed == line.seed,
-        "{label}: seed {} there, {} in {}",
-        line.seed,
-        plan.seed,
-        experiment.spec.path.display()
-    );
+    if plan.seed != line.seed {
+        return Err(ExperimentReportError::Seed {
+            trial: label,
+            line_seed: line.seed,
+            plan_seed: plan.seed,
+            spec: spec.clone(),
+        });
+    }
     let morphologies = experiment.spec.scenarios[plan.scenario]
         .morphologies
         .iter()
@@ -109,12 +119,16 @@ pub fn resimulate(
     ));
     let outcomes = evaluator
         .evaluate(&context, vec![line.genome.clone()], &|_| {})
-        .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+        .map_err(|source| ExperimentReportError::Evaluate {
+            trial: label.clone(),
+            source,
+        })?;
     match outcomes.first().map(|o| &o.evaluation) {
         Some(Evaluation::Fitness(f)) => Ok(*f),
-        Some(Evaluation::Failed { reason }) => {
-            anyhow::bail!("{label}: the evaluation failed: {reason}")
-        }
-        None => anyhow::bail!("{label}: no result"),
+        Some(Evaluation::Failed { reason }) => Err(ExperimentReportError::Failed {
+            trial: label,
+            reason: reason.clone(),
+        }),
+        None => Err(ExperimentReportError::NoResult { trial: label }),
     }
 }
