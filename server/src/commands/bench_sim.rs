@@ -261,153 +261,174 @@ pub fn run(args: BenchSimArgs) -> anyhow::Result<ExitCode> {
         .as_ref()
         .filter(|e| !e.is_none() && profiles.contains(&Profile::Physical))
         .map(|e| e.to_string());
+    let report = Report {
+        args: &args,
+        profiles: &profiles,
+        environment: environment.as_deref(),
+        timings: &timings,
+    };
     match args.format {
-        Format::Json => {
-            let rows: Vec<_> = timings
-                .iter()
-                .map(|t| {
-                    json!({
-                        "morphology": t.name,
-                        "spec": t.spec,
-                        "profile": t.profile.name(),
-                        "listed_pairs_per_step": t.pairs_per_step[0],
-                        "computed_pairs_per_step": t.pairs_per_step[1],
-                        "rebuilds_per_100_steps": t.rebuilds_per_100_steps,
-                        "run_us_per_step": t.run_us_per_step(),
-                        "per_step_vs_paper": t.per_step_ratio(&timings),
-                        "voxels": t.voxels,
-                        "bonds": t.bonds,
-                        "steps": t.steps,
-                        "ms_per_sim": t.ms_per_sim,
-                        "cpu_ms_per_sim": t.cpu_ms_per_sim,
-                        "sims_per_s": 1e3 / t.ms_per_sim,
-                        "run_ms_per_sim": t.run_ms_per_sim,
-                        "run_cpu_ms_per_sim": t.run_cpu_ms_per_sim,
-                        "prepare_ms": t.prepare_ms,
-                        "batch": t.batch.as_ref().map(|b| json!({
-                            "lanes": b.lanes,
-                            "path": b.path.name(),
-                            "run_ms_per_sim": b.run_ms_per_sim,
-                            "run_cpu_ms_per_sim": b.run_cpu_ms_per_sim,
-                            "speedup_cpu": b.run_cpu_ms_per_sim
-                                .zip(t.run_cpu_ms_per_sim)
-                                .map(|(b, s)| s / b),
-                        })),
-                    })
-                })
-                .collect();
-            let report = json!({
-                "profiles": profiles.iter().map(|p| p.name()).collect::<Vec<_>>(),
-                "environment": environment,
-                "threads": 1,
-                "repeat": args.repeat,
-                "batch_lanes_of_cpu": World::batch_lanes(),
-                "morphologies": rows,
-            });
-            println!("{report}");
-        }
-        Format::Text => {
-            let names: Vec<&str> = profiles.iter().map(|p| p.name()).collect();
-            println!(
-                "{} profile{}{}, one thread, {} simulations per morphology",
-                names.join(" and "),
-                if names.len() > 1 { "s" } else { "" },
-                environment.map_or(String::new(), |e| format!(" (physical in {e})")),
-                args.repeat
-            );
-            println!(
-                "{:<28} {:>8} {:>6} {:>6} {:>5} {:>10} {:>9} {:>12} {:>10} {:>14}",
-                "morphology",
-                "profile",
-                "voxels",
-                "bonds",
-                "steps",
-                "ms/sim",
-                "sims/s",
-                "run ms/sim",
-                "CPU ms/sim",
-                "run CPU ms/sim"
-            );
-            let cpu = |ms: Option<f64>| ms.map_or("n/a".to_owned(), |ms| format!("{ms:.3}"));
-            for t in &timings {
-                println!(
-                    "{:<28} {:>8} {:>6} {:>6} {:>5} {:>10.3} {:>9.1} {:>12.3} {:>10} {:>14}",
-                    t.name,
-                    t.profile.name(),
-                    t.voxels,
-                    t.bonds,
-                    t.steps,
-                    t.ms_per_sim,
-                    1e3 / t.ms_per_sim,
-                    t.run_ms_per_sim,
-                    cpu(t.cpu_ms_per_sim),
-                    cpu(t.run_cpu_ms_per_sim)
-                );
-            }
-            if let Some(lanes) = args.batch {
-                println!(
-                    "batch engine, {lanes} fields per batch on the {} path (this CPU's default: {} lanes):",
-                    batch_path(lanes).name(),
-                    World::batch_lanes()
-                );
-                println!(
-                    "{:<28} {:>8} {:>18} {:>22} {:>16}",
-                    "morphology",
-                    "profile",
-                    "batch run ms/sim",
-                    "batch run CPU ms/sim",
-                    "CPU speed-up"
-                );
-                for t in &timings {
-                    let Some(b) = &t.batch else { continue };
-                    let speedup = b
-                        .run_cpu_ms_per_sim
-                        .zip(t.run_cpu_ms_per_sim)
-                        .map_or("n/a".to_owned(), |(b, s)| format!("{:.2}x", s / b));
-                    println!(
-                        "{:<28} {:>8} {:>18.3} {:>22} {:>16}",
-                        t.name,
-                        t.profile.name(),
-                        b.run_ms_per_sim,
-                        cpu(b.run_cpu_ms_per_sim),
-                        speedup
-                    );
-                }
-            }
-            println!(
-                "per step ({} run, CPU where the OS reports it) and contact pairs per step:",
-                if args.batch.is_some() {
-                    "batch"
-                } else {
-                    "single"
-                }
-            );
-            println!(
-                "{:<28} {:>8} {:>10} {:>10} {:>14} {:>16} {:>18}",
-                "morphology",
-                "profile",
-                "us/step",
-                "vs paper",
-                "listed pairs",
-                "computed pairs",
-                "rebuilds/100 steps"
-            );
-            for t in &timings {
-                let ratio = t
-                    .per_step_ratio(&timings)
-                    .map_or("n/a".to_owned(), |r| format!("{r:.2}x"));
-                println!(
-                    "{:<28} {:>8} {:>10.2} {:>10} {:>14.1} {:>16.1} {:>18.1}",
-                    t.name,
-                    t.profile.name(),
-                    t.run_us_per_step(),
-                    ratio,
-                    t.pairs_per_step[0],
-                    t.pairs_per_step[1],
-                    t.rebuilds_per_100_steps,
-                );
-            }
-        }
+        Format::Json => report.print_json(),
+        Format::Text => report.print_text(),
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// What `bench sim` measured, to print.
+struct Report<'a> {
+    args: &'a BenchSimArgs,
+    profiles: &'a [Profile],
+    /// The `physical` rows' environment, where one was given.
+    environment: Option<&'a str>,
+    timings: &'a [Timing],
+}
+
+impl Report<'_> {
+    fn print_json(&self) {
+        let (args, profiles, environment, timings) =
+            (self.args, self.profiles, self.environment, self.timings);
+        let rows: Vec<_> = timings
+            .iter()
+            .map(|t| {
+                json!({
+                    "morphology": t.name,
+                    "spec": t.spec,
+                    "profile": t.profile.name(),
+                    "listed_pairs_per_step": t.pairs_per_step[0],
+                    "computed_pairs_per_step": t.pairs_per_step[1],
+                    "rebuilds_per_100_steps": t.rebuilds_per_100_steps,
+                    "run_us_per_step": t.run_us_per_step(),
+                    "per_step_vs_paper": t.per_step_ratio(timings),
+                    "voxels": t.voxels,
+                    "bonds": t.bonds,
+                    "steps": t.steps,
+                    "ms_per_sim": t.ms_per_sim,
+                    "cpu_ms_per_sim": t.cpu_ms_per_sim,
+                    "sims_per_s": 1e3 / t.ms_per_sim,
+                    "run_ms_per_sim": t.run_ms_per_sim,
+                    "run_cpu_ms_per_sim": t.run_cpu_ms_per_sim,
+                    "prepare_ms": t.prepare_ms,
+                    "batch": t.batch.as_ref().map(|b| json!({
+                        "lanes": b.lanes,
+                        "path": b.path.name(),
+                        "run_ms_per_sim": b.run_ms_per_sim,
+                        "run_cpu_ms_per_sim": b.run_cpu_ms_per_sim,
+                        "speedup_cpu": b.run_cpu_ms_per_sim
+                            .zip(t.run_cpu_ms_per_sim)
+                            .map(|(b, s)| s / b),
+                    })),
+                })
+            })
+            .collect();
+        let report = json!({
+            "profiles": profiles.iter().map(|p| p.name()).collect::<Vec<_>>(),
+            "environment": environment,
+            "threads": 1,
+            "repeat": args.repeat,
+            "batch_lanes_of_cpu": World::batch_lanes(),
+            "morphologies": rows,
+        });
+        println!("{report}");
+    }
+
+    fn print_text(&self) {
+        let (args, profiles, environment, timings) =
+            (self.args, self.profiles, self.environment, self.timings);
+        let names: Vec<&str> = profiles.iter().map(|p| p.name()).collect();
+        println!(
+            "{} profile{}{}, one thread, {} simulations per morphology",
+            names.join(" and "),
+            if names.len() > 1 { "s" } else { "" },
+            environment.map_or(String::new(), |e| format!(" (physical in {e})")),
+            args.repeat
+        );
+        println!(
+            "{:<28} {:>8} {:>6} {:>6} {:>5} {:>10} {:>9} {:>12} {:>10} {:>14}",
+            "morphology",
+            "profile",
+            "voxels",
+            "bonds",
+            "steps",
+            "ms/sim",
+            "sims/s",
+            "run ms/sim",
+            "CPU ms/sim",
+            "run CPU ms/sim"
+        );
+        let cpu = |ms: Option<f64>| ms.map_or("n/a".to_owned(), |ms| format!("{ms:.3}"));
+        for t in timings {
+            println!(
+                "{:<28} {:>8} {:>6} {:>6} {:>5} {:>10.3} {:>9.1} {:>12.3} {:>10} {:>14}",
+                t.name,
+                t.profile.name(),
+                t.voxels,
+                t.bonds,
+                t.steps,
+                t.ms_per_sim,
+                1e3 / t.ms_per_sim,
+                t.run_ms_per_sim,
+                cpu(t.cpu_ms_per_sim),
+                cpu(t.run_cpu_ms_per_sim)
+            );
+        }
+        if let Some(lanes) = args.batch {
+            println!(
+                "batch engine, {lanes} fields per batch on the {} path (this CPU's default: {} lanes):",
+                batch_path(lanes).name(),
+                World::batch_lanes()
+            );
+            println!(
+                "{:<28} {:>8} {:>18} {:>22} {:>16}",
+                "morphology", "profile", "batch run ms/sim", "batch run CPU ms/sim", "CPU speed-up"
+            );
+            for t in timings {
+                let Some(b) = &t.batch else { continue };
+                let speedup = b
+                    .run_cpu_ms_per_sim
+                    .zip(t.run_cpu_ms_per_sim)
+                    .map_or("n/a".to_owned(), |(b, s)| format!("{:.2}x", s / b));
+                println!(
+                    "{:<28} {:>8} {:>18.3} {:>22} {:>16}",
+                    t.name,
+                    t.profile.name(),
+                    b.run_ms_per_sim,
+                    cpu(b.run_cpu_ms_per_sim),
+                    speedup
+                );
+            }
+        }
+        println!(
+            "per step ({} run, CPU where the OS reports it) and contact pairs per step:",
+            if args.batch.is_some() {
+                "batch"
+            } else {
+                "single"
+            }
+        );
+        println!(
+            "{:<28} {:>8} {:>10} {:>10} {:>14} {:>16} {:>18}",
+            "morphology",
+            "profile",
+            "us/step",
+            "vs paper",
+            "listed pairs",
+            "computed pairs",
+            "rebuilds/100 steps"
+        );
+        for t in timings {
+            let ratio = t
+                .per_step_ratio(timings)
+                .map_or("n/a".to_owned(), |r| format!("{r:.2}x"));
+            println!(
+                "{:<28} {:>8} {:>10.2} {:>10} {:>14.1} {:>16.1} {:>18.1}",
+                t.name,
+                t.profile.name(),
+                t.run_us_per_step(),
+                ratio,
+                t.pairs_per_step[0],
+                t.pairs_per_step[1],
+                t.rebuilds_per_100_steps,
+            );
+        }
+    }
 }
