@@ -103,3 +103,39 @@ fn a_bad_neat_share_is_refused_naming_the_flag() {
         assert!(!out.exists(), "{extra:?}: the run directory was created");
     }
 }
+
+/// A new run pointed at a directory in use is refused in the flags' names (the library's error
+/// names no flag): `--out` that holds a run says `--resume`, one with other files says to choose
+/// another; nothing in it is touched.
+#[test]
+fn an_out_directory_in_use_is_refused_naming_the_flags() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    let first = evolve(&run, &["--algorithm", "ga"]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let config = std::fs::read(run.join("config.toml")).unwrap();
+    let again = evolve(&run, &["--algorithm", "ga"]);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(!again.status.success());
+    assert!(
+        err.contains("--out") && err.contains("already holds a run") && err.contains("--resume"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(run.join("config.toml")).unwrap(), config);
+
+    let other = tmp.path().join("other");
+    std::fs::create_dir(&other).unwrap();
+    std::fs::write(other.join("notes.txt"), "mine").unwrap();
+    let refused = evolve(&other, &["--algorithm", "ga"]);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success());
+    assert!(
+        err.contains("--out") && err.contains("is not empty"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_dir(&other).unwrap().count(), 1);
+}

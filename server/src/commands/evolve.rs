@@ -22,8 +22,8 @@ use bha_lab::run::progress::Progress;
 use bha_lab::run::session::{morphology_sha256, Ending, ExtendError, Session};
 use bha_lab::run::summary::Summary;
 use bha_lab::run::watch::{RunWatch, SharedWatch, TrialStart, TrialState};
-use bha_lab::run::RunError;
 use bha_lab::run::RunSetting;
+use bha_lab::run::{DirInUse, RunError};
 use bha_server::dashboard::{Board, DashboardSettings, RunInfo, TrialPlan as BoardTrial};
 use std::sync::Arc;
 
@@ -162,7 +162,7 @@ impl Plan {
                     .clone()
                     .unwrap_or_else(|| PathBuf::from(format!("runs/{algorithm}-seed{seed}")));
                 Start::New {
-                    dir: RunDir::create(&out)?,
+                    dir: RunDir::create(&out).map_err(out_error)?,
                     config,
                     morphologies,
                 }
@@ -218,6 +218,23 @@ fn resume_error(e: RunError) -> anyhow::Error {
             )
         }
         RunError::EngineChange(e) => super::engine_change_error(e),
+        other => other.into(),
+    }
+}
+
+/// A directory that cannot take the new run, in the flags' names.
+fn out_error(e: RunError) -> anyhow::Error {
+    match e {
+        RunError::DirInUse {
+            dir,
+            problem: DirInUse::HoldsARun,
+        } => anyhow::anyhow!(
+            "--out {0}: already holds a run; continue it with --resume {0}, or choose another --out",
+            dir.display()
+        ),
+        RunError::DirInUse { dir, problem } => {
+            anyhow::anyhow!("--out {}: {problem}", dir.display())
+        }
         other => other.into(),
     }
 }

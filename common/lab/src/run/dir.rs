@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::RunError;
+use super::{DirInUse, RunError};
 
 /// The files of one run directory (see the [module docs](super)).
 #[derive(Clone, Debug)]
@@ -21,7 +21,7 @@ impl RunDir {
             if !root.is_dir() {
                 return Err(RunError::DirInUse {
                     dir: root.into(),
-                    problem: "exists and is not a directory".into(),
+                    problem: DirInUse::NotADirectory,
                 });
             }
             let mut entries = std::fs::read_dir(root).map_err(|source| RunError::Io {
@@ -30,13 +30,13 @@ impl RunDir {
             })?;
             if entries.next().is_some() {
                 let problem = if dir.config().exists() {
-                    "already holds a run; continue it with --resume, or choose another --out"
+                    DirInUse::HoldsARun
                 } else {
-                    "is not empty; choose an empty or new directory with --out"
+                    DirInUse::NotEmpty
                 };
                 return Err(RunError::DirInUse {
                     dir: root.into(),
-                    problem: problem.into(),
+                    problem,
                 });
             }
         } else {

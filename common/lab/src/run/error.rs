@@ -40,7 +40,7 @@ pub enum RunError {
         /// The directory.
         dir: PathBuf,
         /// Why it cannot be used.
-        problem: String,
+        problem: DirInUse,
     },
     /// A file of the run directory is malformed.
     #[error("{}: {problem}", path.display())]
@@ -118,4 +118,18 @@ pub enum RunError {
         #[source]
         source: FigureError,
     },
+}
+
+/// Why a directory cannot take a new run ([`RunError::DirInUse`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum DirInUse {
+    /// The path is a file or something else.
+    #[error("exists and is not a directory")]
+    NotADirectory,
+    /// It holds a run's `config.toml`: the run can be resumed there.
+    #[error("already holds a run; resume it, or choose another directory")]
+    HoldsARun,
+    /// It holds other files.
+    #[error("is not empty; choose an empty or new directory")]
+    NotEmpty,
 }

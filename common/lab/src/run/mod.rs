@@ -35,7 +35,7 @@ pub mod session;
 pub mod summary;
 pub mod watch;
 
-pub use error::RunError;
+pub use error::{DirInUse, RunError};
 
 /// A run-defining setting of `config.toml`'s `[run]` and `[[morphologies]]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
