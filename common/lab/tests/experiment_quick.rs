@@ -382,3 +382,44 @@ fn a_grown_study_runs_only_its_new_trials_and_equals_the_larger_study() {
     .to_string();
     assert!(err.contains("key `trials` is 2 there but 1"), "{err}");
 }
+
+/// A substrate sweep run whole in a quick spec: one cell per hidden layout × activation, each
+/// with its trials run, and Table 2 with one row per combination.
+#[test]
+fn a_substrate_sweep_runs_and_reports_one_row_per_substrate() {
+    let text = r#"
+name = "sweep"
+algorithms = ["hyperneat"]
+trials = 2
+generations = 2
+population = 6
+profile = "paper"
+base_seed = 5
+
+[[scenarios]]
+name = "a"
+morphologies = ["builtin:bender"]
+
+[substrate_grid]
+hidden = [[2], [3, 2]]
+activation = ["relu", "tanh"]
+"#;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/sweep.toml");
+    let spec = Spec::parse(text, &path).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("sweep");
+    let (_, ending) = run_spec(spec, &dir, &[], &InlineEvaluator::default(), 2);
+    assert_eq!(ending, MatrixEnding::Complete);
+    let table2 = rows(&read(&dir, "table2.csv"));
+    let mut scenarios: Vec<&str> = table2.iter().map(|r| r["scenario"].as_str()).collect();
+    scenarios.sort_unstable();
+    assert_eq!(
+        scenarios,
+        ["a-h2-relu", "a-h2-tanh", "a-h3x2-relu", "a-h3x2-tanh"]
+    );
+    for row in &table2 {
+        assert_eq!(row["algorithm"], "hyperneat", "{row:?}");
+        assert_eq!(num(row, "n"), 2.0, "{row:?}");
+        assert!(num(row, "mean").is_finite(), "{row:?}");
+    }
+}
