@@ -150,8 +150,21 @@ mod tests {
     fn create_refuses_an_existing_run_and_suggests_resume() {
         let tmp = tempfile::tempdir().unwrap();
         std::fs::write(tmp.path().join("config.toml"), "x").unwrap();
-        let err = RunDir::create(tmp.path()).unwrap_err().to_string();
-        assert!(err.contains("--resume"), "{err}");
+        let err = RunDir::create(tmp.path()).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                RunError::DirInUse {
+                    problem: DirInUse::HoldsARun,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        // The library names no flag (each front end adds its own); it says what to do.
+        let text = err.to_string();
+        assert!(text.contains("resume it"), "{text}");
+        assert!(!text.contains("--"), "{text}");
     }
 
     #[test]
