@@ -435,6 +435,9 @@ pub enum BenchCommand {
     Cppn(BenchCppnArgs),
     /// Coordinator throughput with bha-worker processes over loopback gRPC.
     Dispatch(BenchDispatchArgs),
+    /// The whole `evolve` pipeline's CPU per simulation against the batch engine's on the very
+    /// fields that run evaluated (its genomes replayed), per designer.
+    Replay(BenchReplayArgs),
     /// What dashboard clients cost a run: evals/s with and without them, memory with a client
     /// that never reads.
     Dashboard(BenchDashboardArgs),
@@ -490,6 +493,42 @@ pub struct BenchSimArgs {
     /// water_tank (docs/design/physics.md §13) [default: vacuum]; the paper's rows have none.
     #[arg(long, value_parser = environment_preset)]
     pub environment: Option<Environment>,
+    /// Report format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchReplayArgs {
+    /// Designers to time, each in its own run (repeat the flag or separate by commas).
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "ga,neat,hyperneat"
+    )]
+    pub algorithm: Vec<AlgorithmKind>,
+    /// Morphologies of every run (paper JSON, .vxa or `builtin:NAME`); several make the fitness
+    /// their mean [default: the paper's catheter_2.json when the paper's data is found, else
+    /// `builtin:bender`].
+    #[arg(long, num_args = 1..)]
+    pub morphology: Vec<String>,
+    /// Generations of each run.
+    #[arg(long, default_value_t = 100)]
+    pub generations: u32,
+    /// Genomes per generation, at least 2.
+    #[arg(long, default_value_t = 50)]
+    pub population: u32,
+    /// Simulation profile.
+    #[arg(long, value_enum, default_value_t = Profile::Paper)]
+    pub profile: Profile,
+    /// The world around the body, `physical` profile only: vacuum, blood_vessel or water_tank
+    /// [default: vacuum].
+    #[arg(long, value_parser = environment_preset)]
+    pub environment: Option<Environment>,
+    /// Seed of every run.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
     /// Report format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,

@@ -1,4 +1,4 @@
-//! `bha-server simulate` and `bha-server bench sim`, run as the built binary: results on good
+//! `bha-server simulate`, `bha-server bench sim` and `bench replay`, run as the built binary: results on good
 //! input, and a clear error, a non-zero exit and no output file on every kind of bad input.
 
 use std::path::{Path, PathBuf};
@@ -590,6 +590,51 @@ fn bench_sim_batch_runs_on_the_path_its_lanes_fill() {
         assert_eq!(batch["path"], path.as_str(), "{batch}");
         assert!(batch["run_ms_per_sim"].as_f64().unwrap() > 0.0, "{batch}");
     }
+}
+
+#[test]
+fn bench_replay_splits_each_designers_cost_and_checks_the_replay() {
+    let report = stdout_json(&bha(&[
+        "bench",
+        "replay",
+        "--algorithm",
+        "ga,hyperneat",
+        "--morphology",
+        "builtin:swell",
+        "--generations",
+        "2",
+        "--population",
+        "4",
+        "--format",
+        "json",
+    ]));
+    let rows = report["rows"].as_array().unwrap();
+    let designers: Vec<&str> = rows
+        .iter()
+        .map(|r| r["algorithm"].as_str().unwrap())
+        .collect();
+    assert_eq!(designers, ["ga", "hyperneat"]);
+    for row in rows {
+        // 2 generations x 4 genomes on one morphology, replayed and re-simulated.
+        assert_eq!(row["simulations"], 8, "{row}");
+        assert!(
+            row["best_fitness_voxels"].as_f64().unwrap().is_finite(),
+            "{row}"
+        );
+        let engine = row["engine_cpu_ms_per_sim"].as_f64().unwrap();
+        let replay = row["replay_cpu_ms_per_sim"].as_f64().unwrap();
+        assert!(engine > 0.0 && replay > 0.0, "{row}");
+        let ratio = row["run_over_engine"].as_f64().unwrap();
+        // The process CPU time has a resolution of 10 ms: this tiny run may read 0.
+        assert!(ratio.is_finite() && ratio >= 0.0, "{row}");
+    }
+    assert_eq!(report["lanes"], bha_sim::World::batch_lanes());
+    let output = bha(&["bench", "replay", "--population", "1"]);
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("--population 1"));
+    let output = bha(&["bench", "replay", "--environment", "blood_vessel"]);
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("--environment"));
 }
 
 /// The name of the batch path this CPU runs by default.

@@ -5,7 +5,7 @@
 
 use std::hint::black_box;
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use bha_evo::activation::{Activation, Aggregation};
 use bha_evo::controller::{ControllerSettings, NeatController};
@@ -14,47 +14,11 @@ use bha_evo::hyperneat::{self, HyperNeatSettings};
 use bha_evo::network::{BatchBuffer, FeedForwardMode, FeedForwardNetwork};
 use bha_evo::Lattice;
 
+use super::cpu_time::Stopwatch;
 use crate::cli::{BenchCppnArgs, Format};
 
 /// How much CPU time each measurement runs for.
 const MEASURE: Duration = Duration::from_millis(600);
-
-/// This thread's CPU time (Linux `/proc/thread-self/schedstat`), so that a loaded machine does
-/// not inflate the figures; `None` where unavailable (the benches then use wall time).
-pub fn thread_cpu_time() -> Option<Duration> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(Duration::from_nanos(ns))
-}
-
-/// A stopwatch of thread CPU time, or of wall time where CPU time is unavailable.
-pub struct Stopwatch {
-    wall: Instant,
-    cpu: Option<Duration>,
-}
-
-impl Stopwatch {
-    /// Starts now.
-    pub fn start() -> Stopwatch {
-        Stopwatch {
-            wall: Instant::now(),
-            cpu: thread_cpu_time(),
-        }
-    }
-
-    /// CPU time since the start (wall time if CPU time is unavailable).
-    pub fn elapsed(&self) -> Duration {
-        match (self.cpu, thread_cpu_time()) {
-            (Some(start), Some(now)) => now.saturating_sub(start),
-            _ => self.wall.elapsed(),
-        }
-    }
-
-    /// Whether the figures are CPU time.
-    pub fn is_cpu_time(&self) -> bool {
-        self.cpu.is_some()
-    }
-}
 
 /// One measured figure.
 struct Row {

@@ -14,6 +14,8 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
+
+use super::cpu_time::process_cpu_seconds;
 use bha_eval::{EvalContext, TaskGenome};
 use bha_evo::Evaluation;
 use bha_server::coordinator::{Coordinator, CoordinatorConfig};
@@ -250,16 +252,4 @@ fn cpu_seconds(pids: &[u32]) -> Option<f64> {
         total += process_cpu_seconds(&pid.to_string())?;
     }
     Some(total)
-}
-
-/// User plus system CPU time of process `pid` (`self` for this one), from `/proc/PID/stat`.
-fn process_cpu_seconds(pid: &str) -> Option<f64> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    // Fields after the command name (which is in parentheses and may contain spaces).
-    let rest = &stat[stat.rfind(')')? + 2..];
-    let fields: Vec<&str> = rest.split_whitespace().collect();
-    // utime and stime are fields 14 and 15 of the whole line, 12 and 13 after the name.
-    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
-    // The kernel's USER_HZ is 100 on every Linux configuration in practice.
-    Some(ticks / 100.0)
 }

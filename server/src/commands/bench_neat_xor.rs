@@ -14,7 +14,7 @@ use bha_evo::xor::{xor_fitness, XOR_MAX_GENERATIONS};
 use bha_evo::{Algorithm, Evaluation, NeatConfig};
 use serde::Serialize;
 
-use super::bench_cppn::Stopwatch;
+use super::cpu_time::Stopwatch;
 use crate::cli::{BenchNeatXorArgs, Format};
 use bha_lab::input::load_neat_config;
 

@@ -21,6 +21,7 @@ use anyhow::{bail, Context};
 use bha_sim::{simulate, BatchPath, Environment, Profile, World};
 use serde_json::json;
 
+use super::cpu_time::thread_cpu_time;
 use crate::cli::{BenchSimArgs, Format};
 use crate::commands::simulate::settings_of;
 use crate::serve::MAX_BATCH;
@@ -28,13 +29,6 @@ use bha_lab::input::load_morphology;
 
 /// Progress is printed at most this often.
 const PROGRESS_EVERY: Duration = Duration::from_secs(2);
-
-/// This thread's CPU time in ns (Linux `/proc/thread-self/schedstat`), if available: unlike wall
-/// time it is not inflated when other processes share the cores.
-fn thread_cpu_ns() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    text.split_whitespace().next()?.parse().ok()
-}
 
 /// The morphologies timed when none is given.
 fn default_specs() -> Vec<String> {
@@ -97,15 +91,15 @@ fn timed(
     mut f: impl FnMut(usize) -> anyhow::Result<()>,
 ) -> anyhow::Result<(f64, Option<f64>)> {
     let sims = (repeat * per_call) as f64;
-    let cpu_start = thread_cpu_ns();
+    let cpu_start = thread_cpu_time();
     let start = Instant::now();
     for i in 0..repeat {
         f(i)?;
     }
     let wall = start.elapsed().as_secs_f64() * 1e3 / sims;
     let cpu = cpu_start
-        .zip(thread_cpu_ns())
-        .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-6 / sims);
+        .zip(thread_cpu_time())
+        .map(|(a, b)| b.saturating_sub(a).as_secs_f64() * 1e3 / sims);
     Ok((wall, cpu))
 }
 

@@ -8,7 +8,9 @@ mod bench_cppn;
 mod bench_dashboard;
 mod bench_dispatch;
 mod bench_neat_xor;
+mod bench_replay;
 mod bench_sim;
+mod cpu_time;
 mod evolve;
 mod experiment;
 mod health;
@@ -30,6 +32,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(BenchCommand::NeatXor(args)) => bench_neat_xor::run(args),
         Command::Bench(BenchCommand::Cppn(args)) => bench_cppn::run(args),
         Command::Bench(BenchCommand::Dispatch(args)) => bench_dispatch::run(args),
+        Command::Bench(BenchCommand::Replay(args)) => bench_replay::run(args),
         Command::Bench(BenchCommand::Dashboard(args)) => bench_dashboard::run(args),
         Command::Morphology(MorphologyCommand::Search(args)) => morphology::run(args),
     }
