@@ -529,6 +529,10 @@ pub struct BenchReplayArgs {
     /// Seed of every run.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Rounds of the three measurements per designer; each figure is the least of its rounds
+    /// (load on the machine only ever adds time).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
     /// Report format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,

@@ -32,7 +32,7 @@ use bha_lab::run::config::RunConfig;
 use bha_lab::run::designer::{AlgorithmKind, Designer};
 use bha_lab::run::dir::RunDir;
 use bha_lab::run::plan::{plan_run, DesignerOptions, RunParams};
-use bha_lab::run::progress::Progress;
+use bha_lab::run::progress::{plain_line, GenerationProgress, Progress};
 use bha_lab::run::session::{Ending, Session};
 use bha_lab::run::summary::Summary;
 use bha_sim::{BatchPath, Morphology, World};
@@ -43,7 +43,7 @@ use crate::cli::{BenchReplayArgs, Format};
 use crate::serve::{Served, Workers};
 
 /// The morphology of the runs when none is given and the paper's data is found.
-const PAPER_MORPHOLOGY: &str = "catheter_2.json";
+const PAPER_MORPHOLOGY: &str = "morphologies/catheter_2.json";
 
 /// One designer's figures, CPU seconds per simulation unless said otherwise.
 struct Row {
@@ -124,7 +124,7 @@ pub fn run(args: BenchReplayArgs) -> anyhow::Result<ExitCode> {
     };
     let mut rows = Vec::with_capacity(configs.len());
     for config in configs {
-        rows.push(measure(config, &morphologies, &workers)?);
+        rows.push(measure(config, &morphologies, &workers, args.repeat)?);
     }
     let report = Report {
         specs,
@@ -132,6 +132,7 @@ pub fn run(args: BenchReplayArgs) -> anyhow::Result<ExitCode> {
         population: args.population,
         profile: args.profile,
         lanes: workers.batch,
+        repeat: args.repeat,
         rows,
     };
     match args.format {
@@ -152,80 +153,131 @@ fn default_morphology() -> String {
         )
 }
 
-/// The three measurements of one designer.
+/// The three measurements of one designer, `repeat` rounds of them, each figure the least of
+/// its rounds (the machine's load only ever adds time).
 fn measure(
     config: RunConfig,
     morphologies: &[Morphology],
     workers: &Workers,
+    repeat: u32,
 ) -> anyhow::Result<Row> {
     let algorithm = config.run.algorithm;
-    eprintln!("{algorithm}: the run, through the coordinator and one embedded worker");
+    let mut row: Option<Row> = None;
+    for round in 1..=repeat {
+        let label = format!("{algorithm} (round {round}/{repeat})");
+        eprintln!("{label}: the run, through the coordinator and one embedded worker");
+        let (run_cpu, run_wall, summary) = time_run(&config, morphologies, workers)?;
+        eprintln!("{label}: the replay, in this thread, recording the genomes");
+        let (replay_cpu, replayed, generations) =
+            time_replay(&config, morphologies, workers.batch)?;
+        if replayed.best_fitness_voxels.map(f64::to_bits)
+            != summary.best_fitness_voxels.map(f64::to_bits)
+        {
+            bail!(
+                "{algorithm}: the replay's best fitness {:?} differs from the run's {:?}: the run \
+                 is not reproducible (a defect; please report it)",
+                replayed.best_fitness_voxels,
+                summary.best_fitness_voxels
+            );
+        }
+        eprintln!("{label}: the engine alone on the run's fields");
+        let (decode, engine, simulations) = time_engine(&generations, workers.batch)?;
+        if simulations != summary.evaluations * morphologies.len() as u64 {
+            bail!(
+                "{algorithm}: {simulations} simulations replayed, but the run made {} \
+                 evaluations on {} morphologies",
+                summary.evaluations,
+                morphologies.len()
+            );
+        }
+        let per_sim = |seconds: f64| seconds / simulations as f64;
+        let this = Row {
+            algorithm,
+            simulations,
+            best_fitness: summary.best_fitness_voxels.unwrap_or(f64::NAN),
+            run: per_sim(run_cpu),
+            replay: per_sim(replay_cpu),
+            decode: per_sim(decode.as_secs_f64()),
+            engine: per_sim(engine.as_secs_f64()),
+            run_wall,
+        };
+        row = Some(match row {
+            None => this,
+            Some(least) => Row {
+                run: least.run.min(this.run),
+                replay: least.replay.min(this.replay),
+                decode: least.decode.min(this.decode),
+                engine: least.engine.min(this.engine),
+                run_wall: least.run_wall.min(this.run_wall),
+                ..least
+            },
+        });
+    }
+    row.context("no round was measured")
+}
+
+/// `evolve`'s pipeline: the process's CPU seconds over the run, its wall seconds, its summary.
+fn time_run(
+    config: &RunConfig,
+    morphologies: &[Morphology],
+    workers: &Workers,
+) -> anyhow::Result<(f64, f64, Summary)> {
+    let algorithm = config.run.algorithm;
     let scratch = Scratch::new(algorithm, "run")?;
-    let mut session = new_session(&scratch, &config, morphologies)?;
-    let progress = Progress::new(session.planned_generations(), 0);
+    let mut session = new_session(&scratch, config, morphologies)?;
+    let progress = quiet_progress(algorithm, "run");
     let served = Served::start(workers, &progress)?;
     let cpu_start = process_cpu_seconds("self");
     let clock = Stopwatch::start();
     let ending = session.run(&served.evaluator, &progress);
-    let run_wall = clock.wall().as_secs_f64();
-    let run_cpu = process_cpu_seconds("self")
+    let wall = clock.wall().as_secs_f64();
+    let cpu = process_cpu_seconds("self")
         .zip(cpu_start)
         .map(|(b, a)| b - a)
         .context("the process's CPU time is unavailable here (/proc/self/stat)")?;
     progress.finish();
     served.shutdown();
-    let summary = complete(ending?)?;
+    Ok((cpu, wall, complete(ending?)?))
+}
 
-    eprintln!("{algorithm}: the replay, in this thread, recording the genomes");
+/// The run again in this thread: its thread CPU seconds, its summary, and every generation's
+/// genomes.
+fn time_replay(
+    config: &RunConfig,
+    morphologies: &[Morphology],
+    lanes: usize,
+) -> anyhow::Result<(f64, Summary, Recorded)> {
+    let algorithm = config.run.algorithm;
     let scratch = Scratch::new(algorithm, "replay")?;
-    let mut session = new_session(&scratch, &config, morphologies)?;
+    let mut session = new_session(&scratch, config, morphologies)?;
     let recorder = Recorder {
-        inner: InlineEvaluator::new(workers.batch),
+        inner: InlineEvaluator::new(lanes),
         generations: Mutex::new(Vec::new()),
     };
-    let progress = Progress::new(session.planned_generations(), 0);
+    let progress = quiet_progress(algorithm, "replay");
     let clock = Stopwatch::start();
     let ending = session.run(&recorder, &progress);
-    let replay_cpu = clock.elapsed().as_secs_f64();
+    let cpu = clock.elapsed().as_secs_f64();
     progress.finish();
-    let replayed = complete(ending?)?;
-    let best_fitness = summary.best_fitness_voxels.unwrap_or(f64::NAN);
-    if replayed.best_fitness_voxels.map(f64::to_bits)
-        != summary.best_fitness_voxels.map(f64::to_bits)
-    {
-        bail!(
-            "{algorithm}: the replay's best fitness {:?} differs from the run's {:?}: the run is \
-             not reproducible (a defect; please report it)",
-            replayed.best_fitness_voxels,
-            summary.best_fitness_voxels
-        );
-    }
-
-    eprintln!("{algorithm}: the engine alone on the run's fields");
+    let summary = complete(ending?)?;
     let generations = recorder
         .generations
         .into_inner()
         .unwrap_or_else(PoisonError::into_inner);
-    let (decode, engine, simulations) = time_engine(&generations, workers.batch)?;
-    if simulations != summary.evaluations * morphologies.len() as u64 {
-        bail!(
-            "{algorithm}: {simulations} simulations replayed, but the run made {} evaluations \
-             on {} morphologies",
-            summary.evaluations,
-            morphologies.len()
-        );
-    }
-    let per_sim = |seconds: f64| seconds / simulations as f64;
-    Ok(Row {
-        algorithm,
-        simulations,
-        best_fitness,
-        run: per_sim(run_cpu),
-        replay: per_sim(replay_cpu),
-        decode: per_sim(decode.as_secs_f64()),
-        engine: per_sim(engine.as_secs_f64()),
-        run_wall,
-    })
+    Ok((cpu, summary, generations))
+}
+
+/// Progress of a timed run on stderr: its plain line every tenth generation and at the last.
+fn quiet_progress(algorithm: AlgorithmKind, what: &'static str) -> Progress {
+    Progress::observed(
+        format!("{algorithm} {what}"),
+        Arc::new(move |p: &GenerationProgress<'_>| {
+            let generation = p.row.generation + 1;
+            if generation.is_multiple_of(10) || generation == p.total_generations {
+                eprintln!("{algorithm} {what}: {}", plain_line(p));
+            }
+        }),
+    )
 }
 
 /// The summary of a run that ran to its end.
@@ -273,10 +325,13 @@ impl Drop for Scratch {
     }
 }
 
+/// Every generation's evaluation context and genomes, in order.
+type Recorded = Vec<(Arc<EvalContext>, Vec<TaskGenome>)>;
+
 /// Evaluates in this thread like [`InlineEvaluator`], keeping every generation's genomes.
 struct Recorder {
     inner: InlineEvaluator,
-    generations: Mutex<Vec<(Arc<EvalContext>, Vec<TaskGenome>)>>,
+    generations: Mutex<Recorded>,
 }
 
 impl Evaluator for Recorder {
@@ -300,10 +355,7 @@ impl Evaluator for Recorder {
 
 /// Decodes and simulates the recorded generations, `lanes` genomes at a time on each
 /// morphology; the thread CPU time of decoding and of the engine, and the simulations made.
-fn time_engine(
-    generations: &[(Arc<EvalContext>, Vec<TaskGenome>)],
-    lanes: usize,
-) -> anyhow::Result<(Duration, Duration, u64)> {
+fn time_engine(generations: &Recorded, lanes: usize) -> anyhow::Result<(Duration, Duration, u64)> {
     let mut decode = Duration::ZERO;
     let mut engine = Duration::ZERO;
     let mut simulations = 0u64;
@@ -360,6 +412,7 @@ struct Report {
     population: u32,
     profile: bha_sim::Profile,
     lanes: usize,
+    repeat: u32,
     rows: Vec<Row>,
 }
 
@@ -388,8 +441,9 @@ impl Report {
             "morphologies": self.specs,
             "generations": self.generations,
             "population": self.population,
-            "profile": format!("{:?}", self.profile).to_lowercase(),
+            "profile": self.profile.name(),
             "lanes": self.lanes,
+            "repeat": self.repeat,
             "batch_path": BatchPath::default_for_cpu().name(),
             "rows": rows,
         });
@@ -398,15 +452,22 @@ impl Report {
 
     fn print_text(&self) {
         println!(
-            "{} generations x {} genomes on {}, {:?} profile; one embedded worker, batches of {} on the {} path",
+            "{} generations x {} genomes on {}, {} profile; one embedded worker, batches of {} on the {} path",
             self.generations,
             self.population,
             self.specs.join(" + "),
-            self.profile,
+            self.profile.name(),
             self.lanes,
             BatchPath::default_for_cpu().name()
         );
-        println!("CPU ms per simulation:");
+        if self.repeat > 1 {
+            println!(
+                "CPU ms per simulation, the least of {} rounds:",
+                self.repeat
+            );
+        } else {
+            println!("CPU ms per simulation:");
+        }
         println!(
             "{:<10} {:>7} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8} {:>11}",
             "designer",
