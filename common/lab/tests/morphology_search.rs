@@ -169,11 +169,7 @@ fn a_directory_that_is_not_empty_or_holds_no_search_is_refused() {
 
 #[test]
 fn the_published_bhas_satisfy_the_constraints() {
-    let Some(_) = bha_paper_data::test_files([
-        "morphologies/catheter_1.json",
-        "morphologies/catheter_2.json",
-        "morphologies/catheter_3.json",
-    ]) else {
+    let Some(_) = bha_paper_data::test_files(bha_paper_data::MORPHOLOGIES) else {
         return;
     };
     // The constraints are the properties the paper's three published morphologies share.

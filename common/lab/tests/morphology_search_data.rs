@@ -67,11 +67,7 @@ fn the_six_satisfy_the_constraints_and_are_distinct() {
 
 #[test]
 fn the_six_differ_from_the_papers_three() {
-    let Some(_) = bha_paper_data::test_files([
-        "morphologies/catheter_1.json",
-        "morphologies/catheter_2.json",
-        "morphologies/catheter_3.json",
-    ]) else {
+    let Some(_) = bha_paper_data::test_files(bha_paper_data::MORPHOLOGIES) else {
         return;
     };
     let six: Vec<Morphology> = SIX.iter().map(|n| data(n)).collect();

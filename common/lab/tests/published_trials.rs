@@ -88,11 +88,7 @@ fn a_sample_of_every_cell_of_the_published_study_resimulates_to_its_best_fitness
         );
         return;
     }
-    let Some(_) = bha_paper_data::test_files([
-        "morphologies/catheter_1.json",
-        "morphologies/catheter_2.json",
-        "morphologies/catheter_3.json",
-    ]) else {
+    let Some(_) = bha_paper_data::test_files(bha_paper_data::MORPHOLOGIES) else {
         return;
     };
     let lines = published_lines(&published);
@@ -139,11 +135,7 @@ fn a_sample_of_every_cell_of_the_published_study_resimulates_to_its_best_fitness
 /// `docs/results/hyperneat-substrate/`), each made by `experiments/<study>.toml`.
 #[test]
 fn a_sample_of_every_cell_of_the_further_studies_resimulates_to_its_best_fitness() {
-    let Some(_) = bha_paper_data::test_files([
-        "morphologies/catheter_1.json",
-        "morphologies/catheter_2.json",
-        "morphologies/catheter_3.json",
-    ]) else {
+    let Some(_) = bha_paper_data::test_files(bha_paper_data::MORPHOLOGIES) else {
         return;
     };
     for study in [

@@ -122,10 +122,12 @@ pub fn uses_in(source: &Path, text: &str) -> Result<Vec<Use>, String> {
             let files = string_array(rest)
                 .filter(|(_, after)| after.trim_start().starts_with(')'))
                 .map(|(files, _)| files)
+                .or_else(|| the_morphologies(rest))
                 .ok_or_else(|| {
                     format!(
-                        "{}: {MARKER}…) must take an array of string literals (the census of \
-                         the tests that need the paper's data reads them)",
+                        "{}: {MARKER}…) must take an array of string literals or \
+                         {MORPHOLOGIES_NAME} (the census of the tests that need the paper's data \
+                         reads them)",
                         i + 1
                     )
                 })?;
@@ -168,6 +170,20 @@ fn fn_name(line: &str) -> Option<&str> {
     Some(&rest[..end])
 }
 
+/// How a gate names the paper's three catheters ([`crate::MORPHOLOGIES`]).
+const MORPHOLOGIES_NAME: &str = concat!("bha_paper_data", "::MORPHOLOGIES");
+
+/// The paper's three catheters when `text` starts with [`MORPHOLOGIES_NAME`] and the call's `)`.
+fn the_morphologies(text: &str) -> Option<Vec<String>> {
+    let after = text.trim_start().strip_prefix(MORPHOLOGIES_NAME)?;
+    after.trim_start().starts_with(')').then(|| {
+        crate::MORPHOLOGIES
+            .iter()
+            .map(|f| (*f).to_owned())
+            .collect()
+    })
+}
+
 /// A `[ "a", "b", ]` array of string literals (without escapes) at the start of `text` (after
 /// whitespace), and the text after its `]`.
 fn string_array(text: &str) -> Option<(Vec<String>, &str)> {
@@ -203,7 +219,9 @@ mod tests {
              #[tokio::test(flavor = \"multi_thread\")]\n\
              // a comment\n\
              async fn two() {{\n    if {MARKER}[\n        \"reference/a\",\n        \"reference/b\",\n    ])\n    .is_none() {{ return; }}\n}}\n\
-             fn helper() {{ {MARKER}[]); }}\n"
+             fn helper() {{ {MARKER}[]); }}\n\
+             #[test]\n\
+             fn three() {{ {MARKER}{MORPHOLOGIES_NAME}); }}\n"
         );
         let uses: Vec<_> = uses_in(Path::new("t.rs"), &text)
             .unwrap()
@@ -224,6 +242,11 @@ mod tests {
                     Some("two".to_owned())
                 ),
                 (16, vec![], None),
+                (
+                    18,
+                    crate::MORPHOLOGIES.map(str::to_owned).to_vec(),
+                    Some("three".to_owned())
+                ),
             ]
         );
     }

@@ -8,19 +8,9 @@
 use bha_sim::formats::paper_json;
 use bha_sim::{builtin, BatchPath, Morphology, SimSettings, World};
 
-/// A random phase field: offsets in [−2π, 2π) from a seed (a splitmix64 stream).
+/// A random phase field: offsets in [−2π, 2π) from a seed.
 fn field(cells: usize, seed: u64) -> Vec<f64> {
-    let mut x = seed;
-    (0..cells)
-        .map(|_| {
-            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = x;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^= z >> 31;
-            ((z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * std::f64::consts::TAU
-        })
-        .collect()
+    bha_sim::builtin::seeded_field(cells, seed, std::f64::consts::TAU)
 }
 
 fn morphologies() -> Vec<Morphology> {

@@ -22,6 +22,23 @@ use thiserror::Error;
 use crate::formats::paper_json::{PAPER_DIMS, PAPER_VOXEL_SIZE_M};
 use crate::morphology::{BoundaryRegion, Morphology};
 
+/// A reproducible phase field without a random-number crate: `cells` offsets uniform in
+/// [−`half_width`, `half_width`) from a splitmix64 stream seeded by `seed`, for tests, examples
+/// and benches that need varied fields.
+pub fn seeded_field(cells: usize, seed: u64, half_width: f64) -> Vec<f64> {
+    let mut x = seed;
+    (0..cells)
+        .map(|_| {
+            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^= z >> 31;
+            ((z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * half_width
+        })
+        .collect()
+}
+
 /// Palette id of the paper's passive material ('1' in the JSON files).
 pub const PASSIVE_ID: u8 = 1;
 /// Palette id of the paper's contractile material ('3' in the JSON files).
@@ -178,6 +195,17 @@ fn swell() -> Morphology {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn seeded_fields_are_reproducible_and_within_their_width() {
+        let field = seeded_field(1000, 7, 2.0);
+        assert_eq!(field.len(), 1000);
+        assert!(field.iter().all(|v| (-2.0..2.0).contains(v)));
+        assert!(field.iter().any(|&v| v < -1.5) && field.iter().any(|&v| v > 1.5));
+        let bits = |f: &[f64]| f.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&field), bits(&seeded_field(1000, 7, 2.0)));
+        assert_ne!(bits(&field), bits(&seeded_field(1000, 8, 2.0)));
+    }
 
     #[test]
     fn every_builtin_is_valid_and_named_with_its_spec() {

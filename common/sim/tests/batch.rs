@@ -15,19 +15,9 @@ fn bits(out: &SimOutcome) -> String {
     format!("{out:?}")
 }
 
-/// A random phase field: offsets in [−2, 2) from a seed (a splitmix64 stream).
+/// A random phase field: offsets in [−2, 2) from a seed.
 fn field(cells: usize, seed: u64) -> Vec<f64> {
-    let mut x = seed;
-    (0..cells)
-        .map(|_| {
-            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = x;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^= z >> 31;
-            (z >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-        })
-        .collect()
+    bha_sim::builtin::seeded_field(cells, seed, 2.0)
 }
 
 /// The three catheters, read once (for a test gated on their files: the paper's data).
@@ -79,11 +69,7 @@ fn splitting_world(fields: &[Vec<f64>]) -> Option<World> {
 /// Random catheter, random fields (full batches and partial ones on every path).
 #[test]
 fn every_lane_equals_its_single_run() {
-    let Some(_) = bha_paper_data::test_files([
-        "morphologies/catheter_1.json",
-        "morphologies/catheter_2.json",
-        "morphologies/catheter_3.json",
-    ]) else {
+    let Some(_) = bha_paper_data::test_files(bha_paper_data::MORPHOLOGIES) else {
         return;
     };
     let cases = (0usize..3, proptest::collection::vec(any::<u64>(), 1..12));
@@ -106,11 +92,7 @@ fn every_lane_equals_its_single_run() {
 /// partial one.
 #[test]
 fn a_diverging_lane_does_not_disturb_the_others() {
-    let Some(_) = bha_paper_data::test_files([
-        "morphologies/catheter_1.json",
-        "morphologies/catheter_2.json",
-        "morphologies/catheter_3.json",
-    ]) else {
+    let Some(_) = bha_paper_data::test_files(bha_paper_data::MORPHOLOGIES) else {
         return;
     };
     TestRunner::new(ProptestConfig::with_cases(6))

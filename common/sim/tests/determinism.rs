@@ -84,11 +84,7 @@ fn instruction_set_variants_are_bit_identical() {
 
 #[test]
 fn instruction_set_variants_are_bit_identical_on_the_papers_catheters() {
-    let Some(_) = bha_paper_data::test_files([
-        "morphologies/catheter_1.json",
-        "morphologies/catheter_2.json",
-        "morphologies/catheter_3.json",
-    ]) else {
+    let Some(_) = bha_paper_data::test_files(bha_paper_data::MORPHOLOGIES) else {
         return;
     };
     for n in 1..=3 {
