@@ -554,6 +554,27 @@ pub fn run_bounded(
     out
 }
 
+/// As [`run_bounded`], and it must succeed; returns its stdout.
+///
+/// # Panics
+/// As [`run_bounded`], and if the command fails (with its stdout and stderr).
+pub fn run_bounded_ok(
+    program: &str,
+    args: &[&str],
+    env: &[(String, String)],
+    timeout: Duration,
+) -> String {
+    let out = run_bounded(program, args, env, timeout);
+    assert!(
+        out.status.success(),
+        "{program} {args:?} failed ({}):\n{}{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
 /// Parses the one JSON object a `--format json` run printed on stdout.
 ///
 /// # Panics

@@ -101,33 +101,12 @@ fn docker_or_skip(test: &str) -> Option<&'static Docker> {
 
 /// Runs a command with a bound (coreutils `timeout`), returning its output.
 fn run_bounded(program: &str, args: &[&str], env: &[(String, String)]) -> Output {
-    let out = Command::new("timeout")
-        .arg("--kill-after=5")
-        .arg(COMMAND_TIMEOUT.as_secs().to_string())
-        .arg(program)
-        .args(args)
-        .envs(env.iter().map(|(k, v)| (k, v)))
-        .env_remove("BHA_TOKEN")
-        .stdin(Stdio::null())
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {program}: {e}"));
-    if out.status.code() == Some(124) {
-        panic!("{program} {args:?} did not finish within {COMMAND_TIMEOUT:?}");
-    }
-    out
+    bha_tests::run_bounded(program, args, env, COMMAND_TIMEOUT)
 }
 
 /// As [`run_bounded`], and it must succeed; returns stdout.
 fn run_ok(program: &str, args: &[&str], env: &[(String, String)]) -> String {
-    let out = run_bounded(program, args, env);
-    assert!(
-        out.status.success(),
-        "{program} {args:?} failed ({}):\n{}{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    bha_tests::run_bounded_ok(program, args, env, COMMAND_TIMEOUT)
 }
 
 fn docker_ok(args: &[&str]) -> String {

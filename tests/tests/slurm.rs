@@ -30,8 +30,8 @@ use std::time::{Duration, Instant};
 
 use bha_tests::study::{assert_same_tables, quick_spec};
 use bha_tests::{
-    bin_dir, binary, comparable_summary, run_bounded, run_result, send_signal, tls_fixture, Proc,
-    RunResult, Signal, TIMEOUT,
+    bin_dir, binary, comparable_summary, run_bounded, run_bounded_ok, run_result, send_signal,
+    tls_fixture, Proc, RunResult, Signal, TIMEOUT,
 };
 
 /// Bound of one Slurm command (`sbatch`, `scontrol`, `local-slurm.sh up`, ...).
@@ -214,15 +214,7 @@ impl Cluster {
     fn ok_with(&self, program: &str, args: &[&str], env: &[(String, String)]) -> String {
         let mut with = self.env.clone();
         with.extend_from_slice(env);
-        let out = run_bounded(program, args, &with, COMMAND_TIMEOUT);
-        assert!(
-            out.status.success(),
-            "{program} {args:?} failed ({}):\n{}{}",
-            out.status,
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8_lossy(&out.stdout).into_owned()
+        run_bounded_ok(program, args, &with, COMMAND_TIMEOUT)
     }
 
     /// `sbatch --nodes=3 --time=30 bha.sbatch ARGS` in [`Cluster::work`].

@@ -237,25 +237,11 @@ pub fn phase_offsets(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::activation::{Activation, Aggregation};
-    use crate::genome::{ConnectionGene, NodeGene};
+    use crate::activation::Activation;
+    use crate::genome::ConnectionGene;
 
     fn genome(activation: Activation, weights: [f64; 4], self_loop: bool) -> Genome {
-        let mut g = Genome::empty(1);
-        g.nodes.insert(NodeGene {
-            key: 0,
-            bias: 0.0,
-            response: 1.0,
-            activation,
-            aggregation: Aggregation::Sum,
-        });
-        for (i, w) in weights.into_iter().enumerate() {
-            g.connections.insert(ConnectionGene {
-                key: (-(i as i64) - 1, 0),
-                weight: w,
-                enabled: true,
-            });
-        }
+        let mut g = Genome::one_node(1, activation, 0.0, 1.0, weights);
         if self_loop {
             g.connections.insert(ConnectionGene {
                 key: (0, 0),

@@ -8,10 +8,7 @@ use bha_evo::hyperneat::{
     phase_offsets_with, HyperNeatSettings, Point, Substrate, SubstrateComplexity, SubstrateLayer,
     SubstrateNetwork, WeightMapping,
 };
-use bha_evo::{
-    generation_rng, Activation, Aggregation, ConnectionGene, Genome, NeatConfig, NodeGene,
-    NodeKeyCounter,
-};
+use bha_evo::{generation_rng, Activation, ConnectionGene, Genome, NeatConfig, NodeKeyCounter};
 use bha_evo::{hyperneat, Lattice};
 use proptest::prelude::*;
 
@@ -305,22 +302,7 @@ fn the_guide_settings_example_parses() {
 
 /// A CPPN genome by hand: output = identity(Σ wᵢ·qᵢ + bias) over the four query coordinates.
 fn linear_cppn(weights: [f64; 4], bias: f64) -> Genome {
-    let mut g = Genome::empty(1);
-    g.nodes.insert(NodeGene {
-        key: 0,
-        bias,
-        response: 1.0,
-        activation: Activation::Identity,
-        aggregation: Aggregation::Sum,
-    });
-    for (i, w) in weights.into_iter().enumerate() {
-        g.connections.insert(ConnectionGene {
-            key: (-(i as i64) - 1, 0),
-            weight: w,
-            enabled: true,
-        });
-    }
-    g
+    Genome::one_node(1, Activation::Identity, bias, 1.0, weights)
 }
 
 #[test]

@@ -241,22 +241,7 @@ fn the_periodic_experiment_config_is_the_papers_plus_cos_and_tan() {
 
 /// One output node (key 0) fed by the four CPPN inputs with `weights`.
 fn one_node_cppn(activation: Activation, bias: f64, response: f64, weights: [f64; 4]) -> Genome {
-    let mut g = Genome::empty(1);
-    g.nodes.insert(NodeGene {
-        key: 0,
-        bias,
-        response,
-        activation,
-        aggregation: Aggregation::Sum,
-    });
-    for (i, w) in weights.into_iter().enumerate() {
-        g.connections.insert(ConnectionGene {
-            key: (-(i as i64) - 1, 0),
-            weight: w,
-            enabled: true,
-        });
-    }
-    g
+    Genome::one_node(1, activation, bias, response, weights)
 }
 
 #[test]

@@ -19,6 +19,7 @@ use rand::seq::SliceRandom;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::activation::{Activation, Aggregation};
 use crate::config::{GenomeConfig, InitialConnection};
 use crate::graph::creates_cycle;
 
@@ -68,6 +69,34 @@ impl Genome {
             nodes: GeneMap::new(),
             connections: GeneMap::new(),
         }
+    }
+
+    /// The smallest CPPN: genome `key` with one output node (key 0, sum aggregation) fed
+    /// straight from the four query inputs (−1 … −4) with `weights`, so that its output is
+    /// `activation(response · Σ wᵢ·qᵢ + bias)`: a closed form for tests and examples.
+    pub fn one_node(
+        key: GenomeKey,
+        activation: Activation,
+        bias: f64,
+        response: f64,
+        weights: [f64; 4],
+    ) -> Genome {
+        let mut g = Genome::empty(key);
+        g.nodes.insert(NodeGene {
+            key: 0,
+            bias,
+            response,
+            activation,
+            aggregation: Aggregation::Sum,
+        });
+        for (i, weight) in weights.into_iter().enumerate() {
+            g.connections.insert(ConnectionGene {
+                key: (-(i as i64) - 1, 0),
+                weight,
+                enabled: true,
+            });
+        }
+        g
     }
 
     /// A new genome as neat-python's `configure_new` makes it: output nodes, `num_hidden` hidden
