@@ -9,15 +9,15 @@
 #   docs/results/parts.sh restore NAME STUDY_DIR   # on the next machine, then `experiment --out STUDY_DIR`
 #
 # The archive holds finished trials and the last checkpoint of unfinished ones; docs/results/NAME/
-# parts/README.md says at which commit they ran and which cells are done. publish.sh makes the
-# published files from the whole study; the archive is removed then.
+# how.md says at which commit they ran and how. publish.sh makes the published files from the
+# whole study; the archive is removed then. BHA_RESULTS_DIR replaces docs/results (for tests).
 set -euo pipefail
 usage() {
   sed -n '2,13p' "$0" >&2
   exit 2
 }
 [ $# -eq 3 ] || usage
-here=$(cd "$(dirname "$0")" && pwd)
+here=${BHA_RESULTS_DIR:-$(cd "$(dirname "$0")" && pwd)}
 case $1 in
   save)
     study=$2
