@@ -7,16 +7,17 @@
 #
 #   docs/results/parts.sh save STUDY_DIR NAME      # at the end of a session
 #   docs/results/parts.sh restore NAME STUDY_DIR   # on the next machine, then `experiment --out STUDY_DIR`
+#   docs/results/parts.sh status NAME              # per cell: trials finished, generations, best fitness
 #
 # The archive holds finished trials and the last checkpoint of unfinished ones; docs/results/NAME/
 # how.md says at which commit they ran and how. publish.sh makes the published files from the
 # whole study; the archive is removed then. BHA_RESULTS_DIR replaces docs/results (for tests).
 set -euo pipefail
 usage() {
-  sed -n '2,13p' "$0" >&2
+  sed -n '2,14p' "$0" >&2
   exit 2
 }
-[ $# -eq 3 ] || usage
+[ $# -eq 3 ] || { [ $# -eq 2 ] && [ "$1" = status ]; } || usage
 here=${BHA_RESULTS_DIR:-$(cd "$(dirname "$0")" && pwd)}
 case $1 in
   save)
@@ -48,6 +49,41 @@ case $1 in
     mkdir -p "$study"
     xz -dc "$archive" | tar -C "$study" -xf -
     echo "restored $archive into $study" >&2
+    ;;
+  status)
+    name=$2
+    archive="$here/$name/parts/study.tar.xz"
+    [ -f "$archive" ] || { echo "$archive: no such file (nothing saved for $name)" >&2; exit 1; }
+    tmp=$(mktemp -d)
+    trap 'rm -rf "$tmp"' EXIT
+    xz -dc "$archive" | tar -C "$tmp" -xf -
+    python3 - "$tmp" <<'PY'
+import json, pathlib, statistics, sys, tomllib
+root = pathlib.Path(sys.argv[1])
+spec = tomllib.loads((root / "experiment.toml").read_text())
+trials = spec["trials"]
+print("| cell | trials finished | generations of each (finished) | best fitness, voxel lengths: min, median, max (finished) | unfinished: generations done |")
+print("| --- | ---: | --- | --- | --- |")
+for algorithm in [a["name"] for a in spec["algorithms"]]:
+    for scenario in [s["name"] for s in spec["scenarios"]]:
+        done, gens, best, partial = 0, [], [], []
+        for k in range(trials):
+            path = root / "trials" / algorithm / scenario / f"trial-{k:02d}" / "checkpoint.json"
+            if not path.is_file():
+                continue
+            c = json.loads(path.read_text())
+            finished = c["generations_done"] >= spec["generations"] or c.get("reached_threshold")
+            if finished:
+                done += 1
+                gens.append(c["generations_done"])
+                best.append(c["history"][-1]["best_so_far"])
+            else:
+                partial.append(c["generations_done"])
+        if not (done or partial):
+            continue
+        fitness = f"{min(best):.4f}, {statistics.median(best):.4f}, {max(best):.4f}" if best else "-"
+        print(f"| {algorithm}/{scenario} | {done} of {trials} | {', '.join(map(str, gens)) or '-'} | {fitness} | {', '.join(map(str, partial)) or '-'} |")
+PY
     ;;
   *) usage ;;
 esac

@@ -60,6 +60,18 @@ fn a_study_saved_in_parts_and_restored_ends_in_the_uninterrupted_tables() {
     let archive = results.join("quick/parts/study.tar.xz");
     assert!(archive.is_file(), "no {}", archive.display());
 
+    let status = parts(&results, &["status", "quick"]);
+    assert!(status.status.success(), "{status:?}");
+    let table = String::from_utf8_lossy(&status.stdout);
+    assert!(
+        table.contains("| ga/bender | 2 of 2 | 3, 3 |"),
+        "the status names the finished cell: {table}"
+    );
+    assert!(
+        !table.contains("neat/"),
+        "no trial of another cell ran: {table}"
+    );
+
     let restored = tmp.path().join("restored");
     let back = parts(
         &results,
