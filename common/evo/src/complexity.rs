@@ -37,20 +37,15 @@ impl Complexity {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::activation::{Activation, Aggregation};
+    use crate::activation::Activation;
     use crate::genome::{ConnectionGene, NodeGene};
 
     #[test]
     fn counts_stored_and_expressed_parts() {
         let mut g = Genome::empty(1);
         for key in [0, 1, 2] {
-            g.nodes.insert(NodeGene {
-                key,
-                bias: 0.0,
-                response: 1.0,
-                activation: Activation::Identity,
-                aggregation: Aggregation::Sum,
-            });
+            g.nodes
+                .insert(NodeGene::summing(key, 0.0, Activation::Identity));
         }
         // 1 feeds the output; 2 is a dead end; (-2, 0) is disabled.
         for (key, enabled) in [

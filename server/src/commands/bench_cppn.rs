@@ -7,7 +7,7 @@ use std::hint::black_box;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use bha_evo::activation::{Activation, Aggregation};
+use bha_evo::activation::Activation;
 use bha_evo::controller::{ControllerSettings, NeatController};
 use bha_evo::genome::{ConnectionGene, Genome, NodeGene};
 use bha_evo::hyperneat::{self, HyperNeatSettings};
@@ -36,13 +36,7 @@ pub fn benchmark_cppn() -> Genome {
         (1, -0.3, Activation::Sin),
         (2, 0.7, Activation::Gauss),
     ] {
-        g.nodes.insert(NodeGene {
-            key,
-            bias,
-            response: 1.0,
-            activation,
-            aggregation: Aggregation::Sum,
-        });
+        g.nodes.insert(NodeGene::summing(key, bias, activation));
     }
     let mut w = 0.37;
     for target in [1, 2, 0] {

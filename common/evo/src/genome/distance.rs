@@ -84,20 +84,14 @@ impl Genome {
 
 #[cfg(test)]
 mod tests {
-    use crate::activation::{Activation, Aggregation};
+    use crate::activation::Activation;
     use crate::config::NeatConfig;
     use crate::genome::{ConnectionGene, Genome, NodeGene};
 
     fn genome(nodes: &[(i64, f64, Activation)], conns: &[((i64, i64), f64, bool)]) -> Genome {
         let mut g = Genome::empty(1);
         for &(key, bias, activation) in nodes {
-            g.nodes.insert(NodeGene {
-                key,
-                bias,
-                response: 1.0,
-                activation,
-                aggregation: Aggregation::Sum,
-            });
+            g.nodes.insert(NodeGene::summing(key, bias, activation));
         }
         for &(key, weight, enabled) in conns {
             g.connections.insert(ConnectionGene {

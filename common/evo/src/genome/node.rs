@@ -36,6 +36,18 @@ impl Gene for NodeGene {
 }
 
 impl NodeGene {
+    /// A node of response 1 that sums its inputs: `activation(Σ inputs + bias)`, the node of a
+    /// hand-built genome.
+    pub fn summing(key: NodeKey, bias: f64, activation: Activation) -> NodeGene {
+        NodeGene {
+            key,
+            bias,
+            response: 1.0,
+            activation,
+            aggregation: Aggregation::Sum,
+        }
+    }
+
     /// A new node with fresh attributes, drawn in neat-python's order (bias, response,
     /// activation, aggregation).
     pub fn new<R: Rng + ?Sized>(key: NodeKey, config: &GenomeConfig, rng: &mut R) -> NodeGene {

@@ -82,20 +82,15 @@ impl RecurrentNetwork {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::activation::{Activation, Aggregation};
+    use crate::activation::Activation;
     use crate::genome::{ConnectionGene, NodeGene};
 
     #[test]
     fn signal_needs_one_tick_per_link_and_self_loops_accumulate() {
         let mut g = Genome::empty(1);
         for key in [0, 1] {
-            g.nodes.insert(NodeGene {
-                key,
-                bias: 0.0,
-                response: 1.0,
-                activation: Activation::Identity,
-                aggregation: Aggregation::Sum,
-            });
+            g.nodes
+                .insert(NodeGene::summing(key, 0.0, Activation::Identity));
         }
         for (key, weight) in [((-1, 1), 2.0), ((1, 0), 1.0), ((0, 0), 0.5)] {
             g.connections.insert(ConnectionGene {

@@ -42,13 +42,7 @@ pub fn write_best(session: &Session) -> Result<(), RunError> {
     write_atomic(&session.dir.best_genome(), text.as_bytes())?;
 
     let vxa_settings = VxaSettings::from_sim(&session.config.simulation);
-    let names = file_names(
-        &session
-            .morphologies
-            .iter()
-            .map(|m| m.name.as_str())
-            .collect::<Vec<_>>(),
-    );
+    let names = morphology_file_names(session);
     for (morphology, name) in session.morphologies.iter().zip(names) {
         let offsets = super::pictures::best_offsets(session, &genome, morphology)?;
         write_atomic(
@@ -64,6 +58,16 @@ pub fn write_best(session: &Session) -> Result<(), RunError> {
         write_atomic(&session.dir.best_vxa(name.as_deref()), vxa.as_bytes())?;
     }
     Ok(())
+}
+
+/// [`file_names`] of a session's morphologies, in order.
+pub(crate) fn morphology_file_names(session: &Session) -> Vec<Option<String>> {
+    let names: Vec<&str> = session
+        .morphologies
+        .iter()
+        .map(|m| m.name.as_str())
+        .collect();
+    file_names(&names)
 }
 
 /// The per-morphology file name part: `None` for a single morphology, else its name, with the

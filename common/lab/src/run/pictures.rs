@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use bha_eval::TaskGenome;
 use bha_sim::{Morphology, SimSettings};
 
-use super::best::file_names;
+use super::best::morphology_file_names;
 use super::dir::file_stem;
 use super::history::GenerationRow;
 use super::session::Session;
@@ -89,13 +89,7 @@ pub fn write_pictures_with(session: &Session, settings: &PictureSettings) -> Res
     let Some((genome, fitness)) = session.checkpoint.designer.best() else {
         return Ok(());
     };
-    let names = file_names(
-        &session
-            .morphologies
-            .iter()
-            .map(|m| m.name.as_str())
-            .collect::<Vec<_>>(),
-    );
+    let names = morphology_file_names(session);
     let labels = labels(session);
     for ((morphology, name), label) in session.morphologies.iter().zip(names).zip(&labels) {
         let path = best_path(session, name.as_deref());
