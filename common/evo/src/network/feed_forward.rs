@@ -144,17 +144,11 @@ impl FeedForwardNetwork {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::activation::{Activation, Aggregation};
+    use crate::activation::Activation;
     use crate::genome::{ConnectionGene, NodeGene};
 
     fn node(key: NodeKey, bias: f64, activation: Activation) -> NodeGene {
-        NodeGene {
-            key,
-            bias,
-            response: 1.0,
-            activation,
-            aggregation: Aggregation::Sum,
-        }
+        NodeGene::summing(key, bias, activation)
     }
 
     fn conn(a: NodeKey, b: NodeKey, weight: f64, enabled: bool) -> ConnectionGene {
