@@ -6,6 +6,7 @@
 //! only its new trials and whose tables are byte-identical to the larger study's from scratch.
 
 mod evaluator_support;
+mod spec_support;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -387,23 +388,7 @@ fn a_grown_study_runs_only_its_new_trials_and_equals_the_larger_study() {
 /// with its trials run, and Table 2 with one row per combination.
 #[test]
 fn a_substrate_sweep_runs_and_reports_one_row_per_substrate() {
-    let text = r#"
-name = "sweep"
-algorithms = ["hyperneat"]
-trials = 2
-generations = 2
-population = 6
-profile = "paper"
-base_seed = 5
-
-[[scenarios]]
-name = "a"
-morphologies = ["builtin:bender"]
-
-[substrate_grid]
-hidden = [[2], [3, 2]]
-activation = ["relu", "tanh"]
-"#;
+    let text = spec_support::SUBSTRATE_GRID;
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/sweep.toml");
     let spec = Spec::parse(text, &path).unwrap();
     let tmp = tempfile::tempdir().unwrap();

@@ -2,6 +2,8 @@
 //! relative paths resolve against the spec file, and trial seeds depend only on their own
 //! (base seed, algorithm, scenario, trial).
 
+mod spec_support;
+
 use std::path::Path;
 
 use bha_lab::experiment::progress::MatrixProgress;
@@ -342,23 +344,7 @@ fn the_environment_reaches_every_trial_and_the_resolved_spec() {
 }
 
 /// HyperNEAT on one scenario, with a grid of 2 hidden layouts × 2 activations.
-const GRID: &str = r#"
-name = "t"
-algorithms = ["hyperneat"]
-trials = 2
-generations = 2
-population = 6
-profile = "paper"
-base_seed = 5
-
-[[scenarios]]
-name = "a"
-morphologies = ["builtin:bender"]
-
-[substrate_grid]
-hidden = [[2], [3, 2]]
-activation = ["relu", "tanh"]
-"#;
+const GRID: &str = spec_support::SUBSTRATE_GRID;
 
 /// A substrate grid makes one cell per (scenario, hidden layout, activation), each trial of
 /// which has that substrate, with the seeds of the scenario it was crossed from (paired).
