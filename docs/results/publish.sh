@@ -8,12 +8,14 @@
 # STUDY_DIR is the study's --out directory, COMMIT the commit its trials ran at, HOW.md the
 # paragraph saying how it was run (machine, nice, resumes, pauses), copied to paper/how.md.
 # Run from the checkout; BHA_SERVER names the binary (default target/release/bha-server),
-# BHA_SPEC the spec (default experiments/NAME.toml), BHA_PUBLISH_NAME the folder (default paper). It
+# BHA_SPEC the spec (default experiments/NAME.toml), BHA_PUBLISH_NAME the folder (default paper),
+# BHA_RESULTS_DIR the folder it goes into (default docs/results; for tests). It
 # runs `experiment --resume --format json` once more for the summary (a few seconds: the report
-# is rewritten from the finished trials, and the ledger gains that invocation's line).
+# is rewritten from the finished trials, and the ledger gains that invocation's line), and writes
+# trial_generations.csv: the generations, threshold stop and evaluations of every trial.
 set -euo pipefail
 if [ $# -ne 3 ]; then
-  sed -n '2,13p' "$0" >&2
+  sed -n '2,15p' "$0" >&2
   exit 2
 fi
 study=$1
@@ -21,7 +23,8 @@ commit=$2
 how=$3
 here=$(cd "$(dirname "$0")" && pwd)
 name=${BHA_PUBLISH_NAME:-paper}
-out="$here/$name"
+results=${BHA_RESULTS_DIR:-$here}
+out="$results/$name"
 server=${BHA_SERVER:-target/release/bha-server}
 spec=${BHA_SPEC:-experiments/$name.toml}
 [ -f "$study/experiment.toml" ] || { echo "$study: no experiment there (experiment.toml is missing)" >&2; exit 1; }
@@ -39,11 +42,25 @@ for f in figure4.png figure4.svg; do
   if [ -f "$study/report/$f" ]; then cp "$study/report/$f" "$out/$f"; fi
 done
 gzip -9n < "$study/report/trials.jsonl" > "$out/trials.jsonl.gz"
+# The generations each trial ran (NEAT's fitness threshold ends a run early), from its checkpoint.
+python3 - "$study" > "$out/trial_generations.csv" <<'PY'
+import json, pathlib, sys, tomllib
+root = pathlib.Path(sys.argv[1])
+spec = tomllib.loads((root / "experiment.toml").read_text())
+print("algorithm,scenario,trial,generations,reached_threshold,evaluations")
+for algorithm in [a["name"] for a in spec["algorithms"]]:
+    for scenario in [s["name"] for s in spec["scenarios"]]:
+        for k in range(spec["trials"]):
+            path = root / "trials" / algorithm / scenario / f"trial-{k:02d}" / "checkpoint.json"
+            c = json.loads(path.read_text())
+            reached = "true" if c.get("reached_threshold") else "false"
+            print(f"{algorithm},{scenario},{k},{c['generations_done']},{reached},{c['evaluations']}")
+PY
 cp "$study/experiment.toml" "$study/invocations.jsonl" "$out/"
 cp "$summary" "$out/summary.json"
 [ "$(cd "$(dirname "$how")" && pwd)/$(basename "$how")" = "$out/how.md" ] || cp "$how" "$out/how.md"
 if [ "$name" = paper ]; then
-  python3 "$here/write_readme.py" "$out" "$commit" "$out/how.md" > "$here/README.md"
+  python3 "$here/write_readme.py" "$out" "$commit" "$out/how.md" > "$results/README.md"
   echo "published $study into $out; README.md rewritten (commit $commit)" >&2
 else
   echo "$commit" > "$out/commit.txt"

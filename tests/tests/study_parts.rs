@@ -1,5 +1,6 @@
 //! `docs/results/parts.sh`: a study saved part-done and restored on another machine continues to
-//! the tables of an uninterrupted study, byte for byte (the quick spec, embedded workers).
+//! the tables of an uninterrupted study, byte for byte (the quick spec, embedded workers); and
+//! `docs/results/publish.sh` publishes a finished study with the generations of every trial.
 
 use std::path::Path;
 use std::process::Command;
@@ -7,8 +8,12 @@ use std::process::Command;
 use bha_tests::study::{assert_same_tables, quick_spec};
 use bha_tests::{binary, run_bounded, Proc, TIMEOUT};
 
-fn parts_script() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/results/parts.sh")
+fn script(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../docs/results")
+        .join(name)
+        .display()
+        .to_string()
 }
 
 /// Runs the quick study into `out` with `extra` flags, to its end.
@@ -27,7 +32,7 @@ fn study(out: &Path, extra: &[&str]) {
 
 /// `parts.sh ARGS` with the archives under `results`; its output.
 fn parts(results: &Path, args: &[&str]) -> std::process::Output {
-    let script = parts_script().display().to_string();
+    let script = script("parts.sh");
     let mut all = vec![script.as_str()];
     all.extend_from_slice(args);
     let env = [("BHA_RESULTS_DIR".to_string(), results.display().to_string())];
@@ -117,4 +122,79 @@ fn a_study_saved_in_parts_and_restored_ends_in_the_uninterrupted_tables() {
     );
     assert_eq!(missing.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("no such file"));
+}
+
+#[test]
+fn a_finished_study_publishes_its_tables_and_the_generations_of_every_trial() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study_dir = tmp.path().join("study");
+    study(&study_dir, &[]);
+    let how = tmp.path().join("how.md");
+    std::fs::write(&how, "Run by the test.\n").unwrap();
+    let results = tmp.path().join("results");
+    let env = [
+        ("BHA_RESULTS_DIR", results.display().to_string()),
+        ("BHA_PUBLISH_NAME", "quick".to_string()),
+        ("BHA_SPEC", quick_spec().display().to_string()),
+        ("BHA_SERVER", binary("bha-server").display().to_string()),
+    ]
+    .map(|(k, v)| (k.to_string(), v));
+    let publish = script("publish.sh");
+    let dir = study_dir.display().to_string();
+    let how_path = how.display().to_string();
+    let out = run_bounded(
+        "bash",
+        &[publish.as_str(), &dir, "0123abcd", &how_path],
+        &env,
+        TIMEOUT,
+    );
+    assert!(out.status.success(), "{out:?}");
+    let published = results.join("quick");
+    for f in [
+        "table2.csv",
+        "table3.csv",
+        "curves.csv",
+        "stats.json",
+        "figure3.png",
+        "figure4.png",
+        "trials.jsonl.gz",
+        "experiment.toml",
+        "invocations.jsonl",
+        "summary.json",
+    ] {
+        assert!(published.join(f).is_file(), "{f} was not published");
+    }
+    assert_eq!(
+        std::fs::read_to_string(published.join("commit.txt")).unwrap(),
+        "0123abcd\n"
+    );
+    assert_eq!(
+        std::fs::read_to_string(published.join("how.md")).unwrap(),
+        "Run by the test.\n"
+    );
+    // One line per trial, in spec order, with the generations its checkpoint holds.
+    let generations = std::fs::read_to_string(published.join("trial_generations.csv")).unwrap();
+    let mut lines = generations.lines();
+    assert_eq!(
+        lines.next(),
+        Some("algorithm,scenario,trial,generations,reached_threshold,evaluations")
+    );
+    let mut expected = Vec::new();
+    for algorithm in ["ga", "neat", "hyperneat"] {
+        for scenario in ["bender", "pair"] {
+            for trial in 0..2 {
+                let checkpoint = study_dir.join(format!(
+                    "trials/{algorithm}/{scenario}/trial-{trial:02}/checkpoint.json"
+                ));
+                let c: serde_json::Value =
+                    serde_json::from_str(&std::fs::read_to_string(checkpoint).unwrap()).unwrap();
+                assert_eq!(c["generations_done"], 3, "{algorithm}/{scenario}/{trial}");
+                expected.push(format!(
+                    "{algorithm},{scenario},{trial},3,false,{}",
+                    c["evaluations"]
+                ));
+            }
+        }
+    }
+    assert_eq!(lines.map(str::to_string).collect::<Vec<_>>(), expected);
 }
