@@ -1,11 +1,13 @@
 //! CPU time per paper-profile simulation of each catheter (thread CPU time, not wall time, so
 //! that a loaded machine does not inflate the figure). Usage:
-//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [--batch[=PATH]] [--physical] [catheter_N | builtin:NAME | FILE.json ...]`
+//! `cargo run --release -p bha-sim --example cpu_time -- [REPEATS] [--batch[=PATH]] [--physical] [--uniform] [catheter_N | builtin:NAME | FILE.json ...]`
 //! (all three catheters when none is named; the catheters are the paper's data, found at
 //! `BHA_PAPER_DATA` or `../shared`, see README, The paper's data). With `--batch` the
 //! simulations run `World::batch_lanes()` at a time through this CPU's default batch path, with
 //! `--batch=PATH` through the named one (`baseline`, `avx2`, `avx512`), each lane with its own
-//! field, and the figure is per simulation (batch time / lanes).
+//! field, and the figure is per simulation (batch time / lanes). The fields are a scrambled
+//! pattern (neighbours out of phase: the beam hardly bends), or with `--uniform` those of
+//! `bha-server bench sim`: φ = 0 plus l/100 on lane l (the beam bends as one).
 
 use bha_sim::formats::paper_json;
 use bha_sim::{builtin, BatchPath, Morphology, SimSettings, World};
@@ -63,6 +65,8 @@ fn main() {
     // `--physical` runs the physical profile instead of the paper's.
     let physical = names.iter().any(|a| a == "--physical");
     names.retain(|a| a != "--physical");
+    let uniform = names.iter().any(|a| a == "--uniform");
+    names.retain(|a| a != "--uniform");
     if names.is_empty() {
         names = (1..=3).map(|n| format!("catheter_{n}")).collect();
     }
@@ -79,12 +83,19 @@ fn main() {
                 continue;
             }
         };
-        // One field per lane: the same pattern, shifted by a different prime per lane.
+        // One field per lane: the same pattern, shifted by a different prime per lane (or
+        // uniform, a hundredth of a phase unit apart).
         let lanes = batch.map_or(1, BatchPath::lanes);
         let fields: Vec<Vec<f64>> = (0..lanes)
             .map(|l| {
                 (0..morphology.cell_count())
-                    .map(|i| (((i + 131 * l) * 7919) % 1000) as f64 / 1000.0 * 4.0 - 2.0)
+                    .map(|i| {
+                        if uniform {
+                            l as f64 * 0.01
+                        } else {
+                            (((i + 131 * l) * 7919) % 1000) as f64 / 1000.0 * 4.0 - 2.0
+                        }
+                    })
                     .collect()
             })
             .collect();
