@@ -147,9 +147,10 @@ fn a_sample_of_every_cell_of_the_further_studies_resimulates_to_its_best_fitness
         let published = repo(&format!("docs/results/{study}/trials.jsonl.gz"));
         let lines = published_lines(&published);
         let spec = Spec::load(&repo(&format!("experiments/{study}.toml"))).unwrap();
+        let cells = spec.algorithms.len() * spec.scenarios.len();
         assert_eq!(
-            lines.len() as u32,
-            spec.trials * spec.scenarios.len() as u32,
+            lines.len(),
+            spec.trials as usize * cells,
             "{study}: every trial of every cell is published"
         );
         let last = spec.trials - 1;
@@ -157,7 +158,7 @@ fn a_sample_of_every_cell_of_the_further_studies_resimulates_to_its_best_fitness
             .into_iter()
             .filter(|l| [0, last].contains(&l.trial))
             .collect();
-        assert_eq!(sample.len(), 2 * spec.scenarios.len(), "{study}");
+        assert_eq!(sample.len(), 2 * cells, "{study}");
         check(spec, &sample);
     }
 }
