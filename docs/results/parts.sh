@@ -57,33 +57,7 @@ case $1 in
     tmp=$(mktemp -d)
     trap 'rm -rf "$tmp"' EXIT
     xz -dc "$archive" | tar -C "$tmp" -xf -
-    python3 - "$tmp" <<'PY'
-import json, pathlib, statistics, sys, tomllib
-root = pathlib.Path(sys.argv[1])
-spec = tomllib.loads((root / "experiment.toml").read_text())
-trials = spec["trials"]
-print("| cell | trials finished | generations of each (finished) | best fitness, voxel lengths: min, median, max (finished) | unfinished: generations done |")
-print("| --- | ---: | --- | --- | --- |")
-for algorithm in [a["name"] for a in spec["algorithms"]]:
-    for scenario in [s["name"] for s in spec["scenarios"]]:
-        done, gens, best, partial = 0, [], [], []
-        for k in range(trials):
-            path = root / "trials" / algorithm / scenario / f"trial-{k:02d}" / "checkpoint.json"
-            if not path.is_file():
-                continue
-            c = json.loads(path.read_text())
-            finished = c["generations_done"] >= spec["generations"] or c.get("reached_threshold")
-            if finished:
-                done += 1
-                gens.append(c["generations_done"])
-                best.append(c["history"][-1]["best_so_far"])
-            else:
-                partial.append(c["generations_done"])
-        if not (done or partial):
-            continue
-        fitness = f"{min(best):.4f}, {statistics.median(best):.4f}, {max(best):.4f}" if best else "-"
-        print(f"| {algorithm}/{scenario} | {done} of {trials} | {', '.join(map(str, gens)) or '-'} | {fitness} | {', '.join(map(str, partial)) or '-'} |")
-PY
+    python3 "$(dirname "$0")/study_trials.py" status "$tmp"
     ;;
   *) usage ;;
 esac

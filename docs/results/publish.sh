@@ -30,7 +30,7 @@ spec=${BHA_SPEC:-experiments/$name.toml}
 [ -f "$study/experiment.toml" ] || { echo "$study: no experiment there (experiment.toml is missing)" >&2; exit 1; }
 [ -f "$how" ] || { echo "$how: no such file" >&2; exit 1; }
 summary=$(mktemp)
-trap 'rm -f "$summary"' EXIT
+trap 'rm -f "$summary" "$summary.generations"' EXIT
 "$server" experiment "$spec" --out "$study" --resume --format json > "$summary"
 mkdir -p "$out"
 for f in table2.csv table2.md table3.csv table3.md curves.csv robustness.csv stats.json report.md \
@@ -43,19 +43,8 @@ for f in figure4.png figure4.svg; do
 done
 gzip -9n < "$study/report/trials.jsonl" > "$out/trials.jsonl.gz"
 # The generations each trial ran (NEAT's fitness threshold ends a run early), from its checkpoint.
-python3 - "$study" > "$out/trial_generations.csv" <<'PY'
-import json, pathlib, sys, tomllib
-root = pathlib.Path(sys.argv[1])
-spec = tomllib.loads((root / "experiment.toml").read_text())
-print("algorithm,scenario,trial,generations,reached_threshold,evaluations")
-for algorithm in [a["name"] for a in spec["algorithms"]]:
-    for scenario in [s["name"] for s in spec["scenarios"]]:
-        for k in range(spec["trials"]):
-            path = root / "trials" / algorithm / scenario / f"trial-{k:02d}" / "checkpoint.json"
-            c = json.loads(path.read_text())
-            reached = "true" if c.get("reached_threshold") else "false"
-            print(f"{algorithm},{scenario},{k},{c['generations_done']},{reached},{c['evaluations']}")
-PY
+python3 "$here/study_trials.py" generations "$study" > "$summary.generations"
+mv "$summary.generations" "$out/trial_generations.csv"
 cp "$study/experiment.toml" "$study/invocations.jsonl" "$out/"
 cp "$summary" "$out/summary.json"
 [ "$(cd "$(dirname "$how")" && pwd)/$(basename "$how")" = "$out/how.md" ] || cp "$how" "$out/how.md"
