@@ -220,10 +220,19 @@ def main():
     small = [sc for sc in SCEN if smaller[sc][0] < smaller[sc][1]]
     w(f"* **Size.** NEAT's fittest CPPNs have fewer connections than HyperNEAT's expressed substrate"
       f" on {', '.join(SCEN[x] for x in small) or 'no scenario'} of the three.")
-    w("* **For a BHA designer.** The paper's model understates what a controller can do and how")
-    w("  much the designer matters; decisions about a real actuator are better made in the")
-    w("  `physical` profile, whose cost per simulation the speed work of issue 35 brings down.")
-
+    def gaps(t):
+        return [max(float(t[(sc, a)]["mean"]) for a in ALGS) - min(float(t[(sc, a)]["mean"]) for a in ALGS)
+                for sc in SCEN]
+    g_paper, g_model = gaps(paper_t2), gaps(t2)
+    w(f"* **The designer's weight.** Between the best and the worst designer per scenario the mean")
+    w(f"  displacement differs by {min(g_model):.3f}–{max(g_model):.3f} voxel lengths {where}, against")
+    w(f"  {min(g_paper):.3f}–{max(g_paper):.3f} in the paper's model.")
+    w("* **For a BHA designer.** " + (
+        f"The paper's choice of designer carries over to {where.removeprefix('in ')} on "
+        f"{', '.join(SCEN[x] for x in held)}" if held else
+        "The paper's choice of designer does not carry over to this model on any scenario")
+      + "; the displacements, and the controllers' sizes, are those of this model, not the")
+    w("  paper's, and are what a design decision for a real actuator should start from.")
 
 if __name__ == "__main__":
     main()
