@@ -40,9 +40,11 @@ pub const REBUILD_ACCUMULATOR_START: f64 = f32::MAX as f64;
 const GRID_REACH: u32 = 2;
 
 /// The [`Skin`]'s margin beyond the filter distance, in voxel lengths: its superset serves until
-/// some surface voxel has moved half of it from where the superset was built. Two voxel lengths:
-/// a uniformly actuated BHA 2 in the `physical` profile then rebuilds its lists from the at-rest
-/// superset for its whole horizon (with one, the superset was built anew at nearly every rebuild).
+/// some surface voxel has moved half of it from where the superset was built. With two, a
+/// scrambled field (the beam hardly moves) lists from the at-rest superset for its whole horizon
+/// (with one, the superset was built anew at nearly every rebuild); a beam that bends and
+/// stretches as one still builds it about ten times per run (BENCHMARKS.md, "The superset on a
+/// beam that bends as one").
 const SKIN_MARGIN_VOXELS: f64 = 2.0;
 
 /// One candidate contact (voxel `v1` < voxel `v2`).
