@@ -50,9 +50,13 @@ def wilcoxon(a, b):
     return w_plus, z, math.erfc(abs(z) / math.sqrt(2))
 
 
+def ledger(study):
+    """The lines of the study's invocations.jsonl."""
+    return [json.loads(l) for l in open(f"{HERE}/{study}/invocations.jsonl") if l.strip()]
+
+
 def wall_seconds(study):
-    ledger = [json.loads(l) for l in open(f"{HERE}/{study}/invocations.jsonl") if l.strip()]
-    return sum(l.get("wall_seconds", 0) for l in ledger)
+    return sum(l.get("wall_seconds", 0) for l in ledger(study))
 
 
 def commit(study):

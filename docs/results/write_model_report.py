@@ -19,7 +19,7 @@ import statistics
 import sys
 import tomllib
 
-from study_data import HERE, commit, table2, trials, wall_seconds
+from study_data import HERE, commit, ledger, table2, trials, wall_seconds
 
 SCEN = {"bha1": "BHA 1", "bha2": "BHA 2", "bha3": "BHA 3"}
 ALGS = {"ga": "SGA", "neat": "NEAT", "hyperneat": "HyperNEAT"}
@@ -38,10 +38,6 @@ def rows(study, name):
 def stats(study):
     with open(f"{HERE}/{study}/stats.json") as f:
         return json.load(f)
-
-
-def ledger(study):
-    return [json.loads(l) for l in open(f"{HERE}/{study}/invocations.jsonl") if l.strip()]
 
 
 def spec(study):
